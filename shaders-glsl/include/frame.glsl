@@ -1,0 +1,52 @@
+// Uniform blocks shared by every pass. Mirrors src/render/uniforms.rs (std140); change both.
+#ifndef FRAME_GLSL
+#define FRAME_GLSL
+
+#define MAX_VIEWS 2
+#define MAX_LIGHTS 4
+#define MAX_MATERIALS 64
+
+#define MODEL_BLINN_PHONG 0
+#define MODEL_GOOCH 1
+
+struct View {
+    mat4 view_proj;
+    mat4 inv_view_proj;
+    vec4 eye;       // xyz: camera position (world)
+    vec4 viewport;  // x, y, width, height in pixels
+    vec4 depth;     // near, far, reversed-Z (1) or standard (0), illumination model
+    vec4 flags;     // x: contour lines on (1) / off (0)
+};
+
+struct Light {
+    vec4 position;  // w = 0: xyz is the direction towards the light; w = 1: a point light position
+    vec4 color;     // rgb: colour * intensity
+};
+
+layout(set = 0, binding = 0, std140) uniform FrameBlock {
+    View views[MAX_VIEWS];
+    Light lights[MAX_LIGHTS];
+    vec4 ambient;           // rgb ambient light, w = light count
+    vec4 gooch;             // b, y, alpha, beta
+    vec4 highlight;         // rgb Gooch highlight colour, w = highlight on (1) / off (0)
+    vec4 contour;           // relative depth threshold, normal cos threshold, width px, unused
+    vec4 contour_color;     // rgb line colour, w = detector (0 depth+normal, 1 absolute depth)
+    vec4 background_top;    // linear rgb at the top row
+    vec4 background_bottom; // linear rgb at the bottom row
+    vec4 extent;            // width, height, 1/width, 1/height of the whole target
+    vec4 options;           // x: energy-normalized specular, y: view count, z: absolute depth threshold
+} frame;
+
+struct Material {
+    vec4 base_color;   // rgb k_d (linear)
+    vec4 coeffs;       // ambient strength, specular strength, shininess, wood texture on (1) / off (0)
+    vec4 wood_light;   // rgb, w = rings per unit radius
+    vec4 wood_dark;    // rgb, w = ring wobble (noise amplitude, in rings)
+    vec4 wood_params;  // x: noise frequency (per object-space unit), y: turbulence octaves, z: ring fall width
+};
+
+layout(set = 0, binding = 1, std140) uniform MaterialBlock {
+    Material materials[MAX_MATERIALS];
+};
+
+#endif

@@ -1,0 +1,43 @@
+// Blinn-Phong and Gooch shading. Mirrors src/reference/shading.rs.
+#ifndef LIGHTING_GLSL
+#define LIGHTING_GLSL
+#include "frame.glsl"
+
+// Normalizes without NaN for a zero vector (returns ~0 instead).
+vec3 safe_normalize(vec3 v) { return v * inversesqrt(max(dot(v, v), 1e-16)); }
+
+vec3 light_dir(Light light, vec3 pos) {
+    return light.position.w == 0.0 ? safe_normalize(light.position.xyz) : safe_normalize(light.position.xyz - pos);
+}
+
+vec3 blinn_phong(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m) {
+    vec3 color = frame.ambient.rgb * m.coeffs.x * kd;
+    float shininess = max(m.coeffs.z, 1e-4);          // pow(0, <=0) is undefined
+    float norm = frame.options.x != 0.0 ? (shininess + 8.0) / (8.0 * 3.14159265358979323846) : 1.0;
+    int count = int(frame.ambient.w);
+    for (int i = 0; i < count; ++i) {
+        vec3 l = light_dir(frame.lights[i], pos);
+        float ndl = dot(n, l);
+        vec3 lv = l + v;                              // zero when l = -v
+        vec3 h = lv * inversesqrt(max(dot(lv, lv), 1e-8));
+        float ndh = max(dot(n, h), 0.0);              // pow(x < 0, y) is undefined
+        // A select, not a multiply: the unlit side gets no specular, and no NaN survives.
+        float spec = ndl > 0.0 ? m.coeffs.y * norm * pow(ndh, shininess) : 0.0;
+        color += frame.lights[i].color.rgb * (max(ndl, 0.0) * kd + spec);
+    }
+    return color;
+}
+
+vec3 gooch(vec3 n, vec3 v, vec3 pos, vec3 kd) {
+    vec3 l = light_dir(frame.lights[0], pos);
+    float ndl = dot(n, l);
+    float t = (1.0 + ndl) * 0.5;                      // lit side warm, unclamped
+    vec3 k_cool = vec3(0.0, 0.0, frame.gooch.x) + frame.gooch.z * kd;
+    vec3 k_warm = vec3(frame.gooch.y, frame.gooch.y, 0.0) + frame.gooch.w * kd;
+    vec3 color = t * k_warm + (1.0 - t) * k_cool;
+    vec3 r = 2.0 * ndl * n - l;
+    float s = (frame.highlight.w != 0.0 && ndl > 0.0) ? clamp(100.0 * dot(r, v) - 97.0, 0.0, 1.0) : 0.0;
+    return mix(color, frame.highlight.rgb, s);
+}
+
+#endif

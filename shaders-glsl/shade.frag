@@ -1,0 +1,35 @@
+#version 450
+// Subpass 1 (shading): reads this pixel's G-buffer through input attachments and applies the
+// view's illumination model, writing linear HDR colour.
+#include "frame.glsl"
+#include "lighting.glsl"
+#include "depth.glsl"
+
+layout(input_attachment_index = 0, set = 1, binding = 0) uniform subpassInput g_albedo;
+layout(input_attachment_index = 1, set = 1, binding = 1) uniform subpassInput g_normal;
+layout(input_attachment_index = 2, set = 1, binding = 2) uniform subpassInput g_depth;
+
+layout(push_constant) uniform Push { uint view_index; } push;
+
+layout(location = 0) out vec4 out_color;
+
+void main() {
+    View view = frame.views[push.view_index];
+    float d = subpassLoad(g_depth).r;
+    bool reversed = view.depth.z != 0.0;
+    if (!covered(d, reversed)) {
+        float y = gl_FragCoord.y * frame.extent.w;
+        out_color = vec4(mix(frame.background_top.rgb, frame.background_bottom.rgb, y), 1.0);
+        return;
+    }
+    vec2 ndc = (gl_FragCoord.xy - view.viewport.xy) / view.viewport.zw * 2.0 - 1.0;
+    vec4 world = view.inv_view_proj * vec4(ndc, d, 1.0);
+    vec3 pos = world.xyz / world.w;
+    vec3 v = safe_normalize(view.eye.xyz - pos);
+    vec4 nm = subpassLoad(g_normal);
+    vec3 n = nm.xyz;
+    vec3 kd = subpassLoad(g_albedo).rgb;
+    Material m = materials[min(uint(nm.w), uint(MAX_MATERIALS - 1))];
+    vec3 color = int(view.depth.w) == MODEL_GOOCH ? gooch(n, v, pos, kd) : blinn_phong(n, v, pos, kd, m);
+    out_color = vec4(color, 1.0);
+}

@@ -1,0 +1,55 @@
+//! `illum capture`: headless render to PNG, with timings and the validation count.
+
+use super::cli::CaptureArgs;
+use crate::render::headless::Headless;
+use crate::render::settings::RenderSettings;
+use anyhow::{bail, Context, Result};
+use ash::vk;
+use std::time::Instant;
+
+pub fn run(args: &CaptureArgs) -> Result<()> {
+    let start = Instant::now();
+    let mut scene = super::scene_arg::load(args.scene.as_deref()).map_err(anyhow::Error::msg)?;
+    let mut settings = RenderSettings::default();
+    args.settings.apply(&mut settings);
+    let extent = vk::Extent2D { width: args.size.width, height: args.size.height };
+    let mut headless = Headless::new(extent, args.gpu.validation, args.gpu.device.clone())?;
+    eprintln!("device: {} ({})", headless.device.name, crate::gpu::device::type_name(headless.device.properties.device_type));
+    let setup = start.elapsed();
+    let (image, reports) = headless.capture(&mut scene, &settings, args.frames)?;
+    image.write_png(&args.out).map_err(anyhow::Error::msg).context("writing the capture")?;
+    let total = start.elapsed();
+    let gpu: Vec<f64> = reports.iter().filter_map(|r| r.gpu.map(|g| g.total_ms)).collect();
+    let last = reports.last().copied().unwrap_or_default();
+    eprintln!(
+        "{}x{} {} ({}{}{}): {} frames, {} draws",
+        extent.width,
+        extent.height,
+        settings.model.name(),
+        if settings.texture { "texture" } else { "no texture" },
+        if settings.contours_on(settings.model) { ", contours" } else { "" },
+        if settings.compare { ", compare" } else { "" },
+        reports.len(),
+        last.draws
+    );
+    if let Some(g) = reports.last().and_then(|r| r.gpu) {
+        eprintln!("last frame GPU: {:.2} ms (G-buffer {:.2} ms, post {:.2} ms); min GPU over frames {:.2} ms", g.total_ms, g.gbuffer_ms, g.post_ms, gpu.iter().cloned().fold(f64::INFINITY, f64::min));
+    }
+    eprintln!("last frame CPU: build {:.3} ms, record {:.3} ms; setup {:.0} ms, wall {:.0} ms", last.cpu_build_ms, last.cpu_record_ms, setup.as_secs_f64() * 1e3, total.as_secs_f64() * 1e3);
+    println!("wrote {}", args.out.display());
+    headless_report(headless, args.gpu.validation)
+}
+
+/// Tears down (so leak reports count) and reports the validation messages.
+fn headless_report(headless: Headless, validation: bool) -> Result<()> {
+    let instance = headless.instance.clone();
+    drop(headless);
+    if validation {
+        let n = instance.canary().count();
+        println!("{n} validation messages");
+        if n != 0 {
+            bail!("{n} validation messages (see above)");
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,190 @@
+//! The command line: `illum [view|capture|devices] ...`.
+
+use crate::render::settings::{Model, RenderSettings};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+#[derive(Parser, Debug)]
+#[command(name = "illum", version, about = "Illumination models on Vulkan, compared against an exact CPU reference")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Render headless (no window, no display) and write a PNG.
+    Capture(CaptureArgs),
+    /// Open the interactive viewer.
+    View(ViewArgs),
+    /// List the Vulkan devices and which one would be chosen.
+    Devices(DeviceArgs),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum OnOff {
+    On,
+    Off,
+}
+
+impl OnOff {
+    pub fn on(self) -> bool {
+        self == OnOff::On
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ModelArg {
+    BlinnPhong,
+    Gooch,
+}
+
+impl From<ModelArg> for Model {
+    fn from(m: ModelArg) -> Self {
+        match m {
+            ModelArg::BlinnPhong => Model::BlinnPhong,
+            ModelArg::Gooch => Model::Gooch,
+        }
+    }
+}
+
+/// A size given as WIDTHxHEIGHT, each 1..=16384.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Size {
+    pub width: u32,
+    pub height: u32,
+}
+
+pub fn parse_size(s: &str) -> Result<Size, String> {
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("{s:?} is not WIDTHxHEIGHT (e.g. 1280x720)"))?;
+    let parse = |v: &str, what: &str| -> Result<u32, String> {
+        let n: u32 = v.trim().parse().map_err(|_| format!("{what} {v:?} is not a whole number"))?;
+        if (1..=16384).contains(&n) {
+            Ok(n)
+        } else {
+            Err(format!("{what} {n} is outside 1..=16384"))
+        }
+    };
+    Ok(Size { width: parse(w, "width")?, height: parse(h, "height")? })
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct DeviceArgs {
+    /// Use the first Vulkan device whose name contains this text (case-insensitive).
+    #[arg(long)]
+    pub device: Option<String>,
+    /// Enable the Khronos validation layer; the run fails on any validation message.
+    #[arg(long)]
+    pub validation: bool,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct ViewSettingsArgs {
+    /// Illumination model.
+    #[arg(long, value_enum)]
+    pub model: Option<ModelArg>,
+    /// Procedural wood texture on the materials that use it.
+    #[arg(long, value_enum)]
+    pub texture: Option<OnOff>,
+    /// Contour lines (default: on with Gooch, off with Blinn-Phong).
+    #[arg(long, value_enum)]
+    pub contours: Option<OnOff>,
+    /// Side by side: one viewport per illumination model.
+    #[arg(long)]
+    pub compare: bool,
+}
+
+impl ViewSettingsArgs {
+    pub fn apply(&self, s: &mut RenderSettings) {
+        if let Some(m) = self.model {
+            s.model = m.into();
+        }
+        if let Some(t) = self.texture {
+            s.texture = t.on();
+        }
+        if let Some(c) = self.contours {
+            s.contours = Some(c.on());
+        }
+        if self.compare {
+            s.compare = true;
+        }
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct CaptureArgs {
+    /// Output PNG path.
+    #[arg(long, default_value = "frame.png")]
+    pub out: PathBuf,
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: Size,
+    /// A scene file (JSON) or a bare .obj; default: the built-in demo scene.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// Frames to render (the last is written; the others warm up and time).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=10000))]
+    pub frames: u32,
+    #[command(flatten)]
+    pub settings: ViewSettingsArgs,
+    #[command(flatten)]
+    pub gpu: DeviceArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct ViewArgs {
+    /// A scene file (JSON) or a bare .obj; default: the built-in demo scene.
+    pub scene: Option<PathBuf>,
+    /// Presentation mode.
+    #[arg(long, value_enum, default_value = "fifo")]
+    pub present_mode: PresentMode,
+    /// Where the camera and view settings persist (default: the XDG config folder).
+    #[arg(long)]
+    pub state: Option<PathBuf>,
+    /// Initial window size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: Size,
+    /// Quit after this many frames (tests and timing); 0 runs until closed.
+    #[arg(long, default_value_t = 0)]
+    pub frames: u64,
+    #[command(flatten)]
+    pub settings: ViewSettingsArgs,
+    #[command(flatten)]
+    pub gpu: DeviceArgs,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum PresentMode {
+    Fifo,
+    Mailbox,
+    Immediate,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes() {
+        assert_eq!(parse_size("1280x720"), Ok(Size { width: 1280, height: 720 }));
+        assert!(parse_size("0x10").is_err());
+        assert!(parse_size("12").is_err());
+        assert!(parse_size("axb").is_err());
+        assert!(parse_size("99999x10").is_err());
+    }
+}
+
+impl ViewArgs {
+    /// `illum view` with every default: the demo scene.
+    pub fn default_demo() -> Self {
+        ViewArgs {
+            scene: None,
+            present_mode: PresentMode::Fifo,
+            state: None,
+            size: Size { width: 1280, height: 720 },
+            frames: 0,
+            settings: ViewSettingsArgs { model: None, texture: None, contours: None, compare: false },
+            gpu: DeviceArgs { device: None, validation: false },
+        }
+    }
+}

@@ -1,0 +1,40 @@
+//! Resolves the scene a command renders: the built-in demo, a scene file or a bare OBJ.
+
+use crate::scene::camera::Camera;
+use crate::scene::graph::{Scene, Shape, Transform};
+use crate::scene::{demo, file, obj};
+use glam::DVec3;
+use std::path::Path;
+
+pub fn load(path: Option<&Path>) -> Result<Scene, String> {
+    match path {
+        None => demo::demo(),
+        Some(p) if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")) => load_obj(p),
+        Some(p) => file::load(p),
+    }
+}
+
+/// A bare OBJ on the default stage: the demo's lights, a floor under it, the camera fitted.
+fn load_obj(path: &Path) -> Result<Scene, String> {
+    let folder = path.parent().unwrap_or(Path::new("."));
+    let mesh = obj::load(path, folder)?;
+    let (lo, hi) = mesh.bounds().ok_or_else(|| format!("{}: empty mesh", path.display()))?;
+    let (lo, hi) = (lo.as_dvec3(), hi.as_dvec3());
+    let center = (lo + hi) * 0.5;
+    let radius = ((hi - lo).length() * 0.5).max(1e-6);
+    let mut scene = demo::demo()?;
+    let stage = scene.materials.iter().position(|m| m.name == "stage").unwrap_or(0);
+    let oak = scene.materials.iter().position(|m| m.name == "oak").unwrap_or(0);
+    scene.nodes.clear();
+    scene.meshes = vec![mesh];
+    // Scale the model to radius 1, resting on the floor at y = 0.
+    let s = 1.0 / radius;
+    let t = Transform { translation: DVec3::new(-center.x * s, -lo.y * s, -center.z * s), scale: DVec3::splat(s), ..Transform::default() };
+    scene.add(None, "floor", Transform::default(), Some(Shape::Plane { size: 14.0 }), stage);
+    scene.add(None, "model", t, Some(Shape::Mesh(0)), oak);
+    let height = (hi.y - lo.y) * s;
+    let target = DVec3::new(0.0, height * 0.5, 0.0);
+    scene.camera = Camera { eye: target + DVec3::new(0.0, 0.9, 3.4), target, ..Camera::default() };
+    scene.update_world();
+    Ok(scene)
+}

@@ -1,0 +1,23 @@
+//! The Vulkan layer: one file per concept. Each resource owns its handle (`raw`) and its
+//! memory and frees both in `Drop`; creation parameters are `*Desc` structs.
+
+pub mod buffer;
+pub mod command;
+pub mod debug;
+pub mod descriptor;
+pub mod device;
+pub mod error;
+pub mod frame;
+pub mod image;
+pub mod instance;
+pub mod pipeline;
+pub mod query;
+pub mod sampler;
+pub mod shaders;
+
+
+pub use buffer::{Buffer, BufferDesc};
+pub use device::{Device, DeviceDesc};
+pub use error::{GpuError, GpuResult, VkContext};
+pub use image::{Image, ImageDesc};
+pub use instance::{Instance, InstanceDesc};

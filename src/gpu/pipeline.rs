@@ -1,0 +1,188 @@
+//! Shader modules, pipeline layouts and pipelines (graphics and compute), owning handles.
+
+use super::device::Device;
+use super::error::{GpuError, GpuResult, VkContext};
+use ash::vk;
+use std::sync::Arc;
+
+pub struct ShaderModule {
+    pub raw: vk::ShaderModule,
+    device: Arc<Device>,
+}
+
+impl ShaderModule {
+    pub fn new(device: &Arc<Device>, name: &str, spirv: &[u8]) -> GpuResult<Self> {
+        let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
+            .map_err(|e| GpuError::Setup(format!("shader {name}: invalid SPIR-V: {e}")))?;
+        let info = vk::ShaderModuleCreateInfo::default().code(&words);
+        // SAFETY: valid SPIR-V produced by build.rs; destroyed in Drop.
+        let raw = unsafe { device.raw.create_shader_module(&info, None) }.ctx("vkCreateShaderModule")?;
+        device.set_name(raw, name);
+        Ok(Self { raw, device: device.clone() })
+    }
+}
+
+impl Drop for ShaderModule {
+    fn drop(&mut self) {
+        // SAFETY: modules are only needed while pipelines are created.
+        unsafe { self.device.raw.destroy_shader_module(self.raw, None) };
+    }
+}
+
+pub struct PipelineLayout {
+    pub raw: vk::PipelineLayout,
+    device: Arc<Device>,
+}
+
+impl PipelineLayout {
+    pub fn new(device: &Arc<Device>, name: &str, sets: &[vk::DescriptorSetLayout], push_bytes: u32) -> GpuResult<Self> {
+        let ranges = [vk::PushConstantRange::default()
+            .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT | vk::ShaderStageFlags::COMPUTE)
+            .size(push_bytes)];
+        let mut info = vk::PipelineLayoutCreateInfo::default().set_layouts(sets);
+        if push_bytes > 0 {
+            info = info.push_constant_ranges(&ranges);
+        }
+        // SAFETY: valid create info; destroyed in Drop.
+        let raw = unsafe { device.raw.create_pipeline_layout(&info, None) }.ctx("vkCreatePipelineLayout")?;
+        device.set_name(raw, name);
+        Ok(Self { raw, device: device.clone() })
+    }
+}
+
+impl Drop for PipelineLayout {
+    fn drop(&mut self) {
+        // SAFETY: dropped after the pipelines and command buffers using it.
+        unsafe { self.device.raw.destroy_pipeline_layout(self.raw, None) };
+    }
+}
+
+/// Vertex layout of a mesh: position and normal, both vec3.
+pub const MESH_VERTEX_STRIDE: u32 = 24;
+
+/// Creation parameters of a graphics [`Pipeline`].
+pub struct GraphicsPipelineDesc<'a> {
+    pub name: &'a str,
+    pub vertex: &'a ShaderModule,
+    pub fragment: &'a ShaderModule,
+    pub layout: vk::PipelineLayout,
+    pub render_pass: vk::RenderPass,
+    pub subpass: u32,
+    pub color_attachments: u32,
+    /// Mesh vertices (position + normal) or a full-screen triangle with no vertex input.
+    pub mesh_input: bool,
+    /// `Some(compare op)` tests and writes depth; `None` disables depth.
+    pub depth_compare: Option<vk::CompareOp>,
+    pub cull: vk::CullModeFlags,
+    pub polygon: vk::PolygonMode,
+}
+
+pub struct Pipeline {
+    pub raw: vk::Pipeline,
+    device: Arc<Device>,
+}
+
+impl Pipeline {
+    pub fn graphics(device: &Arc<Device>, cache: vk::PipelineCache, desc: &GraphicsPipelineDesc<'_>) -> GpuResult<Self> {
+        let stages = [
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::VERTEX)
+                .module(desc.vertex.raw)
+                .name(c"main"),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::FRAGMENT)
+                .module(desc.fragment.raw)
+                .name(c"main"),
+        ];
+        let bindings = [vk::VertexInputBindingDescription::default()
+            .binding(0)
+            .stride(MESH_VERTEX_STRIDE)
+            .input_rate(vk::VertexInputRate::VERTEX)];
+        let attributes = [
+            vk::VertexInputAttributeDescription::default().location(0).binding(0).format(vk::Format::R32G32B32_SFLOAT).offset(0),
+            vk::VertexInputAttributeDescription::default().location(1).binding(0).format(vk::Format::R32G32B32_SFLOAT).offset(12),
+        ];
+        let mut vertex_input = vk::PipelineVertexInputStateCreateInfo::default();
+        if desc.mesh_input {
+            vertex_input = vertex_input.vertex_binding_descriptions(&bindings).vertex_attribute_descriptions(&attributes);
+        }
+        let assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
+        let raster = vk::PipelineRasterizationStateCreateInfo::default()
+            .polygon_mode(desc.polygon)
+            .cull_mode(desc.cull)
+            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .line_width(1.0);
+        let multisample = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
+        let depth = vk::PipelineDepthStencilStateCreateInfo::default()
+            .depth_test_enable(desc.depth_compare.is_some())
+            .depth_write_enable(desc.depth_compare.is_some())
+            .depth_compare_op(desc.depth_compare.unwrap_or(vk::CompareOp::ALWAYS));
+        let blend_attachments: Vec<_> = (0..desc.color_attachments)
+            .map(|_| vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA))
+            .collect();
+        let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+        let info = vk::GraphicsPipelineCreateInfo::default()
+            .stages(&stages)
+            .vertex_input_state(&vertex_input)
+            .input_assembly_state(&assembly)
+            .viewport_state(&viewport)
+            .rasterization_state(&raster)
+            .multisample_state(&multisample)
+            .depth_stencil_state(&depth)
+            .color_blend_state(&blend)
+            .dynamic_state(&dynamic)
+            .layout(desc.layout)
+            .render_pass(desc.render_pass)
+            .subpass(desc.subpass);
+        // SAFETY: every state struct lives until the call returns.
+        let raw = unsafe { device.raw.create_graphics_pipelines(cache, &[info], None) }
+            .map_err(|(_, result)| GpuError::Vk { context: "vkCreateGraphicsPipelines", result })?[0];
+        device.set_name(raw, desc.name);
+        Ok(Self { raw, device: device.clone() })
+    }
+
+    pub fn compute(device: &Arc<Device>, cache: vk::PipelineCache, name: &str, shader: &ShaderModule, layout: vk::PipelineLayout) -> GpuResult<Self> {
+        let stage = vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::COMPUTE)
+            .module(shader.raw)
+            .name(c"main");
+        let info = vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout);
+        // SAFETY: valid create info; destroyed in Drop.
+        let raw = unsafe { device.raw.create_compute_pipelines(cache, &[info], None) }
+            .map_err(|(_, result)| GpuError::Vk { context: "vkCreateComputePipelines", result })?[0];
+        device.set_name(raw, name);
+        Ok(Self { raw, device: device.clone() })
+    }
+}
+
+impl Drop for Pipeline {
+    fn drop(&mut self) {
+        // SAFETY: dropped after the command buffers that bound it finished.
+        unsafe { self.device.raw.destroy_pipeline(self.raw, None) };
+    }
+}
+
+/// A pipeline cache for the session (best practice, and faster pipeline re-creation).
+pub struct PipelineCache {
+    pub raw: vk::PipelineCache,
+    device: Arc<Device>,
+}
+
+impl PipelineCache {
+    pub fn new(device: &Arc<Device>) -> GpuResult<Self> {
+        let info = vk::PipelineCacheCreateInfo::default();
+        // SAFETY: valid create info; destroyed in Drop.
+        let raw = unsafe { device.raw.create_pipeline_cache(&info, None) }.ctx("vkCreatePipelineCache")?;
+        Ok(Self { raw, device: device.clone() })
+    }
+}
+
+impl Drop for PipelineCache {
+    fn drop(&mut self) {
+        // SAFETY: no pipeline creation is in progress.
+        unsafe { self.device.raw.destroy_pipeline_cache(self.raw, None) };
+    }
+}

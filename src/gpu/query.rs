@@ -1,0 +1,74 @@
+//! GPU timestamps: a few per frame in flight, read back after that frame's fence.
+
+use super::device::Device;
+use super::error::{GpuResult, VkContext};
+use ash::vk;
+use std::sync::Arc;
+
+/// Timestamps per frame: begin, after the G-buffer pass, after the post-process pass.
+pub const STAMPS: u32 = 3;
+
+pub struct TimestampPool {
+    pub raw: vk::QueryPool,
+    period_ns: f64,
+    frames: u32,
+    device: Arc<Device>,
+}
+
+/// GPU durations of one frame, in milliseconds.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GpuTimes {
+    pub gbuffer_ms: f64,
+    pub post_ms: f64,
+    pub total_ms: f64,
+}
+
+impl TimestampPool {
+    /// `None` when the queue has no timestamps.
+    pub fn new(device: &Arc<Device>, frames: u32) -> GpuResult<Option<Self>> {
+        let Some(period_ns) = device.timestamp_period else { return Ok(None) };
+        let info = vk::QueryPoolCreateInfo::default()
+            .query_type(vk::QueryType::TIMESTAMP)
+            .query_count(STAMPS * frames);
+        // SAFETY: valid create info; destroyed in Drop.
+        let raw = unsafe { device.raw.create_query_pool(&info, None) }.ctx("vkCreateQueryPool")?;
+        device.set_name(raw, "frame timestamps");
+        Ok(Some(Self { raw, period_ns, frames, device: device.clone() }))
+    }
+
+    /// Resets this frame's queries; record before the first `stamp`.
+    pub fn reset(&self, cmd: vk::CommandBuffer, frame: usize) {
+        // SAFETY: `cmd` is recording, outside a render pass.
+        unsafe { self.device.raw.cmd_reset_query_pool(cmd, self.raw, frame as u32 * STAMPS, STAMPS) };
+    }
+
+    pub fn stamp(&self, cmd: vk::CommandBuffer, frame: usize, index: u32, stage: vk::PipelineStageFlags) {
+        // SAFETY: the query was reset earlier in this command buffer.
+        unsafe { self.device.raw.cmd_write_timestamp(cmd, stage, self.raw, frame as u32 * STAMPS + index) };
+    }
+
+    /// Reads the frame's results; call only after its fence signalled.
+    pub fn read(&self, frame: usize) -> GpuResult<GpuTimes> {
+        debug_assert!((frame as u32) < self.frames);
+        let mut ticks = [0u64; STAMPS as usize];
+        // SAFETY: the frame's fence signalled, so its queries are available.
+        unsafe {
+            self.device.raw.get_query_pool_results(
+                self.raw,
+                frame as u32 * STAMPS,
+                &mut ticks,
+                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+            )
+        }
+        .ctx("vkGetQueryPoolResults")?;
+        let ms = |a: u64, b: u64| b.saturating_sub(a) as f64 * self.period_ns / 1e6;
+        Ok(GpuTimes { gbuffer_ms: ms(ticks[0], ticks[1]), post_ms: ms(ticks[1], ticks[2]), total_ms: ms(ticks[0], ticks[2]) })
+    }
+}
+
+impl Drop for TimestampPool {
+    fn drop(&mut self) {
+        // SAFETY: dropped after the frames that used it finished.
+        unsafe { self.device.raw.destroy_query_pool(self.raw, None) };
+    }
+}

@@ -1,0 +1,35 @@
+//! A nearest-neighbour, clamp-to-edge sampler: the post-process pass reads exact texels.
+
+use super::device::Device;
+use super::error::{GpuResult, VkContext};
+use ash::vk;
+use std::sync::Arc;
+
+pub struct Sampler {
+    pub raw: vk::Sampler,
+    device: Arc<Device>,
+}
+
+impl Sampler {
+    pub fn nearest(device: &Arc<Device>, name: &str) -> GpuResult<Self> {
+        let info = vk::SamplerCreateInfo::default()
+            .mag_filter(vk::Filter::NEAREST)
+            .min_filter(vk::Filter::NEAREST)
+            .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
+            .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .max_lod(0.0);
+        // SAFETY: valid create info; destroyed in Drop.
+        let raw = unsafe { device.raw.create_sampler(&info, None) }.ctx("vkCreateSampler")?;
+        device.set_name(raw, name);
+        Ok(Self { raw, device: device.clone() })
+    }
+}
+
+impl Drop for Sampler {
+    fn drop(&mut self) {
+        // SAFETY: dropped after every frame sampling with it finished.
+        unsafe { self.device.raw.destroy_sampler(self.raw, None) };
+    }
+}

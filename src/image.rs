@@ -1,0 +1,182 @@
+//! RGBA8 images: PNG files and the comparison metrics of the image tests.
+
+use std::path::Path;
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RgbaImage {
+    pub width: u32,
+    pub height: u32,
+    /// Row-major, top row first, 4 bytes per pixel.
+    pub data: Vec<u8>,
+}
+
+impl RgbaImage {
+    pub fn new(width: u32, height: u32) -> Self {
+        Self { width, height, data: vec![0; width as usize * height as usize * 4] }
+    }
+
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
+        let i = (y as usize * self.width as usize + x as usize) * 4;
+        [self.data[i], self.data[i + 1], self.data[i + 2], self.data[i + 3]]
+    }
+
+    pub fn set(&mut self, x: u32, y: u32, p: [u8; 4]) {
+        let i = (y as usize * self.width as usize + x as usize) * 4;
+        self.data[i..i + 4].copy_from_slice(&p);
+    }
+
+    pub fn write_png(&self, path: &Path) -> Result<(), String> {
+        let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), self.width, self.height);
+        encoder.set_color(png::ColorType::Rgba);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+        let mut writer = encoder.write_header().map_err(|e| format!("{}: {e}", path.display()))?;
+        writer.write_image_data(&self.data).map_err(|e| format!("{}: {e}", path.display()))?;
+        writer.finish().map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    pub fn read_png(path: &Path) -> Result<Self, String> {
+        let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
+        decoder.set_transformations(png::Transformations::EXPAND);
+        let mut reader = decoder.read_info().map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).map_err(|e| format!("{}: {e}", path.display()))?;
+        if info.bit_depth != png::BitDepth::Eight {
+            return Err(format!("{}: only 8-bit PNGs are supported", path.display()));
+        }
+        let pixels = (info.width * info.height) as usize;
+        let data = match info.color_type {
+            png::ColorType::Rgba => buf[..pixels * 4].to_vec(),
+            png::ColorType::Rgb => buf[..pixels * 3].chunks_exact(3).flat_map(|c| [c[0], c[1], c[2], 255]).collect(),
+            other => return Err(format!("{}: unsupported PNG colour type {other:?}", path.display())),
+        };
+        Ok(Self { width: info.width, height: info.height, data })
+    }
+}
+
+/// Per-channel absolute differences between two images of the same size, over the pixels
+/// `mask` selects (all when `None`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ErrorStats {
+    /// Mean absolute error, in units of 1/255.
+    pub mean: f64,
+    /// 99th percentile of the absolute error, in units of 1/255.
+    pub p99: f64,
+    pub max: f64,
+    pub pixels: usize,
+}
+
+pub fn error_stats(a: &RgbaImage, b: &RgbaImage, mask: Option<&[bool]>) -> ErrorStats {
+    assert_eq!((a.width, a.height), (b.width, b.height), "image sizes differ");
+    let mut hist = [0usize; 256];
+    let mut sum = 0u64;
+    let mut pixels = 0;
+    for i in 0..(a.width * a.height) as usize {
+        if mask.is_some_and(|m| !m[i]) {
+            continue;
+        }
+        pixels += 1;
+        for c in 0..3 {
+            let d = a.data[i * 4 + c].abs_diff(b.data[i * 4 + c]) as usize;
+            hist[d] += 1;
+            sum += d as u64;
+        }
+    }
+    let samples = pixels * 3;
+    if samples == 0 {
+        return ErrorStats::default();
+    }
+    let rank = ((samples as f64) * 0.99).ceil() as usize;
+    let mut seen = 0;
+    let mut p99 = 0;
+    for (d, &n) in hist.iter().enumerate() {
+        seen += n;
+        if seen >= rank {
+            p99 = d;
+            break;
+        }
+    }
+    let max = hist.iter().rposition(|&n| n > 0).unwrap_or(0);
+    ErrorStats { mean: sum as f64 / samples as f64, p99: p99 as f64, max: max as f64, pixels }
+}
+
+/// A visualization of |a − b|, amplified ×8, for failure reports.
+pub fn difference_image(a: &RgbaImage, b: &RgbaImage) -> RgbaImage {
+    let mut out = RgbaImage::new(a.width, a.height);
+    for i in 0..(a.width * a.height) as usize {
+        for c in 0..3 {
+            let d = a.data[i * 4 + c].abs_diff(b.data[i * 4 + c]);
+            out.data[i * 4 + c] = d.saturating_mul(8);
+        }
+        out.data[i * 4 + 3] = 255;
+    }
+    out
+}
+
+/// Precision, recall and F1 of `actual` contour pixels against `expected`, where a pixel
+/// matches when the other set has a pixel within `tolerance` pixels (Chebyshev distance).
+pub fn contour_f1(expected: &[bool], actual: &[bool], width: u32, height: u32, tolerance: i32) -> (f64, f64, f64) {
+    let near = |set: &[bool], x: i32, y: i32| {
+        for dy in -tolerance..=tolerance {
+            for dx in -tolerance..=tolerance {
+                let (nx, ny) = (x + dx, y + dy);
+                if nx >= 0 && ny >= 0 && nx < width as i32 && ny < height as i32 && set[(ny * width as i32 + nx) as usize] {
+                    return true;
+                }
+            }
+        }
+        false
+    };
+    let (mut tp_a, mut n_a, mut tp_e, mut n_e) = (0usize, 0usize, 0usize, 0usize);
+    for y in 0..height as i32 {
+        for x in 0..width as i32 {
+            let i = (y * width as i32 + x) as usize;
+            if actual[i] {
+                n_a += 1;
+                tp_a += near(expected, x, y) as usize;
+            }
+            if expected[i] {
+                n_e += 1;
+                tp_e += near(actual, x, y) as usize;
+            }
+        }
+    }
+    let precision = if n_a == 0 { 1.0 } else { tp_a as f64 / n_a as f64 };
+    let recall = if n_e == 0 { 1.0 } else { tp_e as f64 / n_e as f64 };
+    let f1 = if precision + recall == 0.0 { 0.0 } else { 2.0 * precision * recall / (precision + recall) };
+    (precision, recall, f1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stats_and_f1() {
+        let mut a = RgbaImage::new(10, 10);
+        let b = a.clone();
+        a.set(0, 0, [10, 0, 0, 255]);
+        let s = error_stats(&a, &b, None);
+        assert_eq!(s.max, 10.0);
+        assert!((s.mean - 10.0 / 300.0).abs() < 1e-12);
+        assert_eq!(s.p99, 0.0);
+        let mut e = vec![false; 100];
+        let mut c = vec![false; 100];
+        e[55] = true;
+        c[56] = true;
+        assert_eq!(contour_f1(&e, &c, 10, 10, 1).2, 1.0);
+        assert_eq!(contour_f1(&e, &c, 10, 10, 0).2, 0.0);
+    }
+
+    #[test]
+    fn png_round_trip() {
+        let mut a = RgbaImage::new(3, 2);
+        a.set(2, 1, [1, 2, 3, 255]);
+        let path = std::env::temp_dir().join(format!("illum-png-{}.png", std::process::id()));
+        a.write_png(&path).unwrap();
+        assert_eq!(RgbaImage::read_png(&path).unwrap(), a);
+        let _ = std::fs::remove_file(path);
+    }
+}

@@ -1,0 +1,51 @@
+//! The contour detector of shaders-glsl/post.frag, in f64 on exact depth and normals.
+
+use crate::render::settings::{ContourDetector, ContourParams};
+use ash::vk;
+use glam::DVec3;
+
+#[derive(Clone, Copy, Debug, Default)]
+pub struct GBufferSample {
+    pub covered: bool,
+    /// 1 / z_view: linear in screen space across planes.
+    pub inverse_z: f64,
+    pub z: f64,
+    pub normal: DVec3,
+}
+
+/// Whether pixel (x, y) of viewport `rect` lies on a contour, sampling neighbours `width`
+/// pixels away (clamped to the viewport) along x and y.
+pub fn detect(samples: &[GBufferSample], stride: usize, rect: vk::Rect2D, x: usize, y: usize, p: &ContourParams) -> bool {
+    let c = samples[y * stride + x];
+    if !c.covered {
+        return false;
+    }
+    let w = p.width.clamp(1, 8) as i64;
+    let (lo_x, lo_y) = (rect.offset.x as i64, rect.offset.y as i64);
+    let (hi_x, hi_y) = (lo_x + rect.extent.width as i64 - 1, lo_y + rect.extent.height as i64 - 1);
+    let at = |dx: i64, dy: i64| {
+        let sx = (x as i64 + dx).clamp(lo_x, hi_x) as usize;
+        let sy = (y as i64 + dy).clamp(lo_y, hi_y) as usize;
+        samples[sy * stride + sx]
+    };
+    let cos_crease = p.crease_angle_deg.to_radians().cos();
+    for (dx, dy) in [(w, 0), (0, w)] {
+        let a = at(-dx, -dy);
+        let b = at(dx, dy);
+        if !a.covered || !b.covered {
+            return true;
+        }
+        let edge = match p.detector {
+            ContourDetector::DepthNormal => {
+                (a.inverse_z + b.inverse_z - 2.0 * c.inverse_z).abs() > p.depth_threshold * c.inverse_z
+                    || c.normal.dot(a.normal) < cos_crease
+                    || c.normal.dot(b.normal) < cos_crease
+            }
+            ContourDetector::AbsoluteDepth => (a.z - c.z).abs() > p.absolute_threshold || (b.z - c.z).abs() > p.absolute_threshold,
+        };
+        if edge {
+            return true;
+        }
+    }
+    false
+}

@@ -1,0 +1,99 @@
+//! Ken Perlin's Improved Noise (2002) in f64, exactly his reference implementation.
+
+/// Perlin's permutation (the first 256 entries; the table is doubled by indexing `& 255`).
+pub const PERMUTATION: [u8; 256] = [
+    151, 160, 137, 91, 90, 15, 131, 13, 201, 95, 96, 53, 194, 233, 7, 225, 140, 36, 103, 30, 69, 142, 8, 99, 37, 240, 21, 10, 23,
+    190, 6, 148, 247, 120, 234, 75, 0, 26, 197, 62, 94, 252, 219, 203, 117, 35, 11, 32, 57, 177, 33, 88, 237, 149, 56, 87, 174, 20,
+    125, 136, 171, 168, 68, 175, 74, 165, 71, 134, 139, 48, 27, 166, 77, 146, 158, 231, 83, 111, 229, 122, 60, 211, 133, 230, 220,
+    105, 92, 41, 55, 46, 245, 40, 244, 102, 143, 54, 65, 25, 63, 161, 1, 216, 80, 73, 209, 76, 132, 187, 208, 89, 18, 169, 200, 196,
+    135, 130, 116, 188, 159, 86, 164, 100, 109, 198, 173, 186, 3, 64, 52, 217, 226, 250, 124, 123, 5, 202, 38, 147, 118, 126, 255,
+    82, 85, 212, 207, 206, 59, 227, 47, 16, 58, 17, 182, 189, 28, 42, 223, 183, 170, 213, 119, 248, 152, 2, 44, 154, 163, 70, 221,
+    153, 101, 155, 167, 43, 172, 9, 129, 22, 39, 253, 19, 98, 108, 110, 79, 113, 224, 232, 178, 185, 112, 104, 218, 246, 97, 228,
+    251, 34, 242, 193, 238, 210, 144, 12, 191, 179, 162, 241, 81, 51, 145, 235, 249, 14, 239, 107, 49, 192, 214, 31, 181, 199,
+    106, 157, 184, 84, 204, 176, 115, 121, 50, 45, 127, 4, 150, 254, 138, 236, 205, 93, 222, 114, 67, 29, 24, 72, 243, 141, 128,
+    195, 78, 66, 215, 61, 156, 180,
+];
+
+fn p(i: i64) -> i64 {
+    PERMUTATION[(i & 255) as usize] as i64
+}
+
+fn fade(t: f64) -> f64 {
+    t * t * t * (t * (t * 6.0 - 15.0) + 10.0)
+}
+
+fn lerp(t: f64, a: f64, b: f64) -> f64 {
+    a + t * (b - a)
+}
+
+fn grad(hash: i64, x: f64, y: f64, z: f64) -> f64 {
+    let h = hash & 15;
+    let u = if h < 8 { x } else { y };
+    let v = if h < 4 { y } else if h == 12 || h == 14 { x } else { z };
+    (if h & 1 == 0 { u } else { -u }) + (if h & 2 == 0 { v } else { -v })
+}
+
+/// Improved noise at (x, y, z); 0 at every integer lattice point, period 256.
+pub fn perlin_noise(x: f64, y: f64, z: f64) -> f64 {
+    let (fx, fy, fz) = (x.floor(), y.floor(), z.floor());
+    let (xi, yi, zi) = ((fx as i64) & 255, (fy as i64) & 255, (fz as i64) & 255);
+    let (x, y, z) = (x - fx, y - fy, z - fz);
+    let (u, v, w) = (fade(x), fade(y), fade(z));
+    let a = p(xi) + yi;
+    let aa = p(a) + zi;
+    let ab = p(a + 1) + zi;
+    let b = p(xi + 1) + yi;
+    let ba = p(b) + zi;
+    let bb = p(b + 1) + zi;
+    lerp(
+        w,
+        lerp(v, lerp(u, grad(p(aa), x, y, z), grad(p(ba), x - 1.0, y, z)), lerp(u, grad(p(ab), x, y - 1.0, z), grad(p(bb), x - 1.0, y - 1.0, z))),
+        lerp(
+            v,
+            lerp(u, grad(p(aa + 1), x, y, z - 1.0), grad(p(ba + 1), x - 1.0, y, z - 1.0)),
+            lerp(u, grad(p(ab + 1), x, y - 1.0, z - 1.0), grad(p(bb + 1), x - 1.0, y - 1.0, z - 1.0)),
+        ),
+    )
+}
+
+/// Perlin (1985) turbulence: Σ |noise(2^i p)| / 2^i over `octaves` octaves.
+pub fn turbulence(x: f64, y: f64, z: f64, octaves: u32) -> f64 {
+    let (mut sum, mut amplitude, mut scale) = (0.0, 1.0, 1.0);
+    for _ in 0..octaves {
+        sum += perlin_noise(x * scale, y * scale, z * scale).abs() * amplitude;
+        scale *= 2.0;
+        amplitude *= 0.5;
+    }
+    sum
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn perlins_reference_value() {
+        assert_eq!(perlin_noise(3.14, 42.0, 7.0), 0.13691995878400012);
+    }
+
+    #[test]
+    fn lattice_points_are_zero_and_period_is_256() {
+        for (x, y, z) in [(0.0, 0.0, 0.0), (1.0, 2.0, 3.0), (-5.0, 17.0, 200.0)] {
+            assert_eq!(perlin_noise(x, y, z), 0.0);
+        }
+        for (x, y, z) in [(0.3, 0.7, 0.2), (-1.25, 3.5, 9.75), (10.1, -20.2, 30.3)] {
+            let a = perlin_noise(x, y, z);
+            let b = perlin_noise(x + 256.0, y - 256.0, z + 512.0);
+            assert!((a - b).abs() < 1e-12, "{a} {b}");
+            assert!(a.abs() <= 1.0);
+        }
+    }
+
+    #[test]
+    fn varies_in_z_too() {
+        // Perlin's reference point has integer z; make sure z matters.
+        let a = perlin_noise(0.5, 0.5, 0.25);
+        let b = perlin_noise(0.5, 0.5, 0.75);
+        assert!((a - b).abs() > 1e-3, "{a} {b}");
+    }
+}

@@ -1,0 +1,158 @@
+//! The exact CPU reference renderer: one ray per pixel centre through the same f64 camera
+//! matrices as the GPU, intersected with analytic spheres and planes, shaded in f64 with the
+//! same formulas, then contours by the same detector on the exact depth and normals.
+
+use super::contour::{detect, GBufferSample};
+use super::shading::{blinn_phong, gooch, to_srgb8};
+use super::wood::wood_color;
+use crate::image::RgbaImage;
+use crate::render::frame_data::view_setups;
+use crate::render::settings::{Model, RenderSettings};
+use crate::scene::graph::{cofactor, Scene, Shape};
+use ash::vk;
+use glam::{DMat3, DMat4, DVec3, DVec4};
+
+/// What the reference produced: the image and, per pixel, coverage and contour flags.
+pub struct ReferenceImage {
+    pub image: RgbaImage,
+    /// Index of the node hit (None: background).
+    pub node: Vec<Option<usize>>,
+    pub contour: Vec<bool>,
+    /// Linear colour before contours and sRGB quantization.
+    pub linear: Vec<DVec3>,
+}
+
+struct Hit {
+    t: f64,
+    node: usize,
+    object_pos: DVec3,
+    normal: DVec3,
+}
+
+fn intersect(scene: &Scene, origin: DVec3, dir: DVec3) -> Option<Hit> {
+    let mut best: Option<Hit> = None;
+    for (i, node) in scene.nodes.iter().enumerate() {
+        let Some(shape) = &node.shape else { continue };
+        if !node.visible {
+            continue;
+        }
+        let size = match *shape {
+            Shape::Sphere { radius, .. } => radius,
+            Shape::Plane { size } => size,
+            _ => continue, // cubes and meshes are not analytic here
+        };
+        let model = node.world() * DMat4::from_scale(DVec3::splat(size));
+        if model.determinant().abs() < 1e-300 {
+            continue;
+        }
+        let inv = model.inverse();
+        let o = inv.transform_point3(origin);
+        let d = inv.transform_vector3(dir);
+        let hit = match shape {
+            Shape::Sphere { .. } => {
+                let a = d.dot(d);
+                let b = o.dot(d);
+                let c = o.dot(o) - 1.0;
+                let disc = b * b - a * c;
+                if disc < 0.0 {
+                    None
+                } else {
+                    let sq = disc.sqrt();
+                    let t0 = (-b - sq) / a;
+                    let t1 = (-b + sq) / a;
+                    let t = if t0 > 1e-9 { t0 } else { t1 };
+                    (t > 1e-9).then(|| {
+                        let p = o + d * t;
+                        (t, p, p)
+                    })
+                }
+            }
+            _ => {
+                if d.y.abs() < 1e-300 {
+                    None
+                } else {
+                    let t = -o.y / d.y;
+                    let p = o + d * t;
+                    (t > 1e-9 && p.x.abs() <= 0.5 && p.z.abs() <= 0.5).then_some((t, p, DVec3::Y))
+                }
+            }
+        };
+        if let Some((t, p, n_obj)) = hit {
+            if best.as_ref().is_none_or(|b| t < b.t) {
+                let cof = cofactor(&model);
+                let sign = DMat3::from_mat4(model).determinant().signum();
+                let n = (cof * n_obj * sign).normalize_or_zero();
+                best = Some(Hit { t, node: i, object_pos: p, normal: n });
+            }
+        }
+    }
+    best
+}
+
+/// Renders `scene` (spheres and planes) with `settings` at `extent`. `update_world` must have run.
+pub fn render(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> ReferenceImage {
+    let (camera, _) = scene.camera.sanitized();
+    let (w, h) = (extent.width as usize, extent.height as usize);
+    let mut samples = vec![GBufferSample::default(); w * h];
+    let mut linear = vec![DVec3::ZERO; w * h];
+    let mut nodes = vec![None; w * h];
+    let views = view_setups(scene, settings, extent);
+    let view_of = |x: usize| views.iter().rposition(|v| x as i32 >= v.rect.offset.x).unwrap_or(0);
+    let view_matrix = camera.view();
+    for y in 0..h {
+        for x in 0..w {
+            let view = &views[view_of(x)];
+            let r = view.rect;
+            let ndc_x = ((x as f64 + 0.5) - r.offset.x as f64) / r.extent.width as f64 * 2.0 - 1.0;
+            let ndc_y = (y as f64 + 0.5) / r.extent.height as f64 * 2.0 - 1.0;
+            let inv = view.view_proj.inverse();
+            let p = inv * DVec4::new(ndc_x, ndc_y, 0.5, 1.0);
+            let target = p.truncate() / p.w;
+            let dir = (target - view.eye).normalize();
+            let i = y * w + x;
+            let background = DVec3::from(settings.background_top).lerp(DVec3::from(settings.background_bottom), (y as f64 + 0.5) / h as f64);
+            let Some(hit) = intersect(scene, view.eye, dir) else {
+                linear[i] = background;
+                continue;
+            };
+            let pos = view.eye + dir * hit.t;
+            let z_view = -(view_matrix.transform_point3(pos)).z;
+            if z_view < camera.near || z_view > camera.far {
+                linear[i] = background;
+                continue;
+            }
+            let node = &scene.nodes[hit.node];
+            let material = scene.material(node);
+            let v = -dir;
+            // Two-sided: a surface seen from behind is shaded as its visible side.
+            let n = if hit.normal.dot(v) < 0.0 { -hit.normal } else { hit.normal };
+            let kd = if material.wood && settings.texture { wood_color(hit.object_pos, &material) } else { DVec3::from(material.base_color) };
+            let lights = &scene.lights[..scene.lights.len().min(crate::scene::light::MAX_LIGHTS)];
+            let color = match view.model {
+                Model::BlinnPhong => blinn_phong(n, v, pos, kd, &material, lights, settings.energy_normalized),
+                Model::Gooch => match lights.first() {
+                    Some(key) => gooch(n, v, pos, kd, key, &settings.gooch),
+                    None => DVec3::ZERO,
+                },
+            };
+            linear[i] = color;
+            nodes[i] = Some(hit.node);
+            samples[i] = GBufferSample { covered: true, inverse_z: 1.0 / z_view, z: z_view, normal: n };
+        }
+    }
+    let mut contour = vec![false; w * h];
+    let mut image = RgbaImage::new(extent.width, extent.height);
+    for y in 0..h {
+        for x in 0..w {
+            let i = y * w + x;
+            let view = &views[view_of(x)];
+            let mut color = linear[i];
+            if view.contours && detect(&samples, w, view.rect, x, y, &settings.contour) {
+                contour[i] = true;
+                color = DVec3::from(settings.contour.color);
+            }
+            image.set(x as u32, y as u32, to_srgb8(color));
+        }
+    }
+    ReferenceImage { image, node: nodes, contour, linear }
+}

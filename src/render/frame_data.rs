@@ -1,0 +1,166 @@
+//! Scene + settings → the uniform data and draw list of one frame (CPU only; the renderer
+//! uploads it, the bench times it).
+
+use super::settings::RenderSettings;
+use super::uniforms::*;
+use crate::scene::graph::{cofactor, Scene, Shape, Tessellation};
+use crate::scene::lod;
+use ash::vk;
+use glam::{DMat4, DVec3};
+
+/// Which GPU mesh a draw uses. Generated shapes are unit-sized and scaled by the node matrix.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum MeshKey {
+    Sphere { slices: u32, stacks: u32 },
+    Plane,
+    Cube,
+    Loaded(usize),
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct Draw {
+    pub mesh: MeshKey,
+    pub node: NodeUniform,
+}
+
+/// One viewport: its pixel rectangle and exact (f64) matrices, shared with the reference.
+#[derive(Clone, Copy, Debug)]
+pub struct ViewSetup {
+    pub rect: vk::Rect2D,
+    pub view_proj: DMat4,
+    pub eye: DVec3,
+    pub model: super::settings::Model,
+    pub contours: bool,
+}
+
+pub struct FrameData {
+    pub frame: FrameUniform,
+    pub materials: Box<MaterialsUniform>,
+    pub draws: Vec<Draw>,
+    pub views: Vec<ViewSetup>,
+}
+
+fn v4(v: [f64; 3], w: f64) -> Vec4 {
+    [v[0] as f32, v[1] as f32, v[2] as f32, w as f32]
+}
+
+fn m4(m: &DMat4) -> Mat4 {
+    m.as_mat4().to_cols_array_2d()
+}
+
+/// Splits the target into one viewport per model, left to right.
+pub fn view_setups(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> Vec<ViewSetup> {
+    let (camera, _) = scene.camera.sanitized();
+    let models = settings.viewport_models();
+    let count = models.len() as u32;
+    let mut x = 0;
+    models
+        .iter()
+        .enumerate()
+        .map(|(i, &model)| {
+            let width = if i as u32 == count - 1 { extent.width - x } else { extent.width / count };
+            let rect = vk::Rect2D { offset: vk::Offset2D { x: x as i32, y: 0 }, extent: vk::Extent2D { width, height: extent.height } };
+            x += width;
+            let aspect = width.max(1) as f64 / extent.height.max(1) as f64;
+            let view_proj = camera.projection(aspect, settings.reversed_z) * camera.view();
+            ViewSetup { rect, view_proj, eye: camera.eye, model, contours: settings.contours_on(model) }
+        })
+        .collect()
+}
+
+/// The tessellation a sphere node gets in this frame.
+pub fn sphere_key(world: &DMat4, radius: f64, tessellation: Tessellation, settings: &RenderSettings, scene: &Scene, height_px: f64) -> MeshKey {
+    if let Some((slices, stacks)) = settings.sphere_override {
+        return MeshKey::Sphere { slices, stacks };
+    }
+    match tessellation {
+        Tessellation::Fixed { slices, stacks } => MeshKey::Sphere { slices, stacks },
+        Tessellation::Auto => {
+            let (camera, _) = scene.camera.sanitized();
+            let scale = world.x_axis.truncate().length().max(world.y_axis.truncate().length()).max(world.z_axis.truncate().length());
+            let center = world.w_axis.truncate();
+            let rho = lod::projected_radius_px(radius * scale, (center - camera.eye).length(), camera.fov_y_deg.to_radians(), height_px);
+            let (slices, stacks) = lod::sphere_tessellation(rho);
+            MeshKey::Sphere { slices, stacks }
+        }
+    }
+}
+
+/// Builds the frame's uniforms and draws. `scene.update_world()` must have run.
+pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> FrameData {
+    let (camera, _) = scene.camera.sanitized();
+    let views = view_setups(scene, settings, extent);
+    let mut frame = FrameUniform::default();
+    for (slot, v) in frame.views.iter_mut().zip(&views) {
+        slot.view_proj = m4(&v.view_proj);
+        slot.inv_view_proj = m4(&v.view_proj.inverse());
+        slot.eye = v4(v.eye.to_array(), 1.0);
+        slot.viewport = [v.rect.offset.x as f32, v.rect.offset.y as f32, v.rect.extent.width as f32, v.rect.extent.height as f32];
+        slot.depth = [camera.near as f32, camera.far as f32, if settings.reversed_z { 1.0 } else { 0.0 }, v.model.index() as f32];
+        slot.flags = [if v.contours { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0];
+    }
+    let lights = scene.lights.iter().take(MAX_LIGHTS);
+    for (slot, l) in frame.lights.iter_mut().zip(lights) {
+        let w = match l.kind {
+            crate::scene::light::LightKind::Directional => 0.0,
+            crate::scene::light::LightKind::Point => 1.0,
+        };
+        slot.position = v4(l.vector.to_array(), w);
+        slot.color = v4(l.radiance().to_array(), 1.0);
+    }
+    frame.ambient = v4([1.0, 1.0, 1.0], scene.lights.len().min(MAX_LIGHTS) as f64);
+    let g = &settings.gooch;
+    frame.gooch = [g.b as f32, g.y as f32, g.alpha as f32, g.beta as f32];
+    frame.highlight = v4(g.highlight_color, if g.highlight { 1.0 } else { 0.0 });
+    let c = &settings.contour;
+    frame.contour = [c.depth_threshold as f32, c.crease_angle_deg.to_radians().cos() as f32, c.width.clamp(1, 8) as f32, 0.0];
+    let absolute = matches!(c.detector, super::settings::ContourDetector::AbsoluteDepth);
+    frame.contour_color = v4(c.color, if absolute { 1.0 } else { 0.0 });
+    frame.background_top = v4(settings.background_top, 1.0);
+    frame.background_bottom = v4(settings.background_bottom, 1.0);
+    frame.extent = [extent.width as f32, extent.height as f32, 1.0 / extent.width as f32, 1.0 / extent.height as f32];
+    frame.options = [if settings.energy_normalized { 1.0 } else { 0.0 }, views.len() as f32, c.absolute_threshold as f32, 0.0];
+
+    let mut materials = Box::<MaterialsUniform>::default();
+    for (slot, m) in materials.materials.iter_mut().zip(&scene.materials) {
+        let mut u = MaterialUniform::from(m);
+        if !settings.texture {
+            u.coeffs[3] = 0.0;
+        }
+        *slot = u;
+    }
+
+    let mut draws = Vec::with_capacity(scene.nodes.len());
+    for node in &scene.nodes {
+        let Some(shape) = &node.shape else { continue };
+        if !node.visible {
+            continue;
+        }
+        let world = node.world();
+        let (key, local_scale) = match *shape {
+            Shape::Sphere { radius, tessellation } => {
+                (sphere_key(&world, radius, tessellation, settings, scene, extent.height as f64), radius)
+            }
+            Shape::Plane { size } => (MeshKey::Plane, size),
+            Shape::Cube { size } => (MeshKey::Cube, size),
+            Shape::Mesh(i) => (MeshKey::Loaded(i), 1.0),
+        };
+        let model = world * DMat4::from_scale(DVec3::splat(local_scale));
+        // Scaled by a positive factor so tiny or huge scales stay in f32 range.
+        let cof = cofactor(&model);
+        let biggest = cof.to_cols_array().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let cof = if biggest > 0.0 && biggest.is_finite() { cof * (1.0 / biggest) } else { cof };
+        let det = glam::DMat3::from_mat4(model).determinant();
+        let node_u = NodeUniform {
+            model: m4(&model),
+            normal_matrix: [
+                v4(cof.x_axis.to_array(), 0.0),
+                v4(cof.y_axis.to_array(), 0.0),
+                v4(cof.z_axis.to_array(), 0.0),
+            ],
+            info: [node.material.min(MAX_MATERIALS - 1) as u32, (det < 0.0) as u32, 0, 0],
+        };
+        draws.push(Draw { mesh: key, node: node_u });
+    }
+    FrameData { frame, materials, draws, views }
+}

@@ -1,0 +1,98 @@
+//! GPU meshes: vertex and index buffers in device-local memory, uploaded once through a
+//! staging buffer and cached by [`MeshKey`].
+
+use super::frame_data::MeshKey;
+use crate::gpu::command::CommandPool;
+use crate::gpu::{Buffer, BufferDesc, Device, GpuError, GpuResult};
+use crate::scene::mesh::{self, MeshData};
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+use std::collections::HashMap;
+use std::sync::Arc;
+
+pub struct GpuMesh {
+    pub vertices: Buffer,
+    pub indices: Buffer,
+    pub index_count: u32,
+}
+
+#[derive(Default)]
+pub struct MeshCache {
+    meshes: HashMap<MeshKey, GpuMesh>,
+    pub uploads: usize,
+}
+
+impl MeshCache {
+    pub fn get(&self, key: &MeshKey) -> Option<&GpuMesh> {
+        self.meshes.get(key)
+    }
+
+    pub fn len(&self) -> usize {
+        self.meshes.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.meshes.is_empty()
+    }
+
+    /// Makes sure `key` is resident, generating and uploading it when missing.
+    pub fn ensure(&mut self, device: &Arc<Device>, pool: &CommandPool, key: MeshKey, loaded: &[MeshData]) -> GpuResult<()> {
+        if self.meshes.contains_key(&key) {
+            return Ok(());
+        }
+        let data = match key {
+            MeshKey::Sphere { slices, stacks } => mesh::uv_sphere(1.0, slices, stacks),
+            MeshKey::Plane => mesh::plane(1.0),
+            MeshKey::Cube => mesh::cube(1.0),
+            MeshKey::Loaded(i) => loaded.get(i).cloned().ok_or_else(|| GpuError::Setup(format!("mesh {i} does not exist")))?,
+        };
+        let gpu = upload(device, pool, &data, &format!("{key:?}"))?;
+        self.meshes.insert(key, gpu);
+        self.uploads += 1;
+        Ok(())
+    }
+}
+
+/// Bytes of a plain-data slice.
+fn slice_bytes<T: Copy>(items: &[T]) -> &[u8] {
+    // SAFETY: f32/u32 arrays have no padding or invalid bit patterns.
+    unsafe { std::slice::from_raw_parts(items.as_ptr() as *const u8, std::mem::size_of_val(items)) }
+}
+
+pub fn upload(device: &Arc<Device>, pool: &CommandPool, data: &MeshData, name: &str) -> GpuResult<GpuMesh> {
+    let vbytes = slice_bytes(&data.vertices);
+    let ibytes = slice_bytes(&data.indices);
+    let mut staging = Buffer::new(device, &BufferDesc {
+        name: "mesh staging",
+        size: (vbytes.len() + ibytes.len()) as u64,
+        usage: vk::BufferUsageFlags::TRANSFER_SRC,
+        location: MemoryLocation::CpuToGpu,
+    })?;
+    staging.write(0, vbytes)?;
+    staging.write(vbytes.len(), ibytes)?;
+    let vertices = Buffer::new(device, &BufferDesc {
+        name: &format!("{name} vertices"),
+        size: vbytes.len() as u64,
+        usage: vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
+        location: MemoryLocation::GpuOnly,
+    })?;
+    let indices = Buffer::new(device, &BufferDesc {
+        name: &format!("{name} indices"),
+        size: ibytes.len() as u64,
+        usage: vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
+        location: MemoryLocation::GpuOnly,
+    })?;
+    pool.run_once(|cmd| {
+        // SAFETY: `cmd` is recording; the buffers are live and large enough.
+        unsafe {
+            device.raw.cmd_copy_buffer(cmd, staging.raw, vertices.raw, &[vk::BufferCopy { src_offset: 0, dst_offset: 0, size: vbytes.len() as u64 }]);
+            device.raw.cmd_copy_buffer(cmd, staging.raw, indices.raw, &[vk::BufferCopy { src_offset: vbytes.len() as u64, dst_offset: 0, size: ibytes.len() as u64 }]);
+            // Orders the copies before every later vertex and index fetch from these buffers.
+            let barrier = vk::MemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+                .dst_access_mask(vk::AccessFlags::VERTEX_ATTRIBUTE_READ | vk::AccessFlags::INDEX_READ);
+            device.raw.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TRANSFER, vk::PipelineStageFlags::VERTEX_INPUT, vk::DependencyFlags::empty(), &[barrier], &[], &[]);
+        }
+    })?;
+    Ok(GpuMesh { vertices, indices, index_count: data.indices.len() as u32 })
+}

@@ -1,0 +1,499 @@
+//! The renderer: owns both passes, their pipelines and descriptor sets, the per-frame
+//! uniform buffers, the G-buffer targets and the mesh cache, and records one frame:
+//! G-buffer pass (geometry subpass, shading subpass) → post-process pass → optional readback.
+
+use super::frame_data::{self, Draw, FrameData};
+use super::meshes::MeshCache;
+use super::renderpass::{self, Framebuffer, RenderPass};
+use super::settings::RenderSettings;
+use super::targets::Targets;
+use super::uniforms::{bytes_of, FrameUniform, MaterialsUniform, NodeUniform};
+use crate::gpu::descriptor::{self, DescriptorPool, DescriptorSetLayout};
+use crate::gpu::frame::{Frames, FRAMES_IN_FLIGHT};
+use crate::gpu::pipeline::{GraphicsPipelineDesc, Pipeline, PipelineCache, PipelineLayout, ShaderModule};
+use crate::gpu::query::{GpuTimes, TimestampPool};
+use crate::gpu::sampler::Sampler;
+use crate::gpu::{shaders, Buffer, BufferDesc, Device, GpuResult, Image};
+use crate::scene::graph::Scene;
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Creation parameters of a [`Renderer`].
+pub struct RendererDesc {
+    pub extent: vk::Extent2D,
+    /// Format of the image the post-process pass writes (swapchain or headless output).
+    pub output_format: vk::Format,
+    /// Whether that image is presented (swapchain) or copied to the host (headless).
+    pub present: bool,
+}
+
+/// What one frame cost, as measured.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FrameReport {
+    /// Building uniforms and the draw list from the scene.
+    pub cpu_build_ms: f64,
+    /// Uploading uniforms and recording the command buffer.
+    pub cpu_record_ms: f64,
+    pub draws: usize,
+    /// GPU times of the frame that last used this frame slot (available after its fence).
+    pub gpu: Option<GpuTimes>,
+}
+
+struct FrameResources {
+    frame_ubo: Buffer,
+    materials_ubo: Buffer,
+    nodes: Buffer,
+    node_capacity: usize,
+    globals_set: vk::DescriptorSet,
+    node_set: vk::DescriptorSet,
+}
+
+struct Layouts {
+    globals: DescriptorSetLayout,
+    node: DescriptorSetLayout,
+    inputs: DescriptorSetLayout,
+    post: DescriptorSetLayout,
+    geometry: PipelineLayout,
+    shade: PipelineLayout,
+    post_pipeline: PipelineLayout,
+}
+
+struct Pipelines {
+    geometry_reversed: Pipeline,
+    geometry_standard: Pipeline,
+    shade: Pipeline,
+    post: Pipeline,
+}
+
+pub struct Renderer {
+    // Field order is drop order: everything below holds an Arc<Device>.
+    pub frames: Frames,
+    resources: Vec<FrameResources>,
+    targets: Targets,
+    gbuffer_fb: Framebuffer,
+    input_set: vk::DescriptorSet,
+    post_set: vk::DescriptorSet,
+    pub meshes: MeshCache,
+    /// Perlin's permutation; constant, so one buffer serves every frame.
+    _noise: Buffer,
+    pipelines: Pipelines,
+    layouts: Layouts,
+    _cache: PipelineCache,
+    sampler: Sampler,
+    _descriptor_pool: DescriptorPool,
+    pub timestamps: Option<TimestampPool>,
+    pub gbuffer_pass: RenderPass,
+    pub post_pass: RenderPass,
+    node_stride: u64,
+    pub device: Arc<Device>,
+}
+
+const PUSH_BYTES: u32 = 16;
+
+impl Renderer {
+    pub fn new(device: &Arc<Device>, desc: &RendererDesc) -> GpuResult<Self> {
+        let gbuffer_pass = renderpass::gbuffer(device)?;
+        let post_pass = renderpass::post(device, desc.output_format, desc.present)?;
+        let layouts = create_layouts(device)?;
+        let cache = PipelineCache::new(device)?;
+        let pipelines = create_pipelines(device, cache.raw, &layouts, &gbuffer_pass, &post_pass)?;
+        let sampler = Sampler::nearest(device, "post-process nearest sampler")?;
+        let frames_n = FRAMES_IN_FLIGHT as u32;
+        let sizes = [
+            vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_BUFFER, descriptor_count: 3 * frames_n },
+            vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC, descriptor_count: frames_n },
+            vk::DescriptorPoolSize { ty: vk::DescriptorType::INPUT_ATTACHMENT, descriptor_count: 3 },
+            vk::DescriptorPoolSize { ty: vk::DescriptorType::COMBINED_IMAGE_SAMPLER, descriptor_count: 3 },
+        ];
+        let descriptor_pool = DescriptorPool::new(device, "renderer descriptors", 2 * frames_n + 2, &sizes)?;
+        let node_stride = device.uniform_stride(std::mem::size_of::<NodeUniform>() as u64);
+        let noise = noise_table(device)?;
+        let mut resources = Vec::new();
+        for i in 0..FRAMES_IN_FLIGHT {
+            resources.push(create_frame_resources(device, &descriptor_pool, &layouts, &noise, i, node_stride, 64)?);
+        }
+        let targets = Targets::new(device, desc.extent)?;
+        let gbuffer_fb = gbuffer_framebuffer(device, &gbuffer_pass, &targets)?;
+        let input_set = descriptor_pool.allocate(&layouts.inputs)?;
+        let post_set = descriptor_pool.allocate(&layouts.post)?;
+        write_target_sets(device, &targets, input_set, post_set, sampler.raw);
+        let frames = Frames::new(device)?;
+        let timestamps = TimestampPool::new(device, FRAMES_IN_FLIGHT as u32)?;
+        Ok(Self {
+            frames,
+            resources,
+            targets,
+            gbuffer_fb,
+            input_set,
+            post_set,
+            meshes: MeshCache::default(),
+            _noise: noise,
+            pipelines,
+            layouts,
+            _cache: cache,
+            sampler,
+            _descriptor_pool: descriptor_pool,
+            timestamps,
+            gbuffer_pass,
+            post_pass,
+            node_stride,
+            device: device.clone(),
+        })
+    }
+
+    pub fn extent(&self) -> vk::Extent2D {
+        self.targets.extent
+    }
+
+    pub fn attachment_bytes_per_pixel(&self) -> u64 {
+        self.targets.bytes_per_pixel()
+    }
+
+    /// Recreates the size-dependent targets; waits for every frame in flight first.
+    pub fn resize(&mut self, extent: vk::Extent2D) -> GpuResult<()> {
+        if extent == self.targets.extent || extent.width == 0 || extent.height == 0 {
+            return Ok(());
+        }
+        self.frames.wait_all()?;
+        self.targets = Targets::new(&self.device, extent)?;
+        self.gbuffer_fb = gbuffer_framebuffer(&self.device, &self.gbuffer_pass, &self.targets)?;
+        // No frame is pending (waited above), so updating these sets is allowed.
+        write_target_sets(&self.device, &self.targets, self.input_set, self.post_set, self.sampler.raw);
+        Ok(())
+    }
+
+    /// A framebuffer for the post-process pass around an output image view.
+    pub fn output_framebuffer(&self, view: vk::ImageView, extent: vk::Extent2D, name: &str) -> GpuResult<Framebuffer> {
+        Framebuffer::new(&self.device, &self.post_pass, &[view], extent, name)
+    }
+
+    /// Waits for the next frame slot's fence and begins its command buffer.
+    /// Returns the GPU times that slot measured last time.
+    pub fn begin_frame(&mut self) -> GpuResult<Option<GpuTimes>> {
+        let index = self.frames.begin()?;
+        let times = match (&self.timestamps, self.frames.current().submitted) {
+            (Some(ts), true) => Some(ts.read(index)?),
+            _ => None,
+        };
+        Ok(times)
+    }
+
+    /// Records the frame into the command buffer begun by [`begin_frame`](Self::begin_frame)
+    /// and submits it. `readback` copies the output image into a host buffer afterwards.
+    pub fn render(
+        &mut self,
+        scene: &mut Scene,
+        settings: &RenderSettings,
+        output: &Framebuffer,
+        readback: Option<(&Image, &Buffer)>,
+        wait: &[(vk::Semaphore, vk::PipelineStageFlags)],
+        signal: &[vk::Semaphore],
+    ) -> GpuResult<FrameReport> {
+        let t0 = Instant::now();
+        scene.update_world();
+        let data = frame_data::build(scene, settings, self.targets.extent);
+        let t1 = Instant::now();
+        for draw in &data.draws {
+            self.meshes.ensure(&self.device, &self.frames.pool, draw.mesh, &scene.meshes)?;
+        }
+        self.upload(&data)?;
+        self.record(&data, settings, output, readback);
+        let t2 = Instant::now();
+        self.frames.submit(wait, signal)?;
+        Ok(FrameReport {
+            cpu_build_ms: (t1 - t0).as_secs_f64() * 1e3,
+            cpu_record_ms: (t2 - t1).as_secs_f64() * 1e3,
+            draws: data.draws.len(),
+            gpu: None,
+        })
+    }
+
+    /// Writes the frame's uniforms into this frame slot's buffers (its fence has signalled).
+    fn upload(&mut self, data: &FrameData) -> GpuResult<()> {
+        let index = self.frames.current;
+        if data.draws.len() > self.resources[index].node_capacity {
+            let capacity = data.draws.len().next_power_of_two();
+            let fresh = create_node_buffer(&self.device, index, self.node_stride, capacity)?;
+            let res = &mut self.resources[index];
+            // The slot's fence signalled, so no pending command buffer uses the old buffer or set.
+            let old = std::mem::replace(&mut res.nodes, fresh);
+            self.frames.current_mut().deletions.defer(old);
+            res.node_capacity = capacity;
+            descriptor::write_buffer(&self.device, res.node_set, 0, vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC, res.nodes.raw, std::mem::size_of::<NodeUniform>() as u64);
+        }
+        let res = &mut self.resources[index];
+        res.frame_ubo.write(0, bytes_of(&data.frame))?;
+        res.materials_ubo.write(0, bytes_of(&*data.materials))?;
+        let stride = self.node_stride as usize;
+        let mapped = res.nodes.mapped_mut()?;
+        for (i, draw) in data.draws.iter().enumerate() {
+            let bytes = bytes_of(&draw.node);
+            mapped[i * stride..i * stride + bytes.len()].copy_from_slice(bytes);
+        }
+        Ok(())
+    }
+
+    fn record(&self, data: &FrameData, settings: &RenderSettings, output: &Framebuffer, readback: Option<(&Image, &Buffer)>) {
+        let d = &self.device.raw;
+        let index = self.frames.current;
+        let cmd = self.frames.current().cmd;
+        let res = &self.resources[index];
+        let extent = self.targets.extent;
+        let full = vk::Rect2D { offset: vk::Offset2D::default(), extent };
+        let geometry = if settings.reversed_z { &self.pipelines.geometry_reversed } else { &self.pipelines.geometry_standard };
+        let clear_depth = if settings.reversed_z { 0.0 } else { 1.0 };
+        let clears = [
+            vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
+            vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
+            vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: clear_depth, stencil: 0 } },
+        ];
+        // SAFETY: `cmd` is this slot's command buffer in the recording state (begin_frame);
+        // every handle bound below is owned by `self` and outlives the submission, because
+        // replacing any of them waits for or defers past this slot's fence.
+        unsafe {
+            if let Some(ts) = &self.timestamps {
+                ts.reset(cmd, index);
+                ts.stamp(cmd, index, 0, vk::PipelineStageFlags::TOP_OF_PIPE);
+            }
+            let begin = vk::RenderPassBeginInfo::default()
+                .render_pass(self.gbuffer_pass.raw)
+                .framebuffer(self.gbuffer_fb.raw)
+                .render_area(full)
+                .clear_values(&clears);
+            d.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
+
+            // Subpass 0: geometry into the G-buffer, once per viewport.
+            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, geometry.raw);
+            d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layouts.geometry.raw, 0, &[res.globals_set], &[]);
+            for (vi, view) in data.views.iter().enumerate() {
+                set_viewport(d, cmd, view.rect);
+                push_index(d, cmd, self.layouts.geometry.raw, vi as u32);
+                self.draw_nodes(cmd, res, &data.draws);
+            }
+
+            // Subpass 1: per-pixel shading from the input attachments, per viewport and model.
+            d.cmd_next_subpass(cmd, vk::SubpassContents::INLINE);
+            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.shade.raw);
+            d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layouts.shade.raw, 0, &[res.globals_set, self.input_set], &[]);
+            for (vi, view) in data.views.iter().enumerate() {
+                set_viewport(d, cmd, view.rect);
+                push_index(d, cmd, self.layouts.shade.raw, vi as u32);
+                d.cmd_draw(cmd, 3, 1, 0, 0);
+            }
+            d.cmd_end_render_pass(cmd);
+            if let Some(ts) = &self.timestamps {
+                ts.stamp(cmd, index, 1, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
+            }
+
+            // Post-process: contours from neighbouring depth/normal texels, sRGB output.
+            let begin = vk::RenderPassBeginInfo::default()
+                .render_pass(self.post_pass.raw)
+                .framebuffer(output.raw)
+                .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: output.extent });
+            d.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
+            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.post.raw);
+            d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layouts.post_pipeline.raw, 0, &[res.globals_set, self.post_set], &[]);
+            set_viewport(d, cmd, vk::Rect2D { offset: vk::Offset2D::default(), extent: output.extent });
+            d.cmd_draw(cmd, 3, 1, 0, 0);
+            d.cmd_end_render_pass(cmd);
+            if let Some(ts) = &self.timestamps {
+                ts.stamp(cmd, index, 2, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
+            }
+
+            if let Some((image, buffer)) = readback {
+                // The post pass left the image in TRANSFER_SRC_OPTIMAL, its writes ordered
+                // before this copy by the pass's outgoing dependency.
+                let region = vk::BufferImageCopy::default()
+                    .image_subresource(vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1))
+                    .image_extent(vk::Extent3D { width: image.extent.width, height: image.extent.height, depth: 1 });
+                d.cmd_copy_image_to_buffer(cmd, image.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, buffer.raw, &[region]);
+                // Orders the copy's writes before the host reads the buffer after the fence.
+                let barrier = vk::MemoryBarrier::default().src_access_mask(vk::AccessFlags::TRANSFER_WRITE).dst_access_mask(vk::AccessFlags::HOST_READ);
+                d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TRANSFER, vk::PipelineStageFlags::HOST, vk::DependencyFlags::empty(), &[barrier], &[], &[]);
+            }
+        }
+    }
+
+    /// Draws every node with its dynamic uniform offset.
+    ///
+    /// # Safety
+    /// `cmd` must be recording inside subpass 0 with the geometry pipeline bound.
+    unsafe fn draw_nodes(&self, cmd: vk::CommandBuffer, res: &FrameResources, draws: &[Draw]) {
+        let d = &self.device.raw;
+        let mut bound = None;
+        for (i, draw) in draws.iter().enumerate() {
+            let Some(mesh) = self.meshes.get(&draw.mesh) else { continue };
+            if mesh.index_count == 0 {
+                continue;
+            }
+            // SAFETY: guaranteed by the caller; offsets stay inside the node buffer.
+            unsafe {
+                if bound != Some(draw.mesh) {
+                    d.cmd_bind_vertex_buffers(cmd, 0, &[mesh.vertices.raw], &[0]);
+                    d.cmd_bind_index_buffer(cmd, mesh.indices.raw, 0, vk::IndexType::UINT32);
+                    bound = Some(draw.mesh);
+                }
+                let offset = (i as u64 * self.node_stride) as u32;
+                d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layouts.geometry.raw, 1, &[res.node_set], &[offset]);
+                d.cmd_draw_indexed(cmd, mesh.index_count, 1, 0, 0, 0);
+            }
+        }
+    }
+
+    /// Waits for the GPU to finish every frame in flight.
+    pub fn wait_idle(&mut self) -> GpuResult<()> {
+        self.frames.wait_all()
+    }
+}
+
+impl Drop for Renderer {
+    fn drop(&mut self) {
+        // Nothing may be freed while a frame still runs.
+        let _ = self.frames.wait_all();
+    }
+}
+
+fn set_viewport(d: &ash::Device, cmd: vk::CommandBuffer, rect: vk::Rect2D) {
+    let viewport = vk::Viewport {
+        x: rect.offset.x as f32,
+        y: rect.offset.y as f32,
+        width: rect.extent.width as f32,
+        height: rect.extent.height as f32,
+        min_depth: 0.0,
+        max_depth: 1.0,
+    };
+    // SAFETY: `cmd` is recording with a pipeline that declares dynamic viewport and scissor.
+    unsafe {
+        d.cmd_set_viewport(cmd, 0, &[viewport]);
+        d.cmd_set_scissor(cmd, 0, &[rect]);
+    }
+}
+
+fn push_index(d: &ash::Device, cmd: vk::CommandBuffer, layout: vk::PipelineLayout, index: u32) {
+    let bytes = [index, 0, 0, 0];
+    // SAFETY: the layout declares PUSH_BYTES of push constants for these stages.
+    unsafe {
+        d.cmd_push_constants(cmd, layout, vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT | vk::ShaderStageFlags::COMPUTE, 0, bytes_of(&bytes));
+    }
+}
+
+fn create_layouts(device: &Arc<Device>) -> GpuResult<Layouts> {
+    use vk::DescriptorType as T;
+    use vk::ShaderStageFlags as St;
+    let vf = St::VERTEX | St::FRAGMENT;
+    let globals = DescriptorSetLayout::new(device, "globals (frame, materials, noise)", &[(T::UNIFORM_BUFFER, vf), (T::UNIFORM_BUFFER, vf), (T::UNIFORM_BUFFER, vf)])?;
+    let node = DescriptorSetLayout::new(device, "per-node uniforms", &[(T::UNIFORM_BUFFER_DYNAMIC, vf)])?;
+    let inputs = DescriptorSetLayout::new(device, "G-buffer inputs", &[(T::INPUT_ATTACHMENT, St::FRAGMENT); 3])?;
+    let post = DescriptorSetLayout::new(device, "post-process samplers", &[(T::COMBINED_IMAGE_SAMPLER, St::FRAGMENT); 3])?;
+    let geometry = PipelineLayout::new(device, "geometry layout", &[globals.raw, node.raw], PUSH_BYTES)?;
+    let shade = PipelineLayout::new(device, "shading layout", &[globals.raw, inputs.raw], PUSH_BYTES)?;
+    let post_pipeline = PipelineLayout::new(device, "post layout", &[globals.raw, post.raw], PUSH_BYTES)?;
+    Ok(Layouts { globals, node, inputs, post, geometry, shade, post_pipeline })
+}
+
+fn create_pipelines(device: &Arc<Device>, cache: vk::PipelineCache, layouts: &Layouts, gbuffer: &RenderPass, post: &RenderPass) -> GpuResult<Pipelines> {
+    let gvert = ShaderModule::new(device, "gbuffer.vert", shaders::GBUFFER_VERT)?;
+    let gfrag = ShaderModule::new(device, "gbuffer.frag", shaders::GBUFFER_FRAG)?;
+    let fullscreen = ShaderModule::new(device, "fullscreen.vert", shaders::FULLSCREEN_VERT)?;
+    let shade = ShaderModule::new(device, "shade.frag", shaders::SHADE_FRAG)?;
+    let postf = ShaderModule::new(device, "post.frag", shaders::POST_FRAG)?;
+    let geometry = |name, compare| {
+        Pipeline::graphics(device, cache, &GraphicsPipelineDesc {
+            name,
+            vertex: &gvert,
+            fragment: &gfrag,
+            layout: layouts.geometry.raw,
+            render_pass: gbuffer.raw,
+            subpass: 0,
+            color_attachments: 2,
+            mesh_input: true,
+            depth_compare: Some(compare),
+            // Two-sided: planes are seen from both sides and mirrored nodes flip winding.
+            cull: vk::CullModeFlags::NONE,
+            polygon: vk::PolygonMode::FILL,
+        })
+    };
+    let fullscreen_pipeline = |name, fragment, layout, render_pass, subpass| {
+        Pipeline::graphics(device, cache, &GraphicsPipelineDesc {
+            name,
+            vertex: &fullscreen,
+            fragment,
+            layout,
+            render_pass,
+            subpass,
+            color_attachments: 1,
+            mesh_input: false,
+            depth_compare: None,
+            cull: vk::CullModeFlags::NONE,
+            polygon: vk::PolygonMode::FILL,
+        })
+    };
+    Ok(Pipelines {
+        geometry_reversed: geometry("geometry (reversed-Z)", vk::CompareOp::GREATER)?,
+        geometry_standard: geometry("geometry (standard Z)", vk::CompareOp::LESS)?,
+        shade: fullscreen_pipeline("shading", &shade, layouts.shade.raw, gbuffer.raw, 1)?,
+        post: fullscreen_pipeline("post-process", &postf, layouts.post_pipeline.raw, post.raw, 0)?,
+    })
+}
+
+fn create_node_buffer(device: &Arc<Device>, frame: usize, stride: u64, capacity: usize) -> GpuResult<Buffer> {
+    Buffer::new(device, &BufferDesc {
+        name: &format!("frame {frame} node uniforms"),
+        size: stride * capacity as u64,
+        usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
+        location: MemoryLocation::CpuToGpu,
+    })
+}
+
+/// Perlin's permutation as std140 `ivec4[64]` (shaders-glsl/include/noise.glsl).
+pub fn noise_table(device: &Arc<Device>) -> GpuResult<Buffer> {
+    let mut table = [[0i32; 4]; 64];
+    for (i, &p) in crate::reference::noise::PERMUTATION.iter().enumerate() {
+        table[i / 4][i % 4] = p as i32;
+    }
+    let mut buffer = Buffer::new(device, &BufferDesc {
+        name: "noise permutation",
+        size: std::mem::size_of_val(&table) as u64,
+        usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
+        location: MemoryLocation::CpuToGpu,
+    })?;
+    buffer.write(0, bytes_of(&table))?;
+    Ok(buffer)
+}
+
+fn create_frame_resources(device: &Arc<Device>, pool: &DescriptorPool, layouts: &Layouts, noise: &Buffer, frame: usize, stride: u64, capacity: usize) -> GpuResult<FrameResources> {
+    let ubo = |name: String, size: usize| {
+        Buffer::new(device, &BufferDesc { name: &name, size: size as u64, usage: vk::BufferUsageFlags::UNIFORM_BUFFER, location: MemoryLocation::CpuToGpu })
+    };
+    let frame_ubo = ubo(format!("frame {frame} uniforms"), std::mem::size_of::<FrameUniform>())?;
+    let materials_ubo = ubo(format!("frame {frame} materials"), std::mem::size_of::<MaterialsUniform>())?;
+    let nodes = create_node_buffer(device, frame, stride, capacity)?;
+    let globals_set = pool.allocate(&layouts.globals)?;
+    let node_set = pool.allocate(&layouts.node)?;
+    use vk::DescriptorType as T;
+    descriptor::write_buffer(device, globals_set, 0, T::UNIFORM_BUFFER, frame_ubo.raw, frame_ubo.size);
+    descriptor::write_buffer(device, globals_set, 1, T::UNIFORM_BUFFER, materials_ubo.raw, materials_ubo.size);
+    descriptor::write_buffer(device, globals_set, 2, T::UNIFORM_BUFFER, noise.raw, noise.size);
+    descriptor::write_buffer(device, node_set, 0, T::UNIFORM_BUFFER_DYNAMIC, nodes.raw, std::mem::size_of::<NodeUniform>() as u64);
+    Ok(FrameResources { frame_ubo, materials_ubo, nodes, node_capacity: capacity, globals_set, node_set })
+}
+
+fn gbuffer_framebuffer(device: &Arc<Device>, pass: &RenderPass, t: &Targets) -> GpuResult<Framebuffer> {
+    Framebuffer::new(device, pass, &[t.albedo.view, t.normal.view, t.depth.view, t.hdr.view], t.extent, "G-buffer framebuffer")
+}
+
+fn write_target_sets(device: &Device, t: &Targets, input_set: vk::DescriptorSet, post_set: vk::DescriptorSet, sampler: vk::Sampler) {
+    use vk::DescriptorType as T;
+    use vk::ImageLayout as L;
+    let inputs = [(t.albedo.view, L::SHADER_READ_ONLY_OPTIMAL), (t.normal.view, L::SHADER_READ_ONLY_OPTIMAL), (t.depth.view, L::DEPTH_STENCIL_READ_ONLY_OPTIMAL)];
+    for (i, (view, layout)) in inputs.into_iter().enumerate() {
+        descriptor::write_image(device, input_set, i as u32, T::INPUT_ATTACHMENT, view, layout, vk::Sampler::null());
+    }
+    let sampled = [(t.hdr.view, L::SHADER_READ_ONLY_OPTIMAL), (t.depth.view, L::DEPTH_STENCIL_READ_ONLY_OPTIMAL), (t.normal.view, L::SHADER_READ_ONLY_OPTIMAL)];
+    for (i, (view, layout)) in sampled.into_iter().enumerate() {
+        descriptor::write_image(device, post_set, i as u32, T::COMBINED_IMAGE_SAMPLER, view, layout, sampler);
+    }
+}
+

@@ -1,0 +1,197 @@
+//! The two render passes and their framebuffers. Every subpass dependency says what it orders.
+
+use super::targets::{ALBEDO_FORMAT, DEPTH_FORMAT, HDR_FORMAT, NORMAL_FORMAT};
+use crate::gpu::{Device, GpuResult, VkContext};
+use ash::vk;
+use std::sync::Arc;
+
+pub struct RenderPass {
+    pub raw: vk::RenderPass,
+    device: Arc<Device>,
+}
+
+impl Drop for RenderPass {
+    fn drop(&mut self) {
+        // SAFETY: dropped after the frames and pipelines using it.
+        unsafe { self.device.raw.destroy_render_pass(self.raw, None) };
+    }
+}
+
+/// Attachment indices of the G-buffer pass.
+pub const ALBEDO: u32 = 0;
+pub const NORMAL: u32 = 1;
+pub const DEPTH: u32 = 2;
+pub const HDR: u32 = 3;
+
+use vk::AccessFlags as A;
+use vk::ImageLayout as L;
+use vk::PipelineStageFlags as S;
+
+fn attachment(format: vk::Format, load: vk::AttachmentLoadOp, store: vk::AttachmentStoreOp, final_layout: L) -> vk::AttachmentDescription {
+    vk::AttachmentDescription::default()
+        .format(format)
+        .samples(vk::SampleCountFlags::TYPE_1)
+        .load_op(load)
+        .store_op(store)
+        .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
+        .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
+        .initial_layout(L::UNDEFINED)
+        .final_layout(final_layout)
+}
+
+/// The G-buffer pass: subpass 0 rasterizes geometry into base colour, normal and depth;
+/// subpass 1 shades each pixel from them (input attachments) into HDR colour.
+pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
+    use vk::AttachmentLoadOp as Load;
+    use vk::AttachmentStoreOp as Store;
+    let attachments = [
+        attachment(ALBEDO_FORMAT, Load::CLEAR, Store::DONT_CARE, L::SHADER_READ_ONLY_OPTIMAL),
+        attachment(NORMAL_FORMAT, Load::CLEAR, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL),
+        attachment(DEPTH_FORMAT, Load::CLEAR, Store::STORE, L::DEPTH_STENCIL_READ_ONLY_OPTIMAL),
+        // Every pixel is written by the shading subpass's full-screen triangle.
+        attachment(HDR_FORMAT, Load::DONT_CARE, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL),
+    ];
+    let geometry_colors = [
+        vk::AttachmentReference { attachment: ALBEDO, layout: L::COLOR_ATTACHMENT_OPTIMAL },
+        vk::AttachmentReference { attachment: NORMAL, layout: L::COLOR_ATTACHMENT_OPTIMAL },
+    ];
+    let geometry_depth = vk::AttachmentReference { attachment: DEPTH, layout: L::DEPTH_STENCIL_ATTACHMENT_OPTIMAL };
+    let shading_inputs = [
+        vk::AttachmentReference { attachment: ALBEDO, layout: L::SHADER_READ_ONLY_OPTIMAL },
+        vk::AttachmentReference { attachment: NORMAL, layout: L::SHADER_READ_ONLY_OPTIMAL },
+        vk::AttachmentReference { attachment: DEPTH, layout: L::DEPTH_STENCIL_READ_ONLY_OPTIMAL },
+    ];
+    let shading_colors = [vk::AttachmentReference { attachment: HDR, layout: L::COLOR_ATTACHMENT_OPTIMAL }];
+    let subpasses = [
+        vk::SubpassDescription::default()
+            .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
+            .color_attachments(&geometry_colors)
+            .depth_stencil_attachment(&geometry_depth),
+        vk::SubpassDescription::default()
+            .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
+            .input_attachments(&shading_inputs)
+            .color_attachments(&shading_colors),
+    ];
+    let dependencies = [
+        // Orders the previous frame's post-process reads of normal, depth and HDR (sampled in
+        // its fragment shader) before this frame's clears and writes of the same images
+        // (write-after-read), and covers the layout transitions from UNDEFINED.
+        vk::SubpassDependency::default()
+            .src_subpass(vk::SUBPASS_EXTERNAL)
+            .dst_subpass(0)
+            .src_stage_mask(S::FRAGMENT_SHADER)
+            .dst_stage_mask(S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS | S::COLOR_ATTACHMENT_OUTPUT)
+            .src_access_mask(A::empty())
+            .dst_access_mask(A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_READ),
+        // Orders the previous frame's post-process reads of HDR (fragment shader) and its
+        // shading writes before this frame's HDR layout transition and writes in subpass 1.
+        vk::SubpassDependency::default()
+            .src_subpass(vk::SUBPASS_EXTERNAL)
+            .dst_subpass(1)
+            .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT | S::FRAGMENT_SHADER)
+            .dst_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
+            .src_access_mask(A::COLOR_ATTACHMENT_WRITE)
+            .dst_access_mask(A::COLOR_ATTACHMENT_WRITE),
+        // Orders subpass 0's writes of base colour, normal and depth before subpass 1 reads
+        // them as input attachments at the same pixel (hence BY_REGION).
+        vk::SubpassDependency::default()
+            .src_subpass(0)
+            .dst_subpass(1)
+            .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT | S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS)
+            .dst_stage_mask(S::FRAGMENT_SHADER)
+            .src_access_mask(A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE)
+            .dst_access_mask(A::INPUT_ATTACHMENT_READ)
+            .dependency_flags(vk::DependencyFlags::BY_REGION),
+        // Orders the shading subpass's HDR writes, and the store operations of normal and
+        // depth (which happen at the end of subpass 1, their last use), before the
+        // post-process pass samples them at neighbouring pixels: not BY_REGION.
+        vk::SubpassDependency::default()
+            .src_subpass(1)
+            .dst_subpass(vk::SUBPASS_EXTERNAL)
+            .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT | S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS)
+            .dst_stage_mask(S::FRAGMENT_SHADER)
+            .src_access_mask(A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE)
+            .dst_access_mask(A::SHADER_READ),
+    ];
+    let info = vk::RenderPassCreateInfo::default()
+        .attachments(&attachments)
+        .subpasses(&subpasses)
+        .dependencies(&dependencies);
+    // SAFETY: the create info points at locals that outlive the call.
+    let raw = unsafe { device.raw.create_render_pass(&info, None) }.ctx("vkCreateRenderPass (G-buffer)")?;
+    device.set_name(raw, "G-buffer pass");
+    Ok(RenderPass { raw, device: device.clone() })
+}
+
+/// The post-process pass: one subpass writing the final sRGB image. `present` selects the
+/// swapchain's final layout; otherwise the image is left ready for a copy to the host.
+pub fn post(device: &Arc<Device>, format: vk::Format, present: bool) -> GpuResult<RenderPass> {
+    let final_layout = if present { L::PRESENT_SRC_KHR } else { L::TRANSFER_SRC_OPTIMAL };
+    let attachments = [attachment(format, vk::AttachmentLoadOp::DONT_CARE, vk::AttachmentStoreOp::STORE, final_layout)];
+    let colors = [vk::AttachmentReference { attachment: 0, layout: L::COLOR_ATTACHMENT_OPTIMAL }];
+    let subpasses = [vk::SubpassDescription::default()
+        .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
+        .color_attachments(&colors)];
+    let (after_stage, after_access) = if present {
+        // Presentation waits on a semaphore, which orders everything before it.
+        (S::COLOR_ATTACHMENT_OUTPUT, A::empty())
+    } else {
+        (S::TRANSFER, A::TRANSFER_READ)
+    };
+    let dependencies = [
+        // Orders the last use of the output image (the previous frame's copy to the host, or
+        // the acquire semaphore's wait at COLOR_ATTACHMENT_OUTPUT) before this pass's layout
+        // transition and colour writes.
+        vk::SubpassDependency::default()
+            .src_subpass(vk::SUBPASS_EXTERNAL)
+            .dst_subpass(0)
+            .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT | S::TRANSFER)
+            .dst_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
+            .src_access_mask(A::empty())
+            .dst_access_mask(A::COLOR_ATTACHMENT_WRITE),
+        // Orders the colour writes before the copy to the host (headless) or the present.
+        vk::SubpassDependency::default()
+            .src_subpass(0)
+            .dst_subpass(vk::SUBPASS_EXTERNAL)
+            .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
+            .dst_stage_mask(after_stage)
+            .src_access_mask(A::COLOR_ATTACHMENT_WRITE)
+            .dst_access_mask(after_access),
+    ];
+    let info = vk::RenderPassCreateInfo::default()
+        .attachments(&attachments)
+        .subpasses(&subpasses)
+        .dependencies(&dependencies);
+    // SAFETY: as above.
+    let raw = unsafe { device.raw.create_render_pass(&info, None) }.ctx("vkCreateRenderPass (post)")?;
+    device.set_name(raw, "post-process pass");
+    Ok(RenderPass { raw, device: device.clone() })
+}
+
+pub struct Framebuffer {
+    pub raw: vk::Framebuffer,
+    pub extent: vk::Extent2D,
+    device: Arc<Device>,
+}
+
+impl Framebuffer {
+    pub fn new(device: &Arc<Device>, pass: &RenderPass, views: &[vk::ImageView], extent: vk::Extent2D, name: &str) -> GpuResult<Self> {
+        let info = vk::FramebufferCreateInfo::default()
+            .render_pass(pass.raw)
+            .attachments(views)
+            .width(extent.width)
+            .height(extent.height)
+            .layers(1);
+        // SAFETY: the views are live and match the pass's attachments.
+        let raw = unsafe { device.raw.create_framebuffer(&info, None) }.ctx("vkCreateFramebuffer")?;
+        device.set_name(raw, name);
+        Ok(Self { raw, extent, device: device.clone() })
+    }
+}
+
+impl Drop for Framebuffer {
+    fn drop(&mut self) {
+        // SAFETY: dropped via the deletion queue or after waiting for the GPU.
+        unsafe { self.device.raw.destroy_framebuffer(self.raw, None) };
+    }
+}

@@ -1,0 +1,143 @@
+//! What the user chooses about a frame: illumination model, contours, texture, comparison,
+//! and the method variants the bench sweeps.
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Model {
+    BlinnPhong,
+    Gooch,
+}
+
+impl Model {
+    pub const ALL: [Model; 2] = [Model::BlinnPhong, Model::Gooch];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Model::BlinnPhong => "blinn-phong",
+            Model::Gooch => "gooch",
+        }
+    }
+
+    pub fn index(self) -> u32 {
+        match self {
+            Model::BlinnPhong => 0,
+            Model::Gooch => 1,
+        }
+    }
+
+    pub fn next(self) -> Model {
+        match self {
+            Model::BlinnPhong => Model::Gooch,
+            Model::Gooch => Model::BlinnPhong,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ContourDetector {
+    /// Relative second difference of 1/z plus normal angle (default).
+    DepthNormal,
+    /// Absolute jump in linear depth only: the weak baseline.
+    AbsoluteDepth,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContourParams {
+    /// |Δ²(1/z)| / (1/z) above this is a depth edge.
+    pub depth_threshold: f64,
+    /// Neighbouring normals further apart than this (degrees) are a crease.
+    pub crease_angle_deg: f64,
+    /// Line width in pixels (1..=8).
+    pub width: u32,
+    pub color: [f64; 3],
+    pub detector: ContourDetector,
+    /// World units of linear-depth jump for the absolute detector.
+    pub absolute_threshold: f64,
+}
+
+impl Default for ContourParams {
+    fn default() -> Self {
+        Self {
+            depth_threshold: 0.05,
+            crease_angle_deg: 40.0,
+            width: 1,
+            color: [0.0, 0.0, 0.0],
+            detector: ContourDetector::DepthNormal,
+            absolute_threshold: 0.1,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GoochParams {
+    pub b: f64,
+    pub y: f64,
+    pub alpha: f64,
+    pub beta: f64,
+    pub highlight: bool,
+    pub highlight_color: [f64; 3],
+}
+
+impl Default for GoochParams {
+    /// SIGGRAPH 99 course-note values.
+    fn default() -> Self {
+        Self { b: 0.4, y: 0.4, alpha: 0.2, beta: 0.6, highlight: true, highlight_color: [1.0, 1.0, 1.0] }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderSettings {
+    pub model: Model,
+    /// Contour lines; `None` means the model's default (on with Gooch, off with Blinn-Phong).
+    pub contours: Option<bool>,
+    /// Procedural wood on the materials that ask for it.
+    pub texture: bool,
+    /// Side by side: one viewport per illumination model.
+    pub compare: bool,
+    pub reversed_z: bool,
+    pub energy_normalized: bool,
+    pub contour: ContourParams,
+    pub gooch: GoochParams,
+    pub background_top: [f64; 3],
+    pub background_bottom: [f64; 3],
+    /// Fixed sphere tessellation (tests, bench); `None` chooses it from screen-space error.
+    pub sphere_override: Option<(u32, u32)>,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            model: Model::BlinnPhong,
+            contours: None,
+            texture: true,
+            compare: false,
+            reversed_z: true,
+            energy_normalized: false,
+            contour: ContourParams::default(),
+            gooch: GoochParams::default(),
+            background_top: [0.10, 0.11, 0.14],
+            background_bottom: [0.02, 0.02, 0.03],
+            sphere_override: None,
+        }
+    }
+}
+
+impl RenderSettings {
+    pub fn contours_on(&self, model: Model) -> bool {
+        self.contours.unwrap_or(model == Model::Gooch)
+    }
+
+    /// The models drawn, one per viewport, left to right.
+    pub fn viewport_models(&self) -> Vec<Model> {
+        if self.compare {
+            Model::ALL.to_vec()
+        } else {
+            vec![self.model]
+        }
+    }
+}

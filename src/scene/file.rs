@@ -1,0 +1,207 @@
+//! Scene files (JSON): nodes, meshes, materials, lights and camera, with defaults for what a
+//! scene omits. Unknown fields and invalid values are errors naming the file, line and field.
+
+use super::camera::Camera;
+use super::graph::{NodeId, Scene, Shape, Tessellation, Transform};
+use super::light::Light;
+use super::material::Material;
+use glam::{DQuat, DVec3};
+use serde::Deserialize;
+use std::path::Path;
+
+pub const SCENE_VERSION: u32 = 1;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    pub version: u32,
+    #[serde(default)]
+    pub camera: Camera,
+    #[serde(default = "default_lights")]
+    pub lights: Vec<Light>,
+    #[serde(default)]
+    pub materials: Vec<Material>,
+    #[serde(default)]
+    pub nodes: Vec<NodeFile>,
+}
+
+fn default_lights() -> Vec<Light> {
+    vec![Light::default()]
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub enum ShapeFile {
+    Sphere {
+        #[serde(default = "one")]
+        radius: f64,
+        /// `[slices, stacks]`; omitted: chosen from screen-space error.
+        #[serde(default)]
+        tessellation: Option<[u32; 2]>,
+    },
+    Plane {
+        #[serde(default = "one")]
+        size: f64,
+    },
+    Cube {
+        #[serde(default = "one")]
+        size: f64,
+    },
+    /// An OBJ file, relative to the scene file's folder.
+    Obj { path: String },
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NodeFile {
+    #[serde(default)]
+    pub name: String,
+    #[serde(default)]
+    pub translation: [f64; 3],
+    /// Euler angles in degrees, applied Y, then X, then Z.
+    #[serde(default)]
+    pub rotation_deg: [f64; 3],
+    #[serde(default = "unit_scale")]
+    pub scale: [f64; 3],
+    #[serde(default)]
+    pub shape: Option<ShapeFile>,
+    /// Material name; omitted: the first material (or the default one).
+    #[serde(default)]
+    pub material: Option<String>,
+    #[serde(default = "yes")]
+    pub visible: bool,
+    #[serde(default)]
+    pub children: Vec<NodeFile>,
+}
+
+fn unit_scale() -> [f64; 3] {
+    [1.0, 1.0, 1.0]
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// Loads a scene file from disk; OBJ paths resolve against its folder.
+pub fn load(path: &Path) -> Result<Scene, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let folder = path.parent().unwrap_or(Path::new("."));
+    parse(&text, &path.display().to_string(), Some(folder))
+}
+
+/// Parses scene JSON. `origin` names the file in errors; `folder` is where OBJ paths resolve
+/// (`None`: OBJ nodes are an error).
+pub fn parse(text: &str, origin: &str, folder: Option<&Path>) -> Result<Scene, String> {
+    let file: SceneFile = serde_json::from_str(text)
+        .map_err(|e| format!("{origin}:{}:{}: {}", e.line(), e.column(), strip_position(&e.to_string())))?;
+    if file.version != SCENE_VERSION {
+        return Err(format!("{origin}: unsupported scene version {} (this build reads version {SCENE_VERSION})", file.version));
+    }
+    let mut scene = Scene { camera: file.camera, lights: file.lights, materials: file.materials, ..Scene::default() };
+    if scene.materials.is_empty() {
+        scene.materials.push(Material::default());
+    }
+    if scene.materials.len() > crate::render::uniforms::MAX_MATERIALS {
+        return Err(format!("{origin}: {} materials, at most {} are supported", scene.materials.len(), crate::render::uniforms::MAX_MATERIALS));
+    }
+    for m in &scene.materials {
+        m.validate().map_err(|e| format!("{origin}: {e}"))?;
+    }
+    if scene.lights.len() > super::light::MAX_LIGHTS {
+        return Err(format!("{origin}: {} lights, at most {} are supported", scene.lights.len(), super::light::MAX_LIGHTS));
+    }
+    for (i, l) in scene.lights.iter().enumerate() {
+        if !l.vector.is_finite() || !l.intensity.is_finite() || l.color.iter().any(|c| !c.is_finite()) {
+            return Err(format!("{origin}: light {i} has a non-finite value"));
+        }
+    }
+    let c = &scene.camera;
+    if !(c.eye.is_finite() && c.target.is_finite() && c.up.is_finite() && c.fov_y_deg.is_finite() && c.near.is_finite() && c.far.is_finite()) {
+        return Err(format!("{origin}: camera has a non-finite value"));
+    }
+    for node in &file.nodes {
+        add_node(&mut scene, None, node, origin, folder)?;
+    }
+    scene.update_world();
+    Ok(scene)
+}
+
+/// serde_json appends " at line L column C"; we print the position first instead.
+fn strip_position(message: &str) -> String {
+    match message.rfind(" at line ") {
+        Some(i) => message[..i].to_string(),
+        None => message.to_string(),
+    }
+}
+
+fn add_node(scene: &mut Scene, parent: Option<NodeId>, node: &NodeFile, origin: &str, folder: Option<&Path>) -> Result<(), String> {
+    let name = if node.name.is_empty() { format!("node{}", scene.nodes.len()) } else { node.name.clone() };
+    let finite = node.translation.iter().chain(&node.rotation_deg).chain(&node.scale).all(|v| v.is_finite());
+    if !finite {
+        return Err(format!("{origin}: node {name:?}: translation, rotation_deg and scale must be finite"));
+    }
+    let [rx, ry, rz] = node.rotation_deg.map(f64::to_radians);
+    let local = Transform {
+        translation: DVec3::from(node.translation),
+        rotation: DQuat::from_euler(glam::EulerRot::YXZ, ry, rx, rz),
+        scale: DVec3::from(node.scale),
+    };
+    let material = match &node.material {
+        None => 0,
+        Some(m) => scene
+            .materials
+            .iter()
+            .position(|x| &x.name == m)
+            .ok_or_else(|| format!("{origin}: node {name:?}: unknown material {m:?}"))?,
+    };
+    let shape = match &node.shape {
+        None => None,
+        Some(ShapeFile::Sphere { radius, tessellation }) => {
+            positive(*radius, origin, &name, "radius")?;
+            let tessellation = match tessellation {
+                None => Tessellation::Auto,
+                Some([slices, stacks]) if (3..=1024).contains(slices) && (2..=1024).contains(stacks) => Tessellation::Fixed { slices: *slices, stacks: *stacks },
+                Some(t) => return Err(format!("{origin}: node {name:?}: tessellation {t:?} out of range (slices 3..=1024, stacks 2..=1024)")),
+            };
+            Some(Shape::Sphere { radius: *radius, tessellation })
+        }
+        Some(ShapeFile::Plane { size }) => {
+            positive(*size, origin, &name, "size")?;
+            Some(Shape::Plane { size: *size })
+        }
+        Some(ShapeFile::Cube { size }) => {
+            positive(*size, origin, &name, "size")?;
+            Some(Shape::Cube { size: *size })
+        }
+        Some(ShapeFile::Obj { path }) => {
+            let folder = folder.ok_or_else(|| format!("{origin}: node {name:?}: OBJ meshes need a scene file on disk"))?;
+            let mesh = super::obj::load(&folder.join(path), folder).map_err(|e| format!("{origin}: node {name:?}: {e}"))?;
+            scene.meshes.push(mesh);
+            Some(Shape::Mesh(scene.meshes.len() - 1))
+        }
+    };
+    if scene.nodes.len() >= MAX_NODES {
+        return Err(format!("{origin}: more than {MAX_NODES} nodes"));
+    }
+    let id = scene.add(parent, &name, local, shape, material);
+    scene.nodes[id].visible = node.visible;
+    for child in &node.children {
+        add_node(scene, Some(id), child, origin, folder)?;
+    }
+    Ok(())
+}
+
+/// Nodes a scene may hold (the node uniform buffer grows to fit; this bounds hostile files).
+pub const MAX_NODES: usize = 100_000;
+
+fn positive(v: f64, origin: &str, name: &str, field: &str) -> Result<(), String> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("{origin}: node {name:?}: {field} must be a positive number, got {v}"))
+    }
+}

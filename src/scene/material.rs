@@ -1,0 +1,82 @@
+//! Surface materials: Blinn-Phong coefficients and the procedural wood parameters.
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Material {
+    pub name: String,
+    /// Linear RGB diffuse colour k_d (used when the wood texture is off).
+    pub base_color: [f64; 3],
+    pub ambient: f64,
+    pub specular: f64,
+    pub shininess: f64,
+    /// Whether this material is textured with procedural wood.
+    pub wood: bool,
+    pub wood_light: [f64; 3],
+    pub wood_dark: [f64; 3],
+    /// Noise frequency per object-space unit.
+    pub wood_frequency: f64,
+    /// Rings per unit of (noise-space) radius.
+    pub ring_scale: f64,
+    /// How far turbulence pushes the ring radius, in rings.
+    pub wobble: f64,
+    /// Turbulence octaves (1..=8).
+    pub octaves: u32,
+    /// Fraction of each ring taken by the sine-smoothed falling edge of the saw wave.
+    pub ring_fall: f64,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Self {
+            name: "default".into(),
+            base_color: [0.6, 0.6, 0.6],
+            ambient: 0.15,
+            specular: 0.5,
+            shininess: 48.0,
+            wood: false,
+            wood_light: [0.80, 0.55, 0.30],
+            wood_dark: [0.40, 0.20, 0.07],
+            wood_frequency: 2.0,
+            ring_scale: 4.0,
+            wobble: 0.6,
+            octaves: 4,
+            ring_fall: 0.25,
+        }
+    }
+}
+
+impl Material {
+    /// Checks every value is finite and in range; the message names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        let finite = |name: &str, v: f64| if v.is_finite() { Ok(()) } else { Err(format!("material {:?}: {name} is not finite", self.name)) };
+        for (name, c) in [("base_color", self.base_color), ("wood_light", self.wood_light), ("wood_dark", self.wood_dark)] {
+            for v in c {
+                finite(name, v)?;
+            }
+        }
+        for (name, v) in [("ambient", self.ambient), ("specular", self.specular), ("shininess", self.shininess),
+            ("wood_frequency", self.wood_frequency), ("ring_scale", self.ring_scale), ("wobble", self.wobble), ("ring_fall", self.ring_fall)] {
+            finite(name, v)?;
+        }
+        if !(1..=8).contains(&self.octaves) {
+            return Err(format!("material {:?}: octaves must be 1..=8, got {}", self.name, self.octaves));
+        }
+        if !(self.ring_fall > 0.0 && self.ring_fall < 1.0) {
+            return Err(format!("material {:?}: ring_fall must be in (0, 1), got {}", self.name, self.ring_fall));
+        }
+        if self.shininess < 0.0 {
+            return Err(format!("material {:?}: shininess must be >= 0, got {}", self.name, self.shininess));
+        }
+        Ok(())
+    }
+
+    pub fn plain(name: &str, rgb: [f64; 3]) -> Self {
+        Self { name: name.into(), base_color: rgb, ..Self::default() }
+    }
+
+    pub fn wooden(name: &str) -> Self {
+        Self { name: name.into(), wood: true, specular: 0.3, shininess: 24.0, ..Self::default() }
+    }
+}
