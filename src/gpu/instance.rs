@@ -5,6 +5,7 @@ use super::debug::{messenger_info, ValidationCanary};
 use super::error::{GpuError, GpuResult, VkContext};
 use ash::vk;
 use std::ffi::{c_char, CStr};
+use std::sync::Arc;
 
 pub const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 
@@ -21,8 +22,9 @@ pub struct Instance {
     pub entry: ash::Entry,
     pub raw: ash::Instance,
     debug_utils: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
-    /// Boxed so the pointer handed to the callback stays put; freed after the instance.
-    canary: Box<ValidationCanary>,
+    /// Shared so the pointer handed to the callback stays put, and so a test can read the
+    /// count after the instance (and its leak reports) are gone.
+    canary: Arc<ValidationCanary>,
     pub validation: bool,
 }
 
@@ -30,7 +32,7 @@ impl Instance {
     pub fn new(desc: &InstanceDesc) -> GpuResult<Self> {
         // SAFETY: loading libvulkan runs its initialisers; we trust the system loader.
         let entry = unsafe { ash::Entry::load() }.map_err(|e| GpuError::Loader(e.to_string()))?;
-        let canary = Box::new(ValidationCanary::default());
+        let canary = Arc::new(ValidationCanary::default());
 
         let mut layers: Vec<*const c_char> = Vec::new();
         let mut extensions: Vec<*const c_char> = desc.extensions.iter().map(|e| e.as_ptr()).collect();
@@ -89,8 +91,8 @@ impl Instance {
     }
 
     /// The validation messages counted so far (0 on a clean run, always 0 without validation).
-    pub fn canary(&self) -> &ValidationCanary {
-        &self.canary
+    pub fn canary(&self) -> Arc<ValidationCanary> {
+        self.canary.clone()
     }
 }
 
@@ -104,7 +106,7 @@ fn layer_available(entry: &ash::Entry, name: &CStr) -> GpuResult<bool> {
 impl Drop for Instance {
     fn drop(&mut self) {
         // SAFETY: every object created from this instance (devices, surfaces) holds an Arc
-        // to it and is dropped first; the canary box is freed after this function returns.
+        // to it and is dropped first; our Arc of the canary is released after this returns.
         unsafe {
             if let Some((loader, messenger)) = self.debug_utils.take() {
                 loader.destroy_debug_utils_messenger(messenger, None);

@@ -92,8 +92,8 @@ mod tests {
     #[test]
     fn varies_in_z_too() {
         // Perlin's reference point has integer z; make sure z matters.
-        let a = perlin_noise(0.5, 0.5, 0.25);
-        let b = perlin_noise(0.5, 0.5, 0.75);
+        let a = perlin_noise(0.3, 0.6, 0.2);
+        let b = perlin_noise(0.3, 0.6, 0.7);
         assert!((a - b).abs() > 1e-3, "{a} {b}");
     }
 }

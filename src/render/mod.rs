@@ -3,6 +3,7 @@
 pub mod frame_data;
 pub mod headless;
 pub mod meshes;
+pub mod noise_probe;
 pub mod renderer;
 pub mod renderpass;
 pub mod settings;

@@ -19,7 +19,7 @@ pub fn demo() -> Result<Scene, String> {
 /// a point light. Spheres and planes only, so the reference renders it exactly.
 pub fn analytic() -> Scene {
     let mut s = Scene {
-        camera: Camera { eye: DVec3::new(0.3, 1.6, 4.2), target: DVec3::new(0.0, 0.4, 0.0), fov_y_deg: 45.0, near: 0.1, far: 50.0, ..Camera::default() },
+        camera: Camera { eye: DVec3::new(0.25, 1.35, 3.1), target: DVec3::new(0.0, 0.5, 0.0), fov_y_deg: 45.0, near: 0.1, far: 50.0, ..Camera::default() },
         lights: vec![
             Light { kind: LightKind::Directional, vector: DVec3::new(0.5, 1.0, 0.6), color: [1.0, 1.0, 1.0], intensity: 0.85 },
             Light { kind: LightKind::Point, vector: DVec3::new(-2.0, 2.5, 2.0), color: [0.6, 0.7, 1.0], intensity: 0.35 },
