@@ -147,6 +147,9 @@ pub struct ViewArgs {
     /// Quit after this many frames (tests and timing); 0 runs until closed.
     #[arg(long, default_value_t = 0)]
     pub frames: u64,
+    /// A JSON list of scripted steps (keys, resizes, minimize/restore, orbit) for automated runs.
+    #[arg(long)]
+    pub script: Option<PathBuf>,
     #[command(flatten)]
     pub settings: ViewSettingsArgs,
     #[command(flatten)]
@@ -183,6 +186,7 @@ impl ViewArgs {
             state: None,
             size: Size { width: 1280, height: 720 },
             frames: 0,
+            script: None,
             settings: ViewSettingsArgs { model: None, texture: None, contours: None, compare: false },
             gpu: DeviceArgs { device: None, validation: false },
         }

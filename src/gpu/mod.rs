@@ -14,6 +14,7 @@ pub mod pipeline;
 pub mod query;
 pub mod sampler;
 pub mod shaders;
+pub mod swapchain;
 
 
 pub use buffer::{Buffer, BufferDesc};

@@ -1,7 +1,7 @@
 //! Headless rendering: an offscreen sRGB output image, its framebuffer and a host-visible
 //! readback buffer; renders N frames and reads the last one back.
 
-use super::renderer::{FrameReport, Renderer, RendererDesc};
+use super::renderer::{FrameReport, Readback, Renderer, RendererDesc};
 use super::renderpass::Framebuffer;
 use super::settings::RenderSettings;
 use super::targets::OUTPUT_FORMAT;
@@ -71,7 +71,12 @@ impl Headless {
                 reports[prev].gpu = gpu;
             }
             let last = i == frames - 1;
-            let readback = last.then_some((&self.offscreen.image, &self.offscreen.readback));
+            let readback = last.then_some(Readback {
+                image: self.offscreen.image.raw,
+                extent: self.offscreen.image.extent,
+                layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                buffer: &self.offscreen.readback,
+            });
             let report = self.renderer.render(scene, settings, &self.offscreen.framebuffer, readback, &[], &[])?;
             reports.push(report);
             slots.push(slot);

@@ -13,7 +13,7 @@ use crate::gpu::frame::{Frames, FRAMES_IN_FLIGHT};
 use crate::gpu::pipeline::{GraphicsPipelineDesc, Pipeline, PipelineCache, PipelineLayout, ShaderModule};
 use crate::gpu::query::{GpuTimes, TimestampPool};
 use crate::gpu::sampler::Sampler;
-use crate::gpu::{shaders, Buffer, BufferDesc, Device, GpuResult, Image};
+use crate::gpu::{shaders, Buffer, BufferDesc, Device, GpuResult};
 use crate::scene::graph::Scene;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
@@ -27,6 +27,16 @@ pub struct RendererDesc {
     pub output_format: vk::Format,
     /// Whether that image is presented (swapchain) or copied to the host (headless).
     pub present: bool,
+}
+
+/// Copies the output image to a host-visible buffer after the post-process pass.
+pub struct Readback<'a> {
+    pub image: vk::Image,
+    pub extent: vk::Extent2D,
+    /// The layout the post-process pass leaves the image in (TRANSFER_SRC_OPTIMAL headless,
+    /// PRESENT_SRC_KHR for a swapchain image, which is moved to TRANSFER_SRC and back).
+    pub layout: vk::ImageLayout,
+    pub buffer: &'a Buffer,
 }
 
 /// What one frame cost, as measured.
@@ -187,7 +197,7 @@ impl Renderer {
         scene: &mut Scene,
         settings: &RenderSettings,
         output: &Framebuffer,
-        readback: Option<(&Image, &Buffer)>,
+        readback: Option<Readback<'_>>,
         wait: &[(vk::Semaphore, vk::PipelineStageFlags)],
         signal: &[vk::Semaphore],
     ) -> GpuResult<FrameReport> {
@@ -235,7 +245,7 @@ impl Renderer {
         Ok(())
     }
 
-    fn record(&self, data: &FrameData, settings: &RenderSettings, output: &Framebuffer, readback: Option<(&Image, &Buffer)>) {
+    fn record(&self, data: &FrameData, settings: &RenderSettings, output: &Framebuffer, readback: Option<Readback<'_>>) {
         let d = &self.device.raw;
         let index = self.frames.current;
         let cmd = self.frames.current().cmd;
@@ -302,16 +312,8 @@ impl Renderer {
                 ts.stamp(cmd, index, 2, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
             }
 
-            if let Some((image, buffer)) = readback {
-                // The post pass left the image in TRANSFER_SRC_OPTIMAL, its writes ordered
-                // before this copy by the pass's outgoing dependency.
-                let region = vk::BufferImageCopy::default()
-                    .image_subresource(vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1))
-                    .image_extent(vk::Extent3D { width: image.extent.width, height: image.extent.height, depth: 1 });
-                d.cmd_copy_image_to_buffer(cmd, image.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, buffer.raw, &[region]);
-                // Orders the copy's writes before the host reads the buffer after the fence.
-                let barrier = vk::MemoryBarrier::default().src_access_mask(vk::AccessFlags::TRANSFER_WRITE).dst_access_mask(vk::AccessFlags::HOST_READ);
-                d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TRANSFER, vk::PipelineStageFlags::HOST, vk::DependencyFlags::empty(), &[barrier], &[], &[]);
+            if let Some(rb) = readback {
+                record_readback(d, cmd, &rb);
             }
         }
     }
@@ -352,6 +354,47 @@ impl Drop for Renderer {
     fn drop(&mut self) {
         // Nothing may be freed while a frame still runs.
         let _ = self.frames.wait_all();
+    }
+}
+
+/// Copies the output image into the readback buffer.
+fn record_readback(d: &ash::Device, cmd: vk::CommandBuffer, rb: &Readback<'_>) {
+    let range = crate::gpu::image::color_range(vk::ImageAspectFlags::COLOR);
+    let to_transfer = vk::ImageMemoryBarrier::default()
+        .old_layout(rb.layout)
+        .new_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)
+        .src_access_mask(vk::AccessFlags::empty())
+        .dst_access_mask(vk::AccessFlags::TRANSFER_READ)
+        .image(rb.image)
+        .subresource_range(range);
+    let back = vk::ImageMemoryBarrier::default()
+        .old_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)
+        .new_layout(rb.layout)
+        .src_access_mask(vk::AccessFlags::empty())
+        .dst_access_mask(vk::AccessFlags::empty())
+        .image(rb.image)
+        .subresource_range(range);
+    let moved = rb.layout != vk::ImageLayout::TRANSFER_SRC_OPTIMAL;
+    let region = vk::BufferImageCopy::default()
+        .image_subresource(vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1))
+        .image_extent(vk::Extent3D { width: rb.extent.width, height: rb.extent.height, depth: 1 });
+    // SAFETY: `cmd` is recording outside a render pass; image and buffer outlive the frame.
+    unsafe {
+        if moved {
+            // Orders the post pass's colour writes (made available by its outgoing
+            // dependency) before the layout change to TRANSFER_SRC and the copy.
+            d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT, vk::PipelineStageFlags::TRANSFER, vk::DependencyFlags::empty(), &[], &[], &[to_transfer]);
+        }
+        // Headless: the post pass left the image in TRANSFER_SRC_OPTIMAL, its writes ordered
+        // before this copy by the pass's outgoing dependency.
+        d.cmd_copy_image_to_buffer(cmd, rb.image, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, rb.buffer.raw, &[region]);
+        if moved {
+            // Orders the copy's read before the transition back for presentation.
+            d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TRANSFER, vk::PipelineStageFlags::BOTTOM_OF_PIPE, vk::DependencyFlags::empty(), &[], &[], &[back]);
+        }
+        // Orders the copy's writes before the host reads the buffer after the fence.
+        let barrier = vk::MemoryBarrier::default().src_access_mask(vk::AccessFlags::TRANSFER_WRITE).dst_access_mask(vk::AccessFlags::HOST_READ);
+        d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TRANSFER, vk::PipelineStageFlags::HOST, vk::DependencyFlags::empty(), &[barrier], &[], &[]);
     }
 }
 

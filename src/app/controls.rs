@@ -1,0 +1,132 @@
+//! What the viewer's input does to its state, free of windows and GPUs (tested directly).
+
+use super::input::Action;
+use super::rig::CameraRig;
+use super::state::ViewState;
+use crate::render::settings::{Model, RenderSettings};
+
+/// Side effects an action asks the viewer for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Effect {
+    None,
+    Screenshot,
+    Save,
+    PrintKeys,
+    Quit,
+}
+
+pub struct Controls {
+    pub rig: CameraRig,
+    pub home: CameraRig,
+    pub view: ViewState,
+    /// Held movement keys: (forward, right, up) per key.
+    pub held: Vec<(i8, i8, i8)>,
+}
+
+impl Controls {
+    pub fn new(rig: CameraRig, home: CameraRig, view: ViewState) -> Self {
+        Self { rig, home, view, held: Vec::new() }
+    }
+
+    pub fn press(&mut self, action: Action) -> Effect {
+        match action {
+            Action::NextModel => {
+                self.view.model = self.view.model.next();
+                // Each model brings its default contours (on with Gooch); C overrides.
+                self.view.contours = self.view.model == Model::Gooch;
+            }
+            Action::ToggleContours => self.view.contours = !self.view.contours,
+            Action::ToggleTexture => self.view.texture = !self.view.texture,
+            Action::ToggleCompare => self.view.compare = !self.view.compare,
+            Action::ResetCamera => self.rig = self.home,
+            Action::Screenshot => return Effect::Screenshot,
+            Action::SaveState => return Effect::Save,
+            Action::PrintKeys => return Effect::PrintKeys,
+            Action::Quit => return Effect::Quit,
+            Action::Move(f, r, u) => {
+                if !self.held.contains(&(f, r, u)) {
+                    self.held.push((f, r, u));
+                }
+            }
+        }
+        Effect::None
+    }
+
+    pub fn release(&mut self, action: Action) {
+        if let Action::Move(f, r, u) = action {
+            self.held.retain(|m| *m != (f, r, u));
+        }
+    }
+
+    /// Applies held movement for `dt` seconds (speed scales with the orbit distance).
+    pub fn tick(&mut self, dt: f64) {
+        let (mut f, mut r, mut u) = (0.0, 0.0, 0.0);
+        for (a, b, c) in &self.held {
+            f += *a as f64;
+            r += *b as f64;
+            u += *c as f64;
+        }
+        if f != 0.0 || r != 0.0 || u != 0.0 {
+            let speed = self.rig.distance().max(0.5) * dt.clamp(0.0, 0.1);
+            self.rig.fly(f * speed, r * speed, u * speed);
+        }
+    }
+
+    pub fn settings(&self, base: &RenderSettings) -> RenderSettings {
+        RenderSettings {
+            model: self.view.model,
+            contours: Some(self.view.contours),
+            texture: self.view.texture,
+            compare: self.view.compare,
+            ..base.clone()
+        }
+    }
+
+    /// "illum — Gooch | contours on | wood on | 12.3 ms"
+    pub fn title(&self, frame_ms: f64, gpu_ms: Option<f64>) -> String {
+        let models = if self.view.compare { "Blinn-Phong | Gooch (side by side)".to_string() } else { label(self.view.model).to_string() };
+        let gpu = gpu_ms.map(|g| format!(", GPU {g:.1} ms")).unwrap_or_default();
+        format!(
+            "illum — {models} | contours {} | wood {} | {frame_ms:.1} ms{gpu}",
+            if self.view.contours { "on" } else { "off" },
+            if self.view.texture { "on" } else { "off" }
+        )
+    }
+}
+
+pub fn label(model: Model) -> &'static str {
+    match model {
+        Model::BlinnPhong => "Blinn-Phong",
+        Model::Gooch => "Gooch",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::camera::Camera;
+
+    #[test]
+    fn keys_change_the_view_state() {
+        let rig = CameraRig::from_camera(&Camera::default());
+        let mut c = Controls::new(rig, rig, ViewState::default());
+        assert_eq!(c.press(Action::NextModel), Effect::None);
+        assert_eq!(c.view.model, Model::Gooch);
+        assert!(c.view.contours);
+        c.press(Action::ToggleContours);
+        assert!(!c.view.contours);
+        c.press(Action::ToggleTexture);
+        assert!(!c.view.texture);
+        c.press(Action::ToggleCompare);
+        assert!(c.view.compare);
+        assert!(c.title(10.0, None).contains("side by side"));
+        c.press(Action::Move(1, 0, 0));
+        c.tick(0.05);
+        assert_ne!(c.rig.eye, rig.eye);
+        c.release(Action::Move(1, 0, 0));
+        c.press(Action::ResetCamera);
+        assert_eq!(c.rig, rig);
+        assert_eq!(c.press(Action::Quit), Effect::Quit);
+        assert_eq!(c.press(Action::Screenshot), Effect::Screenshot);
+    }
+}

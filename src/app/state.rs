@@ -1,0 +1,119 @@
+//! The viewer's persisted state: camera and view settings as versioned JSON in the user's
+//! config folder. Written atomically (temp file in the same folder, fsync, rename), never
+//! with non-finite values; a corrupt or invalid file is kept aside and reported, never
+//! silently overwritten; a missing file is the first run.
+
+use super::rig::CameraRig;
+use crate::render::settings::Model;
+use serde::{Deserialize, Serialize};
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+pub const STATE_VERSION: u32 = 1;
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViewState {
+    pub model: Model,
+    pub contours: bool,
+    pub texture: bool,
+    pub compare: bool,
+}
+
+impl Default for ViewState {
+    fn default() -> Self {
+        Self { model: Model::BlinnPhong, contours: false, texture: true, compare: false }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SavedState {
+    pub version: u32,
+    pub camera: CameraRig,
+    pub view: ViewState,
+}
+
+/// What loading found.
+#[derive(Debug, PartialEq)]
+pub enum Loaded {
+    /// No file yet: the first run.
+    FirstRun,
+    Restored(SavedState),
+    /// The file was unreadable or invalid; it was renamed to `kept`, defaults apply.
+    Corrupt { reason: String, kept: PathBuf },
+}
+
+/// `$XDG_CONFIG_HOME/illum/state.json`, else `$HOME/.config/illum/state.json`.
+pub fn default_path() -> Option<PathBuf> {
+    let base = std::env::var_os("XDG_CONFIG_HOME")
+        .filter(|v| !v.is_empty() && Path::new(v).is_absolute())
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").filter(|v| !v.is_empty()).map(|h| PathBuf::from(h).join(".config")))?;
+    Some(base.join("illum").join("state.json"))
+}
+
+/// Parses and validates state JSON (errors name the line).
+pub fn parse(text: &str, origin: &str) -> Result<SavedState, String> {
+    let state: SavedState = serde_json::from_str(text).map_err(|e| format!("{origin}:{}:{}: {e}", e.line(), e.column()))?;
+    if state.version != STATE_VERSION {
+        return Err(format!("{origin}: state version {} is not {STATE_VERSION}", state.version));
+    }
+    state.camera.validate().map_err(|e| format!("{origin}: {e}"))?;
+    Ok(state)
+}
+
+pub fn load(path: &Path) -> Loaded {
+    let text = match std::fs::read(path) {
+        Ok(bytes) => bytes,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Loaded::FirstRun,
+        Err(e) => return keep_aside(path, format!("{}: {e}", path.display())),
+    };
+    let parsed = std::str::from_utf8(&text)
+        .map_err(|e| format!("{}: not UTF-8: {e}", path.display()))
+        .and_then(|t| parse(t, &path.display().to_string()));
+    match parsed {
+        Ok(state) => Loaded::Restored(state),
+        Err(reason) => keep_aside(path, reason),
+    }
+}
+
+fn keep_aside(path: &Path, reason: String) -> Loaded {
+    let stamp = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);
+    let mut kept = path.with_extension(format!("json.corrupt-{stamp}"));
+    let mut n = 1;
+    while kept.exists() {
+        kept = path.with_extension(format!("json.corrupt-{stamp}-{n}"));
+        n += 1;
+    }
+    match std::fs::rename(path, &kept) {
+        Ok(()) => Loaded::Corrupt { reason, kept },
+        // Could not move it: still never overwrite it; report where it stays.
+        Err(e) => Loaded::Corrupt { reason: format!("{reason} (and it could not be renamed: {e})"), kept: path.to_path_buf() },
+    }
+}
+
+/// Writes the state atomically. Refuses non-finite values rather than writing `null`.
+pub fn save(path: &Path, state: &SavedState) -> Result<(), String> {
+    state.camera.validate().map_err(|e| format!("not saving {}: {e}", path.display()))?;
+    let json = serde_json::to_string_pretty(state).map_err(|e| e.to_string())?;
+    let folder = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(folder).map_err(|e| format!("{}: {e}", folder.display()))?;
+    let tmp = folder.join(format!(".{}.tmp-{}", path.file_name().and_then(|n| n.to_str()).unwrap_or("state.json"), std::process::id()));
+    let write = || -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(json.as_bytes())?;
+        f.write_all(b"\n")?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)?;
+        // Persist the rename itself.
+        if let Ok(dir) = std::fs::File::open(folder) {
+            let _ = dir.sync_all();
+        }
+        Ok(())
+    };
+    write().map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        format!("{}: {e}", path.display())
+    })
+}

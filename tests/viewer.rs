@@ -1,0 +1,144 @@
+//! The interactive viewer end to end, in a real X window (Xvfb in CI) on lavapipe with
+//! validation: resize storm with minimize/restore, hotkeys, state persistence across runs,
+//! and corrupt state files.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn display_available() -> bool {
+    let ok = std::env::var_os("DISPLAY").is_some();
+    assert!(ok || !common::in_ci(), "CI=true but no DISPLAY: run the suite under xvfb-run");
+    if !ok {
+        eprintln!("SKIPPED: no DISPLAY (run under xvfb-run)");
+    }
+    ok && common::validation_instance().is_some()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("viewer-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    dir
+}
+
+/// Runs `illum view` with validation; returns (success, stdout, stderr).
+fn view(dir: &Path, frames: u64, script: Option<&str>, extra: &[&str]) -> (bool, String, String) {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_illum"));
+    cmd.current_dir(dir).args(["view", "--validation", "--size", "320x200", "--frames", &frames.to_string()]);
+    cmd.arg("--state").arg(dir.join("state.json"));
+    if let Some(s) = script {
+        let path = dir.join("script.json");
+        std::fs::write(&path, s).expect("script");
+        cmd.arg("--script").arg(path);
+    }
+    cmd.args(extra);
+    let out = cmd.output().expect("run illum view");
+    (out.status.success(), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+fn state(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("state.json")).expect("state file written");
+    serde_json::from_str(&text).expect("state is JSON")
+}
+
+#[test]
+fn resize_storm_with_minimize_restore_has_no_validation_messages() {
+    if !display_available() {
+        return;
+    }
+    let dir = scratch("storm");
+    let mut steps = Vec::new();
+    let mut seed: u32 = 7;
+    for frame in 1..=200u64 {
+        seed = seed.wrapping_mul(1103515245).wrapping_add(12345);
+        let w = 48 + (seed >> 16) % 600;
+        let h = 48 + (seed >> 4) % 400;
+        steps.push(format!(r#"{{"frame": {frame}, "resize": [{w}, {h}]}}"#));
+        if frame % 50 == 0 {
+            // The same size again: must change nothing.
+            steps.push(format!(r#"{{"frame": {frame}, "resize": [{w}, {h}]}}"#));
+        }
+    }
+    steps.push(r#"{"frame": 120, "minimize": true}"#.into());
+    steps.push(r#"{"frame": 125, "restore": true}"#.into());
+    let script = format!("[{}]", steps.join(","));
+    let (ok, stdout, stderr) = view(&dir, 210, Some(&script), &[]);
+    assert!(ok, "viewer failed:\n{stdout}\n{stderr}");
+    assert!(stdout.contains("0 validation messages"), "{stdout}\n{stderr}");
+    let events: u64 = stdout
+        .split(" resize events")
+        .next()
+        .and_then(|s| s.rsplit(' ').next())
+        .and_then(|n| n.parse().ok())
+        .expect("the viewer reports its resize events");
+    assert!(events >= 200, "only {events} resize events reached the viewer");
+}
+
+#[test]
+fn hotkeys_change_the_view_and_quit_saves_it() {
+    if !display_available() {
+        return;
+    }
+    let dir = scratch("keys");
+    let script = r#"[{"frame": 1, "key": "M"}, {"frame": 2, "key": "C"}, {"frame": 3, "key": "T"},
+                     {"frame": 4, "key": "V"}, {"frame": 5, "key": "P"}, {"frame": 7, "key": "Escape"}]"#;
+    let (ok, stdout, stderr) = view(&dir, 1000, Some(script), &[]);
+    assert!(ok, "{stdout}\n{stderr}");
+    assert!(stdout.contains("0 validation messages"), "{stdout}\n{stderr}");
+    let s = state(&dir);
+    assert_eq!(s["view"]["model"], "gooch");
+    assert_eq!(s["view"]["contours"], false, "M turns Gooch's contours on, C turns them off");
+    assert_eq!(s["view"]["texture"], false);
+    assert_eq!(s["view"]["compare"], true);
+    let shots: Vec<_> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().starts_with("illum-screenshot-")).collect();
+    assert_eq!(shots.len(), 1, "P saves one screenshot");
+    let shot = illum::image::RgbaImage::read_png(&shots[0].path()).expect("screenshot PNG");
+    assert_eq!((shot.width, shot.height), (320, 200));
+    assert!(stdout.contains("illum viewer keys"), "the key map is printed at start");
+}
+
+#[test]
+fn camera_survives_a_restart_bit_for_bit() {
+    if !display_available() {
+        return;
+    }
+    let dir = scratch("restart");
+    let script = r#"[{"frame": 1, "orbit": [0.7, 0.21]}, {"frame": 2, "orbit": [-0.13, 0.05]}]"#;
+    let (ok, out, err) = view(&dir, 4, Some(script), &[]);
+    assert!(ok, "{out}\n{err}");
+    let first = std::fs::read(dir.join("state.json")).expect("state");
+    let before = state(&dir);
+    assert_ne!(before["camera"]["yaw"], 0.0, "the orbit moved the camera");
+    // A second session with no input restores and saves the same camera, byte for byte.
+    let (ok, out, err) = view(&dir, 3, None, &[]);
+    assert!(ok, "{out}\n{err}");
+    let second = std::fs::read(dir.join("state.json")).expect("state");
+    assert_eq!(String::from_utf8_lossy(&first), String::from_utf8_lossy(&second));
+}
+
+#[test]
+fn corrupt_state_files_are_kept_aside_and_defaults_used() {
+    if !display_available() {
+        return;
+    }
+    let cases = [
+        ("garbage", "this is not json"),
+        ("truncated", r#"{"version": 1, "camera": {"eye": [0.0, 1.0"#),
+        ("wrong-version", r#"{"version": 99, "camera": {}, "view": {}}"#),
+        ("nan", r#"{"version": 1, "camera": {"eye": [NaN, 0, 0]}}"#),
+        ("huge", r#"{"version":1,"camera":{"eye":[1e999,0,0],"target":[0,0,0],"up":[0,1,0],"yaw":0,"pitch":0,"fov_y_deg":45,"near":0.1,"far":100},"view":{"model":"gooch","contours":true,"texture":true,"compare":false}}"#),
+    ];
+    for (name, text) in cases {
+        let dir = scratch(&format!("corrupt-{name}"));
+        std::fs::write(dir.join("state.json"), text).unwrap();
+        let (ok, out, err) = view(&dir, 2, None, &[]);
+        assert!(ok, "{name}: {out}\n{err}");
+        assert!(err.contains("kept it as"), "{name}: one clear line expected, got:\n{err}");
+        let kept: Vec<_> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".corrupt-")).collect();
+        assert_eq!(kept.len(), 1, "{name}: the bad file is kept aside");
+        assert_eq!(std::fs::read_to_string(kept[0].path()).unwrap(), text, "{name}: kept unchanged");
+        assert_eq!(state(&dir)["version"], 1, "{name}: a fresh valid state is written on quit");
+    }
+}
