@@ -10,6 +10,9 @@ layout(set = 1, binding = 0, std140) uniform NodeBlock {
     uvec4 info;
 } node;
 
+// Pipeline variant: procedural wood (1) or the material's base colour (0).
+layout(constant_id = 0) const bool WOOD = false;
+
 layout(location = 0) in vec3 in_world_normal;
 layout(location = 1) in vec3 in_object_pos;
 
@@ -19,7 +22,7 @@ layout(location = 1) out vec4 out_normal;
 void main() {
     uint index = min(node.info.x, uint(MAX_MATERIALS - 1));
     Material m = materials[index];
-    vec3 kd = m.coeffs.w != 0.0 ? wood_color(in_object_pos, m) : m.base_color.rgb;
+    vec3 kd = WOOD ? wood_color(in_object_pos, m) : m.base_color.rgb;
     // The cofactor matrix flips normals when det < 0; the winding flips too. Undo both so
     // the normal faces the side being seen. Interpolated normals are renormalized per pixel.
     bool mirrored = node.info.y != 0u;

@@ -10,6 +10,11 @@ layout(set = 1, binding = 2) uniform sampler2D normal_tex;
 
 layout(location = 0) out vec4 out_color;
 
+// Pipeline variant: 0 no contours, 1 depth + normals (default), 2 absolute depth (baseline).
+layout(constant_id = 0) const int DETECTOR = 0;
+// Drawn once per viewport (scissored), so a view's pixels know their view.
+layout(push_constant) uniform Push { uint view_index; } push;
+
 struct Sample { bool covered; float w; float z; vec3 n; };
 
 Sample fetch(ivec2 p, ivec2 lo, ivec2 hi, View view) {
@@ -42,18 +47,14 @@ bool edge_absolute(Sample c, Sample a, Sample b) {
 void main() {
     ivec2 p = ivec2(gl_FragCoord.xy);
     vec3 color = texelFetch(hdr_tex, p, 0).rgb;
-    int vi = 0;
-    for (int i = 1; i < int(frame.options.y); ++i) {
-        if (gl_FragCoord.x >= frame.views[i].viewport.x) vi = i;
-    }
-    View view = frame.views[vi];
-    if (view.flags.x != 0.0) {
+    if (DETECTOR != 0) {
+        View view = frame.views[push.view_index];
         ivec2 lo = ivec2(view.viewport.xy);
         ivec2 hi = lo + ivec2(view.viewport.zw) - 1;
         int w = max(int(frame.contour.z), 1);
         Sample c = fetch(p, lo, hi, view);
         if (c.covered) {
-            bool absolute = frame.contour_color.w != 0.0;
+            bool absolute = DETECTOR == 2;
             bool edge = false;
             for (int axis = 0; axis < 2 && !edge; ++axis) {
                 ivec2 o = axis == 0 ? ivec2(w, 0) : ivec2(0, w);

@@ -11,13 +11,23 @@ layout(input_attachment_index = 2, set = 1, binding = 2) uniform subpassInput g_
 
 layout(push_constant) uniform Push { uint view_index; } push;
 
+// Pipeline variant: the illumination model (MODEL_BLINN_PHONG or MODEL_GOOCH), or
+// BACKGROUND: the pass that fills uncovered pixels. A read-only depth test selects each
+// variant's pixels before the shader runs (covered: depth beyond the cleared value;
+// background: equal to it), so no pixel runs the other variant's code.
+#define BACKGROUND 2
+layout(constant_id = 0) const int MODEL = MODEL_BLINN_PHONG;
+
 layout(location = 0) out vec4 out_color;
+
+// The depth test (read-only) runs before the shader: culled pixels cost nothing.
+layout(early_fragment_tests) in;
 
 void main() {
     View view = frame.views[push.view_index];
     float d = subpassLoad(g_depth).r;
     bool reversed = view.depth.z != 0.0;
-    if (!covered(d, reversed)) {
+    if (MODEL == BACKGROUND) {
         float y = gl_FragCoord.y * frame.extent.w;
         out_color = vec4(mix(frame.background_top.rgb, frame.background_bottom.rgb, y), 1.0);
         return;
@@ -30,6 +40,6 @@ void main() {
     vec3 n = nm.xyz;
     vec3 kd = subpassLoad(g_albedo).rgb;
     Material m = materials[min(uint(nm.w), uint(MAX_MATERIALS - 1))];
-    vec3 color = int(view.depth.w) == MODEL_GOOCH ? gooch(n, v, pos, kd) : blinn_phong(n, v, pos, kd, m);
+    vec3 color = MODEL == MODEL_GOOCH ? gooch(n, v, pos, kd) : blinn_phong(n, v, pos, kd, m);
     out_color = vec4(color, 1.0);
 }

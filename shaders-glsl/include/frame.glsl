@@ -15,7 +15,6 @@ struct View {
     vec4 eye;       // xyz: camera position (world)
     vec4 viewport;  // x, y, width, height in pixels
     vec4 depth;     // near, far, reversed-Z (1) or standard (0), illumination model
-    vec4 flags;     // x: contour lines on (1) / off (0)
 };
 
 struct Light {
@@ -30,7 +29,7 @@ layout(set = 0, binding = 0, std140) uniform FrameBlock {
     vec4 gooch;             // b, y, alpha, beta
     vec4 highlight;         // rgb Gooch highlight colour, w = highlight on (1) / off (0)
     vec4 contour;           // relative depth threshold, normal cos threshold, width px, unused
-    vec4 contour_color;     // rgb line colour, w = detector (0 depth+normal, 1 absolute depth)
+    vec4 contour_color;     // rgb line colour (the detector is a pipeline variant)
     vec4 background_top;    // linear rgb at the top row
     vec4 background_bottom; // linear rgb at the bottom row
     vec4 extent;            // width, height, 1/width, 1/height of the whole target

@@ -71,10 +71,15 @@ pub struct GraphicsPipelineDesc<'a> {
     pub color_attachments: u32,
     /// Mesh vertices (position + normal) or a full-screen triangle with no vertex input.
     pub mesh_input: bool,
-    /// `Some(compare op)` tests and writes depth; `None` disables depth.
+    /// `Some(compare op)` tests depth; `None` disables depth.
     pub depth_compare: Option<vk::CompareOp>,
+    pub depth_write: bool,
     pub cull: vk::CullModeFlags,
     pub polygon: vk::PolygonMode,
+    /// Fragment-shader specialization constants: (constant_id, 32-bit value). Variants are
+    /// separate pipelines so no shader carries code it does not run (CPU rasterizers such as
+    /// lavapipe execute both sides of a branch under a mask).
+    pub fragment_constants: &'a [(u32, u32)],
 }
 
 pub struct Pipeline {
@@ -84,6 +89,14 @@ pub struct Pipeline {
 
 impl Pipeline {
     pub fn graphics(device: &Arc<Device>, cache: vk::PipelineCache, desc: &GraphicsPipelineDesc<'_>) -> GpuResult<Self> {
+        let entries: Vec<vk::SpecializationMapEntry> = desc
+            .fragment_constants
+            .iter()
+            .enumerate()
+            .map(|(i, (id, _))| vk::SpecializationMapEntry { constant_id: *id, offset: (i * 4) as u32, size: 4 })
+            .collect();
+        let data: Vec<u8> = desc.fragment_constants.iter().flat_map(|(_, v)| v.to_ne_bytes()).collect();
+        let specialization = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
         let stages = [
             vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::VERTEX)
@@ -92,7 +105,8 @@ impl Pipeline {
             vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::FRAGMENT)
                 .module(desc.fragment.raw)
-                .name(c"main"),
+                .name(c"main")
+                .specialization_info(&specialization),
         ];
         let bindings = [vk::VertexInputBindingDescription::default()
             .binding(0)
@@ -116,7 +130,7 @@ impl Pipeline {
         let multisample = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(desc.depth_compare.is_some())
-            .depth_write_enable(desc.depth_compare.is_some())
+            .depth_write_enable(desc.depth_compare.is_some() && desc.depth_write)
             .depth_compare_op(desc.depth_compare.unwrap_or(vk::CompareOp::ALWAYS));
         let blend_attachments: Vec<_> = (0..desc.color_attachments)
             .map(|_| vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA))

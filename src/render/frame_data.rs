@@ -21,6 +21,8 @@ pub enum MeshKey {
 pub struct Draw {
     pub mesh: MeshKey,
     pub node: NodeUniform,
+    /// Drawn with the procedural-wood pipeline variant.
+    pub wood: bool,
 }
 
 /// One viewport: its pixel rectangle and exact (f64) matrices, shared with the reference.
@@ -97,7 +99,6 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         slot.eye = v4(v.eye.to_array(), 1.0);
         slot.viewport = [v.rect.offset.x as f32, v.rect.offset.y as f32, v.rect.extent.width as f32, v.rect.extent.height as f32];
         slot.depth = [camera.near as f32, camera.far as f32, if settings.reversed_z { 1.0 } else { 0.0 }, v.model.index() as f32];
-        slot.flags = [if v.contours { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0];
     }
     let lights = scene.lights.iter().take(MAX_LIGHTS);
     for (slot, l) in frame.lights.iter_mut().zip(lights) {
@@ -114,8 +115,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
     frame.highlight = v4(g.highlight_color, if g.highlight { 1.0 } else { 0.0 });
     let c = &settings.contour;
     frame.contour = [c.depth_threshold as f32, c.crease_angle_deg.to_radians().cos() as f32, c.width.clamp(1, 8) as f32, 0.0];
-    let absolute = matches!(c.detector, super::settings::ContourDetector::AbsoluteDepth);
-    frame.contour_color = v4(c.color, if absolute { 1.0 } else { 0.0 });
+    frame.contour_color = v4(c.color, 1.0);
     frame.background_top = v4(settings.background_top, 1.0);
     frame.background_bottom = v4(settings.background_bottom, 1.0);
     frame.extent = [extent.width as f32, extent.height as f32, 1.0 / extent.width as f32, 1.0 / extent.height as f32];
@@ -160,7 +160,8 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
             ],
             info: [node.material.min(MAX_MATERIALS - 1) as u32, (det < 0.0) as u32, 0, 0],
         };
-        draws.push(Draw { mesh: key, node: node_u });
+        let wood = settings.texture && scene.materials.get(node.material).is_some_and(|m| m.wood);
+        draws.push(Draw { mesh: key, node: node_u, wood });
     }
     FrameData { frame, materials, draws, views }
 }

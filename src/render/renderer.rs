@@ -70,11 +70,17 @@ struct Layouts {
     post_pipeline: PipelineLayout,
 }
 
+/// Every variant is its own pipeline (specialization constants), so no shader runs code
+/// for a mode that is off.
 struct Pipelines {
-    geometry_reversed: Pipeline,
-    geometry_standard: Pipeline,
-    shade: Pipeline,
-    post: Pipeline,
+    /// [reversed-Z][wood]
+    geometry: [[Pipeline; 2]; 2],
+    /// [reversed-Z][`Model::index()`]: covered pixels only (read-only depth test).
+    shade: [[Pipeline; 2]; 2],
+    /// Uncovered pixels only (depth equal to the cleared value).
+    background: Pipeline,
+    /// By detector: none, depth + normals, absolute depth.
+    post: [Pipeline; 3],
 }
 
 pub struct Renderer {
@@ -252,7 +258,11 @@ impl Renderer {
         let res = &self.resources[index];
         let extent = self.targets.extent;
         let full = vk::Rect2D { offset: vk::Offset2D::default(), extent };
-        let geometry = if settings.reversed_z { &self.pipelines.geometry_reversed } else { &self.pipelines.geometry_standard };
+        let geometry = &self.pipelines.geometry[settings.reversed_z as usize];
+        let detector = match settings.contour.detector {
+            super::settings::ContourDetector::DepthNormal => 1,
+            super::settings::ContourDetector::AbsoluteDepth => 2,
+        };
         let clear_depth = if settings.reversed_z { 0.0 } else { 1.0 };
         let clears = [
             vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
@@ -274,23 +284,33 @@ impl Renderer {
                 .clear_values(&clears);
             d.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
 
-            // Subpass 0: geometry into the G-buffer, once per viewport.
-            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, geometry.raw);
+            // Subpass 0: geometry into the G-buffer, once per viewport: plain, then wooden.
+            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, geometry[0].raw);
             d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layouts.geometry.raw, 0, &[res.globals_set], &[]);
             for (vi, view) in data.views.iter().enumerate() {
                 set_viewport(d, cmd, view.rect);
                 push_index(d, cmd, self.layouts.geometry.raw, vi as u32);
-                self.draw_nodes(cmd, res, &data.draws);
+                for wood in [false, true] {
+                    if data.draws.iter().any(|dr| dr.wood == wood) {
+                        d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, geometry[wood as usize].raw);
+                        self.draw_nodes(cmd, res, &data.draws, wood);
+                    }
+                }
             }
 
             // Subpass 1: per-pixel shading from the input attachments, per viewport and model.
             d.cmd_next_subpass(cmd, vk::SubpassContents::INLINE);
-            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.shade.raw);
             d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layouts.shade.raw, 0, &[res.globals_set, self.input_set], &[]);
             for (vi, view) in data.views.iter().enumerate() {
-                set_viewport(d, cmd, view.rect);
+                // The triangle's depth is the cleared value (viewport depth range pinned to it).
+                set_viewport_depth(d, cmd, view.rect, clear_depth);
                 push_index(d, cmd, self.layouts.shade.raw, vi as u32);
-                d.cmd_draw(cmd, 3, 1, 0, 0);
+                // Covered pixels with the view's model, then the background: disjoint pixels.
+                let model = &self.pipelines.shade[settings.reversed_z as usize][view.model.index() as usize];
+                for pipeline in [model, &self.pipelines.background] {
+                    d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
+                    d.cmd_draw(cmd, 3, 1, 0, 0);
+                }
             }
             d.cmd_end_render_pass(cmd);
             if let Some(ts) = &self.timestamps {
@@ -303,10 +323,14 @@ impl Renderer {
                 .framebuffer(output.raw)
                 .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: output.extent });
             d.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
-            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.post.raw);
             d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layouts.post_pipeline.raw, 0, &[res.globals_set, self.post_set], &[]);
-            set_viewport(d, cmd, vk::Rect2D { offset: vk::Offset2D::default(), extent: output.extent });
-            d.cmd_draw(cmd, 3, 1, 0, 0);
+            for (vi, view) in data.views.iter().enumerate() {
+                let variant = if view.contours { detector } else { 0 };
+                d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.post[variant].raw);
+                set_viewport(d, cmd, view.rect);
+                push_index(d, cmd, self.layouts.post_pipeline.raw, vi as u32);
+                d.cmd_draw(cmd, 3, 1, 0, 0);
+            }
             d.cmd_end_render_pass(cmd);
             if let Some(ts) = &self.timestamps {
                 ts.stamp(cmd, index, 2, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
@@ -322,10 +346,13 @@ impl Renderer {
     ///
     /// # Safety
     /// `cmd` must be recording inside subpass 0 with the geometry pipeline bound.
-    unsafe fn draw_nodes(&self, cmd: vk::CommandBuffer, res: &FrameResources, draws: &[Draw]) {
+    unsafe fn draw_nodes(&self, cmd: vk::CommandBuffer, res: &FrameResources, draws: &[Draw], wood: bool) {
         let d = &self.device.raw;
         let mut bound = None;
         for (i, draw) in draws.iter().enumerate() {
+            if draw.wood != wood {
+                continue;
+            }
             let Some(mesh) = self.meshes.get(&draw.mesh) else { continue };
             if mesh.index_count == 0 {
                 continue;
@@ -399,13 +426,22 @@ fn record_readback(d: &ash::Device, cmd: vk::CommandBuffer, rb: &Readback<'_>) {
 }
 
 fn set_viewport(d: &ash::Device, cmd: vk::CommandBuffer, rect: vk::Rect2D) {
+    set_viewport_range(d, cmd, rect, 0.0, 1.0);
+}
+
+/// A viewport whose depth range is the single value `depth`.
+fn set_viewport_depth(d: &ash::Device, cmd: vk::CommandBuffer, rect: vk::Rect2D, depth: f32) {
+    set_viewport_range(d, cmd, rect, depth, depth);
+}
+
+fn set_viewport_range(d: &ash::Device, cmd: vk::CommandBuffer, rect: vk::Rect2D, min_depth: f32, max_depth: f32) {
     let viewport = vk::Viewport {
         x: rect.offset.x as f32,
         y: rect.offset.y as f32,
         width: rect.extent.width as f32,
         height: rect.extent.height as f32,
-        min_depth: 0.0,
-        max_depth: 1.0,
+        min_depth,
+        max_depth,
     };
     // SAFETY: `cmd` is recording with a pipeline that declares dynamic viewport and scissor.
     unsafe {
@@ -442,7 +478,7 @@ fn create_pipelines(device: &Arc<Device>, cache: vk::PipelineCache, layouts: &La
     let fullscreen = ShaderModule::new(device, "fullscreen.vert", shaders::FULLSCREEN_VERT)?;
     let shade = ShaderModule::new(device, "shade.frag", shaders::SHADE_FRAG)?;
     let postf = ShaderModule::new(device, "post.frag", shaders::POST_FRAG)?;
-    let geometry = |name, compare| {
+    let geometry = |name: &str, compare, wood: bool| {
         Pipeline::graphics(device, cache, &GraphicsPipelineDesc {
             name,
             vertex: &gvert,
@@ -453,12 +489,14 @@ fn create_pipelines(device: &Arc<Device>, cache: vk::PipelineCache, layouts: &La
             color_attachments: 2,
             mesh_input: true,
             depth_compare: Some(compare),
+            depth_write: true,
             // Two-sided: planes are seen from both sides and mirrored nodes flip winding.
             cull: vk::CullModeFlags::NONE,
             polygon: vk::PolygonMode::FILL,
+            fragment_constants: &[(0, wood as u32)],
         })
     };
-    let fullscreen_pipeline = |name, fragment, layout, render_pass, subpass| {
+    let fullscreen_pipeline = |name: &str, fragment, layout, render_pass, subpass, variant: u32, depth_compare| {
         Pipeline::graphics(device, cache, &GraphicsPipelineDesc {
             name,
             vertex: &fullscreen,
@@ -468,16 +506,28 @@ fn create_pipelines(device: &Arc<Device>, cache: vk::PipelineCache, layouts: &La
             subpass,
             color_attachments: 1,
             mesh_input: false,
-            depth_compare: None,
+            depth_compare,
+            depth_write: false,
             cull: vk::CullModeFlags::NONE,
             polygon: vk::PolygonMode::FILL,
+            fragment_constants: &[(0, variant)],
         })
     };
+    // Covered pixels: their depth is beyond the cleared value (reversed: > 0, standard: < 1).
+    let shading = |model: u32, compare, name| fullscreen_pipeline(name, &shade, layouts.shade.raw, gbuffer.raw, 1, model, Some(compare));
+    let post_variant = |detector: u32, name| fullscreen_pipeline(name, &postf, layouts.post_pipeline.raw, post.raw, 0, detector, None);
+    use vk::CompareOp as C;
     Ok(Pipelines {
-        geometry_reversed: geometry("geometry (reversed-Z)", vk::CompareOp::GREATER)?,
-        geometry_standard: geometry("geometry (standard Z)", vk::CompareOp::LESS)?,
-        shade: fullscreen_pipeline("shading", &shade, layouts.shade.raw, gbuffer.raw, 1)?,
-        post: fullscreen_pipeline("post-process", &postf, layouts.post_pipeline.raw, post.raw, 0)?,
+        geometry: [
+            [geometry("geometry (standard Z)", vk::CompareOp::LESS, false)?, geometry("geometry (standard Z, wood)", vk::CompareOp::LESS, true)?],
+            [geometry("geometry (reversed-Z)", vk::CompareOp::GREATER, false)?, geometry("geometry (reversed-Z, wood)", vk::CompareOp::GREATER, true)?],
+        ],
+        shade: [
+            [shading(0, C::GREATER, "shading (Blinn-Phong, standard Z)")?, shading(1, C::GREATER, "shading (Gooch, standard Z)")?],
+            [shading(0, C::LESS, "shading (Blinn-Phong, reversed-Z)")?, shading(1, C::LESS, "shading (Gooch, reversed-Z)")?],
+        ],
+        background: shading(2, C::EQUAL, "shading (background)")?,
+        post: [post_variant(0, "post (no contours)")?, post_variant(1, "post (depth + normal contours)")?, post_variant(2, "post (absolute-depth contours)")?],
     })
 }
 

@@ -62,6 +62,9 @@ pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
         vk::AttachmentReference { attachment: DEPTH, layout: L::DEPTH_STENCIL_READ_ONLY_OPTIMAL },
     ];
     let shading_colors = [vk::AttachmentReference { attachment: HDR, layout: L::COLOR_ATTACHMENT_OPTIMAL }];
+    // Read-only depth test in the shading subpass: picks covered vs background pixels
+    // before any shading runs. Same read-only layout as its input-attachment use.
+    let shading_depth = vk::AttachmentReference { attachment: DEPTH, layout: L::DEPTH_STENCIL_READ_ONLY_OPTIMAL };
     let subpasses = [
         vk::SubpassDescription::default()
             .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
@@ -70,7 +73,8 @@ pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
         vk::SubpassDescription::default()
             .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
             .input_attachments(&shading_inputs)
-            .color_attachments(&shading_colors),
+            .color_attachments(&shading_colors)
+            .depth_stencil_attachment(&shading_depth),
     ];
     let dependencies = [
         // Orders the previous frame's post-process reads of normal, depth and HDR (sampled in
@@ -93,14 +97,14 @@ pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
             .src_access_mask(A::COLOR_ATTACHMENT_WRITE)
             .dst_access_mask(A::COLOR_ATTACHMENT_WRITE),
         // Orders subpass 0's writes of base colour, normal and depth before subpass 1 reads
-        // them as input attachments at the same pixel (hence BY_REGION).
+        // them as input attachments and tests against depth, at the same pixel (BY_REGION).
         vk::SubpassDependency::default()
             .src_subpass(0)
             .dst_subpass(1)
             .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT | S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS)
-            .dst_stage_mask(S::FRAGMENT_SHADER)
+            .dst_stage_mask(S::FRAGMENT_SHADER | S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS)
             .src_access_mask(A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE)
-            .dst_access_mask(A::INPUT_ATTACHMENT_READ)
+            .dst_access_mask(A::INPUT_ATTACHMENT_READ | A::DEPTH_STENCIL_ATTACHMENT_READ)
             .dependency_flags(vk::DependencyFlags::BY_REGION),
         // Orders the shading subpass's HDR writes, and the store operations of normal and
         // depth (which happen at the end of subpass 1, their last use), before the

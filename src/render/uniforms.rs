@@ -19,8 +19,6 @@ pub struct ViewUniform {
     pub viewport: Vec4,
     /// near, far, reversed-Z flag, illumination model.
     pub depth: Vec4,
-    /// x: contour lines on.
-    pub flags: Vec4,
 }
 
 #[repr(C)]
@@ -103,8 +101,8 @@ mod tests {
 
     #[test]
     fn sizes_match_std140() {
-        assert_eq!(std::mem::size_of::<ViewUniform>(), 192);
-        assert_eq!(std::mem::size_of::<FrameUniform>(), 192 * 2 + 32 * 4 + 16 * 9);
+        assert_eq!(std::mem::size_of::<ViewUniform>(), 176);
+        assert_eq!(std::mem::size_of::<FrameUniform>(), 176 * 2 + 32 * 4 + 16 * 9);
         assert_eq!(std::mem::size_of::<MaterialUniform>(), 80);
         assert_eq!(std::mem::size_of::<NodeUniform>(), 128);
     }
