@@ -23,8 +23,24 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// Runs `illum view` with validation; returns (success, stdout, stderr).
+/// One viewer at a time: the tests share one X server.
+static X_SERVER: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// Runs `illum view` with validation; returns (success, stdout, stderr). A run whose X
+/// connection was refused (Xvfb busy) is retried, at most twice.
 fn view(dir: &Path, frames: u64, script: Option<&str>, extra: &[&str]) -> (bool, String, String) {
+    let _one = X_SERVER.lock().unwrap_or_else(|p| p.into_inner());
+    for _ in 0..2 {
+        let result = view_once(dir, frames, script, extra);
+        if !result.2.contains("Failed to open connection to X server") {
+            return result;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(300));
+    }
+    view_once(dir, frames, script, extra)
+}
+
+fn view_once(dir: &Path, frames: u64, script: Option<&str>, extra: &[&str]) -> (bool, String, String) {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_illum"));
     cmd.current_dir(dir).args(["view", "--validation", "--size", "320x200", "--frames", &frames.to_string()]);
     cmd.arg("--state").arg(dir.join("state.json"));
