@@ -111,6 +111,9 @@ pub fn run(args: &ViewArgs) -> Result<()> {
 
 pub fn run_script(args: &ViewArgs, script: Vec<Step>) -> Result<()> {
     let mut scene = super::scene_arg::load(args.scene.as_deref()).map_err(|e| anyhow!(e))?;
+    // Open the display before touching the saved state: a run that cannot show a window
+    // leaves the user's files exactly as they were.
+    let event_loop = EventLoop::new().context("cannot open a window (no display?); use `illum capture` headless")?;
     let home = CameraRig::from_camera(&scene.camera);
     let state_path = args.state.clone().or_else(state::default_path);
     let (rig, mut view) = match state_path.as_deref().map(state::load) {
@@ -143,7 +146,6 @@ pub fn run_script(args: &ViewArgs, script: Vec<Step>) -> Result<()> {
         PresentMode::Immediate => vk::PresentModeKHR::IMMEDIATE,
     };
     print!("{}", input::keymap_text());
-    let event_loop = EventLoop::new().context("cannot open a window (no display?); use `illum capture` headless")?;
     event_loop.set_control_flow(ControlFlow::Poll);
     let mut viewer = Viewer {
         gpu: None,
