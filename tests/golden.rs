@@ -8,7 +8,7 @@
 
 mod common;
 
-use illum::image::{RgbaImage};
+use illum::image::RgbaImage;
 use illum::render::settings::{Model, RenderSettings};
 use illum::scene::demo;
 use std::path::PathBuf;
@@ -35,26 +35,19 @@ fn compare(a: &RgbaImage, b: &RgbaImage) -> (usize, u8) {
     (over, max)
 }
 
-#[test]
-fn demo_scene_matches_goldens() {
-    let Some(mut h) = common::headless(W, H) else { return };
+fn bless() -> bool {
     let bless = std::env::var("ILLUM_BLESS").is_ok_and(|v| v == "1");
     assert!(!(bless && common::in_ci()), "goldens are never written in CI");
-    let mut scene = demo::demo().expect("demo scene");
-    let mut cases = Vec::new();
-    for model in Model::ALL {
-        for texture in [false, true] {
-            for contours in [false, true] {
-                let name = format!("demo-{}-{}-{}", model.name(), if texture { "wood" } else { "plain" }, if contours { "contours" } else { "nocontours" });
-                cases.push((name, RenderSettings { model, texture, contours: Some(contours), ..RenderSettings::default() }));
-            }
-        }
-    }
-    cases.push(("demo-compare".to_string(), RenderSettings { compare: true, ..RenderSettings::default() }));
+    bless
+}
+
+/// Captures each case and compares it with its golden; returns the failures.
+fn check(h: &mut illum::render::headless::Headless, scene: &mut illum::scene::Scene, cases: &[(String, RenderSettings)]) -> Vec<String> {
+    let bless = bless();
     let mut failures = Vec::new();
     let allowed = (W * H * 3) as usize / 1000;
-    for (name, settings) in &cases {
-        let (image, _) = h.capture(&mut scene, settings, 1).expect("capture");
+    for (name, settings) in cases {
+        let (image, _) = h.capture(scene, settings, 1).expect("capture");
         let path = golden_path(name);
         if bless {
             image.write_png(&path).expect("write golden");
@@ -76,6 +69,41 @@ fn demo_scene_matches_goldens() {
             failures.push(format!("{name}: {over} values over 2/255, max {max} (images at {at}-*.png)"));
         }
     }
+    failures
+}
+
+#[test]
+fn scene_files_match_goldens() {
+    let Some(mut h) = common::headless(W, H) else { return };
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    // A three-level hierarchy with OBJ meshes, then a bare OBJ on the default stage.
+    for (file, name) in [("assets/scenes/hierarchy.json", "hierarchy"), ("assets/models/torus.obj", "bare-obj-torus")] {
+        let mut scene = illum::app::scene_arg::load(Some(&root.join(file))).expect("scene loads");
+        let cases: Vec<(String, RenderSettings)> = Model::ALL
+            .iter()
+            .map(|&model| (format!("{name}-{}", model.name()), RenderSettings { model, ..RenderSettings::default() }))
+            .collect();
+        let failures = check(&mut h, &mut scene, &cases);
+        assert!(failures.is_empty(), "{failures:#?}");
+    }
+    common::finish(h);
+}
+
+#[test]
+fn demo_scene_matches_goldens() {
+    let Some(mut h) = common::headless(W, H) else { return };
+    let mut scene = demo::demo().expect("demo scene");
+    let mut cases = Vec::new();
+    for model in Model::ALL {
+        for texture in [false, true] {
+            for contours in [false, true] {
+                let name = format!("demo-{}-{}-{}", model.name(), if texture { "wood" } else { "plain" }, if contours { "contours" } else { "nocontours" });
+                cases.push((name, RenderSettings { model, texture, contours: Some(contours), ..RenderSettings::default() }));
+            }
+        }
+    }
+    cases.push(("demo-compare".to_string(), RenderSettings { compare: true, ..RenderSettings::default() }));
+    let failures = check(&mut h, &mut scene, &cases);
     assert!(failures.is_empty(), "{failures:#?}");
     common::finish(h);
 }

@@ -179,7 +179,16 @@ fn add_node(scene: &mut Scene, parent: Option<NodeId>, node: &NodeFile, origin: 
         }
         Some(ShapeFile::Obj { path }) => {
             let folder = folder.ok_or_else(|| format!("{origin}: node {name:?}: OBJ meshes need a scene file on disk"))?;
-            let mesh = super::obj::load(&folder.join(path), folder).map_err(|e| format!("{origin}: node {name:?}: {e}"))?;
+            let root = asset_root(folder);
+            let full = folder.join(path);
+            let inside = match (full.canonicalize(), root.canonicalize()) {
+                (Ok(f), Ok(r)) => f.starts_with(r),
+                _ => Path::new(path).is_relative(), // missing: reported by the load below
+            };
+            if !inside || Path::new(path).is_absolute() {
+                return Err(format!("{origin}: node {name:?}: OBJ path {path:?} must stay inside the asset folder {}", root.display()));
+            }
+            let mesh = super::obj::load(&full, &root).map_err(|e| format!("{origin}: node {name:?}: {e}"))?;
             scene.meshes.push(mesh);
             Some(Shape::Mesh(scene.meshes.len() - 1))
         }
@@ -193,6 +202,17 @@ fn add_node(scene: &mut Scene, parent: Option<NodeId>, node: &NodeFile, origin: 
         add_node(scene, Some(id), child, origin, folder)?;
     }
     Ok(())
+}
+
+/// The asset folder of a scene: `assets/` for a scene in `assets/scenes/`, else the scene's
+/// own folder. OBJ and material files must stay inside it.
+pub fn asset_root(scene_folder: &Path) -> std::path::PathBuf {
+    if scene_folder.file_name().is_some_and(|n| n == "scenes") {
+        if let Some(parent) = scene_folder.parent() {
+            return parent.to_path_buf();
+        }
+    }
+    scene_folder.to_path_buf()
 }
 
 /// Nodes a scene may hold (the node uniform buffer grows to fit; this bounds hostile files).

@@ -50,7 +50,7 @@ pub fn parse(bytes: &[u8], origin: &str, base: &Path, asset_root: &Path) -> Resu
 }
 
 /// True for a relative path with no `..` (it cannot leave the folder it is joined to).
-fn inside(path: &Path) -> bool {
+pub fn inside(path: &Path) -> bool {
     path.components().all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
 }
 
