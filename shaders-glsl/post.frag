@@ -65,6 +65,9 @@ void main() {
             if (edge) color = frame.contour_color.rgb;
         }
     }
+    // A NaN or Inf never reaches the screen as an undefined value: it shows as magenta,
+    // which the stability tests look for.
+    if (any(isnan(color)) || any(isinf(color))) color = vec3(1.0, 0.0, 1.0);
     // The target is an sRGB format: the hardware encodes on write.
     out_color = vec4(clamp(color, 0.0, 1.0), 1.0);
 }

@@ -89,24 +89,31 @@ pub fn sphere_key(world: &DMat4, radius: f64, tessellation: Tessellation, settin
 }
 
 /// Builds the frame's uniforms and draws. `scene.update_world()` must have run.
+///
+/// Camera-relative: every position the GPU sees is relative to the eye, computed in f64
+/// first, so an object 10⁶ units from the origin keeps full f32 precision near the camera.
 pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> FrameData {
     let (camera, _) = scene.camera.sanitized();
     let views = view_setups(scene, settings, extent);
+    let origin = camera.eye;
+    let to_origin = DMat4::from_translation(-origin);
+    let from_origin = DMat4::from_translation(origin);
     let mut frame = FrameUniform::default();
     for (slot, v) in frame.views.iter_mut().zip(&views) {
-        slot.view_proj = m4(&v.view_proj);
-        slot.inv_view_proj = m4(&v.view_proj.inverse());
-        slot.eye = v4(v.eye.to_array(), 1.0);
+        let relative = v.view_proj * from_origin;
+        slot.view_proj = m4(&relative);
+        slot.inv_view_proj = m4(&relative.inverse());
+        slot.eye = v4((v.eye - origin).to_array(), 1.0);
         slot.viewport = [v.rect.offset.x as f32, v.rect.offset.y as f32, v.rect.extent.width as f32, v.rect.extent.height as f32];
         slot.depth = [camera.near as f32, camera.far as f32, if settings.reversed_z { 1.0 } else { 0.0 }, v.model.index() as f32];
     }
     let lights = scene.lights.iter().take(MAX_LIGHTS);
     for (slot, l) in frame.lights.iter_mut().zip(lights) {
-        let w = match l.kind {
-            crate::scene::light::LightKind::Directional => 0.0,
-            crate::scene::light::LightKind::Point => 1.0,
+        let (vector, w) = match l.kind {
+            crate::scene::light::LightKind::Directional => (l.vector, 0.0),
+            crate::scene::light::LightKind::Point => (l.vector - origin, 1.0),
         };
-        slot.position = v4(l.vector.to_array(), w);
+        slot.position = v4(vector.to_array(), w);
         slot.color = v4(l.radiance().to_array(), 1.0);
     }
     frame.ambient = v4([1.0, 1.0, 1.0], scene.lights.len().min(MAX_LIGHTS) as f64);
@@ -146,13 +153,14 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
             Shape::Mesh(i) => (MeshKey::Loaded(i), 1.0),
         };
         let model = world * DMat4::from_scale(DVec3::splat(local_scale));
+        let relative = to_origin * model;
         // Scaled by a positive factor so tiny or huge scales stay in f32 range.
         let cof = cofactor(&model);
         let biggest = cof.to_cols_array().iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let cof = if biggest > 0.0 && biggest.is_finite() { cof * (1.0 / biggest) } else { cof };
         let det = glam::DMat3::from_mat4(model).determinant();
         let node_u = NodeUniform {
-            model: m4(&model),
+            model: m4(&relative),
             normal_matrix: [
                 v4(cof.x_axis.to_array(), 0.0),
                 v4(cof.y_axis.to_array(), 0.0),
