@@ -1,5 +1,6 @@
 //! The exact CPU truth: f64 versions of every GPU formula and a ray-caster for analytic scenes.
 
+pub mod compare;
 pub mod contour;
 pub mod noise;
 pub mod raycast;

@@ -1,0 +1,97 @@
+//! GPU frame against the reference: colour error inside silhouettes and contour F1.
+//! Shared by the tests and `illum bench`.
+
+use super::raycast::{self, ReferenceImage};
+use crate::gpu::GpuResult;
+use crate::image::{contour_f1, error_stats, ErrorStats, RgbaImage};
+use crate::render::headless::Headless;
+use crate::render::settings::RenderSettings;
+use crate::scene::graph::Scene;
+use ash::vk;
+
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Accuracy {
+    pub colour: ErrorStats,
+    pub contour_f1: f64,
+    pub contour_precision: f64,
+    pub contour_recall: f64,
+    pub reference_contour_px: usize,
+    pub gpu_contour_px: usize,
+    /// Pixels shown as NaN/Inf (magenta) by the post pass.
+    pub non_finite_px: usize,
+}
+
+/// Pixels inside a silhouette: the reference hit the same node in the whole 3×3 block, and
+/// neither image draws a contour within 1 px (contours are compared as sets instead).
+pub fn interior_mask(reference: &ReferenceImage, gpu_contour: &[bool], width: u32, height: u32) -> Vec<bool> {
+    let (w, h) = (width as i32, height as i32);
+    let mut mask = vec![false; (width * height) as usize];
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y * w + x) as usize;
+            let Some(node) = reference.node[i] else { continue };
+            let mut ok = true;
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    let (nx, ny) = (x + dx, y + dy);
+                    if nx < 0 || ny < 0 || nx >= w || ny >= h {
+                        ok = false;
+                        continue;
+                    }
+                    let j = (ny * w + nx) as usize;
+                    ok &= reference.node[j] == Some(node) && !reference.contour[j] && !gpu_contour[j];
+                }
+            }
+            mask[i] = ok;
+        }
+    }
+    mask
+}
+
+/// GPU contour pixels: line-coloured with contours on, not with them off.
+pub fn contour_pixels(on: &RgbaImage, off: &RgbaImage, line: [u8; 3]) -> Vec<bool> {
+    on.data.chunks_exact(4).zip(off.data.chunks_exact(4)).map(|(a, b)| a[..3] == line && b[..3] != line).collect()
+}
+
+pub fn non_finite_pixels(image: &RgbaImage) -> usize {
+    image.data.chunks_exact(4).filter(|p| p[..3] == [255, 0, 255]).count()
+}
+
+/// Compares GPU `gpu` (and `gpu_off`, the same frame without contours, when contours are on)
+/// against the reference image.
+pub fn compare(gpu: &RgbaImage, gpu_off: Option<&RgbaImage>, reference: &ReferenceImage, settings: &RenderSettings) -> Accuracy {
+    let (w, h) = (gpu.width, gpu.height);
+    let line = super::shading::to_srgb8(glam::DVec3::from(settings.contour.color));
+    let gpu_contour = match gpu_off {
+        Some(off) => contour_pixels(gpu, off, [line[0], line[1], line[2]]),
+        None => vec![false; (w * h) as usize],
+    };
+    let mask = interior_mask(reference, &gpu_contour, w, h);
+    let colour = error_stats(gpu, &reference.image, Some(&mask));
+    let (contour_precision, contour_recall, contour_f1) = contour_f1(&reference.contour, &gpu_contour, w, h, 1);
+    Accuracy {
+        colour,
+        contour_f1,
+        contour_precision,
+        contour_recall,
+        reference_contour_px: reference.contour.iter().filter(|&&c| c).count(),
+        gpu_contour_px: gpu_contour.iter().filter(|&&c| c).count(),
+        non_finite_px: non_finite_pixels(gpu),
+    }
+}
+
+/// Renders `scene` on the GPU (with and without contours when they are on) and on the
+/// reference at the headless size, and compares. Returns the GPU image too.
+pub fn evaluate(headless: &mut Headless, scene: &mut Scene, settings: &RenderSettings) -> GpuResult<(Accuracy, RgbaImage, ReferenceImage)> {
+    let (gpu, _) = headless.capture(scene, settings, 1)?;
+    let contours = settings.viewport_models().iter().any(|&m| settings.contours_on(m));
+    let off = if contours {
+        let off_settings = RenderSettings { contours: Some(false), ..settings.clone() };
+        Some(headless.capture(scene, &off_settings, 1)?.0)
+    } else {
+        None
+    };
+    let extent = vk::Extent2D { width: gpu.width, height: gpu.height };
+    let reference = raycast::render(scene, settings, extent);
+    Ok((compare(&gpu, off.as_ref(), &reference, settings), gpu, reference))
+}
