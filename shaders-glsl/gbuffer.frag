@@ -4,17 +4,34 @@
 #include "frame.glsl"
 #include "wood.glsl"
 
-layout(set = 1, binding = 0, std140) uniform NodeBlock {
-    mat4 model;
-    vec4 normal_matrix[3];
-    uvec4 info;
-} node;
+#include "node.glsl"
 
 // Pipeline variant: procedural wood (1) or the material's base colour (0).
 layout(constant_id = 0) const bool WOOD = false;
+// Per-vertex lighting variant: the interpolated lit colour replaces k_d.
+layout(constant_id = 1) const bool PER_VERTEX = false;
+// Analytic sphere variant: the tessellation only decides coverage (the silhouette, bounded
+// by the LOD's 0.5 px); the pixel's surface point and normal come from intersecting its
+// view ray with the exact unit sphere, so shading does not depend on tessellation.
+layout(constant_id = 3) const bool SPHERE = false;
+
+// The exact sphere point on the view ray through q (a point of the inscribed mesh). Solved
+// from q, not from the eye, so every term is O(1) in float.
+vec3 sphere_point(vec3 q) {
+    vec3 d = q - node.eye_object.xyz;
+    d *= inversesqrt(max(dot(d, d), 1e-30));
+    float b = dot(q, d);
+    float c = dot(q, q) - 1.0;        // <= 0: the inscribed mesh lies inside the sphere
+    float root = sqrt(max(b * b - c, 0.0));
+    // Eye outside: the front surface, towards the eye; inside: the far surface.
+    float s = node.eye_object.w != 0.0 ? -b - root : -b + root;
+    vec3 p = q + s * d;
+    return p * inversesqrt(max(dot(p, p), 1e-30));
+}
 
 layout(location = 0) in vec3 in_world_normal;
 layout(location = 1) in vec3 in_object_pos;
+layout(location = 2) in vec3 in_lit;
 
 layout(location = 0) out vec4 out_albedo;
 layout(location = 1) out vec4 out_normal;
@@ -22,11 +39,17 @@ layout(location = 1) out vec4 out_normal;
 void main() {
     uint index = min(node.info.x, uint(MAX_MATERIALS - 1));
     Material m = materials[index];
-    vec3 kd = WOOD ? wood_color(in_object_pos, m) : m.base_color.rgb;
+    vec3 object_pos = in_object_pos;
+    vec3 world_normal = in_world_normal;
+    if (SPHERE) {
+        object_pos = sphere_point(in_object_pos);
+        world_normal = cofactor_matrix() * object_pos;
+    }
+    vec3 kd = PER_VERTEX ? in_lit : (WOOD ? wood_color(object_pos, m) : m.base_color.rgb);
     // The cofactor matrix flips normals when det < 0; the winding flips too. Undo both so
     // the normal faces the side being seen. Interpolated normals are renormalized per pixel.
     bool mirrored = node.info.y != 0u;
-    vec3 n = in_world_normal * (mirrored ? -1.0 : 1.0);
+    vec3 n = world_normal * (mirrored ? -1.0 : 1.0);
     n = n * inversesqrt(max(dot(n, n), 1e-30));
     if (gl_FrontFacing == mirrored) n = -n;
     out_albedo = vec4(kd, 1.0);

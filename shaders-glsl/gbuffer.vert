@@ -1,25 +1,39 @@
 #version 450
 // Subpass 0 (geometry): transforms a mesh node into the G-buffer.
 #include "frame.glsl"
+#include "lighting.glsl"
+#include "wood.glsl"
+
+// Pipeline variant: per-vertex (Gouraud) lighting, the bench's weaker method. Per-pixel
+// lighting (the default) happens in the shading subpass instead.
+layout(constant_id = 0) const bool WOOD = false;
+layout(constant_id = 1) const bool PER_VERTEX = false;
+layout(constant_id = 2) const int VERTEX_MODEL = MODEL_BLINN_PHONG;
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
 
-layout(set = 1, binding = 0, std140) uniform NodeBlock {
-    mat4 model;
-    vec4 normal_matrix[3]; // cofactor of mat3(model): finite for zero and negative scale
-    uvec4 info;            // x: material index, y: 1 when det(model) < 0
-} node;
+#include "node.glsl"
 
 layout(push_constant) uniform Push { uint view_index; } push;
 
 layout(location = 0) out vec3 out_world_normal;
 layout(location = 1) out vec3 out_object_pos;
+layout(location = 2) out vec3 out_lit;
 
 void main() {
     vec4 world = node.model * vec4(in_position, 1.0);
-    mat3 cof = mat3(node.normal_matrix[0].xyz, node.normal_matrix[1].xyz, node.normal_matrix[2].xyz);
-    out_world_normal = cof * in_normal;
+    out_world_normal = cofactor_matrix() * in_normal;
     out_object_pos = in_position;
-    gl_Position = frame.views[push.view_index].view_proj * world;
+    View view = frame.views[push.view_index];
+    gl_Position = view.view_proj * world;
+    out_lit = vec3(0.0);
+    if (PER_VERTEX) {
+        Material m = materials[min(node.info.x, uint(MAX_MATERIALS - 1))];
+        vec3 kd = WOOD ? wood_color(in_position, m) : m.base_color.rgb;
+        vec3 n = safe_normalize(out_world_normal * (node.info.y != 0u ? -1.0 : 1.0));
+        vec3 v = safe_normalize(view.eye.xyz - world.xyz);
+        if (dot(n, v) < 0.0) n = -n; // two-sided, decided per vertex
+        out_lit = VERTEX_MODEL == MODEL_GOOCH ? gooch(n, v, world.xyz, kd) : blinn_phong(n, v, world.xyz, kd, m);
+    }
 }

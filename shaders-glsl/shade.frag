@@ -16,6 +16,7 @@ layout(push_constant) uniform Push { uint view_index; } push;
 // variant's pixels before the shader runs (covered: depth beyond the cleared value;
 // background: equal to it), so no pixel runs the other variant's code.
 #define BACKGROUND 2
+#define PASSTHROUGH 3 // lit per vertex in subpass 0: the G-buffer colour is final
 layout(constant_id = 0) const int MODEL = MODEL_BLINN_PHONG;
 
 layout(location = 0) out vec4 out_color;
@@ -40,6 +41,10 @@ void main() {
     vec3 n = nm.xyz;
     vec3 kd = subpassLoad(g_albedo).rgb;
     Material m = materials[min(uint(nm.w), uint(MAX_MATERIALS - 1))];
+    if (MODEL == PASSTHROUGH) {
+        out_color = vec4(subpassLoad(g_albedo).rgb, 1.0);
+        return;
+    }
     vec3 color = MODEL == MODEL_GOOCH ? gooch(n, v, pos, kd) : blinn_phong(n, v, pos, kd, m);
     out_color = vec4(color, 1.0);
 }

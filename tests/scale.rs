@@ -5,42 +5,12 @@ mod common;
 
 use glam::{DVec3, DVec4};
 use illum::render::settings::RenderSettings;
-use illum::scene::camera::Camera;
-use illum::scene::graph::{Scene, Shape, Tessellation, Transform};
-use illum::scene::light::Light;
-use illum::scene::material::Material;
-
-fn grid(n: usize) -> Scene {
-    let mut s = Scene {
-        camera: Camera { eye: DVec3::new(0.0, 80.0, 0.01), target: DVec3::ZERO, up: DVec3::NEG_Z, fov_y_deg: 60.0, near: 1.0, far: 200.0 },
-        lights: vec![Light::default()],
-        materials: vec![Material::plain("a", [0.9, 0.3, 0.2]), Material::plain("b", [0.2, 0.5, 0.9])],
-        ..Scene::default()
-    };
-    let side = (n as f64).sqrt().ceil() as usize;
-    let mut count = 0;
-    for row in 0..side {
-        let z = row as f64 - side as f64 / 2.0 + 0.5;
-        let parent = s.add(None, &format!("row {row}"), Transform::at(DVec3::new(0.0, 0.0, z)), None, 0);
-        for col in 0..side {
-            if count == n {
-                break;
-            }
-            let x = col as f64 - side as f64 / 2.0 + 0.5;
-            let shape = Shape::Sphere { radius: 0.4, tessellation: Tessellation::Fixed { slices: 8, stacks: 4 } };
-            s.add(Some(parent), &format!("ball {row},{col}"), Transform::at(DVec3::new(x, 0.0, 0.0)), Some(shape), (row + col) % 2);
-            count += 1;
-        }
-    }
-    s.update_world();
-    s
-}
 
 #[test]
 fn ten_thousand_nodes_render_where_they_should() {
     let (w, h) = (1280u32, 720u32);
     let Some(mut headless) = common::headless(w, h) else { return };
-    let mut scene = grid(10_000);
+    let mut scene = illum::scene::demo::grid(10_000);
     let settings = RenderSettings { texture: false, ..RenderSettings::default() };
     let (image, reports) = headless.capture(&mut scene, &settings, 2).expect("capture");
     assert_eq!(reports.last().unwrap().draws, 10_000);
@@ -70,7 +40,7 @@ fn cpu_cost_per_node_is_measured() {
     // Reports (does not assert) the per-frame CPU cost of building and recording.
     let Some(mut headless) = common::headless(320, 180) else { return };
     for n in [1usize, 100, 1_000, 10_000] {
-        let mut scene = grid(n);
+        let mut scene = illum::scene::demo::grid(n);
         let (_, reports) = headless.capture(&mut scene, &RenderSettings::default(), 6).expect("capture");
         let r = &reports[1..];
         let build = r.iter().map(|r| r.cpu_build_ms).sum::<f64>() / r.len() as f64;

@@ -19,6 +19,26 @@ pub enum Command {
     View(ViewArgs),
     /// List the Vulkan devices and which one would be chosen.
     Devices(DeviceArgs),
+    /// Speed against accuracy: time and compare every method variant, write CSV and charts.
+    Bench(BenchArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Output folder for the CSV files and charts.
+    #[arg(long, default_value = "bench-results")]
+    pub out: PathBuf,
+    /// Frame size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: Size,
+    /// Measured frames per variant after warm-up (at least 50).
+    #[arg(long, default_value_t = 60)]
+    pub frames: u32,
+    /// A small, fast sweep (320x180, few frames and variants) for tests.
+    #[arg(long)]
+    pub quick: bool,
+    #[command(flatten)]
+    pub gpu: DeviceArgs,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]

@@ -76,10 +76,9 @@ pub struct GraphicsPipelineDesc<'a> {
     pub depth_write: bool,
     pub cull: vk::CullModeFlags,
     pub polygon: vk::PolygonMode,
-    /// Fragment-shader specialization constants: (constant_id, 32-bit value). Variants are
-    /// separate pipelines so no shader carries code it does not run (CPU rasterizers such as
-    /// lavapipe execute both sides of a branch under a mask).
-    pub fragment_constants: &'a [(u32, u32)],
+    /// Specialization constants of both stages: (constant_id, 32-bit value); a stage
+    /// ignores the ids it does not declare.
+    pub constants: Vec<(u32, u32)>,
 }
 
 pub struct Pipeline {
@@ -90,18 +89,19 @@ pub struct Pipeline {
 impl Pipeline {
     pub fn graphics(device: &Arc<Device>, cache: vk::PipelineCache, desc: &GraphicsPipelineDesc<'_>) -> GpuResult<Self> {
         let entries: Vec<vk::SpecializationMapEntry> = desc
-            .fragment_constants
+            .constants
             .iter()
             .enumerate()
             .map(|(i, (id, _))| vk::SpecializationMapEntry { constant_id: *id, offset: (i * 4) as u32, size: 4 })
             .collect();
-        let data: Vec<u8> = desc.fragment_constants.iter().flat_map(|(_, v)| v.to_ne_bytes()).collect();
+        let data: Vec<u8> = desc.constants.iter().flat_map(|(_, v)| v.to_ne_bytes()).collect();
         let specialization = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
         let stages = [
             vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::VERTEX)
                 .module(desc.vertex.raw)
-                .name(c"main"),
+                .name(c"main")
+                .specialization_info(&specialization),
             vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::FRAGMENT)
                 .module(desc.fragment.raw)

@@ -122,7 +122,10 @@ pub fn render(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) ->
                 continue;
             }
             let node = &scene.nodes[hit.node];
-            let material = scene.material(node);
+            let mut material = scene.material(node);
+            if let Some(octaves) = settings.octaves_override {
+                material.octaves = octaves.clamp(1, 8);
+            }
             let v = -dir;
             // Two-sided: a surface seen from behind is shaded as its visible side.
             let n = if hit.normal.dot(v) < 0.0 { -hit.normal } else { hit.normal };

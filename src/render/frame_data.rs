@@ -23,6 +23,8 @@ pub struct Draw {
     pub node: NodeUniform,
     /// Drawn with the procedural-wood pipeline variant.
     pub wood: bool,
+    /// A generated sphere shaded as the exact analytic sphere (ray per pixel).
+    pub sphere: bool,
 }
 
 /// One viewport: its pixel rectangle and exact (f64) matrices, shared with the reference.
@@ -134,6 +136,9 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         if !settings.texture {
             u.coeffs[3] = 0.0;
         }
+        if let Some(octaves) = settings.octaves_override {
+            u.wood_params[1] = octaves.clamp(1, 8) as f32;
+        }
         *slot = u;
     }
 
@@ -167,9 +172,18 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
                 v4(cof.z_axis.to_array(), 0.0),
             ],
             info: [node.material.min(MAX_MATERIALS - 1) as u32, (det < 0.0) as u32, 0, 0],
+            eye_object: [0.0; 4],
         };
         let wood = settings.texture && scene.materials.get(node.material).is_some_and(|m| m.wood);
-        draws.push(Draw { mesh: key, node: node_u, wood });
+        // The eye (the origin of camera-relative space) in the shape's object space.
+        let inverse = relative.inverse();
+        let eye_object = inverse.transform_point3(DVec3::ZERO);
+        let sphere = matches!(shape, Shape::Sphere { .. }) && !settings.per_vertex && det.abs() > 1e-300 && eye_object.is_finite();
+        let mut node_u = node_u;
+        if sphere {
+            node_u.eye_object = v4(eye_object.to_array(), if eye_object.length() > 1.0 { 1.0 } else { 0.0 });
+        }
+        draws.push(Draw { mesh: key, node: node_u, wood, sphere });
     }
     FrameData { frame, materials, draws, views }
 }

@@ -4,6 +4,7 @@ pub mod frame_data;
 pub mod headless;
 pub mod meshes;
 pub mod noise_probe;
+pub mod pipelines;
 pub mod renderer;
 pub mod renderpass;
 pub mod settings;

@@ -10,10 +10,11 @@ use super::targets::Targets;
 use super::uniforms::{bytes_of, FrameUniform, MaterialsUniform, NodeUniform};
 use crate::gpu::descriptor::{self, DescriptorPool, DescriptorSetLayout};
 use crate::gpu::frame::{Frames, FRAMES_IN_FLIGHT};
-use crate::gpu::pipeline::{GraphicsPipelineDesc, Pipeline, PipelineCache, PipelineLayout, ShaderModule};
+use crate::gpu::pipeline::PipelineLayout;
+use super::pipelines::{self as variants, PipelineKey, Pipelines};
 use crate::gpu::query::{GpuTimes, TimestampPool};
 use crate::gpu::sampler::Sampler;
-use crate::gpu::{shaders, Buffer, BufferDesc, Device, GpuResult};
+use crate::gpu::{Buffer, BufferDesc, Device, GpuResult};
 use crate::scene::graph::Scene;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
@@ -70,19 +71,6 @@ struct Layouts {
     post_pipeline: PipelineLayout,
 }
 
-/// Every variant is its own pipeline (specialization constants), so no shader runs code
-/// for a mode that is off.
-struct Pipelines {
-    /// [reversed-Z][wood]
-    geometry: [[Pipeline; 2]; 2],
-    /// [reversed-Z][`Model::index()`]: covered pixels only (read-only depth test).
-    shade: [[Pipeline; 2]; 2],
-    /// Uncovered pixels only (depth equal to the cleared value).
-    background: Pipeline,
-    /// By detector: none, depth + normals, absolute depth.
-    post: [Pipeline; 3],
-}
-
 pub struct Renderer {
     // Field order is drop order: everything below holds an Arc<Device>.
     pub frames: Frames,
@@ -96,7 +84,6 @@ pub struct Renderer {
     _noise: Buffer,
     pipelines: Pipelines,
     layouts: Layouts,
-    _cache: PipelineCache,
     sampler: Sampler,
     _descriptor_pool: DescriptorPool,
     pub timestamps: Option<TimestampPool>,
@@ -113,8 +100,7 @@ impl Renderer {
         let gbuffer_pass = renderpass::gbuffer(device)?;
         let post_pass = renderpass::post(device, desc.output_format, desc.present)?;
         let layouts = create_layouts(device)?;
-        let cache = PipelineCache::new(device)?;
-        let pipelines = create_pipelines(device, cache.raw, &layouts, &gbuffer_pass, &post_pass)?;
+        let pipelines = Pipelines::new(device)?;
         let sampler = Sampler::nearest(device, "post-process nearest sampler")?;
         let frames_n = FRAMES_IN_FLIGHT as u32;
         let sizes = [
@@ -148,7 +134,6 @@ impl Renderer {
             _noise: noise,
             pipelines,
             layouts,
-            _cache: cache,
             sampler,
             _descriptor_pool: descriptor_pool,
             timestamps,
@@ -214,6 +199,10 @@ impl Renderer {
         for draw in &data.draws {
             self.meshes.ensure(&self.device, &self.frames.pool, draw.mesh, &scene.meshes)?;
         }
+        let layouts = variants::Layouts { geometry: self.layouts.geometry.raw, shade: self.layouts.shade.raw, post: self.layouts.post_pipeline.raw };
+        for key in pipeline_keys(&data, settings) {
+            self.pipelines.ensure(key, &layouts, &self.gbuffer_pass, &self.post_pass)?;
+        }
         self.upload(&data)?;
         self.record(&data, settings, output, readback);
         let t2 = Instant::now();
@@ -258,11 +247,7 @@ impl Renderer {
         let res = &self.resources[index];
         let extent = self.targets.extent;
         let full = vk::Rect2D { offset: vk::Offset2D::default(), extent };
-        let geometry = &self.pipelines.geometry[settings.reversed_z as usize];
-        let detector = match settings.contour.detector {
-            super::settings::ContourDetector::DepthNormal => 1,
-            super::settings::ContourDetector::AbsoluteDepth => 2,
-        };
+        let reversed_z = settings.reversed_z;
         let clear_depth = if settings.reversed_z { 0.0 } else { 1.0 };
         let clears = [
             vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
@@ -285,16 +270,21 @@ impl Renderer {
             d.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
 
             // Subpass 0: geometry into the G-buffer, once per viewport: plain, then wooden.
-            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, geometry[0].raw);
-            d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layouts.geometry.raw, 0, &[res.globals_set], &[]);
+            let mut bound_globals = false;
             for (vi, view) in data.views.iter().enumerate() {
-                set_viewport(d, cmd, view.rect);
-                push_index(d, cmd, self.layouts.geometry.raw, vi as u32);
-                for wood in [false, true] {
-                    if data.draws.iter().any(|dr| dr.wood == wood) {
-                        d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, geometry[wood as usize].raw);
-                        self.draw_nodes(cmd, res, &data.draws, wood);
+                for (wood, sphere) in DRAW_CLASSES {
+                    if !data.draws.iter().any(|dr| (dr.wood, dr.sphere) == (wood, sphere)) {
+                        continue;
                     }
+                    let key = geometry_key(settings, wood, sphere, view.model);
+                    d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key));
+                    if !bound_globals {
+                        d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layouts.geometry.raw, 0, &[res.globals_set], &[]);
+                        bound_globals = true;
+                    }
+                    set_viewport(d, cmd, view.rect);
+                    push_index(d, cmd, self.layouts.geometry.raw, vi as u32);
+                    self.draw_nodes(cmd, res, &data.draws, (wood, sphere));
                 }
             }
 
@@ -306,9 +296,8 @@ impl Renderer {
                 set_viewport_depth(d, cmd, view.rect, clear_depth);
                 push_index(d, cmd, self.layouts.shade.raw, vi as u32);
                 // Covered pixels with the view's model, then the background: disjoint pixels.
-                let model = &self.pipelines.shade[settings.reversed_z as usize][view.model.index() as usize];
-                for pipeline in [model, &self.pipelines.background] {
-                    d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
+                for variant in [shade_variant(settings, view.model), variants::SHADE_BACKGROUND] {
+                    d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(PipelineKey::Shade { reversed_z, variant }));
                     d.cmd_draw(cmd, 3, 1, 0, 0);
                 }
             }
@@ -325,8 +314,8 @@ impl Renderer {
             d.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
             d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layouts.post_pipeline.raw, 0, &[res.globals_set, self.post_set], &[]);
             for (vi, view) in data.views.iter().enumerate() {
-                let variant = if view.contours { detector } else { 0 };
-                d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.post[variant].raw);
+                let key = PipelineKey::Post { detector: detector(settings, view.contours) };
+                d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key));
                 set_viewport(d, cmd, view.rect);
                 push_index(d, cmd, self.layouts.post_pipeline.raw, vi as u32);
                 d.cmd_draw(cmd, 3, 1, 0, 0);
@@ -346,11 +335,11 @@ impl Renderer {
     ///
     /// # Safety
     /// `cmd` must be recording inside subpass 0 with the geometry pipeline bound.
-    unsafe fn draw_nodes(&self, cmd: vk::CommandBuffer, res: &FrameResources, draws: &[Draw], wood: bool) {
+    unsafe fn draw_nodes(&self, cmd: vk::CommandBuffer, res: &FrameResources, draws: &[Draw], class: (bool, bool)) {
         let d = &self.device.raw;
         let mut bound = None;
         for (i, draw) in draws.iter().enumerate() {
-            if draw.wood != wood {
+            if (draw.wood, draw.sphere) != class {
                 continue;
             }
             let Some(mesh) = self.meshes.get(&draw.mesh) else { continue };
@@ -382,6 +371,47 @@ impl Drop for Renderer {
         // Nothing may be freed while a frame still runs.
         let _ = self.frames.wait_all();
     }
+}
+
+/// Draws are grouped by pipeline variant: (wood, analytic sphere).
+const DRAW_CLASSES: [(bool, bool); 4] = [(false, false), (false, true), (true, false), (true, true)];
+
+fn geometry_key(settings: &RenderSettings, wood: bool, sphere: bool, model: super::settings::Model) -> PipelineKey {
+    let per_vertex = settings.per_vertex;
+    PipelineKey::Geometry { reversed_z: settings.reversed_z, wood, per_vertex, model: if per_vertex { model.index() } else { 0 }, sphere }
+}
+
+fn shade_variant(settings: &RenderSettings, model: super::settings::Model) -> u32 {
+    if settings.per_vertex {
+        variants::SHADE_PASSTHROUGH
+    } else {
+        model.index()
+    }
+}
+
+fn detector(settings: &RenderSettings, contours: bool) -> u32 {
+    match (contours, &settings.contour.detector) {
+        (false, _) => 0,
+        (true, super::settings::ContourDetector::DepthNormal) => 1,
+        (true, super::settings::ContourDetector::AbsoluteDepth) => 2,
+    }
+}
+
+/// Every pipeline variant the frame will bind.
+fn pipeline_keys(data: &FrameData, settings: &RenderSettings) -> Vec<PipelineKey> {
+    let reversed_z = settings.reversed_z;
+    let mut keys = Vec::new();
+    for view in &data.views {
+        for (wood, sphere) in DRAW_CLASSES {
+            if data.draws.iter().any(|d| (d.wood, d.sphere) == (wood, sphere)) {
+                keys.push(geometry_key(settings, wood, sphere, view.model));
+            }
+        }
+        keys.push(PipelineKey::Shade { reversed_z, variant: shade_variant(settings, view.model) });
+        keys.push(PipelineKey::Shade { reversed_z, variant: variants::SHADE_BACKGROUND });
+        keys.push(PipelineKey::Post { detector: detector(settings, view.contours) });
+    }
+    keys
 }
 
 /// Copies the output image into the readback buffer.
@@ -470,65 +500,6 @@ fn create_layouts(device: &Arc<Device>) -> GpuResult<Layouts> {
     let shade = PipelineLayout::new(device, "shading layout", &[globals.raw, inputs.raw], PUSH_BYTES)?;
     let post_pipeline = PipelineLayout::new(device, "post layout", &[globals.raw, post.raw], PUSH_BYTES)?;
     Ok(Layouts { globals, node, inputs, post, geometry, shade, post_pipeline })
-}
-
-fn create_pipelines(device: &Arc<Device>, cache: vk::PipelineCache, layouts: &Layouts, gbuffer: &RenderPass, post: &RenderPass) -> GpuResult<Pipelines> {
-    let gvert = ShaderModule::new(device, "gbuffer.vert", shaders::GBUFFER_VERT)?;
-    let gfrag = ShaderModule::new(device, "gbuffer.frag", shaders::GBUFFER_FRAG)?;
-    let fullscreen = ShaderModule::new(device, "fullscreen.vert", shaders::FULLSCREEN_VERT)?;
-    let shade = ShaderModule::new(device, "shade.frag", shaders::SHADE_FRAG)?;
-    let postf = ShaderModule::new(device, "post.frag", shaders::POST_FRAG)?;
-    let geometry = |name: &str, compare, wood: bool| {
-        Pipeline::graphics(device, cache, &GraphicsPipelineDesc {
-            name,
-            vertex: &gvert,
-            fragment: &gfrag,
-            layout: layouts.geometry.raw,
-            render_pass: gbuffer.raw,
-            subpass: 0,
-            color_attachments: 2,
-            mesh_input: true,
-            depth_compare: Some(compare),
-            depth_write: true,
-            // Two-sided: planes are seen from both sides and mirrored nodes flip winding.
-            cull: vk::CullModeFlags::NONE,
-            polygon: vk::PolygonMode::FILL,
-            fragment_constants: &[(0, wood as u32)],
-        })
-    };
-    let fullscreen_pipeline = |name: &str, fragment, layout, render_pass, subpass, variant: u32, depth_compare| {
-        Pipeline::graphics(device, cache, &GraphicsPipelineDesc {
-            name,
-            vertex: &fullscreen,
-            fragment,
-            layout,
-            render_pass,
-            subpass,
-            color_attachments: 1,
-            mesh_input: false,
-            depth_compare,
-            depth_write: false,
-            cull: vk::CullModeFlags::NONE,
-            polygon: vk::PolygonMode::FILL,
-            fragment_constants: &[(0, variant)],
-        })
-    };
-    // Covered pixels: their depth is beyond the cleared value (reversed: > 0, standard: < 1).
-    let shading = |model: u32, compare, name| fullscreen_pipeline(name, &shade, layouts.shade.raw, gbuffer.raw, 1, model, Some(compare));
-    let post_variant = |detector: u32, name| fullscreen_pipeline(name, &postf, layouts.post_pipeline.raw, post.raw, 0, detector, None);
-    use vk::CompareOp as C;
-    Ok(Pipelines {
-        geometry: [
-            [geometry("geometry (standard Z)", vk::CompareOp::LESS, false)?, geometry("geometry (standard Z, wood)", vk::CompareOp::LESS, true)?],
-            [geometry("geometry (reversed-Z)", vk::CompareOp::GREATER, false)?, geometry("geometry (reversed-Z, wood)", vk::CompareOp::GREATER, true)?],
-        ],
-        shade: [
-            [shading(0, C::GREATER, "shading (Blinn-Phong, standard Z)")?, shading(1, C::GREATER, "shading (Gooch, standard Z)")?],
-            [shading(0, C::LESS, "shading (Blinn-Phong, reversed-Z)")?, shading(1, C::LESS, "shading (Gooch, reversed-Z)")?],
-        ],
-        background: shading(2, C::EQUAL, "shading (background)")?,
-        post: [post_variant(0, "post (no contours)")?, post_variant(1, "post (depth + normal contours)")?, post_variant(2, "post (absolute-depth contours)")?],
-    })
 }
 
 fn create_node_buffer(device: &Arc<Device>, frame: usize, stride: u64, capacity: usize) -> GpuResult<Buffer> {

@@ -10,6 +10,13 @@ pub struct RenderPass {
     device: Arc<Device>,
 }
 
+impl RenderPass {
+    /// Takes ownership of a render pass created elsewhere (e.g. the bench's floor pass).
+    pub fn from_raw(device: &Arc<Device>, raw: vk::RenderPass) -> Self {
+        Self { raw, device: device.clone() }
+    }
+}
+
 impl Drop for RenderPass {
     fn drop(&mut self) {
         // SAFETY: dropped after the frames and pipelines using it.

@@ -107,6 +107,10 @@ pub struct RenderSettings {
     pub background_bottom: [f64; 3],
     /// Fixed sphere tessellation (tests, bench); `None` chooses it from screen-space error.
     pub sphere_override: Option<(u32, u32)>,
+    /// Turbulence octaves for every wood material (bench); `None` keeps each material's.
+    pub octaves_override: Option<u32>,
+    /// Per-vertex (Gouraud) lighting instead of per-pixel: the bench's weaker variant.
+    pub per_vertex: bool,
 }
 
 impl Default for RenderSettings {
@@ -123,6 +127,8 @@ impl Default for RenderSettings {
             background_top: [0.10, 0.11, 0.14],
             background_bottom: [0.02, 0.02, 0.03],
             sphere_override: None,
+            octaves_override: None,
+            per_vertex: false,
         }
     }
 }

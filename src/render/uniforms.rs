@@ -86,6 +86,8 @@ pub struct NodeUniform {
     pub normal_matrix: [Vec4; 3],
     /// x: material index, y: 1 when det(model) < 0.
     pub info: [u32; 4],
+    /// xyz: the eye in object space; w: 1 when the eye is outside the shape.
+    pub eye_object: Vec4,
 }
 
 /// The bytes of a uniform block.
@@ -104,6 +106,6 @@ mod tests {
         assert_eq!(std::mem::size_of::<ViewUniform>(), 176);
         assert_eq!(std::mem::size_of::<FrameUniform>(), 176 * 2 + 32 * 4 + 16 * 9);
         assert_eq!(std::mem::size_of::<MaterialUniform>(), 80);
-        assert_eq!(std::mem::size_of::<NodeUniform>(), 128);
+        assert_eq!(std::mem::size_of::<NodeUniform>(), 144);
     }
 }

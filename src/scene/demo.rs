@@ -51,3 +51,42 @@ pub fn analytic() -> Scene {
     s.update_world();
     s
 }
+
+/// `n` small spheres in a square grid under one parent node per row, seen from above
+/// (the node-count scaling scene of the tests and the bench).
+pub fn grid(n: usize) -> Scene {
+    let mut s = Scene {
+        camera: Camera { eye: DVec3::new(0.0, 80.0, 0.01), target: DVec3::ZERO, up: DVec3::NEG_Z, fov_y_deg: 60.0, near: 1.0, far: 200.0 },
+        lights: vec![Light::default()],
+        materials: vec![Material::plain("a", [0.9, 0.3, 0.2]), Material::plain("b", [0.2, 0.5, 0.9])],
+        ..Scene::default()
+    };
+    let side = (n as f64).sqrt().ceil() as usize;
+    let mut count = 0;
+    for row in 0..side {
+        let z = row as f64 - side as f64 / 2.0 + 0.5;
+        let parent = s.add(None, &format!("row {row}"), Transform::at(DVec3::new(0.0, 0.0, z)), None, 0);
+        for col in 0..side {
+            if count == n {
+                break;
+            }
+            let x = col as f64 - side as f64 / 2.0 + 0.5;
+            let shape = Shape::Sphere { radius: 0.4, tessellation: Tessellation::Fixed { slices: 8, stacks: 4 } };
+            s.add(Some(parent), &format!("ball {row},{col}"), Transform::at(DVec3::new(x, 0.0, 0.0)), Some(shape), (row + col) % 2);
+            count += 1;
+        }
+    }
+    s.update_world();
+    s
+}
+
+/// The analytic scene with its spheres tessellated by screen-space error (auto-LOD).
+pub fn analytic_auto() -> Scene {
+    let mut s = analytic();
+    for node in &mut s.nodes {
+        if let Some(Shape::Sphere { tessellation, .. }) = &mut node.shape {
+            *tessellation = Tessellation::Auto;
+        }
+    }
+    s
+}

@@ -1,0 +1,112 @@
+//! SVG charts (plotters): error against frame time with the Pareto front, and CPU frame
+//! cost against node count.
+
+use plotters::prelude::*;
+use std::path::Path;
+
+pub struct Point {
+    pub label: String,
+    pub ms: f64,
+    pub error: f64,
+    pub highlight: bool,
+}
+
+/// Indices of the points no other point beats in both time and error.
+pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
+    let mut front: Vec<usize> = (0..points.len())
+        .filter(|&i| {
+            !points.iter().enumerate().any(|(j, q)| {
+                j != i && q.0 <= points[i].0 && q.1 <= points[i].1 && (q.0 < points[i].0 || q.1 < points[i].1)
+            })
+        })
+        .collect();
+    front.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0));
+    front
+}
+
+fn err(e: impl std::fmt::Display) -> String {
+    e.to_string()
+}
+
+pub fn speed_vs_accuracy(path: &Path, title: &str, points: &[Point]) -> Result<(), String> {
+    let root = SVGBackend::new(path, (1000, 640)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let max_ms = points.iter().map(|p| p.ms).fold(1.0, f64::max) * 1.15;
+    let min_err = points.iter().map(|p| p.error).fold(f64::INFINITY, f64::min).max(1e-3);
+    let max_err = points.iter().map(|p| p.error).fold(0.0, f64::max).max(min_err * 10.0) * 1.5;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(20)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..max_ms, (min_err * 0.7..max_err).log_scale())
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("GPU time per frame, median (ms)")
+        .y_desc("mean |error| vs f64 reference (1/255, log)")
+        .draw()
+        .map_err(err)?;
+    let coords: Vec<(f64, f64)> = points.iter().map(|p| (p.ms, p.error)).collect();
+    let front = pareto_front(&coords);
+    chart
+        .draw_series(LineSeries::new(front.iter().map(|&i| coords[i]), ShapeStyle::from(&BLUE).stroke_width(2)))
+        .map_err(err)?
+        .label("Pareto front")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+    for p in points {
+        let color = if p.highlight { RED } else { BLACK };
+        let size = if p.highlight { 7 } else { 4 };
+        chart
+            .draw_series(std::iter::once(
+                EmptyElement::at((p.ms, p.error)) + Circle::new((0, 0), size, color.filled()) + Text::new(p.label.clone(), (8, -6), ("sans-serif", 12).into_font().color(&color)),
+            ))
+            .map_err(err)?;
+    }
+    chart.configure_series_labels().border_style(BLACK).background_style(WHITE).draw().map_err(err)?;
+    root.present().map_err(err)
+}
+
+pub fn cost_vs_nodes(path: &Path, rows: &[(usize, f64, f64)]) -> Result<(), String> {
+    let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let max_n = rows.iter().map(|r| r.0).max().unwrap_or(10).max(10) as f64 * 1.5;
+    let max_ms = rows.iter().map(|r| r.1.max(r.2)).fold(0.01, f64::max) * 2.0;
+    let min_ms = rows.iter().map(|r| r.1.min(r.2)).fold(f64::INFINITY, f64::min).max(1e-4) * 0.5;
+    let mut chart = ChartBuilder::on(&root)
+        .caption("CPU frame cost against node count", ("sans-serif", 20))
+        .margin(20)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d((0.8..max_n).log_scale(), (min_ms..max_ms).log_scale())
+        .map_err(err)?;
+    chart.configure_mesh().x_desc("nodes (log)").y_desc("CPU ms per frame (log)").draw().map_err(err)?;
+    let series = [("build (scene → uniforms, draws)", 1usize, RED), ("upload + record", 2, BLUE)];
+    for (name, col, color) in series {
+        let pts: Vec<(f64, f64)> = rows.iter().map(|r| (r.0 as f64, if col == 1 { r.1 } else { r.2 }.max(min_ms))).collect();
+        chart
+            .draw_series(LineSeries::new(pts.clone(), ShapeStyle::from(&color).stroke_width(2)))
+            .map_err(err)?
+            .label(name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(err)?;
+    }
+    // 1 µs per node, the target line.
+    let target: Vec<(f64, f64)> = [1.0f64, max_n].iter().map(|&n| (n, (n * 1e-3).max(min_ms))).collect();
+    chart
+        .draw_series(LineSeries::new(target, ShapeStyle::from(&BLACK).stroke_width(1)))
+        .map_err(err)?
+        .label("1 µs per node")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+    chart.configure_series_labels().border_style(BLACK).background_style(WHITE).draw().map_err(err)?;
+    root.present().map_err(err)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn pareto() {
+        let pts = [(1.0, 5.0), (2.0, 2.0), (3.0, 3.0), (4.0, 1.0), (1.5, 5.0)];
+        assert_eq!(super::pareto_front(&pts), vec![0, 1, 3]);
+    }
+}

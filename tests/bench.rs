@@ -1,0 +1,35 @@
+//! `illum bench --quick` under validation writes its CSV files and both charts, with one row
+//! per variant and measured (non-zero) numbers.
+
+mod common;
+
+use std::process::Command;
+
+#[test]
+fn quick_bench_writes_csv_and_charts() {
+    if common::validation_instance().is_none() {
+        return;
+    }
+    let out = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("bench-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let run = Command::new(env!("CARGO_BIN_EXE_illum")).args(["bench", "--quick", "--validation", "--out"]).arg(&out).output().expect("run bench");
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(run.status.success(), "bench failed:\n{stdout}\n{}", String::from_utf8_lossy(&run.stderr));
+    let csv = std::fs::read_to_string(out.join("bench.csv")).expect("bench.csv");
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    for name in ["default (auto-LOD)", "per-vertex (Gouraud)", "sphere 8x4", "sphere 256x128", "wood 1 octaves", "standard Z", "absolute-depth contours", "render scale 0.5", "clear-and-copy floor"] {
+        let row = rows.iter().find(|r| r[0] == name).unwrap_or_else(|| panic!("no row {name:?} in\n{csv}"));
+        let gpu: f64 = row[2].parse().expect("gpu ms");
+        assert!(gpu > 0.0, "{name}: GPU time {gpu}");
+    }
+    let default = rows.iter().find(|r| r[0] == "default (auto-LOD)").unwrap();
+    let gouraud = rows.iter().find(|r| r[0] == "per-vertex (Gouraud)").unwrap();
+    let mean = |r: &Vec<&str>| r[7].parse::<f64>().unwrap();
+    assert!(mean(gouraud) > mean(default), "per-vertex shading should be less accurate than per-pixel");
+    for chart in ["speed-vs-accuracy.svg", "cpu-vs-nodes.svg"] {
+        let svg = std::fs::read_to_string(out.join(chart)).expect(chart);
+        assert!(svg.starts_with("<svg") && svg.contains("<circle"), "{chart} has no points");
+    }
+    let nodes = std::fs::read_to_string(out.join("bench-nodes.csv")).expect("bench-nodes.csv");
+    assert_eq!(nodes.lines().count(), 4, "{nodes}");
+}
