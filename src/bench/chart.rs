@@ -43,8 +43,11 @@ pub fn speed_vs_accuracy(path: &Path, title: &str, points: &[Point]) -> Result<(
         .map_err(err)?;
     chart
         .configure_mesh()
+        .light_line_style(TRANSPARENT)
         .x_desc("GPU time per frame, median (ms)")
         .y_desc("mean |error| vs f64 reference (1/255, log)")
+        .y_label_formatter(&|v| format!("{v:.2}"))
+        .x_label_formatter(&|v| format!("{v:.0}"))
         .draw()
         .map_err(err)?;
     let coords: Vec<(f64, f64)> = points.iter().map(|p| (p.ms, p.error)).collect();
@@ -54,12 +57,14 @@ pub fn speed_vs_accuracy(path: &Path, title: &str, points: &[Point]) -> Result<(
         .map_err(err)?
         .label("Pareto front")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
-    for p in points {
+    for (i, p) in points.iter().enumerate() {
         let color = if p.highlight { RED } else { BLACK };
         let size = if p.highlight { 7 } else { 4 };
+        // Staggered labels: variants with equal error would otherwise print on one line.
+        let dy = -6 + 13 * (i % 4) as i32;
         chart
             .draw_series(std::iter::once(
-                EmptyElement::at((p.ms, p.error)) + Circle::new((0, 0), size, color.filled()) + Text::new(p.label.clone(), (8, -6), ("sans-serif", 12).into_font().color(&color)),
+                EmptyElement::at((p.ms, p.error)) + Circle::new((0, 0), size, color.filled()) + Text::new(p.label.clone(), (8, dy), ("sans-serif", 11).into_font().color(&color)),
             ))
             .map_err(err)?;
     }
@@ -80,7 +85,15 @@ pub fn cost_vs_nodes(path: &Path, rows: &[(usize, f64, f64)]) -> Result<(), Stri
         .y_label_area_size(70)
         .build_cartesian_2d((0.8..max_n).log_scale(), (min_ms..max_ms).log_scale())
         .map_err(err)?;
-    chart.configure_mesh().x_desc("nodes (log)").y_desc("CPU ms per frame (log)").draw().map_err(err)?;
+    chart
+        .configure_mesh()
+        .light_line_style(TRANSPARENT)
+        .x_desc("nodes (log)")
+        .y_desc("CPU ms per frame (log)")
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.3}"))
+        .draw()
+        .map_err(err)?;
     let series = [("build (scene → uniforms, draws)", 1usize, RED), ("upload + record", 2, BLUE)];
     for (name, col, color) in series {
         let pts: Vec<(f64, f64)> = rows.iter().map(|r| (r.0 as f64, if col == 1 { r.1 } else { r.2 }.max(min_ms))).collect();

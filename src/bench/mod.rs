@@ -93,10 +93,11 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     for variant in &all {
         bar.set_message(variant.name.clone());
         let mut scene = base_scene.clone();
+        let truth = variants::truth(&variant.settings);
         let (gpu, cpu, accuracy) = if variant.scale == 1.0 {
             let (_, reports) = headless.capture(&mut scene, &variant.settings, (warmup + frames) as u32)?;
             let (gpu, cpu) = speed(&reports, warmup);
-            let (accuracy, _, _) = compare::evaluate(&mut headless, &mut scene, &variant.settings)?;
+            let (accuracy, _, _) = compare::evaluate_against(&mut headless, &mut scene, &variant.settings, &truth)?;
             (gpu, cpu, accuracy)
         } else {
             let small = vk::Extent2D { width: ((width as f64 * variant.scale) as u32).max(1), height: ((height as f64 * variant.scale) as u32).max(1) };
@@ -106,7 +107,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             let (on, _) = scaled.capture(&mut scene, &variant.settings, 1)?;
             let off_settings = RenderSettings { contours: Some(false), ..variant.settings.clone() };
             let (off, _) = scaled.capture(&mut scene, &off_settings, 1)?;
-            let reference = raycast::render(&scene, &variant.settings, extent);
+            let reference = raycast::render(&scene, &truth, extent);
             let accuracy = compare::compare(&upscale(&on, width, height), Some(&upscale(&off, width, height)), &reference, &variant.settings);
             check_validation(&scaled)?;
             (gpu, cpu, accuracy)

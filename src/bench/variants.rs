@@ -19,6 +19,13 @@ pub fn default_settings() -> RenderSettings {
     RenderSettings { model: Model::BlinnPhong, texture: true, contours: Some(true), ..RenderSettings::default() }
 }
 
+/// What every variant is measured against: the exact reference of the ideal method — the same
+/// model, texture and contours, with converged turbulence (8 octaves, within 2⁻⁸ of the
+/// infinite sum) and the default contour detector on exact depth and normals.
+pub fn truth(settings: &RenderSettings) -> RenderSettings {
+    RenderSettings { octaves_override: Some(8), contour: Default::default(), ..settings.clone() }
+}
+
 pub fn all(quick: bool) -> Vec<Variant> {
     let base = default_settings();
     let v = |name: String, family, settings: RenderSettings| Variant { name, family, settings, scale: 1.0, fixed_slices: None };

@@ -97,8 +97,10 @@ impl Device {
         if desc.surface.is_some() {
             extensions.push(ash::khr::swapchain::NAME.as_ptr());
         }
-        // Only what we use: line polygon mode for the wireframe debug view where available.
-        let enabled = vk::PhysicalDeviceFeatures::default().fill_mode_non_solid(features.fill_mode_non_solid == vk::TRUE);
+        // illum needs no optional core feature; the query above is still made first (best
+        // practice) and the enabled set is explicit.
+        let _ = features;
+        let enabled = vk::PhysicalDeviceFeatures::default();
         let create_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
             .enabled_extension_names(&extensions)

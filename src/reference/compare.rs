@@ -83,6 +83,12 @@ pub fn compare(gpu: &RgbaImage, gpu_off: Option<&RgbaImage>, reference: &Referen
 /// Renders `scene` on the GPU (with and without contours when they are on) and on the
 /// reference at the headless size, and compares. Returns the GPU image too.
 pub fn evaluate(headless: &mut Headless, scene: &mut Scene, settings: &RenderSettings) -> GpuResult<(Accuracy, RgbaImage, ReferenceImage)> {
+    evaluate_against(headless, scene, settings, settings)
+}
+
+/// As [`evaluate`], but the reference renders `truth` (e.g. the converged, ideal method)
+/// while the GPU renders `settings`.
+pub fn evaluate_against(headless: &mut Headless, scene: &mut Scene, settings: &RenderSettings, truth: &RenderSettings) -> GpuResult<(Accuracy, RgbaImage, ReferenceImage)> {
     let (gpu, _) = headless.capture(scene, settings, 1)?;
     let contours = settings.viewport_models().iter().any(|&m| settings.contours_on(m));
     let off = if contours {
@@ -92,6 +98,6 @@ pub fn evaluate(headless: &mut Headless, scene: &mut Scene, settings: &RenderSet
         None
     };
     let extent = vk::Extent2D { width: gpu.width, height: gpu.height };
-    let reference = raycast::render(scene, settings, extent);
+    let reference = raycast::render(scene, truth, extent);
     Ok((compare(&gpu, off.as_ref(), &reference, settings), gpu, reference))
 }

@@ -88,7 +88,7 @@ pub fn cube(size: f32) -> MeshData {
     mesh
 }
 
-/// Flat-shades nothing, smooths everything: area-weighted vertex normals from the faces.
+/// Smooth vertex normals from the faces around each vertex, weighted by face area.
 pub fn regenerate_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
     let mut normals = vec![Vec3::ZERO; positions.len()];
     for tri in indices.chunks_exact(3) {
