@@ -36,8 +36,28 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
         eprintln!("last frame GPU: {:.2} ms (G-buffer {:.2} ms, post {:.2} ms); min GPU over frames {:.2} ms", g.total_ms, g.gbuffer_ms, g.post_ms, gpu.iter().cloned().fold(f64::INFINITY, f64::min));
     }
     eprintln!("last frame CPU: build {:.3} ms, record {:.3} ms; setup {:.0} ms, wall {:.0} ms", last.cpu_build_ms, last.cpu_record_ms, setup.as_secs_f64() * 1e3, total.as_secs_f64() * 1e3);
+    let lod = lod_summary(&scene, &settings, extent);
+    if !lod.is_empty() {
+        eprintln!("sphere tessellation (slices x stacks): {lod}");
+    }
     println!("wrote {}", args.out.display());
     headless_report(headless, args.gpu.validation)
+}
+
+/// The tessellation each generated sphere got in the last frame ("red ball 28x14, ...").
+fn lod_summary(scene: &crate::scene::Scene, settings: &RenderSettings, extent: vk::Extent2D) -> String {
+    use crate::render::frame_data::{build, MeshKey};
+    let data = build(scene, settings, extent);
+    // `build` emits one draw per visible node with a shape, in node order.
+    let drawn = scene.nodes.iter().filter(|n| n.visible && n.shape.is_some());
+    drawn
+        .zip(&data.draws)
+        .filter_map(|(node, draw)| match draw.mesh {
+            MeshKey::Sphere { slices, stacks } => Some(format!("{} {slices}x{stacks}", node.name)),
+            _ => None,
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Tears down (so leak reports count) and reports the validation messages.
