@@ -44,3 +44,21 @@ fn gpu_matches_reference_for_every_combination() {
     assert!(failures.is_empty(), "{failures:#?}");
     common::finish(h);
 }
+
+/// Contour line width and colour are parameters: a 2 px red line still matches the reference.
+#[test]
+fn contour_width_and_colour_match_reference() {
+    let Some(mut h) = common::headless(W, H) else { return };
+    let mut scene = demo::analytic();
+    let mut thin = RenderSettings { model: Model::Gooch, ..RenderSettings::default() };
+    thin.contour.color = [1.0, 0.0, 0.0];
+    let mut wide = thin.clone();
+    wide.contour.width = 2;
+    let (a, _, _) = evaluate(&mut h, &mut scene, &thin).expect("render");
+    let (b, _, _) = evaluate(&mut h, &mut scene, &wide).expect("render");
+    eprintln!("width 1: {} px, F1 {:.3}; width 2: {} px, F1 {:.3}", a.gpu_contour_px, a.contour_f1, b.gpu_contour_px, b.contour_f1);
+    assert!(a.contour_f1 >= 0.95 && b.contour_f1 >= 0.95, "{a:?} {b:?}");
+    assert!(b.gpu_contour_px as f64 > a.gpu_contour_px as f64 * 1.5, "a 2 px line covers more pixels");
+    assert!(b.colour.mean <= 1.0 && b.colour.p99 <= 4.0);
+    common::finish(h);
+}

@@ -112,6 +112,26 @@ pub struct ViewSettingsArgs {
     /// Side by side: one viewport per illumination model.
     #[arg(long)]
     pub compare: bool,
+    /// Contour line width in pixels.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=8))]
+    pub line_width: Option<u32>,
+    /// Contour line colour as RRGGBB hex (sRGB), e.g. 000000.
+    #[arg(long, value_parser = parse_color)]
+    pub line_color: Option<[f64; 3]>,
+}
+
+/// An sRGB hex colour "RRGGBB" to linear RGB.
+pub fn parse_color(s: &str) -> Result<[f64; 3], String> {
+    let hex = s.trim_start_matches('#');
+    if hex.len() != 6 || !hex.chars().all(|c| c.is_ascii_hexdigit()) {
+        return Err(format!("{s:?} is not a RRGGBB hex colour"));
+    }
+    let channel = |i: usize| -> Result<f64, String> {
+        let v = u8::from_str_radix(&hex[i..i + 2], 16).map_err(|e| e.to_string())? as f64 / 255.0;
+        // sRGB to linear (IEC 61966-2-1), since lines are composited in linear light.
+        Ok(if v <= 0.04045 { v / 12.92 } else { ((v + 0.055) / 1.055).powf(2.4) })
+    };
+    Ok([channel(0)?, channel(2)?, channel(4)?])
 }
 
 impl ViewSettingsArgs {
@@ -127,6 +147,12 @@ impl ViewSettingsArgs {
         }
         if self.compare {
             s.compare = true;
+        }
+        if let Some(w) = self.line_width {
+            s.contour.width = w;
+        }
+        if let Some(c) = self.line_color {
+            s.contour.color = c;
         }
     }
 }
@@ -194,6 +220,8 @@ mod tests {
         assert!(parse_size("12").is_err());
         assert!(parse_size("axb").is_err());
         assert!(parse_size("99999x10").is_err());
+        assert_eq!(parse_color("ff0000"), Ok([1.0, 0.0, 0.0]));
+        assert!(parse_color("#12345").is_err() && parse_color("zzzzzz").is_err());
     }
 }
 
@@ -207,7 +235,7 @@ impl ViewArgs {
             size: Size { width: 1280, height: 720 },
             frames: 0,
             script: None,
-            settings: ViewSettingsArgs { model: None, texture: None, contours: None, compare: false },
+            settings: ViewSettingsArgs { model: None, texture: None, contours: None, compare: false, line_width: None, line_color: None },
             gpu: DeviceArgs { device: None, validation: false },
         }
     }
