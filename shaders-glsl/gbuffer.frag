@@ -3,6 +3,7 @@
 // world normal with the material index into the G-buffer.
 #include "frame.glsl"
 #include "wood.glsl"
+#include "octahedral.glsl"
 
 #include "node.glsl"
 
@@ -34,7 +35,7 @@ layout(location = 1) in vec3 in_object_pos;
 layout(location = 2) in vec3 in_lit;
 
 layout(location = 0) out vec4 out_albedo;
-layout(location = 1) out vec4 out_normal;
+layout(location = 1) out vec2 out_normal;
 
 void main() {
     uint index = min(node.info.x, uint(MAX_MATERIALS - 1));
@@ -52,6 +53,6 @@ void main() {
     vec3 n = world_normal * (mirrored ? -1.0 : 1.0);
     n = n * inversesqrt(max(dot(n, n), 1e-30));
     if (gl_FrontFacing == mirrored) n = -n;
-    out_albedo = vec4(kd, 1.0);
-    out_normal = vec4(n, float(index));
+    out_albedo = vec4(kd, float(index));
+    out_normal = oct_encode(n);
 }

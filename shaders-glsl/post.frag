@@ -3,6 +3,7 @@
 // (neighbouring pixels, so through samplers, not input attachments), then the sRGB output.
 #include "frame.glsl"
 #include "depth.glsl"
+#include "octahedral.glsl"
 
 layout(set = 1, binding = 0) uniform sampler2D hdr_tex;
 layout(set = 1, binding = 1) uniform sampler2D depth_tex;
@@ -25,7 +26,7 @@ Sample fetch(ivec2 p, ivec2 lo, ivec2 hi, View view) {
     s.covered = covered(d, reversed);
     s.w = inverse_view_z(d, view.depth.x, view.depth.y, reversed);
     s.z = 1.0 / s.w;
-    s.n = texelFetch(normal_tex, q, 0).xyz;
+    s.n = oct_decode(texelFetch(normal_tex, q, 0).xy);
     return s;
 }
 

@@ -4,6 +4,7 @@
 #include "frame.glsl"
 #include "lighting.glsl"
 #include "depth.glsl"
+#include "octahedral.glsl"
 
 layout(input_attachment_index = 0, set = 1, binding = 0) uniform subpassInput g_albedo;
 layout(input_attachment_index = 1, set = 1, binding = 1) uniform subpassInput g_normal;
@@ -37,10 +38,10 @@ void main() {
     vec4 world = view.inv_view_proj * vec4(ndc, d, 1.0);
     vec3 pos = world.xyz / world.w;
     vec3 v = safe_normalize(view.eye.xyz - pos);
-    vec4 nm = subpassLoad(g_normal);
-    vec3 n = nm.xyz;
-    vec3 kd = subpassLoad(g_albedo).rgb;
-    Material m = materials[min(uint(nm.w), uint(MAX_MATERIALS - 1))];
+    vec3 n = oct_decode(subpassLoad(g_normal).xy);
+    vec4 albedo = subpassLoad(g_albedo);
+    vec3 kd = albedo.rgb;
+    Material m = materials[min(uint(albedo.a), uint(MAX_MATERIALS - 1))];
     if (MODEL == PASSTHROUGH) {
         out_color = vec4(subpassLoad(g_albedo).rgb, 1.0);
         return;

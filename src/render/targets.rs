@@ -6,11 +6,12 @@ use crate::gpu::Device;
 use ash::vk;
 use std::sync::Arc;
 
-/// Base colour k_d (rgb). Half floats: 8-bit would quantize k_d before lighting.
+/// Base colour k_d (rgb) and material index (a, exact in half floats up to 2048). Half
+/// floats: 8-bit would quantize k_d before lighting.
 pub const ALBEDO_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
-/// World normal (xyz) and material index (w). Full floats: specular with high shininess
-/// amplifies normal error (d/dx x^s = s x^(s-1)).
-pub const NORMAL_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+/// World normal, octahedral-encoded in two full floats (include/octahedral.glsl): f32
+/// precision, which specular with high shininess needs (d/dx x^s = s x^(s-1)), at 8 bytes.
+pub const NORMAL_FORMAT: vk::Format = vk::Format::R32G32_SFLOAT;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 pub const HDR_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 /// The headless output; the hardware does the sRGB encoding on write.
