@@ -15,7 +15,7 @@ use crate::reference::raycast;
 use crate::render::headless::Headless;
 use crate::render::settings::{Model, RenderSettings};
 use crate::render::FrameReport;
-use crate::scene::{demo, lod};
+use crate::scene::demo;
 use anyhow::{Context, Result};
 use ash::vk;
 use stats::Summary;
@@ -59,8 +59,7 @@ fn silhouette_error(scene: &crate::scene::Scene, slices: u32, height: f64) -> f6
         .iter()
         .filter_map(|n| match n.shape {
             Some(crate::scene::Shape::Sphere { radius, .. }) => {
-                let w = n.world();
-                let rho = lod::projected_radius_px(radius, (w.w_axis.truncate() - camera.eye).length(), camera.fov_y_deg.to_radians(), height);
+                let rho = crate::render::frame_data::sphere_radius_px(&n.world(), radius, &camera, height);
                 Some(rho * (1.0 - (std::f64::consts::PI / slices as f64).cos()))
             }
             _ => None,

@@ -3,6 +3,7 @@
 
 use super::settings::RenderSettings;
 use super::uniforms::*;
+use crate::scene::camera::Camera;
 use crate::scene::graph::{cofactor, Scene, Shape, Tessellation};
 use crate::scene::lod;
 use ash::vk;
@@ -73,21 +74,25 @@ pub fn view_setups(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2
 }
 
 /// The tessellation a sphere node gets in this frame.
-pub fn sphere_key(world: &DMat4, radius: f64, tessellation: Tessellation, settings: &RenderSettings, scene: &Scene, height_px: f64) -> MeshKey {
+/// `camera` is the frame's sanitized camera.
+pub fn sphere_key(world: &DMat4, radius: f64, tessellation: Tessellation, settings: &RenderSettings, camera: &Camera, height_px: f64) -> MeshKey {
     if let Some((slices, stacks)) = settings.sphere_override {
         return MeshKey::Sphere { slices, stacks };
     }
     match tessellation {
         Tessellation::Fixed { slices, stacks } => MeshKey::Sphere { slices, stacks },
         Tessellation::Auto => {
-            let (camera, _) = scene.camera.sanitized();
-            let scale = world.x_axis.truncate().length().max(world.y_axis.truncate().length()).max(world.z_axis.truncate().length());
-            let center = world.w_axis.truncate();
-            let rho = lod::projected_radius_px(radius * scale, (center - camera.eye).length(), camera.fov_y_deg.to_radians(), height_px);
-            let (slices, stacks) = lod::sphere_tessellation(rho);
+            let (slices, stacks) = lod::sphere_tessellation(sphere_radius_px(world, radius, camera, height_px));
             MeshKey::Sphere { slices, stacks }
         }
     }
+}
+
+/// Projected radius in pixels of a sphere node (its largest world scale applied).
+pub fn sphere_radius_px(world: &DMat4, radius: f64, camera: &Camera, height_px: f64) -> f64 {
+    let scale = world.x_axis.truncate().length().max(world.y_axis.truncate().length()).max(world.z_axis.truncate().length());
+    let center = world.w_axis.truncate();
+    lod::projected_radius_px(radius * scale, (center - camera.eye).length(), camera.fov_y_deg.to_radians(), height_px)
 }
 
 /// Builds the frame's uniforms and draws. `scene.update_world()` must have run.
@@ -151,7 +156,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         let world = node.world();
         let (key, local_scale) = match *shape {
             Shape::Sphere { radius, tessellation } => {
-                (sphere_key(&world, radius, tessellation, settings, scene, extent.height as f64), radius)
+                (sphere_key(&world, radius, tessellation, settings, &camera, extent.height as f64), radius)
             }
             Shape::Plane { size } => (MeshKey::Plane, size),
             Shape::Cube { size } => (MeshKey::Cube, size),
@@ -164,7 +169,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         let biggest = cof.to_cols_array().iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let cof = if biggest > 0.0 && biggest.is_finite() { cof * (1.0 / biggest) } else { cof };
         let det = glam::DMat3::from_mat4(model).determinant();
-        let node_u = NodeUniform {
+        let mut node_u = NodeUniform {
             model: m4(&relative),
             normal_matrix: [
                 v4(cof.x_axis.to_array(), 0.0),
@@ -175,13 +180,14 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
             eye_object: [0.0; 4],
         };
         let wood = settings.texture && scene.materials.get(node.material).is_some_and(|m| m.wood);
-        // The eye (the origin of camera-relative space) in the shape's object space.
-        let inverse = relative.inverse();
-        let eye_object = inverse.transform_point3(DVec3::ZERO);
-        let sphere = matches!(shape, Shape::Sphere { .. }) && !settings.per_vertex && det.abs() > 1e-300 && eye_object.is_finite();
-        let mut node_u = node_u;
-        if sphere {
-            node_u.eye_object = v4(eye_object.to_array(), if eye_object.length() > 1.0 { 1.0 } else { 0.0 });
+        let mut sphere = false;
+        if matches!(shape, Shape::Sphere { .. }) && !settings.per_vertex && det.abs() > 1e-300 {
+            // The eye (the origin of camera-relative space) in the sphere's object space.
+            let eye_object = relative.inverse().transform_point3(DVec3::ZERO);
+            if eye_object.is_finite() {
+                node_u.eye_object = v4(eye_object.to_array(), if eye_object.length() > 1.0 { 1.0 } else { 0.0 });
+                sphere = true;
+            }
         }
         draws.push(Draw { mesh: key, node: node_u, wood, sphere });
     }
