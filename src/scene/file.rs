@@ -181,11 +181,15 @@ fn add_node(scene: &mut Scene, parent: Option<NodeId>, node: &NodeFile, origin: 
             let folder = folder.ok_or_else(|| format!("{origin}: node {name:?}: OBJ meshes need a scene file on disk"))?;
             let root = asset_root(folder);
             let full = folder.join(path);
-            let inside = match (full.canonicalize(), root.canonicalize()) {
+            // Lexically first, so the answer does not depend on what happens to exist on
+            // this machine (`../../etc/x` is refused whether or not it resolves); then, for
+            // files that exist, through symlinks too.
+            let lexical = !Path::new(path).is_absolute() && normalize(&full).starts_with(normalize(&root));
+            let resolved = match (full.canonicalize(), root.canonicalize()) {
                 (Ok(f), Ok(r)) => f.starts_with(r),
-                _ => Path::new(path).is_relative(), // missing: reported by the load below
+                _ => true, // missing: reported by the load below
             };
-            if !inside || Path::new(path).is_absolute() {
+            if !lexical || !resolved {
                 return Err(format!("{origin}: node {name:?}: OBJ path {path:?} must stay inside the asset folder {}", root.display()));
             }
             let mesh = super::obj::load(&full, &root).map_err(|e| format!("{origin}: node {name:?}: {e}"))?;
@@ -202,6 +206,27 @@ fn add_node(scene: &mut Scene, parent: Option<NodeId>, node: &NodeFile, origin: 
         add_node(scene, Some(id), child, origin, folder)?;
     }
     Ok(())
+}
+
+/// `path` with `.` and `..` components resolved without touching the file system.
+/// Relative paths are made absolute first, so a scene opened from the current folder
+/// (`scene.json`, folder "") cannot reach out with `..` either.
+fn normalize(path: &Path) -> std::path::PathBuf {
+    use std::path::Component;
+    let path = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    let mut out = std::path::PathBuf::new();
+    for c in path.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir => {
+                if !out.pop() {
+                    out.push("..");
+                }
+            }
+            other => out.push(other.as_os_str()),
+        }
+    }
+    out
 }
 
 /// The asset folder of a scene: `assets/` for a scene in `assets/scenes/`, else the scene's
