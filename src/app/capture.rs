@@ -32,8 +32,21 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
         reports.len(),
         last.draws
     );
-    if let Some(g) = reports.last().and_then(|r| r.gpu) {
-        eprintln!("last frame GPU: {:.2} ms (G-buffer {:.2} ms, post {:.2} ms); min GPU over frames {:.2} ms", g.total_ms, g.gbuffer_ms, g.post_ms, gpu.iter().cloned().fold(f64::INFINITY, f64::min));
+    let times: Vec<_> = reports.iter().filter_map(|r| r.gpu).collect();
+    if !times.is_empty() {
+        let median = |f: fn(&crate::gpu::query::GpuTimes) -> f64| {
+            let mut v: Vec<f64> = times.iter().map(f).collect();
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        eprintln!(
+            "GPU median over {} frames: {:.2} ms (G-buffer {:.2} ms, post {:.2} ms); min {:.2} ms",
+            times.len(),
+            median(|g| g.total_ms),
+            median(|g| g.gbuffer_ms),
+            median(|g| g.post_ms),
+            gpu.iter().cloned().fold(f64::INFINITY, f64::min)
+        );
     }
     eprintln!("last frame CPU: build {:.3} ms, record {:.3} ms; setup {:.0} ms, wall {:.0} ms", last.cpu_build_ms, last.cpu_record_ms, setup.as_secs_f64() * 1e3, total.as_secs_f64() * 1e3);
     let lod = lod_summary(&scene, &settings, extent);
