@@ -52,8 +52,8 @@ pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
     use vk::AttachmentLoadOp as Load;
     use vk::AttachmentStoreOp as Store;
     let attachments = [
-        attachment(ALBEDO_FORMAT, Load::CLEAR, Store::DONT_CARE, L::SHADER_READ_ONLY_OPTIMAL),
-        attachment(NORMAL_FORMAT, Load::CLEAR, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL),
+        attachment(ALBEDO_FORMAT, Load::DONT_CARE, Store::DONT_CARE, L::SHADER_READ_ONLY_OPTIMAL),
+        attachment(NORMAL_FORMAT, Load::DONT_CARE, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL),
         attachment(DEPTH_FORMAT, Load::CLEAR, Store::STORE, L::DEPTH_STENCIL_READ_ONLY_OPTIMAL),
         // Every pixel is written by the shading subpass's full-screen triangle.
         attachment(HDR_FORMAT, Load::DONT_CARE, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL),
