@@ -3,19 +3,24 @@
 #define LIGHTING_GLSL
 #include "frame.glsl"
 
+// The scene's light count (<= MAX_LIGHTS), a pipeline constant: a loop of known length is
+// unrolled, where a count read from the uniform buffer kept lavapipe's loop (about 6 ms of
+// a 1280x720 frame on the demo scene).
+layout(constant_id = 8) const int LIGHT_COUNT = 1;
+
 // Normalizes without NaN for a zero vector (returns ~0 instead).
 vec3 safe_normalize(vec3 v) { return v * inversesqrt(max(dot(v, v), 1e-16)); }
 
+// One normalize: a select of the subtrahend, not of two normalized results.
 vec3 light_dir(Light light, vec3 pos) {
-    return light.position.w == 0.0 ? safe_normalize(light.position.xyz) : safe_normalize(light.position.xyz - pos);
+    return safe_normalize(light.position.xyz - (light.position.w == 0.0 ? vec3(0.0) : pos));
 }
 
 vec3 blinn_phong(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m) {
     vec3 color = frame.ambient.rgb * m.coeffs.x * kd;
     float shininess = max(m.coeffs.z, 1e-4);          // pow(0, <=0) is undefined
     float norm = frame.options.x != 0.0 ? (shininess + 8.0) / (8.0 * 3.14159265358979323846) : 1.0;
-    int count = int(frame.ambient.w);
-    for (int i = 0; i < count; ++i) {
+    for (int i = 0; i < LIGHT_COUNT; ++i) {
         vec3 l = light_dir(frame.lights[i], pos);
         float ndl = dot(n, l);
         vec3 lv = l + v;                              // zero when l = -v

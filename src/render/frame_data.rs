@@ -43,6 +43,8 @@ pub struct FrameData {
     pub materials: Box<MaterialsUniform>,
     pub draws: Vec<Draw>,
     pub views: Vec<ViewSetup>,
+    /// Lights in `frame.lights`; a pipeline constant of the lighting shaders.
+    pub light_count: u32,
 }
 
 fn v4(v: [f64; 3], w: f64) -> Vec4 {
@@ -123,7 +125,8 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         slot.position = v4(vector.to_array(), w);
         slot.color = v4(l.radiance().to_array(), 1.0);
     }
-    frame.ambient = v4([1.0, 1.0, 1.0], scene.lights.len().min(MAX_LIGHTS) as f64);
+    let light_count = scene.lights.len().min(MAX_LIGHTS) as u32;
+    frame.ambient = v4([1.0, 1.0, 1.0], light_count as f64);
     let g = &settings.gooch;
     frame.gooch = [g.b as f32, g.y as f32, g.alpha as f32, g.beta as f32];
     frame.highlight = v4(g.highlight_color, if g.highlight { 1.0 } else { 0.0 });
@@ -191,5 +194,5 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         }
         draws.push(Draw { mesh: key, node: node_u, wood, sphere });
     }
-    FrameData { frame, materials, draws, views }
+    FrameData { frame, materials, draws, views, light_count }
 }

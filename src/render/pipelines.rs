@@ -16,12 +16,17 @@ pub const SHADE_BACKGROUND: u32 = 2;
 /// Per-vertex lighting already happened in subpass 0: copy the colour through.
 pub const SHADE_PASSTHROUGH: u32 = 3;
 
+/// lighting.glsl's `LIGHT_COUNT` specialization constant.
+const LIGHT_COUNT_ID: u32 = 8;
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum PipelineKey {
-    /// Subpass 0. `model` matters only per vertex (Gouraud lighting in the vertex shader).
-    Geometry { reversed_z: bool, wood: bool, per_vertex: bool, model: u32, sphere: bool },
+    /// Subpass 0. `model` and `lights` matter only per vertex (Gouraud lighting in the
+    /// vertex shader); they are 0 otherwise.
+    Geometry { reversed_z: bool, wood: bool, per_vertex: bool, model: u32, sphere: bool, lights: u32 },
     /// Subpass 1: one of the SHADE_* variants; covered pixels only, except the background.
-    Shade { reversed_z: bool, variant: u32 },
+    /// `lights`: the scene's light count (0 for the variants that light nothing).
+    Shade { reversed_z: bool, variant: u32, lights: u32 },
     /// Post-process: contour detector 0 (none), 1 (depth + normals), 2 (absolute depth).
     Post { detector: u32 },
 }
@@ -92,7 +97,7 @@ impl Pipelines {
             constants: constants.to_vec(),
         };
         let desc = match key {
-            PipelineKey::Geometry { reversed_z, wood, per_vertex, model, sphere } => GraphicsPipelineDesc {
+            PipelineKey::Geometry { reversed_z, wood, per_vertex, model, sphere, lights } => GraphicsPipelineDesc {
                 name: &name,
                 vertex: &self.gbuffer_vert,
                 fragment: &self.gbuffer_frag,
@@ -106,9 +111,9 @@ impl Pipelines {
                 // Two-sided: planes are seen from both sides and mirrored nodes flip winding.
                 cull: vk::CullModeFlags::NONE,
                 polygon: vk::PolygonMode::FILL,
-                constants: vec![(0, wood as u32), (1, per_vertex as u32), (2, model), (3, sphere as u32)],
+                constants: vec![(0, wood as u32), (1, per_vertex as u32), (2, model), (3, sphere as u32), (LIGHT_COUNT_ID, lights)],
             },
-            PipelineKey::Shade { reversed_z, variant } => {
+            PipelineKey::Shade { reversed_z, variant, lights } => {
                 // A read-only depth test picks the pixels: covered ones lie beyond the cleared
                 // value (reversed: > 0, standard: < 1); the background equals it.
                 let compare = match (variant, reversed_z) {
@@ -116,7 +121,7 @@ impl Pipelines {
                     (_, true) => vk::CompareOp::LESS,
                     (_, false) => vk::CompareOp::GREATER,
                 };
-                full_screen(&self.shade, layouts.shade, gbuffer.raw, 1, &[(0, variant)], Some(compare))
+                full_screen(&self.shade, layouts.shade, gbuffer.raw, 1, &[(0, variant), (LIGHT_COUNT_ID, lights)], Some(compare))
             }
             PipelineKey::Post { detector } => full_screen(&self.post, layouts.post, post.raw, 0, &[(0, detector)], None),
         };

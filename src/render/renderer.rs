@@ -247,7 +247,6 @@ impl Renderer {
         let res = &self.resources[index];
         let extent = self.targets.extent;
         let full = vk::Rect2D { offset: vk::Offset2D::default(), extent };
-        let reversed_z = settings.reversed_z;
         let clear_depth = if settings.reversed_z { 0.0 } else { 1.0 };
         let clears = [
             vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
@@ -276,7 +275,7 @@ impl Renderer {
                     if !data.draws.iter().any(|dr| (dr.wood, dr.sphere) == (wood, sphere)) {
                         continue;
                     }
-                    let key = geometry_key(settings, wood, sphere, view.model);
+                    let key = geometry_key(data, settings, wood, sphere, view.model);
                     d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key));
                     if !bound_globals {
                         d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layouts.geometry.raw, 0, &[res.globals_set], &[]);
@@ -296,8 +295,8 @@ impl Renderer {
                 set_viewport_depth(d, cmd, view.rect, clear_depth);
                 push_index(d, cmd, self.layouts.shade.raw, vi as u32);
                 // Covered pixels with the view's model, then the background: disjoint pixels.
-                for variant in [shade_variant(settings, view.model), variants::SHADE_BACKGROUND] {
-                    d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(PipelineKey::Shade { reversed_z, variant }));
+                for key in [shade_key(data, settings, view.model), background_key(settings)] {
+                    d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key));
                     d.cmd_draw(cmd, 3, 1, 0, 0);
                 }
             }
@@ -376,17 +375,25 @@ impl Drop for Renderer {
 /// Draws are grouped by pipeline variant: (wood, analytic sphere).
 const DRAW_CLASSES: [(bool, bool); 4] = [(false, false), (false, true), (true, false), (true, true)];
 
-fn geometry_key(settings: &RenderSettings, wood: bool, sphere: bool, model: super::settings::Model) -> PipelineKey {
+fn geometry_key(data: &FrameData, settings: &RenderSettings, wood: bool, sphere: bool, model: super::settings::Model) -> PipelineKey {
     let per_vertex = settings.per_vertex;
-    PipelineKey::Geometry { reversed_z: settings.reversed_z, wood, per_vertex, model: if per_vertex { model.index() } else { 0 }, sphere }
+    let (model, lights) = if per_vertex { (model.index(), data.light_count) } else { (0, 0) };
+    PipelineKey::Geometry { reversed_z: settings.reversed_z, wood, per_vertex, model, sphere, lights }
 }
 
-fn shade_variant(settings: &RenderSettings, model: super::settings::Model) -> u32 {
+/// The shading subpass's pipeline for covered pixels of a view with `model`.
+fn shade_key(data: &FrameData, settings: &RenderSettings, model: super::settings::Model) -> PipelineKey {
+    let reversed_z = settings.reversed_z;
     if settings.per_vertex {
-        variants::SHADE_PASSTHROUGH
+        PipelineKey::Shade { reversed_z, variant: variants::SHADE_PASSTHROUGH, lights: 0 }
     } else {
-        model.index()
+        PipelineKey::Shade { reversed_z, variant: model.index(), lights: data.light_count }
     }
+}
+
+/// The shading subpass's pipeline for the background (uncovered pixels).
+fn background_key(settings: &RenderSettings) -> PipelineKey {
+    PipelineKey::Shade { reversed_z: settings.reversed_z, variant: variants::SHADE_BACKGROUND, lights: 0 }
 }
 
 fn detector(settings: &RenderSettings, contours: bool) -> u32 {
@@ -399,16 +406,15 @@ fn detector(settings: &RenderSettings, contours: bool) -> u32 {
 
 /// Every pipeline variant the frame will bind.
 fn pipeline_keys(data: &FrameData, settings: &RenderSettings) -> Vec<PipelineKey> {
-    let reversed_z = settings.reversed_z;
     let mut keys = Vec::new();
     for view in &data.views {
         for (wood, sphere) in DRAW_CLASSES {
             if data.draws.iter().any(|d| (d.wood, d.sphere) == (wood, sphere)) {
-                keys.push(geometry_key(settings, wood, sphere, view.model));
+                keys.push(geometry_key(data, settings, wood, sphere, view.model));
             }
         }
-        keys.push(PipelineKey::Shade { reversed_z, variant: shade_variant(settings, view.model) });
-        keys.push(PipelineKey::Shade { reversed_z, variant: variants::SHADE_BACKGROUND });
+        keys.push(shade_key(data, settings, view.model));
+        keys.push(background_key(settings));
         keys.push(PipelineKey::Post { detector: detector(settings, view.contours) });
     }
     keys
