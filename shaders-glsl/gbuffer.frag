@@ -3,7 +3,8 @@
 // world normal with the material index into the G-buffer.
 #include "frame.glsl"
 #include "wood.glsl"
-#include "octahedral.glsl"
+#include "surface.glsl"
+#include "depth.glsl"
 
 #include "node.glsl"
 
@@ -35,7 +36,9 @@ layout(location = 1) in vec3 in_object_pos;
 layout(location = 2) in vec3 in_lit;
 
 layout(location = 0) out vec4 out_albedo;
-layout(location = 1) out vec2 out_normal;
+layout(location = 1) out uvec2 out_surface;
+
+layout(push_constant) uniform Push { uint view_index; } push;
 
 void main() {
     uint index = min(node.info.x, uint(MAX_MATERIALS - 1));
@@ -54,5 +57,7 @@ void main() {
     n = n * inversesqrt(max(dot(n, n), 1e-30));
     if (gl_FrontFacing == mirrored) n = -n;
     out_albedo = vec4(kd, float(index));
-    out_normal = oct_encode(n);
+    View view = frame.views[push.view_index];
+    float w = inverse_view_z(gl_FragCoord.z, view.depth.x, view.depth.y, view.depth.z != 0.0);
+    out_surface = surface_pack(n, w);
 }

@@ -1,13 +1,12 @@
 #version 450
-// Post-process pass: contour lines by edge detection on the G-buffer's depth and normals
-// (neighbouring pixels, so through samplers, not input attachments), then the sRGB output.
+// Post-process pass: contour lines by edge detection on the G-buffer's depth (as 1/z) and
+// normals (neighbouring pixels, so through samplers, not input attachments), then the sRGB
+// output.
 #include "frame.glsl"
-#include "depth.glsl"
-#include "octahedral.glsl"
+#include "surface.glsl"
 
 layout(set = 1, binding = 0) uniform sampler2D hdr_tex;
-layout(set = 1, binding = 1) uniform sampler2D depth_tex;
-layout(set = 1, binding = 2) uniform sampler2D normal_tex;
+layout(set = 1, binding = 1) uniform usampler2D surface_tex;
 
 layout(location = 0) out vec4 out_color;
 
@@ -18,15 +17,13 @@ layout(push_constant) uniform Push { uint view_index; } push;
 
 struct Sample { bool covered; float w; float z; vec3 n; };
 
-Sample fetch(ivec2 p, ivec2 lo, ivec2 hi, View view) {
-    ivec2 q = clamp(p, lo, hi);
-    float d = texelFetch(depth_tex, q, 0).r;
-    bool reversed = view.depth.z != 0.0;
+Sample fetch(ivec2 p, ivec2 lo, ivec2 hi) {
+    uvec2 t = texelFetch(surface_tex, clamp(p, lo, hi), 0).xy;
     Sample s;
-    s.covered = covered(d, reversed);
-    s.w = inverse_view_z(d, view.depth.x, view.depth.y, reversed);
+    s.covered = surface_covered(t);
+    s.w = surface_w(t);
     s.z = 1.0 / s.w;
-    s.n = oct_decode(texelFetch(normal_tex, q, 0).xy);
+    s.n = surface_normal(t);
     return s;
 }
 
@@ -47,24 +44,25 @@ bool edge_absolute(Sample c, Sample a, Sample b) {
 
 void main() {
     ivec2 p = ivec2(gl_FragCoord.xy);
-    vec3 color = texelFetch(hdr_tex, p, 0).rgb;
-    if (DETECTOR != 0) {
-        View view = frame.views[push.view_index];
-        ivec2 lo = ivec2(view.viewport.xy);
-        ivec2 hi = lo + ivec2(view.viewport.zw) - 1;
+    View view = frame.views[push.view_index];
+    ivec2 lo = ivec2(view.viewport.xy);
+    ivec2 hi = lo + ivec2(view.viewport.zw) - 1;
+    // The shading subpass wrote covered pixels with alpha 1 over the cleared alpha 0; the
+    // rest is the background gradient.
+    vec4 hdr = texelFetch(hdr_tex, p, 0);
+    bool covered = hdr.a > 0.0;
+    float y = gl_FragCoord.y * frame.extent.w;
+    vec3 color = covered ? hdr.rgb : mix(frame.background_top.rgb, frame.background_bottom.rgb, y);
+    if (DETECTOR != 0 && covered) {
+        Sample c = fetch(p, lo, hi);
         int w = max(int(frame.contour.z), 1);
-        Sample c = fetch(p, lo, hi, view);
-        if (c.covered) {
-            bool absolute = DETECTOR == 2;
-            bool edge = false;
-            for (int axis = 0; axis < 2 && !edge; ++axis) {
-                ivec2 o = axis == 0 ? ivec2(w, 0) : ivec2(0, w);
-                Sample a = fetch(p - o, lo, hi, view);
-                Sample b = fetch(p + o, lo, hi, view);
-                edge = absolute ? edge_absolute(c, a, b) : edge_default(c, a, b);
-            }
-            if (edge) color = frame.contour_color.rgb;
-        }
+        // Straight-line code: a loop costs lavapipe its mask bookkeeping on every pixel.
+        Sample left = fetch(p - ivec2(w, 0), lo, hi), right = fetch(p + ivec2(w, 0), lo, hi);
+        Sample down = fetch(p - ivec2(0, w), lo, hi), up = fetch(p + ivec2(0, w), lo, hi);
+        bool edge = DETECTOR == 2
+            ? edge_absolute(c, left, right) || edge_absolute(c, down, up)
+            : edge_default(c, left, right) || edge_default(c, down, up);
+        if (edge) color = frame.contour_color.rgb;
     }
     // A NaN or Inf never reaches the screen as an undefined value: it shows as magenta,
     // which the stability tests look for.

@@ -4,19 +4,17 @@
 #include "frame.glsl"
 #include "lighting.glsl"
 #include "depth.glsl"
-#include "octahedral.glsl"
+#include "surface.glsl"
 
 layout(input_attachment_index = 0, set = 1, binding = 0) uniform subpassInput g_albedo;
-layout(input_attachment_index = 1, set = 1, binding = 1) uniform subpassInput g_normal;
+layout(input_attachment_index = 1, set = 1, binding = 1) uniform usubpassInput g_surface;
 layout(input_attachment_index = 2, set = 1, binding = 2) uniform subpassInput g_depth;
 
 layout(push_constant) uniform Push { uint view_index; } push;
 
-// Pipeline variant: the illumination model (MODEL_BLINN_PHONG or MODEL_GOOCH), or
-// BACKGROUND: the pass that fills uncovered pixels. A read-only depth test selects each
-// variant's pixels before the shader runs (covered: depth beyond the cleared value;
-// background: equal to it), so no pixel runs the other variant's code.
-#define BACKGROUND 2
+// Pipeline variant: the illumination model (MODEL_BLINN_PHONG or MODEL_GOOCH). A read-only
+// depth test passes covered pixels only (depth beyond the cleared value) before the shader
+// runs; the post pass fills the background, which costs a full-screen draw less.
 #define PASSTHROUGH 3 // lit per vertex in subpass 0: the G-buffer colour is final
 layout(constant_id = 0) const int MODEL = MODEL_BLINN_PHONG;
 
@@ -28,17 +26,11 @@ layout(early_fragment_tests) in;
 void main() {
     View view = frame.views[push.view_index];
     float d = subpassLoad(g_depth).r;
-    bool reversed = view.depth.z != 0.0;
-    if (MODEL == BACKGROUND) {
-        float y = gl_FragCoord.y * frame.extent.w;
-        out_color = vec4(mix(frame.background_top.rgb, frame.background_bottom.rgb, y), 1.0);
-        return;
-    }
     vec2 ndc = (gl_FragCoord.xy - view.viewport.xy) / view.viewport.zw * 2.0 - 1.0;
     vec4 world = view.inv_view_proj * vec4(ndc, d, 1.0);
     vec3 pos = world.xyz / world.w;
     vec3 v = safe_normalize(view.eye.xyz - pos);
-    vec3 n = oct_decode(subpassLoad(g_normal).xy);
+    vec3 n = surface_normal(subpassLoad(g_surface).xy);
     vec4 albedo = subpassLoad(g_albedo);
     vec3 kd = albedo.rgb;
     Material m = materials[min(uint(albedo.a), uint(MAX_MATERIALS - 1))];

@@ -1,5 +1,5 @@
-// Unit normals in two floats (octahedral mapping): an RG32F G-buffer target keeps f32
-// precision at half the bytes of RGBA32F. Mirrors src/render/targets.rs docs.
+// Unit normals in two numbers (octahedral mapping), packed into the G-buffer's surface
+// target by surface.glsl.
 #ifndef OCTAHEDRAL_GLSL
 #define OCTAHEDRAL_GLSL
 

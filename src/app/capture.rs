@@ -40,10 +40,11 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
             v[v.len() / 2]
         };
         eprintln!(
-            "GPU median over {} frames: {:.2} ms (G-buffer {:.2} ms, post {:.2} ms); min {:.2} ms",
+            "GPU median over {} frames: {:.2} ms (geometry {:.2} ms, shading {:.2} ms, post {:.2} ms); min {:.2} ms",
             times.len(),
             median(|g| g.total_ms),
-            median(|g| g.gbuffer_ms),
+            median(|g| g.geometry_ms),
+            median(|g| g.shading_ms),
             median(|g| g.post_ms),
             gpu.iter().cloned().fold(f64::INFINITY, f64::min)
         );

@@ -41,12 +41,14 @@ pub fn measure(device: &Arc<Device>, extent: vk::Extent2D, frames: usize) -> Gpu
                     .clear_values(&clear);
                 d.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
                 d.cmd_end_render_pass(cmd);
+                // The frame's stamps: begin, [geometry, shading] = the clear, post = the copy.
                 stamps.stamp(cmd, 0, 1, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
+                stamps.stamp(cmd, 0, 2, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
                 let region = vk::BufferImageCopy::default()
                     .image_subresource(vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1))
                     .image_extent(vk::Extent3D { width: extent.width, height: extent.height, depth: 1 });
                 d.cmd_copy_image_to_buffer(cmd, image.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, buffer.raw, &[region]);
-                stamps.stamp(cmd, 0, 2, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
+                stamps.stamp(cmd, 0, 3, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
             }
         })?;
         times.push(stamps.read(0)?.total_ms);

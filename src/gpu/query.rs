@@ -5,8 +5,9 @@ use super::error::{GpuResult, VkContext};
 use ash::vk;
 use std::sync::Arc;
 
-/// Timestamps per frame: begin, after the G-buffer pass, after the post-process pass.
-pub const STAMPS: u32 = 3;
+/// Timestamps per frame: begin, after the geometry subpass, after the G-buffer pass, after
+/// the post-process pass.
+pub const STAMPS: u32 = 4;
 
 pub struct TimestampPool {
     pub raw: vk::QueryPool,
@@ -18,6 +19,12 @@ pub struct TimestampPool {
 /// GPU durations of one frame, in milliseconds.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct GpuTimes {
+    /// Subpass 0 (geometry into the G-buffer, with its clears). A timestamp inside a render
+    /// pass: exact on an immediate renderer such as lavapipe, approximate on a tiler.
+    pub geometry_ms: f64,
+    /// Subpass 1 (shading).
+    pub shading_ms: f64,
+    /// The whole G-buffer pass (geometry + shading).
     pub gbuffer_ms: f64,
     pub post_ms: f64,
     pub total_ms: f64,
@@ -62,7 +69,13 @@ impl TimestampPool {
         }
         .ctx("vkGetQueryPoolResults")?;
         let ms = |a: u64, b: u64| b.saturating_sub(a) as f64 * self.period_ns / 1e6;
-        Ok(GpuTimes { gbuffer_ms: ms(ticks[0], ticks[1]), post_ms: ms(ticks[1], ticks[2]), total_ms: ms(ticks[0], ticks[2]) })
+        Ok(GpuTimes {
+            geometry_ms: ms(ticks[0], ticks[1]),
+            shading_ms: ms(ticks[1], ticks[2]),
+            gbuffer_ms: ms(ticks[0], ticks[2]),
+            post_ms: ms(ticks[2], ticks[3]),
+            total_ms: ms(ticks[0], ticks[3]),
+        })
     }
 }
 

@@ -12,7 +12,6 @@ use std::sync::Arc;
 /// Shading-subpass variants (shade.frag `MODEL`).
 pub const SHADE_BLINN_PHONG: u32 = 0;
 pub const SHADE_GOOCH: u32 = 1;
-pub const SHADE_BACKGROUND: u32 = 2;
 /// Per-vertex lighting already happened in subpass 0: copy the colour through.
 pub const SHADE_PASSTHROUGH: u32 = 3;
 
@@ -24,7 +23,7 @@ pub enum PipelineKey {
     /// Subpass 0. `model` and `lights` matter only per vertex (Gouraud lighting in the
     /// vertex shader); they are 0 otherwise.
     Geometry { reversed_z: bool, wood: bool, per_vertex: bool, model: u32, sphere: bool, lights: u32 },
-    /// Subpass 1: one of the SHADE_* variants; covered pixels only, except the background.
+    /// Subpass 1: one of the SHADE_* variants; covered pixels only.
     /// `lights`: the scene's light count (0 for the variants that light nothing).
     Shade { reversed_z: bool, variant: u32, lights: u32 },
     /// Post-process: contour detector 0 (none), 1 (depth + normals), 2 (absolute depth).
@@ -115,12 +114,8 @@ impl Pipelines {
             },
             PipelineKey::Shade { reversed_z, variant, lights } => {
                 // A read-only depth test picks the pixels: covered ones lie beyond the cleared
-                // value (reversed: > 0, standard: < 1); the background equals it.
-                let compare = match (variant, reversed_z) {
-                    (SHADE_BACKGROUND, _) => vk::CompareOp::EQUAL,
-                    (_, true) => vk::CompareOp::LESS,
-                    (_, false) => vk::CompareOp::GREATER,
-                };
+                // value (reversed: > 0, standard: < 1), where the triangle is drawn.
+                let compare = if reversed_z { vk::CompareOp::LESS } else { vk::CompareOp::GREATER };
                 full_screen(&self.shade, layouts.shade, gbuffer.raw, 1, &[(0, variant), (LIGHT_COUNT_ID, lights)], Some(compare))
             }
             PipelineKey::Post { detector } => full_screen(&self.post, layouts.post, post.raw, 0, &[(0, detector)], None),

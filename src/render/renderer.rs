@@ -107,7 +107,7 @@ impl Renderer {
             vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_BUFFER, descriptor_count: 3 * frames_n },
             vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC, descriptor_count: frames_n },
             vk::DescriptorPoolSize { ty: vk::DescriptorType::INPUT_ATTACHMENT, descriptor_count: 3 },
-            vk::DescriptorPoolSize { ty: vk::DescriptorType::COMBINED_IMAGE_SAMPLER, descriptor_count: 3 },
+            vk::DescriptorPoolSize { ty: vk::DescriptorType::COMBINED_IMAGE_SAMPLER, descriptor_count: 2 },
         ];
         let descriptor_pool = DescriptorPool::new(device, "renderer descriptors", 2 * frames_n + 2, &sizes)?;
         let node_stride = device.uniform_stride(std::mem::size_of::<NodeUniform>() as u64);
@@ -249,9 +249,10 @@ impl Renderer {
         let full = vk::Rect2D { offset: vk::Offset2D::default(), extent };
         let clear_depth = if settings.reversed_z { 0.0 } else { 1.0 };
         let clears = [
-            vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
-            vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
+            vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } }, // not loaded
+            vk::ClearValue { color: vk::ClearColorValue { uint32: [0; 4] } },
             vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: clear_depth, stencil: 0 } },
+            vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
         ];
         // SAFETY: `cmd` is this slot's command buffer in the recording state (begin_frame);
         // every handle bound below is owned by `self` and outlives the submission, because
@@ -288,24 +289,25 @@ impl Renderer {
             }
 
             // Subpass 1: per-pixel shading from the input attachments, per viewport and model.
+            if let Some(ts) = &self.timestamps {
+                ts.stamp(cmd, index, 1, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
+            }
             d.cmd_next_subpass(cmd, vk::SubpassContents::INLINE);
             d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layouts.shade.raw, 0, &[res.globals_set, self.input_set], &[]);
             for (vi, view) in data.views.iter().enumerate() {
                 // The triangle's depth is the cleared value (viewport depth range pinned to it).
                 set_viewport_depth(d, cmd, view.rect, clear_depth);
                 push_index(d, cmd, self.layouts.shade.raw, vi as u32);
-                // Covered pixels with the view's model, then the background: disjoint pixels.
-                for key in [shade_key(data, settings, view.model), background_key(settings)] {
-                    d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key));
-                    d.cmd_draw(cmd, 3, 1, 0, 0);
-                }
+                // Covered pixels only (the depth test); the post pass draws the background.
+                d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(shade_key(data, settings, view.model)));
+                d.cmd_draw(cmd, 3, 1, 0, 0);
             }
             d.cmd_end_render_pass(cmd);
             if let Some(ts) = &self.timestamps {
-                ts.stamp(cmd, index, 1, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
+                ts.stamp(cmd, index, 2, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
             }
 
-            // Post-process: contours from neighbouring depth/normal texels, sRGB output.
+            // Post-process: contours from neighbouring surface texels (1/z and normal), sRGB output.
             let begin = vk::RenderPassBeginInfo::default()
                 .render_pass(self.post_pass.raw)
                 .framebuffer(output.raw)
@@ -321,7 +323,7 @@ impl Renderer {
             }
             d.cmd_end_render_pass(cmd);
             if let Some(ts) = &self.timestamps {
-                ts.stamp(cmd, index, 2, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
+                ts.stamp(cmd, index, 3, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
             }
 
             if let Some(rb) = readback {
@@ -391,10 +393,6 @@ fn shade_key(data: &FrameData, settings: &RenderSettings, model: super::settings
     }
 }
 
-/// The shading subpass's pipeline for the background (uncovered pixels).
-fn background_key(settings: &RenderSettings) -> PipelineKey {
-    PipelineKey::Shade { reversed_z: settings.reversed_z, variant: variants::SHADE_BACKGROUND, lights: 0 }
-}
 
 fn detector(settings: &RenderSettings, contours: bool) -> u32 {
     match (contours, &settings.contour.detector) {
@@ -414,7 +412,6 @@ fn pipeline_keys(data: &FrameData, settings: &RenderSettings) -> Vec<PipelineKey
             }
         }
         keys.push(shade_key(data, settings, view.model));
-        keys.push(background_key(settings));
         keys.push(PipelineKey::Post { detector: detector(settings, view.contours) });
     }
     keys
@@ -501,7 +498,7 @@ fn create_layouts(device: &Arc<Device>) -> GpuResult<Layouts> {
     let globals = DescriptorSetLayout::new(device, "globals (frame, materials, noise)", &[(T::UNIFORM_BUFFER, vf), (T::UNIFORM_BUFFER, vf), (T::UNIFORM_BUFFER, vf)])?;
     let node = DescriptorSetLayout::new(device, "per-node uniforms", &[(T::UNIFORM_BUFFER_DYNAMIC, vf)])?;
     let inputs = DescriptorSetLayout::new(device, "G-buffer inputs", &[(T::INPUT_ATTACHMENT, St::FRAGMENT); 3])?;
-    let post = DescriptorSetLayout::new(device, "post-process samplers", &[(T::COMBINED_IMAGE_SAMPLER, St::FRAGMENT); 3])?;
+    let post = DescriptorSetLayout::new(device, "post-process samplers", &[(T::COMBINED_IMAGE_SAMPLER, St::FRAGMENT); 2])?;
     let geometry = PipelineLayout::new(device, "geometry layout", &[globals.raw, node.raw], PUSH_BYTES)?;
     let shade = PipelineLayout::new(device, "shading layout", &[globals.raw, inputs.raw], PUSH_BYTES)?;
     let post_pipeline = PipelineLayout::new(device, "post layout", &[globals.raw, post.raw], PUSH_BYTES)?;
@@ -551,17 +548,17 @@ fn create_frame_resources(device: &Arc<Device>, pool: &DescriptorPool, layouts: 
 }
 
 fn gbuffer_framebuffer(device: &Arc<Device>, pass: &RenderPass, t: &Targets) -> GpuResult<Framebuffer> {
-    Framebuffer::new(device, pass, &[t.albedo.view, t.normal.view, t.depth.view, t.hdr.view], t.extent, "G-buffer framebuffer")
+    Framebuffer::new(device, pass, &[t.albedo.view, t.surface.view, t.depth.view, t.hdr.view], t.extent, "G-buffer framebuffer")
 }
 
 fn write_target_sets(device: &Device, t: &Targets, input_set: vk::DescriptorSet, post_set: vk::DescriptorSet, sampler: vk::Sampler) {
     use vk::DescriptorType as T;
     use vk::ImageLayout as L;
-    let inputs = [(t.albedo.view, L::SHADER_READ_ONLY_OPTIMAL), (t.normal.view, L::SHADER_READ_ONLY_OPTIMAL), (t.depth.view, L::DEPTH_STENCIL_READ_ONLY_OPTIMAL)];
+    let inputs = [(t.albedo.view, L::SHADER_READ_ONLY_OPTIMAL), (t.surface.view, L::SHADER_READ_ONLY_OPTIMAL), (t.depth.view, L::DEPTH_STENCIL_READ_ONLY_OPTIMAL)];
     for (i, (view, layout)) in inputs.into_iter().enumerate() {
         descriptor::write_image(device, input_set, i as u32, T::INPUT_ATTACHMENT, view, layout, vk::Sampler::null());
     }
-    let sampled = [(t.hdr.view, L::SHADER_READ_ONLY_OPTIMAL), (t.depth.view, L::DEPTH_STENCIL_READ_ONLY_OPTIMAL), (t.normal.view, L::SHADER_READ_ONLY_OPTIMAL)];
+    let sampled = [(t.hdr.view, L::SHADER_READ_ONLY_OPTIMAL), (t.surface.view, L::SHADER_READ_ONLY_OPTIMAL)];
     for (i, (view, layout)) in sampled.into_iter().enumerate() {
         descriptor::write_image(device, post_set, i as u32, T::COMBINED_IMAGE_SAMPLER, view, layout, sampler);
     }

@@ -1,6 +1,6 @@
 //! The two render passes and their framebuffers. Every subpass dependency says what it orders.
 
-use super::targets::{ALBEDO_FORMAT, DEPTH_FORMAT, HDR_FORMAT, NORMAL_FORMAT};
+use super::targets::{ALBEDO_FORMAT, DEPTH_FORMAT, HDR_FORMAT, SURFACE_FORMAT};
 use crate::gpu::{Device, GpuResult, VkContext};
 use ash::vk;
 use std::sync::Arc;
@@ -26,7 +26,7 @@ impl Drop for RenderPass {
 
 /// Attachment indices of the G-buffer pass.
 pub const ALBEDO: u32 = 0;
-pub const NORMAL: u32 = 1;
+pub const SURFACE: u32 = 1;
 pub const DEPTH: u32 = 2;
 pub const HDR: u32 = 3;
 
@@ -46,26 +46,31 @@ fn attachment(format: vk::Format, load: vk::AttachmentLoadOp, store: vk::Attachm
         .final_layout(final_layout)
 }
 
-/// The G-buffer pass: subpass 0 rasterizes geometry into base colour, normal and depth;
+/// The G-buffer pass: subpass 0 rasterizes geometry into base colour, surface (normal and
+/// 1/z) and depth;
 /// subpass 1 shades each pixel from them (input attachments) into HDR colour.
 pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
     use vk::AttachmentLoadOp as Load;
     use vk::AttachmentStoreOp as Store;
     let attachments = [
         attachment(ALBEDO_FORMAT, Load::DONT_CARE, Store::DONT_CARE, L::SHADER_READ_ONLY_OPTIMAL),
-        attachment(NORMAL_FORMAT, Load::DONT_CARE, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL),
-        attachment(DEPTH_FORMAT, Load::CLEAR, Store::STORE, L::DEPTH_STENCIL_READ_ONLY_OPTIMAL),
-        // Every pixel is written by the shading subpass's full-screen triangle.
-        attachment(HDR_FORMAT, Load::DONT_CARE, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL),
+        // Cleared: 1/z = 0 marks the pixels no surface covers, for the contour detector.
+        attachment(SURFACE_FORMAT, Load::CLEAR, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL),
+        // Only this pass reads depth (its tests; the shading subpass's position); the post
+        // pass gets 1/z from the surface target.
+        attachment(DEPTH_FORMAT, Load::CLEAR, Store::DONT_CARE, L::DEPTH_STENCIL_READ_ONLY_OPTIMAL),
+        // Cleared to alpha 0; the shading subpass writes the covered pixels with alpha 1, so
+        // the post pass knows the background from the one texel it reads anyway.
+        attachment(HDR_FORMAT, Load::CLEAR, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL),
     ];
     let geometry_colors = [
         vk::AttachmentReference { attachment: ALBEDO, layout: L::COLOR_ATTACHMENT_OPTIMAL },
-        vk::AttachmentReference { attachment: NORMAL, layout: L::COLOR_ATTACHMENT_OPTIMAL },
+        vk::AttachmentReference { attachment: SURFACE, layout: L::COLOR_ATTACHMENT_OPTIMAL },
     ];
     let geometry_depth = vk::AttachmentReference { attachment: DEPTH, layout: L::DEPTH_STENCIL_ATTACHMENT_OPTIMAL };
     let shading_inputs = [
         vk::AttachmentReference { attachment: ALBEDO, layout: L::SHADER_READ_ONLY_OPTIMAL },
-        vk::AttachmentReference { attachment: NORMAL, layout: L::SHADER_READ_ONLY_OPTIMAL },
+        vk::AttachmentReference { attachment: SURFACE, layout: L::SHADER_READ_ONLY_OPTIMAL },
         vk::AttachmentReference { attachment: DEPTH, layout: L::DEPTH_STENCIL_READ_ONLY_OPTIMAL },
     ];
     let shading_colors = [vk::AttachmentReference { attachment: HDR, layout: L::COLOR_ATTACHMENT_OPTIMAL }];
@@ -84,9 +89,9 @@ pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
             .depth_stencil_attachment(&shading_depth),
     ];
     let dependencies = [
-        // Orders the previous frame's post-process reads of normal, depth and HDR (sampled in
-        // its fragment shader) before this frame's clears and writes of the same images
-        // (write-after-read), and covers the layout transitions from UNDEFINED.
+        // Orders the previous frame's post-process reads of the surface target (sampled in its
+        // fragment shader) before this frame's clears and writes of it (write-after-read),
+        // and covers the layout transitions from UNDEFINED.
         vk::SubpassDependency::default()
             .src_subpass(vk::SUBPASS_EXTERNAL)
             .dst_subpass(0)
@@ -103,7 +108,7 @@ pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
             .dst_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
             .src_access_mask(A::COLOR_ATTACHMENT_WRITE)
             .dst_access_mask(A::COLOR_ATTACHMENT_WRITE),
-        // Orders subpass 0's writes of base colour, normal and depth before subpass 1 reads
+        // Orders subpass 0's writes of base colour, surface and depth before subpass 1 reads
         // them as input attachments and tests against depth, at the same pixel (BY_REGION).
         vk::SubpassDependency::default()
             .src_subpass(0)
@@ -113,9 +118,9 @@ pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
             .src_access_mask(A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE)
             .dst_access_mask(A::INPUT_ATTACHMENT_READ | A::DEPTH_STENCIL_ATTACHMENT_READ)
             .dependency_flags(vk::DependencyFlags::BY_REGION),
-        // Orders the shading subpass's HDR writes, and the store operations of normal and
-        // depth (which happen at the end of subpass 1, their last use), before the
-        // post-process pass samples them at neighbouring pixels: not BY_REGION.
+        // Orders the shading subpass's HDR writes, and the store operations of the surface
+        // target and depth (which happen at the end of subpass 1, their last use), before the
+        // post-process pass samples HDR and the surface at neighbouring pixels: not BY_REGION.
         vk::SubpassDependency::default()
             .src_subpass(1)
             .dst_subpass(vk::SUBPASS_EXTERNAL)
