@@ -2,6 +2,7 @@
 //! pipeline (specialization constants) so no shader carries code for a mode that is off:
 //! CPU rasterizers such as lavapipe run both sides of a branch under a SIMD mask.
 
+use super::frame_data::Cull;
 use super::renderpass::RenderPass;
 use crate::gpu::pipeline::{GraphicsPipelineDesc, Pipeline, PipelineCache, ShaderModule};
 use crate::gpu::{shaders, Device, GpuResult};
@@ -22,7 +23,7 @@ const LIGHT_COUNT_ID: u32 = 8;
 pub enum PipelineKey {
     /// Subpass 0. `model` and `lights` matter only per vertex (Gouraud lighting in the
     /// vertex shader); they are 0 otherwise.
-    Geometry { reversed_z: bool, wood: bool, per_vertex: bool, model: u32, sphere: bool, lights: u32 },
+    Geometry { reversed_z: bool, wood: bool, per_vertex: bool, model: u32, sphere: bool, lights: u32, cull: Cull },
     /// Subpass 1: one of the SHADE_* variants; covered pixels only.
     /// `lights`: the scene's light count (0 for the variants that light nothing).
     Shade { reversed_z: bool, variant: u32, lights: u32 },
@@ -96,7 +97,7 @@ impl Pipelines {
             constants: constants.to_vec(),
         };
         let desc = match key {
-            PipelineKey::Geometry { reversed_z, wood, per_vertex, model, sphere, lights } => GraphicsPipelineDesc {
+            PipelineKey::Geometry { reversed_z, wood, per_vertex, model, sphere, lights, cull } => GraphicsPipelineDesc {
                 name: &name,
                 vertex: &self.gbuffer_vert,
                 fragment: &self.gbuffer_frag,
@@ -107,8 +108,12 @@ impl Pipelines {
                 mesh_input: true,
                 depth_compare: Some(if reversed_z { vk::CompareOp::GREATER } else { vk::CompareOp::LESS }),
                 depth_write: true,
-                // Two-sided: planes are seen from both sides and mirrored nodes flip winding.
-                cull: vk::CullModeFlags::NONE,
+                // Two-sided unless the draw is a closed shape seen from outside (frame_data::Cull).
+                cull: match cull {
+                    Cull::None => vk::CullModeFlags::NONE,
+                    Cull::Back => vk::CullModeFlags::BACK,
+                    Cull::Front => vk::CullModeFlags::FRONT,
+                },
                 polygon: vk::PolygonMode::FILL,
                 constants: vec![(0, wood as u32), (1, per_vertex as u32), (2, model), (3, sphere as u32), (LIGHT_COUNT_ID, lights)],
             },

@@ -2,7 +2,7 @@
 //! uniform buffers, the G-buffer targets and the mesh cache, and records one frame:
 //! G-buffer pass (geometry subpass, shading subpass) → post-process pass → optional readback.
 
-use super::frame_data::{self, Draw, FrameData};
+use super::frame_data::{self, Cull, Draw, FrameData};
 use super::meshes::MeshCache;
 use super::renderpass::{self, Framebuffer, RenderPass};
 use super::settings::RenderSettings;
@@ -269,14 +269,14 @@ impl Renderer {
                 .clear_values(&clears);
             d.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
 
-            // Subpass 0: geometry into the G-buffer, once per viewport: plain, then wooden.
+            // Subpass 0: geometry into the G-buffer, once per viewport, one pipeline per run
+            // of draws of the same class: plain before wooden, so early depth tests spare
+            // the wood noise the pixels plain objects cover.
+            let order = draw_order(&data.draws);
             let mut bound_globals = false;
             for (vi, view) in data.views.iter().enumerate() {
-                for (wood, sphere) in DRAW_CLASSES {
-                    if !data.draws.iter().any(|dr| (dr.wood, dr.sphere) == (wood, sphere)) {
-                        continue;
-                    }
-                    let key = geometry_key(data, settings, wood, sphere, view.model);
+                for run in order.chunk_by(|&a, &b| class_of(&data.draws[a]) == class_of(&data.draws[b])) {
+                    let key = geometry_key(data, settings, class_of(&data.draws[run[0]]), view.model);
                     d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key));
                     if !bound_globals {
                         d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layouts.geometry.raw, 0, &[res.globals_set], &[]);
@@ -284,7 +284,7 @@ impl Renderer {
                     }
                     set_viewport(d, cmd, view.rect);
                     push_index(d, cmd, self.layouts.geometry.raw, vi as u32);
-                    self.draw_nodes(cmd, res, &data.draws, (wood, sphere));
+                    self.draw_nodes(cmd, res, &data.draws, run);
                 }
             }
 
@@ -336,13 +336,11 @@ impl Renderer {
     ///
     /// # Safety
     /// `cmd` must be recording inside subpass 0 with the geometry pipeline bound.
-    unsafe fn draw_nodes(&self, cmd: vk::CommandBuffer, res: &FrameResources, draws: &[Draw], class: (bool, bool)) {
+    unsafe fn draw_nodes(&self, cmd: vk::CommandBuffer, res: &FrameResources, draws: &[Draw], run: &[usize]) {
         let d = &self.device.raw;
         let mut bound = None;
-        for (i, draw) in draws.iter().enumerate() {
-            if (draw.wood, draw.sphere) != class {
-                continue;
-            }
+        for &i in run {
+            let draw = &draws[i];
             let Some(mesh) = self.meshes.get(&draw.mesh) else { continue };
             if mesh.index_count == 0 {
                 continue;
@@ -375,12 +373,24 @@ impl Drop for Renderer {
 }
 
 /// Draws are grouped by pipeline variant: (wood, analytic sphere).
-const DRAW_CLASSES: [(bool, bool); 4] = [(false, false), (false, true), (true, false), (true, true)];
+/// What selects a draw's geometry pipeline: wood, analytic sphere, culling.
+type DrawClass = (bool, bool, Cull);
 
-fn geometry_key(data: &FrameData, settings: &RenderSettings, wood: bool, sphere: bool, model: super::settings::Model) -> PipelineKey {
+fn class_of(draw: &Draw) -> DrawClass {
+    (draw.wood, draw.sphere, draw.cull)
+}
+
+/// Draw indices grouped by class (plain first), in scene order within a class.
+fn draw_order(draws: &[Draw]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..draws.len()).collect();
+    order.sort_by_key(|&i| class_of(&draws[i]));
+    order
+}
+
+fn geometry_key(data: &FrameData, settings: &RenderSettings, (wood, sphere, cull): DrawClass, model: super::settings::Model) -> PipelineKey {
     let per_vertex = settings.per_vertex;
     let (model, lights) = if per_vertex { (model.index(), data.light_count) } else { (0, 0) };
-    PipelineKey::Geometry { reversed_z: settings.reversed_z, wood, per_vertex, model, sphere, lights }
+    PipelineKey::Geometry { reversed_z: settings.reversed_z, wood, per_vertex, model, sphere, lights, cull }
 }
 
 /// The shading subpass's pipeline for covered pixels of a view with `model`.
@@ -405,11 +415,12 @@ fn detector(settings: &RenderSettings, contours: bool) -> u32 {
 /// Every pipeline variant the frame will bind.
 fn pipeline_keys(data: &FrameData, settings: &RenderSettings) -> Vec<PipelineKey> {
     let mut keys = Vec::new();
+    let mut classes: Vec<DrawClass> = data.draws.iter().map(class_of).collect();
+    classes.sort();
+    classes.dedup();
     for view in &data.views {
-        for (wood, sphere) in DRAW_CLASSES {
-            if data.draws.iter().any(|d| (d.wood, d.sphere) == (wood, sphere)) {
-                keys.push(geometry_key(data, settings, wood, sphere, view.model));
-            }
+        for class in classes.iter() {
+            keys.push(geometry_key(data, settings, *class, view.model));
         }
         keys.push(shade_key(data, settings, view.model));
         keys.push(PipelineKey::Post { detector: detector(settings, view.contours) });
