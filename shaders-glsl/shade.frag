@@ -3,7 +3,6 @@
 // view's illumination model, writing linear HDR colour.
 #include "frame.glsl"
 #include "lighting.glsl"
-#include "depth.glsl"
 #include "surface.glsl"
 
 layout(input_attachment_index = 0, set = 1, binding = 0) uniform subpassInput g_albedo;
@@ -18,6 +17,7 @@ layout(push_constant) uniform Push { uint view_index; } push;
 #define PASSTHROUGH 3 // lit per vertex in subpass 0: the G-buffer colour is final
 layout(constant_id = 0) const int MODEL = MODEL_BLINN_PHONG;
 
+// Alpha 1 over the cleared alpha 0 tells the post pass this pixel is covered.
 layout(location = 0) out vec4 out_color;
 
 // The depth test (read-only) runs before the shader: culled pixels cost nothing.

@@ -12,7 +12,7 @@ pub const ALBEDO_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 /// The surface target (include/surface.glsl): x the world normal, octahedral as two snorm16
 /// (angular error < 5e-5 rad: under 0.5/255 of specular even at shininess 10,000); y 1/z_view
 /// as f32, 0 where nothing was drawn. The contour detector reads a neighbour's normal and
-/// depth in one fetch (on lavapipe each fetch costs about 1 ms at 1280x720).
+/// depth in one fetch, where a D32 depth + RG32F normal pair took two.
 pub const SURFACE_FORMAT: vk::Format = vk::Format::R32G32_UINT;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 pub const HDR_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
