@@ -2,14 +2,20 @@
 #ifndef NOISE_GLSL
 #define NOISE_GLSL
 
-// Perlin's permutation, four entries per ivec4, in a uniform buffer (set 0, binding 2):
-// a dynamically indexed constant array is copied per invocation by some drivers (lavapipe).
+// Perlin's permutation as adjacent pairs, entry i = p[i] | p[i + 1] << 16, four per uvec4,
+// in a uniform buffer (set 0, binding 2): a dynamically indexed constant array is copied
+// per invocation by some drivers (lavapipe), and every lookup is a gather on a CPU
+// rasterizer, so one lookup serves both p[i] and p[i + 1].
 layout(set = 0, binding = 2, std140) uniform NoiseBlock {
-    ivec4 PERM4[64];
+    uvec4 PERM_PAIRS[64];
 };
 
-// p[i] of the doubled 512-entry table is PERM[i & 255].
-int perm(int i) { int j = i & 255; return PERM4[j >> 2][j & 3]; }
+// (p[i], p[i + 1]) of Perlin's doubled 512-entry table, whose period is 256.
+ivec2 perm2(int i) {
+    int j = i & 255;
+    uint pair = PERM_PAIRS[j >> 2][j & 3];
+    return ivec2(pair & 0xFFFFu, pair >> 16);
+}
 
 float lerp(float t, float a, float b) { return a + t * (b - a); }
 
@@ -31,13 +37,16 @@ float perlin_noise(vec3 p) {
     int X = cell.x, Y = cell.y, Z = cell.z;
     float x = p.x - f.x, y = p.y - f.y, z = p.z - f.z;
     float u = fade(x), v = fade(y), w = fade(z);
-    int A = perm(X) + Y, AA = perm(A) + Z, AB = perm(A + 1) + Z;
-    int B = perm(X + 1) + Y, BA = perm(B) + Z, BB = perm(B + 1) + Z;
+    // Perlin's A = p[X] + Y, AA = p[A] + Z, AB = p[A + 1] + Z, B = p[X + 1] + Y, ...
+    ivec2 pX = perm2(X) + Y;                    // (A, B)
+    ivec2 pA = perm2(pX.x) + Z, pB = perm2(pX.y) + Z; // (AA, AB), (BA, BB)
+    ivec2 hAA = perm2(pA.x), hAB = perm2(pA.y);   // (p[AA], p[AA + 1]), (p[AB], p[AB + 1])
+    ivec2 hBA = perm2(pB.x), hBB = perm2(pB.y);
     // Perlin's lerp(t, a, b) = a + t (b - a), as the reference (GLSL mix rounds differently).
-    return lerp(w, lerp(v, lerp(u, grad(perm(AA), x, y, z), grad(perm(BA), x - 1.0, y, z)),
-                           lerp(u, grad(perm(AB), x, y - 1.0, z), grad(perm(BB), x - 1.0, y - 1.0, z))),
-                   lerp(v, lerp(u, grad(perm(AA + 1), x, y, z - 1.0), grad(perm(BA + 1), x - 1.0, y, z - 1.0)),
-                           lerp(u, grad(perm(AB + 1), x, y - 1.0, z - 1.0), grad(perm(BB + 1), x - 1.0, y - 1.0, z - 1.0))));
+    return lerp(w, lerp(v, lerp(u, grad(hAA.x, x, y, z), grad(hBA.x, x - 1.0, y, z)),
+                           lerp(u, grad(hAB.x, x, y - 1.0, z), grad(hBB.x, x - 1.0, y - 1.0, z))),
+                   lerp(v, lerp(u, grad(hAA.y, x, y, z - 1.0), grad(hBA.y, x - 1.0, y, z - 1.0)),
+                           lerp(u, grad(hAB.y, x, y - 1.0, z - 1.0), grad(hBB.y, x - 1.0, y - 1.0, z - 1.0))));
 }
 
 // Perlin (1985) turbulence: sum of |noise| over octaves, each twice the frequency, half the weight.

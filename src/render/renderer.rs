@@ -527,9 +527,12 @@ fn create_node_buffer(device: &Arc<Device>, frame: usize, stride: u64, capacity:
 
 /// Perlin's permutation as std140 `ivec4[64]` (shaders-glsl/include/noise.glsl).
 pub fn noise_table(device: &Arc<Device>) -> GpuResult<Buffer> {
-    let mut table = [[0i32; 4]; 64];
-    for (i, &p) in crate::reference::noise::PERMUTATION.iter().enumerate() {
-        table[i / 4][i % 4] = p as i32;
+    // Entry i holds the pair p[i] | p[i + 1] << 16 (include/noise.glsl): the noise reads
+    // p[A] and p[A + 1] together, 7 lookups per octave instead of 14.
+    let p = &crate::reference::noise::PERMUTATION;
+    let mut table = [[0u32; 4]; 64];
+    for i in 0..256 {
+        table[i / 4][i % 4] = p[i] as u32 | (p[(i + 1) % 256] as u32) << 16;
     }
     let mut buffer = Buffer::new(device, &BufferDesc {
         name: "noise permutation",
