@@ -30,6 +30,15 @@ pub struct Draw {
     pub cull: Cull,
 }
 
+/// What selects a draw's geometry pipeline: wood, analytic sphere, culling.
+pub type DrawClass = (bool, bool, Cull);
+
+impl Draw {
+    pub fn class(&self) -> DrawClass {
+        (self.wood, self.sphere, self.cull)
+    }
+}
+
 /// Face culling of one draw. Only a closed shape (sphere, cube) seen from outside, wholly in
 /// front of the near plane, hides its back faces behind its front faces: then they are
 /// culled, which saves rasterizing and shading pixels the depth test would overwrite.
@@ -75,6 +84,9 @@ pub struct FrameData {
     pub materials: Box<MaterialsUniform>,
     pub draws: Vec<Draw>,
     pub views: Vec<ViewSetup>,
+    /// Indices into `draws` grouped by class (plain before wood, so early depth tests spare
+    /// the noise where plain objects cover it), in scene order within a class.
+    pub order: Vec<usize>,
     /// Lights in `frame.lights`; a pipeline constant of the lighting shaders.
     pub light_count: u32,
 }
@@ -237,7 +249,9 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         }
         draws.push(Draw { mesh: key, node: node_u, wood, sphere, cull });
     }
-    FrameData { frame, materials, draws, views, light_count }
+    let mut order: Vec<usize> = (0..draws.len()).collect();
+    order.sort_by_key(|&i| draws[i].class());
+    FrameData { frame, materials, draws, views, order, light_count }
 }
 
 #[cfg(test)]

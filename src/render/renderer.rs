@@ -2,7 +2,7 @@
 //! uniform buffers, the G-buffer targets and the mesh cache, and records one frame:
 //! G-buffer pass (geometry subpass, shading subpass) → post-process pass → optional readback.
 
-use super::frame_data::{self, Cull, Draw, FrameData};
+use super::frame_data::{self, Draw, DrawClass, FrameData};
 use super::meshes::MeshCache;
 use super::renderpass::{self, Framebuffer, RenderPass};
 use super::settings::RenderSettings;
@@ -272,11 +272,10 @@ impl Renderer {
             // Subpass 0: geometry into the G-buffer, once per viewport, one pipeline per run
             // of draws of the same class: plain before wooden, so early depth tests spare
             // the wood noise the pixels plain objects cover.
-            let order = draw_order(&data.draws);
             let mut bound_globals = false;
             for (vi, view) in data.views.iter().enumerate() {
-                for run in order.chunk_by(|&a, &b| class_of(&data.draws[a]) == class_of(&data.draws[b])) {
-                    let key = geometry_key(data, settings, class_of(&data.draws[run[0]]), view.model);
+                for run in class_runs(data) {
+                    let key = geometry_key(data, settings, data.draws[run[0]].class(), view.model);
                     d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key));
                     if !bound_globals {
                         d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layouts.geometry.raw, 0, &[res.globals_set], &[]);
@@ -372,19 +371,9 @@ impl Drop for Renderer {
     }
 }
 
-/// Draws are grouped by pipeline variant: (wood, analytic sphere).
-/// What selects a draw's geometry pipeline: wood, analytic sphere, culling.
-type DrawClass = (bool, bool, Cull);
-
-fn class_of(draw: &Draw) -> DrawClass {
-    (draw.wood, draw.sphere, draw.cull)
-}
-
-/// Draw indices grouped by class (plain first), in scene order within a class.
-fn draw_order(draws: &[Draw]) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..draws.len()).collect();
-    order.sort_by_key(|&i| class_of(&draws[i]));
-    order
+/// Runs of `data.order` whose draws share a geometry pipeline.
+fn class_runs(data: &FrameData) -> impl Iterator<Item = &[usize]> {
+    data.order.chunk_by(|&a, &b| data.draws[a].class() == data.draws[b].class())
 }
 
 fn geometry_key(data: &FrameData, settings: &RenderSettings, (wood, sphere, cull): DrawClass, model: super::settings::Model) -> PipelineKey {
@@ -403,7 +392,6 @@ fn shade_key(data: &FrameData, settings: &RenderSettings, model: super::settings
     }
 }
 
-
 fn detector(settings: &RenderSettings, contours: bool) -> u32 {
     match (contours, &settings.contour.detector) {
         (false, _) => 0,
@@ -415,12 +403,9 @@ fn detector(settings: &RenderSettings, contours: bool) -> u32 {
 /// Every pipeline variant the frame will bind.
 fn pipeline_keys(data: &FrameData, settings: &RenderSettings) -> Vec<PipelineKey> {
     let mut keys = Vec::new();
-    let mut classes: Vec<DrawClass> = data.draws.iter().map(class_of).collect();
-    classes.sort();
-    classes.dedup();
     for view in &data.views {
-        for class in classes.iter() {
-            keys.push(geometry_key(data, settings, *class, view.model));
+        for run in class_runs(data) {
+            keys.push(geometry_key(data, settings, data.draws[run[0]].class(), view.model));
         }
         keys.push(shade_key(data, settings, view.model));
         keys.push(PipelineKey::Post { detector: detector(settings, view.contours) });
@@ -525,7 +510,7 @@ fn create_node_buffer(device: &Arc<Device>, frame: usize, stride: u64, capacity:
     })
 }
 
-/// Perlin's permutation as std140 `ivec4[64]` (shaders-glsl/include/noise.glsl).
+/// Perlin's permutation as adjacent pairs in std140 `uvec4[64]` (include/noise.glsl).
 pub fn noise_table(device: &Arc<Device>) -> GpuResult<Buffer> {
     // Entry i holds the pair p[i] | p[i + 1] << 16 (include/noise.glsl): the noise reads
     // p[A] and p[A + 1] together, 7 lookups per octave instead of 14.
