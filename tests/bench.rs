@@ -7,7 +7,7 @@ use std::process::Command;
 
 #[test]
 fn quick_bench_writes_csv_and_charts() {
-    if common::validation_instance().is_none() {
+    if !common::validation_available() {
         return;
     }
     let out = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("bench-{}", std::process::id()));

@@ -8,9 +8,9 @@ use illum::scene::demo;
 #[test]
 fn validation_layer_is_present() {
     // In CI a missing layer fails here (and in every test below) rather than skipping.
-    if let Some(instance) = common::validation_instance() {
-        assert!(instance.validation);
-    }
+    // In CI a missing layer fails here (and in every test below); elsewhere it skips, loudly.
+    let available = common::validation_available();
+    assert!(available || !common::in_ci(), "CI=true but the validation layer is unavailable");
 }
 
 #[test]

@@ -13,7 +13,7 @@ fn display_available() -> bool {
     if !ok {
         eprintln!("SKIPPED: no DISPLAY (run under xvfb-run)");
     }
-    ok && common::validation_instance().is_some()
+    ok && common::validation_available()
 }
 
 fn scratch(name: &str) -> PathBuf {

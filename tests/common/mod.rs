@@ -6,7 +6,39 @@ use ash::vk;
 use illum::gpu::{Instance, InstanceDesc};
 use illum::image::{difference_image, RgbaImage};
 use illum::render::headless::Headless;
+use std::ops::{Deref, DerefMut};
 use std::path::PathBuf;
+use std::sync::{Mutex, MutexGuard};
+
+/// One Vulkan setup at a time per test process. Mesa 22.3's lavapipe (Debian 12) can crash
+/// when several threads bring up devices at once (a CI run died with a call through a null
+/// pointer, `segfault at 0 ip 0`, in a test thread creating its device beside two others);
+/// the application itself only ever makes one device, so the tests take turns.
+static VULKAN: Mutex<()> = Mutex::new(());
+
+fn vulkan_turn() -> MutexGuard<'static, ()> {
+    // A test that panicked while holding it has already failed; the next may go on.
+    VULKAN.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// A headless setup that holds this process's Vulkan turn until dropped (after the setup).
+pub struct TestGpu {
+    headless: Headless,
+    _turn: MutexGuard<'static, ()>,
+}
+
+impl Deref for TestGpu {
+    type Target = Headless;
+    fn deref(&self) -> &Headless {
+        &self.headless
+    }
+}
+
+impl DerefMut for TestGpu {
+    fn deref_mut(&mut self) -> &mut Headless {
+        &mut self.headless
+    }
+}
 
 pub fn in_ci() -> bool {
     std::env::var("CI").is_ok_and(|v| v == "true" || v == "1")
@@ -14,14 +46,15 @@ pub fn in_ci() -> bool {
 
 /// A validated headless setup on lavapipe, or `None` (test skipped, said loudly) when this
 /// machine has no Vulkan driver or validation layer. In CI that is a failure, never a skip.
-pub fn headless(width: u32, height: u32) -> Option<Headless> {
+pub fn headless(width: u32, height: u32) -> Option<TestGpu> {
     let extent = vk::Extent2D { width, height };
+    let turn = vulkan_turn();
     match Headless::new(extent, true, std::env::var("ILLUM_TEST_DEVICE").ok()) {
         Ok(h) => {
             if in_ci() {
                 assert!(h.device.is_cpu() && h.device.name.contains("llvmpipe"), "CI must run on lavapipe, got {}", h.device.name);
             }
-            Some(h)
+            Some(TestGpu { headless: h, _turn: turn })
         }
         Err(e) => {
             assert!(!in_ci(), "CI=true but Vulkan with validation is unavailable: {e}");
@@ -33,21 +66,24 @@ pub fn headless(width: u32, height: u32) -> Option<Headless> {
 
 /// Asserts that the instance behind `h` saw no validation message, after tearing it down so
 /// that leak reports at destruction count too.
-pub fn finish(h: Headless) {
+pub fn finish(gpu: TestGpu) {
+    let TestGpu { headless: h, _turn } = gpu;
     let canary = h.instance.canary();
     drop(h);
     let n = canary.count();
     assert_eq!(n, 0, "{n} validation messages: {:#?}", canary.messages());
 }
 
-/// Validation is required: checks that an instance with the layer can be made at all.
-pub fn validation_instance() -> Option<Instance> {
+/// Validation is required: whether an instance with the layer can be made at all (made and
+/// dropped within this process's Vulkan turn).
+pub fn validation_available() -> bool {
+    let _turn = vulkan_turn();
     match Instance::new(&InstanceDesc { validation: true, extensions: Vec::new() }) {
-        Ok(i) => Some(i),
+        Ok(i) => i.validation,
         Err(e) => {
             assert!(!in_ci(), "CI=true but the validation layer is unavailable: {e}");
             eprintln!("SKIPPED: {e}");
-            None
+            false
         }
     }
 }
