@@ -7,7 +7,9 @@
 
 layout(input_attachment_index = 0, set = 1, binding = 0) uniform subpassInput g_albedo;
 layout(input_attachment_index = 1, set = 1, binding = 1) uniform usubpassInput g_surface;
-layout(input_attachment_index = 2, set = 1, binding = 2) uniform subpassInput g_depth;
+
+// The view ray scaled to unit view depth (shade.vert).
+layout(location = 0) in vec3 in_ray;
 
 layout(push_constant) uniform Push { uint view_index; } push;
 
@@ -25,12 +27,11 @@ layout(early_fragment_tests) in;
 
 void main() {
     View view = frame.views[push.view_index];
-    float d = subpassLoad(g_depth).r;
-    vec2 ndc = (gl_FragCoord.xy - view.viewport.xy) / view.viewport.zw * 2.0 - 1.0;
-    vec4 world = view.inv_view_proj * vec4(ndc, d, 1.0);
-    vec3 pos = world.xyz / world.w;
-    vec3 v = safe_normalize(view.eye.xyz - pos);
-    vec3 n = surface_normal(subpassLoad(g_surface).xy);
+    uvec2 surface = subpassLoad(g_surface).xy;
+    // A covered pixel has w = 1/z_view > 0; the floor keeps a degenerate depth finite.
+    vec3 pos = view.eye.xyz + in_ray / max(surface_w(surface), 1e-30);
+    vec3 v = safe_normalize(-in_ray);
+    vec3 n = surface_normal(surface);
     vec4 albedo = subpassLoad(g_albedo);
     vec3 kd = albedo.rgb;
     Material m = materials[min(uint(albedo.a), uint(MAX_MATERIALS - 1))];

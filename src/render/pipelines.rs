@@ -42,6 +42,7 @@ pub struct Pipelines {
     gbuffer_vert: ShaderModule,
     gbuffer_frag: ShaderModule,
     fullscreen: ShaderModule,
+    shade_vert: ShaderModule,
     shade: ShaderModule,
     post: ShaderModule,
     cache: PipelineCache,
@@ -55,6 +56,7 @@ impl Pipelines {
             gbuffer_vert: ShaderModule::new(device, "gbuffer.vert", shaders::GBUFFER_VERT)?,
             gbuffer_frag: ShaderModule::new(device, "gbuffer.frag", shaders::GBUFFER_FRAG)?,
             fullscreen: ShaderModule::new(device, "fullscreen.vert", shaders::FULLSCREEN_VERT)?,
+            shade_vert: ShaderModule::new(device, "shade.vert", shaders::SHADE_VERT)?,
             shade: ShaderModule::new(device, "shade.frag", shaders::SHADE_FRAG)?,
             post: ShaderModule::new(device, "post.frag", shaders::POST_FRAG)?,
             cache: PipelineCache::new(device)?,
@@ -81,9 +83,9 @@ impl Pipelines {
             return Ok(());
         }
         let name = format!("{key:?}");
-        let full_screen = |fragment, layout, render_pass, subpass, constants: &[(u32, u32)], depth_compare| GraphicsPipelineDesc {
+        let full_screen = |vertex, fragment, layout, render_pass, subpass, constants: &[(u32, u32)], depth_compare| GraphicsPipelineDesc {
             name: &name,
-            vertex: &self.fullscreen,
+            vertex,
             fragment,
             layout,
             render_pass,
@@ -121,9 +123,9 @@ impl Pipelines {
                 // A read-only depth test picks the pixels: covered ones lie beyond the cleared
                 // value (reversed: > 0, standard: < 1), where the triangle is drawn.
                 let compare = if reversed_z { vk::CompareOp::LESS } else { vk::CompareOp::GREATER };
-                full_screen(&self.shade, layouts.shade, gbuffer.raw, 1, &[(0, variant), (LIGHT_COUNT_ID, lights)], Some(compare))
+                full_screen(&self.shade_vert, &self.shade, layouts.shade, gbuffer.raw, 1, &[(0, variant), (LIGHT_COUNT_ID, lights)], Some(compare))
             }
-            PipelineKey::Post { detector } => full_screen(&self.post, layouts.post, post.raw, 0, &[(0, detector)], None),
+            PipelineKey::Post { detector } => full_screen(&self.fullscreen, &self.post, layouts.post, post.raw, 0, &[(0, detector)], None),
         };
         let pipeline = Pipeline::graphics(&self.device, self.cache.raw, &desc)?;
         self.map.insert(key, pipeline);

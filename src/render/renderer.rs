@@ -106,7 +106,7 @@ impl Renderer {
         let sizes = [
             vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_BUFFER, descriptor_count: 3 * frames_n },
             vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC, descriptor_count: frames_n },
-            vk::DescriptorPoolSize { ty: vk::DescriptorType::INPUT_ATTACHMENT, descriptor_count: 3 },
+            vk::DescriptorPoolSize { ty: vk::DescriptorType::INPUT_ATTACHMENT, descriptor_count: 2 },
             vk::DescriptorPoolSize { ty: vk::DescriptorType::COMBINED_IMAGE_SAMPLER, descriptor_count: 2 },
         ];
         let descriptor_pool = DescriptorPool::new(device, "renderer descriptors", 2 * frames_n + 2, &sizes)?;
@@ -493,7 +493,7 @@ fn create_layouts(device: &Arc<Device>) -> GpuResult<Layouts> {
     let vf = St::VERTEX | St::FRAGMENT;
     let globals = DescriptorSetLayout::new(device, "globals (frame, materials, noise)", &[(T::UNIFORM_BUFFER, vf), (T::UNIFORM_BUFFER, vf), (T::UNIFORM_BUFFER, vf)])?;
     let node = DescriptorSetLayout::new(device, "per-node uniforms", &[(T::UNIFORM_BUFFER_DYNAMIC, vf)])?;
-    let inputs = DescriptorSetLayout::new(device, "G-buffer inputs", &[(T::INPUT_ATTACHMENT, St::FRAGMENT); 3])?;
+    let inputs = DescriptorSetLayout::new(device, "G-buffer inputs", &[(T::INPUT_ATTACHMENT, St::FRAGMENT); 2])?;
     let post = DescriptorSetLayout::new(device, "post-process samplers", &[(T::COMBINED_IMAGE_SAMPLER, St::FRAGMENT); 2])?;
     let geometry = PipelineLayout::new(device, "geometry layout", &[globals.raw, node.raw], PUSH_BYTES)?;
     let shade = PipelineLayout::new(device, "shading layout", &[globals.raw, inputs.raw], PUSH_BYTES)?;
@@ -553,7 +553,7 @@ fn gbuffer_framebuffer(device: &Arc<Device>, pass: &RenderPass, t: &Targets) -> 
 fn write_target_sets(device: &Device, t: &Targets, input_set: vk::DescriptorSet, post_set: vk::DescriptorSet, sampler: vk::Sampler) {
     use vk::DescriptorType as T;
     use vk::ImageLayout as L;
-    let inputs = [(t.albedo.view, L::SHADER_READ_ONLY_OPTIMAL), (t.surface.view, L::SHADER_READ_ONLY_OPTIMAL), (t.depth.view, L::DEPTH_STENCIL_READ_ONLY_OPTIMAL)];
+    let inputs = [(t.albedo.view, L::SHADER_READ_ONLY_OPTIMAL), (t.surface.view, L::SHADER_READ_ONLY_OPTIMAL)];
     for (i, (view, layout)) in inputs.into_iter().enumerate() {
         descriptor::write_image(device, input_set, i as u32, T::INPUT_ATTACHMENT, view, layout, vk::Sampler::null());
     }

@@ -71,11 +71,10 @@ pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
     let shading_inputs = [
         vk::AttachmentReference { attachment: ALBEDO, layout: L::SHADER_READ_ONLY_OPTIMAL },
         vk::AttachmentReference { attachment: SURFACE, layout: L::SHADER_READ_ONLY_OPTIMAL },
-        vk::AttachmentReference { attachment: DEPTH, layout: L::DEPTH_STENCIL_READ_ONLY_OPTIMAL },
     ];
     let shading_colors = [vk::AttachmentReference { attachment: HDR, layout: L::COLOR_ATTACHMENT_OPTIMAL }];
     // Read-only depth test in the shading subpass: picks covered vs background pixels
-    // before any shading runs. Same read-only layout as its input-attachment use.
+    // before any shading runs.
     let shading_depth = vk::AttachmentReference { attachment: DEPTH, layout: L::DEPTH_STENCIL_READ_ONLY_OPTIMAL };
     let subpasses = [
         vk::SubpassDescription::default()
