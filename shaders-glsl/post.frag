@@ -12,19 +12,36 @@ layout(location = 0) out vec4 out_color;
 
 // Pipeline variant: 0 no contours, 1 depth + normals (default), 2 absolute depth (baseline).
 layout(constant_id = 0) const int DETECTOR = 0;
+// Pipeline variant: contour lines wider than 1 px (neighbours `width` pixels away, all
+// fetched). At 1 px the neighbour inside the pixel's 2x2 quad comes from a fine derivative
+// of the centre sample instead of a fetch: 3 fetches per pixel, not 5.
+layout(constant_id = 1) const bool WIDE = false;
 // Drawn once per viewport (scissored), so a view's pixels know their view.
 layout(push_constant) uniform Push { uint view_index; } push;
 
 struct Sample { bool covered; float w; float z; vec3 n; };
 
+Sample sample_of(vec3 n, float w) {
+    Sample s;
+    s.covered = w > 0.0; // surface_covered
+    s.w = w;
+    s.z = 1.0 / w;
+    s.n = n;
+    return s;
+}
+
 Sample fetch(ivec2 p, ivec2 lo, ivec2 hi) {
     uvec2 t = texelFetch(surface_tex, clamp(p, lo, hi), 0).xy;
-    Sample s;
-    s.covered = surface_covered(t);
-    s.w = surface_w(t);
-    s.z = 1.0 / s.w;
-    s.n = surface_normal(t);
-    return s;
+    return sample_of(surface_normal(t), surface_w(t));
+}
+
+// The quad partner's sample from the centre's: v + d on an even row or column (the partner
+// follows), v - d on an odd one. Every lane of the quad fetched its own clamped texel (a
+// helper lane outside the view fetched the clamped edge), so this equals fetching the
+// partner with the same clamp.
+Sample partner(Sample c, vec4 d, bool even) {
+    vec4 v = vec4(c.n, c.w) + (even ? d : -d);
+    return sample_of(v.xyz, v.w);
 }
 
 // Depth + normals (default): silhouettes against the background, depth discontinuities by a
@@ -53,16 +70,28 @@ void main() {
     bool covered = hdr.a > 0.0;
     float y = gl_FragCoord.y * frame.extent.w;
     vec3 color = covered ? hdr.rgb : mix(frame.background_top.rgb, frame.background_bottom.rgb, y);
-    if (DETECTOR != 0 && covered) {
+    if (DETECTOR != 0) {
+        // Outside any branch: derivatives need the whole quad in uniform control flow.
         Sample c = fetch(p, lo, hi);
-        int w = max(int(frame.contour.z), 1);
         // Straight-line code: a loop costs lavapipe its mask bookkeeping on every pixel.
-        Sample left = fetch(p - ivec2(w, 0), lo, hi), right = fetch(p + ivec2(w, 0), lo, hi);
-        Sample down = fetch(p - ivec2(0, w), lo, hi), up = fetch(p + ivec2(0, w), lo, hi);
+        // The detectors are symmetric in the two neighbours of an axis.
+        Sample ax, bx, ay, by;
+        if (WIDE) {
+            int w = max(int(frame.contour.z), 1);
+            ax = fetch(p - ivec2(w, 0), lo, hi); bx = fetch(p + ivec2(w, 0), lo, hi);
+            ay = fetch(p - ivec2(0, w), lo, hi); by = fetch(p + ivec2(0, w), lo, hi);
+        } else {
+            vec4 v = vec4(c.n, c.w);
+            bool even_x = (p.x & 1) == 0, even_y = (p.y & 1) == 0;
+            ax = partner(c, dFdxFine(v), even_x);
+            ay = partner(c, dFdyFine(v), even_y);
+            bx = fetch(p + ivec2(even_x ? -1 : 1, 0), lo, hi);
+            by = fetch(p + ivec2(0, even_y ? -1 : 1), lo, hi);
+        }
         bool edge = DETECTOR == 2
-            ? edge_absolute(c, left, right) || edge_absolute(c, down, up)
-            : edge_default(c, left, right) || edge_default(c, down, up);
-        if (edge) color = frame.contour_color.rgb;
+            ? edge_absolute(c, ax, bx) || edge_absolute(c, ay, by)
+            : edge_default(c, ax, bx) || edge_default(c, ay, by);
+        if (covered && edge) color = frame.contour_color.rgb;
     }
     // A NaN or Inf never reaches the screen as an undefined value: it shows as magenta,
     // which the stability tests look for.

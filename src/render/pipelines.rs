@@ -28,7 +28,8 @@ pub enum PipelineKey {
     /// `lights`: the scene's light count (0 for the variants that light nothing).
     Shade { reversed_z: bool, variant: u32, lights: u32 },
     /// Post-process: contour detector 0 (none), 1 (depth + normals), 2 (absolute depth).
-    Post { detector: u32 },
+    /// `wide`: contour lines wider than 1 px.
+    Post { detector: u32, wide: bool },
 }
 
 pub struct Layouts {
@@ -125,7 +126,7 @@ impl Pipelines {
                 let compare = if reversed_z { vk::CompareOp::LESS } else { vk::CompareOp::GREATER };
                 full_screen(&self.shade_vert, &self.shade, layouts.shade, gbuffer.raw, 1, &[(0, variant), (LIGHT_COUNT_ID, lights)], Some(compare))
             }
-            PipelineKey::Post { detector } => full_screen(&self.fullscreen, &self.post, layouts.post, post.raw, 0, &[(0, detector)], None),
+            PipelineKey::Post { detector, wide } => full_screen(&self.fullscreen, &self.post, layouts.post, post.raw, 0, &[(0, detector), (1, wide as u32)], None),
         };
         let pipeline = Pipeline::graphics(&self.device, self.cache.raw, &desc)?;
         self.map.insert(key, pipeline);

@@ -314,7 +314,7 @@ impl Renderer {
             d.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
             d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layouts.post_pipeline.raw, 0, &[res.globals_set, self.post_set], &[]);
             for (vi, view) in data.views.iter().enumerate() {
-                let key = PipelineKey::Post { detector: detector(settings, view.contours) };
+                let key = post_key(settings, view.contours);
                 d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key));
                 set_viewport(d, cmd, view.rect);
                 push_index(d, cmd, self.layouts.post_pipeline.raw, vi as u32);
@@ -392,12 +392,14 @@ fn shade_key(data: &FrameData, settings: &RenderSettings, model: super::settings
     }
 }
 
-fn detector(settings: &RenderSettings, contours: bool) -> u32 {
-    match (contours, &settings.contour.detector) {
+/// The post pass's pipeline for a view with or without contours.
+fn post_key(settings: &RenderSettings, contours: bool) -> PipelineKey {
+    let detector = match (contours, &settings.contour.detector) {
         (false, _) => 0,
         (true, super::settings::ContourDetector::DepthNormal) => 1,
         (true, super::settings::ContourDetector::AbsoluteDepth) => 2,
-    }
+    };
+    PipelineKey::Post { detector, wide: detector != 0 && settings.contour.width.clamp(1, 8) > 1 }
 }
 
 /// Every pipeline variant the frame will bind.
@@ -408,7 +410,7 @@ fn pipeline_keys(data: &FrameData, settings: &RenderSettings) -> Vec<PipelineKey
             keys.push(geometry_key(data, settings, data.draws[run[0]].class(), view.model));
         }
         keys.push(shade_key(data, settings, view.model));
-        keys.push(PipelineKey::Post { detector: detector(settings, view.contours) });
+        keys.push(post_key(settings, view.contours));
     }
     keys
 }
