@@ -23,7 +23,7 @@ struct Sample { bool covered; float w; float z; vec3 n; };
 
 Sample sample_of(vec3 n, float w) {
     Sample s;
-    s.covered = w > 0.0; // surface_covered
+    s.covered = surface_covered(w);
     s.w = w;
     s.z = 1.0 / w;
     s.n = n;

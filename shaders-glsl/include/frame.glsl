@@ -25,7 +25,7 @@ struct Light {
 layout(set = 0, binding = 0, std140) uniform FrameBlock {
     View views[MAX_VIEWS];
     Light lights[MAX_LIGHTS];
-    vec4 ambient;           // rgb ambient light, w = light count
+    vec4 ambient;           // rgb ambient light, w unused (the light count is LIGHT_COUNT)
     vec4 gooch;             // b, y, alpha, beta
     vec4 highlight;         // rgb Gooch highlight colour, w = highlight on (1) / off (0)
     vec4 contour;           // relative depth threshold, normal cos threshold, width px, unused

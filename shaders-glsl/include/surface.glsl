@@ -14,7 +14,7 @@ vec3 surface_normal(uvec2 s) { return oct_decode(unpackSnorm2x16(s.x)); }
 
 float surface_w(uvec2 s) { return uintBitsToFloat(s.y); }
 
-// A drawn surface has 1/z > 0; the cleared texel reads 0.
-bool surface_covered(uvec2 s) { return surface_w(s) > 0.0; }
+// A drawn surface has w = 1/z > 0; the cleared texel reads 0.
+bool surface_covered(float w) { return w > 0.0; }
 
 #endif

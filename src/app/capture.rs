@@ -1,6 +1,7 @@
 //! `illum capture`: headless render to PNG, with timings and the validation count.
 
 use super::cli::CaptureArgs;
+use crate::bench::stats::Summary;
 use crate::render::headless::Headless;
 use crate::render::settings::RenderSettings;
 use anyhow::{bail, Context, Result};
@@ -19,7 +20,6 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     let (image, reports) = headless.capture(&mut scene, &settings, args.frames)?;
     image.write_png(&args.out).map_err(anyhow::Error::msg).context("writing the capture")?;
     let total = start.elapsed();
-    let gpu: Vec<f64> = reports.iter().filter_map(|r| r.gpu.map(|g| g.total_ms)).collect();
     let last = reports.last().copied().unwrap_or_default();
     eprintln!(
         "{}x{} {} ({}{}{}): {} frames, {} draws",
@@ -34,19 +34,16 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     );
     let times: Vec<_> = reports.iter().filter_map(|r| r.gpu).collect();
     if !times.is_empty() {
-        let median = |f: fn(&crate::gpu::query::GpuTimes) -> f64| {
-            let mut v: Vec<f64> = times.iter().map(f).collect();
-            v.sort_by(f64::total_cmp);
-            v[v.len() / 2]
-        };
+        let of = |f: fn(&crate::gpu::query::GpuTimes) -> f64| Summary::of(&times.iter().map(f).collect::<Vec<_>>());
+        let total = of(|g| g.total_ms);
         eprintln!(
             "GPU median over {} frames: {:.2} ms (geometry {:.2} ms, shading {:.2} ms, post {:.2} ms); min {:.2} ms",
             times.len(),
-            median(|g| g.total_ms),
-            median(|g| g.geometry_ms),
-            median(|g| g.shading_ms),
-            median(|g| g.post_ms),
-            gpu.iter().cloned().fold(f64::INFINITY, f64::min)
+            total.median,
+            of(|g| g.geometry_ms).median,
+            of(|g| g.shading_ms).median,
+            of(|g| g.post_ms).median,
+            total.min
         );
     }
     eprintln!("last frame CPU: build {:.3} ms, record {:.3} ms; setup {:.0} ms, wall {:.0} ms", last.cpu_build_ms, last.cpu_record_ms, setup.as_secs_f64() * 1e3, total.as_secs_f64() * 1e3);

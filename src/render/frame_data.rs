@@ -170,7 +170,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         slot.color = v4(l.radiance().to_array(), 1.0);
     }
     let light_count = scene.lights.len().min(MAX_LIGHTS) as u32;
-    frame.ambient = v4([1.0, 1.0, 1.0], light_count as f64);
+    frame.ambient = v4([1.0, 1.0, 1.0], 0.0);
     let g = &settings.gooch;
     frame.gooch = [g.b as f32, g.y as f32, g.alpha as f32, g.beta as f32];
     frame.highlight = v4(g.highlight_color, if g.highlight { 1.0 } else { 0.0 });
