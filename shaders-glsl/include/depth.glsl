@@ -1,4 +1,4 @@
-// Depth conventions. Mirrors inverse_view_z in src/scene/camera.rs (used by src/reference/contour.rs).
+// Depth conventions. Mirrors inverse_view_z in src/scene/camera.rs.
 #ifndef DEPTH_GLSL
 #define DEPTH_GLSL
 
