@@ -2,11 +2,18 @@
 //!
 //! Output goes to `OUT_DIR` only (never the source tree); `src/gpu/shaders.rs` embeds the
 //! results with `include_bytes!`, so the binary needs no shader files at run time.
-//! `#include "x.glsl"` resolves against `shaders-glsl/include/`. A compile error fails the
-//! build with shaderc's message, which names the shader file and line.
+//! `#include "x.glsl"` resolves against `shaders-glsl/include/`. The constants Rust and GLSL
+//! share (`src/shader_interface.rs`, included below) are defined as macros in every shader.
+//! A compile error fails the build with shaderc's message, which names the shader file and line.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+
+/// The one definition of what Rust and GLSL share; the crate compiles the same file.
+mod shader_interface {
+    #![allow(dead_code)] // build.rs reads only the macro list
+    include!("src/shader_interface.rs");
+}
 
 fn main() {
     if let Err(message) = run() {
@@ -24,6 +31,7 @@ fn run() -> Result<(), String> {
 
     println!("cargo:rerun-if-changed={}", src_dir.display());
     println!("cargo:rerun-if-changed={}", include_dir.display());
+    println!("cargo:rerun-if-changed={}", root.join("src/shader_interface.rs").display());
     for include in sorted_files(&include_dir)? {
         println!("cargo:rerun-if-changed={}", include.display());
     }
@@ -66,6 +74,9 @@ fn compile(
     options.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_2 as u32);
     options.set_optimization_level(shaderc::OptimizationLevel::Performance);
     options.set_warnings_as_errors();
+    for (name, value) in shader_interface::GLSL_DEFINES {
+        options.add_macro_definition(name, Some(&value.to_string()));
+    }
     let include_dir = include_dir.to_path_buf();
     options.set_include_callback(move |requested, _kind, _from, _depth| {
         let file = include_dir.join(requested);

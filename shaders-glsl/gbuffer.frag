@@ -1,6 +1,6 @@
 #version 450
-// Subpass 0 (geometry): writes base colour k_d (procedural wood where enabled) and the
-// world normal with the material index into the G-buffer.
+// Subpass 0 (geometry): writes base colour k_d (procedural wood where enabled) with the
+// material index in its alpha, and the surface texel (world normal and 1/z) into the G-buffer.
 #include "frame.glsl"
 #include "wood.glsl"
 #include "surface.glsl"
@@ -9,13 +9,13 @@
 #include "node.glsl"
 
 // Pipeline variant: procedural wood (1) or the material's base colour (0).
-layout(constant_id = 0) const bool WOOD = false;
+layout(constant_id = SPEC_WOOD) const bool WOOD = false;
 // Per-vertex lighting variant: the interpolated lit colour replaces k_d.
-layout(constant_id = 1) const bool PER_VERTEX = false;
+layout(constant_id = SPEC_PER_VERTEX) const bool PER_VERTEX = false;
 // Analytic sphere variant: the tessellation only decides coverage (the silhouette, bounded
 // by the LOD's 0.5 px); the pixel's surface point and normal come from intersecting its
 // view ray with the exact unit sphere, so shading does not depend on tessellation.
-layout(constant_id = 3) const bool SPHERE = false;
+layout(constant_id = SPEC_SPHERE) const bool SPHERE = false;
 
 // The exact sphere point on the view ray through q (a point of the inscribed mesh). Solved
 // from q, not from the eye, so every term is O(1) in float.

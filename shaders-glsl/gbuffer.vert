@@ -6,9 +6,9 @@
 
 // Pipeline variant: per-vertex (Gouraud) lighting, the bench's weaker method. Per-pixel
 // lighting (the default) happens in the shading subpass instead.
-layout(constant_id = 0) const bool WOOD = false;
-layout(constant_id = 1) const bool PER_VERTEX = false;
-layout(constant_id = 2) const int VERTEX_MODEL = MODEL_BLINN_PHONG;
+layout(constant_id = SPEC_WOOD) const bool WOOD = false;
+layout(constant_id = SPEC_PER_VERTEX) const bool PER_VERTEX = false;
+layout(constant_id = SPEC_VERTEX_MODEL) const int VERTEX_MODEL = MODEL_BLINN_PHONG;
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;

@@ -10,12 +10,13 @@ layout(set = 1, binding = 1) uniform usampler2D surface_tex;
 
 layout(location = 0) out vec4 out_color;
 
-// Pipeline variant: 0 no contours, 1 depth + normals (default), 2 absolute depth (baseline).
-layout(constant_id = 0) const int DETECTOR = 0;
+// Pipeline variant: DETECTOR_NONE, DETECTOR_DEPTH_NORMAL (default) or DETECTOR_ABSOLUTE_DEPTH
+// (the weak baseline).
+layout(constant_id = SPEC_DETECTOR) const int DETECTOR = DETECTOR_NONE;
 // Pipeline variant: contour lines wider than 1 px (neighbours `width` pixels away, all
 // fetched). At 1 px the neighbour inside the pixel's 2x2 quad comes from a fine derivative
 // of the centre sample instead of a fetch: 3 fetches per pixel, not 5.
-layout(constant_id = 1) const bool WIDE = false;
+layout(constant_id = SPEC_WIDE) const bool WIDE = false;
 // Drawn once per viewport (scissored), so a view's pixels know their view.
 layout(push_constant) uniform Push { uint view_index; } push;
 
@@ -70,7 +71,7 @@ void main() {
     bool covered = hdr.a > 0.0;
     float y = gl_FragCoord.y * frame.extent.w;
     vec3 color = covered ? hdr.rgb : mix(frame.background_top.rgb, frame.background_bottom.rgb, y);
-    if (DETECTOR != 0) {
+    if (DETECTOR != DETECTOR_NONE) {
         // Outside any branch: derivatives need the whole quad in uniform control flow.
         Sample c = fetch(p, lo, hi);
         // Straight-line code: a loop costs lavapipe its mask bookkeeping on every pixel.
@@ -88,7 +89,7 @@ void main() {
             bx = fetch(p + ivec2(even_x ? -1 : 1, 0), lo, hi);
             by = fetch(p + ivec2(0, even_y ? -1 : 1), lo, hi);
         }
-        bool edge = DETECTOR == 2
+        bool edge = DETECTOR == DETECTOR_ABSOLUTE_DEPTH
             ? edge_absolute(c, ax, bx) || edge_absolute(c, ay, by)
             : edge_default(c, ax, bx) || edge_default(c, ay, by);
         if (covered && edge) color = frame.contour_color.rgb;

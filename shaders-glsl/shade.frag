@@ -13,11 +13,11 @@ layout(location = 0) in vec3 in_ray;
 
 layout(push_constant) uniform Push { uint view_index; } push;
 
-// Pipeline variant: the illumination model (MODEL_BLINN_PHONG or MODEL_GOOCH). A read-only
-// depth test passes covered pixels only (depth beyond the cleared value) before the shader
-// runs; the post pass fills the background, which costs a full-screen draw less.
-#define PASSTHROUGH 3 // lit per vertex in subpass 0: the G-buffer colour is final
-layout(constant_id = 0) const int MODEL = MODEL_BLINN_PHONG;
+// Pipeline variant: the illumination model (MODEL_BLINN_PHONG or MODEL_GOOCH), or
+// SHADE_PASSTHROUGH when subpass 0 lit per vertex and the G-buffer colour is final. A
+// read-only depth test passes covered pixels only (depth beyond the cleared value) before
+// the shader runs; the post pass fills the background, which costs a full-screen draw less.
+layout(constant_id = SPEC_SHADE_MODEL) const int MODEL = MODEL_BLINN_PHONG;
 
 // Alpha 1 over the cleared alpha 0 tells the post pass this pixel is covered.
 layout(location = 0) out vec4 out_color;
@@ -35,7 +35,7 @@ void main() {
     vec4 albedo = subpassLoad(g_albedo);
     vec3 kd = albedo.rgb;
     Material m = materials[min(uint(albedo.a), uint(MAX_MATERIALS - 1))];
-    if (MODEL == PASSTHROUGH) {
+    if (MODEL == SHADE_PASSTHROUGH) {
         out_color = vec4(subpassLoad(g_albedo).rgb, 1.0);
         return;
     }

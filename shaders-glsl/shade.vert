@@ -2,8 +2,8 @@
 // Subpass 1's full-screen triangle, carrying each pixel's view ray: the camera-relative
 // direction through the pixel, scaled to unit view depth, so the shaded point is
 // eye + ray * z_view with z_view = 1 / w from the surface texel. The ray is affine in
-// screen space and the triangle has w = 1, so interpolation gives it exactly; this replaces
-// an inverse view-projection per pixel and the depth input attachment.
+// screen space and the triangle has w = 1, so interpolation gives it exactly: no inverse
+// view-projection per pixel, and no depth read.
 #include "frame.glsl"
 
 layout(push_constant) uniform Push { uint view_index; } push;

@@ -1,12 +1,21 @@
 //! illum: a Vulkan renderer that demonstrates illumination models and makes them comparable.
 //!
-//! - [`gpu`]: Vulkan objects, one file per concept.
-//! - [`render`]: the G-buffer and post-process passes, frame recording, headless capture.
-//! - [`scene`]: the scene graph, meshes, materials, lights, camera and scene files.
-//! - [`reference`]: the exact CPU truth (f64 noise, shading, ray-caster, contours).
+//! Dependencies point down this list: `app` uses everything; `bench` uses `accuracy`,
+//! `render` and `reference`; `accuracy` compares `render` with `reference`; `render` and
+//! `reference` use `scene`; `gpu`, `image`, `stats` and `shader_interface` use nothing above.
+//!
+//! - [`app`]: the command line, headless capture and the interactive viewer.
 //! - [`bench`]: `illum bench`, speed against accuracy.
+//! - [`accuracy`]: GPU frames measured against the reference.
+//! - [`render`]: the G-buffer and post-process passes, frame recording, headless capture.
+//! - [`reference`]: the exact CPU truth (f64 noise, shading, ray-caster, contours).
+//! - [`scene`]: the scene graph, meshes, materials, lights, camera and scene files.
+//! - [`gpu`]: Vulkan objects, one file per concept.
 //! - [`image`]: RGBA images, PNG I/O and image comparison metrics.
+//! - [`stats`]: order statistics of measured times.
+//! - [`shader_interface`]: the constants Rust and GLSL share (build.rs reads the same file).
 
+pub mod accuracy;
 pub mod app;
 pub mod bench;
 pub mod gpu;
@@ -14,3 +23,6 @@ pub mod image;
 pub mod reference;
 pub mod render;
 pub mod scene;
+/// The constants Rust and GLSL share; build.rs defines each as a shader macro.
+pub mod shader_interface;
+pub mod stats;

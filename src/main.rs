@@ -10,7 +10,7 @@ fn main() -> ExitCode {
         Some(Command::Capture(args)) => illum::app::capture::run(args),
         Some(Command::View(args)) => illum::app::viewer::run(args),
         Some(Command::Devices(args)) => illum::app::devices::run(args),
-        Some(Command::Bench(args)) => illum::bench::run(args),
+        Some(Command::Bench(args)) => illum::bench::run(&args.config()),
         None => default_demo(),
     };
     match result {

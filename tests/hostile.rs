@@ -21,7 +21,8 @@ fn every_hostile_file_gives_its_clear_error() {
         match result {
             Err(_) => failures.push(format!("{name}: PANICKED")),
             Ok(Ok(_)) => failures.push(format!("{name}: loaded without error")),
-            Ok(Err(message)) => {
+            Ok(Err(error)) => {
+                let message = error.to_string();
                 if !message.contains(expected) {
                     failures.push(format!("{name}: error {message:?} lacks {expected:?}"));
                 }
@@ -40,11 +41,16 @@ fn every_hostile_file_gives_its_clear_error() {
 
 #[test]
 fn errors_name_the_line_and_field() {
-    let message = illum::scene::file::parse("{\"version\": 1,\n \"nodes\": [\n  {\"name\": \"a\", \"colour\": 1}\n ]}", "x.json", None).unwrap_err();
+    let error = illum::scene::file::parse("{\"version\": 1,\n \"nodes\": [\n  {\"name\": \"a\", \"colour\": 1}\n ]}", "x.json", None).unwrap_err();
+    let message = error.to_string();
     assert!(message.starts_with("x.json:3:"), "{message}");
     assert!(message.contains("colour"), "{message}");
-    let message = illum::scene::obj::parse(b"v 0 0 0\nv 1 0 0\nv 0 nan 0\n", "m.obj", Path::new("."), Path::new(".")).unwrap_err();
+    assert_eq!((error.origin.as_str(), error.line), ("x.json", Some(3)), "the position is typed too");
+    assert!(matches!(error.kind, illum::scene::LoadErrorKind::Syntax(_)), "{error:?}");
+    let error = illum::scene::obj::parse(b"v 0 0 0\nv 1 0 0\nv 0 nan 0\n", "m.obj", Path::new("."), Path::new(".")).unwrap_err();
+    let message = error.to_string();
     assert!(message.starts_with("m.obj:3:"), "{message}");
+    assert!(matches!(error.kind, illum::scene::LoadErrorKind::Value(_)), "{error:?}");
 }
 
 /// A small deterministic generator (no extra dependency).

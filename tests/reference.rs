@@ -6,7 +6,7 @@
 
 mod common;
 
-use illum::reference::compare::evaluate;
+use illum::accuracy::evaluate;
 use illum::render::settings::{Model, RenderSettings};
 use illum::scene::demo;
 

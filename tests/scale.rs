@@ -15,7 +15,7 @@ fn ten_thousand_nodes_render_where_they_should() {
     let (image, reports) = headless.capture(&mut scene, &settings, 2).expect("capture");
     assert_eq!(reports.last().unwrap().draws, 10_000);
     let aspect = w as f64 / h as f64;
-    let (camera, _) = scene.camera.sanitized();
+    let camera = scene.camera.sanitized();
     let view_proj = camera.projection(aspect, true) * camera.view();
     let background = illum::reference::shading::to_srgb8(DVec3::from(settings.background_top));
     let mut checked = 0;

@@ -7,7 +7,7 @@
 mod common;
 
 use glam::{DQuat, DVec3};
-use illum::reference::compare::{evaluate, Accuracy};
+use illum::accuracy::{evaluate, Accuracy};
 use illum::render::settings::{ContourDetector, Model, RenderSettings};
 use illum::scene::demo;
 use illum::scene::graph::{Scene, Shape, Transform};
@@ -122,7 +122,7 @@ fn degenerate_triangles_render_no_nan() {
     for model in Model::ALL {
         let settings = RenderSettings { model, contours: Some(true), ..RenderSettings::default() };
         let (image, _) = h.capture(&mut scene, &settings, 1).expect("capture");
-        assert_eq!(illum::reference::compare::non_finite_pixels(&image), 0, "{}", model.name());
+        assert_eq!(illum::accuracy::non_finite_pixels(&image), 0, "{}", model.name());
     }
     common::finish(h);
 }
@@ -186,7 +186,7 @@ fn contours_are_temporally_stable() {
         scene.camera.eye = scene.camera.target + DQuat::from_rotation_y(angle) * e;
         let (on, _) = h.capture(&mut scene, &settings, 1).expect("capture");
         let (no, _) = h.capture(&mut scene, &off, 1).expect("capture");
-        counts.push(illum::reference::compare::contour_pixels(&on, &no, line).iter().filter(|&&c| c).count() as i64);
+        counts.push(illum::accuracy::contour_pixels(&on, &no, line).iter().filter(|&&c| c).count() as i64);
     }
     let worst = counts.windows(2).map(|w| (w[1] - w[0]).abs()).max().unwrap_or(0);
     eprintln!("contour pixel counts over 24 steps of 2e-3 rad: {counts:?}; largest step change {worst}");

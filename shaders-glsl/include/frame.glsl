@@ -1,20 +1,15 @@
-// Uniform blocks shared by every pass. Mirrors src/render/uniforms.rs (std140); change both.
+// Uniform blocks shared by every pass. Mirrors src/render/uniforms.rs (std140, offsets
+// asserted there field by field); change both. MAX_VIEWS, MAX_LIGHTS, MAX_MATERIALS and the
+// MODEL_* ids are macros that build.rs defines from src/shader_interface.rs.
 #ifndef FRAME_GLSL
 #define FRAME_GLSL
-
-#define MAX_VIEWS 2
-#define MAX_LIGHTS 4
-#define MAX_MATERIALS 64
-
-#define MODEL_BLINN_PHONG 0
-#define MODEL_GOOCH 1
 
 struct View {
     mat4 view_proj;
     mat4 inv_view_proj;
     vec4 eye;       // xyz: camera position (world)
     vec4 viewport;  // x, y, width, height in pixels
-    vec4 depth;     // near, far, reversed-Z (1) or standard (0), illumination model
+    vec4 depth;     // near, far, reversed-Z (1) or standard (0), unused
 };
 
 struct Light {
@@ -33,12 +28,12 @@ layout(set = 0, binding = 0, std140) uniform FrameBlock {
     vec4 background_top;    // linear rgb at the top row
     vec4 background_bottom; // linear rgb at the bottom row
     vec4 extent;            // width, height, 1/width, 1/height of the whole target
-    vec4 options;           // x: energy-normalized specular, y: view count, z: absolute depth threshold
+    vec4 options;           // x: energy-normalized specular, y: unused, z: absolute depth threshold
 } frame;
 
 struct Material {
     vec4 base_color;   // rgb k_d (linear)
-    vec4 coeffs;       // ambient strength, specular strength, shininess, wood texture on (1) / off (0)
+    vec4 coeffs;       // ambient strength, specular strength, shininess, unused (wood is a pipeline variant)
     vec4 wood_light;   // rgb, w = rings per unit radius
     vec4 wood_dark;    // rgb, w = ring wobble (noise amplitude, in rings)
     vec4 wood_params;  // x: noise frequency (per object-space unit), y: turbulence octaves, z: ring fall width

@@ -6,7 +6,7 @@
 // The scene's light count (<= MAX_LIGHTS), a pipeline constant: a loop of known length is
 // unrolled, where a count read from the uniform buffer kept lavapipe's loop (about 6 ms of
 // a 1280x720 frame on the demo scene).
-layout(constant_id = 8) const int LIGHT_COUNT = 1;
+layout(constant_id = SPEC_LIGHT_COUNT) const int LIGHT_COUNT = 1;
 
 // Normalizes without NaN for a zero vector (returns ~0 instead).
 vec3 safe_normalize(vec3 v) { return v * inversesqrt(max(dot(v, v), 1e-16)); }

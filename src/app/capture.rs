@@ -1,23 +1,26 @@
 //! `illum capture`: headless render to PNG, with timings and the validation count.
 
 use super::cli::CaptureArgs;
-use crate::bench::stats::Summary;
+use crate::render::frame_data::{FrameData, MeshKey};
 use crate::render::headless::Headless;
 use crate::render::settings::RenderSettings;
+use crate::scene::Scene;
+use crate::stats::Summary;
 use anyhow::{bail, Context, Result};
 use ash::vk;
 use std::time::Instant;
 
 pub fn run(args: &CaptureArgs) -> Result<()> {
     let start = Instant::now();
-    let mut scene = super::scene_arg::load(args.scene.as_deref()).map_err(anyhow::Error::msg)?;
+    let mut scene = super::scene_arg::load(args.scene.as_deref())?;
     let mut settings = RenderSettings::default();
     args.settings.apply(&mut settings);
     let extent = vk::Extent2D { width: args.size.width, height: args.size.height };
     let mut headless = Headless::new(extent, args.gpu.validation, args.gpu.device.clone())?;
     eprintln!("device: {} ({})", headless.device.name, crate::gpu::device::type_name(headless.device.properties.device_type));
     let setup = start.elapsed();
-    let (image, reports) = headless.capture(&mut scene, &settings, args.frames)?;
+    let capture = headless.render_frames(&mut scene, &settings, args.frames)?;
+    let (image, reports) = (&capture.image, &capture.reports);
     image.write_png(&args.out).map_err(anyhow::Error::msg).context("writing the capture")?;
     let total = start.elapsed();
     let last = reports.last().copied().unwrap_or_default();
@@ -47,7 +50,7 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
         );
     }
     eprintln!("last frame CPU: build {:.3} ms, record {:.3} ms; setup {:.0} ms, wall {:.0} ms", last.cpu_build_ms, last.cpu_record_ms, setup.as_secs_f64() * 1e3, total.as_secs_f64() * 1e3);
-    let lod = lod_summary(&scene, &settings, extent);
+    let lod = lod_summary(&scene, &capture.frame);
     if !lod.is_empty() {
         eprintln!("sphere tessellation (slices x stacks): {lod}");
     }
@@ -55,16 +58,11 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     headless_report(headless, args.gpu.validation)
 }
 
-/// The tessellation each generated sphere got in the last frame ("red ball 28x14, ...").
-fn lod_summary(scene: &crate::scene::Scene, settings: &RenderSettings, extent: vk::Extent2D) -> String {
-    use crate::render::frame_data::{build, MeshKey};
-    let data = build(scene, settings, extent);
-    // `build` emits one draw per visible node with a shape, in node order.
-    let drawn = scene.nodes.iter().filter(|n| n.visible && n.shape.is_some());
-    drawn
-        .zip(&data.draws)
-        .filter_map(|(node, draw)| match draw.mesh {
-            MeshKey::Sphere { slices, stacks } => Some(format!("{} {slices}x{stacks}", node.name)),
+/// The tessellation each generated sphere got in `frame` ("red ball 28x14, ...").
+fn lod_summary(scene: &Scene, frame: &FrameData) -> String {
+    (frame.draws.iter())
+        .filter_map(|draw| match draw.mesh {
+            MeshKey::Sphere { slices, stacks } => Some(format!("{} {slices}x{stacks}", scene.nodes[draw.node_id].name)),
             _ => None,
         })
         .collect::<Vec<_>>()

@@ -41,6 +41,21 @@ pub struct BenchArgs {
     pub gpu: DeviceArgs,
 }
 
+impl BenchArgs {
+    /// The bench's own configuration (the bench does not depend on the command line).
+    pub fn config(&self) -> crate::bench::BenchConfig {
+        crate::bench::BenchConfig {
+            out: self.out.clone(),
+            width: self.size.width,
+            height: self.size.height,
+            frames: self.frames,
+            quick: self.quick,
+            validation: self.gpu.validation,
+            device: self.gpu.device.clone(),
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum OnOff {
     On,
@@ -135,6 +150,22 @@ pub fn parse_color(s: &str) -> Result<[f64; 3], String> {
 }
 
 impl ViewSettingsArgs {
+    /// The command line overrides the saved view: a model brings its default contours (on
+    /// with Gooch), which `--contours` overrides in turn.
+    pub fn apply_to_view(&self, view: &mut super::state::ViewState) {
+        if let Some(m) = self.model {
+            view.model = m.into();
+            view.contours = view.model == Model::Gooch;
+        }
+        if let Some(t) = self.texture {
+            view.texture = t.on();
+        }
+        if let Some(c) = self.contours {
+            view.contours = c.on();
+        }
+        view.compare |= self.compare;
+    }
+
     pub fn apply(&self, s: &mut RenderSettings) {
         if let Some(m) = self.model {
             s.model = m.into();

@@ -1,11 +1,20 @@
 //! The program: command line, headless capture and the interactive viewer.
+//!
+//! - `cli`: the command line; `scene_arg`: which scene a command renders; `capture`,
+//!   `devices`: those commands.
+//! - `viewer`: the window and event loop; `presenter`: swapchain and screenshots; `controls`,
+//!   `input`, `rig`: what keys and the mouse do; `script`: scripted runs; `frame_stats`:
+//!   bounded frame times; `state`: the view state saved between sessions.
 
 pub mod capture;
 pub mod cli;
 pub mod controls;
 pub mod devices;
+pub mod frame_stats;
 pub mod input;
+pub mod presenter;
 pub mod rig;
 pub mod scene_arg;
+pub mod script;
 pub mod state;
 pub mod viewer;

@@ -1,24 +1,30 @@
-//! Resolves the scene a command renders: the built-in demo, a scene file or a bare OBJ.
+//! Resolves the scene a command renders: the built-in demo, a scene file or a bare OBJ; warns
+//! once about camera values the renderer will clamp.
 
 use crate::scene::camera::Camera;
 use crate::scene::graph::{Scene, Shape, Transform};
-use crate::scene::{demo, file, obj};
+use crate::scene::{demo, file, obj, LoadError};
 use glam::DVec3;
 use std::path::Path;
 
-pub fn load(path: Option<&Path>) -> Result<Scene, String> {
-    match path {
+pub fn load(path: Option<&Path>) -> Result<Scene, LoadError> {
+    let scene = match path {
         None => demo::demo(),
         Some(p) if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")) => load_obj(p),
         Some(p) => file::load(p),
+    }?;
+    let origin = path.map_or_else(|| "the demo scene".to_string(), |p| p.display().to_string());
+    for note in scene.camera.sanitize_notes() {
+        eprintln!("illum: {origin}: camera {note}");
     }
+    Ok(scene)
 }
 
 /// A bare OBJ on the default stage: the demo's lights, a floor under it, the camera fitted.
-fn load_obj(path: &Path) -> Result<Scene, String> {
+fn load_obj(path: &Path) -> Result<Scene, LoadError> {
     let folder = path.parent().unwrap_or(Path::new("."));
     let mesh = obj::load(path, folder)?;
-    let (lo, hi) = mesh.bounds().ok_or_else(|| format!("{}: empty mesh", path.display()))?;
+    let (lo, hi) = mesh.bounds().ok_or_else(|| LoadError::value(path.display().to_string(), "empty mesh"))?;
     let (lo, hi) = (lo.as_dvec3(), hi.as_dvec3());
     let center = (lo + hi) * 0.5;
     let radius = ((hi - lo).length() * 0.5).max(1e-6);

@@ -5,6 +5,7 @@
 
 use super::rig::CameraRig;
 use crate::render::settings::Model;
+use crate::scene::{LoadError, LoadErrorKind};
 use serde::{Deserialize, Serialize};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -54,31 +55,33 @@ pub fn default_path() -> Option<PathBuf> {
 }
 
 /// Parses and validates state JSON (errors name the line).
-pub fn parse(text: &str, origin: &str) -> Result<SavedState, String> {
-    let state: SavedState = serde_json::from_str(text).map_err(|e| format!("{origin}:{}:{}: {e}", e.line(), e.column()))?;
+pub fn parse(text: &str, origin: &str) -> Result<SavedState, LoadError> {
+    let state: SavedState = serde_json::from_str(text).map_err(|e| LoadError::json(origin, e.to_string(), &e))?;
     if state.version != STATE_VERSION {
-        return Err(format!("{origin}: state version {} is not {STATE_VERSION}", state.version));
+        return Err(LoadError::value(origin, format!("state version {} is not {STATE_VERSION}", state.version)));
     }
-    state.camera.validate().map_err(|e| format!("{origin}: {e}"))?;
+    state.camera.validate().map_err(|e| LoadError::value(origin, e))?;
     Ok(state)
 }
 
 pub fn load(path: &Path) -> Loaded {
+    let origin = path.display().to_string();
     let text = match std::fs::read(path) {
         Ok(bytes) => bytes,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Loaded::FirstRun,
-        Err(e) => return keep_aside(path, format!("{}: {e}", path.display())),
+        Err(e) => return keep_aside(path, LoadError::io(origin, e)),
     };
     let parsed = std::str::from_utf8(&text)
-        .map_err(|e| format!("{}: not UTF-8: {e}", path.display()))
-        .and_then(|t| parse(t, &path.display().to_string()));
+        .map_err(|e| LoadError::new(&origin, LoadErrorKind::Encoding(format!("not UTF-8: {e}"))))
+        .and_then(|t| parse(t, &origin));
     match parsed {
         Ok(state) => Loaded::Restored(state),
         Err(reason) => keep_aside(path, reason),
     }
 }
 
-fn keep_aside(path: &Path, reason: String) -> Loaded {
+fn keep_aside(path: &Path, error: LoadError) -> Loaded {
+    let reason = error.to_string();
     let stamp = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);
     let mut kept = path.with_extension(format!("json.corrupt-{stamp}"));
     let mut n = 1;

@@ -2,7 +2,7 @@
 //! the host — what any frame of that size costs at least. Frame times are reported as a
 //! ratio to it.
 
-use super::stats::Summary;
+use crate::stats::Summary;
 use crate::gpu::command::CommandPool;
 use crate::gpu::query::TimestampPool;
 use crate::gpu::{Buffer, BufferDesc, Device, GpuError, GpuResult, Image, ImageDesc, VkContext};
@@ -30,7 +30,8 @@ pub fn measure(device: &Arc<Device>, extent: vk::Extent2D, frames: usize) -> Gpu
     for _ in 0..frames {
         pool.run_once(|cmd| {
             let d = &device.raw;
-            // SAFETY: `cmd` is recording; everything used outlives run_once's wait.
+            // SAFETY: `cmd` is recording outside a render pass; the queries are reset before
+            // they are stamped, and everything used outlives run_once's wait.
             unsafe {
                 stamps.reset(cmd, 0);
                 stamps.stamp(cmd, 0, 0, vk::PipelineStageFlags::TOP_OF_PIPE);

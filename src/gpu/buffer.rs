@@ -86,8 +86,8 @@ impl Buffer {
 
 impl Drop for Buffer {
     fn drop(&mut self) {
-        // SAFETY: owners only drop a buffer once the GPU is done with it: through the frame
-        // deletion queue (after that frame's fence) or after vkDeviceWaitIdle.
+        // SAFETY: owners only drop a buffer once the GPU is done with it: after the fence of
+        // its frame slot, or of every frame that used it.
         unsafe { self.device.raw.destroy_buffer(self.raw, None) };
         if let Some(allocation) = self.allocation.take() {
             self.device.free(allocation);

@@ -30,9 +30,13 @@ impl CommandPool {
         unsafe { self.device.raw.allocate_command_buffers(&info) }.ctx("vkAllocateCommandBuffers")
     }
 
-    /// Resets every buffer of the pool; none may be pending.
-    pub fn reset(&self) -> GpuResult<()> {
-        // SAFETY: callers reset only after the fence of every submission from this pool.
+    /// Resets every buffer of the pool.
+    ///
+    /// # Safety
+    /// No command buffer of this pool may be pending: every submission from it has passed
+    /// its fence.
+    pub unsafe fn reset(&self) -> GpuResult<()> {
+        // SAFETY: guaranteed by the caller.
         unsafe { self.device.raw.reset_command_pool(self.raw, vk::CommandPoolResetFlags::empty()) }.ctx("vkResetCommandPool")
     }
 

@@ -69,26 +69,49 @@ impl Drop for DescriptorPool {
     }
 }
 
-/// Points binding `binding` of `set` at a uniform buffer range.
-pub fn write_buffer(device: &Device, set: vk::DescriptorSet, binding: u32, ty: vk::DescriptorType, buffer: vk::Buffer, range: u64) {
+/// Points binding `binding` of `set` at the first `range` bytes of `buffer`.
+///
+/// # Safety
+/// No command buffer that uses `set` may be pending (submitted and not yet past its fence),
+/// and `buffer` must outlive every later use of `set`.
+pub unsafe fn write_buffer(
+    device: &Device,
+    set: vk::DescriptorSet,
+    binding: u32,
+    ty: vk::DescriptorType,
+    buffer: vk::Buffer,
+    range: u64,
+) {
     let info = [vk::DescriptorBufferInfo::default().buffer(buffer).offset(0).range(range)];
     let write = vk::WriteDescriptorSet::default()
         .dst_set(set)
         .dst_binding(binding)
         .descriptor_type(ty)
         .buffer_info(&info);
-    // SAFETY: callers update a set only while no pending command buffer uses it.
+    // SAFETY: the caller guarantees no pending command buffer uses the set.
     unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
 }
 
 /// Points binding `binding` of `set` at an image view (input attachment or sampled image).
-pub fn write_image(device: &Device, set: vk::DescriptorSet, binding: u32, ty: vk::DescriptorType, view: vk::ImageView, layout: vk::ImageLayout, sampler: vk::Sampler) {
+///
+/// # Safety
+/// No command buffer that uses `set` may be pending, and `view` (and `sampler`) must outlive
+/// every later use of `set`.
+pub unsafe fn write_image(
+    device: &Device,
+    set: vk::DescriptorSet,
+    binding: u32,
+    ty: vk::DescriptorType,
+    view: vk::ImageView,
+    layout: vk::ImageLayout,
+    sampler: vk::Sampler,
+) {
     let info = [vk::DescriptorImageInfo::default().image_view(view).image_layout(layout).sampler(sampler)];
     let write = vk::WriteDescriptorSet::default()
         .dst_set(set)
         .dst_binding(binding)
         .descriptor_type(ty)
         .image_info(&info);
-    // SAFETY: as above.
+    // SAFETY: the caller guarantees no pending command buffer uses the set.
     unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
 }

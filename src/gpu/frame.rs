@@ -1,42 +1,17 @@
-//! Frames in flight: one command buffer, fence and deletion queue per frame.
+//! Frames in flight: one command pool, command buffer and fence per frame slot.
 //!
-//! Destruction is deferred (Granite-style): a resource retired while frame N's commands may
-//! still use it goes into frame N's deletion queue and is dropped the next time frame N's
-//! fence has signalled, i.e. when the GPU has proved it is done with it.
+//! Resource lifetime follows from the slots: every resource a frame writes (its uniform
+//! buffers, descriptor sets) belongs to one slot and is replaced only after that slot's fence
+//! has signalled in [`Frames::begin`]; what every slot shares (targets, framebuffers) is
+//! replaced only after [`Frames::wait_all`]. So nothing needs a deferred-deletion queue.
 
 use super::command::CommandPool;
 use super::device::Device;
 use super::error::{GpuResult, VkContext};
 use ash::vk;
-use std::any::Any;
 use std::sync::Arc;
 
 pub const FRAMES_IN_FLIGHT: usize = 2;
-
-/// Resources waiting for a fence; dropping them frees their Vulkan objects.
-#[derive(Default)]
-pub struct DeletionQueue {
-    items: Vec<Box<dyn Any>>,
-}
-
-impl DeletionQueue {
-    pub fn defer<T: 'static>(&mut self, item: T) {
-        self.items.push(Box::new(item));
-    }
-
-    pub fn len(&self) -> usize {
-        self.items.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.items.is_empty()
-    }
-
-    /// Drops everything; call only after the owning frame's fence signalled.
-    pub fn drain(&mut self) {
-        self.items.clear();
-    }
-}
 
 pub struct Frame {
     /// This frame's own pool, reset whole once its fence has signalled.
@@ -44,7 +19,6 @@ pub struct Frame {
     pub cmd: vk::CommandBuffer,
     /// Signalled when this frame's submission finished on the GPU.
     pub fence: vk::Fence,
-    pub deletions: DeletionQueue,
     /// Whether this frame was ever submitted (its timestamps are readable).
     pub submitted: bool,
 }
@@ -70,21 +44,20 @@ impl Frames {
             let fence = unsafe { device.raw.create_fence(&info, None) }.ctx("vkCreateFence")?;
             device.set_name(fence, &format!("frame {i} fence"));
             device.set_name(cmd, &format!("frame {i} commands"));
-            frames.push(Frame { pool: frame_pool, cmd, fence, deletions: DeletionQueue::default(), submitted: false });
+            frames.push(Frame { pool: frame_pool, cmd, fence, submitted: false });
         }
         Ok(Self { frames, current: 0, pool, device: device.clone() })
     }
 
-    /// Waits for the current frame's previous submission, frees its deferred resources and
-    /// begins its command buffer. Returns the frame index.
+    /// Waits for the current slot's previous submission and begins its command buffer.
+    /// Returns the slot index; from here on the slot's own resources may be rewritten.
     pub fn begin(&mut self) -> GpuResult<usize> {
         let device = &self.device;
         let frame = &mut self.frames[self.current];
         // SAFETY: the fence and buffer belong to this device; after the wait the GPU no
-        // longer uses the command buffer or anything in the deletion queue.
+        // longer uses this slot's command buffer, so its pool may be reset.
         unsafe {
             device.raw.wait_for_fences(&[frame.fence], true, u64::MAX).ctx("vkWaitForFences")?;
-            frame.deletions.drain();
             frame.pool.reset()?;
             let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
             device.raw.begin_command_buffer(frame.cmd, &begin).ctx("vkBeginCommandBuffer")?;
@@ -94,10 +67,6 @@ impl Frames {
 
     pub fn current(&self) -> &Frame {
         &self.frames[self.current]
-    }
-
-    pub fn current_mut(&mut self) -> &mut Frame {
-        &mut self.frames[self.current]
     }
 
     /// Ends and submits the current frame's commands, then advances to the next frame.
@@ -139,11 +108,7 @@ impl Frames {
     pub fn wait_all(&mut self) -> GpuResult<()> {
         let fences: Vec<vk::Fence> = self.frames.iter().map(|f| f.fence).collect();
         // SAFETY: fences of this device.
-        unsafe { self.device.raw.wait_for_fences(&fences, true, u64::MAX) }.ctx("vkWaitForFences")?;
-        for frame in &mut self.frames {
-            frame.deletions.drain();
-        }
-        Ok(())
+        unsafe { self.device.raw.wait_for_fences(&fences, true, u64::MAX) }.ctx("vkWaitForFences")
     }
 }
 
@@ -153,8 +118,7 @@ impl Drop for Frames {
         unsafe {
             let fences: Vec<vk::Fence> = self.frames.iter().map(|f| f.fence).collect();
             let _ = self.device.raw.wait_for_fences(&fences, true, u64::MAX);
-            for frame in &mut self.frames {
-                frame.deletions.drain();
+            for frame in &self.frames {
                 self.device.raw.destroy_fence(frame.fence, None);
             }
         }

@@ -112,7 +112,7 @@ pub fn color_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
 
 impl Drop for Image {
     fn drop(&mut self) {
-        // SAFETY: dropped only after the GPU finished with it (deletion queue or wait idle).
+        // SAFETY: owners drop an image only after the fences of the frames that used it.
         unsafe {
             self.device.raw.destroy_image_view(self.view, None);
             self.device.raw.destroy_image(self.raw, None);

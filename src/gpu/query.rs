@@ -44,13 +44,23 @@ impl TimestampPool {
     }
 
     /// Resets this frame's queries; record before the first `stamp`.
-    pub fn reset(&self, cmd: vk::CommandBuffer, frame: usize) {
-        // SAFETY: `cmd` is recording, outside a render pass.
+    ///
+    /// # Safety
+    /// `cmd` must be recording, outside a render pass, and no pending submission may still
+    /// write this frame's queries (its fence has signalled).
+    pub unsafe fn reset(&self, cmd: vk::CommandBuffer, frame: usize) {
+        // SAFETY: guaranteed by the caller; the range is this frame's own.
         unsafe { self.device.raw.cmd_reset_query_pool(cmd, self.raw, frame as u32 * STAMPS, STAMPS) };
     }
 
-    pub fn stamp(&self, cmd: vk::CommandBuffer, frame: usize, index: u32, stage: vk::PipelineStageFlags) {
-        // SAFETY: the query was reset earlier in this command buffer.
+    /// Writes timestamp `index` (< STAMPS) of `frame` when `stage` completes.
+    ///
+    /// # Safety
+    /// `cmd` must be recording and have reset this frame's queries with [`reset`](Self::reset)
+    /// before, and write each stamp once.
+    pub unsafe fn stamp(&self, cmd: vk::CommandBuffer, frame: usize, index: u32, stage: vk::PipelineStageFlags) {
+        debug_assert!(index < STAMPS);
+        // SAFETY: guaranteed by the caller.
         unsafe { self.device.raw.cmd_write_timestamp(cmd, stage, self.raw, frame as u32 * STAMPS + index) };
     }
 

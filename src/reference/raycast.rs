@@ -91,7 +91,7 @@ fn intersect(scene: &Scene, origin: DVec3, dir: DVec3) -> Option<Hit> {
 
 /// Renders `scene` (spheres and planes) with `settings` at `extent`. `update_world` must have run.
 pub fn render(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> ReferenceImage {
-    let (camera, _) = scene.camera.sanitized();
+    let camera = scene.camera.sanitized();
     let (w, h) = (extent.width as usize, extent.height as usize);
     let mut samples = vec![GBufferSample::default(); w * h];
     let mut linear = vec![DVec3::ZERO; w * h];
@@ -130,7 +130,7 @@ pub fn render(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) ->
             // Two-sided: a surface seen from behind is shaded as its visible side.
             let n = if hit.normal.dot(v) < 0.0 { -hit.normal } else { hit.normal };
             let kd = if material.wood && settings.texture { wood_color(hit.object_pos, &material) } else { DVec3::from(material.base_color) };
-            let lights = &scene.lights[..scene.lights.len().min(crate::scene::light::MAX_LIGHTS)];
+            let lights = &scene.lights[..scene.lights.len().min(crate::scene::MAX_LIGHTS)];
             let color = match view.model {
                 Model::BlinnPhong => blinn_phong(n, v, pos, kd, &material, lights, settings.energy_normalized),
                 Model::Gooch => match lights.first() {

@@ -1,11 +1,14 @@
-//! Scene + settings → the uniform data and draw list of one frame (CPU only; the renderer
-//! uploads it, the bench times it).
+//! Scene + settings → the uniform data and draw list of one frame (CPU only). The caller
+//! builds it, the renderer uploads and draws it, the bench times it, and capture reads back
+//! which draw was which node.
 
-use super::settings::RenderSettings;
-use super::uniforms::*;
+use super::cull::{closed_cull, Cull};
+use super::settings::{Model, RenderSettings};
+use super::uniforms::{FrameUniform, Mat4, MaterialUniform, MaterialsUniform, NodeUniform, Vec4};
 use crate::scene::camera::Camera;
-use crate::scene::graph::{cofactor, Scene, Shape, Tessellation};
+use crate::scene::graph::{cofactor, NodeId, Scene, Shape, Tessellation};
 use crate::scene::lod;
+use crate::shader_interface::{MAX_LIGHTS, MAX_MATERIALS};
 use ash::vk;
 use glam::{DMat4, DVec3};
 
@@ -20,6 +23,8 @@ pub enum MeshKey {
 
 #[derive(Clone, Copy, Debug)]
 pub struct Draw {
+    /// The scene node this draw shows.
+    pub node_id: NodeId,
     pub mesh: MeshKey,
     pub node: NodeUniform,
     /// Drawn with the procedural-wood pipeline variant.
@@ -39,43 +44,13 @@ impl Draw {
     }
 }
 
-/// Face culling of one draw. Only a closed shape (sphere, cube) seen from outside, wholly in
-/// front of the near plane, hides its back faces behind its front faces: then they are
-/// culled, which saves rasterizing and shading pixels the depth test would overwrite.
-/// Planes and loaded meshes (maybe open, maybe inconsistently wound) are two-sided.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Cull {
-    #[default]
-    None,
-    /// Counter-clockwise (outward) winding: the usual case.
-    Back,
-    /// A mirrored node (negative determinant) turns the winding over.
-    Front,
-}
-
-/// The culling a closed shape allows: `relative` is its object → camera-relative matrix, the
-/// shape lies within `radius` of its object origin and `outside` says the eye is outside it.
-fn closed_cull(relative: &DMat4, radius: f64, outside: bool, forward: DVec3, near: f64, det: f64) -> Cull {
-    let m = glam::DMat3::from_mat4(*relative);
-    let scale = m.x_axis.length().max(m.y_axis.length()).max(m.z_axis.length());
-    // The bounding sphere's nearest view depth (the eye is the origin of this space).
-    let z_min = relative.w_axis.truncate().dot(forward) - radius * scale;
-    if !outside || !(z_min > near) || !det.is_finite() || det == 0.0 {
-        Cull::None
-    } else if det > 0.0 {
-        Cull::Back
-    } else {
-        Cull::Front
-    }
-}
-
 /// One viewport: its pixel rectangle and exact (f64) matrices, shared with the reference.
 #[derive(Clone, Copy, Debug)]
 pub struct ViewSetup {
     pub rect: vk::Rect2D,
     pub view_proj: DMat4,
     pub eye: DVec3,
-    pub model: super::settings::Model,
+    pub model: Model,
     pub contours: bool,
 }
 
@@ -89,6 +64,15 @@ pub struct FrameData {
     pub order: Vec<usize>,
     /// Lights in `frame.lights`; a pipeline constant of the lighting shaders.
     pub light_count: u32,
+    /// The settings the frame was built with (pipeline variants, clear values).
+    pub settings: RenderSettings,
+}
+
+impl FrameData {
+    /// Runs of `order` whose draws share a geometry pipeline.
+    pub fn class_runs(&self) -> impl Iterator<Item = &[usize]> {
+        self.order.chunk_by(|&a, &b| self.draws[a].class() == self.draws[b].class())
+    }
 }
 
 fn v4(v: [f64; 3], w: f64) -> Vec4 {
@@ -101,7 +85,7 @@ fn m4(m: &DMat4) -> Mat4 {
 
 /// Splits the target into one viewport per model, left to right.
 pub fn view_setups(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> Vec<ViewSetup> {
-    let (camera, _) = scene.camera.sanitized();
+    let camera = scene.camera.sanitized();
     let models = settings.viewport_models();
     let count = models.len() as u32;
     let mut x = 0;
@@ -146,7 +130,7 @@ pub fn sphere_radius_px(world: &DMat4, radius: f64, camera: &Camera, height_px: 
 /// Camera-relative: every position the GPU sees is relative to the eye, computed in f64
 /// first, so an object 10⁶ units from the origin keeps full f32 precision near the camera.
 pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> FrameData {
-    let (camera, _) = scene.camera.sanitized();
+    let camera = scene.camera.sanitized();
     let views = view_setups(scene, settings, extent);
     let origin = camera.eye;
     let to_origin = DMat4::from_translation(-origin);
@@ -158,7 +142,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         slot.inv_view_proj = m4(&relative.inverse());
         slot.eye = v4((v.eye - origin).to_array(), 1.0);
         slot.viewport = [v.rect.offset.x as f32, v.rect.offset.y as f32, v.rect.extent.width as f32, v.rect.extent.height as f32];
-        slot.depth = [camera.near as f32, camera.far as f32, if settings.reversed_z { 1.0 } else { 0.0 }, v.model.index() as f32];
+        slot.depth = [camera.near as f32, camera.far as f32, if settings.reversed_z { 1.0 } else { 0.0 }, 0.0];
     }
     let lights = scene.lights.iter().take(MAX_LIGHTS);
     for (slot, l) in frame.lights.iter_mut().zip(lights) {
@@ -180,14 +164,11 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
     frame.background_top = v4(settings.background_top, 1.0);
     frame.background_bottom = v4(settings.background_bottom, 1.0);
     frame.extent = [extent.width as f32, extent.height as f32, 1.0 / extent.width as f32, 1.0 / extent.height as f32];
-    frame.options = [if settings.energy_normalized { 1.0 } else { 0.0 }, views.len() as f32, c.absolute_threshold as f32, 0.0];
+    frame.options = [if settings.energy_normalized { 1.0 } else { 0.0 }, 0.0, c.absolute_threshold as f32, 0.0];
 
     let mut materials = Box::<MaterialsUniform>::default();
     for (slot, m) in materials.materials.iter_mut().zip(&scene.materials) {
         let mut u = MaterialUniform::from(m);
-        if !settings.texture {
-            u.coeffs[3] = 0.0;
-        }
         if let Some(octaves) = settings.octaves_override {
             u.wood_params[1] = octaves.clamp(1, 8) as f32;
         }
@@ -196,7 +177,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
 
     let forward = (camera.target - camera.eye).normalize_or_zero();
     let mut draws = Vec::with_capacity(scene.nodes.len());
-    for node in &scene.nodes {
+    for (node_id, node) in scene.nodes.iter().enumerate() {
         let Some(shape) = &node.shape else { continue };
         if !node.visible {
             continue;
@@ -247,52 +228,9 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
                 }
             }
         }
-        draws.push(Draw { mesh: key, node: node_u, wood, sphere, cull });
+        draws.push(Draw { node_id, mesh: key, node: node_u, wood, sphere, cull });
     }
     let mut order: Vec<usize> = (0..draws.len()).collect();
     order.sort_by_key(|&i| draws[i].class());
-    FrameData { frame, materials, draws, views, order, light_count }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::scene::camera::Camera;
-    use crate::scene::graph::{Tessellation, Transform};
-
-    /// One sphere (or cube) at `at` with `scale`, seen from the origin looking down -z.
-    fn cull_of(shape: Shape, at: DVec3, scale: DVec3, near: f64) -> Cull {
-        let mut s = Scene { camera: Camera { eye: DVec3::ZERO, target: DVec3::NEG_Z, near, ..Camera::default() }, ..Scene::default() };
-        s.materials.push(crate::scene::material::Material::plain("m", [0.5; 3]));
-        s.add(None, "shape", Transform { translation: at, scale, ..Transform::default() }, Some(shape), 0);
-        s.update_world();
-        build(&s, &RenderSettings::default(), vk::Extent2D { width: 64, height: 64 }).draws[0].cull
-    }
-
-    const SPHERE: Shape = Shape::Sphere { radius: 1.0, tessellation: Tessellation::Fixed { slices: 16, stacks: 8 } };
-    const CUBE: Shape = Shape::Cube { size: 1.0 };
-
-    #[test]
-    fn closed_shapes_seen_from_outside_cull_back_faces() {
-        assert_eq!(cull_of(SPHERE, DVec3::new(0.0, 0.0, -5.0), DVec3::ONE, 0.1), Cull::Back);
-        assert_eq!(cull_of(CUBE, DVec3::new(0.0, 0.0, -5.0), DVec3::ONE, 0.1), Cull::Back);
-    }
-
-    #[test]
-    fn a_mirrored_node_culls_front_faces() {
-        assert_eq!(cull_of(SPHERE, DVec3::new(0.0, 0.0, -5.0), DVec3::new(-1.0, 1.0, 1.0), 0.1), Cull::Front);
-    }
-
-    #[test]
-    fn inside_crossing_the_near_plane_or_degenerate_is_two_sided() {
-        // The eye inside the sphere and inside the cube.
-        assert_eq!(cull_of(SPHERE, DVec3::ZERO, DVec3::ONE, 0.1), Cull::None);
-        assert_eq!(cull_of(CUBE, DVec3::new(0.0, 0.0, -0.2), DVec3::ONE, 0.1), Cull::None);
-        // Outside, but the near plane (at 4.5) cuts the sphere open.
-        assert_eq!(cull_of(SPHERE, DVec3::new(0.0, 0.0, -5.0), DVec3::ONE, 4.5), Cull::None);
-        // Zero scale: no winding to trust.
-        assert_eq!(cull_of(SPHERE, DVec3::new(0.0, 0.0, -5.0), DVec3::ZERO, 0.1), Cull::None);
-        // A plane is open.
-        assert_eq!(cull_of(Shape::Plane { size: 1.0 }, DVec3::new(0.0, 0.0, -5.0), DVec3::ONE, 0.1), Cull::None);
-    }
+    FrameData { frame, materials, draws, views, order, light_count, settings: settings.clone() }
 }

@@ -1,16 +1,19 @@
 //! Headless rendering: an offscreen sRGB output image, its framebuffer and a host-visible
 //! readback buffer; renders N frames and reads the last one back.
 
-use super::renderer::{FrameReport, Readback, Renderer, RendererDesc};
+use super::frame_data::{self, FrameData};
+use super::record::Readback;
+use super::renderer::{FrameOutput, FrameReport, Renderer, RendererDesc};
 use super::renderpass::Framebuffer;
 use super::settings::RenderSettings;
 use super::targets::OUTPUT_FORMAT;
-use crate::gpu::{Buffer, BufferDesc, Device, DeviceDesc, GpuResult, Image, ImageDesc, Instance, InstanceDesc};
+use crate::gpu::{Buffer, BufferDesc, Device, DeviceDesc, GpuError, GpuResult, Image, ImageDesc, Instance, InstanceDesc};
 use crate::image::RgbaImage;
 use crate::scene::graph::Scene;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
+use std::time::Instant;
 
 pub struct Offscreen {
     // Drop order: framebuffer before the image it views.
@@ -39,11 +42,21 @@ impl Offscreen {
     }
 }
 
+/// What [`Headless::render_frames`] produced: the last frame's image and frame data, and
+/// every frame's report.
+pub struct Capture {
+    pub image: RgbaImage,
+    pub reports: Vec<FrameReport>,
+    /// The last frame's uniforms and draws (which draw showed which node, at which LOD).
+    pub frame: FrameData,
+}
+
 /// A complete headless setup: instance, device, renderer and offscreen output.
 pub struct Headless {
-    // Drop order matters: offscreen and renderer before the device and instance.
-    pub offscreen: Offscreen,
+    // Drop order: the renderer first (its Drop waits for every frame in flight), then the
+    // offscreen output the frames wrote, then the device and instance.
     pub renderer: Renderer,
+    pub offscreen: Offscreen,
     pub device: Arc<Device>,
     pub instance: Arc<Instance>,
 }
@@ -54,15 +67,28 @@ impl Headless {
         let device = Device::new(instance.clone(), &DeviceDesc { name_contains: device_name, surface: None })?;
         let renderer = Renderer::new(&device, &RendererDesc { extent, output_format: OUTPUT_FORMAT, present: false })?;
         let offscreen = Offscreen::new(&renderer, extent)?;
-        Ok(Self { offscreen, renderer, device, instance })
+        Ok(Self { renderer, offscreen, device, instance })
     }
 
     /// Renders `frames` frames (at least 1) and returns the last one with each frame's report.
-    /// GPU times are attached to the frame they measured.
-    pub fn capture(&mut self, scene: &mut Scene, settings: &RenderSettings, frames: u32) -> GpuResult<(RgbaImage, Vec<FrameReport>)> {
+    pub fn capture(
+        &mut self,
+        scene: &mut Scene,
+        settings: &RenderSettings,
+        frames: u32,
+    ) -> GpuResult<(RgbaImage, Vec<FrameReport>)> {
+        let capture = self.render_frames(scene, settings, frames)?;
+        Ok((capture.image, capture.reports))
+    }
+
+    /// As [`capture`](Self::capture), keeping the last frame's data. GPU times are attached
+    /// to the frame they measured.
+    pub fn render_frames(&mut self, scene: &mut Scene, settings: &RenderSettings, frames: u32) -> GpuResult<Capture> {
         let frames = frames.max(1);
+        let extent = self.offscreen.image.extent;
         let mut reports: Vec<FrameReport> = Vec::new();
         let mut slots: Vec<usize> = Vec::new();
+        let mut last = None;
         for i in 0..frames {
             let slot = self.renderer.frames.current;
             let gpu = self.renderer.begin_frame()?;
@@ -70,42 +96,39 @@ impl Headless {
             if let Some(prev) = slots.iter().rposition(|&s| s == slot) {
                 reports[prev].gpu = gpu;
             }
-            let last = i == frames - 1;
-            let readback = last.then_some(Readback {
+            let started = Instant::now();
+            scene.update_world();
+            let data = frame_data::build(scene, settings, self.renderer.extent());
+            let cpu_build_ms = started.elapsed().as_secs_f64() * 1e3;
+            let readback = (i == frames - 1).then_some(Readback {
                 image: self.offscreen.image.raw,
-                extent: self.offscreen.image.extent,
+                extent,
                 layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
                 buffer: &self.offscreen.readback,
             });
-            let report = self.renderer.render(scene, settings, &self.offscreen.framebuffer, readback, &[], &[])?;
-            reports.push(report);
+            let output = FrameOutput { framebuffer: &self.offscreen.framebuffer, readback, wait: &[], signal: &[] };
+            let report = self.renderer.render(&data, &scene.meshes, output)?;
+            reports.push(FrameReport { cpu_build_ms, ..report });
             slots.push(slot);
+            last = Some(data);
         }
         self.renderer.wait_idle()?;
         // Collect the outstanding timestamps (every slot's fence has signalled now).
-        if let Some(ts) = &self.renderer.timestamps {
-            for slot in 0..crate::gpu::frame::FRAMES_IN_FLIGHT {
-                if let Some(prev) = slots.iter().rposition(|&s| s == slot) {
-                    if reports[prev].gpu.is_none() {
-                        reports[prev].gpu = Some(ts.read(slot)?);
-                    }
+        for slot in 0..crate::gpu::frame::FRAMES_IN_FLIGHT {
+            if let Some(prev) = slots.iter().rposition(|&s| s == slot) {
+                if reports[prev].gpu.is_none() {
+                    reports[prev].gpu = self.renderer.slot_times(slot)?;
                 }
             }
         }
-        let extent = self.offscreen.image.extent;
         let bytes = self.offscreen.readback.mapped()?;
-        let image = RgbaImage { width: extent.width, height: extent.height, data: bytes[..(extent.width * extent.height * 4) as usize].to_vec() };
-        Ok((image, reports))
+        let data = bytes[..(extent.width * extent.height * 4) as usize].to_vec();
+        let image = RgbaImage { width: extent.width, height: extent.height, data };
+        let frame = last.ok_or_else(|| GpuError::Setup("no frame was rendered".into()))?;
+        Ok(Capture { image, reports, frame })
     }
 
     pub fn validation_messages(&self) -> u64 {
         self.instance.canary().count()
-    }
-}
-
-impl Drop for Headless {
-    fn drop(&mut self) {
-        // The offscreen image is dropped first: no frame may still be writing it.
-        let _ = self.renderer.wait_idle();
     }
 }

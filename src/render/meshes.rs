@@ -19,20 +19,11 @@ pub struct GpuMesh {
 #[derive(Default)]
 pub struct MeshCache {
     meshes: HashMap<MeshKey, GpuMesh>,
-    pub uploads: usize,
 }
 
 impl MeshCache {
     pub fn get(&self, key: &MeshKey) -> Option<&GpuMesh> {
         self.meshes.get(key)
-    }
-
-    pub fn len(&self) -> usize {
-        self.meshes.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.meshes.is_empty()
     }
 
     /// Makes sure `key` is resident, generating and uploading it when missing.
@@ -48,20 +39,13 @@ impl MeshCache {
         };
         let gpu = upload(device, pool, &data, &format!("{key:?}"))?;
         self.meshes.insert(key, gpu);
-        self.uploads += 1;
         Ok(())
     }
 }
 
-/// Bytes of a plain-data slice.
-fn slice_bytes<T: Copy>(items: &[T]) -> &[u8] {
-    // SAFETY: f32/u32 arrays have no padding or invalid bit patterns.
-    unsafe { std::slice::from_raw_parts(items.as_ptr() as *const u8, std::mem::size_of_val(items)) }
-}
-
 pub fn upload(device: &Arc<Device>, pool: &CommandPool, data: &MeshData, name: &str) -> GpuResult<GpuMesh> {
-    let vbytes = slice_bytes(&data.vertices);
-    let ibytes = slice_bytes(&data.indices);
+    let vbytes: &[u8] = bytemuck::cast_slice(&data.vertices);
+    let ibytes: &[u8] = bytemuck::cast_slice(&data.indices);
     let mut staging = Buffer::new(device, &BufferDesc {
         name: "mesh staging",
         size: (vbytes.len() + ibytes.len()) as u64,

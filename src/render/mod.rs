@@ -1,15 +1,25 @@
 //! Rendering: the G-buffer pass (geometry + shading subpasses) and the post-process pass.
+//!
+//! - `settings`: what the user chooses; `frame_data`: scene + settings → uniforms and draws;
+//!   `cull`: which faces a draw may skip; `uniforms`: the std140 blocks.
+//! - `renderer`: owns the passes and turns frame data into a submitted frame; `record`: the
+//!   command recording; `bindings`: descriptor sets and uniform buffers; `pipelines`: the
+//!   variants; `renderpass`, `targets`, `meshes`: Vulkan objects of the passes.
+//! - `headless`: offscreen output and readback; `noise_probe`: the GPU noise for tests.
 
+pub mod bindings;
+pub mod cull;
 pub mod frame_data;
 pub mod headless;
 pub mod meshes;
 pub mod noise_probe;
 pub mod pipelines;
+pub mod record;
 pub mod renderer;
 pub mod renderpass;
 pub mod settings;
 pub mod targets;
 pub mod uniforms;
 
-pub use renderer::{FrameReport, Renderer, RendererDesc};
+pub use renderer::{FrameOutput, FrameReport, Renderer, RendererDesc};
 pub use settings::{Model, RenderSettings};

@@ -1,7 +1,7 @@
 //! Evaluates the GPU's `perlin_noise` / `turbulence` (shaders-glsl/include/noise.glsl) at given
 //! points with a compute shader, so tests and the bench can compare it with the f64 reference.
 
-use super::renderer::noise_table;
+use super::bindings::noise_table;
 use crate::gpu::descriptor::{self, DescriptorPool, DescriptorSetLayout};
 use crate::gpu::pipeline::{Pipeline, PipelineLayout, ShaderModule};
 use crate::gpu::{shaders, Buffer, BufferDesc, Device, GpuResult};
@@ -16,8 +16,7 @@ pub fn evaluate(device: &Arc<Device>, points: &[[f32; 3]], octaves: u32) -> GpuR
     let n = points.len().max(1);
     let mut input = Buffer::new(device, &BufferDesc { name: "noise points", size: (n * 16) as u64, usage: vk::BufferUsageFlags::STORAGE_BUFFER, location: MemoryLocation::CpuToGpu })?;
     let packed: Vec<[f32; 4]> = points.iter().map(|p| [p[0], p[1], p[2], 0.0]).collect();
-    // SAFETY: f32 arrays have no padding.
-    input.write(0, unsafe { std::slice::from_raw_parts(packed.as_ptr() as *const u8, packed.len() * 16) })?;
+    input.write(0, bytemuck::cast_slice(&packed))?;
     let output = Buffer::new(device, &BufferDesc { name: "noise values", size: (n * 4) as u64, usage: vk::BufferUsageFlags::STORAGE_BUFFER, location: MemoryLocation::GpuToCpu })?;
     let table = noise_table(device)?;
     let stage = vk::ShaderStageFlags::COMPUTE;
@@ -27,9 +26,12 @@ pub fn evaluate(device: &Arc<Device>, points: &[[f32; 3]], octaves: u32) -> GpuR
         vk::DescriptorPoolSize { ty: T::UNIFORM_BUFFER, descriptor_count: 1 },
     ])?;
     let set = pool.allocate(&layout)?;
-    descriptor::write_buffer(device, set, 0, T::STORAGE_BUFFER, input.raw, input.size);
-    descriptor::write_buffer(device, set, 1, T::STORAGE_BUFFER, output.raw, output.size);
-    descriptor::write_buffer(device, set, 2, T::UNIFORM_BUFFER, table.raw, table.size);
+    // SAFETY: a fresh set no command buffer has used; the buffers outlive the dispatch below.
+    unsafe {
+        descriptor::write_buffer(device, set, 0, T::STORAGE_BUFFER, input.raw, input.size);
+        descriptor::write_buffer(device, set, 1, T::STORAGE_BUFFER, output.raw, output.size);
+        descriptor::write_buffer(device, set, 2, T::UNIFORM_BUFFER, table.raw, table.size);
+    }
     let pipeline_layout = PipelineLayout::new(device, "noise probe", &[layout.raw], 16)?;
     let module = ShaderModule::new(device, "noise.comp", shaders::NOISE_COMP)?;
     let pipeline = Pipeline::compute(device, vk::PipelineCache::null(), "noise probe", &module, pipeline_layout.raw)?;
@@ -41,7 +43,7 @@ pub fn evaluate(device: &Arc<Device>, points: &[[f32; 3]], octaves: u32) -> GpuR
             let d = &device.raw;
             d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipeline.raw);
             d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, pipeline_layout.raw, 0, &[set], &[]);
-            d.cmd_push_constants(cmd, pipeline_layout.raw, vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT | vk::ShaderStageFlags::COMPUTE, 0, super::uniforms::bytes_of(&push));
+            d.cmd_push_constants(cmd, pipeline_layout.raw, vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT | vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(&push));
             d.cmd_dispatch(cmd, (points.len() as u32).div_ceil(64), 1, 1);
             // Orders the shader's writes before the host reads the results.
             let barrier = vk::MemoryBarrier::default().src_access_mask(vk::AccessFlags::SHADER_WRITE).dst_access_mask(vk::AccessFlags::HOST_READ);

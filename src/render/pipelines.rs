@@ -1,35 +1,71 @@
-//! The renderer's pipeline variants, created on first use and cached. Every mode is its own
-//! pipeline (specialization constants) so no shader carries code for a mode that is off:
-//! CPU rasterizers such as lavapipe run both sides of a branch under a SIMD mask.
+//! The renderer's pipeline variants: which one each draw needs ([`PipelineKey`]'s
+//! constructors) and the pipelines themselves, created on first use and cached. Every mode is
+//! its own pipeline (specialization constants) so no shader carries code for a mode that is
+//! off: CPU rasterizers such as lavapipe run both sides of a branch under a SIMD mask.
 
-use super::frame_data::Cull;
+use super::cull::Cull;
+use super::frame_data::{DrawClass, FrameData};
 use super::renderpass::RenderPass;
+use super::settings::{ContourDetector, Model, RenderSettings};
 use crate::gpu::pipeline::{GraphicsPipelineDesc, Pipeline, PipelineCache, ShaderModule};
-use crate::gpu::{shaders, Device, GpuResult};
+use crate::gpu::{shaders, Device, GpuError, GpuResult};
+use crate::shader_interface as si;
 use ash::vk;
 use std::collections::HashMap;
 use std::sync::Arc;
-
-/// Shading-subpass variants (shade.frag `MODEL`).
-pub const SHADE_BLINN_PHONG: u32 = 0;
-pub const SHADE_GOOCH: u32 = 1;
-/// Per-vertex lighting already happened in subpass 0: copy the colour through.
-pub const SHADE_PASSTHROUGH: u32 = 3;
-
-/// lighting.glsl's `LIGHT_COUNT` specialization constant.
-const LIGHT_COUNT_ID: u32 = 8;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum PipelineKey {
     /// Subpass 0. `model` and `lights` matter only per vertex (Gouraud lighting in the
     /// vertex shader); they are 0 otherwise.
     Geometry { reversed_z: bool, wood: bool, per_vertex: bool, model: u32, sphere: bool, lights: u32, cull: Cull },
-    /// Subpass 1: one of the SHADE_* variants; covered pixels only.
+    /// Subpass 1: an illumination model or `SHADE_PASSTHROUGH`; covered pixels only.
     /// `lights`: the scene's light count (0 for the variants that light nothing).
     Shade { reversed_z: bool, variant: u32, lights: u32 },
-    /// Post-process: contour detector 0 (none), 1 (depth + normals), 2 (absolute depth).
-    /// `wide`: contour lines wider than 1 px.
+    /// Post-process: one of the `DETECTOR_*` values. `wide`: contour lines wider than 1 px.
     Post { detector: u32, wide: bool },
+}
+
+impl PipelineKey {
+    /// The geometry pipeline for draws of `class` in a view shading with `model`.
+    pub fn geometry(settings: &RenderSettings, light_count: u32, (wood, sphere, cull): DrawClass, model: Model) -> Self {
+        let per_vertex = settings.per_vertex;
+        let (model, lights) = if per_vertex { (model.index(), light_count) } else { (0, 0) };
+        PipelineKey::Geometry { reversed_z: settings.reversed_z, wood, per_vertex, model, sphere, lights, cull }
+    }
+
+    /// The shading subpass's pipeline for the covered pixels of a view with `model`.
+    pub fn shade(settings: &RenderSettings, light_count: u32, model: Model) -> Self {
+        let reversed_z = settings.reversed_z;
+        if settings.per_vertex {
+            PipelineKey::Shade { reversed_z, variant: si::SHADE_PASSTHROUGH, lights: 0 }
+        } else {
+            PipelineKey::Shade { reversed_z, variant: model.index(), lights: light_count }
+        }
+    }
+
+    /// The post pass's pipeline for a view with or without contours.
+    pub fn post(settings: &RenderSettings, contours: bool) -> Self {
+        let detector = match (contours, &settings.contour.detector) {
+            (false, _) => si::DETECTOR_NONE,
+            (true, ContourDetector::DepthNormal) => si::DETECTOR_DEPTH_NORMAL,
+            (true, ContourDetector::AbsoluteDepth) => si::DETECTOR_ABSOLUTE_DEPTH,
+        };
+        PipelineKey::Post { detector, wide: detector != si::DETECTOR_NONE && settings.contour.width.clamp(1, 8) > 1 }
+    }
+
+    /// Every pipeline the frame binds, in the order it binds them.
+    pub fn for_frame(data: &FrameData) -> Vec<Self> {
+        let mut keys = Vec::new();
+        for view in &data.views {
+            for run in data.class_runs() {
+                keys.push(Self::geometry(&data.settings, data.light_count, data.draws[run[0]].class(), view.model));
+            }
+            keys.push(Self::shade(&data.settings, data.light_count, view.model));
+            keys.push(Self::post(&data.settings, view.contours));
+        }
+        keys
+    }
 }
 
 pub struct Layouts {
@@ -65,17 +101,9 @@ impl Pipelines {
         })
     }
 
-    pub fn len(&self) -> usize {
-        self.map.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.map.is_empty()
-    }
-
-    /// The pipeline for `key`; it must have been made by [`ensure`](Self::ensure).
-    pub fn get(&self, key: PipelineKey) -> vk::Pipeline {
-        self.map.get(&key).map_or(vk::Pipeline::null(), |p| p.raw)
+    /// The pipeline for `key`; an error if [`ensure`](Self::ensure) has not made it.
+    pub fn get(&self, key: PipelineKey) -> GpuResult<vk::Pipeline> {
+        self.map.get(&key).map(|p| p.raw).ok_or_else(|| GpuError::Setup(format!("pipeline {key:?} was never created")))
     }
 
     /// Creates the pipeline for `key` if it does not exist yet.
@@ -84,21 +112,22 @@ impl Pipelines {
             return Ok(());
         }
         let name = format!("{key:?}");
-        let full_screen = |vertex, fragment, layout, render_pass, subpass, constants: &[(u32, u32)], depth_compare| GraphicsPipelineDesc {
-            name: &name,
-            vertex,
-            fragment,
-            layout,
-            render_pass,
-            subpass,
-            color_attachments: 1,
-            mesh_input: false,
-            depth_compare,
-            depth_write: false,
-            cull: vk::CullModeFlags::NONE,
-            polygon: vk::PolygonMode::FILL,
-            constants: constants.to_vec(),
-        };
+        let full_screen =
+            |vertex, fragment, layout, render_pass, subpass, constants: &[(u32, u32)], depth_compare| GraphicsPipelineDesc {
+                name: &name,
+                vertex,
+                fragment,
+                layout,
+                render_pass,
+                subpass,
+                color_attachments: 1,
+                mesh_input: false,
+                depth_compare,
+                depth_write: false,
+                cull: vk::CullModeFlags::NONE,
+                polygon: vk::PolygonMode::FILL,
+                constants: constants.to_vec(),
+            };
         let desc = match key {
             PipelineKey::Geometry { reversed_z, wood, per_vertex, model, sphere, lights, cull } => GraphicsPipelineDesc {
                 name: &name,
@@ -111,22 +140,27 @@ impl Pipelines {
                 mesh_input: true,
                 depth_compare: Some(if reversed_z { vk::CompareOp::GREATER } else { vk::CompareOp::LESS }),
                 depth_write: true,
-                // Two-sided unless the draw is a closed shape seen from outside (frame_data::Cull).
-                cull: match cull {
-                    Cull::None => vk::CullModeFlags::NONE,
-                    Cull::Back => vk::CullModeFlags::BACK,
-                    Cull::Front => vk::CullModeFlags::FRONT,
-                },
+                cull: cull.mode(),
                 polygon: vk::PolygonMode::FILL,
-                constants: vec![(0, wood as u32), (1, per_vertex as u32), (2, model), (3, sphere as u32), (LIGHT_COUNT_ID, lights)],
+                constants: vec![
+                    (si::SPEC_WOOD, wood as u32),
+                    (si::SPEC_PER_VERTEX, per_vertex as u32),
+                    (si::SPEC_VERTEX_MODEL, model),
+                    (si::SPEC_SPHERE, sphere as u32),
+                    (si::SPEC_LIGHT_COUNT, lights),
+                ],
             },
             PipelineKey::Shade { reversed_z, variant, lights } => {
                 // A read-only depth test picks the pixels: covered ones lie beyond the cleared
                 // value (reversed: > 0, standard: < 1), where the triangle is drawn.
                 let compare = if reversed_z { vk::CompareOp::LESS } else { vk::CompareOp::GREATER };
-                full_screen(&self.shade_vert, &self.shade, layouts.shade, gbuffer.raw, 1, &[(0, variant), (LIGHT_COUNT_ID, lights)], Some(compare))
+                let constants = [(si::SPEC_SHADE_MODEL, variant), (si::SPEC_LIGHT_COUNT, lights)];
+                full_screen(&self.shade_vert, &self.shade, layouts.shade, gbuffer.raw, 1, &constants, Some(compare))
             }
-            PipelineKey::Post { detector, wide } => full_screen(&self.fullscreen, &self.post, layouts.post, post.raw, 0, &[(0, detector), (1, wide as u32)], None),
+            PipelineKey::Post { detector, wide } => {
+                let constants = [(si::SPEC_DETECTOR, detector), (si::SPEC_WIDE, wide as u32)];
+                full_screen(&self.fullscreen, &self.post, layouts.post, post.raw, 0, &constants, None)
+            }
         };
         let pipeline = Pipeline::graphics(&self.device, self.cache.raw, &desc)?;
         self.map.insert(key, pipeline);

@@ -56,8 +56,8 @@ pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
         attachment(ALBEDO_FORMAT, Load::DONT_CARE, Store::DONT_CARE, L::SHADER_READ_ONLY_OPTIMAL),
         // Cleared: 1/z = 0 marks the pixels no surface covers, for the contour detector.
         attachment(SURFACE_FORMAT, Load::CLEAR, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL),
-        // Only this pass reads depth (its tests; the shading subpass's position); the post
-        // pass gets 1/z from the surface target.
+        // Only this pass uses depth (the geometry subpass's tests and the shading subpass's
+        // read-only test that picks covered pixels); the post pass gets 1/z from the surface.
         attachment(DEPTH_FORMAT, Load::CLEAR, Store::DONT_CARE, L::DEPTH_STENCIL_READ_ONLY_OPTIMAL),
         // Cleared to alpha 0; the shading subpass writes the covered pixels with alpha 1, so
         // the post pass knows the background from the one texel it reads anyway.
@@ -206,7 +206,7 @@ impl Framebuffer {
 
 impl Drop for Framebuffer {
     fn drop(&mut self) {
-        // SAFETY: dropped via the deletion queue or after waiting for the GPU.
+        // SAFETY: owners drop a framebuffer only after waiting for every frame that used it.
         unsafe { self.device.raw.destroy_framebuffer(self.raw, None) };
     }
 }

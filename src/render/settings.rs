@@ -20,10 +20,11 @@ impl Model {
         }
     }
 
+    /// The shaders' id of this model (`MODEL_*` in src/shader_interface.rs).
     pub fn index(self) -> u32 {
         match self {
-            Model::BlinnPhong => 0,
-            Model::Gooch => 1,
+            Model::BlinnPhong => crate::shader_interface::MODEL_BLINN_PHONG,
+            Model::Gooch => crate::shader_interface::MODEL_GOOCH,
         }
     }
 

@@ -1,8 +1,8 @@
-//! The attachments of one render size: the G-buffer (base colour, surface, depth), the HDR
-//! colour the shading subpass writes, and (headless) the sRGB output image.
+//! The attachments of one render size: the G-buffer (base colour, surface, depth) and the HDR
+//! colour the shading subpass writes; and the format of the headless output image, which
+//! `headless.rs` owns (a swapchain brings its own).
 
-use crate::gpu::{GpuResult, Image, ImageDesc};
-use crate::gpu::Device;
+use crate::gpu::{Device, GpuResult, Image, ImageDesc};
 use ash::vk;
 use std::sync::Arc;
 
@@ -12,7 +12,7 @@ pub const ALBEDO_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 /// The surface target (include/surface.glsl): x the world normal, octahedral as two snorm16
 /// (angular error < 5e-5 rad: under 0.5/255 of specular even at shininess 10,000); y 1/z_view
 /// as f32, 0 where nothing was drawn. The contour detector reads a neighbour's normal and
-/// depth in one fetch, where a D32 depth + RG32F normal pair took two.
+/// depth in one fetch.
 pub const SURFACE_FORMAT: vk::Format = vk::Format::R32G32_UINT;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 pub const HDR_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;

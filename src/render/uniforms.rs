@@ -1,35 +1,35 @@
-//! std140 uniform blocks, byte-for-byte the layouts in shaders-glsl/include/frame.glsl and
-//! gbuffer.vert. Every field is a multiple of 16 bytes, so `repr(C)` has no hidden padding.
+//! The std140 uniform blocks of shaders-glsl/include/frame.glsl and node.glsl, byte for byte.
+//! Every field is a vec4, a mat4 or an array of them, so `repr(C)` has no padding (bytemuck's
+//! `Pod` derive checks that at compile time) and each offset is the std140 one (asserted per
+//! field below).
 
 use crate::scene::material::Material;
-
-pub const MAX_VIEWS: usize = 2;
-pub const MAX_LIGHTS: usize = 4;
-pub const MAX_MATERIALS: usize = 64;
+use crate::shader_interface::{MAX_LIGHTS, MAX_MATERIALS, MAX_VIEWS};
+use bytemuck::{Pod, Zeroable};
 
 pub type Vec4 = [f32; 4];
 pub type Mat4 = [[f32; 4]; 4];
 
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct ViewUniform {
     pub view_proj: Mat4,
     pub inv_view_proj: Mat4,
     pub eye: Vec4,
     pub viewport: Vec4,
-    /// near, far, reversed-Z flag, illumination model.
+    /// near, far, reversed-Z flag, unused.
     pub depth: Vec4,
 }
 
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct LightUniform {
     pub position: Vec4,
     pub color: Vec4,
 }
 
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct FrameUniform {
     pub views: [ViewUniform; MAX_VIEWS],
     pub lights: [LightUniform; MAX_LIGHTS],
@@ -41,13 +41,15 @@ pub struct FrameUniform {
     pub background_top: Vec4,
     pub background_bottom: Vec4,
     pub extent: Vec4,
+    /// x: energy-normalized specular, y: unused, z: absolute depth threshold, w: unused.
     pub options: Vec4,
 }
 
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct MaterialUniform {
     pub base_color: Vec4,
+    /// ambient, specular, shininess, unused (wood is a pipeline variant, not a uniform).
     pub coeffs: Vec4,
     pub wood_light: Vec4,
     pub wood_dark: Vec4,
@@ -59,7 +61,7 @@ impl From<&Material> for MaterialUniform {
         let c = |v: [f64; 3], w: f64| [v[0] as f32, v[1] as f32, v[2] as f32, w as f32];
         Self {
             base_color: c(m.base_color, 1.0),
-            coeffs: [m.ambient as f32, m.specular as f32, m.shininess as f32, if m.wood { 1.0 } else { 0.0 }],
+            coeffs: [m.ambient as f32, m.specular as f32, m.shininess as f32, 0.0],
             wood_light: c(m.wood_light, m.ring_scale),
             wood_dark: c(m.wood_dark, m.wobble),
             wood_params: [m.wood_frequency as f32, m.octaves as f32, m.ring_fall as f32, 0.0],
@@ -68,19 +70,19 @@ impl From<&Material> for MaterialUniform {
 }
 
 #[repr(C)]
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct MaterialsUniform {
     pub materials: [MaterialUniform; MAX_MATERIALS],
 }
 
 impl Default for MaterialsUniform {
     fn default() -> Self {
-        Self { materials: [MaterialUniform::default(); MAX_MATERIALS] }
+        Self::zeroed()
     }
 }
 
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct NodeUniform {
     pub model: Mat4,
     pub normal_matrix: [Vec4; 3],
@@ -90,22 +92,58 @@ pub struct NodeUniform {
     pub eye_object: Vec4,
 }
 
-/// The bytes of a uniform block.
-pub fn bytes_of<T: Copy>(value: &T) -> &[u8] {
-    // SAFETY: T is one of the repr(C) blocks above: plain f32/u32 data with no padding and no
-    // invalid bit patterns; the slice borrows `value` for its lifetime.
-    unsafe { std::slice::from_raw_parts(value as *const T as *const u8, std::mem::size_of::<T>()) }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::mem::{offset_of, size_of};
 
+    /// Offsets by the std140 rules (OpenGL 4.6 spec, section 7.6.2.2): vec4 and mat4 columns
+    /// align to 16 bytes and arrays of them have a 16-byte stride, so each field starts where
+    /// the previous one ends.
     #[test]
-    fn sizes_match_std140() {
-        assert_eq!(std::mem::size_of::<ViewUniform>(), 176);
-        assert_eq!(std::mem::size_of::<FrameUniform>(), 176 * 2 + 32 * 4 + 16 * 9);
-        assert_eq!(std::mem::size_of::<MaterialUniform>(), 80);
-        assert_eq!(std::mem::size_of::<NodeUniform>(), 144);
+    fn fields_sit_at_their_std140_offsets() {
+        assert_eq!(
+            [offset_of!(ViewUniform, view_proj), offset_of!(ViewUniform, inv_view_proj), offset_of!(ViewUniform, eye)],
+            [0, 64, 128]
+        );
+        assert_eq!([offset_of!(ViewUniform, viewport), offset_of!(ViewUniform, depth), size_of::<ViewUniform>()], [
+            144, 160, 176
+        ]);
+        assert_eq!([offset_of!(LightUniform, position), offset_of!(LightUniform, color), size_of::<LightUniform>()], [
+            0, 16, 32
+        ]);
+        let frame = [
+            offset_of!(FrameUniform, views),
+            offset_of!(FrameUniform, lights),
+            offset_of!(FrameUniform, ambient),
+            offset_of!(FrameUniform, gooch),
+            offset_of!(FrameUniform, highlight),
+            offset_of!(FrameUniform, contour),
+            offset_of!(FrameUniform, contour_color),
+            offset_of!(FrameUniform, background_top),
+            offset_of!(FrameUniform, background_bottom),
+            offset_of!(FrameUniform, extent),
+            offset_of!(FrameUniform, options),
+            size_of::<FrameUniform>(),
+        ];
+        assert_eq!(frame, [0, 352, 480, 496, 512, 528, 544, 560, 576, 592, 608, 624]);
+        let material = [
+            offset_of!(MaterialUniform, base_color),
+            offset_of!(MaterialUniform, coeffs),
+            offset_of!(MaterialUniform, wood_light),
+            offset_of!(MaterialUniform, wood_dark),
+            offset_of!(MaterialUniform, wood_params),
+            size_of::<MaterialUniform>(),
+        ];
+        assert_eq!(material, [0, 16, 32, 48, 64, 80]);
+        assert_eq!(size_of::<MaterialsUniform>(), 80 * MAX_MATERIALS);
+        let node = [
+            offset_of!(NodeUniform, model),
+            offset_of!(NodeUniform, normal_matrix),
+            offset_of!(NodeUniform, info),
+            offset_of!(NodeUniform, eye_object),
+            size_of::<NodeUniform>(),
+        ];
+        assert_eq!(node, [0, 64, 112, 128, 144]);
     }
 }

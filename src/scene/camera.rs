@@ -21,16 +21,27 @@ impl Default for Camera {
     }
 }
 
-/// Limits that keep every matrix finite (REFERENCE.md: near = 0, far/near > 1e7, fov 0 or 180°).
+/// Limits that keep every matrix finite: near = 0 or fov = 0° and 180° make the projection
+/// singular, and far/near beyond about 1e7 exhausts f32 depth precision.
 pub const MIN_NEAR: f64 = 1e-6;
 pub const MAX_FAR_OVER_NEAR: f64 = 1e9;
 pub const MIN_FOV_DEG: f64 = 0.01;
 pub const MAX_FOV_DEG: f64 = 179.0;
 
 impl Camera {
-    /// The camera with near, far and fov clamped into the ranges that keep matrices finite,
-    /// and a list of what was clamped (for a warning).
-    pub fn sanitized(&self) -> (Camera, Vec<String>) {
+    /// The camera with near, far and fov clamped into the ranges that keep matrices finite
+    /// (and a degenerate view direction replaced). Idempotent and cheap: the renderer and the
+    /// reference call it every frame; [`sanitize_notes`](Self::sanitize_notes) says what it changes.
+    pub fn sanitized(&self) -> Camera {
+        self.sanitize().0
+    }
+
+    /// What [`sanitized`](Self::sanitized) changes, one note per value, for a warning at load.
+    pub fn sanitize_notes(&self) -> Vec<String> {
+        self.sanitize().1
+    }
+
+    fn sanitize(&self) -> (Camera, Vec<String>) {
         let mut c = *self;
         let mut notes = Vec::new();
         if !(c.near >= MIN_NEAR) {
@@ -119,10 +130,10 @@ mod tests {
     #[test]
     fn sanitized_keeps_matrices_finite() {
         let bad = Camera { near: 0.0, far: f64::INFINITY, fov_y_deg: 180.0, ..Camera::default() };
-        let (c, notes) = bad.sanitized();
+        let (c, notes) = (bad.sanitized(), bad.sanitize_notes());
         assert_eq!(notes.len(), 3);
         assert!(c.projection(1.0, true).is_finite() && c.projection(1.0, false).is_finite());
-        let (c, _) = Camera { eye: DVec3::ZERO, target: DVec3::ZERO, ..Camera::default() }.sanitized();
+        let c = Camera { eye: DVec3::ZERO, target: DVec3::ZERO, ..Camera::default() }.sanitized();
         assert!(c.view().is_finite());
     }
 }

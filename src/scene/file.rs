@@ -2,9 +2,11 @@
 //! scene omits. Unknown fields and invalid values are errors naming the file, line and field.
 
 use super::camera::Camera;
+use super::error::{LoadError, LoadErrorKind};
 use super::graph::{NodeId, Scene, Shape, Tessellation, Transform};
 use super::light::Light;
 use super::material::Material;
+use super::{MAX_LIGHTS, MAX_MATERIALS};
 use glam::{DQuat, DVec3};
 use serde::Deserialize;
 use std::path::Path;
@@ -87,41 +89,44 @@ fn yes() -> bool {
 }
 
 /// Loads a scene file from disk; OBJ paths resolve against its folder.
-pub fn load(path: &Path) -> Result<Scene, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+pub fn load(path: &Path) -> Result<Scene, LoadError> {
+    let text = std::fs::read_to_string(path).map_err(|e| LoadError::io(path.display().to_string(), e))?;
     let folder = path.parent().unwrap_or(Path::new("."));
     parse(&text, &path.display().to_string(), Some(folder))
 }
 
 /// Parses scene JSON. `origin` names the file in errors; `folder` is where OBJ paths resolve
 /// (`None`: OBJ nodes are an error).
-pub fn parse(text: &str, origin: &str, folder: Option<&Path>) -> Result<Scene, String> {
-    let file: SceneFile = serde_json::from_str(text)
-        .map_err(|e| format!("{origin}:{}:{}: {}", e.line(), e.column(), strip_position(&e.to_string())))?;
+pub fn parse(text: &str, origin: &str, folder: Option<&Path>) -> Result<Scene, LoadError> {
+    let file: SceneFile =
+        serde_json::from_str(text).map_err(|e| LoadError::json(origin, strip_position(&e.to_string()), &e))?;
     if file.version != SCENE_VERSION {
-        return Err(format!("{origin}: unsupported scene version {} (this build reads version {SCENE_VERSION})", file.version));
+        let message = format!("unsupported scene version {} (this build reads version {SCENE_VERSION})", file.version);
+        return Err(LoadError::value(origin, message));
     }
     let mut scene = Scene { camera: file.camera, lights: file.lights, materials: file.materials, ..Scene::default() };
     if scene.materials.is_empty() {
         scene.materials.push(Material::default());
     }
-    if scene.materials.len() > crate::render::uniforms::MAX_MATERIALS {
-        return Err(format!("{origin}: {} materials, at most {} are supported", scene.materials.len(), crate::render::uniforms::MAX_MATERIALS));
+    if scene.materials.len() > MAX_MATERIALS {
+        let message = format!("{} materials, at most {MAX_MATERIALS} are supported", scene.materials.len());
+        return Err(LoadError::limit(origin, message));
     }
     for m in &scene.materials {
-        m.validate().map_err(|e| format!("{origin}: {e}"))?;
+        m.validate().map_err(|e| LoadError::value(origin, e))?;
     }
-    if scene.lights.len() > super::light::MAX_LIGHTS {
-        return Err(format!("{origin}: {} lights, at most {} are supported", scene.lights.len(), super::light::MAX_LIGHTS));
+    if scene.lights.len() > MAX_LIGHTS {
+        return Err(LoadError::limit(origin, format!("{} lights, at most {MAX_LIGHTS} are supported", scene.lights.len())));
     }
     for (i, l) in scene.lights.iter().enumerate() {
         if !l.vector.is_finite() || !l.intensity.is_finite() || l.color.iter().any(|c| !c.is_finite()) {
-            return Err(format!("{origin}: light {i} has a non-finite value"));
+            return Err(LoadError::value(origin, format!("light {i} has a non-finite value")));
         }
     }
     let c = &scene.camera;
-    if !(c.eye.is_finite() && c.target.is_finite() && c.up.is_finite() && c.fov_y_deg.is_finite() && c.near.is_finite() && c.far.is_finite()) {
-        return Err(format!("{origin}: camera has a non-finite value"));
+    let finite = [c.fov_y_deg, c.near, c.far].iter().all(|v| v.is_finite());
+    if !(c.eye.is_finite() && c.target.is_finite() && c.up.is_finite() && finite) {
+        return Err(LoadError::value(origin, "camera has a non-finite value"));
     }
     for node in &file.nodes {
         add_node(&mut scene, None, node, origin, folder)?;
@@ -138,11 +143,17 @@ fn strip_position(message: &str) -> String {
     }
 }
 
-fn add_node(scene: &mut Scene, parent: Option<NodeId>, node: &NodeFile, origin: &str, folder: Option<&Path>) -> Result<(), String> {
+fn add_node(
+    scene: &mut Scene,
+    parent: Option<NodeId>,
+    node: &NodeFile,
+    origin: &str,
+    folder: Option<&Path>,
+) -> Result<(), LoadError> {
     let name = if node.name.is_empty() { format!("node{}", scene.nodes.len()) } else { node.name.clone() };
     let finite = node.translation.iter().chain(&node.rotation_deg).chain(&node.scale).all(|v| v.is_finite());
     if !finite {
-        return Err(format!("{origin}: node {name:?}: translation, rotation_deg and scale must be finite"));
+        return Err(LoadError::value(origin, format!("node {name:?}: translation, rotation_deg and scale must be finite")));
     }
     let [rx, ry, rz] = node.rotation_deg.map(f64::to_radians);
     let local = Transform {
@@ -156,7 +167,7 @@ fn add_node(scene: &mut Scene, parent: Option<NodeId>, node: &NodeFile, origin: 
             .materials
             .iter()
             .position(|x| &x.name == m)
-            .ok_or_else(|| format!("{origin}: node {name:?}: unknown material {m:?}"))?,
+            .ok_or_else(|| LoadError::value(origin, format!("node {name:?}: unknown material {m:?}")))?,
     };
     let shape = match &node.shape {
         None => None,
@@ -165,7 +176,10 @@ fn add_node(scene: &mut Scene, parent: Option<NodeId>, node: &NodeFile, origin: 
             let tessellation = match tessellation {
                 None => Tessellation::Auto,
                 Some([slices, stacks]) if (3..=1024).contains(slices) && (2..=1024).contains(stacks) => Tessellation::Fixed { slices: *slices, stacks: *stacks },
-                Some(t) => return Err(format!("{origin}: node {name:?}: tessellation {t:?} out of range (slices 3..=1024, stacks 2..=1024)")),
+                Some(t) => {
+                    let message = format!("node {name:?}: tessellation {t:?} out of range (slices 3..=1024, stacks 2..=1024)");
+                    return Err(LoadError::value(origin, message));
+                }
             };
             Some(Shape::Sphere { radius: *radius, tessellation })
         }
@@ -178,7 +192,8 @@ fn add_node(scene: &mut Scene, parent: Option<NodeId>, node: &NodeFile, origin: 
             Some(Shape::Cube { size: *size })
         }
         Some(ShapeFile::Obj { path }) => {
-            let folder = folder.ok_or_else(|| format!("{origin}: node {name:?}: OBJ meshes need a scene file on disk"))?;
+            let folder = folder
+                .ok_or_else(|| LoadError::value(origin, format!("node {name:?}: OBJ meshes need a scene file on disk")))?;
             let root = asset_root(folder);
             let full = folder.join(path);
             // Lexically first, so the answer does not depend on what happens to exist on
@@ -190,15 +205,18 @@ fn add_node(scene: &mut Scene, parent: Option<NodeId>, node: &NodeFile, origin: 
                 _ => true, // missing: reported by the load below
             };
             if !lexical || !resolved {
-                return Err(format!("{origin}: node {name:?}: OBJ path {path:?} must stay inside the asset folder {}", root.display()));
+                let message = format!("node {name:?}: OBJ path {path:?} must stay inside the asset folder {}", root.display());
+                return Err(LoadError::path(origin, message));
             }
-            let mesh = super::obj::load(&full, &root).map_err(|e| format!("{origin}: node {name:?}: {e}"))?;
+            let mesh = super::obj::load(&full, &root).map_err(|source| {
+                LoadError::new(origin, LoadErrorKind::Node { node: name.clone(), source: Box::new(source) })
+            })?;
             scene.meshes.push(mesh);
             Some(Shape::Mesh(scene.meshes.len() - 1))
         }
     };
     if scene.nodes.len() >= MAX_NODES {
-        return Err(format!("{origin}: more than {MAX_NODES} nodes"));
+        return Err(LoadError::limit(origin, format!("more than {MAX_NODES} nodes")));
     }
     let id = scene.add(parent, &name, local, shape, material);
     scene.nodes[id].visible = node.visible;
@@ -243,10 +261,10 @@ pub fn asset_root(scene_folder: &Path) -> std::path::PathBuf {
 /// Nodes a scene may hold (the node uniform buffer grows to fit; this bounds hostile files).
 pub const MAX_NODES: usize = 100_000;
 
-fn positive(v: f64, origin: &str, name: &str, field: &str) -> Result<(), String> {
+fn positive(v: f64, origin: &str, name: &str, field: &str) -> Result<(), LoadError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(format!("{origin}: node {name:?}: {field} must be a positive number, got {v}"))
+        Err(LoadError::value(origin, format!("node {name:?}: {field} must be a positive number, got {v}")))
     }
 }

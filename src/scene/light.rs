@@ -42,6 +42,3 @@ impl Light {
         v * (1.0 / v.dot(v).max(1e-16).sqrt())
     }
 }
-
-/// Up to this many lights are shaded (MAX_LIGHTS in shaders-glsl/include/frame.glsl).
-pub const MAX_LIGHTS: usize = 4;

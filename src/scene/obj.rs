@@ -2,6 +2,7 @@
 //! range), size and vertex caps, material files kept inside the asset folder, zero-area
 //! triangles dropped and missing or mismatched normals regenerated.
 
+use super::error::{LoadError, LoadErrorKind};
 use super::mesh::{regenerate_normals, MeshData};
 use glam::Vec3;
 use std::path::{Component, Path};
@@ -10,19 +11,21 @@ pub const MAX_FILE_BYTES: u64 = 64 << 20;
 pub const MAX_VERTICES: usize = 4_000_000;
 
 /// Loads `path`; `mtllib` files must stay inside `asset_root`.
-pub fn load(path: &Path, asset_root: &Path) -> Result<MeshData, String> {
-    let meta = std::fs::metadata(path).map_err(|e| format!("{}: {e}", path.display()))?;
+pub fn load(path: &Path, asset_root: &Path) -> Result<MeshData, LoadError> {
+    let origin = path.display().to_string();
+    let meta = std::fs::metadata(path).map_err(|e| LoadError::io(&origin, e))?;
     if meta.len() > MAX_FILE_BYTES {
-        return Err(format!("{}: {} bytes is over the {MAX_FILE_BYTES}-byte limit", path.display(), meta.len()));
+        return Err(LoadError::limit(origin, format!("{} bytes is over the {MAX_FILE_BYTES}-byte limit", meta.len())));
     }
-    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let bytes = std::fs::read(path).map_err(|e| LoadError::io(&origin, e))?;
     let base = path.parent().unwrap_or(Path::new("."));
     parse(&bytes, &path.display().to_string(), base, asset_root)
 }
 
 /// Parses OBJ bytes; `origin` names the file in errors, `base` is where mtllib paths resolve.
-pub fn parse(bytes: &[u8], origin: &str, base: &Path, asset_root: &Path) -> Result<MeshData, String> {
-    let text = std::str::from_utf8(bytes).map_err(|e| format!("{origin}: not UTF-8 text ({e})"))?;
+pub fn parse(bytes: &[u8], origin: &str, base: &Path, asset_root: &Path) -> Result<MeshData, LoadError> {
+    let text = std::str::from_utf8(bytes)
+        .map_err(|e| LoadError::new(origin, LoadErrorKind::Encoding(format!("not UTF-8 text ({e})"))))?;
     precheck(text, origin)?;
     let options = tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true, ..Default::default() };
     let mut reader = std::io::BufReader::new(text.as_bytes());
@@ -38,13 +41,13 @@ pub fn parse(bytes: &[u8], origin: &str, base: &Path, asset_root: &Path) -> Resu
             _ => Err(tobj::LoadError::OpenFileFailed),
         }
     })
-    .map_err(|e| format!("{origin}: {e}"))?;
+    .map_err(|e| LoadError::syntax(origin, e.to_string()))?;
     let mut mesh = MeshData::default();
     for model in &models {
         append(&mut mesh, &model.mesh, origin)?;
     }
     if mesh.indices.is_empty() {
-        return Err(format!("{origin}: no triangles with non-zero area"));
+        return Err(LoadError::value(origin, "no triangles with non-zero area"));
     }
     Ok(mesh)
 }
@@ -56,7 +59,7 @@ pub fn inside(path: &Path) -> bool {
 
 /// Line-numbered checks tobj does not make: numbers finite, face indices in range, caps,
 /// and mtllib paths (absolute or `..` paths are refused).
-fn precheck(text: &str, origin: &str) -> Result<(), String> {
+fn precheck(text: &str, origin: &str) -> Result<(), LoadError> {
     let (mut v, mut vt, mut vn) = (0i64, 0i64, 0i64);
     for (i, line) in text.lines().enumerate() {
         let n = i + 1;
@@ -65,9 +68,9 @@ fn precheck(text: &str, origin: &str) -> Result<(), String> {
         match tag {
             "v" | "vn" | "vt" => {
                 for w in words {
-                    let x: f64 = w.parse().map_err(|_| format!("{origin}:{n}: {w:?} is not a number"))?;
+                    let x: f64 = w.parse().map_err(|_| LoadError::syntax(origin, format!("{w:?} is not a number")).at_line(n))?;
                     if !x.is_finite() {
-                        return Err(format!("{origin}:{n}: non-finite value {w:?}"));
+                        return Err(LoadError::value(origin, format!("non-finite value {w:?}")).at_line(n));
                     }
                 }
                 match tag {
@@ -76,7 +79,7 @@ fn precheck(text: &str, origin: &str) -> Result<(), String> {
                     _ => vn += 1,
                 }
                 if v as usize > MAX_VERTICES {
-                    return Err(format!("{origin}:{n}: more than {MAX_VERTICES} vertices"));
+                    return Err(LoadError::limit(origin, format!("more than {MAX_VERTICES} vertices")).at_line(n));
                 }
             }
             "f" => {
@@ -86,26 +89,31 @@ fn precheck(text: &str, origin: &str) -> Result<(), String> {
                     for (k, part) in w.split('/').enumerate() {
                         if part.is_empty() {
                             if k == 0 {
-                                return Err(format!("{origin}:{n}: face vertex {w:?} has no position index"));
+                                let message = format!("face vertex {w:?} has no position index");
+                                return Err(LoadError::syntax(origin, message).at_line(n));
                             }
                             continue;
                         }
-                        let idx: i64 = part.parse().map_err(|_| format!("{origin}:{n}: bad index {part:?}"))?;
+                        let idx: i64 =
+                            part.parse().map_err(|_| LoadError::syntax(origin, format!("bad index {part:?}")).at_line(n))?;
                         let limit = [v, vt, vn].get(k).copied().unwrap_or(0);
                         let ok = if idx > 0 { idx <= limit } else { idx < 0 && -idx <= limit };
                         if !ok {
-                            return Err(format!("{origin}:{n}: index {idx} out of range (1..={limit} defined so far)"));
+                            let message = format!("index {idx} out of range (1..={limit} defined so far)");
+                            return Err(LoadError::value(origin, message).at_line(n));
                         }
                     }
                 }
                 if count < 3 {
-                    return Err(format!("{origin}:{n}: a face needs at least 3 vertices, got {count}"));
+                    let message = format!("a face needs at least 3 vertices, got {count}");
+                    return Err(LoadError::syntax(origin, message).at_line(n));
                 }
             }
             "mtllib" => {
                 let rest = line.trim_start()[6..].trim();
                 if !inside(Path::new(rest)) {
-                    return Err(format!("{origin}:{n}: material library {rest:?} must be a relative path inside the asset folder"));
+                    let message = format!("material library {rest:?} must be a relative path inside the asset folder");
+                    return Err(LoadError::path(origin, message).at_line(n));
                 }
             }
             _ => {}
@@ -114,15 +122,15 @@ fn precheck(text: &str, origin: &str) -> Result<(), String> {
     Ok(())
 }
 
-fn append(out: &mut MeshData, mesh: &tobj::Mesh, origin: &str) -> Result<(), String> {
+fn append(out: &mut MeshData, mesh: &tobj::Mesh, origin: &str) -> Result<(), LoadError> {
     let positions: Vec<Vec3> = mesh.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect();
     if positions.iter().any(|p| !p.is_finite()) {
-        return Err(format!("{origin}: non-finite position"));
+        return Err(LoadError::value(origin, "non-finite position"));
     }
     let mut indices = Vec::with_capacity(mesh.indices.len());
     for tri in mesh.indices.chunks_exact(3) {
         if tri.iter().any(|&i| i as usize >= positions.len()) {
-            return Err(format!("{origin}: face index out of range"));
+            return Err(LoadError::value(origin, "face index out of range"));
         }
         let [a, b, c] = [positions[tri[0] as usize], positions[tri[1] as usize], positions[tri[2] as usize]];
         let area2 = (b - a).cross(c - a).length();
@@ -143,7 +151,7 @@ fn append(out: &mut MeshData, mesh: &tobj::Mesh, origin: &str) -> Result<(), Str
     }
     out.indices.extend(indices.iter().map(|i| i + base));
     if out.vertices.len() > MAX_VERTICES {
-        return Err(format!("{origin}: more than {MAX_VERTICES} vertices"));
+        return Err(LoadError::limit(origin, format!("more than {MAX_VERTICES} vertices")));
     }
     Ok(())
 }

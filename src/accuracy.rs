@@ -1,7 +1,8 @@
-//! GPU frame against the reference: colour error inside silhouettes and contour F1.
-//! Shared by the tests and `illum bench`.
+//! The GPU against the truth: renders a scene headless and with the f64 reference, and
+//! measures colour error inside silhouettes and contour F1. Shared by the tests and
+//! `illum bench`; it lives outside `reference/`, which stays free of the GPU renderer.
 
-use super::raycast::{self, ReferenceImage};
+use crate::reference::raycast::{self, ReferenceImage};
 use crate::gpu::GpuResult;
 use crate::image::{contour_f1, error_stats, ErrorStats, RgbaImage};
 use crate::render::headless::Headless;
@@ -61,7 +62,7 @@ pub fn non_finite_pixels(image: &RgbaImage) -> usize {
 /// against the reference image.
 pub fn compare(gpu: &RgbaImage, gpu_off: Option<&RgbaImage>, reference: &ReferenceImage, settings: &RenderSettings) -> Accuracy {
     let (w, h) = (gpu.width, gpu.height);
-    let line = super::shading::to_srgb8(glam::DVec3::from(settings.contour.color));
+    let line = crate::reference::shading::to_srgb8(glam::DVec3::from(settings.contour.color));
     let gpu_contour = match gpu_off {
         Some(off) => contour_pixels(gpu, off, [line[0], line[1], line[2]]),
         None => vec![false; (w * h) as usize],

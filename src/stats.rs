@@ -1,4 +1,4 @@
-//! Order statistics of measured times.
+//! Order statistics of measured times (the bench, capture and the viewer report them).
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Summary {

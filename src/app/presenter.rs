@@ -1,0 +1,159 @@
+//! The viewer's presentation: the window surface, its swapchain, the post pass's framebuffer
+//! per swapchain image, the image-available semaphore per frame slot, and screenshots (a copy
+//! of a presented image to the host, written as PNG).
+
+use crate::gpu::frame::FRAMES_IN_FLIGHT;
+use crate::gpu::swapchain::{Acquired, Presented, Semaphore, Surface, Swapchain, SwapchainDesc};
+use crate::gpu::{Buffer, BufferDesc, Device};
+use crate::image::RgbaImage;
+use crate::render::record::Readback;
+use crate::render::renderpass::Framebuffer;
+use crate::render::Renderer;
+use anyhow::{anyhow, bail, Result};
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+pub struct Presenter {
+    // Field order is drop order: framebuffers before the swapchain views they use, the
+    // swapchain before its surface. The owner waits for the device before dropping this.
+    framebuffers: Vec<Framebuffer>,
+    swapchain: Swapchain,
+    image_available: Vec<Semaphore>,
+    /// Host-visible copy of one swapchain image, made on the first screenshot.
+    screenshot: Option<Buffer>,
+    surface: Surface,
+    present_mode: vk::PresentModeKHR,
+    device: Arc<Device>,
+}
+
+impl Presenter {
+    /// A swapchain of `extent` on `surface`; call [`attach`](Self::attach) with the renderer
+    /// made for its format before the first frame.
+    pub fn new(device: &Arc<Device>, surface: Surface, extent: vk::Extent2D, present_mode: vk::PresentModeKHR) -> Result<Self> {
+        let swapchain = Swapchain::new(device, &surface, &SwapchainDesc { extent, present_mode }, None)?;
+        let image_available = (0..FRAMES_IN_FLIGHT)
+            .map(|i| Semaphore::new(device, &format!("image available (frame {i})")))
+            .collect::<Result<_, _>>()?;
+        Ok(Self {
+            framebuffers: Vec::new(),
+            swapchain,
+            image_available,
+            screenshot: None,
+            surface,
+            present_mode,
+            device: device.clone(),
+        })
+    }
+
+    pub fn format(&self) -> vk::Format {
+        self.swapchain.format
+    }
+
+    pub fn extent(&self) -> vk::Extent2D {
+        self.swapchain.extent
+    }
+
+    /// Makes the post pass's framebuffer for every swapchain image.
+    pub fn attach(&mut self, renderer: &Renderer) -> Result<()> {
+        let extent = self.swapchain.extent;
+        self.framebuffers = (self.swapchain.views.iter().enumerate())
+            .map(|(i, &view)| renderer.output_framebuffer(view, extent, &format!("swapchain framebuffer {i}")))
+            .collect::<Result<_, _>>()?;
+        Ok(())
+    }
+
+    /// Replaces the swapchain with one of `extent` and resizes the renderer to match.
+    pub fn recreate(&mut self, extent: vk::Extent2D, renderer: &mut Renderer) -> Result<()> {
+        // The presentation engine and every frame may still use the old images, views and
+        // semaphores: one wait for the whole device covers both.
+        self.device.wait_idle()?;
+        self.framebuffers.clear();
+        let desc = SwapchainDesc { extent, present_mode: self.present_mode };
+        let fresh = Swapchain::new(&self.device, &self.surface, &desc, Some(&self.swapchain))?;
+        if fresh.format != self.swapchain.format {
+            bail!("the surface format changed from {:?} to {:?}", self.swapchain.format, fresh.format);
+        }
+        self.swapchain = fresh; // the old one is idle (waited above) and dropped here
+        renderer.resize(self.swapchain.extent)?;
+        self.attach(renderer)?;
+        self.screenshot = None;
+        Ok(())
+    }
+
+    /// Acquires the next image for frame slot `slot`: `None` when the swapchain is out of
+    /// date (nothing acquired: recreate and skip the frame), else the image index and
+    /// whether to recreate after presenting it.
+    pub fn acquire(&self, slot: usize) -> Result<Option<(u32, bool)>> {
+        Ok(match self.swapchain.acquire(self.image_available[slot].raw)? {
+            Acquired::OutOfDate => None,
+            Acquired::Image { index, suboptimal } => Some((index, suboptimal)),
+        })
+    }
+
+    /// The semaphore slot `slot`'s submission waits on before writing its image.
+    pub fn image_available(&self, slot: usize) -> vk::Semaphore {
+        self.image_available[slot].raw
+    }
+
+    /// The semaphore the frame rendering image `index` signals and its present waits on.
+    pub fn render_finished(&self, index: u32) -> vk::Semaphore {
+        self.swapchain.render_finished[index as usize]
+    }
+
+    pub fn framebuffer(&self, index: u32) -> &Framebuffer {
+        &self.framebuffers[index as usize]
+    }
+
+    /// Whether swapchain images can be copied to the host (screenshots).
+    pub fn can_screenshot(&self) -> bool {
+        self.swapchain.transfer_src
+    }
+
+    /// Makes the screenshot buffer if there is none yet. Only where
+    /// [`can_screenshot`](Self::can_screenshot).
+    pub fn prepare_screenshot(&mut self) -> Result<()> {
+        if self.screenshot.is_none() {
+            let e = self.swapchain.extent;
+            let desc = BufferDesc {
+                name: "screenshot",
+                size: e.width as u64 * e.height as u64 * 4,
+                usage: vk::BufferUsageFlags::TRANSFER_DST,
+                location: MemoryLocation::GpuToCpu,
+            };
+            self.screenshot = Some(Buffer::new(&self.device, &desc)?);
+        }
+        Ok(())
+    }
+
+    /// The copy of image `index` into the screenshot buffer; `None` before
+    /// [`prepare_screenshot`](Self::prepare_screenshot).
+    pub fn screenshot_copy(&self, index: u32) -> Option<Readback<'_>> {
+        let buffer = self.screenshot.as_ref()?;
+        let image = self.swapchain.images[index as usize];
+        Some(Readback { image, extent: self.swapchain.extent, layout: vk::ImageLayout::PRESENT_SRC_KHR, buffer })
+    }
+
+    /// Presents image `index`; `true` when the swapchain should be recreated.
+    pub fn present(&self, index: u32) -> Result<bool> {
+        Ok(matches!(self.swapchain.present(index)?, Presented::Recreate))
+    }
+
+    /// Writes the screenshot buffer as `illum-screenshot-<ms>.png` in the current folder.
+    /// The frame that filled it must have finished (its fence).
+    pub fn save_screenshot(&self) -> Result<PathBuf> {
+        let buffer = self.screenshot.as_ref().ok_or_else(|| anyhow!("no screenshot was taken"))?;
+        let e = self.swapchain.extent;
+        let bytes = buffer.mapped()?;
+        let bgra = matches!(self.swapchain.format, vk::Format::B8G8R8A8_SRGB | vk::Format::B8G8R8A8_UNORM);
+        let mut image = RgbaImage::new(e.width, e.height);
+        for (dst, src) in image.data.chunks_exact_mut(4).zip(bytes.chunks_exact(4)) {
+            dst.copy_from_slice(&if bgra { [src[2], src[1], src[0], 255] } else { [src[0], src[1], src[2], 255] });
+        }
+        let stamp = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_millis()).unwrap_or(0);
+        let path = PathBuf::from(format!("illum-screenshot-{stamp}.png"));
+        image.write_png(&path).map_err(|e| anyhow!(e))?;
+        Ok(path)
+    }
+}

@@ -1,0 +1,242 @@
+//! What the shaders bind: the descriptor set layouts and pipeline layouts, the per-frame-slot
+//! uniform buffers (frame, materials, per-node blocks at dynamic offsets) with their growth
+//! and upload, Perlin's permutation table, and the sets that point at the G-buffer targets.
+
+use super::frame_data::FrameData;
+use super::pipelines;
+use super::targets::Targets;
+use super::uniforms::{FrameUniform, MaterialsUniform, NodeUniform};
+use crate::gpu::descriptor::{self, DescriptorPool, DescriptorSetLayout};
+use crate::gpu::frame::FRAMES_IN_FLIGHT;
+use crate::gpu::pipeline::PipelineLayout;
+use crate::gpu::sampler::Sampler;
+use crate::gpu::{Buffer, BufferDesc, Device, GpuResult};
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+use std::sync::Arc;
+
+/// Push constants of every pipeline: the view index (a uvec4, for std430 alignment).
+pub const PUSH_BYTES: u32 = 16;
+
+/// Node blocks each frame slot holds before its first growth.
+const INITIAL_NODES: usize = 64;
+
+/// Set 0 (globals) is shared by every pipeline; set 1 is per pipeline kind.
+pub struct Layouts {
+    globals: DescriptorSetLayout,
+    node: DescriptorSetLayout,
+    inputs: DescriptorSetLayout,
+    post: DescriptorSetLayout,
+    pub geometry: PipelineLayout,
+    pub shade: PipelineLayout,
+    pub post_pipeline: PipelineLayout,
+}
+
+impl Layouts {
+    fn new(device: &Arc<Device>) -> GpuResult<Self> {
+        use vk::DescriptorType as T;
+        use vk::ShaderStageFlags as St;
+        let vf = St::VERTEX | St::FRAGMENT;
+        let ubo = (T::UNIFORM_BUFFER, vf);
+        let globals = DescriptorSetLayout::new(device, "globals (frame, materials, noise)", &[ubo, ubo, ubo])?;
+        let node = DescriptorSetLayout::new(device, "per-node uniforms", &[(T::UNIFORM_BUFFER_DYNAMIC, vf)])?;
+        let inputs = DescriptorSetLayout::new(device, "G-buffer inputs", &[(T::INPUT_ATTACHMENT, St::FRAGMENT); 2])?;
+        let post = DescriptorSetLayout::new(device, "post-process samplers", &[(T::COMBINED_IMAGE_SAMPLER, St::FRAGMENT); 2])?;
+        let geometry = PipelineLayout::new(device, "geometry layout", &[globals.raw, node.raw], PUSH_BYTES)?;
+        let shade = PipelineLayout::new(device, "shading layout", &[globals.raw, inputs.raw], PUSH_BYTES)?;
+        let post_pipeline = PipelineLayout::new(device, "post layout", &[globals.raw, post.raw], PUSH_BYTES)?;
+        Ok(Self { globals, node, inputs, post, geometry, shade, post_pipeline })
+    }
+
+    pub fn pipeline_layouts(&self) -> pipelines::Layouts {
+        pipelines::Layouts { geometry: self.geometry.raw, shade: self.shade.raw, post: self.post_pipeline.raw }
+    }
+}
+
+/// One frame slot's uniform buffers and the sets pointing at them.
+struct SlotUniforms {
+    frame: Buffer,
+    materials: Buffer,
+    nodes: Buffer,
+    node_capacity: usize,
+    globals_set: vk::DescriptorSet,
+    node_set: vk::DescriptorSet,
+}
+
+pub struct Bindings {
+    // Field order is drop order; the pool frees every set.
+    slots: Vec<SlotUniforms>,
+    /// Input attachments of the shading subpass (base colour, surface).
+    pub input_set: vk::DescriptorSet,
+    /// Samplers of the post pass (HDR, surface).
+    pub post_set: vk::DescriptorSet,
+    /// Perlin's permutation; constant, so one buffer serves every slot.
+    _noise: Buffer,
+    sampler: Sampler,
+    _pool: DescriptorPool,
+    pub layouts: Layouts,
+    /// Bytes between two node blocks: the block rounded up to the dynamic-offset alignment.
+    node_stride: u64,
+    device: Arc<Device>,
+}
+
+impl Bindings {
+    pub fn new(device: &Arc<Device>, targets: &Targets) -> GpuResult<Self> {
+        let layouts = Layouts::new(device)?;
+        let slots_n = FRAMES_IN_FLIGHT as u32;
+        let size = |ty, descriptor_count| vk::DescriptorPoolSize { ty, descriptor_count };
+        let sizes = [
+            size(vk::DescriptorType::UNIFORM_BUFFER, 3 * slots_n),
+            size(vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC, slots_n),
+            size(vk::DescriptorType::INPUT_ATTACHMENT, 2),
+            size(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 2),
+        ];
+        let pool = DescriptorPool::new(device, "renderer descriptors", 2 * slots_n + 2, &sizes)?;
+        let node_stride = device.uniform_stride(std::mem::size_of::<NodeUniform>() as u64);
+        let noise = noise_table(device)?;
+        let slots = (0..FRAMES_IN_FLIGHT)
+            .map(|i| SlotUniforms::new(device, &pool, &layouts, &noise, i, node_stride))
+            .collect::<GpuResult<Vec<_>>>()?;
+        let sampler = Sampler::nearest(device, "post-process nearest sampler")?;
+        let input_set = pool.allocate(&layouts.inputs)?;
+        let post_set = pool.allocate(&layouts.post)?;
+        let bindings = Self {
+            slots,
+            input_set,
+            post_set,
+            _noise: noise,
+            sampler,
+            _pool: pool,
+            layouts,
+            node_stride,
+            device: device.clone(),
+        };
+        // SAFETY: the sets were just allocated; no command buffer has used them.
+        unsafe { bindings.write_targets(targets) };
+        Ok(bindings)
+    }
+
+    /// The globals set (frame, materials, noise) of frame slot `slot`.
+    pub fn globals_set(&self, slot: usize) -> vk::DescriptorSet {
+        self.slots[slot].globals_set
+    }
+
+    /// The per-node set of frame slot `slot`, bound with [`node_offset`](Self::node_offset).
+    pub fn node_set(&self, slot: usize) -> vk::DescriptorSet {
+        self.slots[slot].node_set
+    }
+
+    /// The dynamic offset of draw `i`'s node block.
+    pub fn node_offset(&self, i: usize) -> u32 {
+        (i as u64 * self.node_stride) as u32
+    }
+
+    /// Points the input-attachment and sampler sets at `targets`.
+    ///
+    /// # Safety
+    /// No frame may be pending (every slot's fence has signalled): the sets are shared by all.
+    pub unsafe fn write_targets(&self, targets: &Targets) {
+        use vk::DescriptorType as T;
+        let read = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
+        let (albedo, surface, hdr) = (targets.albedo.view, targets.surface.view, targets.hdr.view);
+        // SAFETY: guaranteed by the caller; the views live as long as `targets`, which the
+        // renderer replaces only together with a new call of this function.
+        unsafe {
+            for (i, view) in [albedo, surface].into_iter().enumerate() {
+                descriptor::write_image(&self.device, self.input_set, i as u32, T::INPUT_ATTACHMENT, view, read, vk::Sampler::null());
+            }
+            for (i, view) in [hdr, surface].into_iter().enumerate() {
+                let sampler = self.sampler.raw;
+                descriptor::write_image(&self.device, self.post_set, i as u32, T::COMBINED_IMAGE_SAMPLER, view, read, sampler);
+            }
+        }
+    }
+
+    /// Writes the frame's uniforms into slot `slot`'s buffers, growing the node buffer to fit.
+    ///
+    /// # Safety
+    /// Slot `slot`'s fence must have signalled (`Frames::begin`), so no pending command buffer
+    /// reads its buffers or its node set.
+    pub unsafe fn upload(&mut self, slot: usize, data: &FrameData) -> GpuResult<()> {
+        let res = &mut self.slots[slot];
+        if data.draws.len() > res.node_capacity {
+            let capacity = data.draws.len().next_power_of_two();
+            // The old buffer is dropped here: only this slot's finished frames used it.
+            res.nodes = node_buffer(&self.device, slot, self.node_stride, capacity)?;
+            res.node_capacity = capacity;
+            let range = std::mem::size_of::<NodeUniform>() as u64;
+            // SAFETY: guaranteed by the caller; the set now points at the buffer it holds.
+            unsafe {
+                descriptor::write_buffer(&self.device, res.node_set, 0, vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC, res.nodes.raw, range)
+            };
+        }
+        res.frame.write(0, bytemuck::bytes_of(&data.frame))?;
+        res.materials.write(0, bytemuck::bytes_of(&*data.materials))?;
+        let stride = self.node_stride as usize;
+        let mapped = res.nodes.mapped_mut()?;
+        for (i, draw) in data.draws.iter().enumerate() {
+            let bytes = bytemuck::bytes_of(&draw.node);
+            mapped[i * stride..i * stride + bytes.len()].copy_from_slice(bytes);
+        }
+        Ok(())
+    }
+}
+
+impl SlotUniforms {
+    fn new(
+        device: &Arc<Device>,
+        pool: &DescriptorPool,
+        layouts: &Layouts,
+        noise: &Buffer,
+        slot: usize,
+        stride: u64,
+    ) -> GpuResult<Self> {
+        let ubo = |name: String, size: usize| {
+            let usage = vk::BufferUsageFlags::UNIFORM_BUFFER;
+            Buffer::new(device, &BufferDesc { name: &name, size: size as u64, usage, location: MemoryLocation::CpuToGpu })
+        };
+        let frame = ubo(format!("frame {slot} uniforms"), std::mem::size_of::<FrameUniform>())?;
+        let materials = ubo(format!("frame {slot} materials"), std::mem::size_of::<MaterialsUniform>())?;
+        let nodes = node_buffer(device, slot, stride, INITIAL_NODES)?;
+        let globals_set = pool.allocate(&layouts.globals)?;
+        let node_set = pool.allocate(&layouts.node)?;
+        use vk::DescriptorType as T;
+        let node_range = std::mem::size_of::<NodeUniform>() as u64;
+        // SAFETY: fresh sets no command buffer has used; the buffers live in this slot (the
+        // noise table in `Bindings`) as long as the sets.
+        unsafe {
+            descriptor::write_buffer(device, globals_set, 0, T::UNIFORM_BUFFER, frame.raw, frame.size);
+            descriptor::write_buffer(device, globals_set, 1, T::UNIFORM_BUFFER, materials.raw, materials.size);
+            descriptor::write_buffer(device, globals_set, 2, T::UNIFORM_BUFFER, noise.raw, noise.size);
+            descriptor::write_buffer(device, node_set, 0, T::UNIFORM_BUFFER_DYNAMIC, nodes.raw, node_range);
+        }
+        Ok(Self { frame, materials, nodes, node_capacity: INITIAL_NODES, globals_set, node_set })
+    }
+}
+
+fn node_buffer(device: &Arc<Device>, slot: usize, stride: u64, capacity: usize) -> GpuResult<Buffer> {
+    Buffer::new(device, &BufferDesc {
+        name: &format!("frame {slot} node uniforms"),
+        size: stride * capacity as u64,
+        usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
+        location: MemoryLocation::CpuToGpu,
+    })
+}
+
+/// Perlin's permutation as adjacent pairs in std140 `uvec4[64]` (include/noise.glsl): entry i
+/// holds p[i] | p[i + 1] << 16, so the noise reads p[A] and p[A + 1] with one lookup.
+pub fn noise_table(device: &Arc<Device>) -> GpuResult<Buffer> {
+    let p = &crate::reference::noise::PERMUTATION;
+    let mut table = [[0u32; 4]; 64];
+    for i in 0..256 {
+        table[i / 4][i % 4] = p[i] as u32 | (p[(i + 1) % 256] as u32) << 16;
+    }
+    let mut buffer = Buffer::new(device, &BufferDesc {
+        name: "noise permutation",
+        size: std::mem::size_of_val(&table) as u64,
+        usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
+        location: MemoryLocation::CpuToGpu,
+    })?;
+    buffer.write(0, bytemuck::bytes_of(&table))?;
+    Ok(buffer)
+}

@@ -1,0 +1,238 @@
+//! Records one frame's commands: the G-buffer pass (geometry subpass per view and pipeline
+//! run, shading subpass per view), the post-process pass per view, timestamps between them,
+//! and the optional copy of the output image to the host.
+
+use super::bindings::Bindings;
+use super::frame_data::FrameData;
+use super::meshes::MeshCache;
+use super::pipelines::{PipelineKey, Pipelines};
+use super::renderpass::{Framebuffer, RenderPass};
+use crate::gpu::query::TimestampPool;
+use crate::gpu::{Buffer, Device, GpuError, GpuResult};
+use ash::vk;
+
+/// Copies the output image to a host-visible buffer after the post-process pass.
+pub struct Readback<'a> {
+    pub image: vk::Image,
+    pub extent: vk::Extent2D,
+    /// The layout the post-process pass leaves the image in (TRANSFER_SRC_OPTIMAL headless,
+    /// PRESENT_SRC_KHR for a swapchain image, which is moved to TRANSFER_SRC and back).
+    pub layout: vk::ImageLayout,
+    pub buffer: &'a Buffer,
+}
+
+/// Everything one frame's recording reads; borrowed from the renderer.
+pub struct Recorder<'a> {
+    pub device: &'a Device,
+    pub cmd: vk::CommandBuffer,
+    /// The frame slot: which uniform sets and timestamps this frame uses.
+    pub slot: usize,
+    pub bindings: &'a Bindings,
+    pub pipelines: &'a Pipelines,
+    pub meshes: &'a MeshCache,
+    pub timestamps: Option<&'a TimestampPool>,
+    pub gbuffer_pass: &'a RenderPass,
+    pub gbuffer_fb: &'a Framebuffer,
+    pub post_pass: &'a RenderPass,
+}
+
+impl Recorder<'_> {
+    /// Records the frame into the output framebuffer `output`, then the readback if asked.
+    ///
+    /// # Safety
+    /// `cmd` must be slot `slot`'s command buffer in the recording state; every pipeline of
+    /// [`PipelineKey::for_frame`] and every mesh of the draws must exist; the slot's uniforms
+    /// hold `data` (uploaded after its fence).
+    pub unsafe fn record(&self, data: &FrameData, output: &Framebuffer, readback: Option<&Readback<'_>>) -> GpuResult<()> {
+        let d = &self.device.raw;
+        let (cmd, slot) = (self.cmd, self.slot);
+        let layouts = &self.bindings.layouts;
+        let globals = self.bindings.globals_set(slot);
+        let full = vk::Rect2D { offset: vk::Offset2D::default(), extent: self.gbuffer_fb.extent };
+        let clear_depth = if data.settings.reversed_z { 0.0 } else { 1.0 };
+        let clears = [
+            vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } }, // not loaded
+            vk::ClearValue { color: vk::ClearColorValue { uint32: [0; 4] } },
+            vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: clear_depth, stencil: 0 } },
+            vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
+        ];
+        let stamp = |index: u32, stage| {
+            if let Some(ts) = self.timestamps {
+                // SAFETY: this slot's queries were reset at the start of this command buffer.
+                unsafe { ts.stamp(cmd, slot, index, stage) };
+            }
+        };
+        // SAFETY: `cmd` is recording (guaranteed by the caller); every handle bound below is
+        // owned by the renderer and outlives the submission, because replacing any of them
+        // waits for this slot's fence (uniforms) or for every frame (targets, framebuffers).
+        unsafe {
+            if let Some(ts) = self.timestamps {
+                ts.reset(cmd, slot);
+            }
+            stamp(0, vk::PipelineStageFlags::TOP_OF_PIPE);
+            let begin = vk::RenderPassBeginInfo::default()
+                .render_pass(self.gbuffer_pass.raw)
+                .framebuffer(self.gbuffer_fb.raw)
+                .render_area(full)
+                .clear_values(&clears);
+            d.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
+
+            // Subpass 0: geometry into the G-buffer, once per viewport, one pipeline per run
+            // of draws of the same class: plain before wooden, so early depth tests spare
+            // the wood noise the pixels plain objects cover.
+            let mut bound_globals = false;
+            for (vi, view) in data.views.iter().enumerate() {
+                for run in data.class_runs() {
+                    let class = data.draws[run[0]].class();
+                    let key = PipelineKey::geometry(&data.settings, data.light_count, class, view.model);
+                    d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key)?);
+                    if !bound_globals {
+                        let layout = layouts.geometry.raw;
+                        d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &[globals], &[]);
+                        bound_globals = true;
+                    }
+                    set_viewport(d, cmd, view.rect, 0.0, 1.0);
+                    push_view_index(d, cmd, layouts.geometry.raw, vi as u32);
+                    self.draw_nodes(data, run)?;
+                }
+            }
+
+            // Subpass 1: per-pixel shading from the input attachments, per viewport and model.
+            stamp(1, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
+            d.cmd_next_subpass(cmd, vk::SubpassContents::INLINE);
+            let sets = [globals, self.bindings.input_set];
+            d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layouts.shade.raw, 0, &sets, &[]);
+            for (vi, view) in data.views.iter().enumerate() {
+                // The triangle's depth is the cleared value (viewport depth range pinned to it).
+                set_viewport(d, cmd, view.rect, clear_depth, clear_depth);
+                push_view_index(d, cmd, layouts.shade.raw, vi as u32);
+                // Covered pixels only (the depth test); the post pass draws the background.
+                let key = PipelineKey::shade(&data.settings, data.light_count, view.model);
+                d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key)?);
+                d.cmd_draw(cmd, 3, 1, 0, 0);
+            }
+            d.cmd_end_render_pass(cmd);
+            stamp(2, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
+
+            // Post-process: contours from neighbouring surface texels (1/z and normal), sRGB output.
+            let area = vk::Rect2D { offset: vk::Offset2D::default(), extent: output.extent };
+            let begin = vk::RenderPassBeginInfo::default().render_pass(self.post_pass.raw).framebuffer(output.raw).render_area(area);
+            d.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
+            let sets = [globals, self.bindings.post_set];
+            d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layouts.post_pipeline.raw, 0, &sets, &[]);
+            for (vi, view) in data.views.iter().enumerate() {
+                let key = PipelineKey::post(&data.settings, view.contours);
+                d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key)?);
+                set_viewport(d, cmd, view.rect, 0.0, 1.0);
+                push_view_index(d, cmd, layouts.post_pipeline.raw, vi as u32);
+                d.cmd_draw(cmd, 3, 1, 0, 0);
+            }
+            d.cmd_end_render_pass(cmd);
+            stamp(3, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
+
+            if let Some(rb) = readback {
+                record_readback(d, cmd, rb);
+            }
+        }
+        Ok(())
+    }
+
+    /// Draws the nodes of one pipeline run, each with its dynamic uniform offset.
+    ///
+    /// # Safety
+    /// `cmd` must be recording inside subpass 0 with a geometry pipeline bound.
+    unsafe fn draw_nodes(&self, data: &FrameData, run: &[usize]) -> GpuResult<()> {
+        let d = &self.device.raw;
+        let layout = self.bindings.layouts.geometry.raw;
+        let node_set = [self.bindings.node_set(self.slot)];
+        let mut bound = None;
+        for &i in run {
+            let draw = &data.draws[i];
+            let mesh = self.meshes.get(&draw.mesh).ok_or_else(|| GpuError::Setup(format!("mesh {:?} was never uploaded", draw.mesh)))?;
+            if mesh.index_count == 0 {
+                continue;
+            }
+            // SAFETY: guaranteed by the caller; the offset stays inside the slot's node buffer,
+            // which `Bindings::upload` grew to hold every draw.
+            unsafe {
+                if bound != Some(draw.mesh) {
+                    d.cmd_bind_vertex_buffers(self.cmd, 0, &[mesh.vertices.raw], &[0]);
+                    d.cmd_bind_index_buffer(self.cmd, mesh.indices.raw, 0, vk::IndexType::UINT32);
+                    bound = Some(draw.mesh);
+                }
+                let offset = [self.bindings.node_offset(i)];
+                d.cmd_bind_descriptor_sets(self.cmd, vk::PipelineBindPoint::GRAPHICS, layout, 1, &node_set, &offset);
+                d.cmd_draw_indexed(self.cmd, mesh.index_count, 1, 0, 0, 0);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Copies the output image into the readback buffer.
+///
+/// # Safety
+/// `cmd` must be recording outside a render pass, after the post pass wrote `rb.image`.
+unsafe fn record_readback(d: &ash::Device, cmd: vk::CommandBuffer, rb: &Readback<'_>) {
+    let range = crate::gpu::image::color_range(vk::ImageAspectFlags::COLOR);
+    let transition = |old, new, dst_access| {
+        vk::ImageMemoryBarrier::default()
+            .old_layout(old)
+            .new_layout(new)
+            .src_access_mask(vk::AccessFlags::empty())
+            .dst_access_mask(dst_access)
+            .image(rb.image)
+            .subresource_range(range)
+    };
+    let to_transfer = transition(rb.layout, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, vk::AccessFlags::TRANSFER_READ);
+    let back = transition(vk::ImageLayout::TRANSFER_SRC_OPTIMAL, rb.layout, vk::AccessFlags::empty());
+    let moved = rb.layout != vk::ImageLayout::TRANSFER_SRC_OPTIMAL;
+    let layers = vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1);
+    let extent = vk::Extent3D { width: rb.extent.width, height: rb.extent.height, depth: 1 };
+    let region = vk::BufferImageCopy::default().image_subresource(layers).image_extent(extent);
+    let none = vk::DependencyFlags::empty();
+    use vk::PipelineStageFlags as S;
+    // SAFETY: guaranteed by the caller; image and buffer outlive the frame.
+    unsafe {
+        if moved {
+            // Orders the post pass's colour writes (made available by its outgoing
+            // dependency) before the layout change to TRANSFER_SRC and the copy.
+            d.cmd_pipeline_barrier(cmd, S::COLOR_ATTACHMENT_OUTPUT, S::TRANSFER, none, &[], &[], &[to_transfer]);
+        }
+        // Headless: the post pass left the image in TRANSFER_SRC_OPTIMAL, its writes ordered
+        // before this copy by the pass's outgoing dependency.
+        d.cmd_copy_image_to_buffer(cmd, rb.image, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, rb.buffer.raw, &[region]);
+        if moved {
+            // Orders the copy's read before the transition back for presentation.
+            d.cmd_pipeline_barrier(cmd, S::TRANSFER, S::BOTTOM_OF_PIPE, none, &[], &[], &[back]);
+        }
+        // Orders the copy's writes before the host reads the buffer after the fence.
+        let barrier =
+            vk::MemoryBarrier::default().src_access_mask(vk::AccessFlags::TRANSFER_WRITE).dst_access_mask(vk::AccessFlags::HOST_READ);
+        d.cmd_pipeline_barrier(cmd, S::TRANSFER, S::HOST, none, &[barrier], &[], &[]);
+    }
+}
+
+/// Viewport and scissor of `rect`, with the depth range [`min_depth`, `max_depth`].
+fn set_viewport(d: &ash::Device, cmd: vk::CommandBuffer, rect: vk::Rect2D, min_depth: f32, max_depth: f32) {
+    let viewport = vk::Viewport {
+        x: rect.offset.x as f32,
+        y: rect.offset.y as f32,
+        width: rect.extent.width as f32,
+        height: rect.extent.height as f32,
+        min_depth,
+        max_depth,
+    };
+    // SAFETY: `cmd` is recording with a pipeline that declares dynamic viewport and scissor.
+    unsafe {
+        d.cmd_set_viewport(cmd, 0, &[viewport]);
+        d.cmd_set_scissor(cmd, 0, &[rect]);
+    }
+}
+
+/// The view index every stage reads from its push constants.
+fn push_view_index(d: &ash::Device, cmd: vk::CommandBuffer, layout: vk::PipelineLayout, index: u32) {
+    let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT | vk::ShaderStageFlags::COMPUTE;
+    // SAFETY: every layout declares PUSH_BYTES (16) of push constants for these stages.
+    unsafe { d.cmd_push_constants(cmd, layout, stages, 0, bytemuck::bytes_of(&[index, 0, 0, 0])) };
+}

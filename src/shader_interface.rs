@@ -1,0 +1,57 @@
+// What Rust and GLSL share: uniform array sizes, illumination-model ids, pipeline-variant
+// values and specialization-constant ids. This file is the one definition: the crate uses it
+// as `crate::shader_interface`, and build.rs `include!`s it and hands every entry of
+// `GLSL_DEFINES` to shaderc as a macro, so a shader that names one of these reads this value.
+// (Plain comments only at the top: an `include!`d file may not carry inner doc comments.)
+
+/// Viewports (the side-by-side comparison) in the frame uniform block.
+pub const MAX_VIEWS: usize = 2;
+/// Lights the shaders evaluate; a scene with more is refused.
+pub const MAX_LIGHTS: usize = 4;
+/// Materials in the material uniform block; a scene with more is refused.
+pub const MAX_MATERIALS: usize = 64;
+
+/// Illumination model ids: shade.frag's `MODEL`, gbuffer.vert's `VERTEX_MODEL`.
+pub const MODEL_BLINN_PHONG: u32 = 0;
+pub const MODEL_GOOCH: u32 = 1;
+/// shade.frag's `MODEL` when subpass 0 already lit the pixel per vertex: copy it through.
+pub const SHADE_PASSTHROUGH: u32 = 3;
+
+/// post.frag's `DETECTOR`: no contours, depth + normals (default), absolute depth (baseline).
+pub const DETECTOR_NONE: u32 = 0;
+pub const DETECTOR_DEPTH_NORMAL: u32 = 1;
+pub const DETECTOR_ABSOLUTE_DEPTH: u32 = 2;
+
+/// Specialization-constant ids of gbuffer.vert and gbuffer.frag.
+pub const SPEC_WOOD: u32 = 0;
+pub const SPEC_PER_VERTEX: u32 = 1;
+pub const SPEC_VERTEX_MODEL: u32 = 2;
+pub const SPEC_SPHERE: u32 = 3;
+/// lighting.glsl's `LIGHT_COUNT`, in every stage that lights (kept apart from the others).
+pub const SPEC_LIGHT_COUNT: u32 = 8;
+/// shade.frag's `MODEL`.
+pub const SPEC_SHADE_MODEL: u32 = 0;
+/// post.frag's `DETECTOR` and `WIDE`.
+pub const SPEC_DETECTOR: u32 = 0;
+pub const SPEC_WIDE: u32 = 1;
+
+/// Every constant above as (GLSL macro name, value): what build.rs defines for shaderc.
+pub const GLSL_DEFINES: &[(&str, u32)] = &[
+    ("MAX_VIEWS", MAX_VIEWS as u32),
+    ("MAX_LIGHTS", MAX_LIGHTS as u32),
+    ("MAX_MATERIALS", MAX_MATERIALS as u32),
+    ("MODEL_BLINN_PHONG", MODEL_BLINN_PHONG),
+    ("MODEL_GOOCH", MODEL_GOOCH),
+    ("SHADE_PASSTHROUGH", SHADE_PASSTHROUGH),
+    ("DETECTOR_NONE", DETECTOR_NONE),
+    ("DETECTOR_DEPTH_NORMAL", DETECTOR_DEPTH_NORMAL),
+    ("DETECTOR_ABSOLUTE_DEPTH", DETECTOR_ABSOLUTE_DEPTH),
+    ("SPEC_WOOD", SPEC_WOOD),
+    ("SPEC_PER_VERTEX", SPEC_PER_VERTEX),
+    ("SPEC_VERTEX_MODEL", SPEC_VERTEX_MODEL),
+    ("SPEC_SPHERE", SPEC_SPHERE),
+    ("SPEC_LIGHT_COUNT", SPEC_LIGHT_COUNT),
+    ("SPEC_SHADE_MODEL", SPEC_SHADE_MODEL),
+    ("SPEC_DETECTOR", SPEC_DETECTOR),
+    ("SPEC_WIDE", SPEC_WIDE),
+];
