@@ -43,17 +43,14 @@ fn run() -> Result<(), String> {
         let Some(kind) = shader_kind(&path) else { continue };
         println!("cargo:rerun-if-changed={}", path.display());
         let name = path.file_name().and_then(|n| n.to_str()).ok_or("non-UTF-8 shader name")?;
-        let source = std::fs::read_to_string(&path)
-            .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+        let source = std::fs::read_to_string(&path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
         let spirv = compile(&compiler, &source, kind, &path, &include_dir)?;
         let out_name = format!("{name}.spv");
         std::fs::write(out_dir.join(&out_name), &spirv)
             .map_err(|e| format!("{}: cannot write: {e}", out_dir.join(&out_name).display()))?;
         let ident = name.replace(['.', '-'], "_").to_uppercase();
-        let _ = writeln!(
-            index,
-            "pub const {ident}: &[u8] = include_bytes!(concat!(env!(\"OUT_DIR\"), \"/{out_name}\"));"
-        );
+        let _ =
+            writeln!(index, "pub const {ident}: &[u8] = include_bytes!(concat!(env!(\"OUT_DIR\"), \"/{out_name}\"));");
         count += 1;
     }
     if count == 0 {
@@ -81,10 +78,7 @@ fn compile(
     options.set_include_callback(move |requested, _kind, _from, _depth| {
         let file = include_dir.join(requested);
         std::fs::read_to_string(&file)
-            .map(|content| shaderc::ResolvedInclude {
-                resolved_name: file.display().to_string(),
-                content,
-            })
+            .map(|content| shaderc::ResolvedInclude { resolved_name: file.display().to_string(), content })
             .map_err(|e| format!("cannot include {}: {e}", file.display()))
     });
     // shaderc's messages read "path:line: error: ...", naming the file and line.
@@ -106,10 +100,7 @@ fn shader_kind(path: &Path) -> Option<shaderc::ShaderKind> {
 
 fn sorted_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
     let entries = std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let mut files: Vec<PathBuf> = entries
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_file())
-        .collect();
+    let mut files: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_file()).collect();
     files.sort();
     Ok(files)
 }

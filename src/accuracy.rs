@@ -2,9 +2,9 @@
 //! measures colour error inside silhouettes and contour F1. Shared by the tests and
 //! `illum bench`; it lives outside `reference/`, which stays free of the GPU renderer.
 
-use crate::reference::raycast::{self, ReferenceImage};
 use crate::gpu::GpuResult;
 use crate::image::{contour_f1, error_stats, ErrorStats, RgbaImage};
+use crate::reference::raycast::{self, ReferenceImage};
 use crate::render::headless::Headless;
 use crate::render::settings::RenderSettings;
 use crate::scene::graph::Scene;
@@ -60,7 +60,12 @@ pub fn non_finite_pixels(image: &RgbaImage) -> usize {
 
 /// Compares GPU `gpu` (and `gpu_off`, the same frame without contours, when contours are on)
 /// against the reference image.
-pub fn compare(gpu: &RgbaImage, gpu_off: Option<&RgbaImage>, reference: &ReferenceImage, settings: &RenderSettings) -> Accuracy {
+pub fn compare(
+    gpu: &RgbaImage,
+    gpu_off: Option<&RgbaImage>,
+    reference: &ReferenceImage,
+    settings: &RenderSettings,
+) -> Accuracy {
     let (w, h) = (gpu.width, gpu.height);
     let line = crate::reference::shading::to_srgb8(glam::DVec3::from(settings.contour.color));
     let gpu_contour = match gpu_off {
@@ -83,13 +88,22 @@ pub fn compare(gpu: &RgbaImage, gpu_off: Option<&RgbaImage>, reference: &Referen
 
 /// Renders `scene` on the GPU (with and without contours when they are on) and on the
 /// reference at the headless size, and compares. Returns the GPU image too.
-pub fn evaluate(headless: &mut Headless, scene: &mut Scene, settings: &RenderSettings) -> GpuResult<(Accuracy, RgbaImage, ReferenceImage)> {
+pub fn evaluate(
+    headless: &mut Headless,
+    scene: &mut Scene,
+    settings: &RenderSettings,
+) -> GpuResult<(Accuracy, RgbaImage, ReferenceImage)> {
     evaluate_against(headless, scene, settings, settings)
 }
 
 /// As [`evaluate`], but the reference renders `truth` (e.g. the converged, ideal method)
 /// while the GPU renders `settings`.
-pub fn evaluate_against(headless: &mut Headless, scene: &mut Scene, settings: &RenderSettings, truth: &RenderSettings) -> GpuResult<(Accuracy, RgbaImage, ReferenceImage)> {
+pub fn evaluate_against(
+    headless: &mut Headless,
+    scene: &mut Scene,
+    settings: &RenderSettings,
+    truth: &RenderSettings,
+) -> GpuResult<(Accuracy, RgbaImage, ReferenceImage)> {
     let (gpu, _) = headless.capture(scene, settings, 1)?;
     let contours = settings.viewport_models().iter().any(|&m| settings.contours_on(m));
     let off = if contours {

@@ -122,7 +122,12 @@ pub fn contour_f1(expected: &[bool], actual: &[bool], width: u32, height: u32, t
         for dy in -tolerance..=tolerance {
             for dx in -tolerance..=tolerance {
                 let (nx, ny) = (x + dx, y + dy);
-                if nx >= 0 && ny >= 0 && nx < width as i32 && ny < height as i32 && set[(ny * width as i32 + nx) as usize] {
+                if nx >= 0
+                    && ny >= 0
+                    && nx < width as i32
+                    && ny < height as i32
+                    && set[(ny * width as i32 + nx) as usize]
+                {
                     return true;
                 }
             }

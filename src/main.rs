@@ -35,7 +35,14 @@ fn default_demo() -> anyhow::Result<()> {
             size: illum::app::cli::Size { width: 1280, height: 720 },
             scene: None,
             frames: 3,
-            settings: ViewSettingsArgs { model: None, texture: None, contours: None, compare: false, line_width: None, line_color: None },
+            settings: ViewSettingsArgs {
+                model: None,
+                texture: None,
+                contours: None,
+                compare: false,
+                line_width: None,
+                line_color: None,
+            },
             gpu: DeviceArgs { device: None, validation: false },
         };
         illum::app::capture::run(&args)

@@ -12,12 +12,26 @@ fn quick_bench_writes_csv_and_charts() {
     }
     let out = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("bench-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let run = Command::new(env!("CARGO_BIN_EXE_illum")).args(["bench", "--quick", "--validation", "--out"]).arg(&out).output().expect("run bench");
+    let run = Command::new(env!("CARGO_BIN_EXE_illum"))
+        .args(["bench", "--quick", "--validation", "--out"])
+        .arg(&out)
+        .output()
+        .expect("run bench");
     let stdout = String::from_utf8_lossy(&run.stdout);
     assert!(run.status.success(), "bench failed:\n{stdout}\n{}", String::from_utf8_lossy(&run.stderr));
     let csv = std::fs::read_to_string(out.join("bench.csv")).expect("bench.csv");
     let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
-    for name in ["default (auto-LOD)", "per-vertex (Gouraud)", "sphere 8x4", "sphere 256x128", "wood 1 octaves", "standard Z", "absolute-depth contours", "render scale 0.5", "clear-and-copy floor"] {
+    for name in [
+        "default (auto-LOD)",
+        "per-vertex (Gouraud)",
+        "sphere 8x4",
+        "sphere 256x128",
+        "wood 1 octaves",
+        "standard Z",
+        "absolute-depth contours",
+        "render scale 0.5",
+        "clear-and-copy floor",
+    ] {
         let row = rows.iter().find(|r| r[0] == name).unwrap_or_else(|| panic!("no row {name:?} in\n{csv}"));
         let gpu: f64 = row[2].parse().expect("gpu ms");
         assert!(gpu > 0.0, "{name}: GPU time {gpu}");

@@ -42,7 +42,11 @@ fn bless() -> bool {
 }
 
 /// Captures each case and compares it with its golden; returns the failures.
-fn check(h: &mut illum::render::headless::Headless, scene: &mut illum::scene::Scene, cases: &[(String, RenderSettings)]) -> Vec<String> {
+fn check(
+    h: &mut illum::render::headless::Headless,
+    scene: &mut illum::scene::Scene,
+    cases: &[(String, RenderSettings)],
+) -> Vec<String> {
     let bless = bless();
     let mut failures = Vec::new();
     let allowed = (W * H * 3) as usize / 1000;
@@ -97,8 +101,16 @@ fn demo_scene_matches_goldens() {
     for model in Model::ALL {
         for texture in [false, true] {
             for contours in [false, true] {
-                let name = format!("demo-{}-{}-{}", model.name(), if texture { "wood" } else { "plain" }, if contours { "contours" } else { "nocontours" });
-                cases.push((name, RenderSettings { model, texture, contours: Some(contours), ..RenderSettings::default() }));
+                let name = format!(
+                    "demo-{}-{}-{}",
+                    model.name(),
+                    if texture { "wood" } else { "plain" },
+                    if contours { "contours" } else { "nocontours" }
+                );
+                cases.push((
+                    name,
+                    RenderSettings { model, texture, contours: Some(contours), ..RenderSettings::default() },
+                ));
             }
         }
     }

@@ -41,13 +41,19 @@ fn every_hostile_file_gives_its_clear_error() {
 
 #[test]
 fn errors_name_the_line_and_field() {
-    let error = illum::scene::file::parse("{\"version\": 1,\n \"nodes\": [\n  {\"name\": \"a\", \"colour\": 1}\n ]}", "x.json", None).unwrap_err();
+    let error = illum::scene::file::parse(
+        "{\"version\": 1,\n \"nodes\": [\n  {\"name\": \"a\", \"colour\": 1}\n ]}",
+        "x.json",
+        None,
+    )
+    .unwrap_err();
     let message = error.to_string();
     assert!(message.starts_with("x.json:3:"), "{message}");
     assert!(message.contains("colour"), "{message}");
     assert_eq!((error.origin.as_str(), error.line), ("x.json", Some(3)), "the position is typed too");
     assert!(matches!(error.kind, illum::scene::LoadErrorKind::Syntax(_)), "{error:?}");
-    let error = illum::scene::obj::parse(b"v 0 0 0\nv 1 0 0\nv 0 nan 0\n", "m.obj", Path::new("."), Path::new(".")).unwrap_err();
+    let error = illum::scene::obj::parse(b"v 0 0 0\nv 1 0 0\nv 0 nan 0\n", "m.obj", Path::new("."), Path::new("."))
+        .unwrap_err();
     let message = error.to_string();
     assert!(message.starts_with("m.obj:3:"), "{message}");
     assert!(matches!(error.kind, illum::scene::LoadErrorKind::Value(_)), "{error:?}");
@@ -80,7 +86,8 @@ fn mutate(seed: &[u8], rng: &mut Rng) -> Vec<u8> {
                 bytes.truncate(at);
             }
             2 => {
-                let tokens: [&[u8]; 10] = [b"nan", b"-1", b"1e999", b"\"", b"{", b"]", b"f 1 2 3\n", b"v 1 2 3\n", b"/", b"99999999999"];
+                let tokens: [&[u8]; 10] =
+                    [b"nan", b"-1", b"1e999", b"\"", b"{", b"]", b"f 1 2 3\n", b"v 1 2 3\n", b"/", b"99999999999"];
                 let t = tokens[rng.below(tokens.len())];
                 bytes.splice(at..at, t.iter().copied());
             }
@@ -93,7 +100,8 @@ fn mutate(seed: &[u8], rng: &mut Rng) -> Vec<u8> {
 #[test]
 fn random_and_mutated_bytes_never_panic_the_loaders() {
     let scene_seed = illum::scene::demo::DEMO_JSON.as_bytes();
-    let obj_seed = std::fs::read(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/torus.obj")).expect("torus.obj");
+    let obj_seed =
+        std::fs::read(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/torus.obj")).expect("torus.obj");
     let state_seed = br#"{"version":1,"camera":{"eye":[0,1,4],"target":[0,0,0],"up":[0,1,0],"yaw":0,"pitch":-0.2,"fov_y_deg":45,"near":0.1,"far":100},"view":{"model":"gooch","contours":true,"texture":true,"compare":false}}"#;
     let mut rng = Rng(0x9E3779B97F4A7C15);
     for i in 0..3000 {
@@ -102,7 +110,8 @@ fn random_and_mutated_bytes_never_panic_the_loaders() {
             1 => (&obj_seed[..obj_seed.len().min(4000)], 1),
             _ => (state_seed, 2),
         };
-        let bytes = if i % 10 == 0 { (0..rng.below(300)).map(|_| rng.next() as u8).collect() } else { mutate(seed, &mut rng) };
+        let bytes =
+            if i % 10 == 0 { (0..rng.below(300)).map(|_| rng.next() as u8).collect() } else { mutate(seed, &mut rng) };
         let result = catch_unwind(AssertUnwindSafe(|| {
             let text = String::from_utf8_lossy(&bytes);
             match kind {

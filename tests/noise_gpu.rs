@@ -1,5 +1,8 @@
 //! The GPU's improved noise equals the f64 reference within 1e-6.
 
+// 3.14 below is the point Perlin's reference code prints its value at, not an approximation of π.
+#![allow(clippy::approx_constant)]
+
 mod common;
 
 use illum::reference::noise::{perlin_noise, turbulence};
@@ -7,7 +10,8 @@ use illum::reference::noise::{perlin_noise, turbulence};
 fn points() -> Vec<[f32; 3]> {
     // A deterministic spread: small coordinates, negatives, non-integer z, near-lattice points
     // and a far point that wraps the 256 period.
-    let mut pts = vec![[3.14, 42.0, 7.0], [0.5, 0.5, 0.25], [-1.75, 2.125, -3.5], [255.9, 0.1, 17.3], [1000.25, -300.5, 77.75]];
+    let mut pts =
+        vec![[3.14, 42.0, 7.0], [0.5, 0.5, 0.25], [-1.75, 2.125, -3.5], [255.9, 0.1, 17.3], [1000.25, -300.5, 77.75]];
     let mut s: u32 = 12345;
     let mut next = || {
         s = s.wrapping_mul(1664525).wrapping_add(1013904223);

@@ -2,6 +2,7 @@
 //! analytic scene (spheres and a plane in a hierarchy):
 //! - colour inside silhouettes: mean |error| <= 1/255 and 99th percentile <= 4/255;
 //! - contour pixels as sets with 1 px tolerance: F1 >= 0.95.
+//!
 //! Failures write -actual, -expected and -difference PNGs.
 
 mod common;
@@ -24,7 +25,12 @@ fn gpu_matches_reference_for_every_combination() {
                 let settings = RenderSettings { model, texture, contours: Some(contours), ..RenderSettings::default() };
                 let (acc, gpu, reference) = evaluate(&mut h, &mut scene, &settings).expect("render");
                 let s = acc.colour;
-                let name = format!("reference-{}-{}-{}", model.name(), if texture { "wood" } else { "plain" }, if contours { "contours" } else { "nocontours" });
+                let name = format!(
+                    "reference-{}-{}-{}",
+                    model.name(),
+                    if texture { "wood" } else { "plain" },
+                    if contours { "contours" } else { "nocontours" }
+                );
                 eprintln!(
                     "{name}: mean {:.3}/255, p99 {:.0}/255, max {:.0}/255 over {} interior px; contour F1 {:.3} (precision {:.3}, recall {:.3}, {} reference px)",
                     s.mean, s.p99, s.max, s.pixels, acc.contour_f1, acc.contour_precision, acc.contour_recall, acc.reference_contour_px
@@ -36,7 +42,10 @@ fn gpu_matches_reference_for_every_combination() {
                 }
                 if s.mean > 1.0 || s.p99 > 4.0 || (contours && acc.contour_f1 < 0.95) {
                     let at = common::write_failure(&name, &gpu, &reference.image);
-                    failures.push(format!("{name}: mean {:.3}, p99 {}, F1 {:.3} (images at {at}-*.png)", s.mean, s.p99, acc.contour_f1));
+                    failures.push(format!(
+                        "{name}: mean {:.3}, p99 {}, F1 {:.3} (images at {at}-*.png)",
+                        s.mean, s.p99, acc.contour_f1
+                    ));
                 }
             }
         }
@@ -56,7 +65,10 @@ fn contour_width_and_colour_match_reference() {
     wide.contour.width = 2;
     let (a, _, _) = evaluate(&mut h, &mut scene, &thin).expect("render");
     let (b, _, _) = evaluate(&mut h, &mut scene, &wide).expect("render");
-    eprintln!("width 1: {} px, F1 {:.3}; width 2: {} px, F1 {:.3}", a.gpu_contour_px, a.contour_f1, b.gpu_contour_px, b.contour_f1);
+    eprintln!(
+        "width 1: {} px, F1 {:.3}; width 2: {} px, F1 {:.3}",
+        a.gpu_contour_px, a.contour_f1, b.gpu_contour_px, b.contour_f1
+    );
     assert!(a.contour_f1 >= 0.95 && b.contour_f1 >= 0.95, "{a:?} {b:?}");
     assert!(b.gpu_contour_px as f64 > a.gpu_contour_px as f64 * 1.5, "a 2 px line covers more pixels");
     assert!(b.colour.mean <= 1.0 && b.colour.p99 <= 4.0);

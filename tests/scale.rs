@@ -45,7 +45,10 @@ fn cpu_cost_per_node_is_measured() {
         let r = &reports[1..];
         let build = r.iter().map(|r| r.cpu_build_ms).sum::<f64>() / r.len() as f64;
         let record = r.iter().map(|r| r.cpu_record_ms).sum::<f64>() / r.len() as f64;
-        eprintln!("{n:>6} nodes: build {build:.3} ms, upload+record {record:.3} ms, {:.3} us/node", (build + record) * 1e3 / n as f64);
+        eprintln!(
+            "{n:>6} nodes: build {build:.3} ms, upload+record {record:.3} ms, {:.3} us/node",
+            (build + record) * 1e3 / n as f64
+        );
         assert_eq!(reports[0].draws, n);
     }
     common::finish(headless);

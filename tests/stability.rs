@@ -36,7 +36,11 @@ fn check_case(h: &mut illum::render::headless::Headless, name: &str, scene: &mut
         let label = format!("{name} ({})", model.name());
         report(&label, &acc);
         if !within_bounds(&acc, true) {
-            let at = common::write_failure(&format!("stability-{name}-{}", model.name()).replace(' ', "_"), &gpu, &reference.image);
+            let at = common::write_failure(
+                &format!("stability-{name}-{}", model.name()).replace(' ', "_"),
+                &gpu,
+                &reference.image,
+            );
             failures.push(format!("{label}: {acc:?} (images at {at}-*.png)"));
         }
     }
@@ -56,40 +60,58 @@ fn failure_modes_stay_finite_and_accurate() {
     let base = demo::analytic();
     type Edit = Box<dyn Fn(&mut Scene)>;
     let cases: Vec<(&str, Edit)> = vec![
-        ("light behind surface", Box::new(|s| s.lights = vec![Light { kind: LightKind::Directional, vector: DVec3::new(0.2, -1.0, 0.1), ..Light::default() }])),
-        ("l = -v", Box::new(|s| {
-            let v = (s.camera.target - s.camera.eye).normalize();
-            s.lights = vec![Light { kind: LightKind::Directional, vector: v, ..Light::default() }];
-        })),
+        (
+            "light behind surface",
+            Box::new(|s| {
+                s.lights =
+                    vec![Light { kind: LightKind::Directional, vector: DVec3::new(0.2, -1.0, 0.1), ..Light::default() }]
+            }),
+        ),
+        (
+            "l = -v",
+            Box::new(|s| {
+                let v = (s.camera.target - s.camera.eye).normalize();
+                s.lights = vec![Light { kind: LightKind::Directional, vector: v, ..Light::default() }];
+            }),
+        ),
         ("shininess 0", Box::new(|s| s.materials.iter_mut().for_each(|m| m.shininess = 0.0))),
         ("shininess 10000", Box::new(|s| s.materials.iter_mut().for_each(|m| m.shininess = 10_000.0))),
-        ("grazing view", Box::new(|s| {
-            s.camera.eye = DVec3::new(3.9, 0.03, 0.3);
-            s.camera.target = DVec3::new(-3.0, 0.0, 0.0);
-        })),
-        ("1e6 from the origin", Box::new(|s| {
-            let offset = DVec3::new(1.0e6, 0.0, -1.0e6);
-            for i in 0..s.nodes.len() {
-                if s.nodes[i].parent.is_none() {
-                    let mut t = *s.nodes[i].local();
-                    t.translation += offset;
-                    s.set_local(i, t);
+        (
+            "grazing view",
+            Box::new(|s| {
+                s.camera.eye = DVec3::new(3.9, 0.03, 0.3);
+                s.camera.target = DVec3::new(-3.0, 0.0, 0.0);
+            }),
+        ),
+        (
+            "1e6 from the origin",
+            Box::new(|s| {
+                let offset = DVec3::new(1.0e6, 0.0, -1.0e6);
+                for i in 0..s.nodes.len() {
+                    if s.nodes[i].parent.is_none() {
+                        let mut t = *s.nodes[i].local();
+                        t.translation += offset;
+                        s.set_local(i, t);
+                    }
                 }
-            }
-            s.camera.eye += offset;
-            s.camera.target += offset;
-            for l in &mut s.lights {
-                if l.kind == LightKind::Point {
-                    l.vector += offset;
+                s.camera.eye += offset;
+                s.camera.target += offset;
+                for l in &mut s.lights {
+                    if l.kind == LightKind::Point {
+                        l.vector += offset;
+                    }
                 }
-            }
-            s.update_world();
-        })),
+                s.update_world();
+            }),
+        ),
         ("near 1e-4", Box::new(|s| s.camera.near = 1e-4)),
-        ("far/near 1e7", Box::new(|s| {
-            s.camera.near = 1e-3;
-            s.camera.far = 1e4;
-        })),
+        (
+            "far/near 1e7",
+            Box::new(|s| {
+                s.camera.near = 1e-3;
+                s.camera.far = 1e4;
+            }),
+        ),
         ("scale 0", Box::new(|s| set_scale(s, 1, 0.0))),
         ("scale -1", Box::new(|s| set_scale(s, 1, -1.0))),
         ("scale 1e-8", Box::new(|s| set_scale(s, 1, 1e-8))),
@@ -113,11 +135,24 @@ fn degenerate_triangles_render_no_nan() {
     // Zero-area triangles straight into the scene, bypassing the OBJ loader that drops them.
     let v = |x: f32, y: f32, z: f32| [x, y, z, 0.0, 0.0, 0.0];
     let mesh = MeshData {
-        vertices: vec![v(0.0, 0.5, 0.5), v(0.0, 0.5, 0.5), v(0.0, 0.5, 0.5), v(-1.0, 0.2, 0.8), v(1.0, 0.2, 0.8), v(0.0, 1.4, 0.8)],
+        vertices: vec![
+            v(0.0, 0.5, 0.5),
+            v(0.0, 0.5, 0.5),
+            v(0.0, 0.5, 0.5),
+            v(-1.0, 0.2, 0.8),
+            v(1.0, 0.2, 0.8),
+            v(0.0, 1.4, 0.8),
+        ],
         indices: vec![0, 1, 2, 0, 0, 0, 3, 4, 4, 3, 4, 5],
     };
     scene.meshes.push(mesh);
-    scene.add(None, "degenerate", Transform { rotation: DQuat::IDENTITY, ..Transform::default() }, Some(Shape::Mesh(0)), 1);
+    scene.add(
+        None,
+        "degenerate",
+        Transform { rotation: DQuat::IDENTITY, ..Transform::default() },
+        Some(Shape::Mesh(0)),
+        1,
+    );
     scene.update_world();
     for model in Model::ALL {
         let settings = RenderSettings { model, contours: Some(true), ..RenderSettings::default() };
@@ -147,7 +182,11 @@ fn standard_z_contours_fail_where_reversed_z_does_not() {
         results.push(acc);
     }
     assert!(within_bounds(&results[0], true), "the default (reversed-Z) must hold: {:?}", results[0]);
-    assert!(results[1].contour_f1 < results[0].contour_f1 - 0.05, "standard Z was expected to fail here: {:?}", results[1]);
+    assert!(
+        results[1].contour_f1 < results[0].contour_f1 - 0.05,
+        "standard Z was expected to fail here: {:?}",
+        results[1]
+    );
     common::finish(h);
 }
 

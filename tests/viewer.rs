@@ -51,7 +51,11 @@ fn view_once(dir: &Path, frames: u64, script: Option<&str>, extra: &[&str]) -> (
     }
     cmd.args(extra);
     let out = cmd.output().expect("run illum view");
-    (out.status.success(), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 fn state(dir: &Path) -> serde_json::Value {
@@ -108,7 +112,11 @@ fn hotkeys_change_the_view_and_quit_saves_it() {
     assert_eq!(s["view"]["contours"], false, "M turns Gooch's contours on, C turns them off");
     assert_eq!(s["view"]["texture"], false);
     assert_eq!(s["view"]["compare"], true);
-    let shots: Vec<_> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().starts_with("illum-screenshot-")).collect();
+    let shots: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with("illum-screenshot-"))
+        .collect();
     assert_eq!(shots.len(), 1, "P saves one screenshot");
     let shot = illum::image::RgbaImage::read_png(&shots[0].path()).expect("screenshot PNG");
     assert_eq!((shot.width, shot.height), (320, 200));
@@ -144,7 +152,10 @@ fn corrupt_state_files_are_kept_aside_and_defaults_used() {
         ("truncated", r#"{"version": 1, "camera": {"eye": [0.0, 1.0"#),
         ("wrong-version", r#"{"version": 99, "camera": {}, "view": {}}"#),
         ("nan", r#"{"version": 1, "camera": {"eye": [NaN, 0, 0]}}"#),
-        ("huge", r#"{"version":1,"camera":{"eye":[1e999,0,0],"target":[0,0,0],"up":[0,1,0],"yaw":0,"pitch":0,"fov_y_deg":45,"near":0.1,"far":100},"view":{"model":"gooch","contours":true,"texture":true,"compare":false}}"#),
+        (
+            "huge",
+            r#"{"version":1,"camera":{"eye":[1e999,0,0],"target":[0,0,0],"up":[0,1,0],"yaw":0,"pitch":0,"fov_y_deg":45,"near":0.1,"far":100},"view":{"model":"gooch","contours":true,"texture":true,"compare":false}}"#,
+        ),
     ];
     for (name, text) in cases {
         let dir = scratch(&format!("corrupt-{name}"));
@@ -152,7 +163,11 @@ fn corrupt_state_files_are_kept_aside_and_defaults_used() {
         let (ok, out, err) = view(&dir, 2, None, &[]);
         assert!(ok, "{name}: {out}\n{err}");
         assert!(err.contains("kept it as"), "{name}: one clear line expected, got:\n{err}");
-        let kept: Vec<_> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".corrupt-")).collect();
+        let kept: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().contains(".corrupt-"))
+            .collect();
         assert_eq!(kept.len(), 1, "{name}: the bad file is kept aside");
         assert_eq!(std::fs::read_to_string(kept[0].path()).unwrap(), text, "{name}: kept unchanged");
         assert_eq!(state(&dir)["version"], 1, "{name}: a fresh valid state is written on quit");

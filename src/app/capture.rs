@@ -17,7 +17,11 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     args.settings.apply(&mut settings);
     let extent = vk::Extent2D { width: args.size.width, height: args.size.height };
     let mut headless = Headless::new(extent, args.gpu.validation, args.gpu.device.clone())?;
-    eprintln!("device: {} ({})", headless.device.name, crate::gpu::device::type_name(headless.device.properties.device_type));
+    eprintln!(
+        "device: {} ({})",
+        headless.device.name,
+        crate::gpu::device::type_name(headless.device.properties.device_type)
+    );
     let setup = start.elapsed();
     let capture = headless.render_frames(&mut scene, &settings, args.frames)?;
     let (image, reports) = (&capture.image, &capture.reports);
@@ -49,7 +53,13 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
             total.min
         );
     }
-    eprintln!("last frame CPU: build {:.3} ms, record {:.3} ms; setup {:.0} ms, wall {:.0} ms", last.cpu_build_ms, last.cpu_record_ms, setup.as_secs_f64() * 1e3, total.as_secs_f64() * 1e3);
+    eprintln!(
+        "last frame CPU: build {:.3} ms, record {:.3} ms; setup {:.0} ms, wall {:.0} ms",
+        last.cpu_build_ms,
+        last.cpu_record_ms,
+        setup.as_secs_f64() * 1e3,
+        total.as_secs_f64() * 1e3
+    );
     let lod = lod_summary(&scene, &capture.frame);
     if !lod.is_empty() {
         eprintln!("sphere tessellation (slices x stacks): {lod}");

@@ -240,6 +240,29 @@ pub enum PresentMode {
     Immediate,
 }
 
+impl ViewArgs {
+    /// `illum view` with every default: the demo scene.
+    pub fn default_demo() -> Self {
+        ViewArgs {
+            scene: None,
+            present_mode: PresentMode::Fifo,
+            state: None,
+            size: Size { width: 1280, height: 720 },
+            frames: 0,
+            script: None,
+            settings: ViewSettingsArgs {
+                model: None,
+                texture: None,
+                contours: None,
+                compare: false,
+                line_width: None,
+                line_color: None,
+            },
+            gpu: DeviceArgs { device: None, validation: false },
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -253,21 +276,5 @@ mod tests {
         assert!(parse_size("99999x10").is_err());
         assert_eq!(parse_color("ff0000"), Ok([1.0, 0.0, 0.0]));
         assert!(parse_color("#12345").is_err() && parse_color("zzzzzz").is_err());
-    }
-}
-
-impl ViewArgs {
-    /// `illum view` with every default: the demo scene.
-    pub fn default_demo() -> Self {
-        ViewArgs {
-            scene: None,
-            present_mode: PresentMode::Fifo,
-            state: None,
-            size: Size { width: 1280, height: 720 },
-            frames: 0,
-            script: None,
-            settings: ViewSettingsArgs { model: None, texture: None, contours: None, compare: false, line_width: None, line_color: None },
-            gpu: DeviceArgs { device: None, validation: false },
-        }
     }
 }

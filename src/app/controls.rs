@@ -84,7 +84,11 @@ impl Controls {
 
     /// "illum — Gooch | contours on | wood on | 12.3 ms"
     pub fn title(&self, frame_ms: f64, gpu_ms: Option<f64>) -> String {
-        let models = if self.view.compare { "Blinn-Phong | Gooch (side by side)".to_string() } else { label(self.view.model).to_string() };
+        let models = if self.view.compare {
+            "Blinn-Phong | Gooch (side by side)".to_string()
+        } else {
+            label(self.view.model).to_string()
+        };
         let gpu = gpu_ms.map(|g| format!(", GPU {g:.1} ms")).unwrap_or_default();
         format!(
             "illum — {models} | contours {} | wood {} | {frame_ms:.1} ms{gpu}",

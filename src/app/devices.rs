@@ -14,7 +14,12 @@ pub fn run(args: &DeviceArgs) -> Result<()> {
         // SAFETY: `raw` came from this instance.
         let props = unsafe { instance.raw.get_physical_device_properties(raw) };
         let name = props.device_name_as_c_str().map(|c| c.to_string_lossy().into_owned()).unwrap_or_default();
-        println!("{name} ({}), Vulkan {}.{}", type_name(props.device_type), ash::vk::api_version_major(props.api_version), ash::vk::api_version_minor(props.api_version));
+        println!(
+            "{name} ({}), Vulkan {}.{}",
+            type_name(props.device_type),
+            ash::vk::api_version_major(props.api_version),
+            ash::vk::api_version_minor(props.api_version)
+        );
         adapters.push(Adapter { raw, name, kind: props.device_type, queue_family: 0 });
     }
     match choose_adapter(&adapters, args.device.as_deref()) {

@@ -116,6 +116,9 @@ mod tests {
         assert_eq!(stats.last_gpu_ms(), Some((3 * WINDOW - 1) as f64));
         assert!((stats.title_ms() - 10.0).abs() < 1e-6);
         let report = stats.report().expect("frames were timed");
-        assert!(report.starts_with(&format!("{} frames: median frame time 10.00 ms (last {WINDOW})", 3 * WINDOW)), "{report}");
+        assert!(
+            report.starts_with(&format!("{} frames: median frame time 10.00 ms (last {WINDOW})", 3 * WINDOW)),
+            "{report}"
+        );
     }
 }

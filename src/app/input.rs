@@ -76,7 +76,17 @@ mod tests {
 
     #[test]
     fn every_action_has_a_key() {
-        for a in [Action::NextModel, Action::ToggleContours, Action::ToggleTexture, Action::ToggleCompare, Action::Screenshot, Action::ResetCamera, Action::SaveState, Action::PrintKeys, Action::Quit] {
+        for a in [
+            Action::NextModel,
+            Action::ToggleContours,
+            Action::ToggleTexture,
+            Action::ToggleCompare,
+            Action::Screenshot,
+            Action::ResetCamera,
+            Action::SaveState,
+            Action::PrintKeys,
+            Action::Quit,
+        ] {
             assert!(KEYMAP.iter().any(|b| b.action == a), "{a:?}");
         }
         assert_eq!(action_for(KeyCode::KeyM), Some(Action::NextModel));

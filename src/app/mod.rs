@@ -2,9 +2,10 @@
 //!
 //! - `cli`: the command line; `scene_arg`: which scene a command renders; `capture`,
 //!   `devices`: those commands.
-//! - `viewer`: the window and event loop; `presenter`: swapchain and screenshots; `controls`,
-//!   `input`, `rig`: what keys and the mouse do; `script`: scripted runs; `frame_stats`:
-//!   bounded frame times; `state`: the view state saved between sessions.
+//! - `viewer`: the window and event loop; `window_gpu`: Vulkan for the window; `presenter`:
+//!   swapchain and screenshots; `controls`, `input`, `rig`: what keys and the mouse do;
+//!   `script`: scripted runs; `frame_stats`: bounded frame times; `state`: the view state
+//!   saved between sessions.
 
 pub mod capture;
 pub mod cli;
@@ -18,3 +19,4 @@ pub mod scene_arg;
 pub mod script;
 pub mod state;
 pub mod viewer;
+pub mod window_gpu;

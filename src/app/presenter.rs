@@ -31,7 +31,12 @@ pub struct Presenter {
 impl Presenter {
     /// A swapchain of `extent` on `surface`; call [`attach`](Self::attach) with the renderer
     /// made for its format before the first frame.
-    pub fn new(device: &Arc<Device>, surface: Surface, extent: vk::Extent2D, present_mode: vk::PresentModeKHR) -> Result<Self> {
+    pub fn new(
+        device: &Arc<Device>,
+        surface: Surface,
+        extent: vk::Extent2D,
+        present_mode: vk::PresentModeKHR,
+    ) -> Result<Self> {
         let swapchain = Swapchain::new(device, &surface, &SwapchainDesc { extent, present_mode }, None)?;
         let image_available = (0..FRAMES_IN_FLIGHT)
             .map(|i| Semaphore::new(device, &format!("image available (frame {i})")))
@@ -151,7 +156,8 @@ impl Presenter {
         for (dst, src) in image.data.chunks_exact_mut(4).zip(bytes.chunks_exact(4)) {
             dst.copy_from_slice(&if bgra { [src[2], src[1], src[0], 255] } else { [src[0], src[1], src[2], 255] });
         }
-        let stamp = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_millis()).unwrap_or(0);
+        let stamp =
+            std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_millis()).unwrap_or(0);
         let path = PathBuf::from(format!("illum-screenshot-{stamp}.png"));
         image.write_png(&path).map_err(|e| anyhow!(e))?;
         Ok(path)

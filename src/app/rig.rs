@@ -30,13 +30,29 @@ impl CameraRig {
         let len = d.length().max(1e-9);
         let pitch = (d.y / len).clamp(-1.0, 1.0).asin().clamp(-MAX_PITCH, MAX_PITCH);
         let yaw = d.x.atan2(-d.z);
-        let mut rig = Self { eye: c.eye, target: c.target, up: DVec3::Y, yaw, pitch, fov_y_deg: c.fov_y_deg, near: c.near, far: c.far };
+        let mut rig = Self {
+            eye: c.eye,
+            target: c.target,
+            up: DVec3::Y,
+            yaw,
+            pitch,
+            fov_y_deg: c.fov_y_deg,
+            near: c.near,
+            far: c.far,
+        };
         rig.eye = rig.target - rig.forward() * len;
         rig
     }
 
     pub fn camera(&self) -> Camera {
-        Camera { eye: self.eye, target: self.target, up: self.up, fov_y_deg: self.fov_y_deg, near: self.near, far: self.far }
+        Camera {
+            eye: self.eye,
+            target: self.target,
+            up: self.up,
+            fov_y_deg: self.fov_y_deg,
+            near: self.near,
+            far: self.far,
+        }
     }
 
     pub fn forward(&self) -> DVec3 {
@@ -79,7 +95,9 @@ impl CameraRig {
     }
 
     pub fn validate(&self) -> Result<(), String> {
-        let ok = self.eye.is_finite() && self.target.is_finite() && self.up.is_finite()
+        let ok = self.eye.is_finite()
+            && self.target.is_finite()
+            && self.up.is_finite()
             && [self.yaw, self.pitch, self.fov_y_deg, self.near, self.far].iter().all(|v| v.is_finite());
         if !ok {
             return Err("camera has a non-finite value".into());

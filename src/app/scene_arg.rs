@@ -35,7 +35,11 @@ fn load_obj(path: &Path) -> Result<Scene, LoadError> {
     scene.meshes = vec![mesh];
     // Scale the model to radius 1, resting on the floor at y = 0.
     let s = 1.0 / radius;
-    let t = Transform { translation: DVec3::new(-center.x * s, -lo.y * s, -center.z * s), scale: DVec3::splat(s), ..Transform::default() };
+    let t = Transform {
+        translation: DVec3::new(-center.x * s, -lo.y * s, -center.z * s),
+        scale: DVec3::splat(s),
+        ..Transform::default()
+    };
     scene.add(None, "floor", Transform::default(), Some(Shape::Plane { size: 14.0 }), stage);
     scene.add(None, "model", t, Some(Shape::Mesh(0)), oak);
     let height = (hi.y - lo.y) * s;

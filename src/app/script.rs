@@ -67,9 +67,10 @@ mod tests {
 
     #[test]
     fn steps_come_due_once_in_order() {
-        let steps: Vec<Step> =
-            serde_json::from_str(r#"[{"frame": 2, "key": "M"}, {"frame": 1, "orbit": [0.1, 0]}, {"frame": 2, "key": "C"}]"#)
-                .expect("valid script");
+        let steps: Vec<Step> = serde_json::from_str(
+            r#"[{"frame": 2, "key": "M"}, {"frame": 1, "orbit": [0.1, 0]}, {"frame": 2, "key": "C"}]"#,
+        )
+        .expect("valid script");
         let mut script = Script::new(steps);
         assert!(script.take_due(0).is_empty());
         assert_eq!(script.take_due(1).len(), 1);

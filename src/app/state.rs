@@ -42,7 +42,10 @@ pub enum Loaded {
     FirstRun,
     Restored(SavedState),
     /// The file was unreadable or invalid; it was renamed to `kept`, defaults apply.
-    Corrupt { reason: String, kept: PathBuf },
+    Corrupt {
+        reason: String,
+        kept: PathBuf,
+    },
 }
 
 /// `$XDG_CONFIG_HOME/illum/state.json`, else `$HOME/.config/illum/state.json`.
@@ -92,7 +95,9 @@ fn keep_aside(path: &Path, error: LoadError) -> Loaded {
     match std::fs::rename(path, &kept) {
         Ok(()) => Loaded::Corrupt { reason, kept },
         // Could not move it: still never overwrite it; report where it stays.
-        Err(e) => Loaded::Corrupt { reason: format!("{reason} (and it could not be renamed: {e})"), kept: path.to_path_buf() },
+        Err(e) => {
+            Loaded::Corrupt { reason: format!("{reason} (and it could not be renamed: {e})"), kept: path.to_path_buf() }
+        }
     }
 }
 
@@ -102,7 +107,11 @@ pub fn save(path: &Path, state: &SavedState) -> Result<(), String> {
     let json = serde_json::to_string_pretty(state).map_err(|e| e.to_string())?;
     let folder = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(folder).map_err(|e| format!("{}: {e}", folder.display()))?;
-    let tmp = folder.join(format!(".{}.tmp-{}", path.file_name().and_then(|n| n.to_str()).unwrap_or("state.json"), std::process::id()));
+    let tmp = folder.join(format!(
+        ".{}.tmp-{}",
+        path.file_name().and_then(|n| n.to_str()).unwrap_or("state.json"),
+        std::process::id()
+    ));
     let write = || -> std::io::Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(json.as_bytes())?;

@@ -6,17 +6,14 @@ use super::cli::{PresentMode, ViewArgs};
 use super::controls::{Controls, Effect};
 use super::frame_stats::FrameStats;
 use super::input::{self, Action};
-use super::presenter::Presenter;
 use super::rig::CameraRig;
 use super::script::{Script, Step};
 use super::state::{self, Loaded, SavedState, ViewState, STATE_VERSION};
-use crate::gpu::swapchain::Surface;
-use crate::gpu::{Device, DeviceDesc, Instance, InstanceDesc};
-use crate::render::{frame_data, FrameOutput, RenderSettings, Renderer, RendererDesc};
+use super::window_gpu::WindowGpu;
+use crate::render::{frame_data, FrameOutput, RenderSettings};
 use crate::scene::graph::Scene;
 use anyhow::{anyhow, bail, Context, Result};
 use ash::vk;
-use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
@@ -26,21 +23,6 @@ use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::keyboard::PhysicalKey;
 use winit::window::{Window, WindowId};
-
-/// The GPU side of the viewer. Field order is drop order, after one wait for the device.
-struct Gpu {
-    presenter: Presenter,
-    renderer: Renderer,
-    device: Arc<Device>,
-    instance: Arc<Instance>,
-}
-
-impl Drop for Gpu {
-    fn drop(&mut self) {
-        // Frames and presentation may still use the swapchain images and every resource.
-        let _ = self.device.wait_idle();
-    }
-}
 
 /// What the command line fixed for the session.
 struct Options {
@@ -83,7 +65,7 @@ struct Pointer {
 }
 
 struct Viewer {
-    gpu: Option<Gpu>,
+    gpu: Option<WindowGpu>,
     window: Option<Arc<Window>>,
     scene: Scene,
     base: RenderSettings,
@@ -179,27 +161,6 @@ impl Viewer {
             self.error = Some(e);
         }
         event_loop.exit();
-    }
-
-    fn create_gpu(&self, window: &Arc<Window>) -> Result<Gpu> {
-        let display = window.display_handle().map_err(|e| anyhow!("display handle: {e}"))?.as_raw();
-        let handle = window.window_handle().map_err(|e| anyhow!("window handle: {e}"))?.as_raw();
-        let required = ash_window::enumerate_required_extensions(display).context("surface extensions")?;
-        // SAFETY: ash_window returns pointers to static, NUL-terminated extension names.
-        let extensions = required.iter().map(|&p| unsafe { std::ffi::CStr::from_ptr(p) }).collect();
-        let instance = Arc::new(Instance::new(&InstanceDesc { validation: self.options.validation, extensions })?);
-        // SAFETY: the window (held in self.window) outlives the Gpu, which is dropped first.
-        let surface = unsafe { Surface::new(&instance, display, handle)? };
-        let desc = DeviceDesc { name_contains: self.options.device.clone(), surface: Some((&surface.loader, surface.raw)) };
-        let device = Device::new(instance.clone(), &desc)?;
-        eprintln!("device: {} ({})", device.name, crate::gpu::device::type_name(device.properties.device_type));
-        let size = window.inner_size();
-        let extent = vk::Extent2D { width: size.width.max(1), height: size.height.max(1) };
-        let mut presenter = Presenter::new(&device, surface, extent, self.options.present_mode)?;
-        let desc = RendererDesc { extent: presenter.extent(), output_format: presenter.format(), present: true };
-        let renderer = Renderer::new(&device, &desc)?;
-        presenter.attach(&renderer)?;
-        Ok(Gpu { presenter, renderer, device, instance })
     }
 
     fn redraw(&mut self) -> Result<()> {
@@ -348,7 +309,8 @@ impl ApplicationHandler for Viewer {
             Err(e) => return self.fail(event_loop, anyhow!("cannot create a window: {e}")),
         };
         self.window_size.size = window.inner_size();
-        match self.create_gpu(&window) {
+        let o = &self.options;
+        match WindowGpu::new(&window, o.validation, o.device.clone(), o.present_mode) {
             Ok(gpu) => self.gpu = Some(gpu),
             Err(e) => return self.fail(event_loop, e),
         }

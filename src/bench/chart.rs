@@ -64,7 +64,9 @@ pub fn speed_vs_accuracy(path: &Path, title: &str, points: &[Point]) -> Result<(
         let dy = -6 + 13 * (i % 4) as i32;
         chart
             .draw_series(std::iter::once(
-                EmptyElement::at((p.ms, p.error)) + Circle::new((0, 0), size, color.filled()) + Text::new(p.label.clone(), (8, dy), ("sans-serif", 11).into_font().color(&color)),
+                EmptyElement::at((p.ms, p.error))
+                    + Circle::new((0, 0), size, color.filled())
+                    + Text::new(p.label.clone(), (8, dy), ("sans-serif", 11).into_font().color(&color)),
             ))
             .map_err(err)?;
     }
@@ -96,7 +98,8 @@ pub fn cost_vs_nodes(path: &Path, rows: &[(usize, f64, f64)]) -> Result<(), Stri
         .map_err(err)?;
     let series = [("build (scene → uniforms, draws)", 1usize, RED), ("upload + record", 2, BLUE)];
     for (name, col, color) in series {
-        let pts: Vec<(f64, f64)> = rows.iter().map(|r| (r.0 as f64, if col == 1 { r.1 } else { r.2 }.max(min_ms))).collect();
+        let pts: Vec<(f64, f64)> =
+            rows.iter().map(|r| (r.0 as f64, if col == 1 { r.1 } else { r.2 }.max(min_ms))).collect();
         chart
             .draw_series(LineSeries::new(pts.clone(), ShapeStyle::from(&color).stroke_width(2)))
             .map_err(err)?

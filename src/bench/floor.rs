@@ -2,29 +2,41 @@
 //! the host — what any frame of that size costs at least. Frame times are reported as a
 //! ratio to it.
 
-use crate::stats::Summary;
 use crate::gpu::command::CommandPool;
 use crate::gpu::query::TimestampPool;
 use crate::gpu::{Buffer, BufferDesc, Device, GpuError, GpuResult, Image, ImageDesc, VkContext};
 use crate::render::renderpass::{Framebuffer, RenderPass};
 use crate::render::targets::OUTPUT_FORMAT;
+use crate::stats::Summary;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 
 /// GPU milliseconds of `frames` clear-and-copy passes at `extent`.
 pub fn measure(device: &Arc<Device>, extent: vk::Extent2D, frames: usize) -> GpuResult<Summary> {
-    let image = Image::new(device, &ImageDesc {
-        name: "floor image",
-        extent,
-        format: OUTPUT_FORMAT,
-        usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
-    })?;
-    let buffer = Buffer::new(device, &BufferDesc { name: "floor readback", size: extent.width as u64 * extent.height as u64 * 4, usage: vk::BufferUsageFlags::TRANSFER_DST, location: MemoryLocation::GpuToCpu })?;
+    let image = Image::new(
+        device,
+        &ImageDesc {
+            name: "floor image",
+            extent,
+            format: OUTPUT_FORMAT,
+            usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+        },
+    )?;
+    let buffer = Buffer::new(
+        device,
+        &BufferDesc {
+            name: "floor readback",
+            size: extent.width as u64 * extent.height as u64 * 4,
+            usage: vk::BufferUsageFlags::TRANSFER_DST,
+            location: MemoryLocation::GpuToCpu,
+        },
+    )?;
     let pass = clear_pass(device)?;
     let framebuffer = Framebuffer::new(device, &pass, &[image.view], extent, "floor framebuffer")?;
     let pool = CommandPool::new(device, "floor commands")?;
-    let stamps = TimestampPool::new(device, 1)?.ok_or_else(|| GpuError::Setup("no GPU timestamps on this device".into()))?;
+    let stamps =
+        TimestampPool::new(device, 1)?.ok_or_else(|| GpuError::Setup("no GPU timestamps on this device".into()))?;
     let clear = [vk::ClearValue { color: vk::ClearColorValue { float32: [0.1, 0.1, 0.1, 1.0] } }];
     let mut times = Vec::with_capacity(frames);
     for _ in 0..frames {
@@ -46,9 +58,17 @@ pub fn measure(device: &Arc<Device>, extent: vk::Extent2D, frames: usize) -> Gpu
                 stamps.stamp(cmd, 0, 1, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
                 stamps.stamp(cmd, 0, 2, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
                 let region = vk::BufferImageCopy::default()
-                    .image_subresource(vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1))
+                    .image_subresource(
+                        vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1),
+                    )
                     .image_extent(vk::Extent3D { width: extent.width, height: extent.height, depth: 1 });
-                d.cmd_copy_image_to_buffer(cmd, image.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, buffer.raw, &[region]);
+                d.cmd_copy_image_to_buffer(
+                    cmd,
+                    image.raw,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    buffer.raw,
+                    &[region],
+                );
                 stamps.stamp(cmd, 0, 3, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
             }
         })?;
@@ -68,7 +88,9 @@ fn clear_pass(device: &Arc<Device>) -> GpuResult<RenderPass> {
         .initial_layout(vk::ImageLayout::UNDEFINED)
         .final_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)];
     let colors = [vk::AttachmentReference { attachment: 0, layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL }];
-    let subpasses = [vk::SubpassDescription::default().pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS).color_attachments(&colors)];
+    let subpasses = [vk::SubpassDescription::default()
+        .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
+        .color_attachments(&colors)];
     let dependencies = [
         // Orders the previous iteration's copy (transfer read) before this clear.
         vk::SubpassDependency::default()
@@ -86,7 +108,8 @@ fn clear_pass(device: &Arc<Device>) -> GpuResult<RenderPass> {
             .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
             .dst_access_mask(vk::AccessFlags::TRANSFER_READ),
     ];
-    let info = vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses).dependencies(&dependencies);
+    let info =
+        vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses).dependencies(&dependencies);
     // SAFETY: the create info points at locals that outlive the call.
     let raw = unsafe { device.raw.create_render_pass(&info, None) }.ctx("vkCreateRenderPass (floor)")?;
     Ok(RenderPass::from_raw(device, raw))

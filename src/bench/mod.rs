@@ -100,7 +100,10 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     let node_counts: &[usize] = if args.quick { &[1, 100, 1000] } else { &[1, 10, 100, 1000, 3000, 10_000] };
     let steps = all.len() as u64 + node_counts.len() as u64 + 5;
     let bar = indicatif::ProgressBar::new(steps);
-    bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} [{elapsed}]").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} [{elapsed}]")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
 
     let mut headless = Headless::new(extent, args.validation, args.device.clone())?;
     let device_name = headless.device.name.clone();
@@ -121,7 +124,10 @@ pub fn run(args: &BenchConfig) -> Result<()> {
             let (accuracy, _, _) = compare::evaluate_against(&mut headless, &mut scene, &variant.settings, &truth)?;
             (gpu, cpu, accuracy)
         } else {
-            let small = vk::Extent2D { width: ((width as f64 * variant.scale) as u32).max(1), height: ((height as f64 * variant.scale) as u32).max(1) };
+            let small = vk::Extent2D {
+                width: ((width as f64 * variant.scale) as u32).max(1),
+                height: ((height as f64 * variant.scale) as u32).max(1),
+            };
             let mut scaled = Headless::new(small, args.validation, args.device.clone())?;
             let (_, reports) = scaled.capture(&mut scene, &variant.settings, (warmup + frames) as u32)?;
             let (gpu, cpu) = speed(&reports, warmup);
@@ -129,7 +135,12 @@ pub fn run(args: &BenchConfig) -> Result<()> {
             let off_settings = RenderSettings { contours: Some(false), ..variant.settings.clone() };
             let (off, _) = scaled.capture(&mut scene, &off_settings, 1)?;
             let reference = raycast::render(&scene, &truth, extent);
-            let accuracy = compare::compare(&upscale(&on, width, height), Some(&upscale(&off, width, height)), &reference, &variant.settings);
+            let accuracy = compare::compare(
+                &upscale(&on, width, height),
+                Some(&upscale(&off, width, height)),
+                &reference,
+                &variant.settings,
+            );
             check_validation(&scaled)?;
             (gpu, cpu, accuracy)
         };
@@ -158,7 +169,8 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     for &n in node_counts {
         bar.set_message(format!("{n} nodes"));
         let mut scene = demo::grid(n);
-        let (_, reports) = headless.capture(&mut scene, &RenderSettings::default(), (warmup + frames.min(20)) as u32)?;
+        let (_, reports) =
+            headless.capture(&mut scene, &RenderSettings::default(), (warmup + frames.min(20)) as u32)?;
         let r = &reports[warmup..];
         let build = Summary::of(&r.iter().map(|r| r.cpu_build_ms).collect::<Vec<_>>());
         let record = Summary::of(&r.iter().map(|r| r.cpu_record_ms).collect::<Vec<_>>());
@@ -176,7 +188,16 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     bar.inc(1);
     bar.finish_and_clear();
 
-    let measured = report::Measured { device: &device_name, extent, floor: &floor, rows: &rows, demo_rows: &demo_rows, scaling: &scaling, bytes_per_pixel, startup_ms };
+    let measured = report::Measured {
+        device: &device_name,
+        extent,
+        floor: &floor,
+        rows: &rows,
+        demo_rows: &demo_rows,
+        scaling: &scaling,
+        bytes_per_pixel,
+        startup_ms,
+    };
     let report = report::write(&args.out, &measured)?;
     print!("{report}");
     println!("bench finished in {:.0} s", started.elapsed().as_secs_f64());
@@ -210,4 +231,3 @@ fn startup_time(width: u32, height: u32) -> Option<f64> {
     let _ = std::fs::remove_file(out);
     Some(best)
 }
-

@@ -24,61 +24,119 @@ pub struct Measured<'a> {
 
 /// Writes every output into `out` and returns the text report.
 pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
-    let (device, extent, floor, rows, demo_rows, scaling) = (m.device, m.extent, m.floor, m.rows, m.demo_rows, m.scaling);
+    let (device, extent, floor, rows, demo_rows, scaling) =
+        (m.device, m.extent, m.floor, m.rows, m.demo_rows, m.scaling);
     let (bytes_per_pixel, startup_ms) = (m.bytes_per_pixel, m.startup_ms);
     let mut csv = String::from("variant,family,gpu_ms_median,gpu_ms_p10,gpu_ms_p90,cpu_ms_median,ratio_to_floor,mean_error_255,p99_error_255,max_error_255,contour_f1,interior_px,silhouette_error_px\n");
     for r in rows {
         let _ = writeln!(
             csv,
             "{},{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.4},{:.0},{:.0},{:.4},{},{}",
-            r.variant.name, r.variant.family, r.gpu.median, r.gpu.p10, r.gpu.p90, r.cpu.median, r.gpu.median / floor.median, r.accuracy.colour.mean,
-            r.accuracy.colour.p99, r.accuracy.colour.max, r.accuracy.contour_f1, r.accuracy.colour.pixels,
+            r.variant.name,
+            r.variant.family,
+            r.gpu.median,
+            r.gpu.p10,
+            r.gpu.p90,
+            r.cpu.median,
+            r.gpu.median / floor.median,
+            r.accuracy.colour.mean,
+            r.accuracy.colour.p99,
+            r.accuracy.colour.max,
+            r.accuracy.contour_f1,
+            r.accuracy.colour.pixels,
             r.silhouette_error_px.map(|e| format!("{e:.3}")).unwrap_or_default()
         );
     }
     for (name, gpu, cpu) in demo_rows {
-        let _ = writeln!(csv, "{name},demo,{:.4},{:.4},{:.4},{:.4},{:.3},,,,,,", gpu.median, gpu.p10, gpu.p90, cpu.median, gpu.median / floor.median);
+        let _ = writeln!(
+            csv,
+            "{name},demo,{:.4},{:.4},{:.4},{:.4},{:.3},,,,,,",
+            gpu.median,
+            gpu.p10,
+            gpu.p90,
+            cpu.median,
+            gpu.median / floor.median
+        );
     }
-    let _ = writeln!(csv, "clear-and-copy floor,floor,{:.4},{:.4},{:.4},,1.000,,,,,,", floor.median, floor.p10, floor.p90);
+    let _ =
+        writeln!(csv, "clear-and-copy floor,floor,{:.4},{:.4},{:.4},,1.000,,,,,,", floor.median, floor.p10, floor.p90);
     let csv_path = out.join("bench.csv");
     std::fs::write(&csv_path, csv).with_context(|| csv_path.display().to_string())?;
 
     let mut nodes_csv = String::from("nodes,cpu_build_ms,cpu_record_ms,us_per_node,gpu_ms\n");
     for (n, b, r, g) in scaling {
-        let _ = writeln!(nodes_csv, "{n},{:.4},{:.4},{:.4},{:.4}", b.median, r.median, (b.median + r.median) * 1e3 / *n as f64, g.median);
+        let _ = writeln!(
+            nodes_csv,
+            "{n},{:.4},{:.4},{:.4},{:.4}",
+            b.median,
+            r.median,
+            (b.median + r.median) * 1e3 / *n as f64,
+            g.median
+        );
     }
     let nodes_csv_path = out.join("bench-nodes.csv");
     std::fs::write(&nodes_csv_path, nodes_csv).with_context(|| nodes_csv_path.display().to_string())?;
 
     let points: Vec<chart::Point> = rows
         .iter()
-        .map(|r| chart::Point { label: r.variant.name.clone(), ms: r.gpu.median, error: r.accuracy.colour.mean, highlight: r.variant.family == "default" })
+        .map(|r| chart::Point {
+            label: r.variant.name.clone(),
+            ms: r.gpu.median,
+            error: r.accuracy.colour.mean,
+            highlight: r.variant.family == "default",
+        })
         .collect();
     let chart_path = out.join("speed-vs-accuracy.svg");
-    let title = format!("illum on {device}, {}x{}: error against frame time (red: default, auto-LOD)", extent.width, extent.height);
+    let title = format!(
+        "illum on {device}, {}x{}: error against frame time (red: default, auto-LOD)",
+        extent.width, extent.height
+    );
     chart::speed_vs_accuracy(&chart_path, &title, &points).map_err(anyhow::Error::msg)?;
     let nodes_chart = out.join("cpu-vs-nodes.svg");
     let chart_rows: Vec<(usize, f64, f64)> = scaling.iter().map(|(n, b, r, _)| (*n, b.median, r.median)).collect();
     chart::cost_vs_nodes(&nodes_chart, &chart_rows).map_err(anyhow::Error::msg)?;
 
     let mut text = String::new();
-    let _ = writeln!(text, "device: {device}; {}x{}; floor (clear + copy) {:.2} ms median", extent.width, extent.height, floor.median);
-    let _ = writeln!(text, "{:<28} {:>9} {:>15} {:>8} {:>7} {:>9} {:>6} {:>6}", "variant", "GPU ms", "(p10..p90)", "CPU ms", "xfloor", "mean/255", "p99", "F1");
+    let _ = writeln!(
+        text,
+        "device: {device}; {}x{}; floor (clear + copy) {:.2} ms median",
+        extent.width, extent.height, floor.median
+    );
+    let _ = writeln!(
+        text,
+        "{:<28} {:>9} {:>15} {:>8} {:>7} {:>9} {:>6} {:>6}",
+        "variant", "GPU ms", "(p10..p90)", "CPU ms", "xfloor", "mean/255", "p99", "F1"
+    );
     for r in rows {
         let _ = writeln!(
             text,
             "{:<28} {:>9.2} {:>15} {:>8.3} {:>7.2} {:>9.3} {:>6.0} {:>6.3}",
-            r.variant.name, r.gpu.median, format!("({:.1}..{:.1})", r.gpu.p10, r.gpu.p90), r.cpu.median, r.gpu.median / floor.median,
-            r.accuracy.colour.mean, r.accuracy.colour.p99, r.accuracy.contour_f1
+            r.variant.name,
+            r.gpu.median,
+            format!("({:.1}..{:.1})", r.gpu.p10, r.gpu.p90),
+            r.cpu.median,
+            r.gpu.median / floor.median,
+            r.accuracy.colour.mean,
+            r.accuracy.colour.p99,
+            r.accuracy.contour_f1
         );
     }
     for (name, gpu, cpu) in demo_rows {
-        let _ = writeln!(text, "{:<28} {:>9.2} {:>15} {:>8.3} {:>7.2}", name, gpu.median, format!("({:.1}..{:.1})", gpu.p10, gpu.p90), cpu.median, gpu.median / floor.median);
+        let _ = writeln!(
+            text,
+            "{:<28} {:>9.2} {:>15} {:>8.3} {:>7.2}",
+            name,
+            gpu.median,
+            format!("({:.1}..{:.1})", gpu.p10, gpu.p90),
+            cpu.median,
+            gpu.median / floor.median
+        );
     }
     // Model no more than the scene needs: auto-LOD against the fixed tessellations.
     let auto = rows.iter().find(|r| r.variant.family == "default");
     let finest = rows.iter().filter(|r| r.variant.fixed_slices.is_some()).max_by_key(|r| r.variant.fixed_slices);
-    let cheapest_ok = rows.iter().filter(|r| r.silhouette_error_px.is_some_and(|e| e <= 0.5)).min_by_key(|r| r.variant.fixed_slices);
+    let cheapest_ok =
+        rows.iter().filter(|r| r.silhouette_error_px.is_some_and(|e| e <= 0.5)).min_by_key(|r| r.variant.fixed_slices);
     if let (Some(a), Some(f), Some(c)) = (auto, finest, cheapest_ok) {
         let _ = writeln!(
             text,
@@ -88,13 +146,26 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
         );
     }
     for (n, b, r, _) in scaling {
-        let _ = writeln!(text, "{n:>6} nodes: CPU build {:.3} ms + record {:.3} ms = {:.3} µs/node", b.median, r.median, (b.median + r.median) * 1e3 / *n as f64);
+        let _ = writeln!(
+            text,
+            "{n:>6} nodes: CPU build {:.3} ms + record {:.3} ms = {:.3} µs/node",
+            b.median,
+            r.median,
+            (b.median + r.median) * 1e3 / *n as f64
+        );
     }
     let _ = writeln!(text, "attachment memory: {bytes_per_pixel} bytes per pixel (G-buffer, HDR and output)");
     if let Some(ms) = startup_ms {
         let _ = writeln!(text, "process start to first frame written: {ms:.0} ms (best of 3)");
     }
-    let _ = writeln!(text, "wrote {}\nwrote {}\nwrote {}\nwrote {}", csv_path.display(), nodes_csv_path.display(), chart_path.display(), nodes_chart.display());
+    let _ = writeln!(
+        text,
+        "wrote {}\nwrote {}\nwrote {}\nwrote {}",
+        csv_path.display(),
+        nodes_csv_path.display(),
+        chart_path.display(),
+        nodes_chart.display()
+    );
     std::fs::write(out.join("bench.txt"), &text).with_context(|| "bench.txt".to_string())?;
     Ok(text)
 }

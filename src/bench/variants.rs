@@ -28,18 +28,32 @@ pub fn truth(settings: &RenderSettings) -> RenderSettings {
 
 pub fn all(quick: bool) -> Vec<Variant> {
     let base = default_settings();
-    let v = |name: String, family, settings: RenderSettings| Variant { name, family, settings, scale: 1.0, fixed_slices: None };
+    let v = |name: String, family, settings: RenderSettings| Variant {
+        name,
+        family,
+        settings,
+        scale: 1.0,
+        fixed_slices: None,
+    };
     let mut out = vec![v("default (auto-LOD)".into(), "default", base.clone())];
     out.push(v("per-vertex (Gouraud)".into(), "shading", RenderSettings { per_vertex: true, ..base.clone() }));
     let tessellations: &[u32] = if quick { &[8, 64, 256] } else { &[8, 16, 32, 64, 128, 256] };
     for &n in tessellations {
-        let mut variant = v(format!("sphere {n}x{}", n / 2), "tessellation", RenderSettings { sphere_override: Some((n, n / 2)), ..base.clone() });
+        let mut variant = v(
+            format!("sphere {n}x{}", n / 2),
+            "tessellation",
+            RenderSettings { sphere_override: Some((n, n / 2)), ..base.clone() },
+        );
         variant.fixed_slices = Some(n);
         out.push(variant);
     }
     let octaves: &[u32] = if quick { &[1, 8] } else { &[1, 2, 3, 4, 5, 6, 7, 8] };
     for &o in octaves {
-        out.push(v(format!("wood {o} octaves"), "octaves", RenderSettings { octaves_override: Some(o), ..base.clone() }));
+        out.push(v(
+            format!("wood {o} octaves"),
+            "octaves",
+            RenderSettings { octaves_override: Some(o), ..base.clone() },
+        ));
     }
     out.push(v("standard Z".into(), "depth", RenderSettings { reversed_z: false, ..base.clone() }));
     let mut absolute = base.clone();

@@ -51,8 +51,7 @@ impl Buffer {
         let buffer = Self { raw, size: desc.size, allocation: Some(allocation), device: device.clone() };
         let alloc = buffer.allocation.as_ref().ok_or_else(|| GpuError::Setup("no allocation".into()))?;
         // SAFETY: memory and offset come from an allocation made for these requirements.
-        unsafe { device.raw.bind_buffer_memory(raw, alloc.memory(), alloc.offset()) }
-            .ctx("vkBindBufferMemory")?;
+        unsafe { device.raw.bind_buffer_memory(raw, alloc.memory(), alloc.offset()) }.ctx("vkBindBufferMemory")?;
         device.set_name(raw, desc.name);
         Ok(buffer)
     }

@@ -37,7 +37,8 @@ impl CommandPool {
     /// its fence.
     pub unsafe fn reset(&self) -> GpuResult<()> {
         // SAFETY: guaranteed by the caller.
-        unsafe { self.device.raw.reset_command_pool(self.raw, vk::CommandPoolResetFlags::empty()) }.ctx("vkResetCommandPool")
+        unsafe { self.device.raw.reset_command_pool(self.raw, vk::CommandPoolResetFlags::empty()) }
+            .ctx("vkResetCommandPool")
     }
 
     /// Records `record` into a fresh command buffer, submits it and waits for it to finish.

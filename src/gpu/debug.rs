@@ -12,9 +12,10 @@ use std::sync::Mutex;
 
 /// Messages that are inherent to validating at all, by message ID number, each with its reason.
 const ALLOWLIST: &[(i32, &str)] = &[(
-    // UNASSIGNED-BestPractices-vkCreateInstance-specialuse-extension-debugging: best practices
-    // warns whenever VK_EXT_debug_utils or VK_EXT_validation_features is enabled, which is
-    // exactly what validating requires (REFERENCE.md, layer 1.3.239).
+    // UNASSIGNED-BestPractices-vkCreateInstance-specialuse-extension-debugging: the layer's
+    // best-practices check (Khronos validation layer 1.3.239) warns about every extension the
+    // Vulkan registry marks special-use "debugging", which VK_EXT_debug_utils and
+    // VK_EXT_validation_features are: exactly what validating requires.
     0x822806fa_u32 as i32,
     "enabling the debugging extensions themselves",
 )];
@@ -26,7 +27,6 @@ const KEPT_MESSAGES: usize = 32;
 #[derive(Default)]
 pub struct ValidationCanary {
     counted: AtomicU64,
-    allowed: AtomicU64,
     messages: Mutex<Vec<String>>,
 }
 
@@ -34,11 +34,6 @@ impl ValidationCanary {
     /// Warnings and errors seen so far, excluding allowlisted ones.
     pub fn count(&self) -> u64 {
         self.counted.load(Ordering::SeqCst)
-    }
-
-    /// Allowlisted messages seen so far (reported, never counted).
-    pub fn allowed(&self) -> u64 {
-        self.allowed.load(Ordering::SeqCst)
     }
 
     /// The first messages, verbatim.
@@ -51,7 +46,6 @@ impl ValidationCanary {
 
     fn record(&self, id: i32, text: String) {
         if ALLOWLIST.iter().any(|(allowed, _)| *allowed == id) {
-            self.allowed.fetch_add(1, Ordering::SeqCst);
             return;
         }
         self.counted.fetch_add(1, Ordering::SeqCst);
@@ -68,9 +62,7 @@ impl ValidationCanary {
 /// The severities and types we subscribe to: every warning and error of every type.
 pub fn messenger_info(canary: *const ValidationCanary) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
     vk::DebugUtilsMessengerCreateInfoEXT::default()
-        .message_severity(
-            vk::DebugUtilsMessageSeverityFlagsEXT::WARNING | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
-        )
+        .message_severity(vk::DebugUtilsMessageSeverityFlagsEXT::WARNING | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR)
         .message_type(
             vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
                 | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
@@ -103,11 +95,7 @@ unsafe extern "system" fn callback(
                 unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
             }
         };
-        let line = format!(
-            "{severity:?} {types:?} [{}] {}",
-            text(data.p_message_id_name),
-            text(data.p_message)
-        );
+        let line = format!("{severity:?} {types:?} [{}] {}", text(data.p_message_id_name), text(data.p_message));
         canary.record(data.message_id_number, line);
     });
     vk::FALSE

@@ -12,7 +12,11 @@ pub struct DescriptorSetLayout {
 
 impl DescriptorSetLayout {
     /// One binding per entry: (descriptor type, shader stages), numbered from 0.
-    pub fn new(device: &Arc<Device>, name: &str, bindings: &[(vk::DescriptorType, vk::ShaderStageFlags)]) -> GpuResult<Self> {
+    pub fn new(
+        device: &Arc<Device>,
+        name: &str,
+        bindings: &[(vk::DescriptorType, vk::ShaderStageFlags)],
+    ) -> GpuResult<Self> {
         let bindings: Vec<_> = bindings
             .iter()
             .enumerate()
@@ -83,11 +87,8 @@ pub unsafe fn write_buffer(
     range: u64,
 ) {
     let info = [vk::DescriptorBufferInfo::default().buffer(buffer).offset(0).range(range)];
-    let write = vk::WriteDescriptorSet::default()
-        .dst_set(set)
-        .dst_binding(binding)
-        .descriptor_type(ty)
-        .buffer_info(&info);
+    let write =
+        vk::WriteDescriptorSet::default().dst_set(set).dst_binding(binding).descriptor_type(ty).buffer_info(&info);
     // SAFETY: the caller guarantees no pending command buffer uses the set.
     unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
 }
@@ -107,11 +108,8 @@ pub unsafe fn write_image(
     sampler: vk::Sampler,
 ) {
     let info = [vk::DescriptorImageInfo::default().image_view(view).image_layout(layout).sampler(sampler)];
-    let write = vk::WriteDescriptorSet::default()
-        .dst_set(set)
-        .dst_binding(binding)
-        .descriptor_type(ty)
-        .image_info(&info);
+    let write =
+        vk::WriteDescriptorSet::default().dst_set(set).dst_binding(binding).descriptor_type(ty).image_info(&info);
     // SAFETY: the caller guarantees no pending command buffer uses the set.
     unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
 }

@@ -41,14 +41,10 @@ pub fn type_rank(kind: vk::PhysicalDeviceType) -> u32 {
 pub fn choose_adapter(candidates: &[Adapter], name_contains: Option<&str>) -> Result<Adapter, String> {
     if let Some(wanted) = name_contains {
         let wanted = wanted.to_lowercase();
-        return candidates
-            .iter()
-            .find(|a| a.name.to_lowercase().contains(&wanted))
-            .cloned()
-            .ok_or_else(|| {
-                let names: Vec<&str> = candidates.iter().map(|a| a.name.as_str()).collect();
-                format!("no Vulkan device matches --device {wanted:?}; available: {names:?}")
-            });
+        return candidates.iter().find(|a| a.name.to_lowercase().contains(&wanted)).cloned().ok_or_else(|| {
+            let names: Vec<&str> = candidates.iter().map(|a| a.name.as_str()).collect();
+            format!("no Vulkan device matches --device {wanted:?}; available: {names:?}")
+        });
     }
     candidates
         .iter()
@@ -234,4 +230,3 @@ pub fn type_name(kind: vk::PhysicalDeviceType) -> &'static str {
         _ => "other",
     }
 }
-

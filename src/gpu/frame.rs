@@ -70,7 +70,11 @@ impl Frames {
     }
 
     /// Ends and submits the current frame's commands, then advances to the next frame.
-    pub fn submit(&mut self, wait: &[(vk::Semaphore, vk::PipelineStageFlags)], signal: &[vk::Semaphore]) -> GpuResult<()> {
+    pub fn submit(
+        &mut self,
+        wait: &[(vk::Semaphore, vk::PipelineStageFlags)],
+        signal: &[vk::Semaphore],
+    ) -> GpuResult<()> {
         let device = &self.device;
         let frame = &mut self.frames[self.current];
         let cmds = [frame.cmd];

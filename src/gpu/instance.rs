@@ -98,8 +98,7 @@ impl Instance {
 
 fn layer_available(entry: &ash::Entry, name: &CStr) -> GpuResult<bool> {
     // SAFETY: plain enumeration call.
-    let layers = unsafe { entry.enumerate_instance_layer_properties() }
-        .ctx("vkEnumerateInstanceLayerProperties")?;
+    let layers = unsafe { entry.enumerate_instance_layer_properties() }.ctx("vkEnumerateInstanceLayerProperties")?;
     Ok(layers.iter().any(|l| l.layer_name_as_c_str().is_ok_and(|n| n == name)))
 }
 

@@ -16,7 +16,6 @@ pub mod sampler;
 pub mod shaders;
 pub mod swapchain;
 
-
 pub use buffer::{Buffer, BufferDesc};
 pub use device::{Device, DeviceDesc};
 pub use error::{GpuError, GpuResult, VkContext};

@@ -87,7 +87,11 @@ pub struct Pipeline {
 }
 
 impl Pipeline {
-    pub fn graphics(device: &Arc<Device>, cache: vk::PipelineCache, desc: &GraphicsPipelineDesc<'_>) -> GpuResult<Self> {
+    pub fn graphics(
+        device: &Arc<Device>,
+        cache: vk::PipelineCache,
+        desc: &GraphicsPipelineDesc<'_>,
+    ) -> GpuResult<Self> {
         let entries: Vec<vk::SpecializationMapEntry> = desc
             .constants
             .iter()
@@ -113,21 +117,32 @@ impl Pipeline {
             .stride(MESH_VERTEX_STRIDE)
             .input_rate(vk::VertexInputRate::VERTEX)];
         let attributes = [
-            vk::VertexInputAttributeDescription::default().location(0).binding(0).format(vk::Format::R32G32B32_SFLOAT).offset(0),
-            vk::VertexInputAttributeDescription::default().location(1).binding(0).format(vk::Format::R32G32B32_SFLOAT).offset(12),
+            vk::VertexInputAttributeDescription::default()
+                .location(0)
+                .binding(0)
+                .format(vk::Format::R32G32B32_SFLOAT)
+                .offset(0),
+            vk::VertexInputAttributeDescription::default()
+                .location(1)
+                .binding(0)
+                .format(vk::Format::R32G32B32_SFLOAT)
+                .offset(12),
         ];
         let mut vertex_input = vk::PipelineVertexInputStateCreateInfo::default();
         if desc.mesh_input {
-            vertex_input = vertex_input.vertex_binding_descriptions(&bindings).vertex_attribute_descriptions(&attributes);
+            vertex_input =
+                vertex_input.vertex_binding_descriptions(&bindings).vertex_attribute_descriptions(&attributes);
         }
-        let assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let assembly =
+            vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
         let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
         let raster = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(desc.polygon)
             .cull_mode(desc.cull)
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
             .line_width(1.0);
-        let multisample = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
+        let multisample =
+            vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(desc.depth_compare.is_some())
             .depth_write_enable(desc.depth_compare.is_some() && desc.depth_write)
@@ -158,7 +173,13 @@ impl Pipeline {
         Ok(Self { raw, device: device.clone() })
     }
 
-    pub fn compute(device: &Arc<Device>, cache: vk::PipelineCache, name: &str, shader: &ShaderModule, layout: vk::PipelineLayout) -> GpuResult<Self> {
+    pub fn compute(
+        device: &Arc<Device>,
+        cache: vk::PipelineCache,
+        name: &str,
+        shader: &ShaderModule,
+        layout: vk::PipelineLayout,
+    ) -> GpuResult<Self> {
         let stage = vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::COMPUTE)
             .module(shader.raw)

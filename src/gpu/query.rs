@@ -34,9 +34,7 @@ impl TimestampPool {
     /// `None` when the queue has no timestamps.
     pub fn new(device: &Arc<Device>, frames: u32) -> GpuResult<Option<Self>> {
         let Some(period_ns) = device.timestamp_period else { return Ok(None) };
-        let info = vk::QueryPoolCreateInfo::default()
-            .query_type(vk::QueryType::TIMESTAMP)
-            .query_count(STAMPS * frames);
+        let info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(STAMPS * frames);
         // SAFETY: valid create info; destroyed in Drop.
         let raw = unsafe { device.raw.create_query_pool(&info, None) }.ctx("vkCreateQueryPool")?;
         device.set_name(raw, "frame timestamps");

@@ -18,10 +18,15 @@ pub struct Surface {
 impl Surface {
     /// # Safety
     /// The window behind the handles must outlive the surface.
-    pub unsafe fn new(instance: &Arc<Instance>, display: raw_window_handle::RawDisplayHandle, window: raw_window_handle::RawWindowHandle) -> GpuResult<Self> {
+    pub unsafe fn new(
+        instance: &Arc<Instance>,
+        display: raw_window_handle::RawDisplayHandle,
+        window: raw_window_handle::RawWindowHandle,
+    ) -> GpuResult<Self> {
         // SAFETY: the caller guarantees the handles stay valid; the instance enabled the
         // surface extensions ash_window reported for this display.
-        let raw = unsafe { ash_window::create_surface(&instance.entry, &instance.raw, display, window, None) }.ctx("vkCreate*SurfaceKHR")?;
+        let raw = unsafe { ash_window::create_surface(&instance.entry, &instance.raw, display, window, None) }
+            .ctx("vkCreate*SurfaceKHR")?;
         let loader = ash::khr::surface::Instance::new(&instance.entry, &instance.raw);
         Ok(Self { raw, loader, _instance: instance.clone() })
     }
@@ -72,18 +77,33 @@ pub enum Presented {
 }
 
 impl Swapchain {
-    pub fn new(device: &Arc<Device>, surface: &Surface, desc: &SwapchainDesc, old: Option<&Swapchain>) -> GpuResult<Self> {
+    pub fn new(
+        device: &Arc<Device>,
+        surface: &Surface,
+        desc: &SwapchainDesc,
+        old: Option<&Swapchain>,
+    ) -> GpuResult<Self> {
         let (pd, s) = (device.physical, surface.raw);
         // SAFETY: the surface and physical device are live; queried before creation (best practice).
         let (caps, formats, modes) = unsafe {
             (
-                surface.loader.get_physical_device_surface_capabilities(pd, s).ctx("vkGetPhysicalDeviceSurfaceCapabilitiesKHR")?,
-                surface.loader.get_physical_device_surface_formats(pd, s).ctx("vkGetPhysicalDeviceSurfaceFormatsKHR")?,
-                surface.loader.get_physical_device_surface_present_modes(pd, s).ctx("vkGetPhysicalDeviceSurfacePresentModesKHR")?,
+                surface
+                    .loader
+                    .get_physical_device_surface_capabilities(pd, s)
+                    .ctx("vkGetPhysicalDeviceSurfaceCapabilitiesKHR")?,
+                surface
+                    .loader
+                    .get_physical_device_surface_formats(pd, s)
+                    .ctx("vkGetPhysicalDeviceSurfaceFormatsKHR")?,
+                surface
+                    .loader
+                    .get_physical_device_surface_present_modes(pd, s)
+                    .ctx("vkGetPhysicalDeviceSurfacePresentModesKHR")?,
             )
         };
         let format = choose_format(&formats).ok_or_else(|| GpuError::Setup("the surface offers no formats".into()))?;
-        let present_mode = if modes.contains(&desc.present_mode) { desc.present_mode } else { vk::PresentModeKHR::FIFO };
+        let present_mode =
+            if modes.contains(&desc.present_mode) { desc.present_mode } else { vk::PresentModeKHR::FIFO };
         let extent = if caps.current_extent.width != u32::MAX {
             caps.current_extent
         } else {
@@ -101,10 +121,15 @@ impl Swapchain {
         if transfer_src {
             usage |= vk::ImageUsageFlags::TRANSFER_SRC;
         }
-        let alpha = [vk::CompositeAlphaFlagsKHR::OPAQUE, vk::CompositeAlphaFlagsKHR::INHERIT, vk::CompositeAlphaFlagsKHR::PRE_MULTIPLIED, vk::CompositeAlphaFlagsKHR::POST_MULTIPLIED]
-            .into_iter()
-            .find(|a| caps.supported_composite_alpha.contains(*a))
-            .unwrap_or(vk::CompositeAlphaFlagsKHR::OPAQUE);
+        let alpha = [
+            vk::CompositeAlphaFlagsKHR::OPAQUE,
+            vk::CompositeAlphaFlagsKHR::INHERIT,
+            vk::CompositeAlphaFlagsKHR::PRE_MULTIPLIED,
+            vk::CompositeAlphaFlagsKHR::POST_MULTIPLIED,
+        ]
+        .into_iter()
+        .find(|a| caps.supported_composite_alpha.contains(*a))
+        .unwrap_or(vk::CompositeAlphaFlagsKHR::OPAQUE);
         let info = vk::SwapchainCreateInfoKHR::default()
             .surface(s)
             .min_image_count(count)
@@ -139,7 +164,8 @@ impl Swapchain {
         for (i, &image) in swapchain.images.clone().iter().enumerate() {
             swapchain.views.push(create_view(device, image, format.format)?);
             // SAFETY: valid create info; destroyed in Drop.
-            let sem = unsafe { device.raw.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }.ctx("vkCreateSemaphore")?;
+            let sem = unsafe { device.raw.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
+                .ctx("vkCreateSemaphore")?;
             device.set_name(sem, &format!("render finished (image {i})"));
             swapchain.render_finished.push(sem);
         }
@@ -162,7 +188,8 @@ impl Swapchain {
         let waits = [self.render_finished[index as usize]];
         let swapchains = [self.raw];
         let indices = [index];
-        let info = vk::PresentInfoKHR::default().wait_semaphores(&waits).swapchains(&swapchains).image_indices(&indices);
+        let info =
+            vk::PresentInfoKHR::default().wait_semaphores(&waits).swapchains(&swapchains).image_indices(&indices);
         // SAFETY: the image was acquired and rendered by a submission that signals `waits`.
         match unsafe { self.loader.queue_present(self.device.queue, &info) } {
             Ok(false) => Ok(Presented::Ok),
@@ -208,7 +235,8 @@ pub struct Semaphore {
 impl Semaphore {
     pub fn new(device: &Arc<Device>, name: &str) -> GpuResult<Self> {
         // SAFETY: valid create info; destroyed in Drop.
-        let raw = unsafe { device.raw.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }.ctx("vkCreateSemaphore")?;
+        let raw = unsafe { device.raw.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
+            .ctx("vkCreateSemaphore")?;
         device.set_name(raw, name);
         Ok(Self { raw, device: device.clone() })
     }

@@ -15,7 +15,14 @@ pub struct GBufferSample {
 
 /// Whether pixel (x, y) of viewport `rect` lies on a contour, sampling neighbours `width`
 /// pixels away (clamped to the viewport) along x and y.
-pub fn detect(samples: &[GBufferSample], stride: usize, rect: vk::Rect2D, x: usize, y: usize, p: &ContourParams) -> bool {
+pub fn detect(
+    samples: &[GBufferSample],
+    stride: usize,
+    rect: vk::Rect2D,
+    x: usize,
+    y: usize,
+    p: &ContourParams,
+) -> bool {
     let c = samples[y * stride + x];
     if !c.covered {
         return false;
@@ -41,7 +48,9 @@ pub fn detect(samples: &[GBufferSample], stride: usize, rect: vk::Rect2D, x: usi
                     || c.normal.dot(a.normal) < cos_crease
                     || c.normal.dot(b.normal) < cos_crease
             }
-            ContourDetector::AbsoluteDepth => (a.z - c.z).abs() > p.absolute_threshold || (b.z - c.z).abs() > p.absolute_threshold,
+            ContourDetector::AbsoluteDepth => {
+                (a.z - c.z).abs() > p.absolute_threshold || (b.z - c.z).abs() > p.absolute_threshold
+            }
         };
         if edge {
             return true;

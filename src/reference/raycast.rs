@@ -110,7 +110,8 @@ pub fn render(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) ->
             let target = p.truncate() / p.w;
             let dir = (target - view.eye).normalize();
             let i = y * w + x;
-            let background = DVec3::from(settings.background_top).lerp(DVec3::from(settings.background_bottom), (y as f64 + 0.5) / h as f64);
+            let background = DVec3::from(settings.background_top)
+                .lerp(DVec3::from(settings.background_bottom), (y as f64 + 0.5) / h as f64);
             let Some(hit) = intersect(scene, view.eye, dir) else {
                 linear[i] = background;
                 continue;
@@ -129,7 +130,11 @@ pub fn render(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) ->
             let v = -dir;
             // Two-sided: a surface seen from behind is shaded as its visible side.
             let n = if hit.normal.dot(v) < 0.0 { -hit.normal } else { hit.normal };
-            let kd = if material.wood && settings.texture { wood_color(hit.object_pos, &material) } else { DVec3::from(material.base_color) };
+            let kd = if material.wood && settings.texture {
+                wood_color(hit.object_pos, &material)
+            } else {
+                DVec3::from(material.base_color)
+            };
             let lights = &scene.lights[..scene.lights.len().min(crate::scene::MAX_LIGHTS)];
             let color = match view.model {
                 Model::BlinnPhong => blinn_phong(n, v, pos, kd, &material, lights, settings.energy_normalized),

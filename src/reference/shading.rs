@@ -7,7 +7,15 @@ use glam::DVec3;
 
 /// Ambient + Σ lights (diffuse + specular with the halfway vector), every failure mode guarded
 /// as in the shader: specular gated on n·l > 0, h safe at l = −v, pow base and exponent clamped.
-pub fn blinn_phong(n: DVec3, v: DVec3, pos: DVec3, kd: DVec3, m: &Material, lights: &[Light], energy_normalized: bool) -> DVec3 {
+pub fn blinn_phong(
+    n: DVec3,
+    v: DVec3,
+    pos: DVec3,
+    kd: DVec3,
+    m: &Material,
+    lights: &[Light],
+    energy_normalized: bool,
+) -> DVec3 {
     let mut color = kd * m.ambient;
     let shininess = m.shininess.max(1e-4);
     let norm = if energy_normalized { (shininess + 8.0) / (8.0 * std::f64::consts::PI) } else { 1.0 };
@@ -66,7 +74,15 @@ mod tests {
         let m = Material { ambient: 0.0, shininess: 0.0, ..Material::default() };
         let n = DVec3::Y;
         // Light slightly below the horizon, viewer such that n·h > 0: no specular allowed.
-        let c = blinn_phong(n, DVec3::new(0.0, 1.0, 0.0), DVec3::ZERO, DVec3::ONE, &m, &[light(DVec3::new(1.0, -0.1, 0.0))], false);
+        let c = blinn_phong(
+            n,
+            DVec3::new(0.0, 1.0, 0.0),
+            DVec3::ZERO,
+            DVec3::ONE,
+            &m,
+            &[light(DVec3::new(1.0, -0.1, 0.0))],
+            false,
+        );
         assert_eq!(c, DVec3::ZERO);
         // l = −v.
         let c = blinn_phong(n, DVec3::new(0.0, -1.0, 0.0), DVec3::ZERO, DVec3::ONE, &m, &[light(DVec3::Y)], false);

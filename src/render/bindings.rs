@@ -41,7 +41,8 @@ impl Layouts {
         let globals = DescriptorSetLayout::new(device, "globals (frame, materials, noise)", &[ubo, ubo, ubo])?;
         let node = DescriptorSetLayout::new(device, "per-node uniforms", &[(T::UNIFORM_BUFFER_DYNAMIC, vf)])?;
         let inputs = DescriptorSetLayout::new(device, "G-buffer inputs", &[(T::INPUT_ATTACHMENT, St::FRAGMENT); 2])?;
-        let post = DescriptorSetLayout::new(device, "post-process samplers", &[(T::COMBINED_IMAGE_SAMPLER, St::FRAGMENT); 2])?;
+        let post =
+            DescriptorSetLayout::new(device, "post-process samplers", &[(T::COMBINED_IMAGE_SAMPLER, St::FRAGMENT); 2])?;
         let geometry = PipelineLayout::new(device, "geometry layout", &[globals.raw, node.raw], PUSH_BYTES)?;
         let shade = PipelineLayout::new(device, "shading layout", &[globals.raw, inputs.raw], PUSH_BYTES)?;
         let post_pipeline = PipelineLayout::new(device, "post layout", &[globals.raw, post.raw], PUSH_BYTES)?;
@@ -143,11 +144,27 @@ impl Bindings {
         // renderer replaces only together with a new call of this function.
         unsafe {
             for (i, view) in [albedo, surface].into_iter().enumerate() {
-                descriptor::write_image(&self.device, self.input_set, i as u32, T::INPUT_ATTACHMENT, view, read, vk::Sampler::null());
+                descriptor::write_image(
+                    &self.device,
+                    self.input_set,
+                    i as u32,
+                    T::INPUT_ATTACHMENT,
+                    view,
+                    read,
+                    vk::Sampler::null(),
+                );
             }
             for (i, view) in [hdr, surface].into_iter().enumerate() {
                 let sampler = self.sampler.raw;
-                descriptor::write_image(&self.device, self.post_set, i as u32, T::COMBINED_IMAGE_SAMPLER, view, read, sampler);
+                descriptor::write_image(
+                    &self.device,
+                    self.post_set,
+                    i as u32,
+                    T::COMBINED_IMAGE_SAMPLER,
+                    view,
+                    read,
+                    sampler,
+                );
             }
         }
     }
@@ -167,7 +184,14 @@ impl Bindings {
             let range = std::mem::size_of::<NodeUniform>() as u64;
             // SAFETY: guaranteed by the caller; the set now points at the buffer it holds.
             unsafe {
-                descriptor::write_buffer(&self.device, res.node_set, 0, vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC, res.nodes.raw, range)
+                descriptor::write_buffer(
+                    &self.device,
+                    res.node_set,
+                    0,
+                    vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC,
+                    res.nodes.raw,
+                    range,
+                )
             };
         }
         res.frame.write(0, bytemuck::bytes_of(&data.frame))?;
@@ -193,7 +217,10 @@ impl SlotUniforms {
     ) -> GpuResult<Self> {
         let ubo = |name: String, size: usize| {
             let usage = vk::BufferUsageFlags::UNIFORM_BUFFER;
-            Buffer::new(device, &BufferDesc { name: &name, size: size as u64, usage, location: MemoryLocation::CpuToGpu })
+            Buffer::new(
+                device,
+                &BufferDesc { name: &name, size: size as u64, usage, location: MemoryLocation::CpuToGpu },
+            )
         };
         let frame = ubo(format!("frame {slot} uniforms"), std::mem::size_of::<FrameUniform>())?;
         let materials = ubo(format!("frame {slot} materials"), std::mem::size_of::<MaterialsUniform>())?;
@@ -215,12 +242,15 @@ impl SlotUniforms {
 }
 
 fn node_buffer(device: &Arc<Device>, slot: usize, stride: u64, capacity: usize) -> GpuResult<Buffer> {
-    Buffer::new(device, &BufferDesc {
-        name: &format!("frame {slot} node uniforms"),
-        size: stride * capacity as u64,
-        usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
-        location: MemoryLocation::CpuToGpu,
-    })
+    Buffer::new(
+        device,
+        &BufferDesc {
+            name: &format!("frame {slot} node uniforms"),
+            size: stride * capacity as u64,
+            usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
+            location: MemoryLocation::CpuToGpu,
+        },
+    )
 }
 
 /// Perlin's permutation as adjacent pairs in std140 `uvec4[64]` (include/noise.glsl): entry i
@@ -231,12 +261,15 @@ pub fn noise_table(device: &Arc<Device>) -> GpuResult<Buffer> {
     for i in 0..256 {
         table[i / 4][i % 4] = p[i] as u32 | (p[(i + 1) % 256] as u32) << 16;
     }
-    let mut buffer = Buffer::new(device, &BufferDesc {
-        name: "noise permutation",
-        size: std::mem::size_of_val(&table) as u64,
-        usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
-        location: MemoryLocation::CpuToGpu,
-    })?;
+    let mut buffer = Buffer::new(
+        device,
+        &BufferDesc {
+            name: "noise permutation",
+            size: std::mem::size_of_val(&table) as u64,
+            usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
+            location: MemoryLocation::CpuToGpu,
+        },
+    )?;
     buffer.write(0, bytemuck::bytes_of(&table))?;
     Ok(buffer)
 }

@@ -31,6 +31,7 @@ impl Cull {
 /// shape lies within `radius` of its object origin and `outside` says the eye is outside it;
 /// `forward` is the view direction, `near` the near plane and `det` the determinant of the
 /// object → world matrix.
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN depth must not cull
 pub fn closed_cull(relative: &DMat4, radius: f64, outside: bool, forward: DVec3, near: f64, det: f64) -> Cull {
     let m = DMat3::from_mat4(*relative);
     let scale = m.x_axis.length().max(m.y_axis.length()).max(m.z_axis.length());

@@ -94,7 +94,10 @@ pub fn view_setups(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2
         .enumerate()
         .map(|(i, &model)| {
             let width = if i as u32 == count - 1 { extent.width - x } else { extent.width / count };
-            let rect = vk::Rect2D { offset: vk::Offset2D { x: x as i32, y: 0 }, extent: vk::Extent2D { width, height: extent.height } };
+            let rect = vk::Rect2D {
+                offset: vk::Offset2D { x: x as i32, y: 0 },
+                extent: vk::Extent2D { width, height: extent.height },
+            };
             x += width;
             let aspect = width.max(1) as f64 / extent.height.max(1) as f64;
             let view_proj = camera.projection(aspect, settings.reversed_z) * camera.view();
@@ -105,7 +108,14 @@ pub fn view_setups(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2
 
 /// The tessellation a sphere node gets in this frame.
 /// `camera` is the frame's sanitized camera.
-pub fn sphere_key(world: &DMat4, radius: f64, tessellation: Tessellation, settings: &RenderSettings, camera: &Camera, height_px: f64) -> MeshKey {
+pub fn sphere_key(
+    world: &DMat4,
+    radius: f64,
+    tessellation: Tessellation,
+    settings: &RenderSettings,
+    camera: &Camera,
+    height_px: f64,
+) -> MeshKey {
     if let Some((slices, stacks)) = settings.sphere_override {
         return MeshKey::Sphere { slices, stacks };
     }
@@ -120,7 +130,8 @@ pub fn sphere_key(world: &DMat4, radius: f64, tessellation: Tessellation, settin
 
 /// Projected radius in pixels of a sphere node (its largest world scale applied).
 pub fn sphere_radius_px(world: &DMat4, radius: f64, camera: &Camera, height_px: f64) -> f64 {
-    let scale = world.x_axis.truncate().length().max(world.y_axis.truncate().length()).max(world.z_axis.truncate().length());
+    let scale =
+        world.x_axis.truncate().length().max(world.y_axis.truncate().length()).max(world.z_axis.truncate().length());
     let center = world.w_axis.truncate();
     lod::projected_radius_px(radius * scale, (center - camera.eye).length(), camera.fov_y_deg.to_radians(), height_px)
 }
@@ -141,7 +152,8 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         slot.view_proj = m4(&relative);
         slot.inv_view_proj = m4(&relative.inverse());
         slot.eye = v4((v.eye - origin).to_array(), 1.0);
-        slot.viewport = [v.rect.offset.x as f32, v.rect.offset.y as f32, v.rect.extent.width as f32, v.rect.extent.height as f32];
+        slot.viewport =
+            [v.rect.offset.x as f32, v.rect.offset.y as f32, v.rect.extent.width as f32, v.rect.extent.height as f32];
         slot.depth = [camera.near as f32, camera.far as f32, if settings.reversed_z { 1.0 } else { 0.0 }, 0.0];
     }
     let lights = scene.lights.iter().take(MAX_LIGHTS);
@@ -159,7 +171,8 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
     frame.gooch = [g.b as f32, g.y as f32, g.alpha as f32, g.beta as f32];
     frame.highlight = v4(g.highlight_color, if g.highlight { 1.0 } else { 0.0 });
     let c = &settings.contour;
-    frame.contour = [c.depth_threshold as f32, c.crease_angle_deg.to_radians().cos() as f32, c.width.clamp(1, 8) as f32, 0.0];
+    frame.contour =
+        [c.depth_threshold as f32, c.crease_angle_deg.to_radians().cos() as f32, c.width.clamp(1, 8) as f32, 0.0];
     frame.contour_color = v4(c.color, 1.0);
     frame.background_top = v4(settings.background_top, 1.0);
     frame.background_bottom = v4(settings.background_bottom, 1.0);

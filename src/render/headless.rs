@@ -7,7 +7,9 @@ use super::renderer::{FrameOutput, FrameReport, Renderer, RendererDesc};
 use super::renderpass::Framebuffer;
 use super::settings::RenderSettings;
 use super::targets::OUTPUT_FORMAT;
-use crate::gpu::{Buffer, BufferDesc, Device, DeviceDesc, GpuError, GpuResult, Image, ImageDesc, Instance, InstanceDesc};
+use crate::gpu::{
+    Buffer, BufferDesc, Device, DeviceDesc, GpuError, GpuResult, Image, ImageDesc, Instance, InstanceDesc,
+};
 use crate::image::RgbaImage;
 use crate::scene::graph::Scene;
 use ash::vk;
@@ -25,19 +27,25 @@ pub struct Offscreen {
 impl Offscreen {
     pub fn new(renderer: &Renderer, extent: vk::Extent2D) -> GpuResult<Self> {
         let device = &renderer.device;
-        let image = Image::new(device, &ImageDesc {
-            name: "headless output",
-            extent,
-            format: OUTPUT_FORMAT,
-            usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
-        })?;
+        let image = Image::new(
+            device,
+            &ImageDesc {
+                name: "headless output",
+                extent,
+                format: OUTPUT_FORMAT,
+                usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+            },
+        )?;
         let framebuffer = renderer.output_framebuffer(image.view, extent, "headless output framebuffer")?;
-        let readback = Buffer::new(device, &BufferDesc {
-            name: "headless readback",
-            size: extent.width as u64 * extent.height as u64 * 4,
-            usage: vk::BufferUsageFlags::TRANSFER_DST,
-            location: MemoryLocation::GpuToCpu,
-        })?;
+        let readback = Buffer::new(
+            device,
+            &BufferDesc {
+                name: "headless readback",
+                size: extent.width as u64 * extent.height as u64 * 4,
+                usage: vk::BufferUsageFlags::TRANSFER_DST,
+                location: MemoryLocation::GpuToCpu,
+            },
+        )?;
         Ok(Self { framebuffer, image, readback })
     }
 }

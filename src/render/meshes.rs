@@ -27,7 +27,13 @@ impl MeshCache {
     }
 
     /// Makes sure `key` is resident, generating and uploading it when missing.
-    pub fn ensure(&mut self, device: &Arc<Device>, pool: &CommandPool, key: MeshKey, loaded: &[MeshData]) -> GpuResult<()> {
+    pub fn ensure(
+        &mut self,
+        device: &Arc<Device>,
+        pool: &CommandPool,
+        key: MeshKey,
+        loaded: &[MeshData],
+    ) -> GpuResult<()> {
         if self.meshes.contains_key(&key) {
             return Ok(());
         }
@@ -35,7 +41,9 @@ impl MeshCache {
             MeshKey::Sphere { slices, stacks } => mesh::uv_sphere(1.0, slices, stacks),
             MeshKey::Plane => mesh::plane(1.0),
             MeshKey::Cube => mesh::cube(1.0),
-            MeshKey::Loaded(i) => loaded.get(i).cloned().ok_or_else(|| GpuError::Setup(format!("mesh {i} does not exist")))?,
+            MeshKey::Loaded(i) => {
+                loaded.get(i).cloned().ok_or_else(|| GpuError::Setup(format!("mesh {i} does not exist")))?
+            }
         };
         let gpu = upload(device, pool, &data, &format!("{key:?}"))?;
         self.meshes.insert(key, gpu);
@@ -46,36 +54,63 @@ impl MeshCache {
 pub fn upload(device: &Arc<Device>, pool: &CommandPool, data: &MeshData, name: &str) -> GpuResult<GpuMesh> {
     let vbytes: &[u8] = bytemuck::cast_slice(&data.vertices);
     let ibytes: &[u8] = bytemuck::cast_slice(&data.indices);
-    let mut staging = Buffer::new(device, &BufferDesc {
-        name: "mesh staging",
-        size: (vbytes.len() + ibytes.len()) as u64,
-        usage: vk::BufferUsageFlags::TRANSFER_SRC,
-        location: MemoryLocation::CpuToGpu,
-    })?;
+    let mut staging = Buffer::new(
+        device,
+        &BufferDesc {
+            name: "mesh staging",
+            size: (vbytes.len() + ibytes.len()) as u64,
+            usage: vk::BufferUsageFlags::TRANSFER_SRC,
+            location: MemoryLocation::CpuToGpu,
+        },
+    )?;
     staging.write(0, vbytes)?;
     staging.write(vbytes.len(), ibytes)?;
-    let vertices = Buffer::new(device, &BufferDesc {
-        name: &format!("{name} vertices"),
-        size: vbytes.len() as u64,
-        usage: vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
-        location: MemoryLocation::GpuOnly,
-    })?;
-    let indices = Buffer::new(device, &BufferDesc {
-        name: &format!("{name} indices"),
-        size: ibytes.len() as u64,
-        usage: vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
-        location: MemoryLocation::GpuOnly,
-    })?;
+    let vertices = Buffer::new(
+        device,
+        &BufferDesc {
+            name: &format!("{name} vertices"),
+            size: vbytes.len() as u64,
+            usage: vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
+            location: MemoryLocation::GpuOnly,
+        },
+    )?;
+    let indices = Buffer::new(
+        device,
+        &BufferDesc {
+            name: &format!("{name} indices"),
+            size: ibytes.len() as u64,
+            usage: vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
+            location: MemoryLocation::GpuOnly,
+        },
+    )?;
     pool.run_once(|cmd| {
         // SAFETY: `cmd` is recording; the buffers are live and large enough.
         unsafe {
-            device.raw.cmd_copy_buffer(cmd, staging.raw, vertices.raw, &[vk::BufferCopy { src_offset: 0, dst_offset: 0, size: vbytes.len() as u64 }]);
-            device.raw.cmd_copy_buffer(cmd, staging.raw, indices.raw, &[vk::BufferCopy { src_offset: vbytes.len() as u64, dst_offset: 0, size: ibytes.len() as u64 }]);
+            device.raw.cmd_copy_buffer(
+                cmd,
+                staging.raw,
+                vertices.raw,
+                &[vk::BufferCopy { src_offset: 0, dst_offset: 0, size: vbytes.len() as u64 }],
+            );
+            device.raw.cmd_copy_buffer(
+                cmd,
+                staging.raw,
+                indices.raw,
+                &[vk::BufferCopy { src_offset: vbytes.len() as u64, dst_offset: 0, size: ibytes.len() as u64 }],
+            );
             // Orders the copies before every later vertex and index fetch from these buffers.
             let barrier = vk::MemoryBarrier::default()
                 .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
                 .dst_access_mask(vk::AccessFlags::VERTEX_ATTRIBUTE_READ | vk::AccessFlags::INDEX_READ);
-            device.raw.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TRANSFER, vk::PipelineStageFlags::VERTEX_INPUT, vk::DependencyFlags::empty(), &[barrier], &[], &[]);
+            device.raw.cmd_pipeline_barrier(
+                cmd,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::VERTEX_INPUT,
+                vk::DependencyFlags::empty(),
+                &[barrier],
+                &[],
+                &[],
+            );
         }
     })?;
     Ok(GpuMesh { vertices, indices, index_count: data.indices.len() as u32 })

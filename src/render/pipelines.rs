@@ -28,7 +28,12 @@ pub enum PipelineKey {
 
 impl PipelineKey {
     /// The geometry pipeline for draws of `class` in a view shading with `model`.
-    pub fn geometry(settings: &RenderSettings, light_count: u32, (wood, sphere, cull): DrawClass, model: Model) -> Self {
+    pub fn geometry(
+        settings: &RenderSettings,
+        light_count: u32,
+        (wood, sphere, cull): DrawClass,
+        model: Model,
+    ) -> Self {
         let per_vertex = settings.per_vertex;
         let (model, lights) = if per_vertex { (model.index(), light_count) } else { (0, 0) };
         PipelineKey::Geometry { reversed_z: settings.reversed_z, wood, per_vertex, model, sphere, lights, cull }
@@ -107,13 +112,19 @@ impl Pipelines {
     }
 
     /// Creates the pipeline for `key` if it does not exist yet.
-    pub fn ensure(&mut self, key: PipelineKey, layouts: &Layouts, gbuffer: &RenderPass, post: &RenderPass) -> GpuResult<()> {
+    pub fn ensure(
+        &mut self,
+        key: PipelineKey,
+        layouts: &Layouts,
+        gbuffer: &RenderPass,
+        post: &RenderPass,
+    ) -> GpuResult<()> {
         if self.map.contains_key(&key) {
             return Ok(());
         }
         let name = format!("{key:?}");
-        let full_screen =
-            |vertex, fragment, layout, render_pass, subpass, constants: &[(u32, u32)], depth_compare| GraphicsPipelineDesc {
+        let full_screen = |vertex, fragment, layout, render_pass, subpass, constants: &[(u32, u32)], depth_compare| {
+            GraphicsPipelineDesc {
                 name: &name,
                 vertex,
                 fragment,
@@ -127,29 +138,32 @@ impl Pipelines {
                 cull: vk::CullModeFlags::NONE,
                 polygon: vk::PolygonMode::FILL,
                 constants: constants.to_vec(),
-            };
+            }
+        };
         let desc = match key {
-            PipelineKey::Geometry { reversed_z, wood, per_vertex, model, sphere, lights, cull } => GraphicsPipelineDesc {
-                name: &name,
-                vertex: &self.gbuffer_vert,
-                fragment: &self.gbuffer_frag,
-                layout: layouts.geometry,
-                render_pass: gbuffer.raw,
-                subpass: 0,
-                color_attachments: 2,
-                mesh_input: true,
-                depth_compare: Some(if reversed_z { vk::CompareOp::GREATER } else { vk::CompareOp::LESS }),
-                depth_write: true,
-                cull: cull.mode(),
-                polygon: vk::PolygonMode::FILL,
-                constants: vec![
-                    (si::SPEC_WOOD, wood as u32),
-                    (si::SPEC_PER_VERTEX, per_vertex as u32),
-                    (si::SPEC_VERTEX_MODEL, model),
-                    (si::SPEC_SPHERE, sphere as u32),
-                    (si::SPEC_LIGHT_COUNT, lights),
-                ],
-            },
+            PipelineKey::Geometry { reversed_z, wood, per_vertex, model, sphere, lights, cull } => {
+                GraphicsPipelineDesc {
+                    name: &name,
+                    vertex: &self.gbuffer_vert,
+                    fragment: &self.gbuffer_frag,
+                    layout: layouts.geometry,
+                    render_pass: gbuffer.raw,
+                    subpass: 0,
+                    color_attachments: 2,
+                    mesh_input: true,
+                    depth_compare: Some(if reversed_z { vk::CompareOp::GREATER } else { vk::CompareOp::LESS }),
+                    depth_write: true,
+                    cull: cull.mode(),
+                    polygon: vk::PolygonMode::FILL,
+                    constants: vec![
+                        (si::SPEC_WOOD, wood as u32),
+                        (si::SPEC_PER_VERTEX, per_vertex as u32),
+                        (si::SPEC_VERTEX_MODEL, model),
+                        (si::SPEC_SPHERE, sphere as u32),
+                        (si::SPEC_LIGHT_COUNT, lights),
+                    ],
+                }
+            }
             PipelineKey::Shade { reversed_z, variant, lights } => {
                 // A read-only depth test picks the pixels: covered ones lie beyond the cleared
                 // value (reversed: > 0, standard: < 1), where the triangle is drawn.

@@ -43,7 +43,12 @@ impl Recorder<'_> {
     /// `cmd` must be slot `slot`'s command buffer in the recording state; every pipeline of
     /// [`PipelineKey::for_frame`] and every mesh of the draws must exist; the slot's uniforms
     /// hold `data` (uploaded after its fence).
-    pub unsafe fn record(&self, data: &FrameData, output: &Framebuffer, readback: Option<&Readback<'_>>) -> GpuResult<()> {
+    pub unsafe fn record(
+        &self,
+        data: &FrameData,
+        output: &Framebuffer,
+        readback: Option<&Readback<'_>>,
+    ) -> GpuResult<()> {
         let d = &self.device.raw;
         let (cmd, slot) = (self.cmd, self.slot);
         let layouts = &self.bindings.layouts;
@@ -116,7 +121,10 @@ impl Recorder<'_> {
 
             // Post-process: contours from neighbouring surface texels (1/z and normal), sRGB output.
             let area = vk::Rect2D { offset: vk::Offset2D::default(), extent: output.extent };
-            let begin = vk::RenderPassBeginInfo::default().render_pass(self.post_pass.raw).framebuffer(output.raw).render_area(area);
+            let begin = vk::RenderPassBeginInfo::default()
+                .render_pass(self.post_pass.raw)
+                .framebuffer(output.raw)
+                .render_area(area);
             d.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
             let sets = [globals, self.bindings.post_set];
             d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layouts.post_pipeline.raw, 0, &sets, &[]);
@@ -148,7 +156,10 @@ impl Recorder<'_> {
         let mut bound = None;
         for &i in run {
             let draw = &data.draws[i];
-            let mesh = self.meshes.get(&draw.mesh).ok_or_else(|| GpuError::Setup(format!("mesh {:?} was never uploaded", draw.mesh)))?;
+            let mesh = self
+                .meshes
+                .get(&draw.mesh)
+                .ok_or_else(|| GpuError::Setup(format!("mesh {:?} was never uploaded", draw.mesh)))?;
             if mesh.index_count == 0 {
                 continue;
             }
@@ -207,8 +218,9 @@ unsafe fn record_readback(d: &ash::Device, cmd: vk::CommandBuffer, rb: &Readback
             d.cmd_pipeline_barrier(cmd, S::TRANSFER, S::BOTTOM_OF_PIPE, none, &[], &[], &[back]);
         }
         // Orders the copy's writes before the host reads the buffer after the fence.
-        let barrier =
-            vk::MemoryBarrier::default().src_access_mask(vk::AccessFlags::TRANSFER_WRITE).dst_access_mask(vk::AccessFlags::HOST_READ);
+        let barrier = vk::MemoryBarrier::default()
+            .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+            .dst_access_mask(vk::AccessFlags::HOST_READ);
         d.cmd_pipeline_barrier(cmd, S::TRANSFER, S::HOST, none, &[barrier], &[], &[]);
     }
 }

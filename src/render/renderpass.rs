@@ -34,7 +34,12 @@ use vk::AccessFlags as A;
 use vk::ImageLayout as L;
 use vk::PipelineStageFlags as S;
 
-fn attachment(format: vk::Format, load: vk::AttachmentLoadOp, store: vk::AttachmentStoreOp, final_layout: L) -> vk::AttachmentDescription {
+fn attachment(
+    format: vk::Format,
+    load: vk::AttachmentLoadOp,
+    store: vk::AttachmentStoreOp,
+    final_layout: L,
+) -> vk::AttachmentDescription {
     vk::AttachmentDescription::default()
         .format(format)
         .samples(vk::SampleCountFlags::TYPE_1)
@@ -97,7 +102,9 @@ pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
             .src_stage_mask(S::FRAGMENT_SHADER)
             .dst_stage_mask(S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS | S::COLOR_ATTACHMENT_OUTPUT)
             .src_access_mask(A::empty())
-            .dst_access_mask(A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_READ),
+            .dst_access_mask(
+                A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_READ,
+            ),
         // Orders the previous frame's post-process reads of HDR (fragment shader) and its
         // shading writes before this frame's HDR layout transition and writes in subpass 1.
         vk::SubpassDependency::default()
@@ -128,10 +135,8 @@ pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
             .src_access_mask(A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE)
             .dst_access_mask(A::SHADER_READ),
     ];
-    let info = vk::RenderPassCreateInfo::default()
-        .attachments(&attachments)
-        .subpasses(&subpasses)
-        .dependencies(&dependencies);
+    let info =
+        vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses).dependencies(&dependencies);
     // SAFETY: the create info points at locals that outlive the call.
     let raw = unsafe { device.raw.create_render_pass(&info, None) }.ctx("vkCreateRenderPass (G-buffer)")?;
     device.set_name(raw, "G-buffer pass");
@@ -173,10 +178,8 @@ pub fn post(device: &Arc<Device>, format: vk::Format, present: bool) -> GpuResul
             .src_access_mask(A::COLOR_ATTACHMENT_WRITE)
             .dst_access_mask(after_access),
     ];
-    let info = vk::RenderPassCreateInfo::default()
-        .attachments(&attachments)
-        .subpasses(&subpasses)
-        .dependencies(&dependencies);
+    let info =
+        vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses).dependencies(&dependencies);
     // SAFETY: as above.
     let raw = unsafe { device.raw.create_render_pass(&info, None) }.ctx("vkCreateRenderPass (post)")?;
     device.set_name(raw, "post-process pass");
@@ -190,7 +193,13 @@ pub struct Framebuffer {
 }
 
 impl Framebuffer {
-    pub fn new(device: &Arc<Device>, pass: &RenderPass, views: &[vk::ImageView], extent: vk::Extent2D, name: &str) -> GpuResult<Self> {
+    pub fn new(
+        device: &Arc<Device>,
+        pass: &RenderPass,
+        views: &[vk::ImageView],
+        extent: vk::Extent2D,
+        name: &str,
+    ) -> GpuResult<Self> {
         let info = vk::FramebufferCreateInfo::default()
             .render_pass(pass.raw)
             .attachments(views)

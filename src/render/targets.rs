@@ -34,7 +34,11 @@ impl Targets {
         Ok(Self {
             extent,
             // Only read inside the render pass (input attachment), never stored.
-            albedo: make("gbuffer albedo", ALBEDO_FORMAT, U::COLOR_ATTACHMENT | U::INPUT_ATTACHMENT | U::TRANSIENT_ATTACHMENT)?,
+            albedo: make(
+                "gbuffer albedo",
+                ALBEDO_FORMAT,
+                U::COLOR_ATTACHMENT | U::INPUT_ATTACHMENT | U::TRANSIENT_ATTACHMENT,
+            )?,
             surface: make("gbuffer surface", SURFACE_FORMAT, U::COLOR_ATTACHMENT | U::INPUT_ATTACHMENT | U::SAMPLED)?,
             // Only depth-tested inside the render pass; shaders read 1/z from the surface.
             depth: make("gbuffer depth", DEPTH_FORMAT, U::DEPTH_STENCIL_ATTACHMENT | U::TRANSIENT_ATTACHMENT)?,

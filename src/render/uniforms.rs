@@ -106,12 +106,14 @@ mod tests {
             [offset_of!(ViewUniform, view_proj), offset_of!(ViewUniform, inv_view_proj), offset_of!(ViewUniform, eye)],
             [0, 64, 128]
         );
-        assert_eq!([offset_of!(ViewUniform, viewport), offset_of!(ViewUniform, depth), size_of::<ViewUniform>()], [
-            144, 160, 176
-        ]);
-        assert_eq!([offset_of!(LightUniform, position), offset_of!(LightUniform, color), size_of::<LightUniform>()], [
-            0, 16, 32
-        ]);
+        assert_eq!(
+            [offset_of!(ViewUniform, viewport), offset_of!(ViewUniform, depth), size_of::<ViewUniform>()],
+            [144, 160, 176]
+        );
+        assert_eq!(
+            [offset_of!(LightUniform, position), offset_of!(LightUniform, color), size_of::<LightUniform>()],
+            [0, 16, 32]
+        );
         let frame = [
             offset_of!(FrameUniform, views),
             offset_of!(FrameUniform, lights),

@@ -17,7 +17,14 @@ pub struct Camera {
 
 impl Default for Camera {
     fn default() -> Self {
-        Self { eye: DVec3::new(0.0, 1.2, 4.0), target: DVec3::ZERO, up: DVec3::Y, fov_y_deg: 45.0, near: 0.1, far: 100.0 }
+        Self {
+            eye: DVec3::new(0.0, 1.2, 4.0),
+            target: DVec3::ZERO,
+            up: DVec3::Y,
+            fov_y_deg: 45.0,
+            near: 0.1,
+            far: 100.0,
+        }
     }
 }
 
@@ -41,6 +48,8 @@ impl Camera {
         self.sanitize().1
     }
 
+    // `!(x >= lo)` is meant: a NaN fails every range check and gets clamped.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     fn sanitize(&self) -> (Camera, Vec<String>) {
         let mut c = *self;
         let mut notes = Vec::new();

@@ -19,10 +19,27 @@ pub fn demo() -> Result<Scene, super::error::LoadError> {
 /// a point light. Spheres and planes only, so the reference renders it exactly.
 pub fn analytic() -> Scene {
     let mut s = Scene {
-        camera: Camera { eye: DVec3::new(0.25, 1.35, 3.1), target: DVec3::new(0.0, 0.5, 0.0), fov_y_deg: 45.0, near: 0.1, far: 50.0, ..Camera::default() },
+        camera: Camera {
+            eye: DVec3::new(0.25, 1.35, 3.1),
+            target: DVec3::new(0.0, 0.5, 0.0),
+            fov_y_deg: 45.0,
+            near: 0.1,
+            far: 50.0,
+            ..Camera::default()
+        },
         lights: vec![
-            Light { kind: LightKind::Directional, vector: DVec3::new(0.5, 1.0, 0.6), color: [1.0, 1.0, 1.0], intensity: 0.85 },
-            Light { kind: LightKind::Point, vector: DVec3::new(-2.0, 2.5, 2.0), color: [0.6, 0.7, 1.0], intensity: 0.35 },
+            Light {
+                kind: LightKind::Directional,
+                vector: DVec3::new(0.5, 1.0, 0.6),
+                color: [1.0, 1.0, 1.0],
+                intensity: 0.85,
+            },
+            Light {
+                kind: LightKind::Point,
+                vector: DVec3::new(-2.0, 2.5, 2.0),
+                color: [0.6, 0.7, 1.0],
+                intensity: 0.35,
+            },
         ],
         materials: vec![
             Material::plain("floor", [0.35, 0.36, 0.38]),
@@ -33,7 +50,13 @@ pub fn analytic() -> Scene {
     };
     s.add(None, "floor", Transform::default(), Some(Shape::Plane { size: 8.0 }), 0);
     let fixed = Tessellation::Fixed { slices: 256, stacks: 128 };
-    s.add(None, "red ball", Transform::at(DVec3::new(-0.8, 0.6, 0.0)), Some(Shape::Sphere { radius: 0.6, tessellation: fixed }), 1);
+    s.add(
+        None,
+        "red ball",
+        Transform::at(DVec3::new(-0.8, 0.6, 0.0)),
+        Some(Shape::Sphere { radius: 0.6, tessellation: fixed }),
+        1,
+    );
     let parent = s.add(
         None,
         "stand",
@@ -56,7 +79,14 @@ pub fn analytic() -> Scene {
 /// (the node-count scaling scene of the tests and the bench).
 pub fn grid(n: usize) -> Scene {
     let mut s = Scene {
-        camera: Camera { eye: DVec3::new(0.0, 80.0, 0.01), target: DVec3::ZERO, up: DVec3::NEG_Z, fov_y_deg: 60.0, near: 1.0, far: 200.0 },
+        camera: Camera {
+            eye: DVec3::new(0.0, 80.0, 0.01),
+            target: DVec3::ZERO,
+            up: DVec3::NEG_Z,
+            fov_y_deg: 60.0,
+            near: 1.0,
+            far: 200.0,
+        },
         lights: vec![Light::default()],
         materials: vec![Material::plain("a", [0.9, 0.3, 0.2]), Material::plain("b", [0.2, 0.5, 0.9])],
         ..Scene::default()
@@ -72,7 +102,13 @@ pub fn grid(n: usize) -> Scene {
             }
             let x = col as f64 - side as f64 / 2.0 + 0.5;
             let shape = Shape::Sphere { radius: 0.4, tessellation: Tessellation::Fixed { slices: 8, stacks: 4 } };
-            s.add(Some(parent), &format!("ball {row},{col}"), Transform::at(DVec3::new(x, 0.0, 0.0)), Some(shape), (row + col) % 2);
+            s.add(
+                Some(parent),
+                &format!("ball {row},{col}"),
+                Transform::at(DVec3::new(x, 0.0, 0.0)),
+                Some(shape),
+                (row + col) % 2,
+            );
             count += 1;
         }
     }

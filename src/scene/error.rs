@@ -46,7 +46,12 @@ impl LoadError {
 
     /// A JSON parse error of `origin`: serde's message, at its line and column.
     pub fn json(origin: impl Into<String>, message: String, e: &serde_json::Error) -> Self {
-        Self { origin: origin.into(), line: Some(e.line()), column: Some(e.column()), kind: LoadErrorKind::Syntax(message) }
+        Self {
+            origin: origin.into(),
+            line: Some(e.line()),
+            column: Some(e.column()),
+            kind: LoadErrorKind::Syntax(message),
+        }
     }
 
     pub fn io(origin: impl Into<String>, e: std::io::Error) -> Self {
@@ -103,10 +108,18 @@ mod tests {
 
     #[test]
     fn displays_origin_line_column_then_the_message() {
-        let e = LoadError { origin: "a.json".into(), line: Some(3), column: Some(7), kind: LoadErrorKind::Syntax("x".into()) };
+        let e = LoadError {
+            origin: "a.json".into(),
+            line: Some(3),
+            column: Some(7),
+            kind: LoadErrorKind::Syntax("x".into()),
+        };
         assert_eq!(e.to_string(), "a.json:3:7: x");
         assert_eq!(LoadError::value("m.obj", "bad").at_line(2).to_string(), "m.obj:2: bad");
-        let nested = LoadError::new("s.json", LoadErrorKind::Node { node: "n".into(), source: Box::new(LoadError::value("m.obj", "bad")) });
+        let nested = LoadError::new(
+            "s.json",
+            LoadErrorKind::Node { node: "n".into(), source: Box::new(LoadError::value("m.obj", "bad")) },
+        );
         assert_eq!(nested.to_string(), "s.json: node \"n\": m.obj: bad");
     }
 }

@@ -116,7 +116,10 @@ pub fn parse(text: &str, origin: &str, folder: Option<&Path>) -> Result<Scene, L
         m.validate().map_err(|e| LoadError::value(origin, e))?;
     }
     if scene.lights.len() > MAX_LIGHTS {
-        return Err(LoadError::limit(origin, format!("{} lights, at most {MAX_LIGHTS} are supported", scene.lights.len())));
+        return Err(LoadError::limit(
+            origin,
+            format!("{} lights, at most {MAX_LIGHTS} are supported", scene.lights.len()),
+        ));
     }
     for (i, l) in scene.lights.iter().enumerate() {
         if !l.vector.is_finite() || !l.intensity.is_finite() || l.color.iter().any(|c| !c.is_finite()) {
@@ -153,7 +156,10 @@ fn add_node(
     let name = if node.name.is_empty() { format!("node{}", scene.nodes.len()) } else { node.name.clone() };
     let finite = node.translation.iter().chain(&node.rotation_deg).chain(&node.scale).all(|v| v.is_finite());
     if !finite {
-        return Err(LoadError::value(origin, format!("node {name:?}: translation, rotation_deg and scale must be finite")));
+        return Err(LoadError::value(
+            origin,
+            format!("node {name:?}: translation, rotation_deg and scale must be finite"),
+        ));
     }
     let [rx, ry, rz] = node.rotation_deg.map(f64::to_radians);
     let local = Transform {
@@ -175,9 +181,12 @@ fn add_node(
             positive(*radius, origin, &name, "radius")?;
             let tessellation = match tessellation {
                 None => Tessellation::Auto,
-                Some([slices, stacks]) if (3..=1024).contains(slices) && (2..=1024).contains(stacks) => Tessellation::Fixed { slices: *slices, stacks: *stacks },
+                Some([slices, stacks]) if (3..=1024).contains(slices) && (2..=1024).contains(stacks) => {
+                    Tessellation::Fixed { slices: *slices, stacks: *stacks }
+                }
                 Some(t) => {
-                    let message = format!("node {name:?}: tessellation {t:?} out of range (slices 3..=1024, stacks 2..=1024)");
+                    let message =
+                        format!("node {name:?}: tessellation {t:?} out of range (slices 3..=1024, stacks 2..=1024)");
                     return Err(LoadError::value(origin, message));
                 }
             };
@@ -192,8 +201,9 @@ fn add_node(
             Some(Shape::Cube { size: *size })
         }
         Some(ShapeFile::Obj { path }) => {
-            let folder = folder
-                .ok_or_else(|| LoadError::value(origin, format!("node {name:?}: OBJ meshes need a scene file on disk")))?;
+            let folder = folder.ok_or_else(|| {
+                LoadError::value(origin, format!("node {name:?}: OBJ meshes need a scene file on disk"))
+            })?;
             let root = asset_root(folder);
             let full = folder.join(path);
             // Lexically first, so the answer does not depend on what happens to exist on
@@ -205,7 +215,8 @@ fn add_node(
                 _ => true, // missing: reported by the load below
             };
             if !lexical || !resolved {
-                let message = format!("node {name:?}: OBJ path {path:?} must stay inside the asset folder {}", root.display());
+                let message =
+                    format!("node {name:?}: OBJ path {path:?} must stay inside the asset folder {}", root.display());
                 return Err(LoadError::path(origin, message));
             }
             let mesh = super::obj::load(&full, &root).map_err(|source| {

@@ -37,16 +37,26 @@ impl Transform {
 pub enum Tessellation {
     /// Chosen each frame from the projected radius so the silhouette error stays <= 0.5 px.
     Auto,
-    Fixed { slices: u32, stacks: u32 },
+    Fixed {
+        slices: u32,
+        stacks: u32,
+    },
 }
 
 /// What a node draws. Spheres and planes are analytic: the reference ray-caster renders them exactly.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Shape {
-    Sphere { radius: f64, tessellation: Tessellation },
+    Sphere {
+        radius: f64,
+        tessellation: Tessellation,
+    },
     /// A square of side `size` in the node's xz plane, normal +y.
-    Plane { size: f64 },
-    Cube { size: f64 },
+    Plane {
+        size: f64,
+    },
+    Cube {
+        size: f64,
+    },
     /// A mesh in `Scene::meshes` (loaded from OBJ).
     Mesh(usize),
 }
@@ -86,7 +96,14 @@ pub struct Scene {
 
 impl Scene {
     /// Adds a node under `parent` (or as a root) and returns its id.
-    pub fn add(&mut self, parent: Option<NodeId>, name: &str, local: Transform, shape: Option<Shape>, material: usize) -> NodeId {
+    pub fn add(
+        &mut self,
+        parent: Option<NodeId>,
+        name: &str,
+        local: Transform,
+        shape: Option<Shape>,
+        material: usize,
+    ) -> NodeId {
         let id = self.nodes.len();
         self.nodes.push(Node {
             name: name.into(),
@@ -167,7 +184,8 @@ mod tests {
 
     #[test]
     fn cofactor_is_finite_for_zero_scale_and_matches_inverse_transpose() {
-        let t = Transform { scale: DVec3::new(2.0, 3.0, 0.5), rotation: DQuat::from_rotation_y(0.7), ..Default::default() };
+        let t =
+            Transform { scale: DVec3::new(2.0, 3.0, 0.5), rotation: DQuat::from_rotation_y(0.7), ..Default::default() };
         let m = t.matrix();
         let c = cofactor(&m);
         let it = DMat3::from_mat4(m).inverse().transpose() * DMat3::from_mat4(m).determinant();

@@ -13,6 +13,7 @@ pub fn projected_radius_px(r: f64, d: f64, fov_y: f64, height_px: f64) -> f64 {
 
 /// The fewest sides N of an inscribed polygon whose silhouette error ρ(1 − cos(π/N)) is at most
 /// `max_error_px`, for a projected radius of ρ pixels.
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN radius takes the coarsest mesh
 pub fn min_sides(rho: f64, max_error_px: f64) -> u32 {
     if !(rho > max_error_px) {
         return 3;
@@ -37,7 +38,7 @@ mod tests {
 
     #[test]
     fn reference_table() {
-        // REFERENCE.md: ρ → minimum N for 0.5 px.
+        // ρ → the fewest sides N with ρ(1 − cos(π/N)) <= 0.5 px, i.e. N = ⌈π / acos(1 − 0.5/ρ)⌉.
         for (rho, n) in [(10.0, 10), (25.0, 16), (50.0, 23), (100.0, 32), (200.0, 45), (400.0, 63), (1000.0, 100)] {
             assert_eq!(min_sides(rho, 0.5), n, "rho {rho}");
         }

@@ -50,14 +50,29 @@ impl Default for Material {
 impl Material {
     /// Checks every value is finite and in range; the message names the field.
     pub fn validate(&self) -> Result<(), String> {
-        let finite = |name: &str, v: f64| if v.is_finite() { Ok(()) } else { Err(format!("material {:?}: {name} is not finite", self.name)) };
-        for (name, c) in [("base_color", self.base_color), ("wood_light", self.wood_light), ("wood_dark", self.wood_dark)] {
+        let finite = |name: &str, v: f64| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(format!("material {:?}: {name} is not finite", self.name))
+            }
+        };
+        for (name, c) in
+            [("base_color", self.base_color), ("wood_light", self.wood_light), ("wood_dark", self.wood_dark)]
+        {
             for v in c {
                 finite(name, v)?;
             }
         }
-        for (name, v) in [("ambient", self.ambient), ("specular", self.specular), ("shininess", self.shininess),
-            ("wood_frequency", self.wood_frequency), ("ring_scale", self.ring_scale), ("wobble", self.wobble), ("ring_fall", self.ring_fall)] {
+        for (name, v) in [
+            ("ambient", self.ambient),
+            ("specular", self.specular),
+            ("shininess", self.shininess),
+            ("wood_frequency", self.wood_frequency),
+            ("ring_scale", self.ring_scale),
+            ("wobble", self.wobble),
+            ("ring_fall", self.ring_fall),
+        ] {
             finite(name, v)?;
         }
         if !(1..=8).contains(&self.octaves) {

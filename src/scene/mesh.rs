@@ -32,11 +32,7 @@ pub fn uv_sphere(radius: f32, slices: u32, stacks: u32) -> MeshData {
         let theta = std::f64::consts::PI * j as f64 / stacks as f64; // from +y down to -y
         for i in 0..=slices {
             let phi = 2.0 * std::f64::consts::PI * i as f64 / slices as f64;
-            let n = [
-                (theta.sin() * phi.cos()) as f32,
-                theta.cos() as f32,
-                (-theta.sin() * phi.sin()) as f32,
-            ];
+            let n = [(theta.sin() * phi.cos()) as f32, theta.cos() as f32, (-theta.sin() * phi.sin()) as f32];
             mesh.vertices.push([n[0] * radius, n[1] * radius, n[2] * radius, n[0], n[1], n[2]]);
         }
     }
@@ -107,7 +103,9 @@ mod tests {
 
     fn winding_outward(mesh: &MeshData) -> bool {
         mesh.indices.chunks_exact(3).all(|t| {
-            let p = |i: u32| Vec3::new(mesh.vertices[i as usize][0], mesh.vertices[i as usize][1], mesh.vertices[i as usize][2]);
+            let p = |i: u32| {
+                Vec3::new(mesh.vertices[i as usize][0], mesh.vertices[i as usize][1], mesh.vertices[i as usize][2])
+            };
             let (a, b, c) = (p(t[0]), p(t[1]), p(t[2]));
             let n = (b - a).cross(c - a);
             n.dot((a + b + c) / 3.0) > 0.0

@@ -16,7 +16,7 @@ pub mod material;
 pub mod mesh;
 pub mod obj;
 
-pub use error::{LoadError, LoadErrorKind};
-pub use graph::{Scene, Shape};
 /// The scene's limits: the shaders' uniform arrays hold this many lights and materials.
 pub use crate::shader_interface::{MAX_LIGHTS, MAX_MATERIALS};
+pub use error::{LoadError, LoadErrorKind};
+pub use graph::{Scene, Shape};

@@ -27,7 +27,7 @@ pub fn parse(bytes: &[u8], origin: &str, base: &Path, asset_root: &Path) -> Resu
     let text = std::str::from_utf8(bytes)
         .map_err(|e| LoadError::new(origin, LoadErrorKind::Encoding(format!("not UTF-8 text ({e})"))))?;
     precheck(text, origin)?;
-    let options = tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true, ..Default::default() };
+    let options = tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
     let mut reader = std::io::BufReader::new(text.as_bytes());
     let (models, _materials) = tobj::load_obj_buf(&mut reader, &options, |mtl| {
         // Materials are not used for shading; a library path must still be safe to open.
@@ -68,7 +68,9 @@ fn precheck(text: &str, origin: &str) -> Result<(), LoadError> {
         match tag {
             "v" | "vn" | "vt" => {
                 for w in words {
-                    let x: f64 = w.parse().map_err(|_| LoadError::syntax(origin, format!("{w:?} is not a number")).at_line(n))?;
+                    let x: f64 = w
+                        .parse()
+                        .map_err(|_| LoadError::syntax(origin, format!("{w:?} is not a number")).at_line(n))?;
                     if !x.is_finite() {
                         return Err(LoadError::value(origin, format!("non-finite value {w:?}")).at_line(n));
                     }
@@ -94,8 +96,9 @@ fn precheck(text: &str, origin: &str) -> Result<(), LoadError> {
                             }
                             continue;
                         }
-                        let idx: i64 =
-                            part.parse().map_err(|_| LoadError::syntax(origin, format!("bad index {part:?}")).at_line(n))?;
+                        let idx: i64 = part
+                            .parse()
+                            .map_err(|_| LoadError::syntax(origin, format!("bad index {part:?}")).at_line(n))?;
                         let limit = [v, vt, vn].get(k).copied().unwrap_or(0);
                         let ok = if idx > 0 { idx <= limit } else { idx < 0 && -idx <= limit };
                         if !ok {
@@ -139,7 +142,10 @@ fn append(out: &mut MeshData, mesh: &tobj::Mesh, origin: &str) -> Result<(), Loa
         }
     }
     let normals_ok = mesh.normals.len() == mesh.positions.len()
-        && mesh.normals.chunks_exact(3).all(|n| n.iter().all(|v| v.is_finite()) && Vec3::new(n[0], n[1], n[2]).length_squared() > 1e-12);
+        && mesh
+            .normals
+            .chunks_exact(3)
+            .all(|n| n.iter().all(|v| v.is_finite()) && Vec3::new(n[0], n[1], n[2]).length_squared() > 1e-12);
     let normals: Vec<Vec3> = if normals_ok {
         mesh.normals.chunks_exact(3).map(|n| Vec3::new(n[0], n[1], n[2]).normalize()).collect()
     } else {

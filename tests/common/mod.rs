@@ -52,7 +52,11 @@ pub fn headless(width: u32, height: u32) -> Option<TestGpu> {
     match Headless::new(extent, true, std::env::var("ILLUM_TEST_DEVICE").ok()) {
         Ok(h) => {
             if in_ci() {
-                assert!(h.device.is_cpu() && h.device.name.contains("llvmpipe"), "CI must run on lavapipe, got {}", h.device.name);
+                assert!(
+                    h.device.is_cpu() && h.device.name.contains("llvmpipe"),
+                    "CI must run on lavapipe, got {}",
+                    h.device.name
+                );
             }
             Some(TestGpu { headless: h, _turn: turn })
         }
