@@ -1,8 +1,9 @@
 //! illum: a Vulkan renderer that demonstrates illumination models and makes them comparable.
 //!
 //! Dependencies point down this list: `app` uses everything; `bench` uses `accuracy`,
-//! `render` and `reference`; `accuracy` compares `render` with `reference`; `render` and
-//! `reference` use `scene`; `gpu`, `image`, `stats` and `shader_interface` use nothing above.
+//! `render` and `reference`; `accuracy` compares `render` with `reference`; `reference` reads
+//! the renderer's plain data (settings, view matrices) but no GPU object; `render` uses
+//! `scene` and `gpu`; `gpu`, `image`, `stats` and `shader_interface` use nothing above.
 //!
 //! - [`app`]: the command line, headless capture and the interactive viewer.
 //! - [`bench`]: `illum bench`, speed against accuracy.

@@ -112,5 +112,6 @@ fn clear_pass(device: &Arc<Device>) -> GpuResult<RenderPass> {
         vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses).dependencies(&dependencies);
     // SAFETY: the create info points at locals that outlive the call.
     let raw = unsafe { device.raw.create_render_pass(&info, None) }.ctx("vkCreateRenderPass (floor)")?;
-    Ok(RenderPass::from_raw(device, raw))
+    // SAFETY: `raw` was just created on `device`; the RenderPass is its only owner.
+    Ok(unsafe { RenderPass::from_raw(device, raw) })
 }

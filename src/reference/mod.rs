@@ -1,5 +1,7 @@
 //! The exact CPU truth: f64 versions of every GPU formula and a ray-caster for analytic
-//! scenes. It depends on the scene only, never on the GPU renderer (`crate::accuracy` compares).
+//! scenes. It reads the scene and the renderer's plain data — `render::settings` and the f64
+//! view matrices of `render::frame_data::view_setups`, so both see the same camera — but
+//! never a GPU object; `crate::accuracy` is what compares the two.
 
 pub mod contour;
 pub mod noise;

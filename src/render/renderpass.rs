@@ -12,7 +12,10 @@ pub struct RenderPass {
 
 impl RenderPass {
     /// Takes ownership of a render pass created elsewhere (e.g. the bench's floor pass).
-    pub fn from_raw(device: &Arc<Device>, raw: vk::RenderPass) -> Self {
+    ///
+    /// # Safety
+    /// `raw` must be a render pass created on `device` that nothing else destroys.
+    pub unsafe fn from_raw(device: &Arc<Device>, raw: vk::RenderPass) -> Self {
         Self { raw, device: device.clone() }
     }
 }
