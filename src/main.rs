@@ -1,16 +1,13 @@
 //! The `illum` binary: parses the command line and dispatches. See `illum --help`.
 
 use clap::Parser;
-use illum::app::cli::{CaptureArgs, Cli, Command, DeviceArgs, ViewSettingsArgs};
+use illum::app::cli::{Cli, Command};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
-        Some(Command::Capture(args)) => illum::app::capture::run(args),
-        Some(Command::View(args)) => illum::app::viewer::run(args),
-        Some(Command::Devices(args)) => illum::app::devices::run(args),
-        Some(Command::Bench(args)) => illum::bench::run(&args.config()),
+        Some(command) => run(command),
         None => default_demo(),
     };
     match result {
@@ -22,29 +19,27 @@ fn main() -> ExitCode {
     }
 }
 
-/// No arguments: the viewer on the demo scene where a display exists, else a headless capture.
+fn run(command: &Command) -> anyhow::Result<()> {
+    match command {
+        Command::Capture(args) => illum::app::capture::run(args),
+        Command::View(args) => illum::app::viewer::run(args),
+        Command::Devices(args) => illum::app::devices::run(args),
+        Command::Bench(args) => illum::bench::run(&args.config()),
+    }
+}
+
+/// No arguments: the viewer on the demo scene where a display exists, else a headless capture;
+/// either with the defaults the command line documents (parsed, so there is one set of them).
 fn default_demo() -> anyhow::Result<()> {
     let display = std::env::var_os("DISPLAY").is_some() || std::env::var_os("WAYLAND_DISPLAY").is_some();
-    if display {
-        let args = illum::app::cli::ViewArgs::default_demo();
-        illum::app::viewer::run(&args)
+    let words: &[&str] = if display {
+        &["illum", "view"]
     } else {
         eprintln!("no display found: rendering the demo scene headless to illum-demo.png");
-        let args = CaptureArgs {
-            out: "illum-demo.png".into(),
-            size: illum::app::cli::Size { width: 1280, height: 720 },
-            scene: None,
-            frames: 3,
-            settings: ViewSettingsArgs {
-                model: None,
-                texture: None,
-                contours: None,
-                compare: false,
-                line_width: None,
-                line_color: None,
-            },
-            gpu: DeviceArgs { device: None, validation: false },
-        };
-        illum::app::capture::run(&args)
+        &["illum", "capture", "--out", "illum-demo.png"]
+    };
+    match Cli::try_parse_from(words)?.command {
+        Some(command) => run(&command),
+        None => anyhow::bail!("the default command did not parse"),
     }
 }

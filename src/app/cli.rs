@@ -240,29 +240,6 @@ pub enum PresentMode {
     Immediate,
 }
 
-impl ViewArgs {
-    /// `illum view` with every default: the demo scene.
-    pub fn default_demo() -> Self {
-        ViewArgs {
-            scene: None,
-            present_mode: PresentMode::Fifo,
-            state: None,
-            size: Size { width: 1280, height: 720 },
-            frames: 0,
-            script: None,
-            settings: ViewSettingsArgs {
-                model: None,
-                texture: None,
-                contours: None,
-                compare: false,
-                line_width: None,
-                line_color: None,
-            },
-            gpu: DeviceArgs { device: None, validation: false },
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
