@@ -1,5 +1,7 @@
 //! Hostile input: every file in tests/hostile/ gives its clear error (naming the file), never
-//! a panic; and random or mutated bytes never panic the OBJ, scene or state loaders.
+//! a panic; syntax seen in the wild (tests/wild/) loads; devices, FIFOs, escaping symlinks and
+//! bad output paths are refused at once; every case ends within 5 s and 1 GB, measured; and
+//! random or mutated bytes never panic the OBJ, scene or state loaders.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
@@ -32,10 +34,53 @@ fn every_hostile_file_gives_its_clear_error() {
                 if message.contains('\n') {
                     failures.push(format!("{name}: error is not one line: {message:?}"));
                 }
+                // User text is quoted at most ~80 characters (long-name.json has 5,000).
+                if message.chars().count() > 400 {
+                    failures.push(format!("{name}: error of {} characters", message.chars().count()));
+                }
             }
         }
     }
     assert!(count >= 20, "the corpus has only {count} files");
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// Exporters' OBJ syntax and byte-order marks load, with the triangle (or node) count the
+/// file holds and the note about what was dropped.
+#[test]
+fn syntax_from_the_wild_loads() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/wild");
+    let manifest = std::fs::read_to_string(dir.join("expected.tsv")).expect("manifest");
+    let mut failures = Vec::new();
+    for line in manifest.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()) {
+        let fields: Vec<&str> = line.split('\t').collect();
+        let (name, count, note) = (fields[0], fields[1].parse::<usize>().expect("count"), fields[2]);
+        let path = dir.join(name);
+        let (got, notes) = if name.ends_with(".obj") {
+            let bytes = std::fs::read(&path).expect("read");
+            match illum::scene::obj::parse_with_notes(&bytes, name, &dir, &dir) {
+                Ok((mesh, notes)) => (mesh.triangle_count(), notes),
+                Err(e) => {
+                    failures.push(format!("{name}: {e}"));
+                    continue;
+                }
+            }
+        } else {
+            match illum::scene::file::load(&path) {
+                Ok(scene) => (scene.nodes.len(), Vec::new()),
+                Err(e) => {
+                    failures.push(format!("{name}: {e}"));
+                    continue;
+                }
+            }
+        };
+        if got != count {
+            failures.push(format!("{name}: {got} instead of {count}"));
+        }
+        if note != "-" && !notes.iter().any(|n| n.contains(note)) {
+            failures.push(format!("{name}: no note {note:?} in {notes:?}"));
+        }
+    }
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
@@ -122,4 +167,128 @@ fn random_and_mutated_bytes_never_panic_the_loaders() {
         }));
         assert!(result.is_ok(), "loader {kind} panicked on input {i}: {:?}", String::from_utf8_lossy(&bytes));
     }
+}
+
+/// Runs `illum ARGS` in `dir` and measures it: (exit success, stderr, seconds, peak resident MB).
+fn measured_run(dir: &Path, args: &[&str]) -> (bool, String, f64, f64) {
+    let err_path = dir.join(format!("stderr-{}.txt", args.join("_").replace('/', "_")));
+    let err = std::fs::File::create(&err_path).expect("stderr file");
+    let started = std::time::Instant::now();
+    #[allow(clippy::zombie_processes)] // reaped by wait4 below, which also gives its peak memory
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_illum"))
+        .current_dir(dir)
+        .args(args)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .stderr(err)
+        .spawn()
+        .expect("spawn illum");
+    let mut status = 0;
+    // SAFETY: a zeroed rusage is a valid out-parameter; wait4 reaps only this child.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: `child.id()` is our unreaped child; status and usage point at live locals.
+    let pid = unsafe { libc::wait4(child.id() as libc::pid_t, &mut status, 0, &mut usage) };
+    assert_eq!(pid, child.id() as libc::pid_t, "wait4 failed");
+    let seconds = started.elapsed().as_secs_f64();
+    let stderr = std::fs::read_to_string(&err_path).unwrap_or_default();
+    let ok = libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0;
+    (ok, stderr, seconds, usage.ru_maxrss as f64 / 1024.0)
+}
+
+/// Every hostile file, and the inputs no repository can hold (devices, FIFOs, symlinks made
+/// here), through the real binary: each ends within 5 s and 1 GB resident, measured with
+/// wait4, and says what is wrong in one line.
+#[test]
+fn hostile_runs_end_quickly_in_bounded_memory() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("hostile-runs-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    for name in ["pipe.json", "pipe.obj"] {
+        let c = std::ffi::CString::new(dir.join(name).into_os_string().into_encoded_bytes()).expect("path");
+        // SAFETY: a NUL-terminated path and a mode.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0, "mkfifo {name}");
+    }
+    std::os::unix::fs::symlink("/dev/zero", dir.join("zero.obj")).expect("symlink");
+    std::fs::write(dir.join("outside.mtl"), "newmtl m\n").expect("mtl");
+    std::fs::create_dir_all(dir.join("model")).expect("model dir");
+    std::os::unix::fs::symlink("../outside.mtl", dir.join("model/m.mtl")).expect("symlink");
+    std::fs::write(dir.join("model/linked.obj"), "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").expect("obj");
+    let out = ["--out", "o.png", "--size", "16x16", "--frames", "1"];
+    let capture = |scene: &str| -> Vec<String> {
+        let mut a = vec!["capture".to_string(), "--scene".into(), scene.into()];
+        a.extend(out.iter().map(|s| s.to_string()));
+        a
+    };
+    let mut cases: Vec<(Vec<String>, &str)> = vec![
+        (capture("/dev/zero"), "is a device, not a regular file"),
+        (capture("/dev/urandom"), "is a device, not a regular file"),
+        (capture("zero.obj"), "is a device, not a regular file"),
+        (capture("pipe.json"), "is a FIFO (named pipe), not a regular file"),
+        (capture("pipe.obj"), "is a FIFO (named pipe), not a regular file"),
+        (capture("model/linked.obj"), "material library \"m.mtl\" must be a relative path inside"),
+        (vec!["capture".into(), "--out".into(), "x.jpg".into()], "give the name a .png extension"),
+        (vec!["capture".into(), "--out".into(), "no/such/folder/x.png".into()], "does not exist"),
+        (vec!["capture".into(), "--out".into(), "/dev/full".into()], "give the name a .png extension"),
+    ];
+    // Needs a Vulkan driver (CI installs lavapipe); elsewhere the loader's absence is the error.
+    if std::env::var("CI").is_ok_and(|v| v == "true" || v == "1") || Path::new("/usr/share/vulkan/icd.d").is_dir() {
+        cases.push((vec!["devices".into(), "--device".into(), "nosuchgpu".into()], "no Vulkan device matches"));
+    }
+    let manifest = std::fs::read_to_string(corpus().join("expected.tsv")).expect("manifest");
+    for line in manifest.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()) {
+        let (name, expected) = line.split_once('\t').expect("file<TAB>fragment");
+        cases.push((capture(&corpus().join(name).display().to_string()), expected));
+    }
+    let mut failures = Vec::new();
+    for (args, expected) in &cases {
+        let words: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (ok, stderr, seconds, mb) = measured_run(&dir, &words);
+        let said = stderr.lines().find(|l| l.starts_with("illum: ")).unwrap_or("");
+        eprintln!(
+            "{:<60} {seconds:>5.2} s {mb:>6.0} MB  {}",
+            words.join(" "),
+            said.chars().take(120).collect::<String>()
+        );
+        if ok || !said.contains(expected) || seconds > 5.0 || mb > 1024.0 {
+            failures.push(format!(
+                "{words:?}: ok {ok}, {seconds:.2} s, {mb:.0} MB, stderr {stderr:?}, expected {expected:?}"
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// A state path that is a FIFO or a device is read without blocking, left exactly as it is
+/// (never renamed aside), and never written over.
+#[test]
+fn state_paths_that_are_not_regular_files_are_left_alone() {
+    use illum::app::state::{self, Loaded};
+    use std::os::unix::fs::FileTypeExt as _;
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("state-fifo-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    let fifo = dir.join("state.json");
+    let c = std::ffi::CString::new(fifo.clone().into_os_string().into_encoded_bytes()).expect("path");
+    // SAFETY: a NUL-terminated path and a mode.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    for path in [fifo.clone(), PathBuf::from("/dev/null")] {
+        let (tx, rx) = std::sync::mpsc::channel();
+        let p = path.clone();
+        std::thread::spawn(move || {
+            let _ = tx.send(state::load(&p));
+        });
+        let loaded = rx.recv_timeout(std::time::Duration::from_secs(5)).expect("state::load returns within 5 s");
+        assert!(matches!(loaded, Loaded::NotAFile { .. }), "{}: {loaded:?}", path.display());
+        let saved = state::SavedState {
+            version: state::STATE_VERSION,
+            camera: illum::app::rig::CameraRig::from_camera(&illum::scene::camera::Camera::default()),
+            view: state::ViewState::default(),
+        };
+        let refused = state::save(&path, &saved).unwrap_err();
+        assert!(refused.contains("not a regular file"), "{refused}");
+    }
+    let meta = std::fs::symlink_metadata(&fifo).expect("the FIFO is still there");
+    assert!(meta.file_type().is_fifo(), "still a FIFO, not renamed or replaced");
+    assert!(std::fs::metadata("/dev/null").expect("/dev/null").file_type().is_char_device());
+    assert_eq!(std::fs::read_dir(&dir).expect("dir").count(), 1, "nothing was written beside it");
 }

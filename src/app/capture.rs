@@ -12,6 +12,8 @@ use std::time::Instant;
 
 pub fn run(args: &CaptureArgs) -> Result<()> {
     let start = Instant::now();
+    // The output is checked before anything renders: a bad path fails in milliseconds.
+    crate::files::check_output(&args.out, "png").map_err(anyhow::Error::msg)?;
     let mut scene = super::scene_arg::load(args.scene.as_deref())?;
     let mut settings = RenderSettings::default();
     args.settings.apply(&mut settings);
@@ -72,7 +74,9 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
 fn lod_summary(scene: &Scene, frame: &FrameData) -> String {
     (frame.draws.iter())
         .filter_map(|draw| match draw.mesh {
-            MeshKey::Sphere { slices, stacks } => Some(format!("{} {slices}x{stacks}", scene.nodes[draw.node_id].name)),
+            MeshKey::Sphere { slices, stacks } => {
+                Some(format!("{} {slices}x{stacks}", crate::files::cut(&scene.nodes[draw.node_id].name)))
+            }
             _ => None,
         })
         .collect::<Vec<_>>()

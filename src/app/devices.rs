@@ -22,9 +22,8 @@ pub fn run(args: &DeviceArgs) -> Result<()> {
         );
         adapters.push(Adapter { raw, name, kind: props.device_type, queue_family: 0 });
     }
-    match choose_adapter(&adapters, args.device.as_deref()) {
-        Ok(a) => println!("chosen: {}", a.name),
-        Err(e) => println!("{e}"),
-    }
+    // No match for --device (or no usable device) is an error: exit non-zero, on stderr.
+    let chosen = choose_adapter(&adapters, args.device.as_deref()).map_err(anyhow::Error::msg)?;
+    println!("chosen: {}", chosen.name);
     Ok(())
 }

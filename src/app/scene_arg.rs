@@ -27,7 +27,8 @@ fn load_obj(path: &Path) -> Result<Scene, LoadError> {
     let (lo, hi) = mesh.bounds().ok_or_else(|| LoadError::value(path.display().to_string(), "empty mesh"))?;
     let (lo, hi) = (lo.as_dvec3(), hi.as_dvec3());
     let center = (lo + hi) * 0.5;
-    let radius = ((hi - lo).length() * 0.5).max(1e-6);
+    // Any positive size frames: a model 2e-10 wide is scaled up like one 2e3 wide.
+    let radius = ((hi - lo).length() * 0.5).max(f32::MIN_POSITIVE as f64);
     let mut scene = demo::demo()?;
     let stage = scene.materials.iter().position(|m| m.name == "stage").unwrap_or(0);
     let oak = scene.materials.iter().position(|m| m.name == "oak").unwrap_or(0);

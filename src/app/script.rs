@@ -37,7 +37,7 @@ impl Script {
     /// Reads a script file; errors name the file, line and column. Unknown key names are
     /// refused here, before any window opens.
     pub fn load(path: &Path) -> anyhow::Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        let text = crate::files::read_text(path, 16 << 20)?;
         let steps: Vec<Step> = serde_json::from_str(&text)
             .map_err(|e| anyhow::anyhow!("{}:{}:{}: {e}", path.display(), e.line(), e.column()))?;
         for step in &steps {

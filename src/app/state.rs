@@ -4,8 +4,8 @@
 //! silently overwritten; a missing file is the first run.
 
 use super::rig::CameraRig;
+use crate::files::{self, LoadError, LoadErrorKind};
 use crate::render::settings::Model;
-use crate::scene::{LoadError, LoadErrorKind};
 use serde::{Deserialize, Serialize};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -46,7 +46,15 @@ pub enum Loaded {
         reason: String,
         kept: PathBuf,
     },
+    /// What is at the path is not a regular file (a FIFO, a device, a folder): it is left
+    /// exactly as it is, defaults apply, and nothing will be saved over it.
+    NotAFile {
+        reason: String,
+    },
 }
+
+/// The saved state is small; a larger file is not one.
+pub const MAX_STATE_BYTES: u64 = 1 << 20;
 
 /// `$XDG_CONFIG_HOME/illum/state.json`, else `$HOME/.config/illum/state.json`.
 pub fn default_path() -> Option<PathBuf> {
@@ -59,6 +67,7 @@ pub fn default_path() -> Option<PathBuf> {
 
 /// Parses and validates state JSON (errors name the line).
 pub fn parse(text: &str, origin: &str) -> Result<SavedState, LoadError> {
+    let text = files::strip_bom(text);
     let state: SavedState = serde_json::from_str(text).map_err(|e| LoadError::json(origin, e.to_string(), &e))?;
     if state.version != STATE_VERSION {
         return Err(LoadError::value(origin, format!("state version {} is not {STATE_VERSION}", state.version)));
@@ -68,23 +77,31 @@ pub fn parse(text: &str, origin: &str) -> Result<SavedState, LoadError> {
 }
 
 pub fn load(path: &Path) -> Loaded {
+    match files::replaceable(path) {
+        Ok(false) => return Loaded::FirstRun,
+        Ok(true) => {}
+        Err(reason) => return Loaded::NotAFile { reason },
+    }
     let origin = path.display().to_string();
-    let text = match std::fs::read(path) {
-        Ok(bytes) => bytes,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Loaded::FirstRun,
-        Err(e) => return keep_aside(path, LoadError::io(origin, e)),
-    };
-    let parsed = std::str::from_utf8(&text)
-        .map_err(|e| LoadError::new(&origin, LoadErrorKind::Encoding(format!("not UTF-8: {e}"))))
-        .and_then(|t| parse(t, &origin));
+    let parsed = files::read_bytes(path, MAX_STATE_BYTES).and_then(|bytes| {
+        let text = files::text(&bytes, &origin)?;
+        parse(text, &origin)
+    });
     match parsed {
         Ok(state) => Loaded::Restored(state),
-        Err(reason) => keep_aside(path, reason),
+        Err(LoadError { kind: LoadErrorKind::Io(e), .. }) if e.kind() == std::io::ErrorKind::NotFound => {
+            Loaded::FirstRun
+        }
+        Err(error) => keep_aside(path, error),
     }
 }
 
 fn keep_aside(path: &Path, error: LoadError) -> Loaded {
     let reason = error.to_string();
+    // Only a regular file is ever moved: what became something else since is left alone.
+    if let Err(why) = files::replaceable(path) {
+        return Loaded::NotAFile { reason: format!("{reason}; {why}") };
+    }
     let stamp = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);
     let mut kept = path.with_extension(format!("json.corrupt-{stamp}"));
     let mut n = 1;
@@ -101,9 +118,11 @@ fn keep_aside(path: &Path, error: LoadError) -> Loaded {
     }
 }
 
-/// Writes the state atomically. Refuses non-finite values rather than writing `null`.
+/// Writes the state atomically. Refuses non-finite values rather than writing `null`, and
+/// anything at the path that is not a regular file (the rename would replace a device node).
 pub fn save(path: &Path, state: &SavedState) -> Result<(), String> {
     state.camera.validate().map_err(|e| format!("not saving {}: {e}", path.display()))?;
+    files::replaceable(path).map_err(|e| format!("not saving over it: {e}"))?;
     let json = serde_json::to_string_pretty(state).map_err(|e| e.to_string())?;
     let folder = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(folder).map_err(|e| format!("{}: {e}", folder.display()))?;

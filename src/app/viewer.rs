@@ -96,6 +96,10 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     let (rig, mut view) = match state_path.as_deref().map(state::load) {
         None | Some(Loaded::FirstRun) => (home, ViewState::default()),
         Some(Loaded::Restored(s)) => (s.camera, s.view),
+        Some(Loaded::NotAFile { reason }) => {
+            eprintln!("illum: the saved state was unusable ({reason}); left it as it is and started from defaults");
+            (home, ViewState::default())
+        }
         Some(Loaded::Corrupt { reason, kept }) => {
             eprintln!(
                 "illum: the saved state was unusable ({reason}); kept it as {} and started from defaults",

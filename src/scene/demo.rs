@@ -10,7 +10,7 @@ use glam::{DQuat, DVec3};
 
 pub const DEMO_JSON: &str = include_str!("../../assets/scenes/demo.json");
 
-pub fn demo() -> Result<Scene, super::error::LoadError> {
+pub fn demo() -> Result<Scene, crate::files::LoadError> {
     file::parse(DEMO_JSON, "built-in demo scene (assets/scenes/demo.json)", None)
 }
 

@@ -2,16 +2,19 @@
 //! scene omits. Unknown fields and invalid values are errors naming the file, line and field.
 
 use super::camera::Camera;
-use super::error::{LoadError, LoadErrorKind};
 use super::graph::{NodeId, Scene, Shape, Tessellation, Transform};
 use super::light::Light;
 use super::material::Material;
 use super::{MAX_LIGHTS, MAX_MATERIALS};
+use crate::files::{self, LoadError, LoadErrorKind};
 use glam::{DQuat, DVec3};
 use serde::Deserialize;
 use std::path::Path;
 
 pub const SCENE_VERSION: u32 = 1;
+
+/// Scene files larger than this are refused (the demo is 3 kB; 100,000 nodes fit in 16 MB).
+pub const MAX_SCENE_BYTES: u64 = 16 << 20;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -90,7 +93,7 @@ fn yes() -> bool {
 
 /// Loads a scene file from disk; OBJ paths resolve against its folder.
 pub fn load(path: &Path) -> Result<Scene, LoadError> {
-    let text = std::fs::read_to_string(path).map_err(|e| LoadError::io(path.display().to_string(), e))?;
+    let text = files::read_text(path, MAX_SCENE_BYTES)?;
     let folder = path.parent().unwrap_or(Path::new("."));
     parse(&text, &path.display().to_string(), Some(folder))
 }
@@ -98,6 +101,7 @@ pub fn load(path: &Path) -> Result<Scene, LoadError> {
 /// Parses scene JSON. `origin` names the file in errors; `folder` is where OBJ paths resolve
 /// (`None`: OBJ nodes are an error).
 pub fn parse(text: &str, origin: &str, folder: Option<&Path>) -> Result<Scene, LoadError> {
+    let text = files::strip_bom(text);
     let file: SceneFile =
         serde_json::from_str(text).map_err(|e| LoadError::json(origin, strip_position(&e.to_string()), &e))?;
     if file.version != SCENE_VERSION {
@@ -125,17 +129,52 @@ pub fn parse(text: &str, origin: &str, folder: Option<&Path>) -> Result<Scene, L
         if !l.vector.is_finite() || !l.intensity.is_finite() || l.color.iter().any(|c| !c.is_finite()) {
             return Err(LoadError::value(origin, format!("light {i} has a non-finite value")));
         }
+        // The GPU receives colour × intensity and the vector in f32.
+        let (radiance, vector) = (l.radiance().abs().max_element(), l.vector.abs().max_element());
+        if !f32_finite(&[radiance, vector]) {
+            let message = format!(
+                "light {i}: colour × intensity ({radiance:e}) or position ({vector:e}) is beyond the f32 range ({:e})",
+                f32::MAX
+            );
+            return Err(LoadError::value(origin, message).at_line_of(text, &["lights"]));
+        }
     }
     let c = &scene.camera;
     let finite = [c.fov_y_deg, c.near, c.far].iter().all(|v| v.is_finite());
     if !(c.eye.is_finite() && c.target.is_finite() && c.up.is_finite() && finite) {
         return Err(LoadError::value(origin, "camera has a non-finite value"));
     }
+    check_camera(c, text, origin)?;
     for node in &file.nodes {
         add_node(&mut scene, None, node, origin, folder)?;
     }
     scene.update_world();
     Ok(scene)
+}
+
+/// Camera values no projection can use are errors at their line: fov in (0°, 180°), near > 0,
+/// far > near; and every value must fit in f32 once made camera-relative.
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x > lo)` is meant: NaN fails too
+fn check_camera(c: &Camera, text: &str, origin: &str) -> Result<(), LoadError> {
+    let at = |key: &str, message: String| LoadError::value(origin, message).at_line_of(text, &["camera", key]);
+    if !(c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0) {
+        return Err(at("fov_y_deg", format!("camera fov_y_deg {} must be between 0 and 180 degrees", c.fov_y_deg)));
+    }
+    if !(c.near > 0.0) {
+        return Err(at("near", format!("camera near {} must be positive", c.near)));
+    }
+    if !(c.far > c.near) {
+        return Err(at("far", format!("camera far {} must be beyond near {}", c.far, c.near)));
+    }
+    if !f32_finite(&[c.near, c.far]) || !f32_finite(&c.eye.to_array()) || !f32_finite(&c.target.to_array()) {
+        return Err(LoadError::value(origin, "camera has a value beyond the f32 range").at_line_of(text, &["camera"]));
+    }
+    Ok(())
+}
+
+/// Whether every value stays finite as the f32 the GPU receives.
+fn f32_finite(values: &[f64]) -> bool {
+    values.iter().all(|&v| (v as f32).is_finite())
 }
 
 /// serde_json appends " at line L column C"; we print the position first instead.
@@ -154,11 +193,11 @@ fn add_node(
     folder: Option<&Path>,
 ) -> Result<(), LoadError> {
     let name = if node.name.is_empty() { format!("node{}", scene.nodes.len()) } else { node.name.clone() };
-    let finite = node.translation.iter().chain(&node.rotation_deg).chain(&node.scale).all(|v| v.is_finite());
+    let finite = node.translation.iter().chain(&node.rotation_deg).chain(&node.scale).all(|v| (*v as f32).is_finite());
     if !finite {
         return Err(LoadError::value(
             origin,
-            format!("node {name:?}: translation, rotation_deg and scale must be finite"),
+            format!("node {}: translation, rotation_deg and scale must be finite", files::quote(&name)),
         ));
     }
     let [rx, ry, rz] = node.rotation_deg.map(f64::to_radians);
@@ -169,11 +208,9 @@ fn add_node(
     };
     let material = match &node.material {
         None => 0,
-        Some(m) => scene
-            .materials
-            .iter()
-            .position(|x| &x.name == m)
-            .ok_or_else(|| LoadError::value(origin, format!("node {name:?}: unknown material {m:?}")))?,
+        Some(m) => scene.materials.iter().position(|x| &x.name == m).ok_or_else(|| {
+            LoadError::value(origin, format!("node {}: unknown material {}", files::quote(&name), files::quote(m)))
+        })?,
     };
     let shape = match &node.shape {
         None => None,
@@ -185,8 +222,10 @@ fn add_node(
                     Tessellation::Fixed { slices: *slices, stacks: *stacks }
                 }
                 Some(t) => {
-                    let message =
-                        format!("node {name:?}: tessellation {t:?} out of range (slices 3..=1024, stacks 2..=1024)");
+                    let message = format!(
+                        "node {}: tessellation {t:?} out of range (slices 3..=1024, stacks 2..=1024)",
+                        files::quote(&name)
+                    );
                     return Err(LoadError::value(origin, message));
                 }
             };
@@ -202,21 +241,14 @@ fn add_node(
         }
         Some(ShapeFile::Obj { path }) => {
             let folder = folder.ok_or_else(|| {
-                LoadError::value(origin, format!("node {name:?}: OBJ meshes need a scene file on disk"))
+                LoadError::value(origin, format!("node {}: OBJ meshes need a scene file on disk", files::quote(&name)))
             })?;
             let root = asset_root(folder);
             let full = folder.join(path);
-            // Lexically first, so the answer does not depend on what happens to exist on
-            // this machine (`../../etc/x` is refused whether or not it resolves); then, for
-            // files that exist, through symlinks too.
-            let lexical = !Path::new(path).is_absolute() && normalize(&full).starts_with(normalize(&root));
-            let resolved = match (full.canonicalize(), root.canonicalize()) {
-                (Ok(f), Ok(r)) => f.starts_with(r),
-                _ => true, // missing: reported by the load below
-            };
-            if !lexical || !resolved {
+            if !files::contained(Path::new(path), folder, &root) {
+                let (node, path) = (files::quote(&name), files::quote(path));
                 let message =
-                    format!("node {name:?}: OBJ path {path:?} must stay inside the asset folder {}", root.display());
+                    format!("node {node}: OBJ path {path} must stay inside the asset folder {}", root.display());
                 return Err(LoadError::path(origin, message));
             }
             let mesh = super::obj::load(&full, &root).map_err(|source| {
@@ -237,27 +269,6 @@ fn add_node(
     Ok(())
 }
 
-/// `path` with `.` and `..` components resolved without touching the file system.
-/// Relative paths are made absolute first, so a scene opened from the current folder
-/// (`scene.json`, folder "") cannot reach out with `..` either.
-fn normalize(path: &Path) -> std::path::PathBuf {
-    use std::path::Component;
-    let path = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
-    let mut out = std::path::PathBuf::new();
-    for c in path.components() {
-        match c {
-            Component::CurDir => {}
-            Component::ParentDir => {
-                if !out.pop() {
-                    out.push("..");
-                }
-            }
-            other => out.push(other.as_os_str()),
-        }
-    }
-    out
-}
-
 /// The asset folder of a scene: `assets/` for a scene in `assets/scenes/`, else the scene's
 /// own folder. OBJ and material files must stay inside it.
 pub fn asset_root(scene_folder: &Path) -> std::path::PathBuf {
@@ -276,6 +287,9 @@ fn positive(v: f64, origin: &str, name: &str, field: &str) -> Result<(), LoadErr
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(LoadError::value(origin, format!("node {name:?}: {field} must be a positive number, got {v}")))
+        Err(LoadError::value(
+            origin,
+            format!("node {}: {field} must be a positive number, got {v}", files::quote(name)),
+        ))
     }
 }

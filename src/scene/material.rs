@@ -1,5 +1,6 @@
 //! Surface materials: Blinn-Phong coefficients and the procedural wood parameters.
 
+use crate::files::quote;
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -51,10 +52,11 @@ impl Material {
     /// Checks every value is finite and in range; the message names the field.
     pub fn validate(&self) -> Result<(), String> {
         let finite = |name: &str, v: f64| {
-            if v.is_finite() {
+            // The GPU receives every value as f32.
+            if (v as f32).is_finite() {
                 Ok(())
             } else {
-                Err(format!("material {:?}: {name} is not finite", self.name))
+                Err(format!("material {}: {name} is not finite (in f32, as the GPU receives it)", quote(&self.name)))
             }
         };
         for (name, c) in
@@ -76,13 +78,13 @@ impl Material {
             finite(name, v)?;
         }
         if !(1..=8).contains(&self.octaves) {
-            return Err(format!("material {:?}: octaves must be 1..=8, got {}", self.name, self.octaves));
+            return Err(format!("material {}: octaves must be 1..=8, got {}", quote(&self.name), self.octaves));
         }
         if !(self.ring_fall > 0.0 && self.ring_fall < 1.0) {
-            return Err(format!("material {:?}: ring_fall must be in (0, 1), got {}", self.name, self.ring_fall));
+            return Err(format!("material {}: ring_fall must be in (0, 1), got {}", quote(&self.name), self.ring_fall));
         }
         if self.shininess < 0.0 {
-            return Err(format!("material {:?}: shininess must be >= 0, got {}", self.name, self.shininess));
+            return Err(format!("material {}: shininess must be >= 0, got {}", quote(&self.name), self.shininess));
         }
         Ok(())
     }

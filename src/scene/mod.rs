@@ -2,12 +2,11 @@
 //!
 //! - `graph`: nodes and world transforms; `camera`, `light`, `material`: what nodes are seen
 //!   with; `mesh`: generated shapes and mesh data; `lod`: tessellation from screen-space error.
-//! - `file`: scene JSON; `obj`: OBJ meshes; `demo`: the built-in scenes; `error`: the loaders'
-//!   one error type.
+//! - `file`: scene JSON; `obj`: OBJ meshes; `demo`: the built-in scenes. Their error is
+//!   `crate::files::LoadError` (re-exported here), and they read through `crate::files`.
 
 pub mod camera;
 pub mod demo;
-pub mod error;
 pub mod file;
 pub mod graph;
 pub mod light;
@@ -16,7 +15,7 @@ pub mod material;
 pub mod mesh;
 pub mod obj;
 
+pub use crate::files::{LoadError, LoadErrorKind};
 /// The scene's limits: the shaders' uniform arrays hold this many lights and materials.
 pub use crate::shader_interface::{MAX_LIGHTS, MAX_MATERIALS};
-pub use error::{LoadError, LoadErrorKind};
 pub use graph::{Scene, Shape};

@@ -1,45 +1,53 @@
-//! OBJ meshes through tobj, made safe: a line-numbered pre-check (finite numbers, indices in
-//! range), size and vertex caps, material files kept inside the asset folder, zero-area
-//! triangles dropped and missing or mismatched normals regenerated.
+//! OBJ meshes through tobj, made safe: read as a regular, bounded file; the syntax seen in
+//! the wild normalized first (CR-only line ends, trailing `#` comments, `\` continuations;
+//! `vp`, `l` and `p` lines dropped with a note); a line-numbered pre-check (finite numbers in
+//! f32 range, indices in range), size and vertex caps, material files kept inside the asset
+//! folder (lexically and through symlinks), zero-area triangles dropped and missing or
+//! mismatched normals regenerated.
 
-use super::error::{LoadError, LoadErrorKind};
 use super::mesh::{regenerate_normals, MeshData};
+use crate::files::{self, LoadError};
 use glam::Vec3;
-use std::path::{Component, Path};
+use std::path::Path;
 
 pub const MAX_FILE_BYTES: u64 = 64 << 20;
+pub const MAX_MTL_BYTES: u64 = 4 << 20;
 pub const MAX_VERTICES: usize = 4_000_000;
 
-/// Loads `path`; `mtllib` files must stay inside `asset_root`.
+/// Loads `path`; `mtllib` files must stay inside `asset_root`. Notes about what was dropped
+/// go to stderr, one line each.
 pub fn load(path: &Path, asset_root: &Path) -> Result<MeshData, LoadError> {
-    let origin = path.display().to_string();
-    let meta = std::fs::metadata(path).map_err(|e| LoadError::io(&origin, e))?;
-    if meta.len() > MAX_FILE_BYTES {
-        return Err(LoadError::limit(origin, format!("{} bytes is over the {MAX_FILE_BYTES}-byte limit", meta.len())));
-    }
-    let bytes = std::fs::read(path).map_err(|e| LoadError::io(&origin, e))?;
+    let bytes = files::read_bytes(path, MAX_FILE_BYTES)?;
     let base = path.parent().unwrap_or(Path::new("."));
-    parse(&bytes, &path.display().to_string(), base, asset_root)
+    let origin = path.display().to_string();
+    let (mesh, notes) = parse_with_notes(&bytes, &origin, base, asset_root)?;
+    for note in notes {
+        eprintln!("illum: {origin}: {note}");
+    }
+    Ok(mesh)
 }
 
 /// Parses OBJ bytes; `origin` names the file in errors, `base` is where mtllib paths resolve.
 pub fn parse(bytes: &[u8], origin: &str, base: &Path, asset_root: &Path) -> Result<MeshData, LoadError> {
-    let text = std::str::from_utf8(bytes)
-        .map_err(|e| LoadError::new(origin, LoadErrorKind::Encoding(format!("not UTF-8 text ({e})"))))?;
-    precheck(text, origin)?;
+    parse_with_notes(bytes, origin, base, asset_root).map(|(mesh, _)| mesh)
+}
+
+/// [`parse`], also returning a note for each kind of line it dropped.
+pub fn parse_with_notes(
+    bytes: &[u8],
+    origin: &str,
+    base: &Path,
+    asset_root: &Path,
+) -> Result<(MeshData, Vec<String>), LoadError> {
+    let (text, notes) = normalize(files::text(bytes, origin)?);
+    precheck(&text, origin, base, asset_root)?;
     let options = tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
     let mut reader = std::io::BufReader::new(text.as_bytes());
     let (models, _materials) = tobj::load_obj_buf(&mut reader, &options, |mtl| {
-        // Materials are not used for shading; a library path must still be safe to open.
-        if !inside(mtl) {
-            return Err(tobj::LoadError::OpenFileFailed);
-        }
-        let full = base.join(mtl);
-        let root = asset_root.canonicalize().map_err(|_| tobj::LoadError::OpenFileFailed)?;
-        match full.canonicalize() {
-            Ok(p) if p.starts_with(&root) => tobj::load_mtl(p),
-            _ => Err(tobj::LoadError::OpenFileFailed),
-        }
+        // Materials are not used for shading yet; the precheck refused escaping libraries,
+        // and the file is read the one safe way (a missing one leaves the default material).
+        let text = files::read_text(&base.join(mtl), MAX_MTL_BYTES).map_err(|_| tobj::LoadError::OpenFileFailed)?;
+        tobj::load_mtl_buf(&mut text.as_bytes())
     })
     .map_err(|e| LoadError::syntax(origin, e.to_string()))?;
     let mut mesh = MeshData::default();
@@ -49,30 +57,80 @@ pub fn parse(bytes: &[u8], origin: &str, base: &Path, asset_root: &Path) -> Resu
     if mesh.indices.is_empty() {
         return Err(LoadError::value(origin, "no triangles with non-zero area"));
     }
-    Ok(mesh)
+    Ok((mesh, notes))
 }
 
-/// True for a relative path with no `..` (it cannot leave the folder it is joined to).
-pub fn inside(path: &Path) -> bool {
-    path.components().all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
+/// OBJ as exporters write it, made plain for the checks and tobj, one output line per input
+/// line (so line numbers stay true): CR-only and CRLF line ends become LF, a `#` starts a
+/// comment anywhere on a line, a line ending in `\` continues on the next (the joined line
+/// keeps the first one's number, an empty line stands for each one joined), and `vp`
+/// (parameter-space vertices), `l` (polylines) and `p` (points) are dropped with a note.
+fn normalize(text: &str) -> (String, Vec<String>) {
+    let text = if text.contains('\r') { text.replace("\r\n", "\n").replace('\r', "\n") } else { text.to_string() };
+    let mut out = String::with_capacity(text.len());
+    let mut dropped = [("vp", 0usize), ("l", 0), ("p", 0)];
+    let mut pending = String::new();
+    let mut joined = 0;
+    for line in text.split('\n') {
+        let line = line.split('#').next().unwrap_or("");
+        if let Some(start) = line.trim_end().strip_suffix('\\') {
+            pending.push_str(start);
+            pending.push(' ');
+            joined += 1;
+            continue;
+        }
+        pending.push_str(line);
+        let tag = pending.split_whitespace().next().unwrap_or("");
+        match dropped.iter_mut().find(|(t, _)| *t == tag) {
+            Some((_, count)) => *count += 1,
+            None => out.push_str(&pending),
+        }
+        out.push('\n');
+        for _ in 0..joined {
+            out.push('\n');
+        }
+        pending.clear();
+        joined = 0;
+    }
+    out.push_str(&pending);
+    let what = |tag: &str| match tag {
+        "vp" => "parameter-space vertex",
+        "l" => "polyline",
+        _ => "point",
+    };
+    let notes = (dropped.iter().filter(|(_, n)| *n > 0))
+        .map(|(tag, n)| format!("ignored {n} `{tag}` line(s) ({}s): illum draws triangles", what(tag)))
+        .collect();
+    (out, notes)
 }
 
-/// Line-numbered checks tobj does not make: numbers finite, face indices in range, caps,
-/// and mtllib paths (absolute or `..` paths are refused).
-fn precheck(text: &str, origin: &str) -> Result<(), LoadError> {
+/// Line-numbered checks tobj does not make: numbers finite (in f32 too, which the GPU uses),
+/// face indices in range, caps, and mtllib paths inside `asset_root` (absolute, `..` and
+/// symlinks out are refused).
+fn precheck(text: &str, origin: &str, base: &Path, asset_root: &Path) -> Result<(), LoadError> {
     let (mut v, mut vt, mut vn) = (0i64, 0i64, 0i64);
+    // The positions' bounds in f64, to tell whether f32 can hold the model (below).
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     for (i, line) in text.lines().enumerate() {
         let n = i + 1;
         let mut words = line.split_whitespace();
         let Some(tag) = words.next() else { continue };
         match tag {
             "v" | "vn" | "vt" => {
-                for w in words {
-                    let x: f64 = w
-                        .parse()
-                        .map_err(|_| LoadError::syntax(origin, format!("{w:?} is not a number")).at_line(n))?;
+                for (axis, w) in words.enumerate() {
+                    let x: f64 = w.parse().map_err(|_| {
+                        LoadError::syntax(origin, format!("{} is not a number", files::quote(w))).at_line(n)
+                    })?;
                     if !x.is_finite() {
                         return Err(LoadError::value(origin, format!("non-finite value {w:?}")).at_line(n));
+                    }
+                    if !(x as f32).is_finite() {
+                        let message = format!("value {} is beyond the f32 range the GPU uses", files::quote(w));
+                        return Err(LoadError::value(origin, message).at_line(n));
+                    }
+                    if tag == "v" && axis < 3 {
+                        lo[axis] = lo[axis].min(x);
+                        hi[axis] = hi[axis].max(x);
                     }
                 }
                 match tag {
@@ -91,16 +149,18 @@ fn precheck(text: &str, origin: &str) -> Result<(), LoadError> {
                     for (k, part) in w.split('/').enumerate() {
                         if part.is_empty() {
                             if k == 0 {
-                                let message = format!("face vertex {w:?} has no position index");
+                                let message = format!("face vertex {} has no position index", files::quote(w));
                                 return Err(LoadError::syntax(origin, message).at_line(n));
                             }
                             continue;
                         }
-                        let idx: i64 = part
-                            .parse()
-                            .map_err(|_| LoadError::syntax(origin, format!("bad index {part:?}")).at_line(n))?;
+                        let idx: i64 = part.parse().map_err(|_| {
+                            LoadError::syntax(origin, format!("bad index {}", files::quote(part))).at_line(n)
+                        })?;
                         let limit = [v, vt, vn].get(k).copied().unwrap_or(0);
-                        let ok = if idx > 0 { idx <= limit } else { idx < 0 && -idx <= limit };
+                        // checked_neg: -i64::MIN does not exist.
+                        let ok =
+                            if idx > 0 { idx <= limit } else { idx.checked_neg().is_some_and(|m| m > 0 && m <= limit) };
                         if !ok {
                             let message = format!("index {idx} out of range (1..={limit} defined so far)");
                             return Err(LoadError::value(origin, message).at_line(n));
@@ -114,13 +174,34 @@ fn precheck(text: &str, origin: &str) -> Result<(), LoadError> {
             }
             "mtllib" => {
                 let rest = line.trim_start()[6..].trim();
-                if !inside(Path::new(rest)) {
-                    let message = format!("material library {rest:?} must be a relative path inside the asset folder");
+                if !files::contained(Path::new(rest), base, asset_root) {
+                    let rest = files::quote(rest);
+                    let message = format!("material library {rest} must be a relative path inside the asset folder");
                     return Err(LoadError::path(origin, message).at_line(n));
                 }
             }
             _ => {}
         }
+    }
+    f32_holds(lo, hi, origin)
+}
+
+/// Whether f32 positions keep the model's shape: their spacing at the model's distance from
+/// the origin (2⁻²³ of it) must stay under 0.1 % of its size, about one pixel of a model
+/// drawn 1,000 pixels wide. A model 1 unit wide at x = 10⁸ (spacing 8) would be drawn
+/// collapsed; it is refused with what to do instead.
+fn f32_holds(lo: [f64; 3], hi: [f64; 3], origin: &str) -> Result<(), LoadError> {
+    let size = (0..3).map(|i| hi[i] - lo[i]).fold(0.0, f64::max);
+    let offset = (0..3).map(|i| lo[i].abs().max(hi[i].abs())).fold(0.0, f64::max);
+    let spacing = offset * f64::from(f32::EPSILON);
+    if size.is_finite() && size > 0.0 && spacing > size * 1e-3 {
+        let message = format!(
+            "the model is {size:.3e} wide but {offset:.3e} from the origin: f32 positions would be spaced \
+             {spacing:.3e} apart ({:.1}% of its size); move its vertices near the origin and place it with a \
+             node translation",
+            spacing / size * 100.0
+        );
+        return Err(LoadError::value(origin, message));
     }
     Ok(())
 }

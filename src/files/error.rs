@@ -1,4 +1,4 @@
-//! The one error of every loader (OBJ, scene and state files): where it is — the file
+//! The one error of every loader (OBJ, MTL, scene, state and script files): where it is — the file
 //! (`origin`), line and column where known — and what kind of problem it is. Displayed as
 //! `origin:line:column: message`, one line, naming the file first.
 
@@ -41,6 +41,21 @@ impl LoadError {
     /// The same error, placed at `line`.
     pub fn at_line(mut self, line: usize) -> Self {
         self.line = Some(line);
+        self
+    }
+
+    /// The same error, placed at the line where the JSON keys `path` first appear in order
+    /// (`["camera", "near"]`: the first `"near"` after the first `"camera"`); unchanged when
+    /// they do not (a default value the file left out).
+    pub fn at_line_of(mut self, text: &str, path: &[&str]) -> Self {
+        let mut from = 0;
+        for key in path {
+            match text[from..].find(&format!("\"{key}\"")) {
+                Some(i) => from += i,
+                None => return self,
+            }
+        }
+        self.line = Some(text[..from].matches('\n').count() + 1);
         self
     }
 
@@ -97,7 +112,7 @@ impl fmt::Display for LoadErrorKind {
             | LoadErrorKind::Value(m)
             | LoadErrorKind::Limit(m)
             | LoadErrorKind::Path(m) => f.write_str(m),
-            LoadErrorKind::Node { node, source } => write!(f, "node {node:?}: {source}"),
+            LoadErrorKind::Node { node, source } => write!(f, "node {}: {source}", super::quote(node)),
         }
     }
 }
