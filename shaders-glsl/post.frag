@@ -69,7 +69,7 @@ void main() {
     // rest is the background gradient.
     vec4 hdr = texelFetch(hdr_tex, p, 0);
     bool covered = hdr.a > 0.0;
-    float y = gl_FragCoord.y * frame.extent.w;
+    float y = (gl_FragCoord.y + frame.options.y) * frame.extent.w; // row in the whole image
     vec3 color = covered ? hdr.rgb : mix(frame.background_top.rgb, frame.background_bottom.rgb, y);
     if (DETECTOR != DETECTOR_NONE) {
         // Outside any branch: derivatives need the whole quad in uniform control flow.

@@ -21,7 +21,10 @@ void main() {
     vec2 ndc = vec2((gl_VertexIndex << 1) & 2, gl_VertexIndex & 2) * 2.0 - 1.0;
     gl_Position = vec4(ndc, 0.0, 1.0);
     View view = frame.views[push.view_index];
-    vec3 forward = normalize(towards(view, vec2(0.0)));
+    // Clip w is the view depth: in camera-relative space (eye at the origin) the matrix's w
+    // row is the unit forward vector. Read from the matrix, it stays the camera's axis for a
+    // tile of a larger image too, whose NDC centre is not on that axis.
+    vec3 forward = vec3(view.view_proj[0][3], view.view_proj[1][3], view.view_proj[2][3]);
     vec3 d = towards(view, ndc);
     out_ray = d / dot(d, forward);
 }

@@ -26,12 +26,7 @@ impl RgbaImage {
     }
 
     pub fn write_png(&self, path: &Path) -> Result<(), String> {
-        let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), self.width, self.height);
-        encoder.set_color(png::ColorType::Rgba);
-        encoder.set_depth(png::BitDepth::Eight);
-        encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-        let mut writer = encoder.write_header().map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut writer = png_writer(path, self.width, self.height)?;
         writer.write_image_data(&self.data).map_err(|e| format!("{}: {e}", path.display()))?;
         writer.finish().map_err(|e| format!("{}: {e}", path.display()))
     }
@@ -53,6 +48,45 @@ impl RgbaImage {
             other => return Err(format!("{}: unsupported PNG colour type {other:?}", path.display())),
         };
         Ok(Self { width: info.width, height: info.height, data })
+    }
+}
+
+type PngFile = std::io::BufWriter<std::fs::File>;
+
+/// An sRGB RGBA8 PNG encoder writing to `path`.
+fn png_writer(path: &Path, width: u32, height: u32) -> Result<png::Writer<PngFile>, String> {
+    let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), width, height);
+    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+    encoder.write_header().map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// A PNG written a band of rows at a time, so an image larger than memory never exists whole
+/// (tiled captures).
+pub struct PngRows {
+    writer: png::StreamWriter<'static, PngFile>,
+    path: std::path::PathBuf,
+}
+
+impl PngRows {
+    pub fn create(path: &Path, width: u32, height: u32) -> Result<Self, String> {
+        let writer =
+            png_writer(path, width, height)?.into_stream_writer().map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(Self { writer, path: path.to_path_buf() })
+    }
+
+    /// Appends whole rows (4 bytes per pixel, top row first).
+    pub fn write_rows(&mut self, rows: &[u8]) -> Result<(), String> {
+        use std::io::Write as _;
+        self.writer.write_all(rows).map_err(|e| format!("{}: {e}", self.path.display()))
+    }
+
+    /// Completes the file; an error if fewer rows were written than the header says.
+    pub fn finish(self) -> Result<(), String> {
+        let path = self.path.display().to_string();
+        self.writer.finish().map_err(|e| format!("{path}: {e}"))
     }
 }
 

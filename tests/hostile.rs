@@ -3,6 +3,8 @@
 //! bad output paths are refused at once; every case ends within 5 s and 1 GB, measured; and
 //! random or mutated bytes never panic the OBJ, scene or state loaders.
 
+mod common;
+
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 
@@ -169,32 +171,6 @@ fn random_and_mutated_bytes_never_panic_the_loaders() {
     }
 }
 
-/// Runs `illum ARGS` in `dir` and measures it: (exit success, stderr, seconds, peak resident MB).
-fn measured_run(dir: &Path, args: &[&str]) -> (bool, String, f64, f64) {
-    let err_path = dir.join(format!("stderr-{}.txt", args.join("_").replace('/', "_")));
-    let err = std::fs::File::create(&err_path).expect("stderr file");
-    let started = std::time::Instant::now();
-    #[allow(clippy::zombie_processes)] // reaped by wait4 below, which also gives its peak memory
-    let child = std::process::Command::new(env!("CARGO_BIN_EXE_illum"))
-        .current_dir(dir)
-        .args(args)
-        .stdin(std::process::Stdio::null())
-        .stdout(std::process::Stdio::null())
-        .stderr(err)
-        .spawn()
-        .expect("spawn illum");
-    let mut status = 0;
-    // SAFETY: a zeroed rusage is a valid out-parameter; wait4 reaps only this child.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    // SAFETY: `child.id()` is our unreaped child; status and usage point at live locals.
-    let pid = unsafe { libc::wait4(child.id() as libc::pid_t, &mut status, 0, &mut usage) };
-    assert_eq!(pid, child.id() as libc::pid_t, "wait4 failed");
-    let seconds = started.elapsed().as_secs_f64();
-    let stderr = std::fs::read_to_string(&err_path).unwrap_or_default();
-    let ok = libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0;
-    (ok, stderr, seconds, usage.ru_maxrss as f64 / 1024.0)
-}
-
 /// Every hostile file, and the inputs no repository can hold (devices, FIFOs, symlinks made
 /// here), through the real binary: each ends within 5 s and 1 GB resident, measured with
 /// wait4, and says what is wrong in one line.
@@ -242,7 +218,7 @@ fn hostile_runs_end_quickly_in_bounded_memory() {
     let mut failures = Vec::new();
     for (args, expected) in &cases {
         let words: Vec<&str> = args.iter().map(String::as_str).collect();
-        let (ok, stderr, seconds, mb) = measured_run(&dir, &words);
+        let (ok, stderr, seconds, mb) = common::measured_run(&dir, &words);
         let said = stderr.lines().find(|l| l.starts_with("illum: ")).unwrap_or("");
         eprintln!(
             "{:<60} {seconds:>5.2} s {mb:>6.0} MB  {}",

@@ -27,8 +27,9 @@ layout(set = 0, binding = 0, std140) uniform FrameBlock {
     vec4 contour_color;     // rgb line colour (the detector is a pipeline variant)
     vec4 background_top;    // linear rgb at the top row
     vec4 background_bottom; // linear rgb at the bottom row
-    vec4 extent;            // width, height, 1/width, 1/height of the whole target
-    vec4 options;           // x: energy-normalized specular, y: unused, z: absolute depth threshold
+    vec4 extent;            // width, height, 1/width, 1/height of the whole image (a tile's too)
+    vec4 options;           // x: energy-normalized specular, y: a tile's first row in the image,
+                            // z: absolute depth threshold
 } frame;
 
 struct Material {

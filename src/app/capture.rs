@@ -4,6 +4,7 @@ use super::cli::CaptureArgs;
 use crate::render::frame_data::{FrameData, MeshKey};
 use crate::render::headless::Headless;
 use crate::render::settings::RenderSettings;
+use crate::render::tiled;
 use crate::scene::Scene;
 use crate::stats::Summary;
 use anyhow::{bail, Context, Result};
@@ -18,6 +19,10 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     let mut settings = RenderSettings::default();
     args.settings.apply(&mut settings);
     let extent = vk::Extent2D { width: args.size.width, height: args.size.height };
+    // G-buffer (28 bytes per pixel), output and readback: what an untiled capture holds.
+    if args.tile.is_some() || tiled::needs_tiles(extent, 36) {
+        return capture_tiled(args, &mut scene, &settings, extent);
+    }
     let mut headless = Headless::new(extent, args.gpu.validation, args.gpu.device.clone())?;
     eprintln!(
         "device: {} ({})",
@@ -89,6 +94,34 @@ fn headless_report(headless: Headless, validation: bool) -> Result<()> {
     drop(headless);
     if validation {
         let n = instance.canary().count();
+        println!("{n} validation messages");
+        if n != 0 {
+            bail!("{n} validation messages (see above)");
+        }
+    }
+    Ok(())
+}
+
+/// A capture too large for one frame (or asked for in tiles), streamed to the PNG.
+fn capture_tiled(args: &CaptureArgs, scene: &mut Scene, settings: &RenderSettings, extent: vk::Extent2D) -> Result<()> {
+    let started = Instant::now();
+    let tile = args.tile.unwrap_or(tiled::DEFAULT_TILE);
+    let device = args.gpu.device.clone();
+    let report = tiled::capture(scene, settings, extent, tile, args.gpu.validation, device, &args.out)?;
+    let r = report.render_extent;
+    eprintln!(
+        "{}x{} {} in {} tiles of up to {tile}x{tile} (rendered {}x{} each, with margins): {:.1} s",
+        extent.width,
+        extent.height,
+        settings.model.name(),
+        report.tiles,
+        r.width,
+        r.height,
+        started.elapsed().as_secs_f64()
+    );
+    println!("wrote {}", args.out.display());
+    if args.gpu.validation {
+        let n = report.validation_messages;
         println!("{n} validation messages");
         if n != 0 {
             bail!("{n} validation messages (see above)");

@@ -202,6 +202,10 @@ pub struct CaptureArgs {
     /// Frames to render (the last is written; the others warm up and time).
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=10000))]
     pub frames: u32,
+    /// Render in tiles of at most N x N pixels, streamed to the PNG (default: only images
+    /// over 1 GiB of attachments, about 5500 x 5500, are tiled, in 2048-pixel tiles).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(64..=8192))]
+    pub tile: Option<u32>,
     #[command(flatten)]
     pub settings: ViewSettingsArgs,
     #[command(flatten)]

@@ -83,27 +83,55 @@ fn m4(m: &DMat4) -> Mat4 {
     m.as_mat4().to_cols_array_2d()
 }
 
-/// Splits the target into one viewport per model, left to right.
+/// The full image a frame belongs to: the target itself, or the image a tile is part of.
+pub fn full_extent(settings: &RenderSettings, extent: vk::Extent2D) -> vk::Extent2D {
+    settings.tile.map_or(extent, |t| vk::Extent2D { width: t.width, height: t.height })
+}
+
+/// Splits the image into one viewport per model, left to right. For a tile, each viewport is
+/// cut to the tile (in the tile's pixels) and its projection cropped to match, so the tile
+/// shows exactly those pixels of the full image; a viewport outside the tile is left out.
 pub fn view_setups(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> Vec<ViewSetup> {
     let camera = scene.camera.sanitized();
+    let full = full_extent(settings, extent);
+    let (ox, oy) = settings.tile.map_or((0, 0), |t| (t.x as i64, t.y as i64));
     let models = settings.viewport_models();
     let count = models.len() as u32;
     let mut x = 0;
-    models
-        .iter()
-        .enumerate()
-        .map(|(i, &model)| {
-            let width = if i as u32 == count - 1 { extent.width - x } else { extent.width / count };
-            let rect = vk::Rect2D {
-                offset: vk::Offset2D { x: x as i32, y: 0 },
-                extent: vk::Extent2D { width, height: extent.height },
-            };
-            x += width;
-            let aspect = width.max(1) as f64 / extent.height.max(1) as f64;
-            let view_proj = camera.projection(aspect, settings.reversed_z) * camera.view();
-            ViewSetup { rect, view_proj, eye: camera.eye, model, contours: settings.contours_on(model) }
-        })
-        .collect()
+    let mut views = Vec::new();
+    for (i, &model) in models.iter().enumerate() {
+        let width = if i as u32 == count - 1 { full.width - x } else { full.width / count };
+        let (vx, vw, vh) = (x as i64, width as i64, full.height as i64);
+        x += width;
+        // The view's pixels that fall in the target, in the target's coordinates.
+        let (x0, x1) = ((vx - ox).max(0), (vx + vw - ox).min(extent.width as i64));
+        let (y0, y1) = ((-oy).max(0), (vh - oy).min(extent.height as i64));
+        if x0 >= x1 || y0 >= y1 {
+            continue;
+        }
+        let rect = vk::Rect2D {
+            offset: vk::Offset2D { x: x0 as i32, y: y0 as i32 },
+            extent: vk::Extent2D { width: (x1 - x0) as u32, height: (y1 - y0) as u32 },
+        };
+        let aspect = width.max(1) as f64 / full.height.max(1) as f64;
+        let projection = camera.projection(aspect, settings.reversed_z);
+        // Crop: NDC of the whole view → NDC of its part in this target (identity untiled).
+        let crop = |start: i64, size: i64, part_start: i64, part_size: i64| {
+            let scale = size as f64 / part_size as f64;
+            (scale, (2 * (start - part_start) + size - part_size) as f64 / part_size as f64)
+        };
+        let (ax, bx) = crop(vx - ox, vw, x0, x1 - x0);
+        let (ay, by) = crop(-oy, vh, y0, y1 - y0);
+        let cropped = DMat4::from_cols(
+            glam::DVec4::new(ax, 0.0, 0.0, 0.0),
+            glam::DVec4::new(0.0, ay, 0.0, 0.0),
+            glam::DVec4::Z,
+            glam::DVec4::new(bx, by, 0.0, 1.0),
+        );
+        let view_proj = cropped * projection * camera.view();
+        views.push(ViewSetup { rect, view_proj, eye: camera.eye, model, contours: settings.contours_on(model) });
+    }
+    views
 }
 
 /// The tessellation a sphere node gets in this frame.
@@ -176,8 +204,11 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
     frame.contour_color = v4(c.color, 1.0);
     frame.background_top = v4(settings.background_top, 1.0);
     frame.background_bottom = v4(settings.background_bottom, 1.0);
-    frame.extent = [extent.width as f32, extent.height as f32, 1.0 / extent.width as f32, 1.0 / extent.height as f32];
-    frame.options = [if settings.energy_normalized { 1.0 } else { 0.0 }, 0.0, c.absolute_threshold as f32, 0.0];
+    // The background gradient spans the full image; a tile says where its rows start.
+    let full = full_extent(settings, extent);
+    frame.extent = [full.width as f32, full.height as f32, 1.0 / full.width as f32, 1.0 / full.height as f32];
+    let tile_y = settings.tile.map_or(0.0, |t| t.y as f32);
+    frame.options = [if settings.energy_normalized { 1.0 } else { 0.0 }, tile_y, c.absolute_threshold as f32, 0.0];
 
     let mut materials = Box::<MaterialsUniform>::default();
     for (slot, m) in materials.materials.iter_mut().zip(&scene.materials) {
@@ -198,7 +229,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         let world = node.world();
         let (key, local_scale) = match *shape {
             Shape::Sphere { radius, tessellation } => {
-                (sphere_key(&world, radius, tessellation, settings, &camera, extent.height as f64), radius)
+                (sphere_key(&world, radius, tessellation, settings, &camera, full.height as f64), radius)
             }
             Shape::Plane { size } => (MeshKey::Plane, size),
             Shape::Cube { size } => (MeshKey::Cube, size),

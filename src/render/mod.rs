@@ -19,6 +19,7 @@ pub mod renderer;
 pub mod renderpass;
 pub mod settings;
 pub mod targets;
+pub mod tiled;
 pub mod uniforms;
 
 pub use renderer::{FrameOutput, FrameReport, Renderer, RendererDesc};

@@ -91,6 +91,18 @@ impl Default for GoochParams {
     }
 }
 
+/// Part of a larger image: the frame shows the pixels of the full `width` × `height` image
+/// from (`x`, `y`) on, at the target's size, exactly as the untiled frame would draw them
+/// (same camera, tessellation, background) — for captures larger than memory or the device's
+/// image limits, rendered tile by tile and stitched.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Tile {
+    pub width: u32,
+    pub height: u32,
+    pub x: u32,
+    pub y: u32,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {
     pub model: Model,
@@ -112,6 +124,8 @@ pub struct RenderSettings {
     pub octaves_override: Option<u32>,
     /// Per-vertex (Gouraud) lighting instead of per-pixel: the bench's weaker variant.
     pub per_vertex: bool,
+    /// Render one tile of a larger image (tiled captures); `None`: the whole target.
+    pub tile: Option<Tile>,
 }
 
 impl Default for RenderSettings {
@@ -130,6 +144,7 @@ impl Default for RenderSettings {
             sphere_override: None,
             octaves_override: None,
             per_vertex: false,
+            tile: None,
         }
     }
 }

@@ -41,7 +41,8 @@ pub struct FrameUniform {
     pub background_top: Vec4,
     pub background_bottom: Vec4,
     pub extent: Vec4,
-    /// x: energy-normalized specular, y: unused, z: absolute depth threshold, w: unused.
+    /// x: energy-normalized specular, y: the first row of a tile in the full image, z: absolute
+    /// depth threshold, w: unused.
     pub options: Vec4,
 }
 

@@ -7,7 +7,7 @@ use illum::gpu::{Instance, InstanceDesc};
 use illum::image::{difference_image, RgbaImage};
 use illum::render::headless::Headless;
 use std::ops::{Deref, DerefMut};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard};
 
 /// One Vulkan setup at a time per test process. Mesa 22.3's lavapipe (Debian 12) can crash
@@ -106,4 +106,36 @@ pub fn write_failure(name: &str, actual: &RgbaImage, expected: &RgbaImage) -> St
     let _ = expected.write_png(&dir.join(format!("{name}-expected.png")));
     let _ = difference_image(actual, expected).write_png(&dir.join(format!("{name}-difference.png")));
     dir.join(name).display().to_string()
+}
+
+/// Runs `f` (which brings up Vulkan itself, e.g. a tiled capture) in this process's Vulkan turn.
+pub fn with_vulkan<T>(f: impl FnOnce() -> T) -> T {
+    let _turn = vulkan_turn();
+    f()
+}
+
+/// Runs `illum ARGS` in `dir` and measures it: (exit success, stderr, seconds, peak resident MB).
+pub fn measured_run(dir: &Path, args: &[&str]) -> (bool, String, f64, f64) {
+    let err_path = dir.join(format!("stderr-{}.txt", args.join("_").replace('/', "_")));
+    let err = std::fs::File::create(&err_path).expect("stderr file");
+    let started = std::time::Instant::now();
+    #[allow(clippy::zombie_processes)] // reaped by wait4 below, which also gives its peak memory
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_illum"))
+        .current_dir(dir)
+        .args(args)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .stderr(err)
+        .spawn()
+        .expect("spawn illum");
+    let mut status = 0;
+    // SAFETY: a zeroed rusage is a valid out-parameter; wait4 reaps only this child.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: `child.id()` is our unreaped child; status and usage point at live locals.
+    let pid = unsafe { libc::wait4(child.id() as libc::pid_t, &mut status, 0, &mut usage) };
+    assert_eq!(pid, child.id() as libc::pid_t, "wait4 failed");
+    let seconds = started.elapsed().as_secs_f64();
+    let stderr = std::fs::read_to_string(&err_path).unwrap_or_default();
+    let ok = libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0;
+    (ok, stderr, seconds, usage.ru_maxrss as f64 / 1024.0)
 }
