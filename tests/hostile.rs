@@ -268,3 +268,31 @@ fn state_paths_that_are_not_regular_files_are_left_alone() {
     assert!(std::fs::metadata("/dev/null").expect("/dev/null").file_type().is_char_device());
     assert_eq!(std::fs::read_dir(&dir).expect("dir").count(), 1, "nothing was written beside it");
 }
+
+/// An MTL library that is a FIFO neither hangs the OBJ loader nor stops it: the material is
+/// left at its default, the mesh loads. A state file with a byte-order mark is restored.
+#[test]
+fn a_fifo_material_library_and_a_bom_state_file() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("mtl-fifo-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    let c = std::ffi::CString::new(dir.join("pipe.mtl").into_os_string().into_encoded_bytes()).expect("path");
+    // SAFETY: a NUL-terminated path and a mode.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    let obj = b"mtllib pipe.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl m\nf 1 2 3\n".to_vec();
+    let (tx, rx) = std::sync::mpsc::channel();
+    let folder = dir.clone();
+    std::thread::spawn(move || {
+        let _ = tx.send(illum::scene::obj::parse(&obj, "m.obj", &folder, &folder).map(|m| m.triangle_count()));
+    });
+    let loaded = rx.recv_timeout(std::time::Duration::from_secs(5)).expect("the OBJ loads within 5 s");
+    assert_eq!(loaded.map_err(|e| e.to_string()), Ok(1));
+
+    let state = "\u{feff}{\"version\":1,\"camera\":{\"eye\":[0,1,4],\"target\":[0,0,0],\"up\":[0,1,0],\"yaw\":0,\
+                 \"pitch\":-0.2,\"fov_y_deg\":45,\"near\":0.1,\"far\":100},\"view\":{\"model\":\"gooch\",\
+                 \"contours\":true,\"texture\":true,\"compare\":false}}";
+    let path = dir.join("state.json");
+    std::fs::write(&path, state).expect("state");
+    let loaded = illum::app::state::load(&path);
+    assert!(matches!(loaded, illum::app::state::Loaded::Restored(_)), "{loaded:?}");
+}

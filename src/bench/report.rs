@@ -4,7 +4,7 @@
 
 use super::{chart, DemoRow, NodeRow, Row};
 use crate::stats::Summary;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use ash::vk;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -61,7 +61,7 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
     let _ =
         writeln!(csv, "clear-and-copy floor,floor,{:.4},{:.4},{:.4},,1.000,,,,,,", floor.median, floor.p10, floor.p90);
     let csv_path = out.join("bench.csv");
-    std::fs::write(&csv_path, csv).with_context(|| csv_path.display().to_string())?;
+    crate::files::write_file(&csv_path, csv.as_bytes()).map_err(anyhow::Error::msg)?;
 
     let mut nodes_csv = String::from("nodes,cpu_build_ms,cpu_record_ms,us_per_node,gpu_ms\n");
     for (n, b, r, g) in scaling {
@@ -75,7 +75,7 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
         );
     }
     let nodes_csv_path = out.join("bench-nodes.csv");
-    std::fs::write(&nodes_csv_path, nodes_csv).with_context(|| nodes_csv_path.display().to_string())?;
+    crate::files::write_file(&nodes_csv_path, nodes_csv.as_bytes()).map_err(anyhow::Error::msg)?;
 
     let points: Vec<chart::Point> = rows
         .iter()
@@ -91,6 +91,9 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
         "illum on {device}, {}x{}: error against frame time (red: default, auto-LOD)",
         extent.width, extent.height
     );
+    for path in [&chart_path, &out.join("cpu-vs-nodes.svg")] {
+        crate::files::replaceable(path).map_err(anyhow::Error::msg)?;
+    }
     chart::speed_vs_accuracy(&chart_path, &title, &points).map_err(anyhow::Error::msg)?;
     let nodes_chart = out.join("cpu-vs-nodes.svg");
     let chart_rows: Vec<(usize, f64, f64)> = scaling.iter().map(|(n, b, r, _)| (*n, b.median, r.median)).collect();
@@ -166,6 +169,6 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
         chart_path.display(),
         nodes_chart.display()
     );
-    std::fs::write(out.join("bench.txt"), &text).with_context(|| "bench.txt".to_string())?;
+    crate::files::write_file(&out.join("bench.txt"), text.as_bytes()).map_err(anyhow::Error::msg)?;
     Ok(text)
 }

@@ -60,7 +60,13 @@ impl LoadError {
     }
 
     /// A JSON parse error of `origin`: serde's message, at its line and column.
+    /// serde's message quotes the offending text whole (an unknown name of any length); it
+    /// is cut at 200 characters.
     pub fn json(origin: impl Into<String>, message: String, e: &serde_json::Error) -> Self {
+        let message = match message.char_indices().nth(200) {
+            Some((cut, _)) => format!("{}…", &message[..cut]),
+            None => message,
+        };
         Self {
             origin: origin.into(),
             line: Some(e.line()),

@@ -165,6 +165,13 @@ pub fn check_output(path: &Path, ext: &str) -> Result<(), String> {
     Ok(())
 }
 
+/// Writes `bytes` to `path`, refusing to write into anything there that is not a regular
+/// file (a FIFO would block, a device would swallow the output).
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    replaceable(path)?;
+    std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))
+}
+
 /// Whether `path` may be renamed aside or replaced: it is a regular file (not a device, FIFO
 /// or folder — `--state /dev/null` must never move /dev/null). A missing path may be created.
 pub fn replaceable(path: &Path) -> Result<bool, String> {
