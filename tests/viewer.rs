@@ -173,3 +173,44 @@ fn corrupt_state_files_are_kept_aside_and_defaults_used() {
         assert_eq!(state(&dir)["version"], 1, "{name}: a fresh valid state is written on quit");
     }
 }
+
+/// CPU seconds (user + system) the process has used, from /proc/PID/stat.
+fn cpu_seconds(pid: u32) -> f64 {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).expect("/proc/PID/stat");
+    // Fields after the parenthesised command name: state is field 3, utime 14, stime 15.
+    let rest = &stat[stat.rfind(')').expect("comm") + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = fields[11].parse::<f64>().expect("utime") + fields[12].parse::<f64>().expect("stime");
+    // SAFETY: sysconf has no preconditions.
+    ticks / unsafe { libc::sysconf(libc::_SC_CLK_TCK) } as f64
+}
+
+/// With nothing moving, the viewer renders on demand: after its first frames it sleeps in the
+/// event loop, measured as CPU time over 2 s of idle.
+#[test]
+fn an_idle_viewer_sleeps() {
+    if !display_available() {
+        return;
+    }
+    let _one = X_SERVER.lock().unwrap_or_else(|p| p.into_inner());
+    let dir = scratch("idle");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_illum"))
+        .current_dir(&dir)
+        .args(["view", "--validation", "--size", "320x200", "--state"])
+        .arg(dir.join("state.json"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("run illum view");
+    std::thread::sleep(std::time::Duration::from_millis(2500));
+    let running = child.try_wait().expect("try_wait").is_none();
+    let before = if running { cpu_seconds(child.id()) } else { 0.0 };
+    std::thread::sleep(std::time::Duration::from_secs(2));
+    let after = if running { cpu_seconds(child.id()) } else { 0.0 };
+    let _ = child.kill();
+    let _ = child.wait();
+    assert!(running, "the viewer exited early");
+    let percent = (after - before) / 2.0 * 100.0;
+    eprintln!("idle viewer: {percent:.2} % of one core over 2 s (started {before:.2} CPU s)");
+    assert!(percent < 2.0, "idle viewer used {percent:.1} % CPU");
+}

@@ -68,6 +68,12 @@ impl FrameStats {
         self.frames += 1;
     }
 
+    /// The viewer goes idle (renders on demand): the gap until the next frame is not a frame
+    /// time, and camera motion must not jump across it.
+    pub fn pause(&mut self) {
+        self.last_frame = None;
+    }
+
     /// Seconds since the last recorded frame (0 before the first).
     pub fn since_last(&self, now: Instant) -> f64 {
         self.last_frame.map_or(0.0, |t| (now - t).as_secs_f64())

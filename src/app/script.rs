@@ -53,6 +53,11 @@ impl Script {
         Ok(Self::new(steps))
     }
 
+    /// Whether every step was done.
+    pub fn is_empty(&self) -> bool {
+        self.steps.is_empty()
+    }
+
     /// Removes and returns the steps due at `frame`, in file order.
     pub fn take_due(&mut self, frame: u64) -> Vec<Step> {
         let (due, rest) = std::mem::take(&mut self.steps).into_iter().partition(|s| s.frame == frame);

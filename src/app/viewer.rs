@@ -80,6 +80,9 @@ struct Viewer {
     pointer: Pointer,
     screenshot_requested: bool,
     script: Script,
+    /// Something changed since the last frame: render one. With nothing changing, the viewer
+    /// renders nothing and sleeps in the event loop (render on demand).
+    dirty: bool,
 }
 
 pub fn run(args: &ViewArgs) -> Result<()> {
@@ -141,6 +144,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         pointer: Pointer::default(),
         screenshot_requested: false,
         script,
+        dirty: true,
     };
     event_loop.run_app(&mut viewer).context("event loop")?;
     viewer.shutdown();
@@ -212,6 +216,7 @@ impl Viewer {
             println!("saved {}", gpu.presenter.save_screenshot()?.display());
         }
         self.stats.frame(now, times.map(|t| t.total_ms));
+        self.dirty = false;
         if self.title_at.elapsed().as_secs_f64() > 0.5 {
             if let Some(w) = &self.window {
                 w.set_title(&self.controls.title(self.stats.title_ms(), self.stats.last_gpu_ms()));
@@ -219,6 +224,12 @@ impl Viewer {
             self.title_at = Instant::now();
         }
         Ok(())
+    }
+
+    /// Whether frames must follow each other without input: a frame count to reach, a
+    /// script to play, or held movement keys flying the camera.
+    fn continuous(&self) -> bool {
+        self.options.max_frames > 0 || !self.script.is_empty() || !self.controls.held.is_empty()
     }
 
     fn save_state(&self) {
@@ -322,6 +333,13 @@ impl ApplicationHandler for Viewer {
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        // Input and window changes may change the image; redraws and moves alone do not.
+        let redraw = matches!(event, WindowEvent::RedrawRequested);
+        let idle_motion =
+            matches!(event, WindowEvent::CursorMoved { .. }) && !(self.pointer.left || self.pointer.right);
+        if !redraw && !idle_motion {
+            self.dirty = true;
+        }
         match event {
             WindowEvent::CloseRequested => {
                 self.save_state();
@@ -369,9 +387,18 @@ impl ApplicationHandler for Viewer {
         }
     }
 
-    fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
-        if let Some(w) = &self.window {
-            w.request_redraw();
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        // A minimized window cannot take a frame: wait for the event that restores it.
+        let wanted = (self.dirty || self.window_size.recreate || self.continuous()) && !self.window_size.minimized;
+        if wanted {
+            event_loop.set_control_flow(ControlFlow::Poll);
+            if let Some(w) = &self.window {
+                w.request_redraw();
+            }
+        } else {
+            // Sleep until the next event; the idle gap is no frame time.
+            event_loop.set_control_flow(ControlFlow::Wait);
+            self.stats.pause();
         }
     }
 
