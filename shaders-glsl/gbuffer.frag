@@ -12,9 +12,10 @@
 layout(constant_id = SPEC_WOOD) const bool WOOD = false;
 // Per-vertex lighting variant: the interpolated lit colour replaces k_d.
 layout(constant_id = SPEC_PER_VERTEX) const bool PER_VERTEX = false;
-// Analytic sphere variant: the tessellation only decides coverage (the silhouette, bounded
-// by the LOD's 0.5 px); the pixel's surface point and normal come from intersecting its
-// view ray with the exact unit sphere, so shading does not depend on tessellation.
+// Analytic sphere variant: the tessellation only decides coverage (the silhouette); the
+// pixel's surface point — its normal and its depth, which the shading subpass turns back
+// into the point — comes from intersecting its view ray with the exact unit sphere, so
+// shading does not depend on tessellation.
 layout(constant_id = SPEC_SPHERE) const bool SPHERE = false;
 
 // The exact sphere point on the view ray through q (a point of the inscribed mesh). Solved
@@ -59,5 +60,11 @@ void main() {
     out_albedo = vec4(kd, float(index));
     View view = frame.views[push.view_index];
     float w = inverse_view_z(gl_FragCoord.z, view.depth.x, view.depth.y, view.depth.z != 0.0);
+    if (SPHERE) {
+        // The exact point's view depth, not the inscribed mesh's: clip w is the view depth
+        // (the matrix's w row is the unit forward vector in camera-relative space). The depth
+        // test still uses the mesh's depth; only coverage and ordering come from it.
+        w = 1.0 / (view.view_proj * (node.model * vec4(object_pos, 1.0))).w;
+    }
     out_surface = surface_pack(n, w);
 }

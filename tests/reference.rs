@@ -74,3 +74,31 @@ fn contour_width_and_colour_match_reference() {
     assert!(b.colour.mean <= 1.0 && b.colour.p99 <= 4.0);
     common::finish(h);
 }
+
+/// Auto-LOD spheres under point lights, the key light (Gooch's) a point light too: the
+/// shaded point must be the exact sphere point, not the inscribed mesh's, or point-light
+/// directions are off (a Gooch highlight was 19/255 off). Interior max <= 4/255, mean <= 1/255.
+#[test]
+fn auto_lod_spheres_under_point_lights_match_reference() {
+    let Some(mut h) = common::headless(W, H) else { return };
+    let mut scene = demo::analytic_auto();
+    scene.lights.reverse(); // the point light first: the key light of Gooch
+    scene.lights[0].intensity = 0.9;
+    let mut failures = Vec::new();
+    for model in Model::ALL {
+        let settings = RenderSettings { model, texture: false, contours: Some(false), ..RenderSettings::default() };
+        let (acc, gpu, reference) = evaluate(&mut h, &mut scene, &settings).expect("render");
+        let s = acc.colour;
+        let name = format!("reference-point-lights-{}", model.name());
+        eprintln!(
+            "{name}: mean {:.3}/255, p99 {:.0}/255, max {:.0}/255 over {} interior px",
+            s.mean, s.p99, s.max, s.pixels
+        );
+        if s.mean > 1.0 || s.max > 4.0 {
+            let at = common::write_failure(&name, &gpu, &reference.image);
+            failures.push(format!("{name}: mean {:.3}, max {} (images at {at}-*.png)", s.mean, s.max));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+    common::finish(h);
+}
