@@ -73,7 +73,8 @@ fn upscale(img: &RgbaImage, w: u32, h: u32) -> RgbaImage {
     out
 }
 
-/// Largest silhouette error (px) of the fixed tessellation `slices` over the scene's spheres.
+/// Largest silhouette error bound (px) of the fixed tessellation `slices` × `slices/2` over
+/// the scene's spheres (`lod::uv_sphere_error_px`).
 fn silhouette_error(scene: &crate::scene::Scene, slices: u32, height: f64) -> f64 {
     let camera = scene.camera.sanitized();
     scene
@@ -82,7 +83,7 @@ fn silhouette_error(scene: &crate::scene::Scene, slices: u32, height: f64) -> f6
         .filter_map(|n| match n.shape {
             Some(crate::scene::Shape::Sphere { radius, .. }) => {
                 let rho = crate::render::frame_data::sphere_radius_px(&n.world(), radius, &camera, height);
-                Some(rho * (1.0 - (std::f64::consts::PI / slices as f64).cos()))
+                Some(crate::scene::lod::uv_sphere_error_px(rho, slices, slices / 2))
             }
             _ => None,
         })

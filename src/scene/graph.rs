@@ -35,7 +35,8 @@ impl Transform {
 /// How finely a generated sphere is tessellated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Tessellation {
-    /// Chosen each frame from the projected radius so the silhouette error stays <= 0.5 px.
+    /// Chosen each frame from the projected radius so the silhouette error stays <= 0.5 px
+    /// (`lod::sphere_tessellation`).
     Auto,
     Fixed {
         slices: u32,
