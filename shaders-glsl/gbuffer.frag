@@ -35,6 +35,7 @@ vec3 sphere_point(vec3 q) {
 layout(location = 0) in vec3 in_world_normal;
 layout(location = 1) in vec3 in_object_pos;
 layout(location = 2) in vec3 in_lit;
+layout(location = 3) flat in vec4 in_depth_plane;
 
 layout(location = 0) out vec4 out_albedo;
 layout(location = 1) out uvec2 out_surface;
@@ -64,7 +65,7 @@ void main() {
         // The exact point's view depth, not the inscribed mesh's: clip w is the view depth
         // (the matrix's w row is the unit forward vector in camera-relative space). The depth
         // test still uses the mesh's depth; only coverage and ordering come from it.
-        w = 1.0 / (view.view_proj * (node.model * vec4(object_pos, 1.0))).w;
+        w = 1.0 / (dot(in_depth_plane.xyz, object_pos) + in_depth_plane.w);
     }
     out_surface = surface_pack(n, w);
 }

@@ -20,6 +20,10 @@ layout(push_constant) uniform Push { uint view_index; } push;
 layout(location = 0) out vec3 out_world_normal;
 layout(location = 1) out vec3 out_object_pos;
 layout(location = 2) out vec3 out_lit;
+// The node's view-depth plane in object space: view depth = dot(xyz, p) + w for an object
+// point p (clip w is the view depth, and the matrix's w row is the unit forward vector in
+// camera-relative space). Constant per draw; the analytic sphere variant reads it per pixel.
+layout(location = 3) flat out vec4 out_depth_plane;
 
 void main() {
     vec4 world = node.model * vec4(in_position, 1.0);
@@ -27,6 +31,8 @@ void main() {
     out_object_pos = in_position;
     View view = frame.views[push.view_index];
     gl_Position = view.view_proj * world;
+    vec4 w_row = vec4(view.view_proj[0][3], view.view_proj[1][3], view.view_proj[2][3], view.view_proj[3][3]);
+    out_depth_plane = vec4(transpose(mat3(node.model)) * w_row.xyz, dot(w_row, node.model[3]));
     out_lit = vec3(0.0);
     if (PER_VERTEX) {
         Material m = materials[min(node.info.x, uint(MAX_MATERIALS - 1))];
