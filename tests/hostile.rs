@@ -60,7 +60,8 @@ fn syntax_from_the_wild_loads() {
         let path = dir.join(name);
         let (got, notes) = if name.ends_with(".obj") {
             let bytes = std::fs::read(&path).expect("read");
-            match illum::scene::obj::parse_with_notes(&bytes, name, &dir, &dir) {
+            match illum::scene::obj::parse_with_notes(&bytes, name, &dir, &dir, illum::scene::mesh::DEFAULT_CREASE_DEG)
+            {
                 Ok((mesh, notes)) => (mesh.triangle_count(), notes),
                 Err(e) => {
                     failures.push(format!("{name}: {e}"));

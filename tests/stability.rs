@@ -134,8 +134,8 @@ fn degenerate_triangles_render_no_nan() {
     let mut scene = demo::analytic();
     // Zero-area triangles straight into the scene, bypassing the OBJ loader that drops them.
     let v = |x: f32, y: f32, z: f32| [x, y, z, 0.0, 0.0, 0.0];
-    let mesh = MeshData {
-        vertices: vec![
+    let mesh = MeshData::new(
+        vec![
             v(0.0, 0.5, 0.5),
             v(0.0, 0.5, 0.5),
             v(0.0, 0.5, 0.5),
@@ -143,8 +143,8 @@ fn degenerate_triangles_render_no_nan() {
             v(1.0, 0.2, 0.8),
             v(0.0, 1.4, 0.8),
         ],
-        indices: vec![0, 1, 2, 0, 0, 0, 3, 4, 4, 3, 4, 5],
-    };
+        vec![0, 1, 2, 0, 0, 0, 3, 4, 4, 3, 4, 5],
+    );
     scene.meshes.push(mesh);
     scene.add(
         None,

@@ -15,7 +15,7 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     let start = Instant::now();
     // The output is checked before anything renders: a bad path fails in milliseconds.
     crate::files::check_output(&args.out, "png").map_err(anyhow::Error::msg)?;
-    let mut scene = super::scene_arg::load(args.scene.as_deref())?;
+    let mut scene = super::scene_arg::load_with(args.scene.as_deref(), args.settings.crease_angle)?;
     let mut settings = RenderSettings::default();
     args.settings.apply(&mut settings);
     let extent = vk::Extent2D { width: args.size.width, height: args.size.height };

@@ -133,6 +133,20 @@ pub struct ViewSettingsArgs {
     /// Contour line colour as RRGGBB hex (sRGB), e.g. 000000.
     #[arg(long, value_parser = parse_color)]
     pub line_color: Option<[f64; 3]>,
+    /// Crease angle in degrees for the normals of a bare OBJ without them (default 35):
+    /// faces meeting at a sharper angle keep a hard edge.
+    #[arg(long, value_parser = parse_angle)]
+    pub crease_angle: Option<f64>,
+}
+
+/// An angle in degrees, 0..=180.
+pub fn parse_angle(s: &str) -> Result<f64, String> {
+    let v: f64 = s.trim().parse().map_err(|_| format!("{s:?} is not a number of degrees"))?;
+    if (0.0..=180.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{v} is outside 0..=180 degrees"))
+    }
 }
 
 /// An sRGB hex colour "RRGGBB" to linear RGB.

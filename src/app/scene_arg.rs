@@ -8,9 +8,16 @@ use glam::DVec3;
 use std::path::Path;
 
 pub fn load(path: Option<&Path>) -> Result<Scene, LoadError> {
+    load_with(path, None)
+}
+
+/// [`load`]; `crease_deg` is the crease angle for a bare OBJ without normals (default 35°;
+/// scene files give it per OBJ node).
+pub fn load_with(path: Option<&Path>, crease_deg: Option<f64>) -> Result<Scene, LoadError> {
+    let crease = crease_deg.unwrap_or(crate::scene::mesh::DEFAULT_CREASE_DEG);
     let scene = match path {
         None => demo::demo(),
-        Some(p) if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")) => load_obj(p),
+        Some(p) if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")) => load_obj(p, crease),
         Some(p) => file::load(p),
     }?;
     let origin = path.map_or_else(|| "the demo scene".to_string(), |p| p.display().to_string());
@@ -21,9 +28,9 @@ pub fn load(path: Option<&Path>) -> Result<Scene, LoadError> {
 }
 
 /// A bare OBJ on the default stage: the demo's lights, a floor under it, the camera fitted.
-fn load_obj(path: &Path) -> Result<Scene, LoadError> {
+fn load_obj(path: &Path, crease_deg: f64) -> Result<Scene, LoadError> {
     let folder = path.parent().unwrap_or(Path::new("."));
-    let mesh = obj::load(path, folder)?;
+    let mesh = obj::load_with(path, folder, crease_deg)?;
     let (lo, hi) = mesh.bounds().ok_or_else(|| LoadError::value(path.display().to_string(), "empty mesh"))?;
     let (lo, hi) = (lo.as_dvec3(), hi.as_dvec3());
     let center = (lo + hi) * 0.5;

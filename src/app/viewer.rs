@@ -90,7 +90,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         None => Script::default(),
         Some(path) => Script::load(path)?,
     };
-    let mut scene = super::scene_arg::load(args.scene.as_deref())?;
+    let mut scene = super::scene_arg::load_with(args.scene.as_deref(), args.settings.crease_angle)?;
     // Open the display before touching the saved state: a run that cannot show a window
     // leaves the user's files exactly as they were.
     let event_loop = EventLoop::new().context("cannot open a window (no display?); use `illum capture` headless")?;

@@ -15,10 +15,14 @@ use glam::{DMat4, DVec3};
 /// Which GPU mesh a draw uses. Generated shapes are unit-sized and scaled by the node matrix.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum MeshKey {
-    Sphere { slices: u32, stacks: u32 },
+    Sphere {
+        slices: u32,
+        stacks: u32,
+    },
     Plane,
     Cube,
-    Loaded(usize),
+    /// A scene mesh, by its `MeshData::id` (not its index: indices repeat across scenes).
+    Loaded(u64),
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -233,7 +237,10 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
             }
             Shape::Plane { size } => (MeshKey::Plane, size),
             Shape::Cube { size } => (MeshKey::Cube, size),
-            Shape::Mesh(i) => (MeshKey::Loaded(i), 1.0),
+            Shape::Mesh(i) => match scene.meshes.get(i) {
+                Some(mesh) => (MeshKey::Loaded(mesh.id()), 1.0),
+                None => continue,
+            },
         };
         let model = world * DMat4::from_scale(DVec3::splat(local_scale));
         let relative = to_origin * model;

@@ -41,9 +41,8 @@ impl MeshCache {
             MeshKey::Sphere { slices, stacks } => mesh::uv_sphere(1.0, slices, stacks),
             MeshKey::Plane => mesh::plane(1.0),
             MeshKey::Cube => mesh::cube(1.0),
-            MeshKey::Loaded(i) => {
-                loaded.get(i).cloned().ok_or_else(|| GpuError::Setup(format!("mesh {i} does not exist")))?
-            }
+            MeshKey::Loaded(id) => (loaded.iter().find(|m| m.id() == id).cloned())
+                .ok_or_else(|| GpuError::Setup(format!("mesh {id} is not in the scene")))?,
         };
         let gpu = upload(device, pool, &data, &format!("{key:?}"))?;
         self.meshes.insert(key, gpu);

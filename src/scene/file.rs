@@ -52,8 +52,13 @@ pub enum ShapeFile {
         #[serde(default = "one")]
         size: f64,
     },
-    /// An OBJ file, relative to the scene file's folder.
-    Obj { path: String },
+    /// An OBJ file, relative to the scene file's folder. Where it has no normals they are
+    /// made with creases sharper than `crease_angle_deg` (default 35°).
+    Obj {
+        path: String,
+        #[serde(default)]
+        crease_angle_deg: Option<f64>,
+    },
 }
 
 fn one() -> f64 {
@@ -239,7 +244,12 @@ fn add_node(
             positive(*size, origin, &name, "size")?;
             Some(Shape::Cube { size: *size })
         }
-        Some(ShapeFile::Obj { path }) => {
+        Some(ShapeFile::Obj { path, crease_angle_deg }) => {
+            let crease = crease_angle_deg.unwrap_or(super::mesh::DEFAULT_CREASE_DEG);
+            if !(0.0..=180.0).contains(&crease) {
+                let message = format!("node {}: crease_angle_deg {crease} must be in 0..=180", files::quote(&name));
+                return Err(LoadError::value(origin, message));
+            }
             let folder = folder.ok_or_else(|| {
                 LoadError::value(origin, format!("node {}: OBJ meshes need a scene file on disk", files::quote(&name)))
             })?;
@@ -251,7 +261,7 @@ fn add_node(
                     format!("node {node}: OBJ path {path} must stay inside the asset folder {}", root.display());
                 return Err(LoadError::path(origin, message));
             }
-            let mesh = super::obj::load(&full, &root).map_err(|source| {
+            let mesh = super::obj::load_with(&full, &root, crease).map_err(|source| {
                 LoadError::new(origin, LoadErrorKind::Node { node: name.clone(), source: Box::new(source) })
             })?;
             scene.meshes.push(mesh);

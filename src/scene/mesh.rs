@@ -3,13 +3,38 @@
 use glam::Vec3;
 
 /// Interleaved position + normal vertices (the layout of `gpu::pipeline::MESH_VERTEX_STRIDE`).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct MeshData {
     pub vertices: Vec<[f32; 6]>,
     pub indices: Vec<u32>,
+    /// Which mesh this is, for the GPU's mesh cache: unique per mesh made (a clone keeps it),
+    /// so two scenes' "mesh 0" in one renderer are never taken for each other.
+    id: u64,
+}
+
+impl Default for MeshData {
+    fn default() -> Self {
+        Self::new(Vec::new(), Vec::new())
+    }
+}
+
+/// Equal contents are equal meshes, whatever their ids.
+impl PartialEq for MeshData {
+    fn eq(&self, other: &Self) -> bool {
+        self.vertices == other.vertices && self.indices == other.indices
+    }
 }
 
 impl MeshData {
+    pub fn new(vertices: Vec<[f32; 6]>, indices: Vec<u32>) -> Self {
+        static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+        Self { vertices, indices, id: NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed) }
+    }
+
+    pub fn id(&self) -> u64 {
+        self.id
+    }
+
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
     }
@@ -57,7 +82,7 @@ pub fn uv_sphere(radius: f32, slices: u32, stacks: u32) -> MeshData {
 pub fn plane(size: f32) -> MeshData {
     let h = size * 0.5;
     let v = |x: f32, z: f32| [x, 0.0, z, 0.0, 1.0, 0.0];
-    MeshData { vertices: vec![v(-h, -h), v(-h, h), v(h, h), v(h, -h)], indices: vec![0, 1, 2, 0, 2, 3] }
+    MeshData::new(vec![v(-h, -h), v(-h, h), v(h, h), v(h, -h)], vec![0, 1, 2, 0, 2, 3])
 }
 
 /// A cube of side `size` centred on the origin, with flat faces (24 vertices).
@@ -84,17 +109,66 @@ pub fn cube(size: f32) -> MeshData {
     mesh
 }
 
-/// Smooth vertex normals from the faces around each vertex, weighted by face area.
-pub fn regenerate_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
-    let mut normals = vec![Vec3::ZERO; positions.len()];
-    for tri in indices.chunks_exact(3) {
-        let [a, b, c] = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
-        let n = (positions[b] - positions[a]).cross(positions[c] - positions[a]);
-        normals[a] += n;
-        normals[b] += n;
-        normals[c] += n;
+/// Crease angle below which neighbouring faces are smoothed across (degrees): Blender's
+/// auto-smooth uses 30°, three.js `toCreasedNormals` 60°; 35° keeps a CAD part's chamfers
+/// (fandisk's are about 45°) and smooths scanned curvature.
+pub const DEFAULT_CREASE_DEG: f64 = 35.0;
+
+/// Normals for a mesh that has none: per corner, the angle-weighted average of the normals of
+/// the faces around its position whose normal is within `crease_deg` of the corner's own face
+/// (Thürmer & Wüthrich's angle weighting, as Blender's auto-smooth; independent of how finely
+/// a surface is split). Positions are welded by value first, so vertices the file split (for
+/// texture seams) still smooth together. Corners with the same position and normal share a
+/// vertex; a crease duplicates it. Returns the vertices and indices of the new mesh.
+pub fn crease_normals(positions: &[Vec3], indices: &[u32], crease_deg: f64) -> MeshData {
+    let cos_crease = crease_deg.to_radians().cos() as f32;
+    let tris: Vec<[usize; 3]> =
+        indices.chunks_exact(3).map(|t| [t[0] as usize, t[1] as usize, t[2] as usize]).collect();
+    // Weld: one id per distinct position.
+    let mut weld_of = std::collections::HashMap::new();
+    let welded: Vec<usize> = positions
+        .iter()
+        .map(|p| {
+            let key = [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
+            let next = weld_of.len();
+            *weld_of.entry(key).or_insert(next)
+        })
+        .collect();
+    let face_normal: Vec<Vec3> = (tris.iter())
+        .map(|&[a, b, c]| (positions[b] - positions[a]).cross(positions[c] - positions[a]).normalize_or_zero())
+        .collect();
+    // Corner angles, and the faces around each welded position.
+    let mut around = vec![Vec::new(); weld_of.len()];
+    let mut angle = vec![[0.0f32; 3]; tris.len()];
+    for (f, t) in tris.iter().enumerate() {
+        for k in 0..3 {
+            let (p, q, r) = (positions[t[k]], positions[t[(k + 1) % 3]], positions[t[(k + 2) % 3]]);
+            angle[f][k] = (q - p).normalize_or_zero().dot((r - p).normalize_or_zero()).clamp(-1.0, 1.0).acos();
+            around[welded[t[k]]].push((f, k));
+        }
     }
-    normals.iter().map(|n| n.try_normalize().unwrap_or(Vec3::Y)).collect()
+    let mut mesh = MeshData::default();
+    let mut vertex_of = std::collections::HashMap::new();
+    for (f, t) in tris.iter().enumerate() {
+        for k in 0..3 {
+            let own = face_normal[f];
+            let mut sum = Vec3::ZERO;
+            for &(g, corner) in &around[welded[t[k]]] {
+                if own.dot(face_normal[g]) >= cos_crease {
+                    sum += face_normal[g] * angle[g][corner];
+                }
+            }
+            let n = sum.try_normalize().unwrap_or(if own == Vec3::ZERO { Vec3::Y } else { own });
+            let p = positions[t[k]];
+            let key = (welded[t[k]], [n.x.to_bits(), n.y.to_bits(), n.z.to_bits()]);
+            let index = *vertex_of.entry(key).or_insert_with(|| {
+                mesh.vertices.push([p.x, p.y, p.z, n.x, n.y, n.z]);
+                (mesh.vertices.len() - 1) as u32
+            });
+            mesh.indices.push(index);
+        }
+    }
+    mesh
 }
 
 #[cfg(test)]
@@ -110,6 +184,34 @@ mod tests {
             let n = (b - a).cross(c - a);
             n.dot((a + b + c) / 3.0) > 0.0
         })
+    }
+
+    /// A cube of 12 triangles: its edges (90°) are creases, each face flat; the same cube at a
+    /// crease angle of 100° smooths into one normal per corner.
+    #[test]
+    fn creases_split_and_smooth_faces_do_not() {
+        let c = cube(2.0);
+        let positions: Vec<Vec3> = c.vertices.iter().map(|v| Vec3::new(v[0], v[1], v[2])).collect();
+        let flat = crease_normals(&positions, &c.indices, DEFAULT_CREASE_DEG);
+        assert_eq!(flat.vertices.len(), 24, "4 corners per face, none shared across an edge");
+        for v in &flat.vertices {
+            let n = Vec3::new(v[3], v[4], v[5]);
+            assert!(n.abs().max_element() > 0.9999, "axis-aligned: {n}");
+        }
+        let smooth = crease_normals(&positions, &c.indices, 100.0);
+        assert_eq!(smooth.vertices.len(), 8, "one vertex per corner position");
+        let n = Vec3::new(smooth.vertices[0][3], smooth.vertices[0][4], smooth.vertices[0][5]);
+        let p = Vec3::new(smooth.vertices[0][0], smooth.vertices[0][1], smooth.vertices[0][2]);
+        assert!(n.dot(p.normalize()) > 0.9999, "the corner's normal points along its diagonal");
+        // A finely tessellated sphere has no crease at 35°: welded, its seam vertices share one
+        // normal, close to the exact one.
+        let s = uv_sphere(1.0, 32, 16);
+        let sp: Vec<Vec3> = s.vertices.iter().map(|v| Vec3::new(v[0], v[1], v[2])).collect();
+        let smoothed = crease_normals(&sp, &s.indices, DEFAULT_CREASE_DEG);
+        for v in &smoothed.vertices {
+            let (p, n) = (Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]));
+            assert!(n.dot(p) > 0.99, "{p} {n}");
+        }
     }
 
     #[test]

@@ -3,9 +3,9 @@
 //! `vp`, `l` and `p` lines dropped with a note); a line-numbered pre-check (finite numbers in
 //! f32 range, indices in range), size and vertex caps, material files kept inside the asset
 //! folder (lexically and through symlinks), zero-area triangles dropped and missing or
-//! mismatched normals regenerated.
+//! mismatched normals generated with a crease angle.
 
-use super::mesh::{regenerate_normals, MeshData};
+use super::mesh::{crease_normals, MeshData, DEFAULT_CREASE_DEG};
 use crate::files::{self, LoadError};
 use glam::Vec3;
 use std::path::Path;
@@ -14,13 +14,19 @@ pub const MAX_FILE_BYTES: u64 = 64 << 20;
 pub const MAX_MTL_BYTES: u64 = 4 << 20;
 pub const MAX_VERTICES: usize = 4_000_000;
 
-/// Loads `path`; `mtllib` files must stay inside `asset_root`. Notes about what was dropped
-/// go to stderr, one line each.
+/// Loads `path` with the default crease angle ([`load_with`]).
 pub fn load(path: &Path, asset_root: &Path) -> Result<MeshData, LoadError> {
+    load_with(path, asset_root, DEFAULT_CREASE_DEG)
+}
+
+/// Loads `path`; `mtllib` files must stay inside `asset_root`; missing normals are made with
+/// creases sharper than `crease_deg` degrees (`mesh::crease_normals`). Notes about what was
+/// dropped go to stderr, one line each.
+pub fn load_with(path: &Path, asset_root: &Path, crease_deg: f64) -> Result<MeshData, LoadError> {
     let bytes = files::read_bytes(path, MAX_FILE_BYTES)?;
     let base = path.parent().unwrap_or(Path::new("."));
     let origin = path.display().to_string();
-    let (mesh, notes) = parse_with_notes(&bytes, &origin, base, asset_root)?;
+    let (mesh, notes) = parse_with_notes(&bytes, &origin, base, asset_root, crease_deg)?;
     for note in notes {
         eprintln!("illum: {origin}: {note}");
     }
@@ -29,15 +35,17 @@ pub fn load(path: &Path, asset_root: &Path) -> Result<MeshData, LoadError> {
 
 /// Parses OBJ bytes; `origin` names the file in errors, `base` is where mtllib paths resolve.
 pub fn parse(bytes: &[u8], origin: &str, base: &Path, asset_root: &Path) -> Result<MeshData, LoadError> {
-    parse_with_notes(bytes, origin, base, asset_root).map(|(mesh, _)| mesh)
+    parse_with_notes(bytes, origin, base, asset_root, DEFAULT_CREASE_DEG).map(|(mesh, _)| mesh)
 }
 
-/// [`parse`], also returning a note for each kind of line it dropped.
+/// [`parse`] with a crease angle for generated normals, also returning a note for each kind
+/// of line it dropped.
 pub fn parse_with_notes(
     bytes: &[u8],
     origin: &str,
     base: &Path,
     asset_root: &Path,
+    crease_deg: f64,
 ) -> Result<(MeshData, Vec<String>), LoadError> {
     let (text, notes) = normalize(files::text(bytes, origin)?);
     precheck(&text, origin, base, asset_root)?;
@@ -52,7 +60,7 @@ pub fn parse_with_notes(
     .map_err(|e| LoadError::syntax(origin, e.to_string()))?;
     let mut mesh = MeshData::default();
     for model in &models {
-        append(&mut mesh, &model.mesh, origin)?;
+        append(&mut mesh, &model.mesh, origin, crease_deg)?;
     }
     if mesh.indices.is_empty() {
         return Err(LoadError::value(origin, "no triangles with non-zero area"));
@@ -206,7 +214,7 @@ fn f32_holds(lo: [f64; 3], hi: [f64; 3], origin: &str) -> Result<(), LoadError> 
     Ok(())
 }
 
-fn append(out: &mut MeshData, mesh: &tobj::Mesh, origin: &str) -> Result<(), LoadError> {
+fn append(out: &mut MeshData, mesh: &tobj::Mesh, origin: &str, crease_deg: f64) -> Result<(), LoadError> {
     let positions: Vec<Vec3> = mesh.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect();
     if positions.iter().any(|p| !p.is_finite()) {
         return Err(LoadError::value(origin, "non-finite position"));
@@ -227,16 +235,19 @@ fn append(out: &mut MeshData, mesh: &tobj::Mesh, origin: &str) -> Result<(), Loa
             .normals
             .chunks_exact(3)
             .all(|n| n.iter().all(|v| v.is_finite()) && Vec3::new(n[0], n[1], n[2]).length_squared() > 1e-12);
-    let normals: Vec<Vec3> = if normals_ok {
-        mesh.normals.chunks_exact(3).map(|n| Vec3::new(n[0], n[1], n[2]).normalize()).collect()
-    } else {
-        regenerate_normals(&positions, &indices)
-    };
     let base = out.vertices.len() as u32;
-    for (p, n) in positions.iter().zip(&normals) {
-        out.vertices.push([p.x, p.y, p.z, n.x, n.y, n.z]);
+    if normals_ok {
+        // The file's normals are kept as they are.
+        let normals = mesh.normals.chunks_exact(3).map(|n| Vec3::new(n[0], n[1], n[2]).normalize());
+        for (p, n) in positions.iter().zip(normals) {
+            out.vertices.push([p.x, p.y, p.z, n.x, n.y, n.z]);
+        }
+        out.indices.extend(indices.iter().map(|i| i + base));
+    } else {
+        let generated = crease_normals(&positions, &indices, crease_deg);
+        out.vertices.extend_from_slice(&generated.vertices);
+        out.indices.extend(generated.indices.iter().map(|i| i + base));
     }
-    out.indices.extend(indices.iter().map(|i| i + base));
     if out.vertices.len() > MAX_VERTICES {
         return Err(LoadError::limit(origin, format!("more than {MAX_VERTICES} vertices")));
     }
