@@ -40,3 +40,44 @@ fn fandisk_keeps_its_creases_under_gooch() {
     assert!(creased as f64 > smooth as f64 * 1.3, "creases draw lines: {creased} vs {smooth} contour pixels");
     common::finish(h);
 }
+
+/// A bare OBJ is framed: its larger projected extent fills 55-85 % of the image's width or
+/// height, centred within 10 %. The model's pixels are those that change when it is hidden.
+#[test]
+fn bare_models_are_framed() {
+    let (w, h) = (320u32, 180u32);
+    let Some(mut gpu) = common::headless(w, h) else { return };
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/models");
+    let settings = RenderSettings::default();
+    let mut failures = Vec::new();
+    for name in ["teapot.obj", "fandisk.obj", "cow.obj"] {
+        let mut scene = illum::app::scene_arg::load(Some(&dir.join(name))).expect("model loads");
+        let (with, _) = gpu.capture(&mut scene, &settings, 1).expect("capture");
+        let model = scene.nodes.iter().position(|n| n.name == "model").expect("model node");
+        scene.nodes[model].visible = false;
+        let (without, _) = gpu.capture(&mut scene, &settings, 1).expect("capture");
+        let (mut x0, mut x1, mut y0, mut y1) = (w, 0, h, 0);
+        for y in 0..h {
+            for x in 0..w {
+                if with.pixel(x, y) != without.pixel(x, y) {
+                    (x0, x1, y0, y1) = (x0.min(x), x1.max(x + 1), y0.min(y), y1.max(y + 1));
+                }
+            }
+        }
+        let (fx, fy) = ((x1 - x0) as f64 / w as f64, (y1 - y0) as f64 / h as f64);
+        let (cx, cy) = ((x0 + x1) as f64 / 2.0 / w as f64 - 0.5, (y0 + y1) as f64 / 2.0 / h as f64 - 0.5);
+        eprintln!(
+            "{name}: fills {:.0} % of the width, {:.0} % of the height; centre off by {:+.1} %, {:+.1} %",
+            fx * 100.0,
+            fy * 100.0,
+            cx * 100.0,
+            cy * 100.0
+        );
+        let fill = fx.max(fy);
+        if !(0.55..=0.85).contains(&fill) || cx.abs() > 0.10 || cy.abs() > 0.10 {
+            failures.push(format!("{name}: fill {fill:.2}, centre offset ({cx:+.2}, {cy:+.2})"));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+    common::finish(gpu);
+}

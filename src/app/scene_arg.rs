@@ -27,7 +27,9 @@ pub fn load_with(path: Option<&Path>, crease_deg: Option<f64>) -> Result<Scene, 
     Ok(scene)
 }
 
-/// A bare OBJ on the default stage: the demo's lights, a floor under it, the camera fitted.
+/// A bare OBJ on the default stage: the demo's lights, a floor under it, the model scaled to
+/// a bounding radius of 1 and standing on the floor, its wood rings sized to the model, and
+/// the camera framing it (see [`frame`]).
 fn load_obj(path: &Path, crease_deg: f64) -> Result<Scene, LoadError> {
     let folder = path.parent().unwrap_or(Path::new("."));
     let mesh = obj::load_with(path, folder, crease_deg)?;
@@ -39,6 +41,12 @@ fn load_obj(path: &Path, crease_deg: f64) -> Result<Scene, LoadError> {
     let mut scene = demo::demo()?;
     let stage = scene.materials.iter().position(|m| m.name == "stage").unwrap_or(0);
     let oak = scene.materials.iter().position(|m| m.name == "oak").unwrap_or(0);
+    // Wood is computed in the mesh's own units: rings per model, not per unit of its file.
+    let mut wood = scene.materials[oak].clone();
+    wood.name = "oak, sized to the model".into();
+    wood.wood_frequency /= radius;
+    scene.materials.push(wood);
+    let wood = scene.materials.len() - 1;
     scene.nodes.clear();
     scene.meshes = vec![mesh];
     // Scale the model to radius 1, resting on the floor at y = 0.
@@ -49,10 +57,75 @@ fn load_obj(path: &Path, crease_deg: f64) -> Result<Scene, LoadError> {
         ..Transform::default()
     };
     scene.add(None, "floor", Transform::default(), Some(Shape::Plane { size: 14.0 }), stage);
-    scene.add(None, "model", t, Some(Shape::Mesh(0)), oak);
-    let height = (hi.y - lo.y) * s;
-    let target = DVec3::new(0.0, height * 0.5, 0.0);
-    scene.camera = Camera { eye: target + DVec3::new(0.0, 0.9, 3.4), target, ..Camera::default() };
+    scene.add(None, "model", t, Some(Shape::Mesh(0)), wood);
+    // The model's vertices where they stand (a subsample of large meshes), for the framing.
+    let step = (scene.meshes[0].vertices.len() / 20_000).max(1);
+    let points: Vec<DVec3> = (scene.meshes[0].vertices.iter().step_by(step))
+        .map(|v| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64) * s + t.translation)
+        .collect();
+    scene.camera = frame(&points, Camera::default().fov_y_deg);
     scene.update_world();
     Ok(scene)
+}
+
+/// Share of the view's height (and of a 16:9 view's width) the model fills.
+pub const FRAME_FILL: f64 = 2.0 / 3.0;
+
+/// A camera looking at `points` (a model's vertices) from a three-quarter view above (35°
+/// around, 25° up), centred on their projection, at the distance where their projected
+/// bounding box fills [`FRAME_FILL`] of the height or of a 16:9 width, whichever is reached
+/// first: the model's own outline, not its bounding sphere or box, so round, long and flat
+/// models all fill the view.
+pub fn frame(points: &[DVec3], fov_y_deg: f64) -> Camera {
+    let (azimuth, elevation) = (35f64.to_radians(), 25f64.to_radians());
+    let dir = DVec3::new(azimuth.sin() * elevation.cos(), elevation.sin(), azimuth.cos() * elevation.cos());
+    let (lo, hi) = points.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(l, h), p| (l.min(*p), h.max(*p)));
+    let mut center = (lo + hi) * 0.5;
+    let radius = ((hi - lo) * 0.5).length().max(f64::MIN_POSITIVE);
+    let camera_at = |center: DVec3, d: f64| Camera {
+        eye: center + dir * d,
+        target: center,
+        near: (d - radius).max(d * 1e-3) * 0.5,
+        far: (d + radius) * 4.0 + 20.0 * radius,
+        fov_y_deg,
+        ..Camera::default()
+    };
+    // The projected bounding box in NDC at a 16:9 aspect: (min x, max x, min y, max y).
+    let projected = |c: &Camera| {
+        let m = c.projection(16.0 / 9.0, true) * c.view();
+        points.iter().fold([f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY], |b, p| {
+            let q = m * p.extend(1.0);
+            let (x, y) = (q.x / q.w, q.y / q.w);
+            [b[0].min(x), b[1].max(x), b[2].min(y), b[3].max(y)]
+        })
+    };
+    let mut distance = radius * 3.0;
+    for _ in 0..3 {
+        // Bisection on the distance (the outline shrinks as it grows), from just outside the
+        // bounding sphere; then the target moves to centre the outline, and again.
+        let fill = |d: f64| {
+            let b = projected(&camera_at(center, d));
+            ((b[1] - b[0]) / 2.0).max((b[3] - b[2]) / 2.0)
+        };
+        let (mut near, mut far) = (radius * 1.01, radius * 1e3);
+        for _ in 0..50 {
+            let mid = (near * far).sqrt();
+            if fill(mid) > FRAME_FILL {
+                near = mid;
+            } else {
+                far = mid;
+            }
+        }
+        distance = far;
+        let c = camera_at(center, distance);
+        let b = projected(&c);
+        // NDC offset → world offset in the view plane at the target's depth.
+        let half_h = distance * (fov_y_deg.to_radians() / 2.0).tan();
+        let right = (c.target - c.eye).cross(DVec3::Y).normalize();
+        let up = right.cross(c.target - c.eye).normalize();
+        let (ox, oy) = ((b[0] + b[1]) / 2.0, (b[2] + b[3]) / 2.0);
+        // Vulkan NDC y points down.
+        center += right * (ox * half_h * 16.0 / 9.0) - up * (oy * half_h);
+    }
+    camera_at(center, distance)
 }
