@@ -2,10 +2,10 @@
 //!
 //! - `cli`: the command line; `scene_arg`: which scene a command renders; `capture`,
 //!   `devices`: those commands.
-//! - `viewer`: the window and event loop; `window_gpu`: Vulkan for the window; `presenter`:
-//!   swapchain and screenshots; `controls`, `input`, `rig`: what keys and the mouse do;
-//!   `script`: scripted runs; `frame_stats`: bounded frame times; `state`: the view state
-//!   saved between sessions.
+//! - `viewer`: the window and event loop; `window_gpu`: Vulkan for the window; `window_state`:
+//!   its size and the mouse; `presenter`: swapchain and screenshots; `controls`, `input`,
+//!   `rig`: what keys and the mouse do; `script`: scripted runs; `frame_stats`: bounded frame
+//!   times; `state`: the view state saved between sessions.
 
 pub mod capture;
 pub mod cli;
@@ -20,3 +20,4 @@ pub mod script;
 pub mod state;
 pub mod viewer;
 pub mod window_gpu;
+pub mod window_state;

@@ -10,6 +10,7 @@ use super::rig::CameraRig;
 use super::script::{Script, Step};
 use super::state::{self, Loaded, SavedState, ViewState, STATE_VERSION};
 use super::window_gpu::WindowGpu;
+use super::window_state::{Drag, Pointer, WindowSize};
 use crate::render::{frame_data, FrameOutput, RenderSettings};
 use crate::scene::graph::Scene;
 use anyhow::{anyhow, bail, Context, Result};
@@ -31,37 +32,6 @@ struct Options {
     present_mode: vk::PresentModeKHR,
     max_frames: u64,
     size: PhysicalSize<u32>,
-}
-
-/// The window's size as the viewer last heard it.
-#[derive(Default)]
-struct WindowSize {
-    size: PhysicalSize<u32>,
-    minimized: bool,
-    /// The swapchain no longer fits (resized, suboptimal or out of date).
-    recreate: bool,
-    /// Resized events received, repeats included (reported at exit).
-    events: u64,
-}
-
-impl WindowSize {
-    fn resized(&mut self, size: PhysicalSize<u32>) {
-        self.events += 1;
-        if size == self.size {
-            return; // repeated same-size events change nothing
-        }
-        self.size = size;
-        self.minimized = size.width == 0 || size.height == 0;
-        self.recreate |= !self.minimized;
-    }
-}
-
-/// Mouse state for the camera drags.
-#[derive(Default)]
-struct Pointer {
-    cursor: Option<(f64, f64)>,
-    left: bool,
-    right: bool,
 }
 
 struct Viewer {
@@ -288,17 +258,11 @@ impl Viewer {
     }
 
     fn cursor_moved(&mut self, position: PhysicalPosition<f64>) {
-        if let Some((x, y)) = self.pointer.cursor {
-            let (dx, dy) = (position.x - x, position.y - y);
-            if dx.is_finite() && dy.is_finite() {
-                if self.pointer.left {
-                    self.controls.rig.orbit(-dx * 0.006, dy * 0.006);
-                } else if self.pointer.right {
-                    self.controls.rig.look(dx * 0.004, -dy * 0.004);
-                }
-            }
+        match self.pointer.moved(position.x, position.y) {
+            Some(Drag::Orbit(dx, dy)) => self.controls.rig.orbit(-dx * 0.006, dy * 0.006),
+            Some(Drag::Look(dx, dy)) => self.controls.rig.look(dx * 0.004, -dy * 0.004),
+            None => {}
         }
-        self.pointer.cursor = Some((position.x, position.y));
     }
 
     fn shutdown(&mut self) {

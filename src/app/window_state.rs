@@ -1,0 +1,88 @@
+//! What the viewer knows of its window between frames: the size it last heard of (and
+//! whether the swapchain must follow), and the mouse for the camera drags.
+
+use winit::dpi::PhysicalSize;
+
+/// The window's size as the viewer last heard it.
+#[derive(Default)]
+pub struct WindowSize {
+    pub size: PhysicalSize<u32>,
+    pub minimized: bool,
+    /// The swapchain no longer fits (resized, suboptimal or out of date).
+    pub recreate: bool,
+    /// Resized events received, repeats included (reported at exit).
+    pub events: u64,
+}
+
+impl WindowSize {
+    pub fn resized(&mut self, size: PhysicalSize<u32>) {
+        self.events += 1;
+        if size == self.size {
+            return; // repeated same-size events change nothing
+        }
+        self.size = size;
+        self.minimized = size.width == 0 || size.height == 0;
+        self.recreate |= !self.minimized;
+    }
+}
+
+/// Mouse state for the camera drags.
+#[derive(Default)]
+pub struct Pointer {
+    cursor: Option<(f64, f64)>,
+    pub left: bool,
+    pub right: bool,
+}
+
+/// What a cursor move with a button held does to the camera.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Drag {
+    /// Left button: orbit by the move in pixels.
+    Orbit(f64, f64),
+    /// Right button: look around (fly) by the move in pixels.
+    Look(f64, f64),
+}
+
+impl Pointer {
+    /// Records the cursor at (`x`, `y`) and returns the drag since the last position.
+    pub fn moved(&mut self, x: f64, y: f64) -> Option<Drag> {
+        let drag = self.cursor.and_then(|(px, py)| {
+            let (dx, dy) = (x - px, y - py);
+            if !(dx.is_finite() && dy.is_finite()) {
+                None
+            } else if self.left {
+                Some(Drag::Orbit(dx, dy))
+            } else if self.right {
+                Some(Drag::Look(dx, dy))
+            } else {
+                None
+            }
+        });
+        self.cursor = Some((x, y));
+        drag
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_and_drags() {
+        let mut ws = WindowSize::default();
+        ws.resized(PhysicalSize::new(100, 50));
+        assert!(ws.recreate && !ws.minimized);
+        ws.recreate = false;
+        ws.resized(PhysicalSize::new(100, 50));
+        assert!(!ws.recreate, "the same size again changes nothing");
+        ws.resized(PhysicalSize::new(0, 0));
+        assert!(ws.minimized && !ws.recreate);
+        assert_eq!(ws.events, 3);
+        let mut p = Pointer::default();
+        assert_eq!(p.moved(10.0, 10.0), None);
+        p.left = true;
+        assert_eq!(p.moved(13.0, 9.0), Some(Drag::Orbit(3.0, -1.0)));
+        p.left = false;
+        assert_eq!(p.moved(f64::NAN, 0.0), None);
+    }
+}
