@@ -202,15 +202,28 @@ fn an_idle_viewer_sleeps() {
         .stderr(std::process::Stdio::null())
         .spawn()
         .expect("run illum view");
-    std::thread::sleep(std::time::Duration::from_millis(2500));
+    // Start-up (device, pipelines, the first frames) takes a machine-dependent while: measure
+    // 2-second windows until one is idle, for at most 12 s; a viewer that keeps rendering
+    // never has one.
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let mut windows = Vec::new();
+    let mut percent = f64::INFINITY;
+    for _ in 0..6 {
+        if child.try_wait().expect("try_wait").is_some() {
+            break;
+        }
+        let before = cpu_seconds(child.id());
+        std::thread::sleep(std::time::Duration::from_secs(2));
+        percent = (cpu_seconds(child.id()) - before) / 2.0 * 100.0;
+        windows.push(format!("{percent:.2} %"));
+        if percent < 2.0 {
+            break;
+        }
+    }
     let running = child.try_wait().expect("try_wait").is_none();
-    let before = if running { cpu_seconds(child.id()) } else { 0.0 };
-    std::thread::sleep(std::time::Duration::from_secs(2));
-    let after = if running { cpu_seconds(child.id()) } else { 0.0 };
     let _ = child.kill();
     let _ = child.wait();
     assert!(running, "the viewer exited early");
-    let percent = (after - before) / 2.0 * 100.0;
-    eprintln!("idle viewer: {percent:.2} % of one core over 2 s (started {before:.2} CPU s)");
+    eprintln!("idle viewer, CPU of one core per 2 s window: {}", windows.join(", "));
     assert!(percent < 2.0, "idle viewer used {percent:.1} % CPU");
 }
