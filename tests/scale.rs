@@ -1,5 +1,6 @@
 //! A 10,000-node scene (a grid of spheres under 100 row nodes) renders correctly: every
-//! sphere is drawn where its centre projects, under validation with 0 messages.
+//! sphere is drawn where its centre projects, the ones outside the view are culled, under
+//! validation with 0 messages.
 
 mod common;
 
@@ -13,7 +14,10 @@ fn ten_thousand_nodes_render_where_they_should() {
     let mut scene = illum::scene::demo::grid(10_000);
     let settings = RenderSettings { texture: false, ..RenderSettings::default() };
     let (image, reports) = headless.capture(&mut scene, &settings, 2).expect("capture");
-    assert_eq!(reports.last().unwrap().draws, 10_000);
+    let last = reports.last().unwrap();
+    assert_eq!(last.draws + last.culled, 10_000);
+    // The grid is wider than a 16:9 view: its outer columns are culled.
+    assert!(last.culled > 0 && last.draws > 9_000, "{} drawn, {} culled", last.draws, last.culled);
     let aspect = w as f64 / h as f64;
     let camera = scene.camera.sanitized();
     let view_proj = camera.projection(aspect, true) * camera.view();
@@ -49,7 +53,7 @@ fn cpu_cost_per_node_is_measured() {
             "{n:>6} nodes: build {build:.3} ms, upload+record {record:.3} ms, {:.3} us/node",
             (build + record) * 1e3 / n as f64
         );
-        assert_eq!(reports[0].draws, n);
+        assert_eq!(reports[0].draws + reports[0].culled, n);
     }
     common::finish(headless);
 }

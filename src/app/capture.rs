@@ -36,7 +36,7 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     let total = start.elapsed();
     let last = reports.last().copied().unwrap_or_default();
     eprintln!(
-        "{}x{} {} ({}{}{}): {} frames, {} draws",
+        "{}x{} {} ({}{}{}): {} frames, {} draws, {} culled",
         extent.width,
         extent.height,
         settings.model.name(),
@@ -44,7 +44,8 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
         if settings.contours_on(settings.model) { ", contours" } else { "" },
         if settings.compare { ", compare" } else { "" },
         reports.len(),
-        last.draws
+        last.draws,
+        last.culled
     );
     let times: Vec<_> = reports.iter().filter_map(|r| r.gpu).collect();
     if !times.is_empty() {

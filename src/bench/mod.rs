@@ -53,6 +53,15 @@ pub type DemoRow = (&'static str, Summary, Summary);
 /// CPU cost at one node count: (nodes, build ms, record ms, GPU ms).
 pub type NodeRow = (usize, Summary, Summary, Summary);
 
+/// The largest grid with 90 % of its rows behind the camera: what culling leaves to pay.
+pub struct CullRow {
+    pub nodes: usize,
+    pub drawn: usize,
+    pub build: Summary,
+    pub record: Summary,
+    pub gpu: Summary,
+}
+
 fn speed(reports: &[FrameReport], warmup: usize) -> (Summary, Summary) {
     let r = &reports[warmup.min(reports.len().saturating_sub(1))..];
     let gpu: Vec<f64> = r.iter().filter_map(|r| r.gpu.map(|g| g.total_ms)).collect();
@@ -99,7 +108,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let all = variants::all(args.quick);
     let node_counts: &[usize] = if args.quick { &[1, 100, 1000] } else { &[1, 10, 100, 1000, 3000, 10_000] };
-    let steps = all.len() as u64 + node_counts.len() as u64 + 5;
+    let steps = all.len() as u64 + node_counts.len() as u64 + 6;
     let bar = indicatif::ProgressBar::new(steps);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} [{elapsed}]")
@@ -167,18 +176,26 @@ pub fn run(args: &BenchConfig) -> Result<()> {
 
     // CPU cost against node count.
     let mut scaling = Vec::new();
+    let grid_frames = (warmup + frames.min(20)) as u32;
     for &n in node_counts {
         bar.set_message(format!("{n} nodes"));
-        let mut scene = demo::grid(n);
-        let (_, reports) =
-            headless.capture(&mut scene, &RenderSettings::default(), (warmup + frames.min(20)) as u32)?;
-        let r = &reports[warmup..];
-        let build = Summary::of(&r.iter().map(|r| r.cpu_build_ms).collect::<Vec<_>>());
-        let record = Summary::of(&r.iter().map(|r| r.cpu_record_ms).collect::<Vec<_>>());
-        let gpu = Summary::of(&r.iter().filter_map(|r| r.gpu.map(|g| g.total_ms)).collect::<Vec<_>>());
+        let (build, record, gpu, _) = grid_cost(&mut headless, &mut demo::grid(n), grid_frames, warmup)?;
         scaling.push((n, build, record, gpu));
         bar.inc(1);
     }
+    // Culling: the largest grid with 90 % of its rows moved behind the camera.
+    bar.set_message("culling");
+    let largest = node_counts.last().copied().unwrap_or(1);
+    let mut hidden = demo::grid(largest);
+    let row_nodes: Vec<usize> = (0..hidden.nodes.len()).filter(|&i| hidden.nodes[i].parent.is_none()).collect();
+    for &row in row_nodes.iter().take(row_nodes.len() * 9 / 10) {
+        let mut t = *hidden.nodes[row].local();
+        t.translation.y += 500.0; // the camera looks down from y = 80
+        hidden.set_local(row, t);
+    }
+    let (build, record, gpu, drawn) = grid_cost(&mut headless, &mut hidden, grid_frames, warmup)?;
+    let culling = CullRow { nodes: largest, drawn, build, record, gpu };
+    bar.inc(1);
     let bytes_per_pixel = headless.renderer.attachment_bytes_per_pixel() + 4;
     check_validation(&headless)?;
     drop(headless);
@@ -190,6 +207,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     bar.finish_and_clear();
 
     let measured = report::Measured {
+        culling: &culling,
         device: &device_name,
         extent,
         floor: &floor,
@@ -203,6 +221,21 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     print!("{report}");
     println!("bench finished in {:.0} s", started.elapsed().as_secs_f64());
     Ok(())
+}
+
+/// CPU build, CPU record and GPU time of `scene` after `warmup` frames, and its draws.
+fn grid_cost(
+    headless: &mut Headless,
+    scene: &mut crate::scene::Scene,
+    frames: u32,
+    warmup: usize,
+) -> Result<(Summary, Summary, Summary, usize)> {
+    let (_, reports) = headless.capture(scene, &RenderSettings::default(), frames)?;
+    let r = &reports[warmup..];
+    let build = Summary::of(&r.iter().map(|r| r.cpu_build_ms).collect::<Vec<_>>());
+    let record = Summary::of(&r.iter().map(|r| r.cpu_record_ms).collect::<Vec<_>>());
+    let gpu = Summary::of(&r.iter().filter_map(|r| r.gpu.map(|g| g.total_ms)).collect::<Vec<_>>());
+    Ok((build, record, gpu, reports.last().map_or(0, |r| r.draws)))
 }
 
 fn check_validation(h: &Headless) -> Result<()> {

@@ -2,7 +2,7 @@
 //! `bench-nodes.csv` (CPU cost against node count), `bench.txt` (the same as a table, with
 //! the auto-LOD summary) and the two SVG charts.
 
-use super::{chart, DemoRow, NodeRow, Row};
+use super::{chart, CullRow, DemoRow, NodeRow, Row};
 use crate::stats::Summary;
 use anyhow::Result;
 use ash::vk;
@@ -18,6 +18,7 @@ pub struct Measured<'a> {
     pub rows: &'a [Row],
     pub demo_rows: &'a [DemoRow],
     pub scaling: &'a [NodeRow],
+    pub culling: &'a CullRow,
     pub bytes_per_pixel: u64,
     pub startup_ms: Option<f64>,
 }
@@ -155,6 +156,20 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
             b.median,
             r.median,
             (b.median + r.median) * 1e3 / *n as f64
+        );
+    }
+    let c = m.culling;
+    if let Some((_, b, r, g)) = scaling.iter().find(|row| row.0 == c.nodes) {
+        let (all_cpu, cpu) = (b.median + r.median, c.build.median + c.record.median);
+        let _ = writeln!(
+            text,
+            "{:>6} nodes, 90 % of rows behind the camera: {} drawn; CPU {:.3} ms ({:.0} % of all in view), GPU {:.2} ms ({:.0} %)",
+            c.nodes,
+            c.drawn,
+            cpu,
+            cpu / all_cpu.max(1e-9) * 100.0,
+            c.gpu.median,
+            c.gpu.median / g.median.max(1e-9) * 100.0
         );
     }
     let _ = writeln!(text, "attachment memory: {bytes_per_pixel} bytes per pixel (G-buffer, HDR and output)");

@@ -70,6 +70,8 @@ pub struct FrameData {
     pub light_count: u32,
     /// The settings the frame was built with (pipeline variants, clear values).
     pub settings: RenderSettings,
+    /// Visible nodes with a shape that no view's frustum reaches (not drawn).
+    pub culled: usize,
 }
 
 impl FrameData {
@@ -225,9 +227,15 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
 
     let forward = (camera.target - camera.eye).normalize_or_zero();
     let mut draws = Vec::with_capacity(scene.nodes.len());
+    let in_view = super::visibility::visible_nodes(scene, &views);
+    let mut culled = 0;
     for (node_id, node) in scene.nodes.iter().enumerate() {
         let Some(shape) = &node.shape else { continue };
         if !node.visible {
+            continue;
+        }
+        if !in_view[node_id] {
+            culled += 1;
             continue;
         }
         let world = node.world();
@@ -283,5 +291,5 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
     }
     let mut order: Vec<usize> = (0..draws.len()).collect();
     order.sort_by_key(|&i| draws[i].class());
-    FrameData { frame, materials, draws, views, order, light_count, settings: settings.clone() }
+    FrameData { frame, materials, draws, views, order, light_count, culled, settings: settings.clone() }
 }

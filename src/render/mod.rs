@@ -1,7 +1,8 @@
 //! Rendering: the G-buffer pass (geometry + shading subpasses) and the post-process pass.
 //!
 //! - `settings`: what the user chooses; `frame_data`: scene + settings → uniforms and draws;
-//!   `cull`: which faces a draw may skip; `uniforms`: the std140 blocks.
+//!   `cull`: which faces a draw may skip; `visibility`: which nodes the frusta see;
+//!   `uniforms`: the std140 blocks.
 //! - `renderer`: owns the passes and turns frame data into a submitted frame; `record`: the
 //!   command recording; `bindings`: descriptor sets and uniform buffers; `pipelines`: the
 //!   variants; `renderpass`, `targets`, `meshes`: Vulkan objects of the passes.
@@ -21,6 +22,7 @@ pub mod settings;
 pub mod targets;
 pub mod tiled;
 pub mod uniforms;
+pub mod visibility;
 
 pub use renderer::{FrameOutput, FrameReport, Renderer, RendererDesc};
 pub use settings::{Model, RenderSettings};

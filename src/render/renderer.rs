@@ -44,6 +44,8 @@ pub struct FrameReport {
     /// Uploading uniforms and recording the command buffer.
     pub cpu_record_ms: f64,
     pub draws: usize,
+    /// Shapes left out because no view's frustum reaches them (`render::visibility`).
+    pub culled: usize,
     /// This frame's GPU times: `None` from [`Renderer::render`]; the caller fills them in
     /// from [`Renderer::begin_frame`] of the same slot, after this frame's fence.
     pub gpu: Option<GpuTimes>,
@@ -164,7 +166,7 @@ impl Renderer {
         unsafe { recorder.record(data, output.framebuffer, output.readback.as_ref())? };
         let cpu_record_ms = started.elapsed().as_secs_f64() * 1e3;
         self.frames.submit(output.wait, output.signal)?;
-        Ok(FrameReport { cpu_build_ms: 0.0, cpu_record_ms, draws: data.draws.len(), gpu: None })
+        Ok(FrameReport { cpu_build_ms: 0.0, cpu_record_ms, draws: data.draws.len(), culled: data.culled, gpu: None })
     }
 
     /// Waits for the GPU to finish every frame in flight.

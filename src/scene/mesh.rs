@@ -10,6 +10,9 @@ pub struct MeshData {
     /// Which mesh this is, for the GPU's mesh cache: unique per mesh made (a clone keeps it),
     /// so two scenes' "mesh 0" in one renderer are never taken for each other.
     id: u64,
+    /// The bounding sphere (centre, radius) of the positions, computed on first use (frustum
+    /// culling). Like the GPU copy, it assumes the mesh no longer changes once drawn.
+    sphere: std::sync::OnceLock<(Vec3, f32)>,
 }
 
 impl Default for MeshData {
@@ -28,7 +31,19 @@ impl PartialEq for MeshData {
 impl MeshData {
     pub fn new(vertices: Vec<[f32; 6]>, indices: Vec<u32>) -> Self {
         static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
-        Self { vertices, indices, id: NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed) }
+        let id = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        Self { vertices, indices, id, sphere: std::sync::OnceLock::new() }
+    }
+
+    /// A sphere around every position: the bounding box's centre and the farthest position
+    /// from it (empty meshes: a point at the origin).
+    pub fn bounding_sphere(&self) -> (Vec3, f32) {
+        *self.sphere.get_or_init(|| {
+            let Some((lo, hi)) = self.bounds() else { return (Vec3::ZERO, 0.0) };
+            let c = (lo + hi) * 0.5;
+            let r = self.vertices.iter().map(|v| Vec3::new(v[0], v[1], v[2]).distance(c)).fold(0.0, f32::max);
+            (c, r)
+        })
     }
 
     pub fn id(&self) -> u64 {

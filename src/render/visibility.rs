@@ -1,0 +1,152 @@
+//! Frustum culling: a node is drawn only when its shape's world bounding sphere meets some
+//! view's frustum, and a whole subtree is skipped when the sphere around all of its shapes
+//! meets none. The planes come from the exact f64 view-projection of each view (a tile's
+//! cropped one too), so culling never removes a pixel the frame would show.
+
+use super::frame_data::ViewSetup;
+use crate::scene::graph::{Scene, Shape};
+use glam::{DMat4, DVec3, DVec4};
+
+/// The six planes of a view frustum (Vulkan clip space: -w ≤ x, y ≤ w, 0 ≤ z ≤ w), each with
+/// a unit normal pointing inwards.
+pub struct Frustum {
+    planes: [DVec4; 6],
+}
+
+impl Frustum {
+    /// Gribb & Hartmann's extraction from the rows of the view-projection matrix.
+    pub fn from_view_proj(m: &DMat4) -> Self {
+        let row = |i: usize| DVec4::new(m.x_axis[i], m.y_axis[i], m.z_axis[i], m.w_axis[i]);
+        let (r0, r1, r2, r3) = (row(0), row(1), row(2), row(3));
+        let planes = [r3 + r0, r3 - r0, r3 + r1, r3 - r1, r2, r3 - r2].map(|p| {
+            let n = p.truncate().length();
+            if n > 0.0 && n.is_finite() {
+                p / n
+            } else {
+                DVec4::new(0.0, 0.0, 0.0, 1.0) // a degenerate plane culls nothing
+            }
+        });
+        Self { planes }
+    }
+
+    /// Whether the sphere lies wholly outside (a NaN never culls).
+    pub fn excludes(&self, center: DVec3, radius: f64) -> bool {
+        self.planes.iter().any(|p| p.truncate().dot(center) + p.w < -radius)
+    }
+}
+
+/// The world bounding sphere of a shape drawn with `world` (None: nothing to draw).
+pub fn shape_sphere(shape: &Shape, world: &DMat4, scene: &Scene) -> Option<(DVec3, f64)> {
+    let scale =
+        world.x_axis.truncate().length().max(world.y_axis.truncate().length()).max(world.z_axis.truncate().length());
+    let (center, radius) = match *shape {
+        Shape::Sphere { radius, .. } => (DVec3::ZERO, radius),
+        Shape::Plane { size } => (DVec3::ZERO, size * std::f64::consts::FRAC_1_SQRT_2),
+        Shape::Cube { size } => (DVec3::ZERO, size * 0.75f64.sqrt()),
+        Shape::Mesh(i) => {
+            let (c, r) = scene.meshes.get(i)?.bounding_sphere();
+            (c.as_dvec3(), r as f64)
+        }
+    };
+    Some((world.transform_point3(center), radius * scale))
+}
+
+/// The smallest sphere around two spheres.
+fn union(a: (DVec3, f64), b: (DVec3, f64)) -> (DVec3, f64) {
+    let d = b.0.distance(a.0);
+    if d + b.1 <= a.1 {
+        return a;
+    }
+    if d + a.1 <= b.1 {
+        return b;
+    }
+    let radius = (d + a.1 + b.1) * 0.5;
+    let center = a.0 + (b.0 - a.0) * ((radius - a.1) / d.max(f64::MIN_POSITIVE));
+    (center, radius)
+}
+
+/// Per node: whether its shape is seen by some view (`scene.update_world()` must have run).
+/// Nodes are visited in index order, where a parent always comes before its children.
+pub fn visible_nodes(scene: &Scene, views: &[ViewSetup]) -> Vec<bool> {
+    let frustums: Vec<Frustum> = views.iter().map(|v| Frustum::from_view_proj(&v.view_proj)).collect();
+    let seen = |s: (DVec3, f64)| frustums.iter().any(|f| !f.excludes(s.0, s.1));
+    let own: Vec<Option<(DVec3, f64)>> =
+        scene.nodes.iter().map(|n| n.shape.as_ref().and_then(|s| shape_sphere(s, &n.world(), scene))).collect();
+    // Bottom-up: the sphere around each subtree's shapes.
+    let mut subtree = own.clone();
+    for i in (0..scene.nodes.len()).rev() {
+        if let (Some(p), Some(s)) = (scene.nodes[i].parent, subtree[i]) {
+            subtree[p] = Some(subtree[p].map_or(s, |q| union(q, s)));
+        }
+    }
+    // Top-down: a subtree no view sees is skipped whole.
+    let mut in_view = vec![false; scene.nodes.len()];
+    let mut subtree_seen = vec![false; scene.nodes.len()];
+    for (i, node) in scene.nodes.iter().enumerate() {
+        let parent_seen = node.parent.is_none_or(|p| subtree_seen[p]);
+        subtree_seen[i] = parent_seen && subtree[i].is_some_and(seen);
+        in_view[i] = subtree_seen[i] && own[i].is_some_and(seen);
+    }
+    in_view
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::frame_data::view_setups;
+    use crate::render::settings::RenderSettings;
+    use crate::scene::camera::Camera;
+    use crate::scene::graph::{Tessellation, Transform};
+    use ash::vk;
+
+    const BALL: Shape = Shape::Sphere { radius: 0.5, tessellation: Tessellation::Fixed { slices: 8, stacks: 4 } };
+
+    fn scene() -> Scene {
+        let camera = Camera {
+            eye: DVec3::ZERO,
+            target: DVec3::NEG_Z,
+            fov_y_deg: 60.0,
+            near: 0.1,
+            far: 100.0,
+            ..Camera::default()
+        };
+        Scene { camera, ..Scene::default() }
+    }
+
+    fn visible(s: &mut Scene) -> Vec<bool> {
+        s.update_world();
+        let views = view_setups(s, &RenderSettings::default(), vk::Extent2D { width: 160, height: 90 });
+        visible_nodes(s, &views)
+    }
+
+    #[test]
+    fn spheres_outside_the_frustum_are_culled_and_straddling_ones_kept() {
+        let mut s = scene();
+        s.add(None, "ahead", Transform::at(DVec3::new(0.0, 0.0, -5.0)), Some(BALL), 0);
+        s.add(None, "behind", Transform::at(DVec3::new(0.0, 0.0, 5.0)), Some(BALL), 0);
+        s.add(None, "far left", Transform::at(DVec3::new(-50.0, 0.0, -5.0)), Some(BALL), 0);
+        // The 16:9 view's left edge at z = -5 is at x = -5·tan(30°)·16/9 ≈ -5.13.
+        s.add(None, "on the edge", Transform::at(DVec3::new(-5.4, 0.0, -5.0)), Some(BALL), 0);
+        s.add(None, "beyond far", Transform::at(DVec3::new(0.0, 0.0, -101.0)), Some(BALL), 0);
+        assert_eq!(visible(&mut s), [true, false, false, true, false]);
+    }
+
+    #[test]
+    fn a_subtree_behind_the_camera_is_skipped_and_a_seen_child_keeps_its_parent_open() {
+        let mut s = scene();
+        let hidden = s.add(None, "group behind", Transform::at(DVec3::new(0.0, 0.0, 10.0)), None, 0);
+        s.add(Some(hidden), "a", Transform::at(DVec3::X), Some(BALL), 0);
+        s.add(Some(hidden), "b", Transform::at(DVec3::NEG_X), Some(BALL), 0);
+        // A shape-less parent behind the camera whose child reaches in front of it.
+        let open = s.add(None, "group reaching", Transform::at(DVec3::new(0.0, 0.0, 10.0)), None, 0);
+        s.add(Some(open), "in front", Transform::at(DVec3::new(0.0, 0.0, -15.0)), Some(BALL), 0);
+        assert_eq!(visible(&mut s), [false, false, false, false, true]);
+    }
+
+    #[test]
+    fn spheres_union() {
+        let (c, r) = union((DVec3::ZERO, 1.0), (DVec3::new(4.0, 0.0, 0.0), 1.0));
+        assert!((c - DVec3::new(2.0, 0.0, 0.0)).length() < 1e-12 && (r - 3.0).abs() < 1e-12);
+        assert_eq!(union((DVec3::ZERO, 5.0), (DVec3::X, 1.0)), (DVec3::ZERO, 5.0));
+    }
+}
