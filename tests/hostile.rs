@@ -260,6 +260,7 @@ fn state_paths_that_are_not_regular_files_are_left_alone() {
             version: state::STATE_VERSION,
             camera: illum::app::rig::CameraRig::from_camera(&illum::scene::camera::Camera::default()),
             view: state::ViewState::default(),
+            window: None,
         };
         let refused = state::save(&path, &saved).unwrap_err();
         assert!(refused.contains("not a regular file"), "{refused}");

@@ -42,14 +42,23 @@ fn view(dir: &Path, frames: u64, script: Option<&str>, extra: &[&str]) -> (bool,
 
 fn view_once(dir: &Path, frames: u64, script: Option<&str>, extra: &[&str]) -> (bool, String, String) {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_illum"));
-    cmd.current_dir(dir).args(["view", "--validation", "--size", "320x200", "--frames", &frames.to_string()]);
+    cmd.current_dir(dir).args(["view", "--validation", "--frames", &frames.to_string()]);
+    // 320x200 unless the caller gives a size; "--size -" gives none (the saved one applies).
+    if !extra.contains(&"--size") {
+        cmd.args(["--size", "320x200"]);
+    }
     cmd.arg("--state").arg(dir.join("state.json"));
     if let Some(s) = script {
         let path = dir.join("script.json");
         std::fs::write(&path, s).expect("script");
         cmd.arg("--script").arg(path);
     }
-    cmd.args(extra);
+    let no_size = extra.windows(2).position(|w| w == ["--size", "-"]);
+    for (i, a) in extra.iter().enumerate() {
+        if no_size.is_none_or(|at| i != at && i != at + 1) {
+            cmd.arg(a);
+        }
+    }
     let out = cmd.output().expect("run illum view");
     (
         out.status.success(),
@@ -140,6 +149,21 @@ fn camera_survives_a_restart_bit_for_bit() {
     assert!(ok, "{out}\n{err}");
     let second = std::fs::read(dir.join("state.json")).expect("state");
     assert_eq!(String::from_utf8_lossy(&first), String::from_utf8_lossy(&second));
+}
+
+/// The window's size is saved with the view state and restored when no --size is given.
+#[test]
+fn window_size_survives_a_restart() {
+    if !display_available() {
+        return;
+    }
+    let dir = scratch("window");
+    let (ok, out, err) = view(&dir, 3, None, &["--size", "344x216"]);
+    assert!(ok, "{out}\n{err}");
+    assert_eq!(state(&dir)["window"]["size"], serde_json::json!([344, 216]));
+    let (ok, out, err) = view(&dir, 3, None, &["--size", "-"]);
+    assert!(ok, "{out}\n{err}");
+    assert_eq!(state(&dir)["window"]["size"], serde_json::json!([344, 216]), "restored, then saved again");
 }
 
 #[test]

@@ -236,9 +236,10 @@ pub struct ViewArgs {
     /// Where the camera and view settings persist (default: the XDG config folder).
     #[arg(long)]
     pub state: Option<PathBuf>,
-    /// Initial window size, WIDTHxHEIGHT.
-    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
-    pub size: Size,
+    /// Initial window size, WIDTHxHEIGHT (default: the size saved with the view state, else
+    /// 1280x720).
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<Size>,
     /// Quit after this many frames (tests and timing); 0 runs until closed.
     #[arg(long, default_value_t = 0)]
     pub frames: u64,

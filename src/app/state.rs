@@ -27,12 +27,25 @@ impl Default for ViewState {
     }
 }
 
+/// Where the viewer's window was: its inner size in pixels and, where the window system
+/// reports it, its outer position.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WindowPlacement {
+    pub size: [u32; 2],
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position: Option<[i32; 2]>,
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SavedState {
     pub version: u32,
     pub camera: CameraRig,
     pub view: ViewState,
+    /// Absent in files written before it existed: the window opens at its default size.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window: Option<WindowPlacement>,
 }
 
 /// What loading found.
@@ -73,6 +86,11 @@ pub fn parse(text: &str, origin: &str) -> Result<SavedState, LoadError> {
         return Err(LoadError::value(origin, format!("state version {} is not {STATE_VERSION}", state.version)));
     }
     state.camera.validate().map_err(|e| LoadError::value(origin, e))?;
+    if let Some(w) = state.window {
+        if !w.size.iter().all(|v| (1..=16384).contains(v)) {
+            return Err(LoadError::value(origin, format!("window size {:?} is outside 1..=16384", w.size)));
+        }
+    }
     Ok(state)
 }
 

@@ -27,6 +27,8 @@ use winit::window::{Window, WindowId};
 
 /// What the command line fixed for the session.
 struct Options {
+    /// Where the window opens (the saved position, if any).
+    position: Option<[i32; 2]>,
     validation: bool,
     device: Option<String>,
     present_mode: vk::PresentModeKHR,
@@ -66,9 +68,13 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     let event_loop = EventLoop::new().context("cannot open a window (no display?); use `illum capture` headless")?;
     let home = CameraRig::from_camera(&scene.camera);
     let state_path = args.state.clone().or_else(state::default_path);
+    let mut placement = None;
     let (rig, mut view) = match state_path.as_deref().map(state::load) {
         None | Some(Loaded::FirstRun) => (home, ViewState::default()),
-        Some(Loaded::Restored(s)) => (s.camera, s.view),
+        Some(Loaded::Restored(s)) => {
+            placement = s.window;
+            (s.camera, s.view)
+        }
         Some(Loaded::NotAFile { reason }) => {
             eprintln!("illum: the saved state was unusable ({reason}); left it as it is and started from defaults");
             (home, ViewState::default())
@@ -103,7 +109,13 @@ pub fn run(args: &ViewArgs) -> Result<()> {
             device: args.gpu.device.clone(),
             present_mode,
             max_frames: args.frames,
-            size: PhysicalSize::new(args.size.width, args.size.height),
+            // --size wins over the saved size; the saved position is kept either way.
+            size: match (args.size, placement) {
+                (Some(size), _) => PhysicalSize::new(size.width, size.height),
+                (None, Some(p)) => PhysicalSize::new(p.size[0], p.size[1]),
+                (None, None) => PhysicalSize::new(1280, 720),
+            },
+            position: placement.and_then(|p| p.position),
         },
         state_path,
         error: None,
@@ -204,7 +216,14 @@ impl Viewer {
 
     fn save_state(&self) {
         let Some(path) = &self.state_path else { return };
-        let state = SavedState { version: STATE_VERSION, camera: self.controls.rig, view: self.controls.view };
+        let window = self.window.as_ref().map(|w| {
+            let size = w.inner_size();
+            let position = w.outer_position().ok().map(|p| [p.x, p.y]);
+            state::WindowPlacement { size: [size.width, size.height], position }
+        });
+        // A minimized window reports 0x0: keep nothing rather than a size no window can take.
+        let window = window.filter(|w| w.size[0] > 0 && w.size[1] > 0);
+        let state = SavedState { version: STATE_VERSION, camera: self.controls.rig, view: self.controls.view, window };
         if let Err(e) = state::save(path, &state) {
             eprintln!("illum: could not save the view state: {e}");
         }
@@ -282,7 +301,10 @@ impl ApplicationHandler for Viewer {
         if self.window.is_some() {
             return;
         }
-        let attributes = Window::default_attributes().with_title("illum").with_inner_size(self.options.size);
+        let mut attributes = Window::default_attributes().with_title("illum").with_inner_size(self.options.size);
+        if let Some([x, y]) = self.options.position {
+            attributes = attributes.with_position(winit::dpi::PhysicalPosition::new(x, y));
+        }
         let window = match event_loop.create_window(attributes) {
             Ok(w) => Arc::new(w),
             Err(e) => return self.fail(event_loop, anyhow!("cannot create a window: {e}")),
