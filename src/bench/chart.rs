@@ -57,21 +57,48 @@ pub fn speed_vs_accuracy(path: &Path, title: &str, points: &[Point]) -> Result<(
         .map_err(err)?
         .label("Pareto front")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
-    for (i, p) in points.iter().enumerate() {
+    let pixels: Vec<(i32, i32)> = points.iter().map(|p| chart.backend_coord(&(p.ms, p.error))).collect();
+    let offsets = label_offsets(points, &pixels);
+    for (p, &(dx, dy)) in points.iter().zip(&offsets) {
         let color = if p.highlight { RED } else { BLACK };
         let size = if p.highlight { 7 } else { 4 };
-        // Staggered labels: variants with equal error would otherwise print on one line.
-        let dy = -6 + 13 * (i % 4) as i32;
+        let leader = PathElement::new(vec![(0, 0), (dx - 2, dy + 5)], color.mix(0.4));
         chart
             .draw_series(std::iter::once(
                 EmptyElement::at((p.ms, p.error))
                     + Circle::new((0, 0), size, color.filled())
-                    + Text::new(p.label.clone(), (8, dy), ("sans-serif", 11).into_font().color(&color)),
+                    + leader
+                    + Text::new(p.label.clone(), (dx, dy), ("sans-serif", 11).into_font().color(&color)),
             ))
             .map_err(err)?;
     }
     chart.configure_series_labels().border_style(BLACK).background_style(WHITE).draw().map_err(err)?;
     root.present().map_err(err)
+}
+
+/// Label offsets (pixels from each point) that keep labels from overlapping one another:
+/// each label, top to bottom, takes the nearest free slot beside its point, stepping down or
+/// up a line at a time (a leader line joins a moved label to its point).
+fn label_offsets(points: &[Point], pixels: &[(i32, i32)]) -> Vec<(i32, i32)> {
+    const LINE: i32 = 13;
+    let width = |p: &Point| 6 * p.label.chars().count() as i32;
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by_key(|&i| (pixels[i].1, pixels[i].0));
+    let mut placed: Vec<(i32, i32, i32, i32)> = Vec::new(); // x0, y0, x1, y1 of each label
+    let mut offsets = vec![(8, -6); points.len()];
+    for i in order {
+        let (x, y) = pixels[i];
+        let w = width(&points[i]);
+        let free = |dy: i32| {
+            let (x0, y0, x1, y1) = (x + 8, y + dy, x + 8 + w, y + dy + LINE - 2);
+            !placed.iter().any(|&(a0, b0, a1, b1)| x0 < a1 && a0 < x1 && y0 < b1 && b0 < y1)
+        };
+        let dy = (0..40).map(|k| -6 + if k % 2 == 0 { k / 2 } else { -(k + 1) / 2 } * LINE).find(|&dy| free(dy));
+        let dy = dy.unwrap_or(-6);
+        placed.push((x + 8, y + dy, x + 8 + w, y + dy + LINE - 2));
+        offsets[i] = (8, dy);
+    }
+    offsets
 }
 
 pub fn cost_vs_nodes(path: &Path, rows: &[(usize, f64, f64)]) -> Result<(), String> {
@@ -124,5 +151,20 @@ mod tests {
     fn pareto() {
         let pts = [(1.0, 5.0), (2.0, 2.0), (3.0, 3.0), (4.0, 1.0), (1.5, 5.0)];
         assert_eq!(super::pareto_front(&pts), vec![0, 1, 3]);
+    }
+
+    #[test]
+    fn crowded_labels_do_not_overlap() {
+        let point = |label: &str| super::Point { label: label.into(), ms: 0.0, error: 0.0, highlight: false };
+        let points = [point("wood 3 octaves"), point("default (auto-LOD)"), point("sphere 64x32"), point("far")];
+        let pixels = [(100, 100), (102, 101), (99, 100), (400, 100)];
+        let offsets = super::label_offsets(&points, &pixels);
+        let boxes: Vec<_> = (0..3).map(|i| (pixels[i].1 + offsets[i].1, pixels[i].1 + offsets[i].1 + 11)).collect();
+        for a in 0..3 {
+            for b in a + 1..3 {
+                assert!(boxes[a].1 <= boxes[b].0 || boxes[b].1 <= boxes[a].0, "{boxes:?}");
+            }
+        }
+        assert_eq!(offsets[3], (8, -6), "a label with room stays beside its point");
     }
 }

@@ -32,7 +32,7 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
     for r in rows {
         let _ = writeln!(
             csv,
-            "{},{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.4},{:.0},{:.0},{:.4},{},{}",
+            "{},{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.4},{:.0},{:.0},{},{},{}",
             r.variant.name,
             r.variant.family,
             r.gpu.median,
@@ -43,7 +43,7 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
             r.accuracy.colour.mean,
             r.accuracy.colour.p99,
             r.accuracy.colour.max,
-            r.accuracy.contour_f1,
+            f1_of(r, |f| format!("{f:.4}"), ""),
             r.accuracy.colour.pixels,
             r.silhouette_error_px.map(|e| format!("{e:.3}")).unwrap_or_default()
         );
@@ -114,7 +114,7 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
     for r in rows {
         let _ = writeln!(
             text,
-            "{:<28} {:>9.2} {:>15} {:>8.3} {:>7.2} {:>9.3} {:>6.0} {:>6.3}",
+            "{:<28} {:>9.2} {:>15} {:>8.3} {:>7.2} {:>9.3} {:>6.0} {:>6}",
             r.variant.name,
             r.gpu.median,
             format!("({:.1}..{:.1})", r.gpu.p10, r.gpu.p90),
@@ -122,7 +122,7 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
             r.gpu.median / floor.median,
             r.accuracy.colour.mean,
             r.accuracy.colour.p99,
-            r.accuracy.contour_f1
+            f1_of(r, |f| format!("{f:.3}"), "-")
         );
     }
     for (name, gpu, cpu) in demo_rows {
@@ -186,4 +186,14 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
     );
     crate::files::write_file(&out.join("bench.txt"), text.as_bytes()).map_err(anyhow::Error::msg)?;
     Ok(text)
+}
+
+/// A row's contour F1, formatted, or `none` where the variant draws no contours.
+fn f1_of(r: &Row, format: impl Fn(f64) -> String, none: &str) -> String {
+    let s = &r.variant.settings;
+    if s.viewport_models().iter().any(|&m| s.contours_on(m)) {
+        format(r.accuracy.contour_f1)
+    } else {
+        none.to_string()
+    }
 }

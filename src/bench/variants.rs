@@ -1,6 +1,6 @@
 //! The method variants the bench sweeps, each a change to the default settings.
 
-use crate::render::settings::{ContourDetector, Model, RenderSettings};
+use crate::render::settings::{ContourDetector, RenderSettings};
 
 #[derive(Clone, Debug)]
 pub struct Variant {
@@ -14,9 +14,10 @@ pub struct Variant {
     pub fixed_slices: Option<u32>,
 }
 
-/// The default configuration: Blinn-Phong, wood, contours, reversed-Z, auto-LOD.
+/// The default configuration is the program's own (what `illum` renders): Blinn-Phong, wood,
+/// no contours (they come with Gooch), reversed-Z, auto-LOD.
 pub fn default_settings() -> RenderSettings {
-    RenderSettings { model: Model::BlinnPhong, texture: true, contours: Some(true), ..RenderSettings::default() }
+    RenderSettings::default()
 }
 
 /// What every variant is measured against: the exact reference of the ideal method — the same
@@ -56,7 +57,10 @@ pub fn all(quick: bool) -> Vec<Variant> {
         ));
     }
     out.push(v("standard Z".into(), "depth", RenderSettings { reversed_z: false, ..base.clone() }));
-    let mut absolute = base.clone();
+    // The contour detectors, drawn over the default (contours cost a post-pass variant).
+    let with_contours = RenderSettings { contours: Some(true), ..base.clone() };
+    out.push(v("contours (depth + normal)".into(), "contours", with_contours.clone()));
+    let mut absolute = with_contours;
     absolute.contour.detector = ContourDetector::AbsoluteDepth;
     out.push(v("absolute-depth contours".into(), "contours", absolute));
     for scale in [0.5, 0.75] {
