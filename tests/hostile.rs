@@ -181,9 +181,7 @@ fn hostile_runs_end_quickly_in_bounded_memory() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("scratch dir");
     for name in ["pipe.json", "pipe.obj"] {
-        let c = std::ffi::CString::new(dir.join(name).into_os_string().into_encoded_bytes()).expect("path");
-        // SAFETY: a NUL-terminated path and a mode.
-        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0, "mkfifo {name}");
+        common::mkfifo(&dir.join(name));
     }
     std::os::unix::fs::symlink("/dev/zero", dir.join("zero.obj")).expect("symlink");
     std::fs::write(dir.join("outside.mtl"), "newmtl m\n").expect("mtl");
@@ -245,9 +243,7 @@ fn state_paths_that_are_not_regular_files_are_left_alone() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("scratch dir");
     let fifo = dir.join("state.json");
-    let c = std::ffi::CString::new(fifo.clone().into_os_string().into_encoded_bytes()).expect("path");
-    // SAFETY: a NUL-terminated path and a mode.
-    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    common::mkfifo(&fifo);
     for path in [fifo.clone(), PathBuf::from("/dev/null")] {
         let (tx, rx) = std::sync::mpsc::channel();
         let p = path.clone();
@@ -278,9 +274,7 @@ fn a_fifo_material_library_and_a_bom_state_file() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("mtl-fifo-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("scratch dir");
-    let c = std::ffi::CString::new(dir.join("pipe.mtl").into_os_string().into_encoded_bytes()).expect("path");
-    // SAFETY: a NUL-terminated path and a mode.
-    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    common::mkfifo(&dir.join("pipe.mtl"));
     let obj = b"mtllib pipe.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl m\nf 1 2 3\n".to_vec();
     let (tx, rx) = std::sync::mpsc::channel();
     let folder = dir.clone();

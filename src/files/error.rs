@@ -63,9 +63,9 @@ impl LoadError {
     /// serde's message quotes the offending text whole (an unknown name of any length); it
     /// is cut at 200 characters.
     pub fn json(origin: impl Into<String>, message: String, e: &serde_json::Error) -> Self {
-        let message = match message.char_indices().nth(200) {
-            Some((cut, _)) => format!("{}…", &message[..cut]),
-            None => message,
+        let message = match super::truncated(&message, 200) {
+            (head, true) => format!("{head}…"),
+            (_, false) => message,
         };
         Self {
             origin: origin.into(),

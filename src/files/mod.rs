@@ -83,21 +83,25 @@ fn kind_of(t: &std::fs::FileType) -> &'static str {
     }
 }
 
+/// `s` cut to at most `max` characters, and whether it was cut.
+pub fn truncated(s: &str, max: usize) -> (&str, bool) {
+    match s.char_indices().nth(max) {
+        Some((at, _)) => (&s[..at], true),
+        None => (s, false),
+    }
+}
+
 /// User text for a message, quoted: at most [`QUOTE_CHARS`] characters, with an ellipsis
 /// when cut.
 pub fn quote(s: &str) -> String {
-    match s.char_indices().nth(QUOTE_CHARS) {
-        Some((cut, _)) => format!("{:?}…", &s[..cut]),
-        None => format!("{s:?}"),
-    }
+    let (head, cut) = truncated(s, QUOTE_CHARS);
+    format!("{head:?}{}", if cut { "…" } else { "" })
 }
 
 /// User text for a report line, unquoted, cut like [`quote`].
 pub fn cut(s: &str) -> String {
-    match s.char_indices().nth(QUOTE_CHARS) {
-        Some((at, _)) => format!("{}…", &s[..at]),
-        None => s.to_string(),
-    }
+    let (head, cut) = truncated(s, QUOTE_CHARS);
+    format!("{head}{}", if cut { "…" } else { "" })
 }
 
 /// `path` with `.` and `..` components resolved without touching the file system. Relative

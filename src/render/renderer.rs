@@ -120,10 +120,7 @@ impl Renderer {
     /// Returns the GPU times of the frame this slot ran last.
     pub fn begin_frame(&mut self) -> GpuResult<Option<GpuTimes>> {
         let slot = self.frames.begin()?;
-        match (&self.timestamps, self.frames.current().submitted) {
-            (Some(ts), true) => Ok(Some(ts.read(slot)?)),
-            _ => Ok(None),
-        }
+        self.slot_times(slot)
     }
 
     /// The GPU times slot `slot` measured last; call after its fence (e.g. after

@@ -139,3 +139,10 @@ pub fn measured_run(dir: &Path, args: &[&str]) -> (bool, String, f64, f64) {
     let ok = libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0;
     (ok, stderr, seconds, usage.ru_maxrss as f64 / 1024.0)
 }
+
+/// Makes a FIFO (named pipe) at `path`: an input no repository can hold.
+pub fn mkfifo(path: &Path) {
+    let c = std::ffi::CString::new(path.as_os_str().as_encoded_bytes()).expect("path without NUL");
+    // SAFETY: a NUL-terminated path and a mode.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0, "mkfifo {}", path.display());
+}
