@@ -33,16 +33,31 @@ vec3 blinn_phong(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m) {
     return color;
 }
 
+// Gooch et al. 1998 define the tone for one key light: t = (1 + n.l) / 2 blends cool to
+// warm. With several lights the tone is the mean of each light's t weighted by its luminance
+// (exactly the paper's with one light, and never outside [cool, warm], the paper's point);
+// each light adds its highlight, scaled by its luminance relative to the brightest light.
+// No light with any luminance: the cool tone.
+float luminance(vec3 c) { return dot(c, vec3(0.2126, 0.7152, 0.0722)); }
+
 vec3 gooch(vec3 n, vec3 v, vec3 pos, vec3 kd) {
-    vec3 l = light_dir(frame.lights[0], pos);
-    float ndl = dot(n, l);
-    float t = (1.0 + ndl) * 0.5;                      // lit side warm, unclamped
+    float weighted_t = 0.0, weight_sum = 0.0, weight_max = 0.0, highlight = 0.0;
+    for (int i = 0; i < LIGHT_COUNT; ++i) {
+        vec3 l = light_dir(frame.lights[i], pos);
+        float w = max(luminance(frame.lights[i].color.rgb), 0.0);
+        float ndl = dot(n, l);
+        weighted_t += w * (1.0 + ndl) * 0.5;          // lit side warm, unclamped
+        weight_sum += w;
+        weight_max = max(weight_max, w);
+        vec3 r = 2.0 * ndl * n - l;
+        float s = (frame.highlight.w != 0.0 && ndl > 0.0) ? clamp(100.0 * dot(r, v) - 97.0, 0.0, 1.0) : 0.0;
+        highlight = max(highlight, s * w);
+    }
+    float t = weight_sum > 0.0 ? weighted_t / weight_sum : 0.0;
     vec3 k_cool = vec3(0.0, 0.0, frame.gooch.x) + frame.gooch.z * kd;
     vec3 k_warm = vec3(frame.gooch.y, frame.gooch.y, 0.0) + frame.gooch.w * kd;
     vec3 color = t * k_warm + (1.0 - t) * k_cool;
-    vec3 r = 2.0 * ndl * n - l;
-    float s = (frame.highlight.w != 0.0 && ndl > 0.0) ? clamp(100.0 * dot(r, v) - 97.0, 0.0, 1.0) : 0.0;
-    return mix(color, frame.highlight.rgb, s);
+    return mix(color, frame.highlight.rgb, weight_max > 0.0 ? highlight / weight_max : 0.0);
 }
 
 #endif

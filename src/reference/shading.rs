@@ -31,16 +31,33 @@ pub fn blinn_phong(
     color
 }
 
-/// Gooch warm/cool with the correct weights and the RTR highlight, lit by the key light.
-pub fn gooch(n: DVec3, v: DVec3, pos: DVec3, kd: DVec3, key: &Light, g: &GoochParams) -> DVec3 {
-    let l = key.direction_from(pos);
-    let ndl = n.dot(l);
-    let t = (1.0 + ndl) * 0.5;
+/// Rec. 709 luminance of a linear colour: how much a light weighs in Gooch's tone.
+pub fn luminance(c: DVec3) -> f64 {
+    c.dot(DVec3::new(0.2126, 0.7152, 0.0722))
+}
+
+/// Gooch warm/cool with the correct weights and the RTR highlight. Gooch et al. 1998 define
+/// one key light, t = (1 + n·l)/2; with several lights t is the luminance-weighted mean of
+/// each light's t (the paper's with one light, never outside [cool, warm]) and each light
+/// adds its highlight scaled by its luminance relative to the brightest. No light: cool.
+pub fn gooch(n: DVec3, v: DVec3, pos: DVec3, kd: DVec3, lights: &[Light], g: &GoochParams) -> DVec3 {
+    let (mut weighted_t, mut weight_sum, mut weight_max, mut highlight) = (0.0, 0.0, 0.0f64, 0.0f64);
+    for light in lights {
+        let l = light.direction_from(pos);
+        let w = luminance(light.radiance()).max(0.0);
+        let ndl = n.dot(l);
+        weighted_t += w * (1.0 + ndl) * 0.5;
+        weight_sum += w;
+        weight_max = weight_max.max(w);
+        let r = n * (2.0 * ndl) - l;
+        let s = if g.highlight && ndl > 0.0 { (100.0 * r.dot(v) - 97.0).clamp(0.0, 1.0) } else { 0.0 };
+        highlight = highlight.max(s * w);
+    }
+    let t = if weight_sum > 0.0 { weighted_t / weight_sum } else { 0.0 };
     let cool = DVec3::new(0.0, 0.0, g.b) + kd * g.alpha;
     let warm = DVec3::new(g.y, g.y, 0.0) + kd * g.beta;
     let color = warm * t + cool * (1.0 - t);
-    let r = n * (2.0 * ndl) - l;
-    let s = if g.highlight && ndl > 0.0 { (100.0 * r.dot(v) - 97.0).clamp(0.0, 1.0) } else { 0.0 };
+    let s = if weight_max > 0.0 { highlight / weight_max } else { 0.0 };
     color.lerp(DVec3::from(g.highlight_color), s)
 }
 
@@ -97,11 +114,28 @@ mod tests {
     fn gooch_weights_sum_to_one() {
         let g = GoochParams { highlight: false, ..GoochParams::default() };
         let kd = DVec3::new(0.5, 0.5, 0.5);
-        let lit = gooch(DVec3::Y, DVec3::Y, DVec3::ZERO, kd, &light(DVec3::Y), &g);
-        let unlit = gooch(-DVec3::Y, DVec3::Y, DVec3::ZERO, kd, &light(DVec3::Y), &g);
+        let lit = gooch(DVec3::Y, DVec3::Y, DVec3::ZERO, kd, &[light(DVec3::Y)], &g);
+        let unlit = gooch(-DVec3::Y, DVec3::Y, DVec3::ZERO, kd, &[light(DVec3::Y)], &g);
         // n·l = 1 is pure warm, n·l = −1 pure cool.
         assert!((lit - (DVec3::new(g.y, g.y, 0.0) + kd * g.beta)).length() < 1e-12);
         assert!((unlit - (DVec3::new(0.0, 0.0, g.b) + kd * g.alpha)).length() < 1e-12);
+    }
+
+    #[test]
+    fn gooch_with_several_lights_is_the_weighted_tone_and_one_light_is_the_papers() {
+        let g = GoochParams { highlight: false, ..GoochParams::default() };
+        let kd = DVec3::splat(0.5);
+        let (warm, cool) = (DVec3::new(g.y, g.y, 0.0) + kd * g.beta, DVec3::new(0.0, 0.0, g.b) + kd * g.alpha);
+        // Intensity does not change a single light's tone (the paper has none).
+        let dim = Light { intensity: 0.1, ..light(DVec3::Y) };
+        assert!((gooch(DVec3::Y, DVec3::Y, DVec3::ZERO, kd, &[dim], &g) - warm).length() < 1e-12);
+        // A light from above (t = 1) three times as bright as one from below (t = 0): t = 3/4.
+        let above = Light { intensity: 0.75, ..light(DVec3::Y) };
+        let below = Light { intensity: 0.25, ..light(-DVec3::Y) };
+        let both = gooch(DVec3::Y, DVec3::Y, DVec3::ZERO, kd, &[above, below], &g);
+        assert!((both - (warm * 0.75 + cool * 0.25)).length() < 1e-12, "{both}");
+        // No light at all: the cool tone, not a NaN.
+        assert!((gooch(DVec3::Y, DVec3::Y, DVec3::ZERO, kd, &[], &g) - cool).length() < 1e-12);
     }
 
     #[test]
