@@ -1,18 +1,37 @@
 //! The GPU against the truth: renders a scene headless and with the f64 reference, and
-//! measures colour error inside silhouettes and contour F1. Shared by the tests and
+//! measures colour error inside silhouettes (against the centre-sampled truth), contour F1,
+//! and the error of every pixel, background and silhouettes included, against the
+//! pixel-integrated truth (mean, percentiles, edge pixels, FLIP). Shared by the tests and
 //! `illum bench`; it lives outside `reference/`, which stays free of the GPU renderer.
 
 use crate::gpu::GpuResult;
 use crate::image::{contour_f1, error_stats, ErrorStats, RgbaImage};
+use crate::reference::integrated::{self, IntegratedImage};
 use crate::reference::raycast::{self, ReferenceImage};
 use crate::render::headless::Headless;
 use crate::render::settings::RenderSettings;
 use crate::scene::graph::Scene;
 use ash::vk;
 
+/// Every pixel of the image against the pixel-integrated truth.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ImageError {
+    /// All pixels, background included (per channel, in 1/255).
+    pub all: ErrorStats,
+    /// The pixels whose 3×3 block is not one surface (silhouettes, occlusion edges).
+    pub edge: ErrorStats,
+    /// Mean NVIDIA FLIP error (0 identical .. 1), at the default 67 pixels per degree.
+    pub flip_mean: f64,
+    /// Sub-samples per pixel axis of the truth.
+    pub samples_per_axis: u32,
+}
+
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Accuracy {
+    /// Inside silhouettes ([`interior_mask`]) against the centre-sampled truth.
     pub colour: ErrorStats,
+    /// Every pixel against the integrated truth, when it was rendered.
+    pub image: Option<ImageError>,
     pub contour_f1: f64,
     pub contour_precision: f64,
     pub contour_recall: f64,
@@ -58,6 +77,37 @@ pub fn non_finite_pixels(image: &RgbaImage) -> usize {
     image.data.chunks_exact(4).filter(|p| p[..3] == [255, 0, 255]).count()
 }
 
+/// NVIDIA FLIP of `test` against `reference`: the per-pixel error map (0..1, row-major).
+pub fn flip_map(reference: &RgbaImage, test: &RgbaImage) -> Vec<f32> {
+    let rgb = |i: &RgbaImage| -> Vec<u8> { i.data.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect() };
+    let r = nv_flip::FlipImageRgb8::with_data(reference.width, reference.height, &rgb(reference));
+    let t = nv_flip::FlipImageRgb8::with_data(test.width, test.height, &rgb(test));
+    nv_flip::flip(r, t, nv_flip::DEFAULT_PIXELS_PER_DEGREE).to_vec()
+}
+
+/// A FLIP error map as a heat map (FLIP's magma colour map: black none, yellow-white most).
+pub fn heat_map(map: &[f32], width: u32, height: u32) -> RgbaImage {
+    let lut = nv_flip::magma_lut();
+    let errors = nv_flip::FlipImageFloat::with_data(width, height, map);
+    let rgb = errors.apply_color_lut(&lut).to_vec();
+    let mut out = RgbaImage::new(width, height);
+    for (i, p) in rgb.chunks_exact(3).enumerate() {
+        out.set(i as u32 % width, i as u32 / width, [p[0], p[1], p[2], 255]);
+    }
+    out
+}
+
+/// Every pixel of `gpu` against the integrated truth.
+pub fn image_error(gpu: &RgbaImage, truth: &IntegratedImage) -> ImageError {
+    let map = flip_map(&truth.image, gpu);
+    ImageError {
+        all: error_stats(gpu, &truth.image, None),
+        edge: error_stats(gpu, &truth.image, Some(&truth.edge)),
+        flip_mean: map.iter().map(|&e| e as f64).sum::<f64>() / map.len().max(1) as f64,
+        samples_per_axis: truth.samples_per_axis,
+    }
+}
+
 /// Compares GPU `gpu` (and `gpu_off`, the same frame without contours, when contours are on)
 /// against the reference image.
 pub fn compare(
@@ -77,6 +127,7 @@ pub fn compare(
     let (contour_precision, contour_recall, contour_f1) = contour_f1(&reference.contour, &gpu_contour, w, h, 1);
     Accuracy {
         colour,
+        image: None,
         contour_f1,
         contour_precision,
         contour_recall,
@@ -104,6 +155,19 @@ pub fn evaluate_against(
     settings: &RenderSettings,
     truth: &RenderSettings,
 ) -> GpuResult<(Accuracy, RgbaImage, ReferenceImage)> {
+    let (accuracy, gpu, reference, _) = measure(headless, scene, settings, truth, None)?;
+    Ok((accuracy, gpu, reference))
+}
+
+/// As [`evaluate_against`], and every pixel against the truth integrated over `samples`²
+/// sub-samples per pixel (when `Some`); returns that truth too.
+pub fn measure(
+    headless: &mut Headless,
+    scene: &mut Scene,
+    settings: &RenderSettings,
+    truth: &RenderSettings,
+    samples: Option<u32>,
+) -> GpuResult<(Accuracy, RgbaImage, ReferenceImage, Option<IntegratedImage>)> {
     let (gpu, _) = headless.capture(scene, settings, 1)?;
     let contours = settings.viewport_models().iter().any(|&m| settings.contours_on(m));
     let off = if contours {
@@ -114,5 +178,8 @@ pub fn evaluate_against(
     };
     let extent = vk::Extent2D { width: gpu.width, height: gpu.height };
     let reference = raycast::render(scene, truth, extent);
-    Ok((compare(&gpu, off.as_ref(), &reference, settings), gpu, reference))
+    let mut accuracy = compare(&gpu, off.as_ref(), &reference, settings);
+    let integrated = samples.map(|n| integrated::render(scene, truth, extent, n));
+    accuracy.image = integrated.as_ref().map(|t| image_error(&gpu, t));
+    Ok((accuracy, gpu, reference, integrated))
 }

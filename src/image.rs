@@ -98,6 +98,8 @@ pub struct ErrorStats {
     pub mean: f64,
     /// 99th percentile of the absolute error, in units of 1/255.
     pub p99: f64,
+    /// 99.9th percentile, in units of 1/255.
+    pub p999: f64,
     pub max: f64,
     pub pixels: usize,
 }
@@ -122,18 +124,22 @@ pub fn error_stats(a: &RgbaImage, b: &RgbaImage, mask: Option<&[bool]>) -> Error
     if samples == 0 {
         return ErrorStats::default();
     }
-    let rank = ((samples as f64) * 0.99).ceil() as usize;
-    let mut seen = 0;
-    let mut p99 = 0;
-    for (d, &n) in hist.iter().enumerate() {
-        seen += n;
-        if seen >= rank {
-            p99 = d;
-            break;
-        }
-    }
+    let percentile = |q: f64| {
+        let rank = ((samples as f64) * q).ceil() as usize;
+        let mut seen = 0;
+        hist.iter().position(|&n| {
+            seen += n;
+            seen >= rank
+        })
+    };
     let max = hist.iter().rposition(|&n| n > 0).unwrap_or(0);
-    ErrorStats { mean: sum as f64 / samples as f64, p99: p99 as f64, max: max as f64, pixels }
+    ErrorStats {
+        mean: sum as f64 / samples as f64,
+        p99: percentile(0.99).unwrap_or(max) as f64,
+        p999: percentile(0.999).unwrap_or(max) as f64,
+        max: max as f64,
+        pixels,
+    }
 }
 
 /// A visualization of |a − b|, amplified ×8, for failure reports.

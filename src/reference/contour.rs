@@ -23,10 +23,6 @@ pub fn detect(
     y: usize,
     p: &ContourParams,
 ) -> bool {
-    let c = samples[y * stride + x];
-    if !c.covered {
-        return false;
-    }
     let w = p.width.clamp(1, 8) as i64;
     let (lo_x, lo_y) = (rect.offset.x as i64, rect.offset.y as i64);
     let (hi_x, hi_y) = (lo_x + rect.extent.width as i64 - 1, lo_y + rect.extent.height as i64 - 1);
@@ -35,8 +31,18 @@ pub fn detect(
         let sy = (y as i64 + dy).clamp(lo_y, hi_y) as usize;
         samples[sy * stride + sx]
     };
+    edge_at(&at, w, p)
+}
+
+/// The detector on any sample grid: `at(dx, dy)` is the (clamped) sample that far from the
+/// centre, `step` the neighbours' distance in grid cells.
+pub fn edge_at(at: &impl Fn(i64, i64) -> GBufferSample, step: i64, p: &ContourParams) -> bool {
+    let c = at(0, 0);
+    if !c.covered {
+        return false;
+    }
     let cos_crease = p.crease_angle_deg.to_radians().cos();
-    for (dx, dy) in [(w, 0), (0, w)] {
+    for (dx, dy) in [(step, 0), (0, step)] {
         let a = at(-dx, -dy);
         let b = at(dx, dy);
         if !a.covered || !b.covered {

@@ -4,6 +4,7 @@
 //! never a GPU object; `crate::accuracy` is what compares the two.
 
 pub mod contour;
+pub mod integrated;
 pub mod noise;
 pub mod raycast;
 pub mod shading;

@@ -1,4 +1,4 @@
-//! The exact CPU reference renderer: one ray per pixel centre through the same f64 camera
+//! The exact CPU reference renderer: rays through the same f64 camera
 //! matrices as the GPU, intersected with analytic spheres and planes, shaded in f64 with the
 //! same formulas, then contours by the same detector on the exact depth and normals.
 
@@ -6,7 +6,7 @@ use super::contour::{detect, GBufferSample};
 use super::shading::{blinn_phong, gooch, to_srgb8};
 use super::wood::wood_color;
 use crate::image::RgbaImage;
-use crate::render::frame_data::view_setups;
+use crate::render::frame_data::{view_setups, ViewSetup};
 use crate::render::settings::{Model, RenderSettings};
 use crate::scene::graph::{cofactor, Scene, Shape};
 use ash::vk;
@@ -89,63 +89,104 @@ fn intersect(scene: &Scene, origin: DVec3, dir: DVec3) -> Option<Hit> {
     best
 }
 
-/// Renders `scene` (spheres and planes) with `settings` at `extent`. `update_world` must have run.
+/// One ray's result: the G-buffer sample the contour detector reads, the colour before
+/// contours (linear) and the node hit.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RaySample {
+    pub gbuffer: GBufferSample,
+    pub linear: DVec3,
+    pub node: Option<usize>,
+}
+
+/// Casts rays through any point of the image: the views, camera and scene of one frame.
+pub struct Caster<'a> {
+    scene: &'a Scene,
+    settings: &'a RenderSettings,
+    pub views: Vec<ViewSetup>,
+    view_matrix: DMat4,
+    near: f64,
+    far: f64,
+    height: f64,
+}
+
+impl<'a> Caster<'a> {
+    pub fn new(scene: &'a Scene, settings: &'a RenderSettings, extent: vk::Extent2D) -> Self {
+        let camera = scene.camera.sanitized();
+        Self {
+            scene,
+            settings,
+            views: view_setups(scene, settings, extent),
+            view_matrix: camera.view(),
+            near: camera.near,
+            far: camera.far,
+            height: extent.height as f64,
+        }
+    }
+
+    /// The view (index into `views`) whose pixels hold column `x`.
+    pub fn view_of(&self, x: usize) -> usize {
+        self.views.iter().rposition(|v| x as i32 >= v.rect.offset.x).unwrap_or(0)
+    }
+
+    /// The ray through image point (`x`, `y`) in pixels (pixel centres at +0.5) of view `view`.
+    pub fn sample(&self, view: usize, x: f64, y: f64) -> RaySample {
+        let (scene, settings) = (self.scene, self.settings);
+        let view = &self.views[view];
+        let r = view.rect;
+        let ndc_x = (x - r.offset.x as f64) / r.extent.width as f64 * 2.0 - 1.0;
+        let ndc_y = y / r.extent.height as f64 * 2.0 - 1.0;
+        let inv = view.view_proj.inverse();
+        let p = inv * DVec4::new(ndc_x, ndc_y, 0.5, 1.0);
+        let target = p.truncate() / p.w;
+        let dir = (target - view.eye).normalize();
+        let background =
+            DVec3::from(settings.background_top).lerp(DVec3::from(settings.background_bottom), y / self.height);
+        let miss = RaySample { linear: background, ..RaySample::default() };
+        let Some(hit) = intersect(scene, view.eye, dir) else { return miss };
+        let pos = view.eye + dir * hit.t;
+        let z_view = -(self.view_matrix.transform_point3(pos)).z;
+        if z_view < self.near || z_view > self.far {
+            return miss;
+        }
+        let node = &scene.nodes[hit.node];
+        let mut material = scene.material(node);
+        if let Some(octaves) = settings.octaves_override {
+            material.octaves = octaves.clamp(1, 8);
+        }
+        let v = -dir;
+        // Two-sided: a surface seen from behind is shaded as its visible side.
+        let n = if hit.normal.dot(v) < 0.0 { -hit.normal } else { hit.normal };
+        let kd = if material.wood && settings.texture {
+            wood_color(hit.object_pos, &material)
+        } else {
+            DVec3::from(material.base_color)
+        };
+        let lights = &scene.lights[..scene.lights.len().min(crate::scene::MAX_LIGHTS)];
+        let linear = match view.model {
+            Model::BlinnPhong => blinn_phong(n, v, pos, kd, &material, lights, settings.energy_normalized),
+            Model::Gooch => gooch(n, v, pos, kd, lights, &settings.gooch),
+        };
+        RaySample {
+            gbuffer: GBufferSample { covered: true, inverse_z: 1.0 / z_view, z: z_view, normal: n },
+            linear,
+            node: Some(hit.node),
+        }
+    }
+}
+
+/// Renders `scene` (spheres and planes) with `settings` at `extent`, one ray per pixel
+/// centre. `update_world` must have run.
 pub fn render(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> ReferenceImage {
-    let camera = scene.camera.sanitized();
+    let caster = Caster::new(scene, settings, extent);
     let (w, h) = (extent.width as usize, extent.height as usize);
     let mut samples = vec![GBufferSample::default(); w * h];
     let mut linear = vec![DVec3::ZERO; w * h];
     let mut nodes = vec![None; w * h];
-    let views = view_setups(scene, settings, extent);
-    let view_of = |x: usize| views.iter().rposition(|v| x as i32 >= v.rect.offset.x).unwrap_or(0);
-    let view_matrix = camera.view();
     for y in 0..h {
         for x in 0..w {
-            let view = &views[view_of(x)];
-            let r = view.rect;
-            let ndc_x = ((x as f64 + 0.5) - r.offset.x as f64) / r.extent.width as f64 * 2.0 - 1.0;
-            let ndc_y = (y as f64 + 0.5) / r.extent.height as f64 * 2.0 - 1.0;
-            let inv = view.view_proj.inverse();
-            let p = inv * DVec4::new(ndc_x, ndc_y, 0.5, 1.0);
-            let target = p.truncate() / p.w;
-            let dir = (target - view.eye).normalize();
+            let s = caster.sample(caster.view_of(x), x as f64 + 0.5, y as f64 + 0.5);
             let i = y * w + x;
-            let background = DVec3::from(settings.background_top)
-                .lerp(DVec3::from(settings.background_bottom), (y as f64 + 0.5) / h as f64);
-            let Some(hit) = intersect(scene, view.eye, dir) else {
-                linear[i] = background;
-                continue;
-            };
-            let pos = view.eye + dir * hit.t;
-            let z_view = -(view_matrix.transform_point3(pos)).z;
-            if z_view < camera.near || z_view > camera.far {
-                linear[i] = background;
-                continue;
-            }
-            let node = &scene.nodes[hit.node];
-            let mut material = scene.material(node);
-            if let Some(octaves) = settings.octaves_override {
-                material.octaves = octaves.clamp(1, 8);
-            }
-            let v = -dir;
-            // Two-sided: a surface seen from behind is shaded as its visible side.
-            let n = if hit.normal.dot(v) < 0.0 { -hit.normal } else { hit.normal };
-            let kd = if material.wood && settings.texture {
-                wood_color(hit.object_pos, &material)
-            } else {
-                DVec3::from(material.base_color)
-            };
-            let lights = &scene.lights[..scene.lights.len().min(crate::scene::MAX_LIGHTS)];
-            let color = match view.model {
-                Model::BlinnPhong => blinn_phong(n, v, pos, kd, &material, lights, settings.energy_normalized),
-                Model::Gooch => match lights.first() {
-                    Some(key) => gooch(n, v, pos, kd, key, &settings.gooch),
-                    None => DVec3::ZERO,
-                },
-            };
-            linear[i] = color;
-            nodes[i] = Some(hit.node);
-            samples[i] = GBufferSample { covered: true, inverse_z: 1.0 / z_view, z: z_view, normal: n };
+            (samples[i], linear[i], nodes[i]) = (s.gbuffer, s.linear, s.node);
         }
     }
     let mut contour = vec![false; w * h];
@@ -153,7 +194,7 @@ pub fn render(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) ->
     for y in 0..h {
         for x in 0..w {
             let i = y * w + x;
-            let view = &views[view_of(x)];
+            let view = &caster.views[caster.view_of(x)];
             let mut color = linear[i];
             if view.contours && detect(&samples, w, view.rect, x, y, &settings.contour) {
                 contour[i] = true;

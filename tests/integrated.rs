@@ -1,0 +1,103 @@
+//! The pixel-integrated truth and what it shows about the GPU image:
+//! - convergence: the truth at N×N sub-samples per pixel (`SAMPLES_PER_AXIS`) is within
+//!   0.1/255 mean of the truth at 2N×2N, with and without contour lines;
+//! - every pixel of the default GPU frame against it (printed: mean, p99, p99.9, max, edge
+//!   pixels, FLIP), and a half-resolution frame shows its true error at the edges.
+
+mod common;
+
+use ash::vk;
+use illum::accuracy::{image_error, measure};
+use illum::reference::integrated::{self, SAMPLES_PER_AXIS};
+use illum::reference::shading::srgb_encode;
+use illum::render::settings::{Model, RenderSettings};
+use illum::scene::demo;
+use std::time::Instant;
+
+/// Mean |a − b| of two integrated images, per channel in sRGB-encoded units of 1/255
+/// (before 8-bit rounding, so rounding flips do not count).
+fn mean_change(a: &integrated::IntegratedImage, b: &integrated::IntegratedImage) -> f64 {
+    let enc = |v: f64| srgb_encode(v) * 255.0;
+    let sum: f64 = a
+        .linear
+        .iter()
+        .zip(&b.linear)
+        .map(|(p, q)| (enc(p.x) - enc(q.x)).abs() + (enc(p.y) - enc(q.y)).abs() + (enc(p.z) - enc(q.z)).abs())
+        .sum();
+    sum / (3 * a.linear.len()) as f64
+}
+
+#[test]
+fn integrated_truth_converges_at_the_chosen_sample_count() {
+    let mut scene = demo::analytic_auto();
+    scene.update_world();
+    let extent = vk::Extent2D { width: 192, height: 108 };
+    for settings in [
+        RenderSettings::default(),
+        RenderSettings { model: Model::Gooch, ..RenderSettings::default() }, // contours on
+    ] {
+        let started = Instant::now();
+        let half = integrated::render(&scene, &settings, extent, SAMPLES_PER_AXIS / 2);
+        let n = integrated::render(&scene, &settings, extent, SAMPLES_PER_AXIS);
+        let twice = integrated::render(&scene, &settings, extent, SAMPLES_PER_AXIS * 2);
+        let (coarse, fine) = (mean_change(&half, &n), mean_change(&n, &twice));
+        eprintln!(
+            "{}: mean change {}→{} {coarse:.4}/255, {}→{} {fine:.4}/255 ({:.1} s)",
+            settings.model.name(),
+            SAMPLES_PER_AXIS / 2,
+            SAMPLES_PER_AXIS,
+            SAMPLES_PER_AXIS,
+            SAMPLES_PER_AXIS * 2,
+            started.elapsed().as_secs_f64()
+        );
+        assert!(fine <= 0.1, "N = {SAMPLES_PER_AXIS} has not converged: {fine}/255 to 2N");
+        assert!(fine < coarse, "doubling N must change less each time");
+    }
+}
+
+fn print_row(name: &str, e: &illum::accuracy::ImageError) {
+    eprintln!(
+        "{name:<28} all px: mean {:.3} p99 {:>3.0} p99.9 {:>3.0} max {:>3.0} | edge px ({:>5}): mean {:.3} | FLIP {:.4}",
+        e.all.mean, e.all.p99, e.all.p999, e.all.max, e.edge.pixels, e.edge.mean, e.flip_mean
+    );
+}
+
+/// Every pixel of the GPU frame against the integrated truth. Inside silhouettes the GPU
+/// matches the centre-sampled truth (tests/reference.rs); here the edges count too, and a
+/// frame rendered at half resolution must show a clearly larger error there than the full one.
+#[test]
+fn every_pixel_against_the_integrated_truth() {
+    const W: u32 = 384;
+    const H: u32 = 216;
+    let mut scene = demo::analytic_auto();
+    let settings = RenderSettings::default();
+    let Some(mut h) = common::headless(W, H) else { return };
+    let (full, _, _, truth) =
+        measure(&mut h, &mut scene, &settings, &settings, Some(SAMPLES_PER_AXIS)).expect("render");
+    let (full, truth) = (full.image.expect("integrated"), truth.expect("integrated"));
+    print_row("default, full resolution", &full);
+    common::finish(h);
+    assert!(full.edge.pixels > 0 && full.edge.pixels < (W * H / 5) as usize, "edge pixels: {}", full.edge.pixels);
+    assert!(full.all.mean < 1.5 && full.flip_mean < 0.05, "{full:?}");
+
+    let Some(mut half) = common::headless(W / 2, H / 2) else { return };
+    let (small, _) = half.capture(&mut scene, &settings, 1).expect("render");
+    let up = upscale(&small, W, H);
+    let scaled = image_error(&up, &truth);
+    print_row("render scale 0.5", &scaled);
+    common::finish(half);
+    assert!(scaled.edge.mean > 1.5 * full.edge.mean, "half resolution must show at its edges: {scaled:?} vs {full:?}");
+    assert!(scaled.all.mean > 2.0 * full.all.mean, "{scaled:?} vs {full:?}");
+    assert!(scaled.flip_mean > 1.2 * full.flip_mean, "{scaled:?} vs {full:?}");
+}
+
+/// Nearest-neighbour upscale (each half-resolution pixel covers 2×2 output pixels).
+fn upscale(img: &illum::image::RgbaImage, w: u32, h: u32) -> illum::image::RgbaImage {
+    let mut out = illum::image::RgbaImage::new(w, h);
+    for y in 0..h {
+        for x in 0..w {
+            out.set(x, y, img.pixel(x * img.width / w, y * img.height / h));
+        }
+    }
+    out
+}
