@@ -68,9 +68,19 @@ pub fn interior_mask(reference: &ReferenceImage, gpu_contour: &[bool], width: u3
     mask
 }
 
-/// GPU contour pixels: line-coloured with contours on, not with them off.
+/// GPU contour pixels: at least half covered by the line — the frame with contours moved
+/// at least half of the way from the frame without them to the line colour (all the way
+/// without anti-aliasing). A pixel already line-coloured without contours is not one.
 pub fn contour_pixels(on: &RgbaImage, off: &RgbaImage, line: [u8; 3]) -> Vec<bool> {
-    on.data.chunks_exact(4).zip(off.data.chunks_exact(4)).map(|(a, b)| a[..3] == line && b[..3] != line).collect()
+    let distance = |a: &[u8], b: &[u8]| -> u32 { (0..3).map(|c| a[c].abs_diff(b[c]) as u32).sum() };
+    on.data
+        .chunks_exact(4)
+        .zip(off.data.chunks_exact(4))
+        .map(|(a, b)| {
+            let full = distance(&line, b);
+            full > 0 && 2 * distance(a, b) >= full && 2 * distance(a, &line) <= full
+        })
+        .collect()
 }
 
 pub fn non_finite_pixels(image: &RgbaImage) -> usize {

@@ -34,6 +34,8 @@ pub const SPEC_SHADE_MODEL: u32 = 0;
 /// post.frag's `DETECTOR` and `WIDE`.
 pub const SPEC_DETECTOR: u32 = 0;
 pub const SPEC_WIDE: u32 = 1;
+/// post.frag's `SUPERSAMPLE`: G-buffer pixels per output pixel along each axis (1 or 2).
+pub const SPEC_SUPERSAMPLE: u32 = 2;
 
 /// Every constant above as (GLSL macro name, value): what build.rs defines for shaderc.
 pub const GLSL_DEFINES: &[(&str, u32)] = &[
@@ -54,4 +56,5 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("SPEC_SHADE_MODEL", SPEC_SHADE_MODEL),
     ("SPEC_DETECTOR", SPEC_DETECTOR),
     ("SPEC_WIDE", SPEC_WIDE),
+    ("SPEC_SUPERSAMPLE", SPEC_SUPERSAMPLE),
 ];

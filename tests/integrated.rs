@@ -101,3 +101,35 @@ fn upscale(img: &illum::image::RgbaImage, w: u32, h: u32) -> illum::image::RgbaI
     }
     out
 }
+
+/// Supersampling 2×2 against the integrated truth: every model, contours at their default,
+/// the edge error well below the single-sample frame's, the inside of surfaces as good, the
+/// contour lines still there (F1 against the exact curves, pixels at least half covered).
+#[test]
+fn supersampling_halves_the_edge_error() {
+    use illum::render::settings::Antialiasing;
+    const W: u32 = 384;
+    const H: u32 = 216;
+    let mut scene = demo::analytic_auto();
+    let Some(mut h) = common::headless(W, H) else { return };
+    for model in Model::ALL {
+        let off = RenderSettings { model, ..RenderSettings::default() };
+        let ssaa = RenderSettings { aa: Antialiasing::Ssaa, ..off.clone() };
+        let (a, _, _, truth) = measure(&mut h, &mut scene, &off, &off, Some(SAMPLES_PER_AXIS)).expect("render");
+        let (b, gpu, _, _) = measure(&mut h, &mut scene, &ssaa, &off, None).expect("render");
+        let truth = truth.expect("integrated");
+        let (ea, eb) = (a.image.expect("integrated"), image_error(&gpu, &truth));
+        print_row(&format!("{}, aa off", model.name()), &ea);
+        print_row(&format!("{}, ssaa 2x2", model.name()), &eb);
+        eprintln!("  contour F1 off {:.3}, ssaa {:.3}", a.contour_f1, b.contour_f1);
+        assert!(eb.edge.mean < 0.6 * ea.edge.mean, "{model:?}: {eb:?} vs {ea:?}");
+        assert!(eb.all.p99 <= ea.all.p99 && eb.flip_mean < ea.flip_mean, "{model:?}: {eb:?} vs {ea:?}");
+        if off.contours_on(model) {
+            assert!(b.contour_f1 >= 0.9, "{model:?}: contours under SSAA: F1 {}", b.contour_f1);
+        }
+        if eb.edge.mean >= 0.6 * ea.edge.mean {
+            common::write_failure(&format!("ssaa-{}", model.name()), &gpu, &truth.image);
+        }
+    }
+    common::finish(h);
+}

@@ -19,8 +19,10 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     let mut settings = RenderSettings::default();
     args.settings.apply(&mut settings);
     let extent = vk::Extent2D { width: args.size.width, height: args.size.height };
-    // G-buffer (28 bytes per pixel), output and readback: what an untiled capture holds.
-    if args.tile.is_some() || tiled::needs_tiles(extent, 36) {
+    // G-buffer and HDR (28 bytes per G-buffer pixel, 4 of them per output pixel under
+    // supersampling 2x2), output and readback (8): what an untiled capture holds.
+    let s = settings.aa.supersample() as u64;
+    if args.tile.is_some() || tiled::needs_tiles(extent, 28 * s * s + 8) {
         return capture_tiled(args, &mut scene, &settings, extent);
     }
     let mut headless = Headless::new(extent, args.gpu.validation, args.gpu.device.clone())?;

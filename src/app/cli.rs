@@ -1,6 +1,6 @@
 //! The command line: `illum [view|capture|devices] ...`.
 
-use crate::render::settings::{Model, RenderSettings};
+use crate::render::settings::{Antialiasing, Model, RenderSettings};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
@@ -127,6 +127,9 @@ pub struct ViewSettingsArgs {
     /// Side by side: one viewport per illumination model.
     #[arg(long)]
     pub compare: bool,
+    /// Anti-aliasing: off, or ssaa (supersampling 2x2, box-filtered).
+    #[arg(long, value_enum)]
+    pub aa: Option<Antialiasing>,
     /// Contour line width in pixels.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=8))]
     pub line_width: Option<u32>,
@@ -178,6 +181,9 @@ impl ViewSettingsArgs {
             view.contours = c.on();
         }
         view.compare |= self.compare;
+        if let Some(aa) = self.aa {
+            view.aa = aa;
+        }
     }
 
     pub fn apply(&self, s: &mut RenderSettings) {
@@ -192,6 +198,9 @@ impl ViewSettingsArgs {
         }
         if self.compare {
             s.compare = true;
+        }
+        if let Some(aa) = self.aa {
+            s.aa = aa;
         }
         if let Some(w) = self.line_width {
             s.contour.width = w;

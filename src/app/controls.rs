@@ -38,6 +38,7 @@ impl Controls {
             Action::ToggleContours => self.view.contours = !self.view.contours,
             Action::ToggleTexture => self.view.texture = !self.view.texture,
             Action::ToggleCompare => self.view.compare = !self.view.compare,
+            Action::NextAntialiasing => self.view.aa = self.view.aa.next(),
             Action::ResetCamera => self.rig = self.home,
             Action::Screenshot => return Effect::Screenshot,
             Action::SaveState => return Effect::Save,
@@ -78,6 +79,7 @@ impl Controls {
             contours: Some(self.view.contours),
             texture: self.view.texture,
             compare: self.view.compare,
+            aa: self.view.aa,
             ..base.clone()
         }
     }
@@ -91,9 +93,10 @@ impl Controls {
         };
         let gpu = gpu_ms.map(|g| format!(", GPU {g:.1} ms")).unwrap_or_default();
         format!(
-            "illum — {models} | contours {} | wood {} | {frame_ms:.1} ms{gpu}",
+            "illum — {models} | contours {} | wood {} | AA {} | {frame_ms:.1} ms{gpu}",
             if self.view.contours { "on" } else { "off" },
-            if self.view.texture { "on" } else { "off" }
+            if self.view.texture { "on" } else { "off" },
+            self.view.aa.name()
         )
     }
 }

@@ -5,7 +5,7 @@
 
 use super::rig::CameraRig;
 use crate::files::{self, LoadError, LoadErrorKind};
-use crate::render::settings::Model;
+use crate::render::settings::{Antialiasing, Model};
 use serde::{Deserialize, Serialize};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -19,11 +19,19 @@ pub struct ViewState {
     pub contours: bool,
     pub texture: bool,
     pub compare: bool,
+    /// Absent in files written before anti-aliasing existed: off.
+    #[serde(default = "no_aa")]
+    pub aa: Antialiasing,
+}
+
+fn no_aa() -> Antialiasing {
+    Antialiasing::Off
 }
 
 impl Default for ViewState {
     fn default() -> Self {
-        Self { model: Model::BlinnPhong, contours: false, texture: true, compare: false }
+        let aa = crate::render::settings::RenderSettings::default().aa;
+        Self { model: Model::BlinnPhong, contours: false, texture: true, compare: false, aa }
     }
 }
 

@@ -72,6 +72,9 @@ pub struct FrameData {
     pub settings: RenderSettings,
     /// Visible nodes with a shape that no view's frustum reaches (not drawn).
     pub culled: usize,
+    /// G-buffer pixels per output pixel along each axis (the anti-aliasing's): the G-buffer
+    /// pass draws `views` scaled by it, the post pass filters back to `views`.
+    pub supersample: u32,
 }
 
 impl FrameData {
@@ -140,6 +143,15 @@ pub fn view_setups(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2
     views
 }
 
+/// `rect` in a grid `factor` times finer (the G-buffer's pixels under supersampling).
+pub fn scaled(rect: vk::Rect2D, factor: u32) -> vk::Rect2D {
+    let f = factor as i32;
+    vk::Rect2D {
+        offset: vk::Offset2D { x: rect.offset.x * f, y: rect.offset.y * f },
+        extent: vk::Extent2D { width: rect.extent.width * factor, height: rect.extent.height * factor },
+    }
+}
+
 /// The tessellation a sphere node gets in this frame.
 /// `camera` is the frame's sanitized camera.
 pub fn sphere_key(
@@ -177,6 +189,9 @@ pub fn sphere_radius_px(world: &DMat4, radius: f64, camera: &Camera, height_px: 
 pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> FrameData {
     let camera = scene.camera.sanitized();
     let views = view_setups(scene, settings, extent);
+    // The G-buffer's pixels: the output's, `supersample` times along each axis.
+    let supersample = settings.aa.supersample();
+    let ss = supersample as f32;
     let origin = camera.eye;
     let to_origin = DMat4::from_translation(-origin);
     let from_origin = DMat4::from_translation(origin);
@@ -186,8 +201,8 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         slot.view_proj = m4(&relative);
         slot.inv_view_proj = m4(&relative.inverse());
         slot.eye = v4((v.eye - origin).to_array(), 1.0);
-        slot.viewport =
-            [v.rect.offset.x as f32, v.rect.offset.y as f32, v.rect.extent.width as f32, v.rect.extent.height as f32];
+        let r = scaled(v.rect, supersample);
+        slot.viewport = [r.offset.x as f32, r.offset.y as f32, r.extent.width as f32, r.extent.height as f32];
         slot.depth = [camera.near as f32, camera.far as f32, if settings.reversed_z { 1.0 } else { 0.0 }, 0.0];
     }
     let lights = scene.lights.iter().take(MAX_LIGHTS);
@@ -212,8 +227,9 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
     frame.background_bottom = v4(settings.background_bottom, 1.0);
     // The background gradient spans the full image; a tile says where its rows start.
     let full = full_extent(settings, extent);
-    frame.extent = [full.width as f32, full.height as f32, 1.0 / full.width as f32, 1.0 / full.height as f32];
-    let tile_y = settings.tile.map_or(0.0, |t| t.y as f32);
+    let (full_w, full_h) = (full.width as f32 * ss, full.height as f32 * ss);
+    frame.extent = [full_w, full_h, 1.0 / full_w, 1.0 / full_h];
+    let tile_y = settings.tile.map_or(0.0, |t| t.y as f32) * ss;
     frame.options = [if settings.energy_normalized { 1.0 } else { 0.0 }, tile_y, c.absolute_threshold as f32, 0.0];
 
     let mut materials = Box::<MaterialsUniform>::default();
@@ -291,5 +307,5 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
     }
     let mut order: Vec<usize> = (0..draws.len()).collect();
     order.sort_by_key(|&i| draws[i].class());
-    FrameData { frame, materials, draws, views, order, light_count, culled, settings: settings.clone() }
+    FrameData { frame, materials, draws, views, order, light_count, culled, settings: settings.clone(), supersample }
 }

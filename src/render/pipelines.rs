@@ -23,7 +23,8 @@ pub enum PipelineKey {
     /// `lights`: the scene's light count (0 for the variants that light nothing).
     Shade { reversed_z: bool, variant: u32, lights: u32 },
     /// Post-process: one of the `DETECTOR_*` values. `wide`: contour lines wider than 1 px.
-    Post { detector: u32, wide: bool },
+    /// `supersample`: G-buffer pixels per output pixel along each axis, box-filtered.
+    Post { detector: u32, wide: bool, supersample: u32 },
 }
 
 impl PipelineKey {
@@ -56,7 +57,8 @@ impl PipelineKey {
             (true, ContourDetector::DepthNormal) => si::DETECTOR_DEPTH_NORMAL,
             (true, ContourDetector::AbsoluteDepth) => si::DETECTOR_ABSOLUTE_DEPTH,
         };
-        PipelineKey::Post { detector, wide: detector != si::DETECTOR_NONE && settings.contour.width.clamp(1, 8) > 1 }
+        let wide = detector != si::DETECTOR_NONE && settings.contour.width.clamp(1, 8) > 1;
+        PipelineKey::Post { detector, wide, supersample: settings.aa.supersample() }
     }
 
     /// Every pipeline the frame binds, in the order it binds them.
@@ -171,8 +173,9 @@ impl Pipelines {
                 let constants = [(si::SPEC_SHADE_MODEL, variant), (si::SPEC_LIGHT_COUNT, lights)];
                 full_screen(&self.shade_vert, &self.shade, layouts.shade, gbuffer.raw, 1, &constants, Some(compare))
             }
-            PipelineKey::Post { detector, wide } => {
-                let constants = [(si::SPEC_DETECTOR, detector), (si::SPEC_WIDE, wide as u32)];
+            PipelineKey::Post { detector, wide, supersample } => {
+                let constants =
+                    [(si::SPEC_DETECTOR, detector), (si::SPEC_WIDE, wide as u32), (si::SPEC_SUPERSAMPLE, supersample)];
                 full_screen(&self.fullscreen, &self.post, layouts.post, post.raw, 0, &constants, None)
             }
         };

@@ -3,7 +3,7 @@
 //! and the optional copy of the output image to the host.
 
 use super::bindings::Bindings;
-use super::frame_data::FrameData;
+use super::frame_data::{scaled, FrameData};
 use super::meshes::MeshCache;
 use super::pipelines::{PipelineKey, Pipelines};
 use super::renderpass::{Framebuffer, RenderPass};
@@ -96,7 +96,7 @@ impl Recorder<'_> {
                         d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &[globals], &[]);
                         bound_globals = true;
                     }
-                    set_viewport(d, cmd, view.rect, 0.0, 1.0);
+                    set_viewport(d, cmd, scaled(view.rect, data.supersample), 0.0, 1.0);
                     push_view_index(d, cmd, layouts.geometry.raw, vi as u32);
                     self.draw_nodes(data, run)?;
                 }
@@ -109,7 +109,7 @@ impl Recorder<'_> {
             d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layouts.shade.raw, 0, &sets, &[]);
             for (vi, view) in data.views.iter().enumerate() {
                 // The triangle's depth is the cleared value (viewport depth range pinned to it).
-                set_viewport(d, cmd, view.rect, clear_depth, clear_depth);
+                set_viewport(d, cmd, scaled(view.rect, data.supersample), clear_depth, clear_depth);
                 push_view_index(d, cmd, layouts.shade.raw, vi as u32);
                 // Covered pixels only (the depth test); the post pass draws the background.
                 let key = PipelineKey::shade(&data.settings, data.light_count, view.model);
@@ -119,7 +119,8 @@ impl Recorder<'_> {
             d.cmd_end_render_pass(cmd);
             stamp(2, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
 
-            // Post-process: contours from neighbouring surface texels (1/z and normal), sRGB output.
+            // Post-process at the output's size: contours from neighbouring surface texels (1/z
+            // and normal), the box filter of supersampled pixels, sRGB output.
             let area = vk::Rect2D { offset: vk::Offset2D::default(), extent: output.extent };
             let begin = vk::RenderPassBeginInfo::default()
                 .render_pass(self.post_pass.raw)

@@ -56,7 +56,11 @@ pub struct Renderer {
     pub frames: Frames,
     bindings: Bindings,
     gbuffer_fb: Framebuffer,
+    /// At the output's size times the frame's supersampling.
     targets: Targets,
+    /// The size of the image the post pass writes.
+    output_extent: vk::Extent2D,
+    supersample: u32,
     meshes: MeshCache,
     pipelines: Pipelines,
     timestamps: Option<TimestampPool>,
@@ -76,6 +80,8 @@ impl Renderer {
             bindings: Bindings::new(device, &targets)?,
             gbuffer_fb,
             targets,
+            output_extent: desc.extent,
+            supersample: 1,
             meshes: MeshCache::default(),
             pipelines: Pipelines::new(device)?,
             timestamps: TimestampPool::new(device, FRAMES_IN_FLIGHT as u32)?,
@@ -85,8 +91,9 @@ impl Renderer {
         })
     }
 
+    /// The output's size (the G-buffer's may be larger: supersampling).
     pub fn extent(&self) -> vk::Extent2D {
-        self.targets.extent
+        self.output_extent
     }
 
     pub fn attachment_bytes_per_pixel(&self) -> u64 {
@@ -98,9 +105,22 @@ impl Renderer {
         self.timestamps.is_some()
     }
 
-    /// Recreates the size-dependent targets; waits for every frame in flight first.
+    /// Recreates the size-dependent targets for a new output size; waits for every frame in
+    /// flight first.
     pub fn resize(&mut self, extent: vk::Extent2D) -> GpuResult<()> {
-        if extent == self.targets.extent || extent.width == 0 || extent.height == 0 {
+        if extent.width == 0 || extent.height == 0 {
+            return Ok(());
+        }
+        self.output_extent = extent;
+        self.fit_targets(self.supersample)
+    }
+
+    /// Makes the G-buffer targets the output's size times `supersample`, if they are not.
+    fn fit_targets(&mut self, supersample: u32) -> GpuResult<()> {
+        let o = self.output_extent;
+        let extent = vk::Extent2D { width: o.width * supersample, height: o.height * supersample };
+        self.supersample = supersample;
+        if extent == self.targets.extent {
             return Ok(());
         }
         self.frames.wait_all()?;
@@ -136,6 +156,10 @@ impl Renderer {
     /// frame into the command buffer begun by [`begin_frame`](Self::begin_frame) and submits it.
     pub fn render(&mut self, data: &FrameData, meshes: &[MeshData], output: FrameOutput<'_>) -> GpuResult<FrameReport> {
         let started = Instant::now();
+        if data.supersample != self.supersample {
+            // Anti-aliasing switched: a G-buffer of another size (waits for the frames in flight).
+            self.fit_targets(data.supersample)?;
+        }
         for draw in &data.draws {
             self.meshes.ensure(&self.device, &self.frames.pool, draw.mesh, meshes)?;
         }

@@ -36,6 +36,42 @@ impl Model {
     }
 }
 
+/// How a pixel's colour covers its square rather than its centre.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Antialiasing {
+    /// One sample per pixel, at its centre.
+    Off,
+    /// Supersampling 2×2: the G-buffer and shading at twice the width and height, contours
+    /// detected on every sample at twice the distance (the same width in output pixels), the
+    /// four samples box-filtered in linear light by the post pass.
+    Ssaa,
+}
+
+impl Antialiasing {
+    pub const ALL: [Antialiasing; 2] = [Antialiasing::Off, Antialiasing::Ssaa];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Antialiasing::Off => "off",
+            Antialiasing::Ssaa => "ssaa",
+        }
+    }
+
+    /// G-buffer pixels per output pixel along each axis.
+    pub fn supersample(self) -> u32 {
+        match self {
+            Antialiasing::Off => 1,
+            Antialiasing::Ssaa => 2,
+        }
+    }
+
+    pub fn next(self) -> Antialiasing {
+        let i = Self::ALL.iter().position(|&a| a == self).unwrap_or(0);
+        Self::ALL[(i + 1) % Self::ALL.len()]
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ContourDetector {
@@ -126,6 +162,7 @@ pub struct RenderSettings {
     pub per_vertex: bool,
     /// Render one tile of a larger image (tiled captures); `None`: the whole target.
     pub tile: Option<Tile>,
+    pub aa: Antialiasing,
 }
 
 impl Default for RenderSettings {
@@ -145,6 +182,7 @@ impl Default for RenderSettings {
             octaves_override: None,
             per_vertex: false,
             tile: None,
+            aa: Antialiasing::Off,
         }
     }
 }
