@@ -45,7 +45,7 @@ pub fn speed_vs_accuracy(path: &Path, title: &str, points: &[Point]) -> Result<(
         .configure_mesh()
         .light_line_style(TRANSPARENT)
         .x_desc("GPU time per frame, median (ms)")
-        .y_desc("mean |error| vs f64 reference (1/255, log)")
+        .y_desc("mean |error|, every pixel, vs the pixel-integrated f64 truth (1/255, log)")
         .y_label_formatter(&|v| format!("{v:.2}"))
         .x_label_formatter(&|v| format!("{v:.0}"))
         .draw()

@@ -10,6 +10,7 @@ pub mod variants;
 
 use crate::accuracy::{self as compare, Accuracy};
 use crate::image::RgbaImage;
+use crate::reference::integrated::{self, IntegratedImage, SAMPLES_PER_AXIS};
 use crate::reference::raycast;
 use crate::render::headless::Headless;
 use crate::render::settings::{Model, RenderSettings};
@@ -124,15 +125,27 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     // Variants on the analytic scene (exact reference).
     let mut rows = Vec::new();
     let base_scene = demo::analytic_auto();
+    // The integrated truths, one per distinct truth setting (most variants share one).
+    let mut truths: Vec<(RenderSettings, IntegratedImage)> = Vec::new();
+    // Each variant's GPU image, for the heat maps of the default and the worst.
+    let mut images: Vec<(RgbaImage, usize)> = Vec::new();
     for variant in &all {
         bar.set_message(variant.name.clone());
         let mut scene = base_scene.clone();
         let truth = variants::truth(&variant.settings);
-        let (gpu, cpu, accuracy) = if variant.scale == 1.0 {
+        let truth_index = match truths.iter().position(|(s, _)| *s == truth) {
+            Some(i) => i,
+            None => {
+                scene.update_world();
+                truths.push((truth.clone(), integrated::render(&scene, &truth, extent, SAMPLES_PER_AXIS)));
+                truths.len() - 1
+            }
+        };
+        let (gpu, cpu, mut accuracy, image) = if variant.scale == 1.0 {
             let (_, reports) = headless.capture(&mut scene, &variant.settings, (warmup + frames) as u32)?;
             let (gpu, cpu) = speed(&reports, warmup);
-            let (accuracy, _, _) = compare::evaluate_against(&mut headless, &mut scene, &variant.settings, &truth)?;
-            (gpu, cpu, accuracy)
+            let (accuracy, image, _) = compare::evaluate_against(&mut headless, &mut scene, &variant.settings, &truth)?;
+            (gpu, cpu, accuracy, image)
         } else {
             let small = vk::Extent2D {
                 width: ((width as f64 * variant.scale) as u32).max(1),
@@ -145,15 +158,13 @@ pub fn run(args: &BenchConfig) -> Result<()> {
             let off_settings = RenderSettings { contours: Some(false), ..variant.settings.clone() };
             let (off, _) = scaled.capture(&mut scene, &off_settings, 1)?;
             let reference = raycast::render(&scene, &truth, extent);
-            let accuracy = compare::compare(
-                &upscale(&on, width, height),
-                Some(&upscale(&off, width, height)),
-                &reference,
-                &variant.settings,
-            );
+            let image = upscale(&on, width, height);
+            let accuracy = compare::compare(&image, Some(&upscale(&off, width, height)), &reference, &variant.settings);
             check_validation(&scaled)?;
-            (gpu, cpu, accuracy)
+            (gpu, cpu, accuracy, image)
         };
+        accuracy.image = Some(compare::image_error(&image, &truths[truth_index].1));
+        images.push((image, truth_index));
         let silhouette_error_px = variant.fixed_slices.map(|n| silhouette_error(&scene, n, height as f64));
         rows.push(Row { variant: variant.clone(), gpu, cpu, accuracy, silhouette_error_px });
         bar.inc(1);
@@ -196,6 +207,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     let (build, record, gpu, drawn) = grid_cost(&mut headless, &mut hidden, grid_frames, warmup)?;
     let culling = CullRow { nodes: largest, drawn, build, record, gpu };
     bar.inc(1);
+    let heat_maps = write_heat_maps(&args.out, &rows, &images, &truths)?;
     let bytes_per_pixel = headless.renderer.attachment_bytes_per_pixel() + 4;
     check_validation(&headless)?;
     drop(headless);
@@ -216,11 +228,34 @@ pub fn run(args: &BenchConfig) -> Result<()> {
         scaling: &scaling,
         bytes_per_pixel,
         startup_ms,
+        heat_maps: &heat_maps,
     };
     let report = report::write(&args.out, &measured)?;
     print!("{report}");
     println!("bench finished in {:.0} s", started.elapsed().as_secs_f64());
     Ok(())
+}
+
+/// FLIP heat maps of the default variant and of the one with the largest whole-image error.
+fn write_heat_maps(
+    out: &std::path::Path,
+    rows: &[Row],
+    images: &[(RgbaImage, usize)],
+    truths: &[(RenderSettings, IntegratedImage)],
+) -> Result<Vec<(String, PathBuf)>> {
+    let mean = |r: &Row| r.accuracy.image.map_or(0.0, |e| e.all.mean);
+    let default = rows.iter().position(|r| r.variant.family == "default");
+    let worst = (0..rows.len()).max_by(|&a, &b| mean(&rows[a]).total_cmp(&mean(&rows[b])));
+    let mut written = Vec::new();
+    for (file, index) in [("heat-default.png", default), ("heat-worst.png", worst)] {
+        let Some(i) = index else { continue };
+        let (image, truth) = &images[i];
+        let map = compare::flip_map(&truths[*truth].1.image, image);
+        let path = out.join(file);
+        compare::heat_map(&map, image.width, image.height).write_png(&path).map_err(anyhow::Error::msg)?;
+        written.push((rows[i].variant.name.clone(), path));
+    }
+    Ok(written)
 }
 
 /// CPU build, CPU record and GPU time of `scene` after `warmup` frames, and its draws.

@@ -21,6 +21,8 @@ pub struct Measured<'a> {
     pub culling: &'a CullRow,
     pub bytes_per_pixel: u64,
     pub startup_ms: Option<f64>,
+    /// FLIP heat maps written: (variant, path).
+    pub heat_maps: &'a [(String, std::path::PathBuf)],
 }
 
 /// Writes every output into `out` and returns the text report.
@@ -28,11 +30,11 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
     let (device, extent, floor, rows, demo_rows, scaling) =
         (m.device, m.extent, m.floor, m.rows, m.demo_rows, m.scaling);
     let (bytes_per_pixel, startup_ms) = (m.bytes_per_pixel, m.startup_ms);
-    let mut csv = String::from("variant,family,gpu_ms_median,gpu_ms_p10,gpu_ms_p90,cpu_ms_median,ratio_to_floor,mean_error_255,p99_error_255,max_error_255,contour_f1,interior_px,silhouette_error_px\n");
+    let mut csv = String::from("variant,family,gpu_ms_median,gpu_ms_p10,gpu_ms_p90,cpu_ms_median,ratio_to_floor,mean_error_255,p99_error_255,max_error_255,contour_f1,interior_px,silhouette_error_px,image_mean_255,image_p99_255,image_p999_255,image_max_255,edge_mean_255,edge_px,flip_mean\n");
     for r in rows {
         let _ = writeln!(
             csv,
-            "{},{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.4},{:.0},{:.0},{},{},{}",
+            "{},{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.4},{:.0},{:.0},{},{},{},{}",
             r.variant.name,
             r.variant.family,
             r.gpu.median,
@@ -45,13 +47,20 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
             r.accuracy.colour.max,
             f1_of(r, |f| format!("{f:.4}"), ""),
             r.accuracy.colour.pixels,
-            r.silhouette_error_px.map(|e| format!("{e:.3}")).unwrap_or_default()
+            r.silhouette_error_px.map(|e| format!("{e:.3}")).unwrap_or_default(),
+            r.accuracy
+                .image
+                .map(|e| format!(
+                    "{:.4},{:.0},{:.0},{:.0},{:.4},{},{:.5}",
+                    e.all.mean, e.all.p99, e.all.p999, e.all.max, e.edge.mean, e.edge.pixels, e.flip_mean
+                ))
+                .unwrap_or_else(|| ",,,,,,".into())
         );
     }
     for (name, gpu, cpu) in demo_rows {
         let _ = writeln!(
             csv,
-            "{name},demo,{:.4},{:.4},{:.4},{:.4},{:.3},,,,,,",
+            "{name},demo,{:.4},{:.4},{:.4},{:.4},{:.3},,,,,,,,,,,,,",
             gpu.median,
             gpu.p10,
             gpu.p90,
@@ -59,8 +68,11 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
             gpu.median / floor.median
         );
     }
-    let _ =
-        writeln!(csv, "clear-and-copy floor,floor,{:.4},{:.4},{:.4},,1.000,,,,,,", floor.median, floor.p10, floor.p90);
+    let _ = writeln!(
+        csv,
+        "clear-and-copy floor,floor,{:.4},{:.4},{:.4},,1.000,,,,,,,,,,,,,",
+        floor.median, floor.p10, floor.p90
+    );
     let csv_path = out.join("bench.csv");
     crate::files::write_file(&csv_path, csv.as_bytes()).map_err(anyhow::Error::msg)?;
 
@@ -83,7 +95,7 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
         .map(|r| chart::Point {
             label: r.variant.name.clone(),
             ms: r.gpu.median,
-            error: r.accuracy.colour.mean,
+            error: r.accuracy.image.map_or(r.accuracy.colour.mean, |e| e.all.mean),
             highlight: r.variant.family == "default",
         })
         .collect();
@@ -108,13 +120,25 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
     );
     let _ = writeln!(
         text,
-        "{:<28} {:>9} {:>15} {:>8} {:>7} {:>9} {:>6} {:>6}",
-        "variant", "GPU ms", "(p10..p90)", "CPU ms", "xfloor", "mean/255", "p99", "F1"
+        "{:<28} {:>9} {:>15} {:>8} {:>7} | {:>8} {:>4} | {:>8} {:>4} {:>6} {:>9} {:>7} | {:>6}",
+        "variant",
+        "GPU ms",
+        "(p10..p90)",
+        "CPU ms",
+        "xfloor",
+        "interior",
+        "p99",
+        "image",
+        "p99",
+        "p99.9",
+        "edge mean",
+        "FLIP",
+        "F1"
     );
     for r in rows {
         let _ = writeln!(
             text,
-            "{:<28} {:>9.2} {:>15} {:>8.3} {:>7.2} {:>9.3} {:>6.0} {:>6}",
+            "{:<28} {:>9.2} {:>15} {:>8.3} {:>7.2} | {:>8.3} {:>4.0} | {:>8} {:>4} {:>6} {:>9} {:>7} | {:>6}",
             r.variant.name,
             r.gpu.median,
             format!("({:.1}..{:.1})", r.gpu.p10, r.gpu.p90),
@@ -122,6 +146,11 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
             r.gpu.median / floor.median,
             r.accuracy.colour.mean,
             r.accuracy.colour.p99,
+            image_of(r, |e| format!("{:.3}", e.all.mean)),
+            image_of(r, |e| format!("{:.0}", e.all.p99)),
+            image_of(r, |e| format!("{:.0}", e.all.p999)),
+            image_of(r, |e| format!("{:.3}", e.edge.mean)),
+            image_of(r, |e| format!("{:.4}", e.flip_mean)),
             f1_of(r, |f| format!("{f:.3}"), "-")
         );
     }
@@ -172,6 +201,19 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
             c.gpu.median / g.median.max(1e-9) * 100.0
         );
     }
+    if let Some(e) = rows.iter().find_map(|r| r.accuracy.image) {
+        let _ = writeln!(
+            text,
+            "interior: pixels inside silhouettes against the centre-sampled f64 truth; image: every pixel (background \
+             and silhouettes included) against the truth box-filtered over {n}x{n} samples per pixel; edge: the {} \
+             pixels whose 3x3 block is not one surface; errors per channel in 1/255; FLIP: mean NVIDIA FLIP (0..1)",
+            e.edge.pixels,
+            n = e.samples_per_axis
+        );
+    }
+    for (variant, path) in m.heat_maps {
+        let _ = writeln!(text, "FLIP heat map of {variant}: {}", path.display());
+    }
     let _ = writeln!(text, "attachment memory: {bytes_per_pixel} bytes per pixel (G-buffer, HDR and output)");
     if let Some(ms) = startup_ms {
         let _ = writeln!(text, "process start to first frame written: {ms:.0} ms (best of 3)");
@@ -186,6 +228,11 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
     );
     crate::files::write_file(&out.join("bench.txt"), text.as_bytes()).map_err(anyhow::Error::msg)?;
     Ok(text)
+}
+
+/// A row's whole-image error, formatted, or "-" where it was not measured.
+fn image_of(r: &Row, format: impl Fn(&crate::accuracy::ImageError) -> String) -> String {
+    r.accuracy.image.as_ref().map_or_else(|| "-".to_string(), format)
 }
 
 /// A row's contour F1, formatted, or `none` where the variant draws no contours.

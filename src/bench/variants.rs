@@ -1,12 +1,12 @@
 //! The method variants the bench sweeps, each a change to the default settings.
 
-use crate::render::settings::{ContourDetector, RenderSettings};
+use crate::render::settings::{Antialiasing, ContourDetector, RenderSettings};
 
 #[derive(Clone, Debug)]
 pub struct Variant {
     pub name: String,
     /// What the variant changes: "default", "shading", "tessellation", "octaves", "depth",
-    /// "contours", "render scale".
+    /// "contours", "anti-aliasing", "render scale".
     pub family: &'static str,
     pub settings: RenderSettings,
     /// Internal resolution relative to the output (upscaled with nearest for comparison).
@@ -22,9 +22,20 @@ pub fn default_settings() -> RenderSettings {
 
 /// What every variant is measured against: the exact reference of the ideal method — the same
 /// model, texture and contours, with converged turbulence (8 octaves, within 2⁻⁸ of the
-/// infinite sum) and the default contour detector on exact depth and normals.
+/// infinite sum) and the default contour detector on exact depth and normals. The settings
+/// only a GPU method has (tessellation, depth mapping, lighting rate, anti-aliasing) are
+/// reset, so variants that differ only there share one truth.
 pub fn truth(settings: &RenderSettings) -> RenderSettings {
-    RenderSettings { octaves_override: Some(8), contour: Default::default(), ..settings.clone() }
+    let program = RenderSettings::default();
+    RenderSettings {
+        octaves_override: Some(8),
+        contour: Default::default(),
+        sphere_override: None,
+        per_vertex: false,
+        reversed_z: program.reversed_z,
+        aa: Antialiasing::Off,
+        ..settings.clone()
+    }
 }
 
 pub fn all(quick: bool) -> Vec<Variant> {
@@ -63,6 +74,9 @@ pub fn all(quick: bool) -> Vec<Variant> {
     let mut absolute = with_contours;
     absolute.contour.detector = ContourDetector::AbsoluteDepth;
     out.push(v("absolute-depth contours".into(), "contours", absolute));
+    for aa in Antialiasing::ALL.into_iter().filter(|&a| a != base.aa) {
+        out.push(v(format!("aa {}", aa.name()), "anti-aliasing", RenderSettings { aa, ..base.clone() }));
+    }
     for scale in [0.5, 0.75] {
         let mut variant = v(format!("render scale {scale}"), "render scale", base.clone());
         variant.scale = scale;
