@@ -17,6 +17,9 @@ layout(constant_id = SPEC_PER_VERTEX) const bool PER_VERTEX = false;
 // into the point — comes from intersecting its view ray with the exact unit sphere, so
 // shading does not depend on tessellation.
 layout(constant_id = SPEC_SPHERE) const bool SPHERE = false;
+// Band-limited wood variant: turbulence keeps only the octaves the pixel's footprint (the
+// screen-space derivatives of the object position) resolves.
+layout(constant_id = SPEC_BAND_LIMIT) const bool BAND_LIMIT = false;
 
 // The exact sphere point on the view ray through q (a point of the inscribed mesh). Solved
 // from q, not from the eye, so every term is O(1) in float.
@@ -51,7 +54,10 @@ void main() {
         object_pos = sphere_point(in_object_pos);
         world_normal = cofactor_matrix() * object_pos;
     }
-    vec3 kd = PER_VERTEX ? in_lit : (WOOD ? wood_color(object_pos, m) : m.base_color.rgb);
+    // In uniform control flow (the variants are constants): derivatives need the whole quad.
+    float footprint = 0.0;
+    if (WOOD && BAND_LIMIT) footprint = max(length(dFdx(object_pos)), length(dFdy(object_pos)));
+    vec3 kd = PER_VERTEX ? in_lit : (WOOD ? wood_color(object_pos, m, BAND_LIMIT ? max(footprint, 1e-30) : 0.0) : m.base_color.rgb);
     // The cofactor matrix flips normals when det < 0; the winding flips too. Undo both so
     // the normal faces the side being seen. Interpolated normals are renormalized per pixel.
     bool mirrored = node.info.y != 0u;

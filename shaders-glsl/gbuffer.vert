@@ -36,7 +36,7 @@ void main() {
     out_lit = vec3(0.0);
     if (PER_VERTEX) {
         Material m = materials[min(node.info.x, uint(MAX_MATERIALS - 1))];
-        vec3 kd = WOOD ? wood_color(in_position, m) : m.base_color.rgb;
+        vec3 kd = WOOD ? wood_color(in_position, m, 0.0) : m.base_color.rgb;
         vec3 n = safe_normalize(out_world_normal * (node.info.y != 0u ? -1.0 : 1.0));
         vec3 v = safe_normalize(view.eye.xyz - world.xyz);
         if (dot(n, v) < 0.0) n = -n; // two-sided, decided per vertex

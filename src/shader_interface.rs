@@ -27,6 +27,7 @@ pub const SPEC_WOOD: u32 = 0;
 pub const SPEC_PER_VERTEX: u32 = 1;
 pub const SPEC_VERTEX_MODEL: u32 = 2;
 pub const SPEC_SPHERE: u32 = 3;
+pub const SPEC_BAND_LIMIT: u32 = 4;
 /// lighting.glsl's `LIGHT_COUNT`, in every stage that lights (kept apart from the others).
 pub const SPEC_LIGHT_COUNT: u32 = 8;
 /// shade.frag's `MODEL`.
@@ -52,6 +53,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("SPEC_PER_VERTEX", SPEC_PER_VERTEX),
     ("SPEC_VERTEX_MODEL", SPEC_VERTEX_MODEL),
     ("SPEC_SPHERE", SPEC_SPHERE),
+    ("SPEC_BAND_LIMIT", SPEC_BAND_LIMIT),
     ("SPEC_LIGHT_COUNT", SPEC_LIGHT_COUNT),
     ("SPEC_SHADE_MODEL", SPEC_SHADE_MODEL),
     ("SPEC_DETECTOR", SPEC_DETECTOR),

@@ -133,3 +133,32 @@ fn supersampling_halves_the_edge_error() {
     }
     common::finish(h);
 }
+
+/// Band-limited wood against fixed octave counts, every pixel against the integrated truth
+/// (8 octaves, box-filtered): at a size where the finest octaves are below a pixel it is at
+/// least as accurate as evaluating all 8 and clearly better than stopping at 3; at a size
+/// where every octave is resolved it draws what the fixed 8 octaves draw.
+#[test]
+fn band_limited_wood_keeps_what_the_pixel_resolves() {
+    for (w, h) in [(128u32, 72u32), (768, 432)] {
+        let mut scene = demo::analytic_auto();
+        let Some(mut gpu) = common::headless(w, h) else { return };
+        let truth = RenderSettings { octaves_override: Some(8), band_limited_wood: false, ..RenderSettings::default() };
+        let fixed3 = RenderSettings { octaves_override: Some(3), ..truth.clone() };
+        let band = RenderSettings { band_limited_wood: true, ..truth.clone() };
+        let (full, full_img, _, integrated) =
+            measure(&mut gpu, &mut scene, &truth, &truth, Some(SAMPLES_PER_AXIS)).expect("render");
+        let integrated = integrated.expect("integrated");
+        let (_, img3, _) = illum::accuracy::evaluate_against(&mut gpu, &mut scene, &fixed3, &truth).expect("render");
+        let (_, band_img, _) = illum::accuracy::evaluate_against(&mut gpu, &mut scene, &band, &truth).expect("render");
+        let (e8, e3, eb) =
+            (full.image.expect("integrated"), image_error(&img3, &integrated), image_error(&band_img, &integrated));
+        print_row(&format!("{w}x{h} wood 8 octaves"), &e8);
+        print_row(&format!("{w}x{h} wood 3 octaves"), &e3);
+        print_row(&format!("{w}x{h} wood band-limited"), &eb);
+        let same = illum::image::error_stats(&band_img, &full_img, None);
+        eprintln!("  band-limited against 8 octaves: mean {:.3}, max {:.0}", same.mean, same.max);
+        common::finish(gpu);
+        assert!(eb.all.mean <= e8.all.mean * 1.01 && eb.all.mean < e3.all.mean, "{w}x{h}: {eb:?} vs {e8:?} / {e3:?}");
+    }
+}

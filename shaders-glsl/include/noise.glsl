@@ -60,4 +60,27 @@ float turbulence(vec3 p, int octaves) {
     return sum;
 }
 
+// The mean of |noise| for improved Perlin noise: what an octave too fine for the pixel is
+// replaced by (src/reference/noise.rs measures it: MEAN_ABS_NOISE).
+const float MEAN_ABS_NOISE = 0.2204;
+
+// Turbulence with only the octaves the pixel resolves. `footprint` is the pixel's size in
+// noise units; octave i (frequency 2^i) is below the pixel's Nyquist rate while
+// i < L = log2(1 / (2 footprint)). It keeps full weight up to L - 1, fades out over [L - 1, L],
+// and every dropped octave is replaced by its mean — so the sum keeps its average, loses the
+// detail that would alias, and the noise is not evaluated at all where it is dropped.
+float turbulence_band_limited(vec3 p, int octaves, float footprint) {
+    float limit = log2(1.0 / max(footprint, 1e-30));
+    int kept = clamp(int(ceil(limit)), 0, octaves);
+    float sum = 0.0, amplitude = 1.0;
+    for (int i = 0; i < kept; ++i) {
+        float w = clamp(limit - float(i), 0.0, 1.0);
+        sum += amplitude * mix(MEAN_ABS_NOISE, abs(perlin_noise(p)), w);
+        p *= 2.0;
+        amplitude *= 0.5;
+    }
+    // Octaves kept .. octaves - 1 at their mean: amplitudes 2^-kept + ... + 2^-(octaves-1).
+    return sum + MEAN_ABS_NOISE * 2.0 * (amplitude - exp2(-float(octaves)));
+}
+
 #endif

@@ -13,9 +13,12 @@ float saw_sine(float t, float fall) {
     return t < rise ? t / rise : 0.5 + 0.5 * cos(PI * (t - rise) / fall);
 }
 
-vec3 wood_color(vec3 object_pos, Material m) {
+// `footprint`: the pixel's size in object units for band-limited turbulence; 0: every octave.
+vec3 wood_color(vec3 object_pos, Material m, float footprint) {
     vec3 p = object_pos * m.wood_params.x;
-    float turb = turbulence(p, int(m.wood_params.y));
+    int octaves = int(m.wood_params.y);
+    float turb = footprint > 0.0 ? turbulence_band_limited(p, octaves, footprint * m.wood_params.x)
+                                 : turbulence(p, octaves);
     float r = length(p.xz) * m.wood_light.w + m.wood_dark.w * turb;
     float ring = saw_sine(r - floor(r), m.wood_params.z);
     return mix(m.wood_light.rgb, m.wood_dark.rgb, ring);

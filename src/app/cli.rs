@@ -130,6 +130,9 @@ pub struct ViewSettingsArgs {
     /// Anti-aliasing: off, or ssaa (supersampling 2x2, box-filtered).
     #[arg(long, value_enum)]
     pub aa: Option<Antialiasing>,
+    /// Band-limited wood: only the turbulence octaves each pixel resolves (default on).
+    #[arg(long, value_enum)]
+    pub band_limit: Option<OnOff>,
     /// Contour line width in pixels.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=8))]
     pub line_width: Option<u32>,
@@ -201,6 +204,9 @@ impl ViewSettingsArgs {
         }
         if let Some(aa) = self.aa {
             s.aa = aa;
+        }
+        if let Some(b) = self.band_limit {
+            s.band_limited_wood = b.on();
         }
         if let Some(w) = self.line_width {
             s.contour.width = w;

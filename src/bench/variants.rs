@@ -34,6 +34,7 @@ pub fn truth(settings: &RenderSettings) -> RenderSettings {
         per_vertex: false,
         reversed_z: program.reversed_z,
         aa: Antialiasing::Off,
+        band_limited_wood: false,
         ..settings.clone()
     }
 }
@@ -64,9 +65,15 @@ pub fn all(quick: bool) -> Vec<Variant> {
         out.push(v(
             format!("wood {o} octaves"),
             "octaves",
-            RenderSettings { octaves_override: Some(o), ..base.clone() },
+            RenderSettings { octaves_override: Some(o), band_limited_wood: false, ..base.clone() },
         ));
     }
+    // Band-limited turbulence (the default, up to the material's octaves) up to 8 octaves.
+    out.push(v(
+        "wood band-limited, 8 max".into(),
+        "octaves",
+        RenderSettings { octaves_override: Some(8), band_limited_wood: true, ..base.clone() },
+    ));
     out.push(v("standard Z".into(), "depth", RenderSettings { reversed_z: false, ..base.clone() }));
     // The contour detectors, drawn over the default (contours cost a post-pass variant).
     let with_contours = RenderSettings { contours: Some(true), ..base.clone() };

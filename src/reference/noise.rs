@@ -67,7 +67,12 @@ pub fn perlin_noise(x: f64, y: f64, z: f64) -> f64 {
     )
 }
 
+/// The mean of |noise| over space: what band-limited turbulence puts in place of an octave
+/// too fine for the pixel (shaders-glsl/include/noise.glsl's `MEAN_ABS_NOISE`).
+pub const MEAN_ABS_NOISE: f64 = 0.2204;
+
 /// Perlin (1985) turbulence: Σ |noise(2^i p)| / 2^i over `octaves` octaves.
+
 pub fn turbulence(x: f64, y: f64, z: f64, octaves: u32) -> f64 {
     let (mut sum, mut amplitude, mut scale) = (0.0, 1.0, 1.0);
     for _ in 0..octaves {
@@ -81,6 +86,19 @@ pub fn turbulence(x: f64, y: f64, z: f64, octaves: u32) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mean_abs_noise_is_measured() {
+        // 10^6 points from a fixed LCG over a 256^3 region (the noise's period).
+        let mut seed: u64 = 99;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 256.0
+        };
+        let n = 1_000_000;
+        let mean = (0..n).map(|_| perlin_noise(next(), next(), next()).abs()).sum::<f64>() / n as f64;
+        assert!((mean - MEAN_ABS_NOISE).abs() < 1e-3, "E|noise| = {mean}");
+    }
 
     #[test]
     #[allow(clippy::approx_constant)] // 3.14 is the point Perlin's reference code prints, not π

@@ -18,7 +18,17 @@ use std::sync::Arc;
 pub enum PipelineKey {
     /// Subpass 0. `model` and `lights` matter only per vertex (Gouraud lighting in the
     /// vertex shader); they are 0 otherwise.
-    Geometry { reversed_z: bool, wood: bool, per_vertex: bool, model: u32, sphere: bool, lights: u32, cull: Cull },
+    /// `band_limit`: band-limited wood turbulence (only with `wood`).
+    Geometry {
+        reversed_z: bool,
+        wood: bool,
+        band_limit: bool,
+        per_vertex: bool,
+        model: u32,
+        sphere: bool,
+        lights: u32,
+        cull: Cull,
+    },
     /// Subpass 1: an illumination model or `SHADE_PASSTHROUGH`; covered pixels only.
     /// `lights`: the scene's light count (0 for the variants that light nothing).
     Shade { reversed_z: bool, variant: u32, lights: u32 },
@@ -37,7 +47,17 @@ impl PipelineKey {
     ) -> Self {
         let per_vertex = settings.per_vertex;
         let (model, lights) = if per_vertex { (model.index(), light_count) } else { (0, 0) };
-        PipelineKey::Geometry { reversed_z: settings.reversed_z, wood, per_vertex, model, sphere, lights, cull }
+        let band_limit = wood && !per_vertex && settings.band_limited_wood;
+        PipelineKey::Geometry {
+            reversed_z: settings.reversed_z,
+            wood,
+            band_limit,
+            per_vertex,
+            model,
+            sphere,
+            lights,
+            cull,
+        }
     }
 
     /// The shading subpass's pipeline for the covered pixels of a view with `model`.
@@ -143,7 +163,7 @@ impl Pipelines {
             }
         };
         let desc = match key {
-            PipelineKey::Geometry { reversed_z, wood, per_vertex, model, sphere, lights, cull } => {
+            PipelineKey::Geometry { reversed_z, wood, band_limit, per_vertex, model, sphere, lights, cull } => {
                 GraphicsPipelineDesc {
                     name: &name,
                     vertex: &self.gbuffer_vert,
@@ -162,6 +182,7 @@ impl Pipelines {
                         (si::SPEC_PER_VERTEX, per_vertex as u32),
                         (si::SPEC_VERTEX_MODEL, model),
                         (si::SPEC_SPHERE, sphere as u32),
+                        (si::SPEC_BAND_LIMIT, band_limit as u32),
                         (si::SPEC_LIGHT_COUNT, lights),
                     ],
                 }

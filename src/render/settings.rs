@@ -163,6 +163,9 @@ pub struct RenderSettings {
     /// Render one tile of a larger image (tiled captures); `None`: the whole target.
     pub tile: Option<Tile>,
     pub aa: Antialiasing,
+    /// Wood turbulence keeps only the octaves each pixel resolves (the rest at their mean);
+    /// off: every octave of the material everywhere.
+    pub band_limited_wood: bool,
 }
 
 impl Default for RenderSettings {
@@ -183,6 +186,7 @@ impl Default for RenderSettings {
             per_vertex: false,
             tile: None,
             aa: Antialiasing::Off,
+            band_limited_wood: true,
         }
     }
 }
