@@ -72,7 +72,6 @@ pub fn perlin_noise(x: f64, y: f64, z: f64) -> f64 {
 pub const MEAN_ABS_NOISE: f64 = 0.2204;
 
 /// Perlin (1985) turbulence: Σ |noise(2^i p)| / 2^i over `octaves` octaves.
-
 pub fn turbulence(x: f64, y: f64, z: f64, octaves: u32) -> f64 {
     let (mut sum, mut amplitude, mut scale) = (0.0, 1.0, 1.0);
     for _ in 0..octaves {
