@@ -25,7 +25,8 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     if args.tile.is_some() || tiled::needs_tiles(extent, 28 * s * s + 8) {
         return capture_tiled(args, &mut scene, &settings, extent);
     }
-    let mut headless = Headless::new(extent, args.gpu.validation, args.gpu.device.clone())?;
+    let cache = crate::gpu::pipeline_cache::default_path();
+    let mut headless = Headless::with_pipeline_cache(extent, args.gpu.validation, args.gpu.device.clone(), cache)?;
     eprintln!(
         "device: {} ({})",
         headless.device.name,

@@ -7,7 +7,6 @@ use super::rig::CameraRig;
 use crate::files::{self, LoadError, LoadErrorKind};
 use crate::render::settings::{Antialiasing, Model};
 use serde::{Deserialize, Serialize};
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 pub const STATE_VERSION: u32 = 1;
@@ -149,28 +148,7 @@ fn keep_aside(path: &Path, error: LoadError) -> Loaded {
 pub fn save(path: &Path, state: &SavedState) -> Result<(), String> {
     state.camera.validate().map_err(|e| format!("not saving {}: {e}", path.display()))?;
     files::replaceable(path).map_err(|e| format!("not saving over it: {e}"))?;
-    let json = serde_json::to_string_pretty(state).map_err(|e| e.to_string())?;
-    let folder = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    std::fs::create_dir_all(folder).map_err(|e| format!("{}: {e}", folder.display()))?;
-    let tmp = folder.join(format!(
-        ".{}.tmp-{}",
-        path.file_name().and_then(|n| n.to_str()).unwrap_or("state.json"),
-        std::process::id()
-    ));
-    let write = || -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(json.as_bytes())?;
-        f.write_all(b"\n")?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)?;
-        // Persist the rename itself.
-        if let Ok(dir) = std::fs::File::open(folder) {
-            let _ = dir.sync_all();
-        }
-        Ok(())
-    };
-    write().map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        format!("{}: {e}", path.display())
-    })
+    let mut json = serde_json::to_string_pretty(state).map_err(|e| e.to_string())?;
+    json.push('\n');
+    files::write_atomic(path, json.as_bytes())
 }

@@ -44,7 +44,12 @@ impl WindowGpu {
         let size = window.inner_size();
         let extent = vk::Extent2D { width: size.width.max(1), height: size.height.max(1) };
         let mut presenter = Presenter::new(&device, surface, extent, present_mode)?;
-        let desc = RendererDesc { extent: presenter.extent(), output_format: presenter.format(), present: true };
+        let desc = RendererDesc {
+            extent: presenter.extent(),
+            output_format: presenter.format(),
+            present: true,
+            pipeline_cache: crate::gpu::pipeline_cache::default_path(),
+        };
         let renderer = Renderer::new(&device, &desc)?;
         presenter.attach(&renderer)?;
         Ok(Self { presenter, renderer, device, instance, _window: window.clone() })

@@ -279,15 +279,20 @@ fn check_validation(h: &Headless) -> Result<()> {
     Ok(())
 }
 
-fn startup_time(width: u32, height: u32) -> Option<f64> {
+/// Process start to first frame written by `illum capture`: (cold, warm) — the first run
+/// with no pipeline cache file, then the best of two runs that find the one it wrote.
+fn startup_time(width: u32, height: u32) -> Option<(f64, f64)> {
     let exe = std::env::current_exe().ok()?;
     let out = std::env::temp_dir().join(format!("illum-startup-{}.png", std::process::id()));
-    let mut best = f64::INFINITY;
+    let cache = std::env::temp_dir().join(format!("illum-startup-{}.pipelines", std::process::id()));
+    let _ = std::fs::remove_file(&cache);
+    let mut times = Vec::new();
     for _ in 0..3 {
         let t = Instant::now();
         let status = std::process::Command::new(&exe)
             .args(["capture", "--frames", "1", "--size", &format!("{width}x{height}"), "--out"])
             .arg(&out)
+            .env("ILLUM_PIPELINE_CACHE", &cache)
             .stdout(std::process::Stdio::null())
             .stderr(std::process::Stdio::null())
             .status()
@@ -295,8 +300,9 @@ fn startup_time(width: u32, height: u32) -> Option<f64> {
         if !status.success() {
             return None;
         }
-        best = best.min(t.elapsed().as_secs_f64() * 1e3);
+        times.push(t.elapsed().as_secs_f64() * 1e3);
     }
     let _ = std::fs::remove_file(out);
-    Some(best)
+    let _ = std::fs::remove_file(cache);
+    Some((times[0], times[1].min(times[2])))
 }

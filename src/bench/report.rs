@@ -20,7 +20,8 @@ pub struct Measured<'a> {
     pub scaling: &'a [NodeRow],
     pub culling: &'a CullRow,
     pub bytes_per_pixel: u64,
-    pub startup_ms: Option<f64>,
+    /// Process start to first frame: (cold, warm pipeline cache).
+    pub startup_ms: Option<(f64, f64)>,
     /// FLIP heat maps written: (variant, path).
     pub heat_maps: &'a [(String, std::path::PathBuf)],
 }
@@ -215,8 +216,11 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
         let _ = writeln!(text, "FLIP heat map of {variant}: {}", path.display());
     }
     let _ = writeln!(text, "attachment memory: {bytes_per_pixel} bytes per pixel (G-buffer, HDR and output)");
-    if let Some(ms) = startup_ms {
-        let _ = writeln!(text, "process start to first frame written: {ms:.0} ms (best of 3)");
+    if let Some((cold, warm)) = startup_ms {
+        let _ = writeln!(
+            text,
+            "process start to first frame written: {cold:.0} ms cold (no pipeline cache file), {warm:.0} ms warm (best of 2)"
+        );
     }
     let _ = writeln!(
         text,

@@ -11,6 +11,7 @@ pub mod frame;
 pub mod image;
 pub mod instance;
 pub mod pipeline;
+pub mod pipeline_cache;
 pub mod query;
 pub mod sampler;
 pub mod shaders;

@@ -199,25 +199,3 @@ impl Drop for Pipeline {
         unsafe { self.device.raw.destroy_pipeline(self.raw, None) };
     }
 }
-
-/// A pipeline cache for the session (best practice, and faster pipeline re-creation).
-pub struct PipelineCache {
-    pub raw: vk::PipelineCache,
-    device: Arc<Device>,
-}
-
-impl PipelineCache {
-    pub fn new(device: &Arc<Device>) -> GpuResult<Self> {
-        let info = vk::PipelineCacheCreateInfo::default();
-        // SAFETY: valid create info; destroyed in Drop.
-        let raw = unsafe { device.raw.create_pipeline_cache(&info, None) }.ctx("vkCreatePipelineCache")?;
-        Ok(Self { raw, device: device.clone() })
-    }
-}
-
-impl Drop for PipelineCache {
-    fn drop(&mut self) {
-        // SAFETY: no pipeline creation is in progress.
-        unsafe { self.device.raw.destroy_pipeline_cache(self.raw, None) };
-    }
-}

@@ -71,9 +71,20 @@ pub struct Headless {
 
 impl Headless {
     pub fn new(extent: vk::Extent2D, validation: bool, device_name: Option<String>) -> GpuResult<Self> {
+        Self::with_pipeline_cache(extent, validation, device_name, None)
+    }
+
+    /// As [`new`](Self::new), its pipeline cache kept in `pipeline_cache` between runs.
+    pub fn with_pipeline_cache(
+        extent: vk::Extent2D,
+        validation: bool,
+        device_name: Option<String>,
+        pipeline_cache: Option<std::path::PathBuf>,
+    ) -> GpuResult<Self> {
         let instance = Arc::new(Instance::new(&InstanceDesc { validation, extensions: Vec::new() })?);
         let device = Device::new(instance.clone(), &DeviceDesc { name_contains: device_name, surface: None })?;
-        let renderer = Renderer::new(&device, &RendererDesc { extent, output_format: OUTPUT_FORMAT, present: false })?;
+        let desc = RendererDesc { extent, output_format: OUTPUT_FORMAT, present: false, pipeline_cache };
+        let renderer = Renderer::new(&device, &desc)?;
         let offscreen = Offscreen::new(&renderer, extent)?;
         Ok(Self { renderer, offscreen, device, instance })
     }

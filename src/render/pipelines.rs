@@ -7,7 +7,8 @@ use super::cull::Cull;
 use super::frame_data::{DrawClass, FrameData};
 use super::renderpass::RenderPass;
 use super::settings::{ContourDetector, Model, RenderSettings};
-use crate::gpu::pipeline::{GraphicsPipelineDesc, Pipeline, PipelineCache, ShaderModule};
+use crate::gpu::pipeline::{GraphicsPipelineDesc, Pipeline, ShaderModule};
+use crate::gpu::pipeline_cache::PipelineCache;
 use crate::gpu::{shaders, Device, GpuError, GpuResult};
 use crate::shader_interface as si;
 use ash::vk;
@@ -114,7 +115,7 @@ pub struct Pipelines {
 }
 
 impl Pipelines {
-    pub fn new(device: &Arc<Device>) -> GpuResult<Self> {
+    pub fn new(device: &Arc<Device>, cache: PipelineCache) -> GpuResult<Self> {
         Ok(Self {
             map: HashMap::new(),
             gbuffer_vert: ShaderModule::new(device, "gbuffer.vert", shaders::GBUFFER_VERT)?,
@@ -123,7 +124,7 @@ impl Pipelines {
             shade_vert: ShaderModule::new(device, "shade.vert", shaders::SHADE_VERT)?,
             shade: ShaderModule::new(device, "shade.frag", shaders::SHADE_FRAG)?,
             post: ShaderModule::new(device, "post.frag", shaders::POST_FRAG)?,
-            cache: PipelineCache::new(device)?,
+            cache,
             device: device.clone(),
         })
     }

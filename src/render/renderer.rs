@@ -11,6 +11,7 @@ use super::record::{Readback, Recorder};
 use super::renderpass::{self, Framebuffer, RenderPass};
 use super::targets::Targets;
 use crate::gpu::frame::{Frames, FRAMES_IN_FLIGHT};
+use crate::gpu::pipeline_cache::PipelineCache;
 use crate::gpu::query::{GpuTimes, TimestampPool};
 use crate::gpu::{Device, GpuResult};
 use crate::scene::mesh::MeshData;
@@ -25,6 +26,9 @@ pub struct RendererDesc {
     pub output_format: vk::Format,
     /// Whether that image is presented (swapchain) or copied to the host (headless).
     pub present: bool,
+    /// A file that keeps the pipeline cache between runs (`gpu::pipeline_cache`); `None`:
+    /// a cache for this run only.
+    pub pipeline_cache: Option<std::path::PathBuf>,
 }
 
 /// Where one frame goes: the post pass's framebuffer, an optional copy to the host, and the
@@ -75,6 +79,10 @@ impl Renderer {
         let post_pass = renderpass::post(device, desc.output_format, desc.present)?;
         let targets = Targets::new(device, desc.extent)?;
         let gbuffer_fb = gbuffer_framebuffer(device, &gbuffer_pass, &targets)?;
+        let cache = match &desc.pipeline_cache {
+            Some(path) => PipelineCache::persistent(device, path.clone())?,
+            None => PipelineCache::new(device)?,
+        };
         Ok(Self {
             frames: Frames::new(device)?,
             bindings: Bindings::new(device, &targets)?,
@@ -83,7 +91,7 @@ impl Renderer {
             output_extent: desc.extent,
             supersample: 1,
             meshes: MeshCache::default(),
-            pipelines: Pipelines::new(device)?,
+            pipelines: Pipelines::new(device, cache)?,
             timestamps: TimestampPool::new(device, FRAMES_IN_FLIGHT as u32)?,
             gbuffer_pass,
             post_pass,
