@@ -25,6 +25,19 @@ impl RgbaImage {
         self.data[i..i + 4].copy_from_slice(&p);
     }
 
+    /// Nearest-neighbour upscale to `w`×`h` (a lower render scale compared at output size).
+    pub fn upscaled(&self, w: u32, h: u32) -> RgbaImage {
+        let mut out = RgbaImage::new(w, h);
+        for y in 0..h {
+            for x in 0..w {
+                let sx = ((x as f64 + 0.5) * self.width as f64 / w as f64) as u32;
+                let sy = ((y as f64 + 0.5) * self.height as f64 / h as f64) as u32;
+                out.set(x, y, self.pixel(sx.min(self.width - 1), sy.min(self.height - 1)));
+            }
+        }
+        out
+    }
+
     pub fn write_png(&self, path: &Path) -> Result<(), String> {
         let mut writer = png_writer(path, self.width, self.height)?;
         writer.write_image_data(&self.data).map_err(|e| format!("{}: {e}", path.display()))?;

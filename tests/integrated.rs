@@ -82,24 +82,13 @@ fn every_pixel_against_the_integrated_truth() {
 
     let Some(mut half) = common::headless(W / 2, H / 2) else { return };
     let (small, _) = half.capture(&mut scene, &settings, 1).expect("render");
-    let up = upscale(&small, W, H);
+    let up = small.upscaled(W, H);
     let scaled = image_error(&up, &truth);
     print_row("render scale 0.5", &scaled);
     common::finish(half);
     assert!(scaled.edge.mean > 1.5 * full.edge.mean, "half resolution must show at its edges: {scaled:?} vs {full:?}");
     assert!(scaled.all.mean > 2.0 * full.all.mean, "{scaled:?} vs {full:?}");
     assert!(scaled.flip_mean > 1.2 * full.flip_mean, "{scaled:?} vs {full:?}");
-}
-
-/// Nearest-neighbour upscale (each half-resolution pixel covers 2×2 output pixels).
-fn upscale(img: &illum::image::RgbaImage, w: u32, h: u32) -> illum::image::RgbaImage {
-    let mut out = illum::image::RgbaImage::new(w, h);
-    for y in 0..h {
-        for x in 0..w {
-            out.set(x, y, img.pixel(x * img.width / w, y * img.height / h));
-        }
-    }
-    out
 }
 
 /// Supersampling 2×2 against the integrated truth: every model, contours at their default,

@@ -70,19 +70,6 @@ fn speed(reports: &[FrameReport], warmup: usize) -> (Summary, Summary) {
     (Summary::of(&gpu), Summary::of(&cpu))
 }
 
-/// Nearest-neighbour upscale to `w`×`h` (render-scale variants are compared at output size).
-fn upscale(img: &RgbaImage, w: u32, h: u32) -> RgbaImage {
-    let mut out = RgbaImage::new(w, h);
-    for y in 0..h {
-        for x in 0..w {
-            let sx = ((x as f64 + 0.5) * img.width as f64 / w as f64) as u32;
-            let sy = ((y as f64 + 0.5) * img.height as f64 / h as f64) as u32;
-            out.set(x, y, img.pixel(sx.min(img.width - 1), sy.min(img.height - 1)));
-        }
-    }
-    out
-}
-
 /// Largest silhouette error bound (px) of the fixed tessellation `slices` × `slices/2` over
 /// the scene's spheres (`lod::uv_sphere_error_px`).
 fn silhouette_error(scene: &crate::scene::Scene, slices: u32, height: f64) -> f64 {
@@ -158,8 +145,8 @@ pub fn run(args: &BenchConfig) -> Result<()> {
             let off_settings = RenderSettings { contours: Some(false), ..variant.settings.clone() };
             let (off, _) = scaled.capture(&mut scene, &off_settings, 1)?;
             let reference = raycast::render(&scene, &truth, extent);
-            let image = upscale(&on, width, height);
-            let accuracy = compare::compare(&image, Some(&upscale(&off, width, height)), &reference, &variant.settings);
+            let image = on.upscaled(width, height);
+            let accuracy = compare::compare(&image, Some(&off.upscaled(width, height)), &reference, &variant.settings);
             check_validation(&scaled)?;
             (gpu, cpu, accuracy, image)
         };

@@ -103,6 +103,8 @@ pub struct Caster<'a> {
     scene: &'a Scene,
     settings: &'a RenderSettings,
     pub views: Vec<ViewSetup>,
+    /// Each view's inverse view-projection (rays are unprojected through it).
+    inverse: Vec<DMat4>,
     view_matrix: DMat4,
     near: f64,
     far: f64,
@@ -112,10 +114,12 @@ pub struct Caster<'a> {
 impl<'a> Caster<'a> {
     pub fn new(scene: &'a Scene, settings: &'a RenderSettings, extent: vk::Extent2D) -> Self {
         let camera = scene.camera.sanitized();
+        let views = view_setups(scene, settings, extent);
         Self {
             scene,
             settings,
-            views: view_setups(scene, settings, extent),
+            inverse: views.iter().map(|v| v.view_proj.inverse()).collect(),
+            views,
             view_matrix: camera.view(),
             near: camera.near,
             far: camera.far,
@@ -129,14 +133,13 @@ impl<'a> Caster<'a> {
     }
 
     /// The ray through image point (`x`, `y`) in pixels (pixel centres at +0.5) of view `view`.
-    pub fn sample(&self, view: usize, x: f64, y: f64) -> RaySample {
+    pub fn sample(&self, view_index: usize, x: f64, y: f64) -> RaySample {
         let (scene, settings) = (self.scene, self.settings);
-        let view = &self.views[view];
+        let view = &self.views[view_index];
         let r = view.rect;
         let ndc_x = (x - r.offset.x as f64) / r.extent.width as f64 * 2.0 - 1.0;
         let ndc_y = y / r.extent.height as f64 * 2.0 - 1.0;
-        let inv = view.view_proj.inverse();
-        let p = inv * DVec4::new(ndc_x, ndc_y, 0.5, 1.0);
+        let p = self.inverse[view_index] * DVec4::new(ndc_x, ndc_y, 0.5, 1.0);
         let target = p.truncate() / p.w;
         let dir = (target - view.eye).normalize();
         let background =
