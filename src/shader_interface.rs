@@ -11,6 +11,18 @@ pub const MAX_LIGHTS: usize = 4;
 /// Materials in the material uniform block; a scene with more is refused.
 pub const MAX_MATERIALS: usize = 64;
 
+/// Particle emitters in a scene, particle slots in all, and the shapes particles collide with.
+pub const MAX_EMITTERS: usize = 8;
+pub const MAX_PARTICLES: usize = 1 << 20;
+pub const MAX_COLLIDERS: usize = 64;
+/// Contacts particles.comp resolves within one step (then the particle stays at the last).
+pub const MAX_BOUNCES: usize = 3;
+/// particles.comp's `INTEGRATOR` (`scene::emitter::Integrator`'s order).
+pub const INTEGRATOR_EXPLICIT_EULER: u32 = 0;
+pub const INTEGRATOR_SEMI_IMPLICIT_EULER: u32 = 1;
+pub const INTEGRATOR_EXACT: u32 = 2;
+pub const INTEGRATOR_RK4: u32 = 3;
+
 /// Illumination model ids: shade.frag's `MODEL`, gbuffer.vert's `VERTEX_MODEL`.
 pub const MODEL_BLINN_PHONG: u32 = 0;
 pub const MODEL_GOOCH: u32 = 1;
@@ -38,11 +50,23 @@ pub const SPEC_WIDE: u32 = 1;
 /// post.frag's `SUPERSAMPLE`: G-buffer pixels per output pixel along each axis (1 or 2).
 pub const SPEC_SUPERSAMPLE: u32 = 2;
 
+/// particles.comp's `INTEGRATOR` and `DISCRETE` (the collision test).
+pub const SPEC_INTEGRATOR: u32 = 0;
+pub const SPEC_DISCRETE: u32 = 1;
+
 /// Every constant above as (GLSL macro name, value): what build.rs defines for shaderc.
 pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("MAX_VIEWS", MAX_VIEWS as u32),
     ("MAX_LIGHTS", MAX_LIGHTS as u32),
     ("MAX_MATERIALS", MAX_MATERIALS as u32),
+    ("MAX_EMITTERS", MAX_EMITTERS as u32),
+    ("MAX_PARTICLES", MAX_PARTICLES as u32),
+    ("MAX_COLLIDERS", MAX_COLLIDERS as u32),
+    ("MAX_BOUNCES", MAX_BOUNCES as u32),
+    ("INTEGRATOR_EXPLICIT_EULER", INTEGRATOR_EXPLICIT_EULER),
+    ("INTEGRATOR_SEMI_IMPLICIT_EULER", INTEGRATOR_SEMI_IMPLICIT_EULER),
+    ("INTEGRATOR_EXACT", INTEGRATOR_EXACT),
+    ("INTEGRATOR_RK4", INTEGRATOR_RK4),
     ("MODEL_BLINN_PHONG", MODEL_BLINN_PHONG),
     ("MODEL_GOOCH", MODEL_GOOCH),
     ("SHADE_PASSTHROUGH", SHADE_PASSTHROUGH),
@@ -59,4 +83,6 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("SPEC_DETECTOR", SPEC_DETECTOR),
     ("SPEC_WIDE", SPEC_WIDE),
     ("SPEC_SUPERSAMPLE", SPEC_SUPERSAMPLE),
+    ("SPEC_INTEGRATOR", SPEC_INTEGRATOR),
+    ("SPEC_DISCRETE", SPEC_DISCRETE),
 ];

@@ -83,4 +83,43 @@ float turbulence_band_limited(vec3 p, int octaves, float footprint) {
     return sum + MEAN_ABS_NOISE * 2.0 * (amplitude - exp2(-float(octaves)));
 }
 
+// The gradient vector g of grad(hash, x, y, z) = g · (x, y, z).
+vec3 grad_vector(int hash) {
+    int h = hash & 15;
+    float su = (h & 1) == 0 ? 1.0 : -1.0, sv = (h & 2) == 0 ? 1.0 : -1.0;
+    vec3 g = vec3(0.0);
+    if (h < 8) g.x += su; else g.y += su;
+    if (h < 4) g.y += sv; else if (h == 12 || h == 14) g.x += sv; else g.z += sv;
+    return g;
+}
+
+// Improved noise (x) and its analytic gradient (yzw): the trilinear blend of the corners'
+// gradient ramps, differentiated through the quintic fade. Mirrors perlin_noise_grad in
+// src/reference/noise.rs (the particles' curl-noise wind).
+vec4 perlin_noise_grad(vec3 p) {
+    vec3 f = floor(p);
+    ivec3 cell = ivec3(f - 256.0 * floor(f / 256.0)) & 255;
+    vec3 t = p - f;
+    vec3 u = t * t * t * (t * (t * 6.0 - 15.0) + 10.0);
+    vec3 du = 30.0 * t * t * (t - 1.0) * (t - 1.0);
+    ivec2 pX = perm2(cell.x) + cell.y;
+    ivec2 pA = perm2(pX.x) + cell.z, pB = perm2(pX.y) + cell.z;
+    ivec2 hAA = perm2(pA.x), hAB = perm2(pA.y), hBA = perm2(pB.x), hBB = perm2(pB.y);
+    // Corner (i, j, k) at index i + 2 j + 4 k.
+    int hashes[8] = int[8](hAA.x, hBA.x, hAB.x, hBB.x, hAA.y, hBA.y, hAB.y, hBB.y);
+    float value = 0.0;
+    vec3 gradient = vec3(0.0);
+    for (int c = 0; c < 8; ++c) {
+        vec3 corner = vec3(float(c & 1), float((c >> 1) & 1), float(c >> 2));
+        vec3 g = grad_vector(hashes[c]);
+        float ramp = dot(g, t - corner);
+        vec3 w = mix(1.0 - u, u, corner);
+        vec3 dw = mix(-du, du, corner);
+        float weight = w.x * w.y * w.z;
+        value += weight * ramp;
+        gradient += weight * g + ramp * vec3(dw.x * w.y * w.z, w.x * dw.y * w.z, w.x * w.y * dw.z);
+    }
+    return vec4(value, gradient);
+}
+
 #endif

@@ -180,10 +180,30 @@ impl Pipeline {
         shader: &ShaderModule,
         layout: vk::PipelineLayout,
     ) -> GpuResult<Self> {
+        Self::compute_specialized(device, cache, name, shader, layout, &[])
+    }
+
+    /// A compute pipeline with specialization constants (constant_id, 32-bit value).
+    pub fn compute_specialized(
+        device: &Arc<Device>,
+        cache: vk::PipelineCache,
+        name: &str,
+        shader: &ShaderModule,
+        layout: vk::PipelineLayout,
+        constants: &[(u32, u32)],
+    ) -> GpuResult<Self> {
+        let entries: Vec<vk::SpecializationMapEntry> = constants
+            .iter()
+            .enumerate()
+            .map(|(i, (id, _))| vk::SpecializationMapEntry { constant_id: *id, offset: (i * 4) as u32, size: 4 })
+            .collect();
+        let data: Vec<u8> = constants.iter().flat_map(|(_, v)| v.to_ne_bytes()).collect();
+        let specialization = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
         let stage = vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::COMPUTE)
             .module(shader.raw)
-            .name(c"main");
+            .name(c"main")
+            .specialization_info(&specialization);
         let info = vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout);
         // SAFETY: valid create info; destroyed in Drop.
         let raw = unsafe { device.raw.create_compute_pipelines(cache, &[info], None) }

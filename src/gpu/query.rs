@@ -5,9 +5,10 @@ use super::error::{GpuResult, VkContext};
 use ash::vk;
 use std::sync::Arc;
 
-/// Timestamps per frame: begin, after the geometry subpass, after the G-buffer pass, after
+/// Timestamps per frame: 0 begin, 4 after the particle simulation, 5 after the nodes' draws
+/// (before the particles'), 1 after the geometry subpass, 2 after the G-buffer pass, 3 after
 /// the post-process pass.
-pub const STAMPS: u32 = 4;
+pub const STAMPS: u32 = 6;
 
 pub struct TimestampPool {
     pub raw: vk::QueryPool,
@@ -19,12 +20,16 @@ pub struct TimestampPool {
 /// GPU durations of one frame, in milliseconds.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct GpuTimes {
+    /// The particle simulation's compute dispatches (0 without particles).
+    pub simulation_ms: f64,
+    /// The particle impostors' draws within subpass 0.
+    pub particles_ms: f64,
     /// Subpass 0 (geometry into the G-buffer, with its clears). A timestamp inside a render
     /// pass: exact on an immediate renderer such as lavapipe, approximate on a tiler.
     pub geometry_ms: f64,
     /// Subpass 1 (shading).
     pub shading_ms: f64,
-    /// The whole G-buffer pass (geometry + shading).
+    /// The whole G-buffer pass (geometry, particle draws included, + shading).
     pub gbuffer_ms: f64,
     pub post_ms: f64,
     pub total_ms: f64,
@@ -78,9 +83,11 @@ impl TimestampPool {
         .ctx("vkGetQueryPoolResults")?;
         let ms = |a: u64, b: u64| b.saturating_sub(a) as f64 * self.period_ns / 1e6;
         Ok(GpuTimes {
-            geometry_ms: ms(ticks[0], ticks[1]),
+            simulation_ms: ms(ticks[0], ticks[4]),
+            particles_ms: ms(ticks[5], ticks[1]),
+            geometry_ms: ms(ticks[4], ticks[1]),
             shading_ms: ms(ticks[1], ticks[2]),
-            gbuffer_ms: ms(ticks[0], ticks[2]),
+            gbuffer_ms: ms(ticks[4], ticks[2]),
             post_ms: ms(ticks[2], ticks[3]),
             total_ms: ms(ticks[0], ticks[3]),
         })

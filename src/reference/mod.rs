@@ -6,6 +6,8 @@
 pub mod contour;
 pub mod integrated;
 pub mod noise;
+pub mod particle_motion;
+pub mod particles;
 pub mod raycast;
 pub mod shading;
 pub mod wood;

@@ -67,6 +67,57 @@ pub fn perlin_noise(x: f64, y: f64, z: f64) -> f64 {
     )
 }
 
+/// The gradient vector of Perlin's `grad(hash, x, y, z)`: grad = g · (x, y, z).
+fn grad_vector(hash: i64) -> [f64; 3] {
+    let h = hash & 15;
+    let (su, sv) = (if h & 1 == 0 { 1.0 } else { -1.0 }, if h & 2 == 0 { 1.0 } else { -1.0 });
+    let mut g = [0.0; 3];
+    g[if h < 8 { 0 } else { 1 }] += su;
+    g[if h < 4 {
+        1
+    } else if h == 12 || h == 14 {
+        0
+    } else {
+        2
+    }] += sv;
+    g
+}
+
+/// Improved noise and its analytic gradient at (x, y, z), as the trilinear blend of the eight
+/// corners' gradient ramps (weights from the quintic fade, whose derivative is 30 t²(t − 1)²).
+/// The value equals [`perlin_noise`] up to rounding; shaders-glsl/include/noise.glsl's
+/// `perlin_noise_grad` mirrors it (the particles' curl-noise wind).
+pub fn perlin_noise_grad(x: f64, y: f64, z: f64) -> (f64, [f64; 3]) {
+    let f = [x.floor(), y.floor(), z.floor()];
+    let cell = f.map(|v| (v as i64) & 255);
+    let t = [x - f[0], y - f[1], z - f[2]];
+    let u = t.map(fade);
+    let du = t.map(|t| 30.0 * t * t * (t - 1.0) * (t - 1.0));
+    let a = p(cell[0]) + cell[1];
+    let b = p(cell[0] + 1) + cell[1];
+    // Corner (i, j, k) of the cell: its hash as in perlin_noise.
+    let hash = |i: usize, j: usize, k: usize| {
+        let row = if i == 0 { a } else { b } + j as i64;
+        p(p(row) + cell[2] + k as i64)
+    };
+    let (mut value, mut gradient) = (0.0, [0.0; 3]);
+    for corner in 0..8 {
+        let c = [corner & 1, (corner >> 1) & 1, corner >> 2];
+        let g = grad_vector(hash(c[0], c[1], c[2]));
+        let d = [t[0] - c[0] as f64, t[1] - c[1] as f64, t[2] - c[2] as f64];
+        let ramp = g[0] * d[0] + g[1] * d[1] + g[2] * d[2];
+        let w = |i: usize| if c[i] == 1 { u[i] } else { 1.0 - u[i] };
+        let dw = |i: usize| if c[i] == 1 { du[i] } else { -du[i] };
+        let weight = w(0) * w(1) * w(2);
+        value += weight * ramp;
+        let dweight = [dw(0) * w(1) * w(2), w(0) * dw(1) * w(2), w(0) * w(1) * dw(2)];
+        for i in 0..3 {
+            gradient[i] += weight * g[i] + ramp * dweight[i];
+        }
+    }
+    (value, gradient)
+}
+
 /// The mean of |noise| over space: what band-limited turbulence puts in place of an octave
 /// too fine for the pixel (shaders-glsl/include/noise.glsl's `MEAN_ABS_NOISE`).
 pub const MEAN_ABS_NOISE: f64 = 0.2204;
@@ -115,6 +166,23 @@ mod tests {
             let b = perlin_noise(x + 256.0, y - 256.0, z + 512.0);
             assert!((a - b).abs() < 1e-12, "{a} {b}");
             assert!(a.abs() <= 1.0);
+        }
+    }
+
+    #[test]
+    fn the_gradient_matches_the_noise_and_its_differences() {
+        for (x, y, z) in [(0.3, 0.7, 0.2), (-1.25, 3.5, 9.75), (10.1, -20.2, 30.3), (3.14, 42.5, 7.9)] {
+            let (v, g) = perlin_noise_grad(x, y, z);
+            assert!((v - perlin_noise(x, y, z)).abs() < 1e-12);
+            let h = 1e-6;
+            let fd = [
+                (perlin_noise(x + h, y, z) - perlin_noise(x - h, y, z)) / (2.0 * h),
+                (perlin_noise(x, y + h, z) - perlin_noise(x, y - h, z)) / (2.0 * h),
+                (perlin_noise(x, y, z + h) - perlin_noise(x, y, z - h)) / (2.0 * h),
+            ];
+            for i in 0..3 {
+                assert!((g[i] - fd[i]).abs() < 1e-6, "{g:?} {fd:?}");
+            }
         }
     }
 

@@ -27,9 +27,12 @@ pub struct Layouts {
     node: DescriptorSetLayout,
     inputs: DescriptorSetLayout,
     post: DescriptorSetLayout,
+    /// Set 1 of the particle impostors: the particle slots and the draw block.
+    pub particle_set: DescriptorSetLayout,
     pub geometry: PipelineLayout,
     pub shade: PipelineLayout,
     pub post_pipeline: PipelineLayout,
+    pub particles: PipelineLayout,
 }
 
 impl Layouts {
@@ -43,14 +46,26 @@ impl Layouts {
         let inputs = DescriptorSetLayout::new(device, "G-buffer inputs", &[(T::INPUT_ATTACHMENT, St::FRAGMENT); 2])?;
         let post =
             DescriptorSetLayout::new(device, "post-process samplers", &[(T::COMBINED_IMAGE_SAMPLER, St::FRAGMENT); 2])?;
+        let particle_set = DescriptorSetLayout::new(
+            device,
+            "particle impostors",
+            &[(T::STORAGE_BUFFER, St::VERTEX), (T::UNIFORM_BUFFER, vf)],
+        )?;
         let geometry = PipelineLayout::new(device, "geometry layout", &[globals.raw, node.raw], PUSH_BYTES)?;
+        let particles =
+            PipelineLayout::new(device, "particle impostor layout", &[globals.raw, particle_set.raw], PUSH_BYTES)?;
         let shade = PipelineLayout::new(device, "shading layout", &[globals.raw, inputs.raw], PUSH_BYTES)?;
         let post_pipeline = PipelineLayout::new(device, "post layout", &[globals.raw, post.raw], PUSH_BYTES)?;
-        Ok(Self { globals, node, inputs, post, geometry, shade, post_pipeline })
+        Ok(Self { globals, node, inputs, post, particle_set, geometry, shade, post_pipeline, particles })
     }
 
     pub fn pipeline_layouts(&self) -> pipelines::Layouts {
-        pipelines::Layouts { geometry: self.geometry.raw, shade: self.shade.raw, post: self.post_pipeline.raw }
+        pipelines::Layouts {
+            geometry: self.geometry.raw,
+            shade: self.shade.raw,
+            post: self.post_pipeline.raw,
+            particles: self.particles.raw,
+        }
     }
 }
 
@@ -72,7 +87,7 @@ pub struct Bindings {
     /// Samplers of the post pass (HDR, surface).
     pub post_set: vk::DescriptorSet,
     /// Perlin's permutation; constant, so one buffer serves every slot.
-    _noise: Buffer,
+    pub noise: Buffer,
     sampler: Sampler,
     _pool: DescriptorPool,
     pub layouts: Layouts,
@@ -105,7 +120,7 @@ impl Bindings {
             slots,
             input_set,
             post_set,
-            _noise: noise,
+            noise,
             sampler,
             _pool: pool,
             layouts,

@@ -75,6 +75,8 @@ pub struct FrameData {
     /// G-buffer pixels per output pixel along each axis (the anti-aliasing's): the G-buffer
     /// pass draws `views` scaled by it, the post pass filters back to `views`.
     pub supersample: u32,
+    /// The particle simulation's steps and draws (`None`: no emitters, or particles off).
+    pub particles: Option<super::particle_data::ParticleFrame>,
 }
 
 impl FrameData {
@@ -307,5 +309,19 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
     }
     let mut order: Vec<usize> = (0..draws.len()).collect();
     order.sort_by_key(|&i| draws[i].class());
-    FrameData { frame, materials, draws, views, order, light_count, culled, settings: settings.clone(), supersample }
+    // The focal length in G-buffer pixels (a tile's pixels are the full image's).
+    let focal_px = full.height as f64 * ss as f64 / (2.0 * (camera.fov_y_deg.to_radians() / 2.0).tan());
+    let particles = super::particle_data::build(scene, settings, origin, focal_px);
+    FrameData {
+        frame,
+        materials,
+        draws,
+        views,
+        order,
+        light_count,
+        culled,
+        settings: settings.clone(),
+        supersample,
+        particles,
+    }
 }

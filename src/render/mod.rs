@@ -6,6 +6,8 @@
 //! - `renderer`: owns the passes and turns frame data into a submitted frame; `record`: the
 //!   command recording; `bindings`: descriptor sets and uniform buffers; `pipelines`: the
 //!   variants; `renderpass`, `targets`, `meshes`: Vulkan objects of the passes.
+//! - `particles`: the GPU particle system (slot buffer, compute steps, barriers);
+//!   `particle_data`: scene → its simulation and draw blocks.
 //! - `headless`: offscreen output and readback; `noise_probe`: the GPU noise for tests.
 
 pub mod bindings;
@@ -14,6 +16,8 @@ pub mod frame_data;
 pub mod headless;
 pub mod meshes;
 pub mod noise_probe;
+pub mod particle_data;
+pub mod particles;
 pub mod pipelines;
 pub mod record;
 pub mod renderer;

@@ -33,6 +33,8 @@ pub enum PipelineKey {
     /// Subpass 1: an illumination model or `SHADE_PASSTHROUGH`; covered pixels only.
     /// `lights`: the scene's light count (0 for the variants that light nothing).
     Shade { reversed_z: bool, variant: u32, lights: u32 },
+    /// Subpass 0: the particle impostors of an emitter (`wood`: its material's texture).
+    Particles { reversed_z: bool, wood: bool, band_limit: bool },
     /// Post-process: one of the `DETECTOR_*` values. `wide`: contour lines wider than 1 px.
     /// `supersample`: G-buffer pixels per output pixel along each axis, box-filtered.
     Post { detector: u32, wide: bool, supersample: u32 },
@@ -59,6 +61,11 @@ impl PipelineKey {
             lights,
             cull,
         }
+    }
+
+    /// The impostor pipeline of an emitter whose material is `wood`en (with the texture on).
+    pub fn particles(settings: &RenderSettings, wood: bool) -> Self {
+        PipelineKey::Particles { reversed_z: settings.reversed_z, wood, band_limit: wood && settings.band_limited_wood }
     }
 
     /// The shading subpass's pipeline for the covered pixels of a view with `model`.
@@ -89,6 +96,9 @@ impl PipelineKey {
             for run in data.class_runs() {
                 keys.push(Self::geometry(&data.settings, data.light_count, data.draws[run[0]].class(), view.model));
             }
+            if let Some(p) = data.particles.as_ref().filter(|p| p.visible) {
+                keys.extend(p.emitters.iter().map(|e| Self::particles(&data.settings, e.wood)));
+            }
             keys.push(Self::shade(&data.settings, data.light_count, view.model));
             keys.push(Self::post(&data.settings, view.contours));
         }
@@ -100,6 +110,7 @@ pub struct Layouts {
     pub geometry: vk::PipelineLayout,
     pub shade: vk::PipelineLayout,
     pub post: vk::PipelineLayout,
+    pub particles: vk::PipelineLayout,
 }
 
 pub struct Pipelines {
@@ -110,7 +121,9 @@ pub struct Pipelines {
     shade_vert: ShaderModule,
     shade: ShaderModule,
     post: ShaderModule,
-    cache: PipelineCache,
+    particle_vert: ShaderModule,
+    particle_frag: ShaderModule,
+    pub cache: PipelineCache,
     device: Arc<Device>,
 }
 
@@ -124,6 +137,8 @@ impl Pipelines {
             shade_vert: ShaderModule::new(device, "shade.vert", shaders::SHADE_VERT)?,
             shade: ShaderModule::new(device, "shade.frag", shaders::SHADE_FRAG)?,
             post: ShaderModule::new(device, "post.frag", shaders::POST_FRAG)?,
+            particle_vert: ShaderModule::new(device, "particle.vert", shaders::PARTICLE_VERT)?,
+            particle_frag: ShaderModule::new(device, "particle.frag", shaders::PARTICLE_FRAG)?,
             cache,
             device: device.clone(),
         })
@@ -195,6 +210,21 @@ impl Pipelines {
                 let constants = [(si::SPEC_SHADE_MODEL, variant), (si::SPEC_LIGHT_COUNT, lights)];
                 full_screen(&self.shade_vert, &self.shade, layouts.shade, gbuffer.raw, 1, &constants, Some(compare))
             }
+            PipelineKey::Particles { reversed_z, wood, band_limit } => GraphicsPipelineDesc {
+                name: &name,
+                vertex: &self.particle_vert,
+                fragment: &self.particle_frag,
+                layout: layouts.particles,
+                render_pass: gbuffer.raw,
+                subpass: 0,
+                color_attachments: 2,
+                mesh_input: false,
+                depth_compare: Some(if reversed_z { vk::CompareOp::GREATER } else { vk::CompareOp::LESS }),
+                depth_write: true,
+                cull: vk::CullModeFlags::NONE,
+                polygon: vk::PolygonMode::FILL,
+                constants: vec![(si::SPEC_WOOD, wood as u32), (si::SPEC_BAND_LIMIT, band_limit as u32)],
+            },
             PipelineKey::Post { detector, wide, supersample } => {
                 let constants =
                     [(si::SPEC_DETECTOR, detector), (si::SPEC_WIDE, wide as u32), (si::SPEC_SUPERSAMPLE, supersample)];

@@ -5,6 +5,7 @@
 use super::bindings::Bindings;
 use super::frame_data::{scaled, FrameData};
 use super::meshes::MeshCache;
+use super::particles::ParticleSystem;
 use super::pipelines::{PipelineKey, Pipelines};
 use super::renderpass::{Framebuffer, RenderPass};
 use crate::gpu::query::TimestampPool;
@@ -48,6 +49,7 @@ impl Recorder<'_> {
         data: &FrameData,
         output: &Framebuffer,
         readback: Option<&Readback<'_>>,
+        mut particles: Option<&mut ParticleSystem>,
     ) -> GpuResult<()> {
         let d = &self.device.raw;
         let (cmd, slot) = (self.cmd, self.slot);
@@ -75,6 +77,11 @@ impl Recorder<'_> {
                 ts.reset(cmd, slot);
             }
             stamp(0, vk::PipelineStageFlags::TOP_OF_PIPE);
+            // The particle simulation's steps for this frame, before the pass that draws them.
+            if let (Some(system), Some(frame)) = (particles.as_deref_mut(), data.particles.as_ref()) {
+                system.record_steps(cmd, slot, frame)?;
+            }
+            stamp(4, vk::PipelineStageFlags::COMPUTE_SHADER);
             let begin = vk::RenderPassBeginInfo::default()
                 .render_pass(self.gbuffer_pass.raw)
                 .framebuffer(self.gbuffer_fb.raw)
@@ -99,6 +106,14 @@ impl Recorder<'_> {
                     set_viewport(d, cmd, scaled(view.rect, data.supersample), 0.0, 1.0);
                     push_view_index(d, cmd, layouts.geometry.raw, vi as u32);
                     self.draw_nodes(data, run)?;
+                }
+            }
+
+            // The particles of every view, after the nodes (so their timestamp stands apart).
+            stamp(5, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
+            if let (Some(system), Some(frame)) = (particles.as_deref(), data.particles.as_ref()) {
+                if frame.visible {
+                    self.draw_particles(data, system, frame)?;
                 }
             }
 
@@ -141,6 +156,38 @@ impl Recorder<'_> {
 
             if let Some(rb) = readback {
                 record_readback(d, cmd, rb);
+            }
+        }
+        Ok(())
+    }
+
+    /// Draws each emitter's slots as impostors (one instance per slot) in every view.
+    ///
+    /// # Safety
+    /// `cmd` must be recording inside subpass 0; the impostor pipelines exist.
+    unsafe fn draw_particles(
+        &self,
+        data: &FrameData,
+        system: &ParticleSystem,
+        frame: &super::particle_data::ParticleFrame,
+    ) -> GpuResult<()> {
+        let d = &self.device.raw;
+        let layout = self.bindings.layouts.particles.raw;
+        let sets = [self.bindings.globals_set(self.slot), system.draw_set(self.slot)];
+        // SAFETY: guaranteed by the caller; the sets live in the renderer.
+        unsafe {
+            d.cmd_bind_descriptor_sets(self.cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &sets, &[]);
+            for (vi, view) in data.views.iter().enumerate() {
+                set_viewport(d, self.cmd, scaled(view.rect, data.supersample), 0.0, 1.0);
+                for (ei, run) in frame.emitters.iter().enumerate() {
+                    let key = PipelineKey::particles(&data.settings, run.wood);
+                    d.cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key)?);
+                    let stages =
+                        vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT | vk::ShaderStageFlags::COMPUTE;
+                    let push = [vi as u32, ei as u32, 0, 0];
+                    d.cmd_push_constants(self.cmd, layout, stages, 0, bytemuck::bytes_of(&push));
+                    d.cmd_draw(self.cmd, 6, run.emitter.max_count, 0, run.base);
+                }
             }
         }
         Ok(())

@@ -6,6 +6,8 @@
 use super::bindings::Bindings;
 use super::frame_data::FrameData;
 use super::meshes::MeshCache;
+use super::particle_data::ParticleSlot;
+use super::particles::ParticleSystem;
 use super::pipelines::{PipelineKey, Pipelines};
 use super::record::{Readback, Recorder};
 use super::renderpass::{self, Framebuffer, RenderPass};
@@ -58,6 +60,8 @@ pub struct FrameReport {
 pub struct Renderer {
     // Field order is drop order: everything below holds an Arc<Device>.
     pub frames: Frames,
+    /// Made for the first frame with particles; remade when a frame needs more slots.
+    particles: Option<ParticleSystem>,
     bindings: Bindings,
     gbuffer_fb: Framebuffer,
     /// At the output's size times the frame's supersampling.
@@ -85,6 +89,7 @@ impl Renderer {
         };
         Ok(Self {
             frames: Frames::new(device)?,
+            particles: None,
             bindings: Bindings::new(device, &targets)?,
             gbuffer_fb,
             targets,
@@ -176,6 +181,23 @@ impl Renderer {
             self.pipelines.ensure(key, &layouts, &self.gbuffer_pass, &self.post_pass)?;
         }
         let slot = self.frames.current;
+        if let Some(frame) = &data.particles {
+            if self.particles.as_ref().is_none_or(|p| p.slots < frame.slots()) {
+                // The old system's buffers may be in use by frames in flight.
+                self.frames.wait_all()?;
+                self.particles = None;
+                self.particles = Some(ParticleSystem::new(
+                    &self.device,
+                    &self.bindings.layouts,
+                    &self.bindings.noise,
+                    frame.slots(),
+                )?);
+            }
+            if let Some(system) = self.particles.as_mut() {
+                // SAFETY: begin_frame waited for this slot's fence.
+                unsafe { system.prepare(slot, frame, self.pipelines.cache.raw)? };
+            }
+        }
         // SAFETY: begin_frame waited for this slot's fence.
         unsafe { self.bindings.upload(slot, data)? };
         let recorder = Recorder {
@@ -192,10 +214,26 @@ impl Renderer {
         };
         // SAFETY: the slot's command buffer is recording (begin_frame); the pipelines and
         // meshes were made above and its uniforms hold `data`.
-        unsafe { recorder.record(data, output.framebuffer, output.readback.as_ref())? };
+        let particles = if data.particles.is_some() { self.particles.as_mut() } else { None };
+        unsafe { recorder.record(data, output.framebuffer, output.readback.as_ref(), particles)? };
         let cpu_record_ms = started.elapsed().as_secs_f64() * 1e3;
         self.frames.submit(output.wait, output.signal)?;
         Ok(FrameReport { cpu_build_ms: 0.0, cpu_record_ms, draws: data.draws.len(), culled: data.culled, gpu: None })
+    }
+
+    /// The particle slots as the GPU left them (waits for every frame in flight); empty
+    /// before the first frame with particles.
+    pub fn read_particles(&mut self) -> GpuResult<Vec<ParticleSlot>> {
+        self.frames.wait_all()?;
+        match &self.particles {
+            Some(system) => system.read_slots(&self.frames.pool),
+            None => Ok(Vec::new()),
+        }
+    }
+
+    /// Steps the particle slots hold the result of (0 without particles).
+    pub fn particle_steps(&self) -> u64 {
+        self.particles.as_ref().map_or(0, |p| p.steps_done)
     }
 
     /// Waits for the GPU to finish every frame in flight.

@@ -139,6 +139,9 @@ pub struct Tile {
     pub y: u32,
 }
 
+/// The time a capture shows the particles at (seconds after the emitters start).
+pub const DEFAULT_PARTICLE_TIME: f64 = 2.0;
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {
     pub model: Model,
@@ -166,6 +169,13 @@ pub struct RenderSettings {
     /// Wood turbulence keeps only the octaves each pixel resolves (the rest at their mean);
     /// off: every octave of the material everywhere.
     pub band_limited_wood: bool,
+    /// Simulate the scene's particle emitters to this time (seconds since they started) and
+    /// draw them; `None`: no particles.
+    pub particle_time: Option<f64>,
+    /// A new value starts every emitter over (the viewer's restart key).
+    pub particle_epoch: u64,
+    /// Draw the particles (off: they keep being simulated, unseen).
+    pub particles_visible: bool,
 }
 
 impl Default for RenderSettings {
@@ -187,6 +197,9 @@ impl Default for RenderSettings {
             tile: None,
             aa: Antialiasing::Off,
             band_limited_wood: true,
+            particle_time: Some(DEFAULT_PARTICLE_TIME),
+            particle_epoch: 0,
+            particles_visible: true,
         }
     }
 }

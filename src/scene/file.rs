@@ -2,6 +2,7 @@
 //! scene omits. Unknown fields and invalid values are errors naming the file, line and field.
 
 use super::camera::Camera;
+use super::emitter::{self, Emitter, EmitterFile, Simulation};
 use super::graph::{NodeId, Scene, Shape, Tessellation, Transform};
 use super::light::Light;
 use super::material::Material;
@@ -28,6 +29,11 @@ pub struct SceneFile {
     pub materials: Vec<Material>,
     #[serde(default)]
     pub nodes: Vec<NodeFile>,
+    /// Particle emitters, each attached to a node by name.
+    #[serde(default)]
+    pub emitters: Vec<EmitterFile>,
+    #[serde(default)]
+    pub simulation: Simulation,
 }
 
 fn default_lights() -> Vec<Light> {
@@ -154,7 +160,60 @@ pub fn parse(text: &str, origin: &str, folder: Option<&Path>) -> Result<Scene, L
         add_node(&mut scene, None, node, origin, folder)?;
     }
     scene.update_world();
+    add_emitters(&mut scene, &file.emitters, &file.simulation, text, origin)?;
     Ok(scene)
+}
+
+/// Resolves the emitters' node and material names and checks every value at its line.
+fn add_emitters(
+    scene: &mut Scene,
+    emitters: &[EmitterFile],
+    simulation: &Simulation,
+    text: &str,
+    origin: &str,
+) -> Result<(), LoadError> {
+    simulation.validate().map_err(|e| LoadError::value(origin, e).at_line_of(text, &["simulation"]))?;
+    scene.simulation = simulation.clone();
+    for (i, f) in emitters.iter().enumerate() {
+        let name = if f.name.is_empty() { format!("emitter{i}") } else { f.name.clone() };
+        let at = |message: String| LoadError::value(origin, message).at_line_of(text, &["emitters", &f.node]);
+        let node =
+            scene.nodes.iter().position(|n| n.name == f.node).ok_or_else(|| {
+                at(format!("emitter {}: no node named {}", files::quote(&name), files::quote(&f.node)))
+            })?;
+        let material =
+            match &f.material {
+                None => scene.nodes[node].material,
+                Some(m) => scene.materials.iter().position(|x| &x.name == m).ok_or_else(|| {
+                    at(format!("emitter {}: unknown material {}", files::quote(&name), files::quote(m)))
+                })?,
+            };
+        let e = Emitter {
+            name,
+            node,
+            shape: f.shape,
+            rate: f.rate,
+            lifetime: f.lifetime,
+            speed: f.speed,
+            cone_deg: f.cone_deg,
+            radius: f.radius,
+            material,
+            max_count: f.max_count,
+            drag: f.drag,
+            turbulence: f.turbulence,
+            turbulence_scale: f.turbulence_scale,
+            restitution: f.restitution,
+            friction: f.friction,
+        };
+        e.validate(scene.simulation.time_step).map_err(at)?;
+        scene.emitters.push(e);
+    }
+    emitter::validate_all(&scene.emitters).map_err(|e| LoadError::limit(origin, e).at_line_of(text, &["emitters"]))?;
+    // Particles are stored relative to the first emitter's node: full f32 precision there.
+    if let Some(first) = scene.emitters.first() {
+        scene.simulation.origin = scene.nodes[first.node].world().w_axis.truncate();
+    }
+    Ok(())
 }
 
 /// Camera values no projection can use are errors at their line: fov in (0°, 180°), near > 0,

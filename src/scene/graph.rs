@@ -93,6 +93,9 @@ pub struct Scene {
     pub lights: Vec<Light>,
     pub camera: Camera,
     pub meshes: Vec<MeshData>,
+    /// Particle emitters (attached to nodes) and the simulation they run under.
+    pub emitters: Vec<super::emitter::Emitter>,
+    pub simulation: super::emitter::Simulation,
 }
 
 impl Scene {

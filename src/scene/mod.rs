@@ -1,12 +1,15 @@
 //! The scene: graph, meshes, materials, lights, camera, level of detail and scene files.
 //!
 //! - `graph`: nodes and world transforms; `camera`, `light`, `material`: what nodes are seen
-//!   with; `mesh`: generated shapes and mesh data; `lod`: tessellation from screen-space error.
+//!   with; `emitter`: particle emitters and their simulation, `collider`: what particles
+//!   bounce off; `mesh`: generated shapes and mesh data; `lod`: tessellation from screen-space error.
 //! - `file`: scene JSON; `obj`: OBJ meshes; `demo`: the built-in scenes. Their error is
 //!   `crate::files::LoadError` (re-exported here), and they read through `crate::files`.
 
 pub mod camera;
+pub mod collider;
 pub mod demo;
+pub mod emitter;
 pub mod file;
 pub mod graph;
 pub mod light;
