@@ -45,7 +45,7 @@ bool newest_birth(uint begin, uint end, uint slot, uint count, out uint k) {
     if (end <= begin) return false;
     uint last = end - 1u;
     k = last - (last % count + count - slot) % count;
-    return k >= begin;
+    return k >= begin && k <= last; // k wraps below 0 when no index lands in the slot
 }
 
 vec3 normalize_or(vec3 v, vec3 fallback) {

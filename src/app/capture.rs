@@ -18,6 +18,9 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     let mut scene = super::scene_arg::load_with(args.scene.as_deref(), args.settings.crease_angle)?;
     let mut settings = RenderSettings::default();
     args.settings.apply(&mut settings);
+    if let (Some(t), Some(_)) = (args.time, settings.particle_time) {
+        settings.particle_time = Some(t);
+    }
     let extent = vk::Extent2D { width: args.size.width, height: args.size.height };
     // G-buffer and HDR (28 bytes per G-buffer pixel, 4 of them per output pixel under
     // supersampling 2x2), output and readback (8): what an untiled capture holds.
@@ -63,6 +66,20 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
             of(|g| g.post_ms).median,
             total.min
         );
+        if let Some(p) = &capture.frame.particles {
+            let alive: u64 = p.emitters.iter().map(|e| e.emitter.alive(p.target_step, p.time_step)).sum();
+            eprintln!(
+                "particles: {alive} alive of {} slots after {} steps of {:.4} s ({} integrator, {:?} contacts); \
+                 GPU median: simulation {:.2} ms, impostors {:.2} ms",
+                p.slots(),
+                p.target_step,
+                p.time_step,
+                p.integrator.name(),
+                p.collisions,
+                of(|g| g.simulation_ms).median,
+                of(|g| g.particles_ms).median
+            );
+        }
     }
     eprintln!(
         "last frame CPU: build {:.3} ms, record {:.3} ms; setup {:.0} ms, wall {:.0} ms",

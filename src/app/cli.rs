@@ -133,6 +133,9 @@ pub struct ViewSettingsArgs {
     /// Band-limited wood: only the turbulence octaves each pixel resolves (default on).
     #[arg(long, value_enum)]
     pub band_limit: Option<OnOff>,
+    /// Particles of the scene's emitters: simulated and drawn (on, the default) or neither.
+    #[arg(long, value_enum)]
+    pub particles: Option<OnOff>,
     /// Contour line width in pixels.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=8))]
     pub line_width: Option<u32>,
@@ -143,6 +146,16 @@ pub struct ViewSettingsArgs {
     /// faces meeting at a sharper angle keep a hard edge.
     #[arg(long, value_parser = parse_angle)]
     pub crease_angle: Option<f64>,
+}
+
+/// A simulation time in seconds, 0..=1e6.
+pub fn parse_seconds(s: &str) -> Result<f64, String> {
+    let v: f64 = s.trim().parse().map_err(|_| format!("{s:?} is not a number of seconds"))?;
+    if (0.0..=1e6).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{v} is outside 0..=1000000 seconds"))
+    }
 }
 
 /// An angle in degrees, 0..=180.
@@ -208,6 +221,9 @@ impl ViewSettingsArgs {
         if let Some(b) = self.band_limit {
             s.band_limited_wood = b.on();
         }
+        if self.particles == Some(OnOff::Off) {
+            s.particle_time = None;
+        }
         if let Some(w) = self.line_width {
             s.contour.width = w;
         }
@@ -235,6 +251,10 @@ pub struct CaptureArgs {
     /// over 1 GiB of attachments, about 5500 x 5500, are tiled, in 2048-pixel tiles).
     #[arg(long, value_parser = clap::value_parser!(u32).range(64..=8192))]
     pub tile: Option<u32>,
+    /// The particles as they are this many seconds after the emitters start (default 2);
+    /// earlier frames of `--frames` are 1/60 s apart before it.
+    #[arg(long, value_parser = parse_seconds)]
+    pub time: Option<f64>,
     #[command(flatten)]
     pub settings: ViewSettingsArgs,
     #[command(flatten)]

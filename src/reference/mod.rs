@@ -7,6 +7,7 @@ pub mod contour;
 pub mod integrated;
 pub mod noise;
 pub mod particle_motion;
+pub mod particle_spheres;
 pub mod particles;
 pub mod raycast;
 pub mod shading;

@@ -3,6 +3,7 @@
 //! same formulas, then contours by the same detector on the exact depth and normals.
 
 use super::contour::{detect, GBufferSample};
+use super::particle_spheres::{grain_offset, ParticleSpheres};
 use super::shading::{blinn_phong, gooch, to_srgb8};
 use super::wood::wood_color;
 use crate::image::RgbaImage;
@@ -109,13 +110,17 @@ pub struct Caster<'a> {
     near: f64,
     far: f64,
     height: f64,
+    /// The frame's particles as exact spheres; their node id is `scene.nodes.len() + index`.
+    particles: ParticleSpheres,
 }
 
 impl<'a> Caster<'a> {
     pub fn new(scene: &'a Scene, settings: &'a RenderSettings, extent: vk::Extent2D) -> Self {
         let camera = scene.camera.sanitized();
         let views = view_setups(scene, settings, extent);
+        let particles = ParticleSpheres::new(scene, settings, &views, extent.width, extent.height);
         Self {
+            particles,
             scene,
             settings,
             inverse: views.iter().map(|v| v.view_proj.inverse()).collect(),
@@ -145,14 +150,31 @@ impl<'a> Caster<'a> {
         let background =
             DVec3::from(settings.background_top).lerp(DVec3::from(settings.background_bottom), y / self.height);
         let miss = RaySample { linear: background, ..RaySample::default() };
-        let Some(hit) = intersect(scene, view.eye, dir) else { return miss };
+        let mut hit = intersect(scene, view.eye, dir);
+        let mut particle = None;
+        if let Some((t, i)) = self.particles.hit(view_index, x, y, view.eye, dir) {
+            if hit.as_ref().is_none_or(|h| t < h.t) {
+                let s = &self.particles.spheres[i];
+                let n = (view.eye + dir * t - s.center) / s.radius;
+                hit = Some(Hit {
+                    t,
+                    node: scene.nodes.len() + i,
+                    object_pos: n * s.radius + grain_offset(s.key),
+                    normal: n,
+                });
+                particle = Some(s.material);
+            }
+        }
+        let Some(hit) = hit else { return miss };
         let pos = view.eye + dir * hit.t;
         let z_view = -(self.view_matrix.transform_point3(pos)).z;
         if z_view < self.near || z_view > self.far {
             return miss;
         }
-        let node = &scene.nodes[hit.node];
-        let mut material = scene.material(node);
+        let mut material = match particle {
+            Some(m) => scene.materials.get(m).cloned().unwrap_or_default(),
+            None => scene.material(&scene.nodes[hit.node]),
+        };
         if let Some(octaves) = settings.octaves_override {
             material.octaves = octaves.clamp(1, 8);
         }

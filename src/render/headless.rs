@@ -101,7 +101,9 @@ impl Headless {
     }
 
     /// As [`capture`](Self::capture), keeping the last frame's data. GPU times are attached
-    /// to the frame they measured.
+    /// to the frame they measured. The last frame shows the particles at
+    /// `settings.particle_time`; the frames before it are 1/60 s apart before that, so the
+    /// image does not depend on the frame count and each frame simulates a frame's steps.
     pub fn render_frames(&mut self, scene: &mut Scene, settings: &RenderSettings, frames: u32) -> GpuResult<Capture> {
         let frames = frames.max(1);
         let extent = self.offscreen.image.extent;
@@ -117,7 +119,12 @@ impl Headless {
             }
             let started = Instant::now();
             scene.update_world();
-            let data = frame_data::build(scene, settings, self.renderer.extent());
+            let before_last = (frames - 1 - i) as f64 / 60.0;
+            let frame_settings = RenderSettings {
+                particle_time: settings.particle_time.map(|t| (t - before_last).max(0.0)),
+                ..settings.clone()
+            };
+            let data = frame_data::build(scene, &frame_settings, self.renderer.extent());
             let cpu_build_ms = started.elapsed().as_secs_f64() * 1e3;
             let readback = (i == frames - 1).then_some(Readback {
                 image: self.offscreen.image.raw,

@@ -99,6 +99,9 @@ pub struct ParticleFrame {
     pub epoch: u64,
     /// Draw the particles (the simulation runs either way).
     pub visible: bool,
+    /// The simulation's seed and origin (part of what makes a scene's state its own).
+    pub seed: u32,
+    pub origin: DVec3,
 }
 
 impl ParticleFrame {
@@ -109,7 +112,8 @@ impl ParticleFrame {
     /// What must stay the same for the GPU state to carry over to this frame.
     pub fn signature(&self) -> String {
         let e: Vec<_> = self.emitters.iter().map(|r| (&r.emitter, r.base)).collect();
-        format!("{e:?} {} {:?} {:?} {}", self.time_step, self.integrator, self.collisions, self.epoch)
+        let (dt, seed, origin) = (self.time_step, self.seed, self.origin);
+        format!("{e:?} {dt} {:?} {:?} {} {seed} {origin}", self.integrator, self.collisions, self.epoch)
     }
 }
 
@@ -167,6 +171,8 @@ pub fn build(scene: &Scene, settings: &RenderSettings, eye: DVec3, focal_px: f64
         target_step: sim.steps_for(time),
         epoch: settings.particle_epoch,
         visible: settings.particles_visible,
+        seed: sim.seed,
+        origin: sim.origin,
     })
 }
 
