@@ -222,7 +222,8 @@ fn an_idle_viewer_sleeps() {
     let dir = scratch("idle");
     let mut child = Command::new(env!("CARGO_BIN_EXE_illum"))
         .current_dir(&dir)
-        .args(["view", "--validation", "--size", "320x200", "--state"])
+        // Running particles are animation: they keep frames coming (turned off here).
+        .args(["view", "--validation", "--size", "320x200", "--particles", "off", "--state"])
         .arg(dir.join("state.json"))
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())

@@ -1,6 +1,7 @@
 //! What the viewer's input does to its state, free of windows and GPUs (tested directly).
 
 use super::input::Action;
+use super::particle_clock::ParticleClock;
 use super::rig::CameraRig;
 use super::state::ViewState;
 use crate::render::settings::{Model, RenderSettings};
@@ -21,11 +22,12 @@ pub struct Controls {
     pub view: ViewState,
     /// Held movement keys: (forward, right, up) per key.
     pub held: Vec<(i8, i8, i8)>,
+    pub particles: ParticleClock,
 }
 
 impl Controls {
     pub fn new(rig: CameraRig, home: CameraRig, view: ViewState) -> Self {
-        Self { rig, home, view, held: Vec::new() }
+        Self { rig, home, view, held: Vec::new(), particles: ParticleClock::default() }
     }
 
     pub fn press(&mut self, action: Action) -> Effect {
@@ -39,6 +41,9 @@ impl Controls {
             Action::ToggleTexture => self.view.texture = !self.view.texture,
             Action::ToggleCompare => self.view.compare = !self.view.compare,
             Action::NextAntialiasing => self.view.aa = self.view.aa.next(),
+            Action::ToggleParticles => self.particles.hidden = !self.particles.hidden,
+            Action::PauseParticles => self.particles.toggle_pause(),
+            Action::RestartParticles => self.particles.restart(),
             Action::ResetCamera => self.rig = self.home,
             Action::Screenshot => return Effect::Screenshot,
             Action::SaveState => return Effect::Save,
@@ -73,8 +78,13 @@ impl Controls {
         }
     }
 
-    pub fn settings(&self, base: &RenderSettings) -> RenderSettings {
+    /// The frame's settings: the view's choices over `base`, the particles at the clock's
+    /// steps of `time_step` (none where `base` turns them off).
+    pub fn settings(&self, base: &RenderSettings, time_step: f64) -> RenderSettings {
         RenderSettings {
+            particle_time: base.particle_time.map(|_| self.particles.steps as f64 * time_step),
+            particle_epoch: self.particles.epoch,
+            particles_visible: !self.particles.hidden,
             model: self.view.model,
             contours: Some(self.view.contours),
             texture: self.view.texture,

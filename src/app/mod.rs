@@ -5,7 +5,8 @@
 //! - `viewer`: the window and event loop; `window_gpu`: Vulkan for the window; `window_state`:
 //!   its size and the mouse; `presenter`: swapchain and screenshots; `controls`, `input`,
 //!   `rig`: what keys and the mouse do; `script`: scripted runs; `frame_stats`: bounded frame
-//!   times; `state`: the view state saved between sessions.
+//!   times; `state`: the view state saved between sessions; `particle_clock`: the particles'
+//!   steps, pause and restart.
 
 pub mod capture;
 pub mod cli;
@@ -13,6 +14,7 @@ pub mod controls;
 pub mod devices;
 pub mod frame_stats;
 pub mod input;
+pub mod particle_clock;
 pub mod presenter;
 pub mod rig;
 pub mod scene_arg;

@@ -48,6 +48,8 @@ fn load_obj(path: &Path, crease_deg: f64) -> Result<Scene, LoadError> {
     scene.materials.push(wood);
     let wood = scene.materials.len() - 1;
     scene.nodes.clear();
+    // The model alone on the stage: the demo's sawdust emitter belonged to its nodes.
+    scene.emitters.clear();
     scene.meshes = vec![mesh];
     // Scale the model to radius 1, resting on the floor at y = 0.
     let s = 1.0 / radius;

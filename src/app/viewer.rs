@@ -165,9 +165,16 @@ impl Viewer {
             self.window_size.recreate = false;
         }
         let now = Instant::now();
-        self.controls.tick(self.stats.since_last(now));
+        let elapsed = self.stats.since_last(now);
+        self.controls.tick(elapsed);
+        let time_step = self.scene.simulation.time_step;
+        let running = self.base.particle_time.is_some() && !self.scene.emitters.is_empty();
+        if running {
+            // Paused: advance() adds nothing.
+            self.controls.particles.advance(elapsed, time_step);
+        }
         self.scene.camera = self.controls.rig.camera();
-        let settings = self.controls.settings(&self.base);
+        let settings = self.controls.settings(&self.base, time_step);
         let slot = gpu.renderer.frames.current;
         let times = gpu.renderer.begin_frame()?;
         let Some((index, suboptimal)) = gpu.presenter.acquire(slot)? else {
@@ -201,7 +208,15 @@ impl Viewer {
         self.dirty = false;
         if self.title_at.elapsed().as_secs_f64() > 0.5 {
             if let Some(w) = &self.window {
-                w.set_title(&self.controls.title(self.stats.title_ms(), self.stats.last_gpu_ms()));
+                let mut title = self.controls.title(self.stats.title_ms(), self.stats.last_gpu_ms());
+                if self.base.particle_time.is_some() && !self.scene.emitters.is_empty() {
+                    let clock = &self.controls.particles;
+                    let alive: u64 = self.scene.emitters.iter().map(|e| e.alive(clock.steps, time_step)).sum();
+                    let state = if clock.paused { ", paused" } else { "" };
+                    let shown = if clock.hidden { " (hidden)" } else { "" };
+                    title.push_str(&format!(" | {alive} particles{shown}{state}"));
+                }
+                w.set_title(&title);
             }
             self.title_at = Instant::now();
         }
@@ -209,9 +224,17 @@ impl Viewer {
     }
 
     /// Whether frames must follow each other without input: a frame count to reach, a
-    /// script to play, or held movement keys flying the camera.
+    /// script to play, held movement keys flying the camera, or particles running.
     fn continuous(&self) -> bool {
-        self.options.max_frames > 0 || !self.script.is_empty() || !self.controls.held.is_empty()
+        self.options.max_frames > 0
+            || !self.script.is_empty()
+            || !self.controls.held.is_empty()
+            || self.particles_running()
+    }
+
+    /// Particles move on their own: frames must follow without input while they run.
+    fn particles_running(&self) -> bool {
+        self.base.particle_time.is_some() && !self.scene.emitters.is_empty() && !self.controls.particles.paused
     }
 
     fn save_state(&self) {

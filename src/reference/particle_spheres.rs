@@ -39,7 +39,7 @@ impl ParticleSpheres {
         let (columns, rows) = ((width as f64 / BIN).ceil() as usize, (height as f64 / BIN).ceil() as usize);
         let mut out = Self { spheres: Vec::new(), bins: Vec::new(), columns, rows };
         let Some(time) = settings.particle_time.filter(|_| settings.particles_visible) else { return out };
-        if scene.emitters.is_empty() {
+        if scene.emitters.is_empty() || scene.emitters.iter().any(|e| e.node >= scene.nodes.len()) {
             return out;
         }
         let mut sim = ParticleSim::new(scene);

@@ -126,7 +126,7 @@ fn v4(v: DVec3, w: f64) -> Vec4 {
 /// G-buffer pixels. `update_world` must have run.
 pub fn build(scene: &Scene, settings: &RenderSettings, eye: DVec3, focal_px: f64) -> Option<ParticleFrame> {
     let time = settings.particle_time?;
-    if scene.emitters.is_empty() {
+    if scene.emitters.is_empty() || scene.emitters.iter().any(|e| e.node >= scene.nodes.len()) {
         return None;
     }
     let sim = &scene.simulation;
