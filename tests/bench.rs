@@ -61,4 +61,26 @@ fn quick_bench_writes_csv_and_charts() {
     }
     let nodes = std::fs::read_to_string(out.join("bench-nodes.csv")).expect("bench-nodes.csv");
     assert_eq!(nodes.lines().count(), 4, "{nodes}");
+    // Particles: every integrator at each step, the failure cases, the scale rows.
+    let particles = std::fs::read_to_string(out.join("bench-particles.csv")).expect("bench-particles.csv");
+    let prow = |case: &str, method: &str| -> Vec<String> {
+        let line = particles
+            .lines()
+            .find(|l| l.starts_with(&format!("{case},{method},")))
+            .unwrap_or_else(|| panic!("{case} {method}: {particles}"));
+        line.split(',').map(str::to_string).collect()
+    };
+    assert_eq!(particles.lines().filter(|l| l.starts_with("integrator,")).count(), 8, "{particles}");
+    let error = |dt_row: usize, method: &str| -> f64 {
+        let rows: Vec<&str> = particles.lines().filter(|l| l.starts_with(&format!("integrator,{method},"))).collect();
+        rows[dt_row].split(',').nth(6).unwrap().parse().unwrap()
+    };
+    assert!(error(1, "explicit-euler") > 10.0 * error(1, "rk4"), "RK4 beats Euler: {particles}");
+    assert!(error(1, "explicit-euler") > 1.5 * error(0, "explicit-euler"), "first order: {particles}");
+    assert_eq!(prow("tunnelling", "Swept")[6], "0", "{particles}");
+    assert!(prow("tunnelling", "Discrete")[6].parse::<usize>().unwrap() > 100, "{particles}");
+    assert!(prow("stiff-drag", "explicit-euler")[6].parse::<f64>().unwrap() > 1e6, "{particles}");
+    assert!(prow("stiff-drag", "exact")[6].parse::<f64>().unwrap() < 0.2, "{particles}");
+    let svg = std::fs::read_to_string(out.join("particles.svg")).expect("particles.svg");
+    assert!(svg.contains("<circle"), "particles.svg has no points");
 }

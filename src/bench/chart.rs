@@ -29,6 +29,18 @@ fn err(e: impl std::fmt::Display) -> String {
 }
 
 pub fn speed_vs_accuracy(path: &Path, title: &str, points: &[Point]) -> Result<(), String> {
+    let y = "mean |error|, every pixel, vs the pixel-integrated f64 truth (1/255, log)";
+    speed_vs_accuracy_axes(path, title, points, "GPU time per frame, median (ms)", y)
+}
+
+/// As [`speed_vs_accuracy`], with the axes named.
+pub fn speed_vs_accuracy_axes(
+    path: &Path,
+    title: &str,
+    points: &[Point],
+    x_desc: &str,
+    y_desc: &str,
+) -> Result<(), String> {
     let root = SVGBackend::new(path, (1000, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let max_ms = points.iter().map(|p| p.ms).fold(1.0, f64::max) * 1.15;
@@ -44,10 +56,10 @@ pub fn speed_vs_accuracy(path: &Path, title: &str, points: &[Point]) -> Result<(
     chart
         .configure_mesh()
         .light_line_style(TRANSPARENT)
-        .x_desc("GPU time per frame, median (ms)")
-        .y_desc("mean |error|, every pixel, vs the pixel-integrated f64 truth (1/255, log)")
-        .y_label_formatter(&|v| format!("{v:.2}"))
-        .x_label_formatter(&|v| format!("{v:.0}"))
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .y_label_formatter(&|v| if *v < 0.01 { format!("{v:.1e}") } else { format!("{v:.2}") })
+        .x_label_formatter(&|v| format!("{v:.1}"))
         .draw()
         .map_err(err)?;
     let coords: Vec<(f64, f64)> = points.iter().map(|p| (p.ms, p.error)).collect();

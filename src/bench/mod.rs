@@ -5,6 +5,7 @@
 
 pub mod chart;
 pub mod floor;
+pub mod particles;
 pub mod report;
 pub mod variants;
 
@@ -96,7 +97,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let all = variants::all(args.quick);
     let node_counts: &[usize] = if args.quick { &[1, 100, 1000] } else { &[1, 10, 100, 1000, 3000, 10_000] };
-    let steps = all.len() as u64 + node_counts.len() as u64 + 6;
+    let steps = all.len() as u64 + node_counts.len() as u64 + 7;
     let bar = indicatif::ProgressBar::new(steps);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} [{elapsed}]")
@@ -194,6 +195,9 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     let (build, record, gpu, drawn) = grid_cost(&mut headless, &mut hidden, grid_frames, warmup)?;
     let culling = CullRow { nodes: largest, drawn, build, record, gpu };
     bar.inc(1);
+    bar.set_message("particles");
+    let particle_report = particles::measure(&mut headless, &args.out, args.quick)?;
+    bar.inc(1);
     let heat_maps = write_heat_maps(&args.out, &rows, &images, &truths)?;
     let bytes_per_pixel = headless.renderer.attachment_bytes_per_pixel() + 4;
     check_validation(&headless)?;
@@ -218,6 +222,9 @@ pub fn run(args: &BenchConfig) -> Result<()> {
         heat_maps: &heat_maps,
     };
     let report = report::write(&args.out, &measured)?;
+    // The particles' section after the rest (its CSV and chart are their own files).
+    let report = report + &particle_report;
+    crate::files::write_file(&args.out.join("bench.txt"), report.as_bytes()).map_err(anyhow::Error::msg)?;
     print!("{report}");
     println!("bench finished in {:.0} s", started.elapsed().as_secs_f64());
     Ok(())
