@@ -20,7 +20,7 @@ pub struct ParticleClock {
 impl ParticleClock {
     /// Adds `seconds` of real time (capped at [`MAX_FRAME_SECONDS`]) in steps of `time_step`.
     pub fn advance(&mut self, seconds: f64, time_step: f64) {
-        if self.paused || !(time_step > 0.0) {
+        if self.paused || time_step.is_nan() || time_step <= 0.0 {
             return;
         }
         self.carry += seconds.clamp(0.0, MAX_FRAME_SECONDS);

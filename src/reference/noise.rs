@@ -171,7 +171,7 @@ mod tests {
 
     #[test]
     fn the_gradient_matches_the_noise_and_its_differences() {
-        for (x, y, z) in [(0.3, 0.7, 0.2), (-1.25, 3.5, 9.75), (10.1, -20.2, 30.3), (3.14, 42.5, 7.9)] {
+        for (x, y, z) in [(0.3, 0.7, 0.2), (-1.25, 3.5, 9.75), (10.1, -20.2, 30.3), (3.3, 42.5, 7.9)] {
             let (v, g) = perlin_noise_grad(x, y, z);
             assert!((v - perlin_noise(x, y, z)).abs() < 1e-12);
             let h = 1e-6;
