@@ -10,7 +10,9 @@ layout(location = 0) out vec3 out_point;      // camera-relative point on the qu
 layout(location = 1) flat out vec4 out_sphere; // camera-relative centre, drawn radius
 layout(location = 2) flat out uint out_key;
 
-const vec2 CORNERS[6] = vec2[6](vec2(-1, -1), vec2(1, -1), vec2(1, 1), vec2(-1, -1), vec2(1, 1), vec2(-1, 1));
+// One triangle around the circle of radius 1 (an equilateral triangle's incircle): half the
+// triangles of a quad, which is what a CPU rasterizer's per-triangle setup costs.
+const vec2 CORNERS[3] = vec2[3](vec2(0.0, 2.0), vec2(-1.7320508, -1.0), vec2(1.7320508, -1.0));
 
 void main() {
     ParticleSlot p = slots[gl_InstanceIndex];

@@ -186,7 +186,7 @@ impl Recorder<'_> {
                         vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT | vk::ShaderStageFlags::COMPUTE;
                     let push = [vi as u32, ei as u32, 0, 0];
                     d.cmd_push_constants(self.cmd, layout, stages, 0, bytemuck::bytes_of(&push));
-                    d.cmd_draw(self.cmd, 6, run.emitter.max_count, 0, run.base);
+                    d.cmd_draw(self.cmd, 3, run.emitter.max_count, 0, run.base);
                 }
             }
         }
