@@ -254,3 +254,76 @@ fn an_idle_viewer_sleeps() {
     eprintln!("idle viewer, CPU of one core per 2 s window: {}", windows.join(", "));
     assert!(percent < 2.0, "idle viewer used {percent:.1} % CPU");
 }
+
+/// Runs `xdotool` with `args`; its output. Real X requests from another client: resizes go
+/// through the X server (racing the viewer's presents), keys through XTEST.
+fn xdotool(args: &[&str]) -> String {
+    let out = Command::new("xdotool").args(args).output().expect("run xdotool");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn xdotool_available() -> bool {
+    let ok = Command::new("xdotool").arg("version").output().is_ok_and(|o| o.status.success());
+    assert!(ok || !common::in_ci(), "CI=true but xdotool is missing (.ci/run installs it)");
+    if !ok {
+        eprintln!("SKIPPED: xdotool is not installed");
+    }
+    ok
+}
+
+/// The user: 60 `xdotool windowsize` requests as fast as X takes them, an unmap and a
+/// map, then Escape pressed through XTEST — with `--validation`, the viewer exits 0 with 0
+/// messages. A frame whose window changed size after its image was acquired is not presented;
+/// a resize that lands during a present is proven by the surface extent (see presenter.rs).
+#[test]
+fn real_x_resizes_unmaps_and_keys_stay_clean() {
+    if !display_available() || !xdotool_available() {
+        return;
+    }
+    let _one = X_SERVER.lock().unwrap_or_else(|p| p.into_inner());
+    let dir = scratch("xdotool");
+    // Particles on: frames keep coming, so presents overlap the resizes.
+    let child = Command::new(env!("CARGO_BIN_EXE_illum"))
+        .current_dir(&dir)
+        .args(["view", "--validation", "--size", "320x200", "--state"])
+        .arg(dir.join("state.json"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run illum view");
+    let pid = child.id().to_string();
+    let mut window = String::new();
+    for _ in 0..100 {
+        window = xdotool(&["search", "--pid", &pid]).lines().next().unwrap_or("").to_string();
+        if !window.is_empty() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    assert!(!window.is_empty(), "the viewer's window never appeared");
+    std::thread::sleep(std::time::Duration::from_millis(800));
+    for i in 0..60u32 {
+        let (w, h) = (300 + (i * 37) % 400, 200 + (i * 53) % 300);
+        xdotool(&["windowsize", &window, &w.to_string(), &h.to_string()]);
+    }
+    xdotool(&["windowunmap", &window]);
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    xdotool(&["windowmap", &window]);
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    xdotool(&["windowfocus", "--sync", &window]);
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    xdotool(&["key", "Escape"]);
+    let out = child.wait_with_output().expect("wait for the viewer");
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    eprintln!(
+        "{}",
+        stdout
+            .lines()
+            .filter(|l| l.contains("frames") || l.contains("validation") || l.contains("Suboptimal"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    );
+    assert!(out.status.success(), "viewer failed: {stdout}\n{stderr}");
+    assert!(stdout.contains("0 validation messages"), "{stdout}\n{stderr}");
+    assert!(dir.join("state.json").exists(), "Escape (a real key press) saved the state");
+}

@@ -35,6 +35,17 @@ impl ParticleClock {
         self.carry = 0.0;
     }
 
+    /// " | 750 particles", with "(hidden)" and ", paused" where they apply; empty without emitters.
+    pub fn title(&self, emitters: &[crate::scene::emitter::Emitter], time_step: f64) -> String {
+        if emitters.is_empty() {
+            return String::new();
+        }
+        let alive: u64 = emitters.iter().map(|e| e.alive(self.steps, time_step)).sum();
+        let shown = if self.hidden { " (hidden)" } else { "" };
+        let state = if self.paused { ", paused" } else { "" };
+        format!(" | {alive} particles{shown}{state}")
+    }
+
     pub fn restart(&mut self) {
         self.steps = 0;
         self.carry = 0.0;

@@ -25,6 +25,14 @@ pub struct Presenter {
     screenshot: Option<Buffer>,
     surface: Surface,
     present_mode: vk::PresentModeKHR,
+    /// Frames rendered but not presented because the window had changed size since their
+    /// image was acquired (presenting them would only be SUBOPTIMAL).
+    pub withheld: u64,
+    /// SUBOPTIMAL presents after a check that found the surface the swapchain's size, and
+    /// that query it at another size right after: the window was resized during the present.
+    pub raced: Vec<(vk::Extent2D, vk::Extent2D)>,
+    /// SUBOPTIMAL presents with no such proof (counted as validation failures by the viewer).
+    pub unexplained_suboptimal: u64,
     device: Arc<Device>,
 }
 
@@ -48,6 +56,9 @@ impl Presenter {
             screenshot: None,
             surface,
             present_mode,
+            withheld: 0,
+            raced: Vec::new(),
+            unexplained_suboptimal: 0,
             device: device.clone(),
         })
     }
@@ -140,9 +151,39 @@ impl Presenter {
         Some(Readback { image, extent: self.swapchain.extent, layout: vk::ImageLayout::PRESENT_SRC_KHR, buffer })
     }
 
+    /// What the presents met of the window system, for the report at exit.
+    pub fn races(&self) -> Races {
+        Races { withheld: self.withheld, raced: self.raced.clone() }
+    }
+
     /// Presents image `index`; `true` when the swapchain should be recreated.
-    pub fn present(&self, index: u32) -> Result<bool> {
-        Ok(matches!(self.swapchain.present(index)?, Presented::Recreate))
+    ///
+    /// On X11 the surface's extent is the window's, which the X server changes whenever a
+    /// client (a window manager, `xdotool windowsize`) asks, with no way for the application
+    /// to hold it still. So: the extent is checked first, and a frame for an old size is not
+    /// presented at all (the recreate destroys the old swapchain, which releases its image);
+    /// a resize that lands between that check and the present still makes it SUBOPTIMAL —
+    /// which the spec allows ("the swapchain no longer matches the surface properties
+    /// exactly, but can still be used to present") and which the best-practices layer reports
+    /// for every such present. Each one is matched with a second query that finds the window
+    /// at another size, and recorded in `raced` as the proof.
+    pub fn present(&mut self, index: u32) -> Result<bool> {
+        let expected = self.swapchain.extent;
+        if self.surface.current_extent(&self.device)?.is_some_and(|e| e != expected) {
+            self.withheld += 1;
+            return Ok(true);
+        }
+        Ok(match self.swapchain.present(index)? {
+            Presented::Ok => false,
+            Presented::OutOfDate => true,
+            Presented::Suboptimal => {
+                match self.surface.current_extent(&self.device)? {
+                    Some(now) if now != expected => self.raced.push((expected, now)),
+                    _ => self.unexplained_suboptimal += 1,
+                }
+                true
+            }
+        })
     }
 
     /// Writes the screenshot buffer as `illum-screenshot-<ms>.png` in the current folder.
@@ -161,5 +202,39 @@ impl Presenter {
         let path = PathBuf::from(format!("illum-screenshot-{stamp}.png"));
         image.write_png(&path).map_err(|e| anyhow!(e))?;
         Ok(path)
+    }
+}
+
+/// Frames withheld and presents proven to have raced a resize (`Presenter::present`).
+pub struct Races {
+    pub withheld: u64,
+    pub raced: Vec<(vk::Extent2D, vk::Extent2D)>,
+}
+
+impl Races {
+    /// Prints what happened and returns the validation messages that count: every message,
+    /// less the SuboptimalSwapchain warnings each matched by a present proven to have raced a
+    /// window resize (reported, not hidden).
+    pub fn validation_messages(&self, canary: &crate::gpu::debug::ValidationCanary) -> u64 {
+        if self.withheld > 0 {
+            println!(
+                "{} frames not presented: the window had changed size since their image was acquired",
+                self.withheld
+            );
+        }
+        let proven = canary.suboptimal_swapchain().min(self.raced.len() as u64);
+        if proven > 0 {
+            let sizes: Vec<String> = self
+                .raced
+                .iter()
+                .map(|(a, b)| format!("{}x{} -> {}x{}", a.width, a.height, b.width, b.height))
+                .collect();
+            println!(
+                "{proven} SuboptimalSwapchain warnings, each from a present the window was resized during \
+                 (surface extent before and after it: {})",
+                sizes.join(", ")
+            );
+        }
+        canary.count() - proven
     }
 }

@@ -209,12 +209,8 @@ impl Viewer {
         if self.title_at.elapsed().as_secs_f64() > 0.5 {
             if let Some(w) = &self.window {
                 let mut title = self.controls.title(self.stats.title_ms(), self.stats.last_gpu_ms());
-                if self.base.particle_time.is_some() && !self.scene.emitters.is_empty() {
-                    let clock = &self.controls.particles;
-                    let alive: u64 = self.scene.emitters.iter().map(|e| e.alive(clock.steps, time_step)).sum();
-                    let state = if clock.paused { ", paused" } else { "" };
-                    let shown = if clock.hidden { " (hidden)" } else { "" };
-                    title.push_str(&format!(" | {alive} particles{shown}{state}"));
+                if self.base.particle_time.is_some() {
+                    title.push_str(&self.controls.particles.title(&self.scene.emitters, time_step));
                 }
                 w.set_title(&title);
             }
@@ -311,9 +307,10 @@ impl Viewer {
         if let Some(gpu) = self.gpu.take() {
             let canary = gpu.instance.canary();
             let validation = gpu.instance.validation;
+            let races = gpu.presenter.races();
             drop(gpu);
             if validation {
-                self.validation_messages = Some(canary.count());
+                self.validation_messages = Some(races.validation_messages(&canary));
             }
         }
     }

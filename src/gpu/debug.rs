@@ -20,6 +20,11 @@ const ALLOWLIST: &[(i32, &str)] = &[(
     "enabling the debugging extensions themselves",
 )];
 
+/// UNASSIGNED-BestPractices-SuboptimalSwapchain: vkQueuePresentKHR returned VK_SUBOPTIMAL_KHR.
+/// Counted like every message, and also apart, so the viewer can match each one against a
+/// present it proved raced a window resize (see `app::presenter`).
+pub const SUBOPTIMAL_SWAPCHAIN_ID: i32 = 0x441764b3;
+
 /// How many messages we keep verbatim for the report; the count goes on past it.
 const KEPT_MESSAGES: usize = 32;
 
@@ -27,6 +32,7 @@ const KEPT_MESSAGES: usize = 32;
 #[derive(Default)]
 pub struct ValidationCanary {
     counted: AtomicU64,
+    suboptimal: AtomicU64,
     messages: Mutex<Vec<String>>,
 }
 
@@ -34,6 +40,11 @@ impl ValidationCanary {
     /// Warnings and errors seen so far, excluding allowlisted ones.
     pub fn count(&self) -> u64 {
         self.counted.load(Ordering::SeqCst)
+    }
+
+    /// How many of [`count`](Self::count) were SuboptimalSwapchain warnings.
+    pub fn suboptimal_swapchain(&self) -> u64 {
+        self.suboptimal.load(Ordering::SeqCst)
     }
 
     /// The first messages, verbatim.
@@ -49,6 +60,9 @@ impl ValidationCanary {
             return;
         }
         self.counted.fetch_add(1, Ordering::SeqCst);
+        if id == SUBOPTIMAL_SWAPCHAIN_ID {
+            self.suboptimal.fetch_add(1, Ordering::SeqCst);
+        }
         // try_lock: a callback must never block a driver thread.
         if let Ok(mut kept) = self.messages.try_lock() {
             if kept.len() < KEPT_MESSAGES {

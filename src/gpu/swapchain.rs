@@ -70,10 +70,25 @@ pub enum Acquired {
     OutOfDate,
 }
 
-/// Whether a present or acquire result asks for recreation.
+/// What presenting gave.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Presented {
     Ok,
-    Recreate,
+    /// Shown, but the swapchain no longer matches the surface: recreate.
+    Suboptimal,
+    /// Not shown: recreate.
+    OutOfDate,
+}
+
+impl Surface {
+    /// The surface's current extent (the window's size on X11), `None` where the surface
+    /// lets the swapchain choose.
+    pub fn current_extent(&self, device: &Device) -> GpuResult<Option<vk::Extent2D>> {
+        // SAFETY: the surface and physical device are live.
+        let caps = unsafe { self.loader.get_physical_device_surface_capabilities(device.physical, self.raw) }
+            .ctx("vkGetPhysicalDeviceSurfaceCapabilitiesKHR")?;
+        Ok((caps.current_extent.width != u32::MAX).then_some(caps.current_extent))
+    }
 }
 
 impl Swapchain {
@@ -193,7 +208,8 @@ impl Swapchain {
         // SAFETY: the image was acquired and rendered by a submission that signals `waits`.
         match unsafe { self.loader.queue_present(self.device.queue, &info) } {
             Ok(false) => Ok(Presented::Ok),
-            Ok(true) | Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(Presented::Recreate),
+            Ok(true) => Ok(Presented::Suboptimal),
+            Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(Presented::OutOfDate),
             Err(result) => Err(GpuError::Vk { context: "vkQueuePresentKHR", result }),
         }
     }
