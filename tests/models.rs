@@ -81,3 +81,41 @@ fn bare_models_are_framed() {
     assert!(failures.is_empty(), "{failures:#?}");
     common::finish(gpu);
 }
+
+/// The reference on triangle meshes: each shared model on the bare-OBJ stage (the demo's
+/// lights, the model framed; the floor hidden) against the f64 ray-caster, which traces the same
+/// vertices and normals through a BVH — inside silhouettes, both models, wood on and off:
+/// mean <= 1/255 and p99 <= 4/255, the bounds of the analytic scene.
+#[test]
+fn real_models_match_the_reference() {
+    let Some(mut h) = common::headless(384, 216) else { return };
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/models");
+    let mut failures = Vec::new();
+    for name in ["teapot", "cow", "fandisk"] {
+        let mut scene = illum::app::scene_arg::load(Some(&dir.join(format!("{name}.obj")))).expect("model loads");
+        // The floor hidden: every interior pixel measured is the model's.
+        for node in scene.nodes.iter_mut().filter(|n| matches!(n.shape, Some(illum::scene::Shape::Plane { .. }))) {
+            node.visible = false;
+        }
+        for (model, texture) in [(Model::BlinnPhong, true), (Model::BlinnPhong, false), (Model::Gooch, false)] {
+            let settings = RenderSettings { model, texture, contours: Some(false), ..RenderSettings::default() };
+            let (acc, gpu, reference) = illum::accuracy::evaluate(&mut h, &mut scene, &settings).expect("render");
+            let s = acc.colour;
+            let label = format!("mesh-{name}-{}-{}", model.name(), if texture { "wood" } else { "plain" });
+            let mesh_node = scene.nodes.iter().position(|n| matches!(n.shape, Some(illum::scene::Shape::Mesh(_))));
+            let mesh_px = reference.node.iter().filter(|&&n| n.is_some() && n == mesh_node).count();
+            eprintln!(
+                "{label}: mean {:.3}/255, p99 {:.0}/255, max {:.0}/255 over {} interior px of the \
+                 model ({mesh_px} px in all)",
+                s.mean, s.p99, s.max, s.pixels
+            );
+            assert!(mesh_px > 8000, "{label}: the model covers the image ({mesh_px} px)");
+            if s.mean > 1.0 || s.p99 > 4.0 {
+                let at = common::write_failure(&label, &gpu, &reference.image);
+                failures.push(format!("{label}: mean {:.3}, p99 {} (images at {at}-*.png)", s.mean, s.p99));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+    common::finish(h);
+}

@@ -2,6 +2,7 @@
 //! matrices as the GPU, intersected with analytic spheres and planes, shaded in f64 with the
 //! same formulas, then contours by the same detector on the exact depth and normals.
 
+use super::bvh::MeshBvh;
 use super::contour::{detect, GBufferSample};
 use super::particle_spheres::{grain_offset, ParticleSpheres};
 use super::shading::{blinn_phong, gooch, to_srgb8};
@@ -28,9 +29,20 @@ struct Hit {
     node: usize,
     object_pos: DVec3,
     normal: DVec3,
+    /// A mesh triangle's geometric normal (world): the side it shows is decided by it, as
+    /// `gl_FrontFacing` decides on the GPU, not by the interpolated normal.
+    facing: Option<DVec3>,
 }
 
-fn intersect(scene: &Scene, origin: DVec3, dir: DVec3) -> Option<Hit> {
+/// Each scene mesh's BVH (`None` where no visible node draws it).
+fn mesh_bvhs(scene: &Scene) -> Vec<Option<MeshBvh>> {
+    let used: Vec<bool> = (0..scene.meshes.len())
+        .map(|i| scene.nodes.iter().any(|n| n.visible && n.shape == Some(Shape::Mesh(i))))
+        .collect();
+    scene.meshes.iter().zip(used).map(|(m, used)| used.then(|| MeshBvh::new(m))).collect()
+}
+
+fn intersect(scene: &Scene, meshes: &[Option<MeshBvh>], origin: DVec3, dir: DVec3) -> Option<Hit> {
     let mut best: Option<Hit> = None;
     for (i, node) in scene.nodes.iter().enumerate() {
         let Some(shape) = &node.shape else { continue };
@@ -40,7 +52,8 @@ fn intersect(scene: &Scene, origin: DVec3, dir: DVec3) -> Option<Hit> {
         let size = match *shape {
             Shape::Sphere { radius, .. } => radius,
             Shape::Plane { size } => size,
-            _ => continue, // cubes and meshes are not analytic here
+            Shape::Mesh(_) => 1.0,
+            Shape::Cube { .. } => continue, // cubes are not traced (no test scene has one)
         };
         let model = node.world() * DMat4::from_scale(DVec3::splat(size));
         if model.determinant().abs() < 1e-300 {
@@ -49,7 +62,13 @@ fn intersect(scene: &Scene, origin: DVec3, dir: DVec3) -> Option<Hit> {
         let inv = model.inverse();
         let o = inv.transform_point3(origin);
         let d = inv.transform_vector3(dir);
+        let mut facing = None;
         let hit = match shape {
+            Shape::Mesh(m) => meshes.get(*m).and_then(Option::as_ref).and_then(|bvh| {
+                let h = bvh.intersect(o, d, 1e-9)?;
+                facing = Some(h.face_normal);
+                Some((h.t, o + d * h.t, h.normal))
+            }),
             Shape::Sphere { .. } => {
                 let a = d.dot(d);
                 let b = o.dot(d);
@@ -83,7 +102,8 @@ fn intersect(scene: &Scene, origin: DVec3, dir: DVec3) -> Option<Hit> {
                 let cof = cofactor(&model);
                 let sign = DMat3::from_mat4(model).determinant().signum();
                 let n = (cof * n_obj * sign).normalize_or_zero();
-                best = Some(Hit { t, node: i, object_pos: p, normal: n });
+                let facing = facing.map(|f| cof * f * sign);
+                best = Some(Hit { t, node: i, object_pos: p, normal: n, facing });
             }
         }
     }
@@ -112,6 +132,7 @@ pub struct Caster<'a> {
     height: f64,
     /// The frame's particles as exact spheres; their node id is `scene.nodes.len() + index`.
     particles: ParticleSpheres,
+    meshes: Vec<Option<MeshBvh>>,
 }
 
 impl<'a> Caster<'a> {
@@ -121,6 +142,7 @@ impl<'a> Caster<'a> {
         let particles = ParticleSpheres::new(scene, settings, &views, extent.width, extent.height);
         Self {
             particles,
+            meshes: mesh_bvhs(scene),
             scene,
             settings,
             inverse: views.iter().map(|v| v.view_proj.inverse()).collect(),
@@ -150,7 +172,7 @@ impl<'a> Caster<'a> {
         let background =
             DVec3::from(settings.background_top).lerp(DVec3::from(settings.background_bottom), y / self.height);
         let miss = RaySample { linear: background, ..RaySample::default() };
-        let mut hit = intersect(scene, view.eye, dir);
+        let mut hit = intersect(scene, &self.meshes, view.eye, dir);
         let mut particle = None;
         if let Some((t, i)) = self.particles.hit(view_index, x, y, view.eye, dir) {
             if hit.as_ref().is_none_or(|h| t < h.t) {
@@ -161,6 +183,7 @@ impl<'a> Caster<'a> {
                     node: scene.nodes.len() + i,
                     object_pos: n * s.radius + grain_offset(s.key),
                     normal: n,
+                    facing: None,
                 });
                 particle = Some(s.material);
             }
@@ -179,8 +202,10 @@ impl<'a> Caster<'a> {
             material.octaves = octaves.clamp(1, 8);
         }
         let v = -dir;
-        // Two-sided: a surface seen from behind is shaded as its visible side.
-        let n = if hit.normal.dot(v) < 0.0 { -hit.normal } else { hit.normal };
+        // Two-sided: a surface seen from behind is shaded as its visible side (for a mesh
+        // triangle, the side its geometric normal shows, as the rasterizer decides it).
+        let seen_from_behind = hit.facing.map_or(hit.normal.dot(v) < 0.0, |f| f.dot(v) < 0.0);
+        let n = if seen_from_behind { -hit.normal } else { hit.normal };
         let kd = if material.wood && settings.texture {
             wood_color(hit.object_pos, &material)
         } else {
