@@ -119,3 +119,43 @@ fn real_models_match_the_reference() {
     assert!(failures.is_empty(), "{failures:#?}");
     common::finish(h);
 }
+
+/// MTL materials: `Kd`, `Ks`, `Ns` of each `usemtl` group are drawn (tests/wild/mtl/boxes.obj:
+/// a red cube left, a blue one right), and the reference, which reads the same groups,
+/// agrees inside silhouettes.
+#[test]
+fn mtl_colours_are_used() {
+    let Some(mut h) = common::headless(320, 180) else { return };
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/wild/mtl/boxes.obj");
+    let mut scene = illum::app::scene_arg::load(Some(&path)).expect("boxes load");
+    let mesh = &scene.meshes[0];
+    assert_eq!(mesh.parts.len(), 2, "two material groups");
+    let names: Vec<_> =
+        mesh.parts.iter().map(|p| scene.materials[p.material.expect("MTL material")].name.clone()).collect();
+    assert_eq!(names, ["red", "blue"]);
+    let settings = RenderSettings { contours: Some(false), ..RenderSettings::default() };
+    let (acc, gpu, _) = illum::accuracy::evaluate(&mut h, &mut scene, &settings).expect("render");
+    eprintln!(
+        "boxes: mean {:.3}/255, p99 {:.0}/255 over {} interior px",
+        acc.colour.mean, acc.colour.p99, acc.colour.pixels
+    );
+    assert!(acc.colour.mean <= 1.0 && acc.colour.p99 <= 4.0, "{:?}", acc.colour);
+    // The most saturated pixel of each half: red on the left, blue on the right.
+    let most = |x0: u32, x1: u32, channel: usize| {
+        let mut best = (0i32, [0u8; 4]);
+        for y in 0..gpu.height {
+            for x in x0..x1 {
+                let p = gpu.pixel(x, y);
+                let score = p[channel] as i32 - (p[0] as i32 + p[1] as i32 + p[2] as i32 - p[channel] as i32) / 2;
+                if score > best.0 {
+                    best = (score, p);
+                }
+            }
+        }
+        best
+    };
+    let (red, blue) = (most(0, 160, 0), most(160, 320, 2));
+    eprintln!("left {:?}, right {:?}", red.1, blue.1);
+    assert!(red.0 > 100 && blue.0 > 100, "Kd colours drawn: {red:?} {blue:?}");
+    common::finish(h);
+}

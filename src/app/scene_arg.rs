@@ -50,6 +50,11 @@ fn load_obj(path: &Path, crease_deg: f64) -> Result<Scene, LoadError> {
     scene.nodes.clear();
     // The model alone on the stage: the demo's sawdust emitter belonged to its nodes.
     scene.emitters.clear();
+    // Its MTL materials where it has them (else the wood sized to it).
+    let mut mesh = mesh;
+    let origin = path.display().to_string();
+    mesh.adopt_materials(&mut scene.materials, crate::scene::MAX_MATERIALS, false)
+        .map_err(|e| LoadError::limit(origin, e))?;
     scene.meshes = vec![mesh];
     // Scale the model to radius 1, resting on the floor at y = 0.
     let s = 1.0 / radius;

@@ -33,6 +33,8 @@ pub struct MeshBvh {
 /// (counter-clockwise front, which decides the side seen, as `gl_FrontFacing` does).
 pub struct MeshHit {
     pub t: f64,
+    /// The triangle hit (its first index is 3 × this).
+    pub triangle: usize,
     pub normal: DVec3,
     pub face_normal: DVec3,
 }
@@ -129,7 +131,7 @@ impl MeshBvh {
         let [a, b, c] = self.corners(tri);
         let normal = self.normals[a] * (1.0 - u - v) + self.normals[b] * u + self.normals[c] * v;
         let face_normal = (self.positions[b] - self.positions[a]).cross(self.positions[c] - self.positions[a]);
-        Some(MeshHit { t, normal, face_normal })
+        Some(MeshHit { t, triangle: tri as usize, normal, face_normal })
     }
 
     fn corners(&self, tri: u32) -> [usize; 3] {

@@ -32,6 +32,8 @@ struct Hit {
     /// A mesh triangle's geometric normal (world): the side it shows is decided by it, as
     /// `gl_FrontFacing` decides on the GPU, not by the interpolated normal.
     facing: Option<DVec3>,
+    /// A mesh part's own material (an OBJ's MTL group), over the node's.
+    material: Option<usize>,
 }
 
 /// Each scene mesh's BVH (`None` where no visible node draws it).
@@ -62,11 +64,12 @@ fn intersect(scene: &Scene, meshes: &[Option<MeshBvh>], origin: DVec3, dir: DVec
         let inv = model.inverse();
         let o = inv.transform_point3(origin);
         let d = inv.transform_vector3(dir);
-        let mut facing = None;
+        let (mut facing, mut material) = (None, None);
         let hit = match shape {
             Shape::Mesh(m) => meshes.get(*m).and_then(Option::as_ref).and_then(|bvh| {
                 let h = bvh.intersect(o, d, 1e-9)?;
                 facing = Some(h.face_normal);
+                material = scene.meshes[*m].part_of(h.triangle).and_then(|p| p.material);
                 Some((h.t, o + d * h.t, h.normal))
             }),
             Shape::Sphere { .. } => {
@@ -103,7 +106,7 @@ fn intersect(scene: &Scene, meshes: &[Option<MeshBvh>], origin: DVec3, dir: DVec
                 let sign = DMat3::from_mat4(model).determinant().signum();
                 let n = (cof * n_obj * sign).normalize_or_zero();
                 let facing = facing.map(|f| cof * f * sign);
-                best = Some(Hit { t, node: i, object_pos: p, normal: n, facing });
+                best = Some(Hit { t, node: i, object_pos: p, normal: n, facing, material });
             }
         }
     }
@@ -184,6 +187,7 @@ impl<'a> Caster<'a> {
                     object_pos: n * s.radius + grain_offset(s.key),
                     normal: n,
                     facing: None,
+                    material: None,
                 });
                 particle = Some(s.material);
             }
@@ -194,7 +198,7 @@ impl<'a> Caster<'a> {
         if z_view < self.near || z_view > self.far {
             return miss;
         }
-        let mut material = match particle {
+        let mut material = match particle.or(hit.material) {
             Some(m) => scene.materials.get(m).cloned().unwrap_or_default(),
             None => scene.material(&scene.nodes[hit.node]),
         };

@@ -37,6 +37,8 @@ pub struct Draw {
     pub sphere: bool,
     /// Which faces the rasterizer may skip.
     pub cull: Cull,
+    /// Indices drawn (first, count); `None`: the whole mesh.
+    pub range: Option<(u32, u32)>,
 }
 
 /// What selects a draw's geometry pipeline: wood, analytic sphere, culling.
@@ -305,7 +307,22 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
                 }
             }
         }
-        draws.push(Draw { node_id, mesh: key, node: node_u, wood, sphere, cull });
+        let parts = match shape {
+            Shape::Mesh(i) => scene.meshes.get(*i).map_or(&[][..], |m| &m.parts[..]),
+            _ => &[],
+        };
+        if parts.is_empty() {
+            draws.push(Draw { node_id, mesh: key, node: node_u, wood, sphere, cull, range: None });
+        }
+        // An OBJ's material groups: one draw each, with its MTL material.
+        for part in parts {
+            let material = part.material.unwrap_or(node.material).min(MAX_MATERIALS - 1);
+            let mut node_u = node_u;
+            node_u.info[0] = material as u32;
+            let wood = settings.texture && scene.materials.get(material).is_some_and(|m| m.wood);
+            let range = Some((part.first_index, part.index_count));
+            draws.push(Draw { node_id, mesh: key, node: node_u, wood, sphere, cull, range });
+        }
     }
     let mut order: Vec<usize> = (0..draws.len()).collect();
     order.sort_by_key(|&i| draws[i].class());

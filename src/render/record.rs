@@ -221,7 +221,8 @@ impl Recorder<'_> {
                 }
                 let offset = [self.bindings.node_offset(i)];
                 d.cmd_bind_descriptor_sets(self.cmd, vk::PipelineBindPoint::GRAPHICS, layout, 1, &node_set, &offset);
-                d.cmd_draw_indexed(self.cmd, mesh.index_count, 1, 0, 0, 0);
+                let (first, count) = draw.range.unwrap_or((0, mesh.index_count));
+                d.cmd_draw_indexed(self.cmd, count, 1, first, 0, 0);
             }
         }
         Ok(())

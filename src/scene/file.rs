@@ -320,9 +320,12 @@ fn add_node(
                     format!("node {node}: OBJ path {path} must stay inside the asset folder {}", root.display());
                 return Err(LoadError::path(origin, message));
             }
-            let mesh = super::obj::load_with(&full, &root, crease).map_err(|source| {
+            let mut mesh = super::obj::load_with(&full, &root, crease).map_err(|source| {
                 LoadError::new(origin, LoadErrorKind::Node { node: name.clone(), source: Box::new(source) })
             })?;
+            // The MTL's materials, unless the node names its own.
+            mesh.adopt_materials(&mut scene.materials, MAX_MATERIALS, node.material.is_some())
+                .map_err(|e| LoadError::limit(origin, format!("node {}: {e}", files::quote(&name))))?;
             scene.meshes.push(mesh);
             Some(Shape::Mesh(scene.meshes.len() - 1))
         }

@@ -13,6 +13,21 @@ pub struct MeshData {
     /// The bounding sphere (centre, radius) of the positions, computed on first use (frustum
     /// culling). Like the GPU copy, it assumes the mesh no longer changes once drawn.
     sphere: std::sync::OnceLock<(Vec3, f32)>,
+    /// Index ranges drawn with their own material (an OBJ's `usemtl` groups); empty: the
+    /// whole mesh with its node's material.
+    pub parts: Vec<MeshPart>,
+    /// The materials of its MTL library, which `parts` index (before the scene adopts them).
+    pub materials: Vec<super::material::Material>,
+}
+
+/// A run of triangles with one material.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MeshPart {
+    pub first_index: u32,
+    pub index_count: u32,
+    /// Into `MeshData::materials` as loaded; into the scene's materials once the scene has
+    /// adopted them (`adopt_materials`); `None`: the node's material.
+    pub material: Option<usize>,
 }
 
 impl Default for MeshData {
@@ -32,7 +47,41 @@ impl MeshData {
     pub fn new(vertices: Vec<[f32; 6]>, indices: Vec<u32>) -> Self {
         static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
         let id = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        Self { vertices, indices, id, sphere: std::sync::OnceLock::new() }
+        Self { vertices, indices, id, sphere: std::sync::OnceLock::new(), parts: Vec::new(), materials: Vec::new() }
+    }
+
+    /// The part holding triangle `triangle` (by its first index), if the mesh has parts.
+    pub fn part_of(&self, triangle: usize) -> Option<&MeshPart> {
+        let index = (triangle * 3) as u32;
+        let i = self.parts.partition_point(|p| p.first_index <= index);
+        self.parts.get(i.checked_sub(1)?).filter(|p| index < p.first_index + p.index_count)
+    }
+
+    /// Moves the MTL materials into `materials` (the scene's, at most `limit`) and points the
+    /// parts at them; `override_material`: the node names its own material, which every part
+    /// then uses (the MTL's are left out). Returns an error message past the limit.
+    pub fn adopt_materials(
+        &mut self,
+        materials: &mut Vec<super::material::Material>,
+        limit: usize,
+        override_material: bool,
+    ) -> Result<(), String> {
+        let own = std::mem::take(&mut self.materials);
+        if override_material || own.is_empty() {
+            self.parts.iter_mut().for_each(|p| p.material = None);
+            return Ok(());
+        }
+        if materials.len() + own.len() > limit {
+            return Err(format!(
+                "{} scene and {} MTL materials, at most {limit} are supported",
+                materials.len(),
+                own.len()
+            ));
+        }
+        let base = materials.len();
+        materials.extend(own);
+        self.parts.iter_mut().for_each(|p| p.material = p.material.map(|m| base + m));
+        Ok(())
     }
 
     /// A sphere around every position: the bounding box's centre and the farthest position

@@ -5,6 +5,7 @@
 //! folder (lexically and through symlinks), zero-area triangles dropped and missing or
 //! mismatched normals generated with a crease angle.
 
+use super::material::Material;
 use super::mesh::{crease_normals, MeshData, DEFAULT_CREASE_DEG};
 use crate::files::{self, LoadError};
 use glam::Vec3;
@@ -51,21 +52,56 @@ pub fn parse_with_notes(
     precheck(&text, origin, base, asset_root)?;
     let options = tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
     let mut reader = std::io::BufReader::new(text.as_bytes());
-    let (models, _materials) = tobj::load_obj_buf(&mut reader, &options, |mtl| {
-        // Materials are not used for shading yet; the precheck refused escaping libraries,
-        // and the file is read the one safe way (a missing one leaves the default material).
+    let (models, materials) = tobj::load_obj_buf(&mut reader, &options, |mtl| {
+        // The precheck refused escaping libraries, and the file is read the one safe way (a
+        // missing or unreadable one leaves the default material).
         let text = files::read_text(&base.join(mtl), MAX_MTL_BYTES).map_err(|_| tobj::LoadError::OpenFileFailed)?;
         tobj::load_mtl_buf(&mut text.as_bytes())
     })
     .map_err(|e| LoadError::syntax(origin, e.to_string()))?;
     let mut mesh = MeshData::default();
+    let mut notes = notes;
+    let materials = materials.unwrap_or_default();
     for model in &models {
+        let first = mesh.indices.len() as u32;
         append(&mut mesh, &model.mesh, origin, crease_deg)?;
+        let count = mesh.indices.len() as u32 - first;
+        let material = model.mesh.material_id.filter(|&m| m < materials.len());
+        if count > 0 && !materials.is_empty() {
+            mesh.parts.push(super::mesh::MeshPart { first_index: first, index_count: count, material });
+        }
+    }
+    for m in &materials {
+        let (material, note) = mtl_material(m, origin)?;
+        notes.extend(note);
+        mesh.materials.push(material);
     }
     if mesh.indices.is_empty() {
         return Err(LoadError::value(origin, "no triangles with non-zero area"));
     }
     Ok((mesh, notes))
+}
+
+/// An MTL material as a Blinn-Phong one: `Kd` the base colour (linear, as the MTL format's
+/// reflectances are), the largest `Ks` component the specular strength, `Ns` the shininess;
+/// `d` < 1 (dissolve) is noted and drawn opaque — the G-buffer holds one surface per pixel.
+fn mtl_material(m: &tobj::Material, origin: &str) -> Result<(Material, Option<String>), LoadError> {
+    let mut out = Material { name: m.name.clone(), ..Material::default() };
+    if let Some(kd) = m.diffuse {
+        out.base_color = kd.map(|v| v as f64);
+    }
+    if let Some(ks) = m.specular {
+        out.specular = ks.iter().fold(0.0f32, |a, &b| a.max(b)) as f64;
+    }
+    if let Some(ns) = m.shininess {
+        out.shininess = ns as f64;
+    }
+    out.validate().map_err(|e| LoadError::value(origin, e))?;
+    let note = m
+        .dissolve
+        .filter(|&d| d < 1.0)
+        .map(|d| format!("material {}: d = {d} (transparency) is drawn opaque", files::quote(&m.name)));
+    Ok((out, note))
 }
 
 /// OBJ as exporters write it, made plain for the checks and tobj, one output line per input
