@@ -159,3 +159,42 @@ fn mtl_colours_are_used() {
     assert!(red.0 > 100 && blue.0 > 100, "Kd colours drawn: {red:?} {blue:?}");
     common::finish(h);
 }
+
+/// Feature lines on meshes: the contour pass against the exact feature curves of the mesh
+/// (silhouette edges between front- and back-facing triangles, creases sharper than the
+/// detector's crease angle, boundaries; projected with the exact camera, hidden parts removed),
+/// F1 with 1 px tolerance: fandisk's creases and the cubes' edges are drawn, and the cow, a
+/// smooth scan, gets no lines across its curvature (precision).
+#[test]
+fn feature_lines_match_the_exact_feature_curves() {
+    let Some(mut h) = common::headless(384, 216) else { return };
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let on = RenderSettings { model: Model::Gooch, contours: Some(true), ..RenderSettings::default() };
+    let off = RenderSettings { contours: Some(false), ..on.clone() };
+    let mut results = Vec::new();
+    for file in
+        ["tests/models/fandisk.obj", "tests/wild/mtl/boxes.obj", "tests/models/cow.obj", "tests/models/teapot.obj"]
+    {
+        let mut scene = illum::app::scene_arg::load(Some(&root.join(file))).expect("model loads");
+        for node in scene.nodes.iter_mut().filter(|n| matches!(n.shape, Some(illum::scene::Shape::Plane { .. }))) {
+            node.visible = false;
+        }
+        let (with, _) = h.capture(&mut scene, &on, 1).expect("capture");
+        let (without, _) = h.capture(&mut scene, &off, 1).expect("capture");
+        let gpu = contour_pixels(&with, &without, [0, 0, 0]);
+        let extent = ash::vk::Extent2D { width: 384, height: 216 };
+        let exact = illum::reference::features::feature_pixels(&scene, &on, extent, on.contour.crease_angle_deg);
+        let (f1, precision, recall) = illum::image::contour_f1(&exact, &gpu, 384, 216, 1);
+        let count = |m: &[bool]| m.iter().filter(|&&b| b).count();
+        eprintln!(
+            "{file}: F1 {f1:.3} (precision {precision:.3}, recall {recall:.3}); {} GPU line px, {} exact feature px",
+            count(&gpu),
+            count(&exact)
+        );
+        results.push((file, f1, precision));
+    }
+    assert!(results[0].1 >= 0.9, "fandisk's creases: {results:?}");
+    assert!(results[1].1 >= 0.9, "the cubes' edges: {results:?}");
+    assert!(results[2].2 >= 0.85, "no lines across the cow's smooth curvature: {results:?}");
+    common::finish(h);
+}

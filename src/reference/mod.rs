@@ -5,6 +5,7 @@
 
 pub mod bvh;
 pub mod contour;
+pub mod features;
 pub mod integrated;
 pub mod noise;
 pub mod particle_motion;
