@@ -81,7 +81,14 @@ fn scene_files_match_goldens() {
     let Some(mut h) = common::headless(W, H) else { return };
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     // A three-level hierarchy with OBJ meshes, then a bare OBJ on the default stage.
-    for (file, name) in [("assets/scenes/hierarchy.json", "hierarchy"), ("assets/models/torus.obj", "bare-obj-torus")] {
+    // The shared public models (tests/models/) too, as a user brings them.
+    for (file, name) in [
+        ("assets/scenes/hierarchy.json", "hierarchy"),
+        ("assets/models/torus.obj", "bare-obj-torus"),
+        ("tests/models/teapot.obj", "model-teapot"),
+        ("tests/models/fandisk.obj", "model-fandisk"),
+        ("tests/models/cow.obj", "model-cow"),
+    ] {
         let mut scene = illum::app::scene_arg::load(Some(&root.join(file))).expect("scene loads");
         let cases: Vec<(String, RenderSettings)> = Model::ALL
             .iter()
