@@ -174,6 +174,8 @@ pub fn measure(h: &mut Headless, out: &Path, quick: bool) -> Result<String> {
         let mut scene = demo::demo()?;
         let e = &mut scene.emitters[0];
         (e.max_count, e.rate) = (n, n as f64 / 0.5);
+        // Fewer frames where one takes seconds on a CPU rasterizer.
+        let frames = if n > 65_536 { frames.min(6) } else { frames };
         let (sim, draw, total) = frame_costs(h, &mut scene, 0.6, frames)?;
         let per = sim.median * 1e6 / n as f64;
         let _ = writeln!(
