@@ -11,9 +11,25 @@ use crate::files::{self, LoadError};
 use glam::Vec3;
 use std::path::Path;
 
-pub const MAX_FILE_BYTES: u64 = 64 << 20;
+/// OBJ files larger than this are refused: 1 GiB holds ordinary scans (the Stanford XYZ RGB
+/// dragon, 7.2 million triangles, is about 600 MB as OBJ text) and bounds the memory a file
+/// can make illum take; what is not a regular file never gets this far (`crate::files`).
+pub const MAX_FILE_BYTES: u64 = 1 << 30;
 pub const MAX_MTL_BYTES: u64 = 4 << 20;
-pub const MAX_VERTICES: usize = 4_000_000;
+pub const MAX_VERTICES: usize = 16_000_000;
+
+/// Files above this size print their load stages on stderr.
+const REPORT_BYTES: usize = 8 << 20;
+
+/// Where a load's time went (seconds).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct LoadTimes {
+    pub read: f64,
+    /// The line checks and tobj's parse.
+    pub parse: f64,
+    /// Index checks, degenerate faces and (where the file has none) crease-angle normals.
+    pub normals: f64,
+}
 
 /// Loads `path` with the default crease angle ([`load_with`]).
 pub fn load(path: &Path, asset_root: &Path) -> Result<MeshData, LoadError> {
@@ -24,14 +40,37 @@ pub fn load(path: &Path, asset_root: &Path) -> Result<MeshData, LoadError> {
 /// creases sharper than `crease_deg` degrees (`mesh::crease_normals`). Notes about what was
 /// dropped go to stderr, one line each.
 pub fn load_with(path: &Path, asset_root: &Path, crease_deg: f64) -> Result<MeshData, LoadError> {
-    let bytes = files::read_bytes(path, MAX_FILE_BYTES)?;
-    let base = path.parent().unwrap_or(Path::new("."));
+    load_timed(path, asset_root, crease_deg).map(|(mesh, _)| mesh)
+}
+
+/// [`load_with`], with the time of each stage; a file over 8 MB says on stderr what it is
+/// doing (a progress line) and where the time went.
+pub fn load_timed(path: &Path, asset_root: &Path, crease_deg: f64) -> Result<(MeshData, LoadTimes), LoadError> {
+    let started = std::time::Instant::now();
     let origin = path.display().to_string();
-    let (mesh, notes) = parse_with_notes(&bytes, &origin, base, asset_root, crease_deg)?;
+    let bytes = files::read_bytes(path, MAX_FILE_BYTES)?;
+    let large = bytes.len() > REPORT_BYTES;
+    if large {
+        eprintln!("illum: {origin}: loading {:.1} MB of OBJ…", bytes.len() as f64 / 1e6);
+    }
+    let read = started.elapsed().as_secs_f64();
+    let base = path.parent().unwrap_or(Path::new("."));
+    let (mesh, notes, mut times) = parse_timed(&bytes, &origin, base, asset_root, crease_deg)?;
+    times.read = read;
     for note in notes {
         eprintln!("illum: {origin}: {note}");
     }
-    Ok(mesh)
+    if large {
+        eprintln!(
+            "illum: {origin}: {} triangles, {} vertices: read {:.2} s, parse {:.2} s, normals {:.2} s",
+            mesh.triangle_count(),
+            mesh.vertices.len(),
+            times.read,
+            times.parse,
+            times.normals
+        );
+    }
+    Ok((mesh, times))
 }
 
 /// Parses OBJ bytes; `origin` names the file in errors, `base` is where mtllib paths resolve.
@@ -48,17 +87,49 @@ pub fn parse_with_notes(
     asset_root: &Path,
     crease_deg: f64,
 ) -> Result<(MeshData, Vec<String>), LoadError> {
+    parse_timed(bytes, origin, base, asset_root, crease_deg).map(|(mesh, notes, _)| (mesh, notes))
+}
+
+fn parse_timed(
+    bytes: &[u8],
+    origin: &str,
+    base: &Path,
+    asset_root: &Path,
+    crease_deg: f64,
+) -> Result<(MeshData, Vec<String>, LoadTimes), LoadError> {
+    let started = std::time::Instant::now();
     let (text, notes) = normalize(files::text(bytes, origin)?);
-    precheck(&text, origin, base, asset_root)?;
-    let options = tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
-    let mut reader = std::io::BufReader::new(text.as_bytes());
-    let (models, materials) = tobj::load_obj_buf(&mut reader, &options, |mtl| {
-        // The precheck refused escaping libraries, and the file is read the one safe way (a
-        // missing or unreadable one leaves the default material).
-        let text = files::read_text(&base.join(mtl), MAX_MTL_BYTES).map_err(|_| tobj::LoadError::OpenFileFailed)?;
-        tobj::load_mtl_buf(&mut text.as_bytes())
-    })
-    .map_err(|e| LoadError::syntax(origin, e.to_string()))?;
+    let parse = || {
+        let options =
+            tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
+        let mut reader = std::io::BufReader::new(text.as_bytes());
+        tobj::load_obj_buf(&mut reader, &options, |mtl| {
+            // Libraries outside the asset folder are refused (the precheck says so, with the
+            // line), and the file is read the one safe way (a missing or unreadable one leaves
+            // the default material).
+            if !files::contained(Path::new(mtl), base, asset_root) {
+                return Err(tobj::LoadError::OpenFileFailed);
+            }
+            let text = files::read_text(&base.join(mtl), MAX_MTL_BYTES).map_err(|_| tobj::LoadError::OpenFileFailed)?;
+            tobj::load_mtl_buf(&mut text.as_bytes())
+        })
+        .map_err(|e| LoadError::syntax(origin, e.to_string()))
+    };
+    // Small files are checked before tobj sees them; a large one is checked while tobj parses
+    // it on the other core (the check's error, with its line, wins over tobj's).
+    let (models, materials) = if text.len() > REPORT_BYTES {
+        let (checked, parsed) = std::thread::scope(|s| {
+            let check = s.spawn(|| precheck(&text, origin, base, asset_root));
+            let parsed = parse();
+            (check.join(), parsed)
+        });
+        checked.map_err(|_| LoadError::value(origin, "the OBJ check failed"))??;
+        parsed?
+    } else {
+        precheck(&text, origin, base, asset_root)?;
+        parse()?
+    };
+    let parse = started.elapsed().as_secs_f64();
     let mut mesh = MeshData::default();
     let mut notes = notes;
     let materials = materials.unwrap_or_default();
@@ -79,7 +150,8 @@ pub fn parse_with_notes(
     if mesh.indices.is_empty() {
         return Err(LoadError::value(origin, "no triangles with non-zero area"));
     }
-    Ok((mesh, notes))
+    let normals = started.elapsed().as_secs_f64() - parse;
+    Ok((mesh, notes, LoadTimes { read: 0.0, parse, normals }))
 }
 
 /// An MTL material as a Blinn-Phong one: `Kd` the base colour (linear, as the MTL format's
@@ -109,7 +181,29 @@ fn mtl_material(m: &tobj::Material, origin: &str) -> Result<(Material, Option<St
 /// comment anywhere on a line, a line ending in `\` continues on the next (the joined line
 /// keeps the first one's number, an empty line stands for each one joined), and `vp`
 /// (parameter-space vertices), `l` (polylines) and `p` (points) are dropped with a note.
-fn normalize(text: &str) -> (String, Vec<String>) {
+fn normalize(text: &str) -> (std::borrow::Cow<'_, str>, Vec<String>) {
+    if !needs_normalizing(text) {
+        // Most files: nothing to change, no copy (a 76 MB scan costs ~30 ms, the copy ~280 ms).
+        return (std::borrow::Cow::Borrowed(text), Vec::new());
+    }
+    let (out, notes) = normalize_copy(text);
+    (std::borrow::Cow::Owned(out), notes)
+}
+
+/// Whether `normalize_copy` would change anything: a CR, a comment, a continuation, or a
+/// line whose first word is `vp`, `l` or `p`.
+fn needs_normalizing(text: &str) -> bool {
+    if text.contains(['\r', '#', '\\']) {
+        return true;
+    }
+    text.split('\n').any(|line| {
+        let t = line.trim_start().as_bytes();
+        let tag = |name: &[u8]| t.starts_with(name) && t.get(name.len()).is_none_or(|c| c.is_ascii_whitespace());
+        tag(b"vp") || tag(b"l") || tag(b"p")
+    })
+}
+
+fn normalize_copy(text: &str) -> (String, Vec<String>) {
     let text = if text.contains('\r') { text.replace("\r\n", "\n").replace('\r', "\n") } else { text.to_string() };
     let mut out = String::with_capacity(text.len());
     let mut dropped = [("vp", 0usize), ("l", 0), ("p", 0)];
