@@ -81,6 +81,8 @@ fn quick_bench_writes_csv_and_charts() {
     assert!(prow("tunnelling", "Discrete")[6].parse::<usize>().unwrap() > 100, "{particles}");
     assert!(prow("stiff-drag", "explicit-euler")[6].parse::<f64>().unwrap() > 1e6, "{particles}");
     assert!(prow("stiff-drag", "exact")[6].parse::<f64>().unwrap() < 0.2, "{particles}");
+    let report = std::fs::read_to_string(out.join("bench.txt")).expect("bench.txt");
+    assert!(report.contains("large mesh: 20000 triangles"), "the large-mesh row: {report}");
     let svg = std::fs::read_to_string(out.join("particles.svg")).expect("particles.svg");
     assert!(svg.contains("<circle"), "particles.svg has no points");
 }

@@ -5,6 +5,7 @@
 
 pub mod chart;
 pub mod floor;
+pub mod large_mesh;
 pub mod particles;
 pub mod report;
 pub mod variants;
@@ -97,7 +98,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let all = variants::all(args.quick);
     let node_counts: &[usize] = if args.quick { &[1, 100, 1000] } else { &[1, 10, 100, 1000, 3000, 10_000] };
-    let steps = all.len() as u64 + node_counts.len() as u64 + 7;
+    let steps = all.len() as u64 + node_counts.len() as u64 + 8;
     let bar = indicatif::ProgressBar::new(steps);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} [{elapsed}]")
@@ -198,6 +199,9 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     bar.set_message("particles");
     let particle_report = particles::measure(&mut headless, &args.out, args.quick)?;
     bar.inc(1);
+    bar.set_message("large mesh");
+    let mesh_report = large_mesh::measure(&mut headless, args.quick)?;
+    bar.inc(1);
     let heat_maps = write_heat_maps(&args.out, &rows, &images, &truths)?;
     let bytes_per_pixel = headless.renderer.attachment_bytes_per_pixel() + 4;
     check_validation(&headless)?;
@@ -223,7 +227,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     };
     let report = report::write(&args.out, &measured)?;
     // The particles' section after the rest (its CSV and chart are their own files).
-    let report = report + &particle_report;
+    let report = report + &mesh_report + &particle_report;
     crate::files::write_file(&args.out.join("bench.txt"), report.as_bytes()).map_err(anyhow::Error::msg)?;
     print!("{report}");
     println!("bench finished in {:.0} s", started.elapsed().as_secs_f64());
