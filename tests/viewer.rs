@@ -262,6 +262,37 @@ fn xdotool(args: &[&str]) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
+/// Starts `illum` with `args` in `dir` and finds its X window; a start whose X connection was
+/// refused (Xvfb busy) is retried, at most twice.
+fn spawn_with_window(dir: &Path, args: &[&std::ffi::OsStr]) -> (std::process::Child, String) {
+    for attempt in 0..3 {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_illum"))
+            .current_dir(dir)
+            .args(args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("run illum view");
+        let pid = child.id().to_string();
+        for _ in 0..150 {
+            let window = xdotool(&["search", "--pid", &pid]).lines().next().unwrap_or("").to_string();
+            if !window.is_empty() {
+                return (child, window);
+            }
+            if child.try_wait().expect("try_wait").is_some() {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        }
+        let _ = child.kill();
+        let out = child.wait_with_output().expect("wait");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(attempt < 2 && stderr.contains("X server"), "the viewer's window never appeared: {stderr}");
+        std::thread::sleep(std::time::Duration::from_millis(300));
+    }
+    unreachable!("three attempts")
+}
+
 fn xdotool_available() -> bool {
     let ok = Command::new("xdotool").arg("version").output().is_ok_and(|o| o.status.success());
     assert!(ok || !common::in_ci(), "CI=true but xdotool is missing (.ci/run installs it)");
@@ -283,24 +314,9 @@ fn real_x_resizes_unmaps_and_keys_stay_clean() {
     let _one = X_SERVER.lock().unwrap_or_else(|p| p.into_inner());
     let dir = scratch("xdotool");
     // Particles on: frames keep coming, so presents overlap the resizes.
-    let child = Command::new(env!("CARGO_BIN_EXE_illum"))
-        .current_dir(&dir)
-        .args(["view", "--validation", "--size", "320x200", "--state"])
-        .arg(dir.join("state.json"))
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .expect("run illum view");
-    let pid = child.id().to_string();
-    let mut window = String::new();
-    for _ in 0..100 {
-        window = xdotool(&["search", "--pid", &pid]).lines().next().unwrap_or("").to_string();
-        if !window.is_empty() {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(100));
-    }
-    assert!(!window.is_empty(), "the viewer's window never appeared");
+    let state = dir.join("state.json");
+    let args = ["view", "--validation", "--size", "320x200", "--state"].map(std::ffi::OsStr::new);
+    let (child, window) = spawn_with_window(&dir, &[&args[..], &[state.as_os_str()]].concat());
     std::thread::sleep(std::time::Duration::from_millis(800));
     for i in 0..60u32 {
         let (w, h) = (300 + (i * 37) % 400, 200 + (i * 53) % 300);
@@ -326,4 +342,73 @@ fn real_x_resizes_unmaps_and_keys_stay_clean() {
     assert!(out.status.success(), "viewer failed: {stdout}\n{stderr}");
     assert!(stdout.contains("0 validation messages"), "{stdout}\n{stderr}");
     assert!(dir.join("state.json").exists(), "Escape (a real key press) saved the state");
+}
+
+/// Hot reload: the viewer watches its scene file and the OBJ files it loaded. An edit (the
+/// stage's colour) reloads within half a second and shows (screenshots before and after
+/// differ); a broken edit keeps the last good scene and names the file and line; touching an
+/// OBJ the scene loaded reloads too. Keys are real XTEST presses.
+#[test]
+fn scene_edits_reload_and_broken_ones_keep_the_last_good_scene() {
+    if !display_available() || !xdotool_available() {
+        return;
+    }
+    let _one = X_SERVER.lock().unwrap_or_else(|p| p.into_inner());
+    let dir = scratch("reload");
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    std::fs::create_dir_all(dir.join("scenes")).expect("scenes");
+    std::fs::create_dir_all(dir.join("models")).expect("models");
+    let scene_text = std::fs::read_to_string(root.join("assets/scenes/hierarchy.json")).expect("hierarchy.json");
+    let scene = dir.join("scenes/hierarchy.json");
+    std::fs::write(&scene, &scene_text).expect("scene");
+    for m in ["torus.obj", "gem.obj"] {
+        std::fs::copy(root.join("assets/models").join(m), dir.join("models").join(m)).expect("model");
+    }
+    let state = dir.join("state.json");
+    let args = ["view", "--validation", "--size", "320x200", "--particles", "off", "--state"].map(std::ffi::OsStr::new);
+    let (child, window) = spawn_with_window(&dir, &[&args[..], &[state.as_os_str(), scene.as_os_str()]].concat());
+    let pause = |ms| std::thread::sleep(std::time::Duration::from_millis(ms));
+    pause(1500);
+    xdotool(&["windowfocus", "--sync", &window]);
+    let shots = || {
+        let mut s: Vec<PathBuf> = std::fs::read_dir(&dir)
+            .expect("dir")
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("illum-screenshot")))
+            .collect();
+        s.sort();
+        s
+    };
+    xdotool(&["key", "p"]);
+    pause(800);
+    // The first material (the stage) recoloured, written over the file as an editor would.
+    let start = scene_text.find("\"base_color\": [").expect("a base_color") + "\"base_color\": [".len();
+    let end = start + scene_text[start..].find(']').expect("]");
+    let recoloured = format!("{}0.9, 0.1, 0.1{}", &scene_text[..start], &scene_text[end..]);
+    std::fs::write(&scene, &recoloured).expect("edit");
+    pause(700);
+    xdotool(&["key", "p"]);
+    pause(800);
+    std::fs::write(&scene, "{ \"version\": 1,\n  \"nodes\": [ oops ] }\n").expect("break");
+    pause(700);
+    std::fs::write(dir.join("models/torus.obj"), std::fs::read(root.join("assets/models/torus.obj")).expect("torus"))
+        .expect("touch");
+    pause(700);
+    xdotool(&["key", "Escape"]);
+    let out = child.wait_with_output().expect("wait for the viewer");
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "viewer failed: {stdout}\n{stderr}");
+    assert!(stdout.contains("0 validation messages"), "{stdout}\n{stderr}");
+    assert_eq!(stdout.matches("reloaded").count(), 1, "one good reload: {stdout}");
+    let failed = stderr.lines().filter(|l| l.contains("reload failed")).collect::<Vec<_>>();
+    eprintln!("{}", failed.join("\n"));
+    assert!(failed.len() >= 2, "the broken edit and the touched OBJ each tried: {stderr}");
+    assert!(failed[0].contains("hierarchy.json:2:"), "the error names file and line: {}", failed[0]);
+    let s = shots();
+    assert_eq!(s.len(), 2, "two screenshots: {s:?}");
+    let (a, b) = (
+        illum::image::RgbaImage::read_png(&s[0]).expect("png"),
+        illum::image::RgbaImage::read_png(&s[1]).expect("png"),
+    );
+    assert_ne!(a.data, b.data, "the edit shows on screen");
 }

@@ -6,13 +6,14 @@
 //!   its size and the mouse; `presenter`: swapchain and screenshots; `controls`, `input`,
 //!   `rig`: what keys and the mouse do; `script`: scripted runs; `frame_stats`: bounded frame
 //!   times; `state`: the view state saved between sessions; `particle_clock`: the particles'
-//!   steps, pause and restart.
+//!   steps, pause and restart; `hot_reload`: watching the scene's files.
 
 pub mod capture;
 pub mod cli;
 pub mod controls;
 pub mod devices;
 pub mod frame_stats;
+pub mod hot_reload;
 pub mod input;
 pub mod particle_clock;
 pub mod presenter;

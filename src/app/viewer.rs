@@ -52,6 +52,11 @@ struct Viewer {
     pointer: Pointer,
     screenshot_requested: bool,
     script: Script,
+    /// The scene's file (none: the demo), watched for changes, and the last reload's error.
+    scene_path: Option<PathBuf>,
+    crease: Option<f64>,
+    watch: Option<super::hot_reload::SceneWatch>,
+    reload_error: Option<String>,
     /// Something changed since the last frame: render one. With nothing changing, the viewer
     /// renders nothing and sleeps in the event loop (render on demand).
     dirty: bool,
@@ -98,6 +103,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     };
     print!("{}", input::keymap_text());
     event_loop.set_control_flow(ControlFlow::Poll);
+    let watch = args.scene.as_deref().and_then(|p| super::hot_reload::watch(&scene, p));
     let mut viewer = Viewer {
         gpu: None,
         window: None,
@@ -126,6 +132,10 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         pointer: Pointer::default(),
         screenshot_requested: false,
         script,
+        watch,
+        scene_path: args.scene.clone(),
+        crease: args.settings.crease_angle,
+        reload_error: None,
         dirty: true,
     };
     event_loop.run_app(&mut viewer).context("event loop")?;
@@ -211,6 +221,9 @@ impl Viewer {
                 let mut title = self.controls.title(self.stats.title_ms(), self.stats.last_gpu_ms());
                 if self.base.particle_time.is_some() {
                     title.push_str(&self.controls.particles.title(&self.scene.emitters, time_step));
+                }
+                if let Some(e) = &self.reload_error {
+                    title.push_str(&format!(" | reload failed: {}", crate::files::quote(e)));
                 }
                 w.set_title(&title);
             }
@@ -301,6 +314,28 @@ impl Viewer {
             Some(Drag::Look(dx, dy)) => self.controls.rig.look(dx * 0.004, -dy * 0.004),
             None => {}
         }
+    }
+
+    /// Reloads the scene after its files changed; a broken edit keeps the last good scene
+    /// on screen and says what is wrong (file:line) on stderr and in the title.
+    fn reload(&mut self) {
+        let Some(path) = self.scene_path.clone() else { return };
+        match super::scene_arg::load_with(Some(&path), self.crease) {
+            Ok(mut scene) => {
+                scene.camera = self.scene.camera; // the user's view stays
+                self.scene = scene;
+                self.controls.particles.restart();
+                self.reload_error = None;
+                self.watch = super::hot_reload::watch(&self.scene, &path);
+                println!("reloaded {}", path.display());
+            }
+            Err(e) => {
+                eprintln!("illum: reload failed, keeping the last good scene: {e}");
+                self.reload_error = Some(e.to_string());
+            }
+        }
+        self.dirty = true;
+        self.title_at = Instant::now() - std::time::Duration::from_secs(1);
     }
 
     fn shutdown(&mut self) {
@@ -394,6 +429,9 @@ impl ApplicationHandler for Viewer {
     }
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        if self.watch.as_ref().is_some_and(|w| w.changed()) {
+            self.reload();
+        }
         // A minimized window cannot take a frame: wait for the event that restores it.
         let wanted = (self.dirty || self.window_size.recreate || self.continuous()) && !self.window_size.minimized;
         if wanted {
@@ -402,8 +440,14 @@ impl ApplicationHandler for Viewer {
                 w.request_redraw();
             }
         } else {
-            // Sleep until the next event; the idle gap is no frame time.
-            event_loop.set_control_flow(ControlFlow::Wait);
+            // Sleep until the next event (or, watching the scene's files, 0.2 s: a change
+            // shows within half a second); the idle gap is no frame time.
+            if self.watch.is_some() {
+                let at = Instant::now() + std::time::Duration::from_millis(200);
+                event_loop.set_control_flow(ControlFlow::WaitUntil(at));
+            } else {
+                event_loop.set_control_flow(ControlFlow::Wait);
+            }
             self.stats.pause();
         }
     }

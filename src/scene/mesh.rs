@@ -18,6 +18,8 @@ pub struct MeshData {
     pub parts: Vec<MeshPart>,
     /// The materials of its MTL library, which `parts` index (before the scene adopts them).
     pub materials: Vec<super::material::Material>,
+    /// The files it was read from (OBJ, MTL): what hot reload watches.
+    pub sources: Vec<std::path::PathBuf>,
 }
 
 /// A run of triangles with one material.
@@ -47,7 +49,15 @@ impl MeshData {
     pub fn new(vertices: Vec<[f32; 6]>, indices: Vec<u32>) -> Self {
         static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
         let id = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        Self { vertices, indices, id, sphere: std::sync::OnceLock::new(), parts: Vec::new(), materials: Vec::new() }
+        Self {
+            vertices,
+            indices,
+            id,
+            sphere: std::sync::OnceLock::new(),
+            parts: Vec::new(),
+            materials: Vec::new(),
+            sources: Vec::new(),
+        }
     }
 
     /// The part holding triangle `triangle` (by its first index), if the mesh has parts.

@@ -55,7 +55,8 @@ pub fn load_timed(path: &Path, asset_root: &Path, crease_deg: f64) -> Result<(Me
     }
     let read = started.elapsed().as_secs_f64();
     let base = path.parent().unwrap_or(Path::new("."));
-    let (mesh, notes, mut times) = parse_timed(&bytes, &origin, base, asset_root, crease_deg)?;
+    let (mut mesh, notes, mut times) = parse_timed(&bytes, &origin, base, asset_root, crease_deg)?;
+    mesh.sources.insert(0, path.to_path_buf());
     times.read = read;
     for note in notes {
         eprintln!("illum: {origin}: {note}");
@@ -99,6 +100,7 @@ fn parse_timed(
 ) -> Result<(MeshData, Vec<String>, LoadTimes), LoadError> {
     let started = std::time::Instant::now();
     let (text, notes) = normalize(files::text(bytes, origin)?);
+    let libraries = std::sync::Mutex::new(Vec::new());
     let parse = || {
         let options =
             tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
@@ -109,6 +111,9 @@ fn parse_timed(
             // the default material).
             if !files::contained(Path::new(mtl), base, asset_root) {
                 return Err(tobj::LoadError::OpenFileFailed);
+            }
+            if let Ok(mut seen) = libraries.lock() {
+                seen.push(base.join(mtl));
             }
             let text = files::read_text(&base.join(mtl), MAX_MTL_BYTES).map_err(|_| tobj::LoadError::OpenFileFailed)?;
             tobj::load_mtl_buf(&mut text.as_bytes())
@@ -131,6 +136,7 @@ fn parse_timed(
     };
     let parse = started.elapsed().as_secs_f64();
     let mut mesh = MeshData::default();
+    mesh.sources = libraries.into_inner().unwrap_or_default();
     let mut notes = notes;
     let materials = materials.unwrap_or_default();
     for model in &models {

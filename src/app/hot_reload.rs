@@ -1,0 +1,69 @@
+//! Scene hot reload: watches the files a scene was loaded from (the scene file, its OBJ and
+//! MTL files) through `notify`, and says when one of them changed. Their folders are watched,
+//! not the files, so an editor that saves by writing a new file and renaming it over the old
+//! one is seen too.
+
+use notify::{RecommendedWatcher, RecursiveMode, Watcher};
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{channel, Receiver};
+
+pub struct SceneWatch {
+    _watcher: RecommendedWatcher,
+    events: Receiver<notify::Result<notify::Event>>,
+    files: Vec<PathBuf>,
+}
+
+/// A path as the watcher reports it: absolute, through symlinks where it exists.
+fn resolved(path: &Path) -> PathBuf {
+    let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    match (absolute.parent().and_then(|p| p.canonicalize().ok()), absolute.file_name()) {
+        (Some(folder), Some(name)) => folder.join(name),
+        _ => absolute,
+    }
+}
+
+impl SceneWatch {
+    pub fn new(files: &[PathBuf]) -> notify::Result<Self> {
+        let (tx, events) = channel();
+        let mut watcher = notify::recommended_watcher(tx)?;
+        let files: Vec<PathBuf> = files.iter().map(|f| resolved(f)).collect();
+        let mut folders: Vec<&Path> = files.iter().filter_map(|f| f.parent()).collect();
+        folders.sort();
+        folders.dedup();
+        for folder in folders {
+            watcher.watch(folder, RecursiveMode::NonRecursive)?;
+        }
+        Ok(Self { _watcher: watcher, events, files })
+    }
+
+    /// Whether a watched file was written, created, renamed or removed since the last call.
+    pub fn changed(&self) -> bool {
+        let mut changed = false;
+        while let Ok(event) = self.events.try_recv() {
+            let Ok(event) = event else { continue };
+            if event.kind.is_access() {
+                continue;
+            }
+            changed |= event.paths.iter().any(|p| self.files.iter().any(|f| *f == resolved(p)));
+        }
+        changed
+    }
+}
+
+/// Everything `scene` was read from, `path` (its scene file or bare OBJ) first.
+pub fn sources(scene: &crate::scene::Scene, path: &Path) -> Vec<PathBuf> {
+    let mut files = vec![path.to_path_buf()];
+    files.extend(scene.meshes.iter().flat_map(|m| m.sources.iter().cloned()));
+    files
+}
+
+/// A watch of `scene`'s files, or `None` (with a message) where the system refuses one.
+pub fn watch(scene: &crate::scene::Scene, path: &Path) -> Option<SceneWatch> {
+    match SceneWatch::new(&sources(scene, path)) {
+        Ok(w) => Some(w),
+        Err(e) => {
+            eprintln!("illum: not watching {} for changes: {e}", path.display());
+            None
+        }
+    }
+}
