@@ -83,6 +83,10 @@ fn quick_bench_writes_csv_and_charts() {
     assert!(prow("stiff-drag", "exact")[6].parse::<f64>().unwrap() < 0.2, "{particles}");
     let report = std::fs::read_to_string(out.join("bench.txt")).expect("bench.txt");
     assert!(report.contains("large mesh: 20000 triangles"), "the large-mesh row: {report}");
+    // Under xvfb-run (CI) there is a display: the windowed frame is measured.
+    if std::env::var_os("DISPLAY").is_some() {
+        assert!(report.contains("demo in a real window (mailbox"), "the windowed row: {report}");
+    }
     let svg = std::fs::read_to_string(out.join("particles.svg")).expect("particles.svg");
     assert!(svg.contains("<circle"), "particles.svg has no points");
 }

@@ -9,6 +9,7 @@ pub mod large_mesh;
 pub mod particles;
 pub mod report;
 pub mod variants;
+pub mod windowed;
 
 use crate::accuracy::{self as compare, Accuracy};
 use crate::image::RgbaImage;
@@ -210,6 +211,15 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     // Process start to first frame: a fresh `illum capture` of one frame.
     bar.set_message("start-up");
     let startup_ms = startup_time(width, height);
+    bar.set_message("windowed");
+    let headless_default = demo_rows.first().map_or(f64::NAN, |r| r.1.median);
+    let window_report = match windowed::measure(width, height, if args.quick { 20 } else { 120 }) {
+        Ok((frame, gpu)) => format!(
+            "demo in a real window (mailbox, {width}x{height}): median frame {frame:.2} ms{}; headless GPU {headless_default:.2} ms\n",
+            gpu.map(|g| format!(", GPU {g:.2} ms")).unwrap_or_default()
+        ),
+        Err(why) => format!("demo in a real window: not measured ({why})\n"),
+    };
     bar.inc(1);
     bar.finish_and_clear();
 
@@ -227,7 +237,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     };
     let report = report::write(&args.out, &measured)?;
     // The particles' section after the rest (its CSV and chart are their own files).
-    let report = report + &mesh_report + &particle_report;
+    let report = report + &window_report + &mesh_report + &particle_report;
     crate::files::write_file(&args.out.join("bench.txt"), report.as_bytes()).map_err(anyhow::Error::msg)?;
     print!("{report}");
     println!("bench finished in {:.0} s", started.elapsed().as_secs_f64());
