@@ -67,3 +67,57 @@ pub fn watch(scene: &crate::scene::Scene, path: &Path) -> Option<SceneWatch> {
         }
     }
 }
+
+/// What a reload did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reload {
+    /// Nothing changed.
+    None,
+    /// The scene was replaced.
+    Reloaded,
+    /// The files changed but do not load: the scene stays, `Reloader::error` says why.
+    Failed,
+}
+
+/// The viewer's scene file, watched; reloads it when it or a file it loaded changes.
+pub struct Reloader {
+    path: PathBuf,
+    crease: Option<f64>,
+    watch: Option<SceneWatch>,
+    /// The last reload's error (file:line: …) until a good edit.
+    pub error: Option<String>,
+}
+
+impl Reloader {
+    /// Watches the files `scene` was loaded from `path` with.
+    pub fn new(scene: &crate::scene::Scene, path: &Path, crease: Option<f64>) -> Self {
+        Self { path: path.to_path_buf(), crease, watch: watch(scene, path), error: None }
+    }
+
+    pub fn watching(&self) -> bool {
+        self.watch.is_some()
+    }
+
+    /// Reloads into `scene` if a watched file changed; a broken edit keeps `scene` as it is
+    /// and says what is wrong on stderr. The camera stays the user's.
+    pub fn poll(&mut self, scene: &mut crate::scene::Scene) -> Reload {
+        if !self.watch.as_ref().is_some_and(|w| w.changed()) {
+            return Reload::None;
+        }
+        match super::scene_arg::load_with(Some(&self.path), self.crease) {
+            Ok(mut fresh) => {
+                fresh.camera = scene.camera;
+                *scene = fresh;
+                self.error = None;
+                self.watch = watch(scene, &self.path);
+                println!("reloaded {}", self.path.display());
+                Reload::Reloaded
+            }
+            Err(e) => {
+                eprintln!("illum: reload failed, keeping the last good scene: {e}");
+                self.error = Some(e.to_string());
+                Reload::Failed
+            }
+        }
+    }
+}

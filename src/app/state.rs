@@ -152,3 +152,30 @@ pub fn save(path: &Path, state: &SavedState) -> Result<(), String> {
     json.push('\n');
     files::write_atomic(path, json.as_bytes())
 }
+
+/// The camera, view and window placement to start from: the saved ones, or `home` and the
+/// defaults (with a one-line message) when there are none or they are unusable.
+pub fn restore(path: Option<&Path>, home: CameraRig) -> (CameraRig, ViewState, Option<WindowPlacement>) {
+    match path.map(load) {
+        None | Some(Loaded::FirstRun) => (home, ViewState::default(), None),
+        Some(Loaded::Restored(s)) => (s.camera, s.view, s.window),
+        Some(Loaded::NotAFile { reason }) => {
+            eprintln!("illum: the saved state was unusable ({reason}); left it as it is and started from defaults");
+            (home, ViewState::default(), None)
+        }
+        Some(Loaded::Corrupt { reason, kept }) => {
+            eprintln!(
+                "illum: the saved state was unusable ({reason}); kept it as {} and started from defaults",
+                kept.display()
+            );
+            (home, ViewState::default(), None)
+        }
+    }
+}
+
+/// [`save`], saying on stderr when it cannot.
+pub fn save_or_say(path: &Path, state: &SavedState) {
+    if let Err(e) = save(path, state) {
+        eprintln!("illum: could not save the view state: {e}");
+    }
+}

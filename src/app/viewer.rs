@@ -5,10 +5,11 @@
 use super::cli::{PresentMode, ViewArgs};
 use super::controls::{Controls, Effect};
 use super::frame_stats::FrameStats;
+use super::hot_reload::{Reload, Reloader};
 use super::input::{self, Action};
 use super::rig::CameraRig;
 use super::script::{Script, Step};
-use super::state::{self, Loaded, SavedState, ViewState, STATE_VERSION};
+use super::state::{self, SavedState, STATE_VERSION};
 use super::window_gpu::WindowGpu;
 use super::window_state::{Drag, Pointer, WindowSize};
 use crate::render::{frame_data, FrameOutput, RenderSettings};
@@ -52,11 +53,8 @@ struct Viewer {
     pointer: Pointer,
     screenshot_requested: bool,
     script: Script,
-    /// The scene's file (none: the demo), watched for changes, and the last reload's error.
-    scene_path: Option<PathBuf>,
-    crease: Option<f64>,
-    watch: Option<super::hot_reload::SceneWatch>,
-    reload_error: Option<String>,
+    /// The scene's file (none: the demo), watched and reloaded when it changes.
+    reloader: Option<Reloader>,
     /// Something changed since the last frame: render one. With nothing changing, the viewer
     /// renders nothing and sleeps in the event loop (render on demand).
     dirty: bool,
@@ -73,25 +71,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     let event_loop = EventLoop::new().context("cannot open a window (no display?); use `illum capture` headless")?;
     let home = CameraRig::from_camera(&scene.camera);
     let state_path = args.state.clone().or_else(state::default_path);
-    let mut placement = None;
-    let (rig, mut view) = match state_path.as_deref().map(state::load) {
-        None | Some(Loaded::FirstRun) => (home, ViewState::default()),
-        Some(Loaded::Restored(s)) => {
-            placement = s.window;
-            (s.camera, s.view)
-        }
-        Some(Loaded::NotAFile { reason }) => {
-            eprintln!("illum: the saved state was unusable ({reason}); left it as it is and started from defaults");
-            (home, ViewState::default())
-        }
-        Some(Loaded::Corrupt { reason, kept }) => {
-            eprintln!(
-                "illum: the saved state was unusable ({reason}); kept it as {} and started from defaults",
-                kept.display()
-            );
-            (home, ViewState::default())
-        }
-    };
+    let (rig, mut view, placement) = state::restore(state_path.as_deref(), home);
     let mut base = RenderSettings::default();
     args.settings.apply(&mut base);
     args.settings.apply_to_view(&mut view);
@@ -103,7 +83,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     };
     print!("{}", input::keymap_text());
     event_loop.set_control_flow(ControlFlow::Poll);
-    let watch = args.scene.as_deref().and_then(|p| super::hot_reload::watch(&scene, p));
+    let reloader = args.scene.as_deref().map(|p| Reloader::new(&scene, p, args.settings.crease_angle));
     let mut viewer = Viewer {
         gpu: None,
         window: None,
@@ -132,10 +112,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         pointer: Pointer::default(),
         screenshot_requested: false,
         script,
-        watch,
-        scene_path: args.scene.clone(),
-        crease: args.settings.crease_angle,
-        reload_error: None,
+        reloader,
         dirty: true,
     };
     event_loop.run_app(&mut viewer).context("event loop")?;
@@ -218,14 +195,12 @@ impl Viewer {
         self.dirty = false;
         if self.title_at.elapsed().as_secs_f64() > 0.5 {
             if let Some(w) = &self.window {
-                let mut title = self.controls.title(self.stats.title_ms(), self.stats.last_gpu_ms());
-                if self.base.particle_time.is_some() {
-                    title.push_str(&self.controls.particles.title(&self.scene.emitters, time_step));
-                }
-                if let Some(e) = &self.reload_error {
-                    title.push_str(&format!(" | reload failed: {}", crate::files::quote(e)));
-                }
-                w.set_title(&title);
+                let title = self.controls.title(self.stats.title_ms(), self.stats.last_gpu_ms());
+                let particles =
+                    self.base.particle_time.map(|_| self.controls.particles.title(&self.scene.emitters, time_step));
+                let reload = self.reloader.as_ref().and_then(|r| r.error.as_ref());
+                let reload = reload.map(|e| format!(" | reload failed: {}", crate::files::quote(e)));
+                w.set_title(&(title + &particles.unwrap_or_default() + &reload.unwrap_or_default()));
             }
             self.title_at = Instant::now();
         }
@@ -255,10 +230,10 @@ impl Viewer {
         });
         // A minimized window reports 0x0: keep nothing rather than a size no window can take.
         let window = window.filter(|w| w.size[0] > 0 && w.size[1] > 0);
-        let state = SavedState { version: STATE_VERSION, camera: self.controls.rig, view: self.controls.view, window };
-        if let Err(e) = state::save(path, &state) {
-            eprintln!("illum: could not save the view state: {e}");
-        }
+        state::save_or_say(
+            path,
+            &SavedState { version: STATE_VERSION, camera: self.controls.rig, view: self.controls.view, window },
+        );
     }
 
     fn act(&mut self, event_loop: &ActiveEventLoop, action: Action) {
@@ -314,28 +289,6 @@ impl Viewer {
             Some(Drag::Look(dx, dy)) => self.controls.rig.look(dx * 0.004, -dy * 0.004),
             None => {}
         }
-    }
-
-    /// Reloads the scene after its files changed; a broken edit keeps the last good scene
-    /// on screen and says what is wrong (file:line) on stderr and in the title.
-    fn reload(&mut self) {
-        let Some(path) = self.scene_path.clone() else { return };
-        match super::scene_arg::load_with(Some(&path), self.crease) {
-            Ok(mut scene) => {
-                scene.camera = self.scene.camera; // the user's view stays
-                self.scene = scene;
-                self.controls.particles.restart();
-                self.reload_error = None;
-                self.watch = super::hot_reload::watch(&self.scene, &path);
-                println!("reloaded {}", path.display());
-            }
-            Err(e) => {
-                eprintln!("illum: reload failed, keeping the last good scene: {e}");
-                self.reload_error = Some(e.to_string());
-            }
-        }
-        self.dirty = true;
-        self.title_at = Instant::now() - std::time::Duration::from_secs(1);
     }
 
     fn shutdown(&mut self) {
@@ -429,8 +382,13 @@ impl ApplicationHandler for Viewer {
     }
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
-        if self.watch.as_ref().is_some_and(|w| w.changed()) {
-            self.reload();
+        let reload = self.reloader.as_mut().map_or(Reload::None, |r| r.poll(&mut self.scene));
+        if reload != Reload::None {
+            if reload == Reload::Reloaded {
+                self.controls.particles.restart();
+            }
+            self.dirty = true;
+            self.title_at = Instant::now() - std::time::Duration::from_secs(1);
         }
         // A minimized window cannot take a frame: wait for the event that restores it.
         let wanted = (self.dirty || self.window_size.recreate || self.continuous()) && !self.window_size.minimized;
@@ -442,7 +400,7 @@ impl ApplicationHandler for Viewer {
         } else {
             // Sleep until the next event (or, watching the scene's files, 0.2 s: a change
             // shows within half a second); the idle gap is no frame time.
-            if self.watch.is_some() {
+            if self.reloader.as_ref().is_some_and(Reloader::watching) {
                 let at = Instant::now() + std::time::Duration::from_millis(200);
                 event_loop.set_control_flow(ControlFlow::WaitUntil(at));
             } else {
