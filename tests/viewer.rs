@@ -412,3 +412,47 @@ fn scene_edits_reload_and_broken_ones_keep_the_last_good_scene() {
     );
     assert_ne!(a.data, b.data, "the edit shows on screen");
 }
+
+/// The panel (F1) with real input: F1 through XTEST shows it (the screenshot changes), and a
+/// real click on its "Gooch" button switches the model (the image changes again, and the
+/// saved view says so), all with 0 validation messages.
+#[test]
+fn the_panel_toggles_and_its_controls_change_the_image() {
+    if !display_available() || !xdotool_available() {
+        return;
+    }
+    let _one = X_SERVER.lock().unwrap_or_else(|p| p.into_inner());
+    let dir = scratch("panel");
+    let state = dir.join("state.json");
+    let args = ["view", "--validation", "--size", "800x450", "--particles", "off", "--state"].map(std::ffi::OsStr::new);
+    let (child, window) = spawn_with_window(&dir, &[&args[..], &[state.as_os_str()]].concat());
+    let pause = |ms| std::thread::sleep(std::time::Duration::from_millis(ms));
+    pause(1500);
+    xdotool(&["windowfocus", "--sync", &window]);
+    pause(200);
+    for step in [&["key", "p"][..], &["key", "F1"], &["key", "p"], &["mousemove", "--window", &window, "113", "35"]] {
+        xdotool(step);
+        pause(900);
+    }
+    xdotool(&["click", "1"]);
+    pause(900);
+    xdotool(&["key", "p"]);
+    pause(900);
+    xdotool(&["key", "Escape"]);
+    let out = child.wait_with_output().expect("wait for the viewer");
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "viewer failed: {stdout}\n{stderr}");
+    assert!(stdout.contains("0 validation messages"), "{stdout}\n{stderr}");
+    let mut shots: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("dir")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("illum-screenshot")))
+        .collect();
+    shots.sort();
+    assert_eq!(shots.len(), 3, "three screenshots: {shots:?}");
+    let image = |i: usize| illum::image::RgbaImage::read_png(&shots[i]).expect("png").data;
+    assert_ne!(image(0), image(1), "F1 shows the panel");
+    assert_ne!(image(1), image(2), "the click on Gooch changes the image");
+    let saved = std::fs::read_to_string(&state).expect("state");
+    assert!(saved.contains("\"gooch\""), "the panel's choice is the view's: {saved}");
+}

@@ -13,6 +13,7 @@ pub enum Effect {
     Screenshot,
     Save,
     PrintKeys,
+    TogglePanel,
     Quit,
 }
 
@@ -48,6 +49,7 @@ impl Controls {
             Action::Screenshot => return Effect::Screenshot,
             Action::SaveState => return Effect::Save,
             Action::PrintKeys => return Effect::PrintKeys,
+            Action::TogglePanel => return Effect::TogglePanel,
             Action::Quit => return Effect::Quit,
             Action::Move(f, r, u) => {
                 if !self.held.contains(&(f, r, u)) {

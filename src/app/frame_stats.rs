@@ -30,6 +30,12 @@ impl Window {
         self.values.get(i).copied()
     }
 
+    /// The most recent `n` values, oldest first.
+    fn latest(&self, n: usize) -> Vec<f64> {
+        let (len, n) = (self.values.len(), n.min(self.values.len()));
+        (0..n).rev().map(|k| self.values[(self.next + len - 1 - k) % len]).collect()
+    }
+
     /// Mean of the most recent `n` values.
     fn recent_mean(&self, n: usize) -> f64 {
         let n = n.min(self.values.len());
@@ -70,6 +76,11 @@ impl FrameStats {
 
     /// The viewer goes idle (renders on demand): the gap until the next frame is not a frame
     /// time, and camera motion must not jump across it.
+    /// The most recent frame times (ms) and GPU times, oldest first, at most `n` of each.
+    pub fn recent(&self, n: usize) -> (Vec<f64>, Vec<f64>) {
+        (self.frame_ms.latest(n), self.gpu_ms.latest(n))
+    }
+
     pub fn pause(&mut self) {
         self.last_frame = None;
     }

@@ -16,6 +16,7 @@ pub enum Action {
     ResetCamera,
     SaveState,
     PrintKeys,
+    TogglePanel,
     Quit,
     /// Held keys: fly movement (forward, right, up) in units of −1, 0, 1.
     Move(i8, i8, i8),
@@ -48,6 +49,7 @@ pub const KEYMAP: &[Binding] = &[
     bind(KeyCode::KeyP, "P", Action::Screenshot, "P        save a screenshot PNG"),
     bind(KeyCode::KeyR, "R", Action::ResetCamera, "R        reset the camera"),
     bind(KeyCode::F5, "F5", Action::SaveState, "F5       save camera and view settings now"),
+    bind(KeyCode::F1, "F1", Action::TogglePanel, "F1       the panel: live parameters, frame times, scene graph"),
     bind(KeyCode::KeyH, "H", Action::PrintKeys, "H        print this key map"),
     bind(KeyCode::Escape, "Escape", Action::Quit, "Escape   quit (saves state)"),
     bind(KeyCode::KeyW, "W", Action::Move(1, 0, 0), "W A S D  fly forward / left / back / right"),

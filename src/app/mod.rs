@@ -6,7 +6,8 @@
 //!   its size and the mouse; `presenter`: swapchain and screenshots; `controls`, `input`,
 //!   `rig`: what keys and the mouse do; `script`: scripted runs; `frame_stats`: bounded frame
 //!   times; `state`: the view state saved between sessions; `particle_clock`: the particles'
-//!   steps, pause and restart; `hot_reload`: watching the scene's files.
+//!   steps, pause and restart; `hot_reload`: watching the scene's files; `overlay`, `panel`:
+//!   the F1 panel (egui) and what it shows and edits.
 
 pub mod capture;
 pub mod cli;
@@ -15,6 +16,8 @@ pub mod devices;
 pub mod frame_stats;
 pub mod hot_reload;
 pub mod input;
+pub mod overlay;
+pub mod panel;
 pub mod particle_clock;
 pub mod presenter;
 pub mod rig;

@@ -118,6 +118,11 @@ impl Presenter {
         self.swapchain.render_finished[index as usize]
     }
 
+    /// The swapchain's image views (the panel draws into them).
+    pub fn image_views(&self) -> &[vk::ImageView] {
+        &self.swapchain.views
+    }
+
     pub fn framebuffer(&self, index: u32) -> &Framebuffer {
         &self.framebuffers[index as usize]
     }

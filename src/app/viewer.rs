@@ -7,6 +7,7 @@ use super::controls::{Controls, Effect};
 use super::frame_stats::FrameStats;
 use super::hot_reload::{Reload, Reloader};
 use super::input::{self, Action};
+use super::overlay::Overlay;
 use super::rig::CameraRig;
 use super::script::{Script, Step};
 use super::state::{self, SavedState, STATE_VERSION};
@@ -53,6 +54,9 @@ struct Viewer {
     pointer: Pointer,
     screenshot_requested: bool,
     script: Script,
+    /// The panel (F1), made the first time it is shown; the material it edits.
+    overlay: Option<Overlay>,
+    panel_material: usize,
     /// The scene's file (none: the demo), watched and reloaded when it changes.
     reloader: Option<Reloader>,
     /// Something changed since the last frame: render one. With nothing changing, the viewer
@@ -113,6 +117,8 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         screenshot_requested: false,
         script,
         reloader,
+        overlay: None,
+        panel_material: 0,
         dirty: true,
     };
     event_loop.run_app(&mut viewer).context("event loop")?;
@@ -151,6 +157,9 @@ impl Viewer {
             gpu.presenter.recreate(extent, &mut gpu.renderer)?;
             self.window_size.recreate = false;
         }
+        // The panel's UI first: its edits apply to this frame.
+        self.run_panel()?;
+        let Some(gpu) = self.gpu.as_mut() else { return Ok(()) };
         let now = Instant::now();
         let elapsed = self.stats.since_last(now);
         self.controls.tick(elapsed);
@@ -184,7 +193,14 @@ impl Viewer {
         }
         let presenter = &gpu.presenter;
         let readback = if shot { presenter.screenshot_copy(index) } else { None };
-        let output = FrameOutput { framebuffer: presenter.framebuffer(index), readback, wait: &wait, signal: &signal };
+        let mut draw_panel = |cmd| match self.overlay.as_mut() {
+            // SAFETY: called by the renderer while recording, after the post pass.
+            Some(o) => unsafe { o.record(cmd, index) },
+            None => Ok(()),
+        };
+        let overlay: Option<&mut dyn FnMut(vk::CommandBuffer) -> crate::gpu::GpuResult<()>> = Some(&mut draw_panel);
+        let output =
+            FrameOutput { framebuffer: presenter.framebuffer(index), readback, wait: &wait, signal: &signal, overlay };
         gpu.renderer.render(&data, &self.scene.meshes, output)?;
         self.window_size.recreate |= gpu.presenter.present(index)?;
         if shot {
@@ -242,6 +258,7 @@ impl Viewer {
             Effect::Screenshot => self.screenshot_requested = true,
             Effect::Save => self.save_state(),
             Effect::PrintKeys => print!("{}", input::keymap_text()),
+            Effect::TogglePanel => self.toggle_panel(),
             Effect::Quit => {
                 self.save_state();
                 event_loop.exit();
@@ -291,7 +308,44 @@ impl Viewer {
         }
     }
 
+    /// Shows or hides the panel, making it on first use.
+    fn toggle_panel(&mut self) {
+        if self.overlay.is_none() {
+            let (Some(gpu), Some(window)) = (self.gpu.as_ref(), self.window.as_ref()) else { return };
+            let frames = crate::gpu::frame::FRAMES_IN_FLIGHT;
+            match Overlay::new(&gpu.device, window, gpu.presenter.format(), frames) {
+                Ok(o) => self.overlay = Some(o),
+                Err(e) => {
+                    eprintln!("illum: the panel is unavailable: {e}");
+                    return;
+                }
+            }
+        }
+        if let Some(o) = self.overlay.as_mut() {
+            o.visible = !o.visible;
+        }
+    }
+
+    /// Runs the panel's UI for this frame (its edits apply to this frame).
+    fn run_panel(&mut self) -> Result<()> {
+        let (Some(overlay), Some(window), Some(gpu)) = (self.overlay.as_mut(), self.window.as_ref(), self.gpu.as_ref())
+        else {
+            return Ok(());
+        };
+        // SAFETY: a recreate waited for the device before the views changed.
+        unsafe { overlay.fit(gpu.presenter.image_views(), gpu.presenter.extent())? };
+        let (frame_ms, gpu_ms) = self.stats.recent(240);
+        let validation = gpu.instance.validation.then(|| gpu.instance.canary().count());
+        let info = super::panel::PanelInfo { frame_ms: &frame_ms, gpu_ms: &gpu_ms, validation_messages: validation };
+        let (scene, view, base, selected) =
+            (&mut self.scene, &mut self.controls.view, &mut self.base, &mut self.panel_material);
+        overlay.run(window, |ui| super::panel::show(ui, scene, view, base, selected, &info))?;
+        Ok(())
+    }
+
     fn shutdown(&mut self) {
+        // The panel's resources before the device they belong to.
+        self.overlay = None;
         if let Some(gpu) = self.gpu.take() {
             let canary = gpu.instance.canary();
             let validation = gpu.instance.validation;
@@ -333,6 +387,15 @@ impl ApplicationHandler for Viewer {
             matches!(event, WindowEvent::CursorMoved { .. }) && !(self.pointer.left || self.pointer.right);
         if !redraw && !idle_motion {
             self.dirty = true;
+        }
+        if let (Some(o), Some(w)) = (self.overlay.as_mut(), self.window.as_ref()) {
+            let input = matches!(
+                event,
+                WindowEvent::MouseInput { .. } | WindowEvent::MouseWheel { .. } | WindowEvent::CursorMoved { .. }
+            );
+            if o.on_window_event(w, &event) && input {
+                return; // the panel's, not the camera's
+            }
         }
         match event {
             WindowEvent::CloseRequested => {

@@ -132,7 +132,13 @@ impl Headless {
                 layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
                 buffer: &self.offscreen.readback,
             });
-            let output = FrameOutput { framebuffer: &self.offscreen.framebuffer, readback, wait: &[], signal: &[] };
+            let output = FrameOutput {
+                framebuffer: &self.offscreen.framebuffer,
+                readback,
+                wait: &[],
+                signal: &[],
+                overlay: None,
+            };
             let report = self.renderer.render(&data, &scene.meshes, output)?;
             reports.push(FrameReport { cpu_build_ms, ..report });
             slots.push(slot);

@@ -50,6 +50,7 @@ impl Recorder<'_> {
         output: &Framebuffer,
         readback: Option<&Readback<'_>>,
         mut particles: Option<&mut ParticleSystem>,
+        overlay: Option<&mut dyn FnMut(vk::CommandBuffer) -> GpuResult<()>>,
     ) -> GpuResult<()> {
         let d = &self.device.raw;
         let (cmd, slot) = (self.cmd, self.slot);
@@ -153,6 +154,9 @@ impl Recorder<'_> {
             }
             d.cmd_end_render_pass(cmd);
             stamp(3, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
+            if let Some(draw) = overlay {
+                draw(cmd)?;
+            }
 
             if let Some(rb) = readback {
                 record_readback(d, cmd, rb);

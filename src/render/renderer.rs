@@ -40,6 +40,8 @@ pub struct FrameOutput<'a> {
     pub readback: Option<Readback<'a>>,
     pub wait: &'a [(vk::Semaphore, vk::PipelineStageFlags)],
     pub signal: &'a [vk::Semaphore],
+    /// Recorded after the post pass, before the readback: the viewer's panel.
+    pub overlay: Option<&'a mut dyn FnMut(vk::CommandBuffer) -> GpuResult<()>>,
 }
 
 /// What one frame cost, as measured.
@@ -167,7 +169,12 @@ impl Renderer {
 
     /// Uploads what `data` needs (meshes from `meshes`, pipelines, uniforms), records the
     /// frame into the command buffer begun by [`begin_frame`](Self::begin_frame) and submits it.
-    pub fn render(&mut self, data: &FrameData, meshes: &[MeshData], output: FrameOutput<'_>) -> GpuResult<FrameReport> {
+    pub fn render(
+        &mut self,
+        data: &FrameData,
+        meshes: &[MeshData],
+        mut output: FrameOutput<'_>,
+    ) -> GpuResult<FrameReport> {
         let started = Instant::now();
         if data.supersample != self.supersample {
             // Anti-aliasing switched: a G-buffer of another size (waits for the frames in flight).
@@ -215,7 +222,8 @@ impl Renderer {
         // SAFETY: the slot's command buffer is recording (begin_frame); the pipelines and
         // meshes were made above and its uniforms hold `data`.
         let particles = if data.particles.is_some() { self.particles.as_mut() } else { None };
-        unsafe { recorder.record(data, output.framebuffer, output.readback.as_ref(), particles)? };
+        let overlay = output.overlay.take();
+        unsafe { recorder.record(data, output.framebuffer, output.readback.as_ref(), particles, overlay)? };
         let cpu_record_ms = started.elapsed().as_secs_f64() * 1e3;
         self.frames.submit(output.wait, output.signal)?;
         Ok(FrameReport { cpu_build_ms: 0.0, cpu_record_ms, draws: data.draws.len(), culled: data.culled, gpu: None })

@@ -1,0 +1,231 @@
+//! The viewer's on-screen panel (F1): egui, fed by egui-winit, drawn by egui-ash-renderer in
+//! a render pass of its own after the post-process pass, on the swapchain image. Versions
+//! chosen to line up with the project's: egui-ash-renderer 0.13 uses ash 0.38 and
+//! gpu-allocator 0.28, egui-winit 0.36 uses winit 0.30.
+
+use crate::gpu::command::CommandPool;
+use crate::gpu::{Device, GpuError, GpuResult, VkContext};
+use ash::vk;
+use egui_ash_renderer::{Options, RenderMode, Renderer};
+use std::sync::{Arc, Mutex};
+use winit::window::Window;
+
+pub struct Overlay {
+    pub ctx: egui::Context,
+    state: egui_winit::State,
+    // Field order is drop order: the renderer's buffers and textures before the allocator.
+    renderer: Renderer<egui_ash_renderer::allocator::GpuAllocator>,
+    _allocator: Arc<Mutex<gpu_allocator::vulkan::Allocator>>,
+    framebuffers: Vec<vk::Framebuffer>,
+    framebuffer_extent: vk::Extent2D,
+    render_pass: vk::RenderPass,
+    uploads: CommandPool,
+    /// What the last `run` produced, drawn by `record`.
+    primitives: Vec<egui::ClippedPrimitive>,
+    pixels_per_point: f32,
+    /// Textures egui asked to free, freed once the frames that used them are done.
+    to_free: Vec<egui::TextureId>,
+    pub visible: bool,
+    device: Arc<Device>,
+}
+
+fn err(context: &'static str) -> impl Fn(egui_ash_renderer::RendererError) -> GpuError {
+    move |e| GpuError::Setup(format!("{context}: {e}"))
+}
+
+impl Overlay {
+    pub fn new(device: &Arc<Device>, window: &Window, format: vk::Format, frames_in_flight: usize) -> GpuResult<Self> {
+        let render_pass = overlay_pass(device, format)?;
+        let allocator = gpu_allocator::vulkan::Allocator::new(&gpu_allocator::vulkan::AllocatorCreateDesc {
+            instance: device.instance.raw.clone(),
+            device: device.raw.clone(),
+            physical_device: device.physical,
+            debug_settings: Default::default(),
+            buffer_device_address: false,
+            allocation_sizes: Default::default(),
+        })
+        .map_err(|source| GpuError::Alloc { name: "overlay allocator".into(), source })?;
+        let allocator = Arc::new(Mutex::new(allocator));
+        let options =
+            Options { in_flight_frames: frames_in_flight, srgb_framebuffer: is_srgb(format), ..Default::default() };
+        let renderer = Renderer::with_gpu_allocator(
+            allocator.clone(),
+            device.raw.clone(),
+            RenderMode::RenderPass(render_pass),
+            options,
+        )
+        .map_err(err("the overlay renderer"))?;
+        let ctx = egui::Context::default();
+        let max_side = device.properties.limits.max_image_dimension2_d as usize;
+        let state = egui_winit::State::new(
+            ctx.clone(),
+            egui::ViewportId::ROOT,
+            window,
+            Some(window.scale_factor() as f32),
+            None,
+            Some(max_side),
+        );
+        Ok(Self {
+            ctx,
+            state,
+            renderer,
+            _allocator: allocator,
+            framebuffers: Vec::new(),
+            framebuffer_extent: vk::Extent2D::default(),
+            render_pass,
+            uploads: CommandPool::new(device, "overlay uploads")?,
+            primitives: Vec::new(),
+            pixels_per_point: 1.0,
+            to_free: Vec::new(),
+            visible: false,
+            device: device.clone(),
+        })
+    }
+
+    /// Passes a window event to the panel; `true` when the panel used it (the camera must not).
+    pub fn on_window_event(&mut self, window: &Window, event: &winit::event::WindowEvent) -> bool {
+        if !self.visible {
+            return false;
+        }
+        self.state.on_window_event(window, event).consumed
+    }
+
+    /// Runs the panel's UI for this frame and uploads the textures it changed. Call after
+    /// the frame slot's fence (textures egui frees are freed here, a frame later).
+    pub fn run(&mut self, window: &Window, ui: impl FnMut(&mut egui::Ui)) -> GpuResult<()> {
+        self.primitives.clear();
+        if !self.to_free.is_empty() {
+            self.device.wait_idle()?;
+            for id in std::mem::take(&mut self.to_free) {
+                self.renderer.free_texture(id).map_err(err("freeing overlay textures"))?;
+            }
+        }
+        if !self.visible {
+            return Ok(());
+        }
+        let input = self.state.take_egui_input(window);
+        let output = self.ctx.run_ui(input, ui);
+        self.state.handle_platform_output(window, output.platform_output);
+        for (id, deltas) in &output.textures_delta.set {
+            for delta in deltas {
+                self.renderer
+                    .set_texture(self.device.queue, self.uploads.raw, *id, delta)
+                    .map_err(err("uploading overlay textures"))?;
+            }
+        }
+        self.to_free.extend(output.textures_delta.free.iter().copied());
+        self.pixels_per_point = output.pixels_per_point;
+        self.primitives = self.ctx.tessellate(output.shapes, output.pixels_per_point);
+        Ok(())
+    }
+
+    /// Makes a framebuffer per swapchain image view (again when the swapchain changed).
+    ///
+    /// # Safety
+    /// No frame in flight may use the old framebuffers (the caller waited after a recreate).
+    pub unsafe fn fit(&mut self, views: &[vk::ImageView], extent: vk::Extent2D) -> GpuResult<()> {
+        if self.framebuffer_extent == extent && self.framebuffers.len() == views.len() {
+            return Ok(());
+        }
+        self.device.wait_idle()?;
+        self.destroy_framebuffers();
+        for &view in views {
+            let attachments = [view];
+            let info = vk::FramebufferCreateInfo::default()
+                .render_pass(self.render_pass)
+                .attachments(&attachments)
+                .width(extent.width)
+                .height(extent.height)
+                .layers(1);
+            // SAFETY: the view and the pass are live; destroyed before them (Drop, fit).
+            let fb = unsafe { self.device.raw.create_framebuffer(&info, None) }.ctx("vkCreateFramebuffer")?;
+            self.framebuffers.push(fb);
+        }
+        self.framebuffer_extent = extent;
+        Ok(())
+    }
+
+    fn destroy_framebuffers(&mut self) {
+        for fb in self.framebuffers.drain(..) {
+            // SAFETY: callers waited for the device; no frame uses the framebuffer.
+            unsafe { self.device.raw.destroy_framebuffer(fb, None) };
+        }
+    }
+
+    /// Draws the panel over swapchain image `index` (after the post pass left it in
+    /// PRESENT_SRC_KHR); nothing when hidden.
+    ///
+    /// # Safety
+    /// `cmd` must be recording outside a render pass, after the post pass wrote the image.
+    pub unsafe fn record(&mut self, cmd: vk::CommandBuffer, index: u32) -> GpuResult<()> {
+        if !self.visible || self.primitives.is_empty() {
+            return Ok(());
+        }
+        let Some(&framebuffer) = self.framebuffers.get(index as usize) else { return Ok(()) };
+        let area = vk::Rect2D { offset: vk::Offset2D::default(), extent: self.framebuffer_extent };
+        let begin =
+            vk::RenderPassBeginInfo::default().render_pass(self.render_pass).framebuffer(framebuffer).render_area(area);
+        // SAFETY: guaranteed by the caller; pass and framebuffer are live.
+        unsafe { self.device.raw.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE) };
+        let drawn = self.renderer.cmd_draw(cmd, self.framebuffer_extent, self.pixels_per_point, &self.primitives);
+        // SAFETY: the pass begun above.
+        unsafe { self.device.raw.cmd_end_render_pass(cmd) };
+        drawn.map_err(err("drawing the overlay"))
+    }
+}
+
+impl Drop for Overlay {
+    fn drop(&mut self) {
+        let _ = self.device.wait_idle();
+        self.destroy_framebuffers();
+        // SAFETY: the device is idle; the renderer's pipelines made with the pass are dropped
+        // with it after this (they do not need the pass to exist to be destroyed).
+        unsafe { self.device.raw.destroy_render_pass(self.render_pass, None) };
+    }
+}
+
+fn is_srgb(format: vk::Format) -> bool {
+    matches!(format, vk::Format::B8G8R8A8_SRGB | vk::Format::R8G8B8A8_SRGB)
+}
+
+/// One subpass over the swapchain image, keeping what the post pass wrote.
+fn overlay_pass(device: &Device, format: vk::Format) -> GpuResult<vk::RenderPass> {
+    let attachments = [vk::AttachmentDescription::default()
+        .format(format)
+        .samples(vk::SampleCountFlags::TYPE_1)
+        .load_op(vk::AttachmentLoadOp::LOAD)
+        .store_op(vk::AttachmentStoreOp::STORE)
+        .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
+        .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
+        .initial_layout(vk::ImageLayout::PRESENT_SRC_KHR)
+        .final_layout(vk::ImageLayout::PRESENT_SRC_KHR)];
+    let color = [vk::AttachmentReference { attachment: 0, layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL }];
+    let subpasses = [vk::SubpassDescription::default()
+        .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
+        .color_attachments(&color)];
+    use vk::AccessFlags as A;
+    use vk::PipelineStageFlags as S;
+    let dependencies = [
+        // Orders the post pass's colour writes (and its layout change) before the panel's
+        // loads and blends over them.
+        vk::SubpassDependency::default()
+            .src_subpass(vk::SUBPASS_EXTERNAL)
+            .dst_subpass(0)
+            .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
+            .dst_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
+            .src_access_mask(A::COLOR_ATTACHMENT_WRITE)
+            .dst_access_mask(A::COLOR_ATTACHMENT_READ | A::COLOR_ATTACHMENT_WRITE),
+        // Orders the panel's writes before what follows (a screenshot copy, the present).
+        vk::SubpassDependency::default()
+            .src_subpass(0)
+            .dst_subpass(vk::SUBPASS_EXTERNAL)
+            .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
+            .dst_stage_mask(S::TRANSFER | S::BOTTOM_OF_PIPE)
+            .src_access_mask(A::COLOR_ATTACHMENT_WRITE)
+            .dst_access_mask(A::TRANSFER_READ),
+    ];
+    let info =
+        vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses).dependencies(&dependencies);
+    // SAFETY: valid create info; destroyed in Overlay's Drop.
+    unsafe { device.raw.create_render_pass(&info, None) }.ctx("vkCreateRenderPass")
+}

@@ -1,0 +1,191 @@
+//! What the on-screen panel (F1) shows and edits, live: the view toggles, the lights, a
+//! material, the Gooch and contour parameters, frame times, the validation count, the scene
+//! graph and the key map. Edits change the scene and settings the next frame is built from.
+
+use super::state::ViewState;
+use crate::render::settings::{Antialiasing, Model, RenderSettings};
+use crate::scene::graph::Scene;
+use glam::DVec3;
+
+/// What the panel reads besides what it edits.
+pub struct PanelInfo<'a> {
+    pub frame_ms: &'a [f64],
+    pub gpu_ms: &'a [f64],
+    pub validation_messages: Option<u64>,
+}
+
+/// Draws the panel into the frame's root `ui`; edits `scene`, `view` and `base` in place.
+pub fn show(
+    root: &mut egui::Ui,
+    scene: &mut Scene,
+    view: &mut ViewState,
+    base: &mut RenderSettings,
+    selected: &mut usize,
+    info: &PanelInfo<'_>,
+) {
+    egui::Panel::left("illum-panel").default_size(280.0).show(root, |ui| {
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            ui.heading("illum");
+            view_section(ui, view);
+            lights_section(ui, scene);
+            material_section(ui, scene, selected);
+            model_section(ui, base);
+            timing_section(ui, info);
+            ui.collapsing("Scene graph", |ui| {
+                for root in (0..scene.nodes.len()).filter(|&i| scene.nodes[i].parent.is_none()) {
+                    tree(ui, scene, root);
+                }
+            });
+            ui.collapsing("Keys", |ui| {
+                ui.label(egui::RichText::new(super::input::keymap_text()).monospace());
+            });
+        });
+    });
+}
+
+fn view_section(ui: &mut egui::Ui, view: &mut ViewState) {
+    ui.horizontal(|ui| {
+        for model in Model::ALL {
+            if ui.radio_value(&mut view.model, model, super::controls::label(model)).changed() {
+                view.contours = model == Model::Gooch;
+            }
+        }
+    });
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut view.contours, "contours");
+        ui.checkbox(&mut view.texture, "wood");
+        ui.checkbox(&mut view.compare, "side by side");
+    });
+    egui::ComboBox::from_label("anti-aliasing").selected_text(view.aa.name()).show_ui(ui, |ui| {
+        for aa in Antialiasing::ALL {
+            ui.selectable_value(&mut view.aa, aa, aa.name());
+        }
+    });
+}
+
+fn lights_section(ui: &mut egui::Ui, scene: &mut Scene) {
+    ui.collapsing("Lights", |ui| {
+        for (i, light) in scene.lights.iter_mut().enumerate() {
+            ui.label(format!("light {i} ({:?})", light.kind));
+            // Direction (or position's direction from the origin) as two angles.
+            let length = light.vector.length().max(1e-9);
+            let mut azimuth = light.vector.z.atan2(light.vector.x).to_degrees();
+            let mut elevation = (light.vector.y / length).clamp(-1.0, 1.0).asin().to_degrees();
+            let a = ui.add(egui::Slider::new(&mut azimuth, -180.0..=180.0).text("azimuth °"));
+            let e = ui.add(egui::Slider::new(&mut elevation, -90.0..=90.0).text("elevation °"));
+            if a.changed() || e.changed() {
+                let (az, el) = (azimuth.to_radians(), elevation.to_radians());
+                light.vector = DVec3::new(el.cos() * az.cos(), el.sin(), el.cos() * az.sin()) * length;
+            }
+            ui.add(egui::Slider::new(&mut light.intensity, 0.0..=4.0).text("intensity"));
+            colour(ui, &mut light.color, "colour");
+        }
+    });
+}
+
+fn material_section(ui: &mut egui::Ui, scene: &mut Scene, selected: &mut usize) {
+    ui.collapsing("Material", |ui| {
+        *selected = (*selected).min(scene.materials.len().saturating_sub(1));
+        let name = scene.materials.get(*selected).map_or(String::new(), |m| m.name.clone());
+        egui::ComboBox::from_label("material").selected_text(name).show_ui(ui, |ui| {
+            for (i, m) in scene.materials.iter().enumerate() {
+                ui.selectable_value(selected, i, m.name.as_str());
+            }
+        });
+        let Some(m) = scene.materials.get_mut(*selected) else { return };
+        colour(ui, &mut m.base_color, "base colour");
+        ui.add(egui::Slider::new(&mut m.ambient, 0.0..=1.0).text("ambient"));
+        ui.add(egui::Slider::new(&mut m.specular, 0.0..=2.0).text("specular"));
+        ui.add(egui::Slider::new(&mut m.shininess, 1.0..=512.0).logarithmic(true).text("shininess"));
+        ui.checkbox(&mut m.wood, "procedural wood");
+        if m.wood {
+            ui.add(egui::Slider::new(&mut m.wood_frequency, 0.05..=20.0).logarithmic(true).text("frequency"));
+            ui.add(egui::Slider::new(&mut m.ring_scale, 0.5..=20.0).text("rings"));
+            ui.add(egui::Slider::new(&mut m.wobble, 0.0..=3.0).text("wobble"));
+            ui.add(egui::Slider::new(&mut m.octaves, 1..=8).text("octaves"));
+        }
+    });
+}
+
+fn model_section(ui: &mut egui::Ui, base: &mut RenderSettings) {
+    ui.collapsing("Gooch", |ui| {
+        let g = &mut base.gooch;
+        ui.add(egui::Slider::new(&mut g.b, 0.0..=1.0).text("b (blue)"));
+        ui.add(egui::Slider::new(&mut g.y, 0.0..=1.0).text("y (yellow)"));
+        ui.add(egui::Slider::new(&mut g.alpha, 0.0..=1.0).text("α"));
+        ui.add(egui::Slider::new(&mut g.beta, 0.0..=1.0).text("β"));
+        ui.checkbox(&mut g.highlight, "highlight");
+    });
+    ui.collapsing("Contours", |ui| {
+        let c = &mut base.contour;
+        ui.add(egui::Slider::new(&mut c.depth_threshold, 0.001..=0.5).logarithmic(true).text("depth threshold"));
+        ui.add(egui::Slider::new(&mut c.crease_angle_deg, 1.0..=179.0).text("crease angle °"));
+        ui.add(egui::Slider::new(&mut c.width, 1..=8).text("width px"));
+        colour(ui, &mut c.color, "line colour");
+    });
+}
+
+fn timing_section(ui: &mut egui::Ui, info: &PanelInfo<'_>) {
+    ui.collapsing("Frame time", |ui| {
+        let last = |v: &[f64]| v.last().map_or("-".to_string(), |t| format!("{t:.1} ms"));
+        ui.label(format!("frame {} · GPU {}", last(info.frame_ms), last(info.gpu_ms)));
+        graph(ui, info.frame_ms, info.gpu_ms);
+        match info.validation_messages {
+            Some(n) => ui.label(format!("validation messages: {n}")),
+            None => ui.label("validation: off (--validation)"),
+        };
+    });
+}
+
+/// Frame (white) and GPU (orange) times as lines, 0 at the bottom.
+fn graph(ui: &mut egui::Ui, frame: &[f64], gpu: &[f64]) {
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(ui.available_width(), 60.0), egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 2.0, egui::Color32::from_gray(30));
+    let top = frame.iter().chain(gpu).fold(1.0f64, |m, &v| m.max(v));
+    for (values, color) in [(frame, egui::Color32::WHITE), (gpu, egui::Color32::from_rgb(255, 160, 40))] {
+        if values.len() < 2 {
+            continue;
+        }
+        let points: Vec<egui::Pos2> = values
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                let x = rect.left() + rect.width() * i as f32 / (values.len() - 1) as f32;
+                egui::pos2(x, rect.bottom() - rect.height() * (v / top) as f32)
+            })
+            .collect();
+        painter.add(egui::Shape::line(points, egui::Stroke::new(1.0, color)));
+    }
+    painter.text(
+        rect.left_top(),
+        egui::Align2::LEFT_TOP,
+        format!("{top:.0} ms"),
+        egui::FontId::monospace(10.0),
+        egui::Color32::GRAY,
+    );
+}
+
+fn colour(ui: &mut egui::Ui, rgb: &mut [f64; 3], label: &str) {
+    ui.horizontal(|ui| {
+        let mut c = rgb.map(|v| v as f32);
+        if ui.color_edit_button_rgb(&mut c).changed() {
+            *rgb = c.map(f64::from);
+        }
+        ui.label(label);
+    });
+}
+
+fn tree(ui: &mut egui::Ui, scene: &Scene, node: usize) {
+    let n = &scene.nodes[node];
+    let label = format!("{}{}", n.name, if n.shape.is_some() { "" } else { " (group)" });
+    if n.children.is_empty() {
+        ui.label(label);
+    } else {
+        ui.collapsing(label, |ui| {
+            for &child in &n.children {
+                tree(ui, scene, child);
+            }
+        });
+    }
+}
