@@ -229,3 +229,37 @@ fn overlay_pass(device: &Device, format: vk::Format) -> GpuResult<vk::RenderPass
     // SAFETY: valid create info; destroyed in Overlay's Drop.
     unsafe { device.raw.create_render_pass(&info, None) }.ctx("vkCreateRenderPass")
 }
+
+/// Shows or hides the panel, making it on first use (a message, no panel, if that fails).
+pub fn toggle(overlay: &mut Option<Overlay>, gpu: &super::window_gpu::WindowGpu, window: &Window) {
+    if overlay.is_none() {
+        let frames = crate::gpu::frame::FRAMES_IN_FLIGHT;
+        match Overlay::new(&gpu.device, window, gpu.presenter.format(), frames) {
+            Ok(o) => *overlay = Some(o),
+            Err(e) => {
+                eprintln!("illum: the panel is unavailable: {e}");
+                return;
+            }
+        }
+    }
+    if let Some(o) = overlay.as_mut() {
+        o.visible = !o.visible;
+    }
+}
+
+/// One frame of the panel: framebuffers fitted to the swapchain, the UI run with `edits`.
+pub fn run_frame(
+    overlay: &mut Overlay,
+    window: &Window,
+    gpu: &super::window_gpu::WindowGpu,
+    stats: &super::frame_stats::FrameStats,
+    edits: super::panel::Edits<'_>,
+) -> GpuResult<()> {
+    // SAFETY: a swapchain recreate waited for the device before its views changed.
+    unsafe { overlay.fit(gpu.presenter.image_views(), gpu.presenter.extent())? };
+    let (frame_ms, gpu_ms) = stats.recent(240);
+    let validation = gpu.instance.validation.then(|| gpu.instance.canary().count());
+    let info = super::panel::PanelInfo { frame_ms: &frame_ms, gpu_ms: &gpu_ms, validation_messages: validation };
+    let mut edits = edits;
+    overlay.run(window, |ui| super::panel::show(ui, &mut edits, &info))
+}

@@ -14,15 +14,19 @@ pub struct PanelInfo<'a> {
     pub validation_messages: Option<u64>,
 }
 
-/// Draws the panel into the frame's root `ui`; edits `scene`, `view` and `base` in place.
-pub fn show(
-    root: &mut egui::Ui,
-    scene: &mut Scene,
-    view: &mut ViewState,
-    base: &mut RenderSettings,
-    selected: &mut usize,
-    info: &PanelInfo<'_>,
-) {
+/// What the panel edits: the scene, the view's toggles, the settings, and which material.
+pub struct Edits<'a> {
+    pub scene: &'a mut Scene,
+    pub view: &'a mut ViewState,
+    pub base: &'a mut RenderSettings,
+    pub selected: &'a mut usize,
+}
+
+/// Draws the panel into the frame's root `ui`; edits in place.
+pub fn show(root: &mut egui::Ui, edits: &mut Edits<'_>, info: &PanelInfo<'_>) {
+    let Edits { scene, view, base, selected } = edits;
+    let (scene, view, base, selected): (&mut Scene, &mut ViewState, &mut RenderSettings, &mut usize) =
+        (scene, view, base, selected);
     egui::Panel::left("illum-panel").default_size(280.0).show(root, |ui| {
         egui::ScrollArea::vertical().show(ui, |ui| {
             ui.heading("illum");

@@ -12,7 +12,7 @@ use super::rig::CameraRig;
 use super::script::{Script, Step};
 use super::state::{self, SavedState, STATE_VERSION};
 use super::window_gpu::WindowGpu;
-use super::window_state::{Drag, Pointer, WindowSize};
+use super::window_state::{Pointer, WindowSize};
 use crate::render::{frame_data, FrameOutput, RenderSettings};
 use crate::scene::graph::Scene;
 use anyhow::{anyhow, bail, Context, Result};
@@ -21,8 +21,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 use winit::application::ApplicationHandler;
-use winit::dpi::{PhysicalPosition, PhysicalSize};
-use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::dpi::PhysicalSize;
+use winit::event::{ElementState, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::keyboard::PhysicalKey;
 use winit::window::{Window, WindowId};
@@ -300,29 +300,10 @@ impl Viewer {
         }
     }
 
-    fn cursor_moved(&mut self, position: PhysicalPosition<f64>) {
-        match self.pointer.moved(position.x, position.y) {
-            Some(Drag::Orbit(dx, dy)) => self.controls.rig.orbit(-dx * 0.006, dy * 0.006),
-            Some(Drag::Look(dx, dy)) => self.controls.rig.look(dx * 0.004, -dy * 0.004),
-            None => {}
-        }
-    }
-
     /// Shows or hides the panel, making it on first use.
     fn toggle_panel(&mut self) {
-        if self.overlay.is_none() {
-            let (Some(gpu), Some(window)) = (self.gpu.as_ref(), self.window.as_ref()) else { return };
-            let frames = crate::gpu::frame::FRAMES_IN_FLIGHT;
-            match Overlay::new(&gpu.device, window, gpu.presenter.format(), frames) {
-                Ok(o) => self.overlay = Some(o),
-                Err(e) => {
-                    eprintln!("illum: the panel is unavailable: {e}");
-                    return;
-                }
-            }
-        }
-        if let Some(o) = self.overlay.as_mut() {
-            o.visible = !o.visible;
+        if let (Some(gpu), Some(window)) = (self.gpu.as_ref(), self.window.as_ref()) {
+            super::overlay::toggle(&mut self.overlay, gpu, window);
         }
     }
 
@@ -332,15 +313,13 @@ impl Viewer {
         else {
             return Ok(());
         };
-        // SAFETY: a recreate waited for the device before the views changed.
-        unsafe { overlay.fit(gpu.presenter.image_views(), gpu.presenter.extent())? };
-        let (frame_ms, gpu_ms) = self.stats.recent(240);
-        let validation = gpu.instance.validation.then(|| gpu.instance.canary().count());
-        let info = super::panel::PanelInfo { frame_ms: &frame_ms, gpu_ms: &gpu_ms, validation_messages: validation };
-        let (scene, view, base, selected) =
-            (&mut self.scene, &mut self.controls.view, &mut self.base, &mut self.panel_material);
-        overlay.run(window, |ui| super::panel::show(ui, scene, view, base, selected, &info))?;
-        Ok(())
+        let edits = super::panel::Edits {
+            scene: &mut self.scene,
+            view: &mut self.controls.view,
+            base: &mut self.base,
+            selected: &mut self.panel_material,
+        };
+        Ok(super::overlay::run_frame(overlay, window, gpu, &self.stats, edits)?)
     }
 
     fn shutdown(&mut self) {
@@ -412,23 +391,8 @@ impl ApplicationHandler for Viewer {
                     _ => {}
                 }
             }
-            WindowEvent::MouseInput { state, button, .. } => {
-                let down = state == ElementState::Pressed;
-                match button {
-                    MouseButton::Left => self.pointer.left = down,
-                    MouseButton::Right => self.pointer.right = down,
-                    _ => {}
-                }
-            }
-            WindowEvent::CursorMoved { position, .. } => self.cursor_moved(position),
-            WindowEvent::MouseWheel { delta, .. } => {
-                let steps = match delta {
-                    MouseScrollDelta::LineDelta(_, y) => y as f64,
-                    MouseScrollDelta::PixelDelta(p) => p.y / 40.0,
-                };
-                if steps.is_finite() {
-                    self.controls.rig.zoom(steps);
-                }
+            WindowEvent::MouseInput { .. } | WindowEvent::CursorMoved { .. } | WindowEvent::MouseWheel { .. } => {
+                super::window_state::camera_input(&mut self.pointer, &mut self.controls.rig, &event);
             }
             WindowEvent::RedrawRequested => {
                 self.run_script_steps(event_loop);

@@ -63,6 +63,37 @@ impl Pointer {
     }
 }
 
+/// What the mouse does to the camera: left-drag orbits, right-drag looks around, the wheel
+/// zooms.
+pub fn camera_input(pointer: &mut Pointer, rig: &mut super::rig::CameraRig, event: &winit::event::WindowEvent) {
+    use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+    match event {
+        WindowEvent::MouseInput { state, button, .. } => {
+            let down = *state == ElementState::Pressed;
+            match button {
+                MouseButton::Left => pointer.left = down,
+                MouseButton::Right => pointer.right = down,
+                _ => {}
+            }
+        }
+        WindowEvent::CursorMoved { position, .. } => match pointer.moved(position.x, position.y) {
+            Some(Drag::Orbit(dx, dy)) => rig.orbit(-dx * 0.006, dy * 0.006),
+            Some(Drag::Look(dx, dy)) => rig.look(dx * 0.004, -dy * 0.004),
+            None => {}
+        },
+        WindowEvent::MouseWheel { delta, .. } => {
+            let steps = match delta {
+                MouseScrollDelta::LineDelta(_, y) => *y as f64,
+                MouseScrollDelta::PixelDelta(p) => p.y / 40.0,
+            };
+            if steps.is_finite() {
+                rig.zoom(steps);
+            }
+        }
+        _ => {}
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
