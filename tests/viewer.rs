@@ -456,3 +456,47 @@ fn the_panel_toggles_and_its_controls_change_the_image() {
     let saved = std::fs::read_to_string(&state).expect("state");
     assert!(saved.contains("\"gooch\""), "the panel's choice is the view's: {saved}");
 }
+
+/// The panel's Save (a real click): the lights and materials go back into the scene file,
+/// which still loads, keeps its top-level order and its nodes, and is reloaded from.
+#[test]
+fn the_panel_saves_into_the_scene_file() {
+    if !display_available() || !xdotool_available() {
+        return;
+    }
+    let _one = X_SERVER.lock().unwrap_or_else(|p| p.into_inner());
+    let dir = scratch("panel-save");
+    std::fs::create_dir_all(dir.join("scenes")).expect("scenes");
+    let scene = dir.join("scenes/demo.json");
+    let original = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/demo.json"))
+        .expect("demo.json");
+    std::fs::write(&scene, &original).expect("scene");
+    let state = dir.join("state.json");
+    let args = ["view", "--validation", "--size", "800x450", "--particles", "off", "--state"].map(std::ffi::OsStr::new);
+    let (child, window) = spawn_with_window(&dir, &[&args[..], &[state.as_os_str(), scene.as_os_str()]].concat());
+    let pause = |ms| std::thread::sleep(std::time::Duration::from_millis(ms));
+    pause(1500);
+    xdotool(&["windowfocus", "--sync", &window]);
+    pause(200);
+    xdotool(&["key", "F1"]);
+    pause(1000);
+    xdotool(&["mousemove", "--window", &window, "120", "37"]);
+    pause(300);
+    xdotool(&["click", "1"]);
+    pause(1200);
+    xdotool(&["key", "Escape"]);
+    let out = child.wait_with_output().expect("wait for the viewer");
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "viewer failed: {stdout}\n{stderr}");
+    assert!(stdout.contains("0 validation messages"), "{stdout}\n{stderr}");
+    assert!(stdout.contains(&format!("saved {}", scene.display())), "Save was clicked: {stdout}");
+    assert!(stdout.contains("reloaded"), "the saved file is reloaded from: {stdout}");
+    let saved = std::fs::read_to_string(&scene).expect("saved scene");
+    let loaded = illum::scene::file::load(&scene).expect("the saved file loads");
+    assert_eq!(loaded.nodes.len(), illum::scene::demo::demo().expect("demo").nodes.len());
+    let keys = |t: &str| -> Vec<String> {
+        let v: serde_json::Value = serde_json::from_str(t).expect("json");
+        v.as_object().expect("object").keys().cloned().collect()
+    };
+    assert_eq!(keys(&original), keys(&saved), "the file keeps its field order");
+}

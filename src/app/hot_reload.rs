@@ -94,6 +94,11 @@ impl Reloader {
         Self { path: path.to_path_buf(), crease, watch: watch(scene, path), error: None }
     }
 
+    /// The scene file (or bare OBJ) it reloads.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
     pub fn watching(&self) -> bool {
         self.watch.is_some()
     }

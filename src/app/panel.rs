@@ -20,16 +20,32 @@ pub struct Edits<'a> {
     pub view: &'a mut ViewState,
     pub base: &'a mut RenderSettings,
     pub selected: &'a mut usize,
+    /// The scene file "Save" writes the lights and materials into (none: the demo or a bare
+    /// OBJ), and what the last save said.
+    pub save_to: Option<&'a std::path::Path>,
+    pub saved: &'a mut String,
 }
 
 /// Draws the panel into the frame's root `ui`; edits in place.
 pub fn show(root: &mut egui::Ui, edits: &mut Edits<'_>, info: &PanelInfo<'_>) {
-    let Edits { scene, view, base, selected } = edits;
+    let Edits { scene, view, base, selected, save_to, saved } = edits;
     let (scene, view, base, selected): (&mut Scene, &mut ViewState, &mut RenderSettings, &mut usize) =
         (scene, view, base, selected);
     egui::Panel::left("illum-panel").default_size(280.0).show(root, |ui| {
         egui::ScrollArea::vertical().show(ui, |ui| {
             ui.heading("illum");
+            if let Some(path) = *save_to {
+                if ui.button(format!("Save lights and materials to {}", path.display())).clicked() {
+                    **saved = match crate::scene::save::save(path, scene) {
+                        Ok(()) => format!("saved {}", path.display()),
+                        Err(e) => format!("not saved: {e}"),
+                    };
+                    println!("{saved}");
+                }
+                if !saved.is_empty() {
+                    ui.label(saved.as_str());
+                }
+            }
             view_section(ui, view);
             lights_section(ui, scene);
             material_section(ui, scene, selected);

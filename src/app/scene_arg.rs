@@ -7,6 +7,11 @@ use crate::scene::{demo, file, obj, LoadError};
 use glam::DVec3;
 use std::path::Path;
 
+/// Whether `path` names a bare OBJ (by its extension) rather than a scene file.
+pub fn is_obj(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj"))
+}
+
 pub fn load(path: Option<&Path>) -> Result<Scene, LoadError> {
     load_with(path, None)
 }
@@ -17,7 +22,7 @@ pub fn load_with(path: Option<&Path>, crease_deg: Option<f64>) -> Result<Scene, 
     let crease = crease_deg.unwrap_or(crate::scene::mesh::DEFAULT_CREASE_DEG);
     let scene = match path {
         None => demo::demo(),
-        Some(p) if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")) => load_obj(p, crease),
+        Some(p) if is_obj(p) => load_obj(p, crease),
         Some(p) => file::load(p),
     }?;
     let origin = path.map_or_else(|| "the demo scene".to_string(), |p| p.display().to_string());

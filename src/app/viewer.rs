@@ -57,6 +57,7 @@ struct Viewer {
     /// The panel (F1), made the first time it is shown; the material it edits.
     overlay: Option<Overlay>,
     panel_material: usize,
+    panel_saved: String,
     /// The scene's file (none: the demo), watched and reloaded when it changes.
     reloader: Option<Reloader>,
     /// Something changed since the last frame: render one. With nothing changing, the viewer
@@ -119,6 +120,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         reloader,
         overlay: None,
         panel_material: 0,
+        panel_saved: String::new(),
         dirty: true,
     };
     event_loop.run_app(&mut viewer).context("event loop")?;
@@ -318,6 +320,8 @@ impl Viewer {
             view: &mut self.controls.view,
             base: &mut self.base,
             selected: &mut self.panel_material,
+            save_to: self.reloader.as_ref().map(Reloader::path).filter(|p| !super::scene_arg::is_obj(p)),
+            saved: &mut self.panel_saved,
         };
         Ok(super::overlay::run_frame(overlay, window, gpu, &self.stats, edits)?)
     }

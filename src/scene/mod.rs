@@ -3,7 +3,8 @@
 //! - `graph`: nodes and world transforms; `camera`, `light`, `material`: what nodes are seen
 //!   with; `emitter`: particle emitters and their simulation, `collider`: what particles
 //!   bounce off; `mesh`: generated shapes and mesh data; `lod`: tessellation from screen-space error.
-//! - `file`: scene JSON; `obj`: OBJ meshes; `demo`: the built-in scenes. Their error is
+//! - `file`: scene JSON; `save`: edits written back into it; `obj`: OBJ meshes; `demo`: the
+//!   built-in scenes. Their error is
 //!   `crate::files::LoadError` (re-exported here), and they read through `crate::files`.
 
 pub mod camera;
@@ -17,6 +18,7 @@ pub mod lod;
 pub mod material;
 pub mod mesh;
 pub mod obj;
+pub mod save;
 
 pub use crate::files::{LoadError, LoadErrorKind};
 /// The scene's limits: the shaders' uniform arrays hold this many lights and materials.
