@@ -366,8 +366,10 @@ impl ApplicationHandler for Viewer {
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
         // Input and window changes may change the image; redraws and moves alone do not.
         let redraw = matches!(event, WindowEvent::RedrawRequested);
+        // (Over the panel the pointer's motion is hover feedback: it redraws.)
+        let panel = self.overlay.as_ref().is_some_and(|o| o.visible);
         let idle_motion =
-            matches!(event, WindowEvent::CursorMoved { .. }) && !(self.pointer.left || self.pointer.right);
+            matches!(event, WindowEvent::CursorMoved { .. }) && !(self.pointer.left || self.pointer.right) && !panel;
         if !redraw && !idle_motion {
             self.dirty = true;
         }
