@@ -92,13 +92,7 @@ impl Pipeline {
         cache: vk::PipelineCache,
         desc: &GraphicsPipelineDesc<'_>,
     ) -> GpuResult<Self> {
-        let entries: Vec<vk::SpecializationMapEntry> = desc
-            .constants
-            .iter()
-            .enumerate()
-            .map(|(i, (id, _))| vk::SpecializationMapEntry { constant_id: *id, offset: (i * 4) as u32, size: 4 })
-            .collect();
-        let data: Vec<u8> = desc.constants.iter().flat_map(|(_, v)| v.to_ne_bytes()).collect();
+        let (entries, data) = specialization(&desc.constants);
         let specialization = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
         let stages = [
             vk::PipelineShaderStageCreateInfo::default()
@@ -192,12 +186,7 @@ impl Pipeline {
         layout: vk::PipelineLayout,
         constants: &[(u32, u32)],
     ) -> GpuResult<Self> {
-        let entries: Vec<vk::SpecializationMapEntry> = constants
-            .iter()
-            .enumerate()
-            .map(|(i, (id, _))| vk::SpecializationMapEntry { constant_id: *id, offset: (i * 4) as u32, size: 4 })
-            .collect();
-        let data: Vec<u8> = constants.iter().flat_map(|(_, v)| v.to_ne_bytes()).collect();
+        let (entries, data) = specialization(constants);
         let specialization = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
         let stage = vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::COMPUTE)
@@ -211,6 +200,14 @@ impl Pipeline {
         device.set_name(raw, name);
         Ok(Self { raw, device: device.clone() })
     }
+}
+
+/// Map entries and data of 32-bit specialization constants (constant_id, value).
+fn specialization(constants: &[(u32, u32)]) -> (Vec<vk::SpecializationMapEntry>, Vec<u8>) {
+    let entries = (constants.iter().enumerate())
+        .map(|(i, (id, _))| vk::SpecializationMapEntry { constant_id: *id, offset: (i * 4) as u32, size: 4 })
+        .collect();
+    (entries, constants.iter().flat_map(|(_, v)| v.to_ne_bytes()).collect())
 }
 
 impl Drop for Pipeline {
