@@ -293,6 +293,28 @@ fn spawn_with_window(dir: &Path, args: &[&std::ffi::OsStr]) -> (std::process::Ch
     unreachable!("three attempts")
 }
 
+/// Waits for a viewer from [`spawn_with_window`]: it must exit 0 with 0 validation messages.
+/// Returns its stdout and stderr.
+fn finish_clean(child: std::process::Child) -> (String, String) {
+    let out = child.wait_with_output().expect("wait for the viewer");
+    let (stdout, stderr) =
+        (String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned());
+    assert!(out.status.success(), "viewer failed: {stdout}\n{stderr}");
+    assert!(stdout.contains("0 validation messages"), "{stdout}\n{stderr}");
+    (stdout, stderr)
+}
+
+/// The screenshots (P) the viewer wrote into `dir`, oldest first.
+fn screenshots(dir: &Path) -> Vec<PathBuf> {
+    let mut shots: Vec<PathBuf> = std::fs::read_dir(dir)
+        .expect("dir")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("illum-screenshot")))
+        .collect();
+    shots.sort();
+    shots
+}
+
 fn xdotool_available() -> bool {
     let ok = Command::new("xdotool").arg("version").output().is_ok_and(|o| o.status.success());
     assert!(ok || !common::in_ci(), "CI=true but xdotool is missing (.ci/run installs it)");
@@ -329,18 +351,12 @@ fn real_x_resizes_unmaps_and_keys_stay_clean() {
     xdotool(&["windowfocus", "--sync", &window]);
     std::thread::sleep(std::time::Duration::from_millis(200));
     xdotool(&["key", "Escape"]);
-    let out = child.wait_with_output().expect("wait for the viewer");
-    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
-    eprintln!(
-        "{}",
-        stdout
-            .lines()
-            .filter(|l| l.contains("frames") || l.contains("validation") || l.contains("Suboptimal"))
-            .collect::<Vec<_>>()
-            .join("\n")
-    );
-    assert!(out.status.success(), "viewer failed: {stdout}\n{stderr}");
-    assert!(stdout.contains("0 validation messages"), "{stdout}\n{stderr}");
+    let (stdout, _) = finish_clean(child);
+    let summary: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.contains("frames") || l.contains("validation") || l.contains("Suboptimal"))
+        .collect();
+    eprintln!("{}", summary.join("\n"));
     assert!(dir.join("state.json").exists(), "Escape (a real key press) saved the state");
 }
 
@@ -370,15 +386,6 @@ fn scene_edits_reload_and_broken_ones_keep_the_last_good_scene() {
     let pause = |ms| std::thread::sleep(std::time::Duration::from_millis(ms));
     pause(1500);
     xdotool(&["windowfocus", "--sync", &window]);
-    let shots = || {
-        let mut s: Vec<PathBuf> = std::fs::read_dir(&dir)
-            .expect("dir")
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("illum-screenshot")))
-            .collect();
-        s.sort();
-        s
-    };
     xdotool(&["key", "p"]);
     pause(800);
     // The first material (the stage) recoloured, written over the file as an editor would.
@@ -395,16 +402,13 @@ fn scene_edits_reload_and_broken_ones_keep_the_last_good_scene() {
         .expect("touch");
     pause(700);
     xdotool(&["key", "Escape"]);
-    let out = child.wait_with_output().expect("wait for the viewer");
-    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
-    assert!(out.status.success(), "viewer failed: {stdout}\n{stderr}");
-    assert!(stdout.contains("0 validation messages"), "{stdout}\n{stderr}");
+    let (stdout, stderr) = finish_clean(child);
     assert_eq!(stdout.matches("reloaded").count(), 1, "one good reload: {stdout}");
     let failed = stderr.lines().filter(|l| l.contains("reload failed")).collect::<Vec<_>>();
     eprintln!("{}", failed.join("\n"));
     assert!(failed.len() >= 2, "the broken edit and the touched OBJ each tried: {stderr}");
     assert!(failed[0].contains("hierarchy.json:2:"), "the error names file and line: {}", failed[0]);
-    let s = shots();
+    let s = screenshots(&dir);
     assert_eq!(s.len(), 2, "two screenshots: {s:?}");
     let (a, b) = (
         illum::image::RgbaImage::read_png(&s[0]).expect("png"),
@@ -439,16 +443,8 @@ fn the_panel_toggles_and_its_controls_change_the_image() {
     xdotool(&["key", "p"]);
     pause(900);
     xdotool(&["key", "Escape"]);
-    let out = child.wait_with_output().expect("wait for the viewer");
-    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
-    assert!(out.status.success(), "viewer failed: {stdout}\n{stderr}");
-    assert!(stdout.contains("0 validation messages"), "{stdout}\n{stderr}");
-    let mut shots: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .expect("dir")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("illum-screenshot")))
-        .collect();
-    shots.sort();
+    finish_clean(child);
+    let shots = screenshots(&dir);
     assert_eq!(shots.len(), 3, "three screenshots: {shots:?}");
     let image = |i: usize| illum::image::RgbaImage::read_png(&shots[i]).expect("png").data;
     assert_ne!(image(0), image(1), "F1 shows the panel");
@@ -479,16 +475,14 @@ fn the_panel_saves_into_the_scene_file() {
     xdotool(&["windowfocus", "--sync", &window]);
     pause(200);
     xdotool(&["key", "F1"]);
-    pause(1000);
+    // The panel's first frame makes its pipeline and font texture: give a loaded machine time.
+    pause(2000);
     xdotool(&["mousemove", "--window", &window, "120", "37"]);
     pause(300);
     xdotool(&["click", "1"]);
     pause(1200);
     xdotool(&["key", "Escape"]);
-    let out = child.wait_with_output().expect("wait for the viewer");
-    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
-    assert!(out.status.success(), "viewer failed: {stdout}\n{stderr}");
-    assert!(stdout.contains("0 validation messages"), "{stdout}\n{stderr}");
+    let (stdout, _) = finish_clean(child);
     assert!(stdout.contains(&format!("saved {}", scene.display())), "Save was clicked: {stdout}");
     assert!(stdout.contains("reloaded"), "the saved file is reloaded from: {stdout}");
     let saved = std::fs::read_to_string(&scene).expect("saved scene");

@@ -3,6 +3,7 @@
 
 use crate::scene::camera::Camera;
 use crate::scene::graph::{Scene, Shape, Transform};
+use crate::scene::mesh::MeshData;
 use crate::scene::{demo, file, obj, LoadError};
 use glam::DVec3;
 use std::path::Path;
@@ -37,7 +38,11 @@ pub fn load_with(path: Option<&Path>, crease_deg: Option<f64>) -> Result<Scene, 
 /// the camera framing it (see [`frame`]).
 fn load_obj(path: &Path, crease_deg: f64) -> Result<Scene, LoadError> {
     let folder = path.parent().unwrap_or(Path::new("."));
-    let mesh = obj::load_with(path, folder, crease_deg)?;
+    stage(obj::load_with(path, folder, crease_deg)?, path)
+}
+
+/// The default stage around `mesh`, loaded from `path` (named in errors); see [`load_obj`].
+pub fn stage(mesh: MeshData, path: &Path) -> Result<Scene, LoadError> {
     let (lo, hi) = mesh.bounds().ok_or_else(|| LoadError::value(path.display().to_string(), "empty mesh"))?;
     let (lo, hi) = (lo.as_dvec3(), hi.as_dvec3());
     let center = (lo + hi) * 0.5;

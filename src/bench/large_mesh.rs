@@ -48,7 +48,8 @@ pub fn measure(h: &mut Headless, quick: bool) -> Result<String> {
     let load = started.elapsed().as_secs_f64();
     let triangles = mesh.triangle_count();
     let data = mesh.vertices.len() * 24 + mesh.indices.len() * 4;
-    let mut scene = crate::app::scene_arg::load(Some(&path)).map_err(|e| anyhow::anyhow!("{e}"))?;
+    // The timed mesh on the default stage (as `illum view torus.obj` shows it), not a second load.
+    let mut scene = crate::app::scene_arg::stage(mesh, &path).map_err(|e| anyhow::anyhow!("{e}"))?;
     let (_, reports) =
         h.capture(&mut scene, &RenderSettings { particle_time: None, ..RenderSettings::default() }, 3)?;
     let _ = std::fs::remove_dir_all(&dir);
