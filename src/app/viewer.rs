@@ -201,8 +201,14 @@ impl Viewer {
             None => Ok(()),
         };
         let overlay: Option<&mut dyn FnMut(vk::CommandBuffer) -> crate::gpu::GpuResult<()>> = Some(&mut draw_panel);
-        let output =
-            FrameOutput { framebuffer: presenter.framebuffer(index), readback, wait: &wait, signal: &signal, overlay };
+        let output = FrameOutput {
+            framebuffer: presenter.framebuffer(index),
+            readback,
+            wait: &wait,
+            signal: &signal,
+            overlay,
+            pick: None,
+        };
         gpu.renderer.render(&data, &self.scene.meshes, output)?;
         self.window_size.recreate |= gpu.presenter.present(index)?;
         if shot {

@@ -60,6 +60,16 @@ impl Drop for PipelineLayout {
 /// Vertex layout of a mesh: position and normal, both vec3.
 pub const MESH_VERTEX_STRIDE: u32 = 24;
 
+/// The vertex attributes a pipeline takes from a mesh's vertex buffer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeshInput {
+    None,
+    /// Location 0 only (the pick pass: depth and coverage need no normal).
+    Position,
+    /// Location 0 position, location 1 normal.
+    PositionNormal,
+}
+
 /// Creation parameters of a graphics [`Pipeline`].
 pub struct GraphicsPipelineDesc<'a> {
     pub name: &'a str,
@@ -69,8 +79,9 @@ pub struct GraphicsPipelineDesc<'a> {
     pub render_pass: vk::RenderPass,
     pub subpass: u32,
     pub color_attachments: u32,
-    /// Mesh vertices (position + normal) or a full-screen triangle with no vertex input.
-    pub mesh_input: bool,
+    /// Which of a mesh's vertex attributes the vertex shader reads (none: a full-screen
+    /// triangle or vertex-pulled impostors).
+    pub mesh_input: MeshInput,
     /// `Some(compare op)` tests depth; `None` disables depth.
     pub depth_compare: Option<vk::CompareOp>,
     pub depth_write: bool,
@@ -123,9 +134,14 @@ impl Pipeline {
                 .offset(12),
         ];
         let mut vertex_input = vk::PipelineVertexInputStateCreateInfo::default();
-        if desc.mesh_input {
+        let used = match desc.mesh_input {
+            MeshInput::None => 0,
+            MeshInput::Position => 1,
+            MeshInput::PositionNormal => 2,
+        };
+        if used > 0 {
             vertex_input =
-                vertex_input.vertex_binding_descriptions(&bindings).vertex_attribute_descriptions(&attributes);
+                vertex_input.vertex_binding_descriptions(&bindings).vertex_attribute_descriptions(&attributes[..used]);
         }
         let assembly =
             vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);

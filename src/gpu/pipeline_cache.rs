@@ -50,6 +50,11 @@ fn key(p: &vk::PhysicalDeviceProperties) -> u64 {
         shaders::SHADE_FRAG,
         shaders::POST_FRAG,
         shaders::NOISE_COMP,
+        shaders::PARTICLES_COMP,
+        shaders::PARTICLE_VERT,
+        shaders::PARTICLE_FRAG,
+        shaders::PICK_VERT,
+        shaders::PICK_FRAG,
     ];
     let mut parts: Vec<&[u8]> = vec![env!("CARGO_PKG_VERSION").as_bytes(), &ids, &p.pipeline_cache_uuid];
     parts.extend(spirv.iter().map(|s| &s[..]));

@@ -67,6 +67,8 @@ pub struct Headless {
     pub offscreen: Offscreen,
     pub device: Arc<Device>,
     pub instance: Arc<Instance>,
+    /// A pixel the last frame of the next render picks (see [`pick`](Self::pick)).
+    pick: Option<(u32, u32)>,
 }
 
 impl Headless {
@@ -86,7 +88,7 @@ impl Headless {
         let desc = RendererDesc { extent, output_format: OUTPUT_FORMAT, present: false, pipeline_cache };
         let renderer = Renderer::new(&device, &desc)?;
         let offscreen = Offscreen::new(&renderer, extent)?;
-        Ok(Self { renderer, offscreen, device, instance })
+        Ok(Self { renderer, offscreen, device, instance, pick: None })
     }
 
     /// Renders `frames` frames (at least 1) and returns the last one with each frame's report.
@@ -138,6 +140,7 @@ impl Headless {
                 wait: &[],
                 signal: &[],
                 overlay: None,
+                pick: if i == frames - 1 { self.pick } else { None },
             };
             let report = self.renderer.render(&data, &scene.meshes, output)?;
             reports.push(FrameReport { cpu_build_ms, ..report });
@@ -158,6 +161,21 @@ impl Headless {
         let image = RgbaImage { width: extent.width, height: extent.height, data };
         let frame = last.ok_or_else(|| GpuError::Setup("no frame was rendered".into()))?;
         Ok(Capture { image, reports, frame })
+    }
+
+    /// The node under output pixel `pixel` in a frame of `scene` (`None`: nothing, or a
+    /// particle), found by the GPU's pick pass as the viewer's click does.
+    pub fn pick(
+        &mut self,
+        scene: &mut Scene,
+        settings: &RenderSettings,
+        pixel: (u32, u32),
+    ) -> GpuResult<Option<crate::scene::graph::NodeId>> {
+        self.pick = Some(pixel);
+        let frame = self.render_frames(scene, settings, 1);
+        self.pick = None;
+        frame?;
+        self.renderer.picked()
     }
 
     pub fn validation_messages(&self) -> u64 {

@@ -8,6 +8,7 @@
 //!   variants; `renderpass`, `targets`, `meshes`: Vulkan objects of the passes.
 //! - `particles`: the GPU particle system (slot buffer, compute steps, barriers);
 //!   `particle_data`: scene → its simulation and draw blocks.
+//! - `pick`: which node is under a pixel (the viewer's click), by a 1×1 id pass.
 //! - `headless`: offscreen output and readback; `noise_probe`: the GPU noise for tests.
 
 pub mod bindings;
@@ -18,6 +19,7 @@ pub mod meshes;
 pub mod noise_probe;
 pub mod particle_data;
 pub mod particles;
+pub mod pick;
 pub mod pipelines;
 pub mod record;
 pub mod renderer;

@@ -7,7 +7,7 @@ use super::cull::Cull;
 use super::frame_data::{DrawClass, FrameData};
 use super::renderpass::RenderPass;
 use super::settings::{ContourDetector, Model, RenderSettings};
-use crate::gpu::pipeline::{GraphicsPipelineDesc, Pipeline, ShaderModule};
+use crate::gpu::pipeline::{GraphicsPipelineDesc, MeshInput, Pipeline, ShaderModule};
 use crate::gpu::pipeline_cache::PipelineCache;
 use crate::gpu::{shaders, Device, GpuError, GpuResult};
 use crate::shader_interface as si;
@@ -170,7 +170,7 @@ impl Pipelines {
                 render_pass,
                 subpass,
                 color_attachments: 1,
-                mesh_input: false,
+                mesh_input: MeshInput::None,
                 depth_compare,
                 depth_write: false,
                 cull: vk::CullModeFlags::NONE,
@@ -188,7 +188,7 @@ impl Pipelines {
                     render_pass: gbuffer.raw,
                     subpass: 0,
                     color_attachments: 2,
-                    mesh_input: true,
+                    mesh_input: MeshInput::PositionNormal,
                     depth_compare: Some(if reversed_z { vk::CompareOp::GREATER } else { vk::CompareOp::LESS }),
                     depth_write: true,
                     cull: cull.mode(),
@@ -218,7 +218,7 @@ impl Pipelines {
                 render_pass: gbuffer.raw,
                 subpass: 0,
                 color_attachments: 2,
-                mesh_input: false,
+                mesh_input: MeshInput::None,
                 depth_compare: Some(if reversed_z { vk::CompareOp::GREATER } else { vk::CompareOp::LESS }),
                 depth_write: true,
                 cull: vk::CullModeFlags::NONE,

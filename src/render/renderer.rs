@@ -8,6 +8,7 @@ use super::frame_data::FrameData;
 use super::meshes::MeshCache;
 use super::particle_data::ParticleSlot;
 use super::particles::ParticleSystem;
+use super::pick::Picker;
 use super::pipelines::{PipelineKey, Pipelines};
 use super::record::{Readback, Recorder};
 use super::renderpass::{self, Framebuffer, RenderPass};
@@ -42,6 +43,9 @@ pub struct FrameOutput<'a> {
     pub signal: &'a [vk::Semaphore],
     /// Recorded after the post pass, before the readback: the viewer's panel.
     pub overlay: Option<&'a mut dyn FnMut(vk::CommandBuffer) -> GpuResult<()>>,
+    /// An output pixel whose node to find (`render/pick.rs`); read it with
+    /// [`Renderer::picked`] after this frame.
+    pub pick: Option<(u32, u32)>,
 }
 
 /// What one frame cost, as measured.
@@ -64,6 +68,8 @@ pub struct Renderer {
     pub frames: Frames,
     /// Made for the first frame with particles; remade when a frame needs more slots.
     particles: Option<ParticleSystem>,
+    /// Made for the first pick (a click in the viewer).
+    picker: Option<Picker>,
     bindings: Bindings,
     gbuffer_fb: Framebuffer,
     /// At the output's size times the frame's supersampling.
@@ -92,6 +98,7 @@ impl Renderer {
         Ok(Self {
             frames: Frames::new(device)?,
             particles: None,
+            picker: None,
             bindings: Bindings::new(device, &targets)?,
             gbuffer_fb,
             targets,
@@ -224,6 +231,18 @@ impl Renderer {
         let particles = if data.particles.is_some() { self.particles.as_mut() } else { None };
         let overlay = output.overlay.take();
         unsafe { recorder.record(data, output.framebuffer, output.readback.as_ref(), particles, overlay)? };
+        if let Some(pixel) = output.pick {
+            if self.picker.is_none() {
+                self.picker = Some(Picker::new(&self.device)?);
+            }
+            if let Some(picker) = self.picker.as_mut() {
+                picker.ensure(data, self.bindings.layouts.geometry.raw, self.pipelines.cache.raw)?;
+                let cmd = self.frames.current().cmd;
+                // SAFETY: recording outside a render pass in this slot, whose uniforms hold
+                // `data`; an earlier pick was read by `picked`, which waited for its frame.
+                unsafe { picker.record(cmd, slot, data, &self.bindings, &self.meshes, pixel)? };
+            }
+        }
         let cpu_record_ms = started.elapsed().as_secs_f64() * 1e3;
         self.frames.submit(output.wait, output.signal)?;
         Ok(FrameReport { cpu_build_ms: 0.0, cpu_record_ms, draws: data.draws.len(), culled: data.culled, gpu: None })
@@ -242,6 +261,16 @@ impl Renderer {
     /// Steps the particle slots hold the result of (0 without particles).
     pub fn particle_steps(&self) -> u64 {
         self.particles.as_ref().map_or(0, |p| p.steps_done)
+    }
+
+    /// The node under the pixel of the last frame that asked for a pick (`None`: background, a
+    /// particle, or no pick yet). Waits for every frame in flight.
+    pub fn picked(&mut self) -> GpuResult<Option<crate::scene::graph::NodeId>> {
+        self.frames.wait_all()?;
+        match &self.picker {
+            Some(picker) => picker.result(),
+            None => Ok(None),
+        }
     }
 
     /// Waits for the GPU to finish every frame in flight.
