@@ -477,7 +477,8 @@ fn the_panel_saves_into_the_scene_file() {
     xdotool(&["key", "F1"]);
     // The panel's first frame makes its pipeline and font texture: give a loaded machine time.
     pause(2000);
-    xdotool(&["mousemove", "--window", &window, "120", "37"]);
+    // "Save", first on the panel's save row.
+    xdotool(&["mousemove", "--window", &window, "24", "35"]);
     pause(300);
     xdotool(&["click", "1"]);
     pause(1200);
@@ -493,4 +494,98 @@ fn the_panel_saves_into_the_scene_file() {
         v.as_object().expect("object").keys().cloned().collect()
     };
     assert_eq!(keys(&original), keys(&saved), "the file keeps its field order");
+}
+
+/// The node a click selects, as the exact ray caster sees the pixel (`None`: background),
+/// when the 5×5 block around it is one node; `None` (not usable) at a silhouette.
+fn node_at(scene: &illum::scene::graph::Scene, size: (u32, u32), x: u32, y: u32) -> Option<Option<String>> {
+    let settings = illum::render::RenderSettings::default();
+    let caster =
+        illum::reference::raycast::Caster::new(scene, &settings, ash::vk::Extent2D { width: size.0, height: size.1 });
+    let hit = |dx: i32, dy: i32| caster.sample(0, (x as i32 + dx) as f64 + 0.5, (y as i32 + dy) as f64 + 0.5).node;
+    let centre = hit(0, 0);
+    let uniform = (-2..=2).all(|dy| (-2..=2).all(|dx| hit(dx, dy) == centre));
+    uniform.then(|| centre.map(|n| scene.nodes[n].name.clone()))
+}
+
+/// Real clicks (XTEST) select the node under the cursor, through the GPU's pick pass: the
+/// node the exact ray caster finds at that pixel, or nothing over the background; with the
+/// panel shown the selection is named in it. Then the panel's "Save as" (a real click) writes
+/// a new scene file next to the old one that loads, and leaves the old one as it was.
+#[test]
+fn a_click_selects_the_node_under_the_cursor_and_save_as_writes_a_new_file() {
+    if !display_available() || !xdotool_available() {
+        return;
+    }
+    let _one = X_SERVER.lock().unwrap_or_else(|p| p.into_inner());
+    let dir = scratch("pick");
+    std::fs::create_dir_all(dir.join("scenes")).expect("scenes");
+    let scene_path = dir.join("scenes/demo.json");
+    let original = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/demo.json"))
+        .expect("demo.json");
+    std::fs::write(&scene_path, &original).expect("scene");
+    let mut scene = illum::scene::file::load(&scene_path).expect("the demo loads");
+    // The viewer starts from the scene's camera (no saved state) as its orbit rig holds it.
+    let rig = illum::app::rig::CameraRig::from_camera(&scene.camera);
+    scene.camera = rig.camera();
+    scene.update_world();
+    let size = (800, 450);
+    // Pixels away from silhouettes: two nodes and the background; the last right of the panel.
+    let clicks = [(400, 225), (30, 30), (600, 300)];
+    let expected: Vec<Option<String>> = clicks
+        .iter()
+        .map(|&(x, y)| node_at(&scene, size, x, y).unwrap_or_else(|| panic!("({x}, {y}) is at a silhouette")))
+        .collect();
+    assert!(expected.iter().flatten().count() >= 2 && expected.contains(&None), "{expected:?}");
+    let state = dir.join("state.json");
+    let args = ["view", "--validation", "--size", "800x450", "--particles", "off", "--state"].map(std::ffi::OsStr::new);
+    let (child, window) = spawn_with_window(&dir, &[&args[..], &[state.as_os_str(), scene_path.as_os_str()]].concat());
+    let pause = |ms| std::thread::sleep(std::time::Duration::from_millis(ms));
+    pause(1500);
+    xdotool(&["windowfocus", "--sync", &window]);
+    pause(200);
+    let click = |(x, y): (u32, u32)| {
+        xdotool(&["mousemove", "--window", &window, &x.to_string(), &y.to_string()]);
+        pause(300);
+        xdotool(&["click", "1"]);
+        pause(900);
+    };
+    click(clicks[0]);
+    click(clicks[1]);
+    xdotool(&["key", "F1"]);
+    pause(2000);
+    xdotool(&["key", "p"]);
+    pause(900);
+    click(clicks[2]);
+    xdotool(&["key", "p"]);
+    pause(900);
+    // "Save as", between "Save" and the name field (default name: demo-edited.json).
+    click((75, 35));
+    xdotool(&["key", "Escape"]);
+    let (stdout, _) = finish_clean(child);
+    let said: Vec<&str> = stdout.lines().filter(|l| l.starts_with("selected ")).collect();
+    let wanted: Vec<String> = expected
+        .iter()
+        .map(|e| match e {
+            Some(name) => format!("selected node {name:?}"),
+            None => "selected nothing (background)".to_string(),
+        })
+        .collect();
+    assert_eq!(said.len(), 3, "three clicks, three selections: {stdout}");
+    for (line, want) in said.iter().zip(&wanted) {
+        assert!(line.starts_with(want.as_str()), "{line:?} should be {want:?}");
+    }
+    let copy = dir.join("scenes/demo-edited.json");
+    assert!(stdout.contains(&format!("saved as {}", copy.display())), "Save as was clicked: {stdout}");
+    illum::scene::file::load(&copy).expect("the new file loads");
+    assert_eq!(std::fs::read_to_string(&scene_path).expect("scene"), original, "the old file is untouched");
+    // The panel names the selection: the last click changed the panel's pixels, and only
+    // those (a click does not move the camera).
+    let shots = screenshots(&dir);
+    assert_eq!(shots.len(), 2, "{shots:?}");
+    let [before, after] = [0, 1].map(|i| illum::image::RgbaImage::read_png(&shots[i]).expect("png"));
+    let differ =
+        |x0: u32, x1: u32| (0..before.height).any(|y| (x0..x1).any(|x| before.pixel(x, y) != after.pixel(x, y)));
+    assert!(differ(0, 300), "the panel shows the selection");
+    assert!(!differ(300, before.width), "a click does not move the camera");
 }

@@ -94,6 +94,11 @@ impl Reloader {
         Self { path: path.to_path_buf(), crease, watch: watch(scene, path), error: None }
     }
 
+    /// Watches the scene at its new file `path` instead ("Save as").
+    pub fn follow(&mut self, scene: &crate::scene::Scene, path: &Path) {
+        *self = Self::new(scene, path, self.crease);
+    }
+
     /// The scene file (or bare OBJ) it reloads.
     pub fn path(&self) -> &Path {
         &self.path

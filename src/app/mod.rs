@@ -7,7 +7,7 @@
 //!   `rig`: what keys and the mouse do; `script`: scripted runs; `frame_stats`: bounded frame
 //!   times; `state`: the view state saved between sessions; `particle_clock`: the particles'
 //!   steps, pause and restart; `hot_reload`: watching the scene's files; `overlay`, `panel`:
-//!   the F1 panel (egui) and what it shows and edits.
+//!   the F1 panel (egui) and what it shows and edits; `selection`: the node a click picked.
 
 pub mod capture;
 pub mod cli;
@@ -23,6 +23,7 @@ pub mod presenter;
 pub mod rig;
 pub mod scene_arg;
 pub mod script;
+pub mod selection;
 pub mod state;
 pub mod viewer;
 pub mod window_gpu;

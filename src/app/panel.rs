@@ -20,40 +20,39 @@ pub struct Edits<'a> {
     pub view: &'a mut ViewState,
     pub base: &'a mut RenderSettings,
     pub selected: &'a mut usize,
+    /// The node a click in the image (or in the scene graph) selected.
+    pub selection: &'a mut Option<usize>,
     /// The scene file "Save" writes the lights and materials into (none: the demo or a bare
     /// OBJ), and what the last save said.
     pub save_to: Option<&'a std::path::Path>,
     pub saved: &'a mut String,
+    /// "Save as": the name typed, and the file written (the viewer then follows it).
+    pub save_as: &'a mut String,
+    pub saved_as: &'a mut Option<std::path::PathBuf>,
 }
 
 /// Draws the panel into the frame's root `ui`; edits in place.
 pub fn show(root: &mut egui::Ui, edits: &mut Edits<'_>, info: &PanelInfo<'_>) {
-    let Edits { scene, view, base, selected, save_to, saved } = edits;
-    let (scene, view, base, selected): (&mut Scene, &mut ViewState, &mut RenderSettings, &mut usize) =
-        (scene, view, base, selected);
     egui::Panel::left("illum-panel").default_size(280.0).show(root, |ui| {
         egui::ScrollArea::vertical().show(ui, |ui| {
             ui.heading("illum");
-            if let Some(path) = *save_to {
-                if ui.button(format!("Save lights and materials to {}", path.display())).clicked() {
-                    **saved = match crate::scene::save::save(path, scene) {
-                        Ok(()) => format!("saved {}", path.display()),
-                        Err(e) => format!("not saved: {e}"),
-                    };
-                    println!("{saved}");
-                }
-                if !saved.is_empty() {
-                    ui.label(saved.as_str());
-                }
-            }
+            save_section(ui, edits);
+            let Edits { scene, view, base, selected, selection, .. } = edits;
+            let (scene, view, base, selected): (&mut Scene, &mut ViewState, &mut RenderSettings, &mut usize) =
+                (scene, view, base, selected);
             view_section(ui, view);
+            selection_section(ui, scene, selection);
             lights_section(ui, scene);
             material_section(ui, scene, selected);
             model_section(ui, base);
             timing_section(ui, info);
             ui.collapsing("Scene graph", |ui| {
                 for root in (0..scene.nodes.len()).filter(|&i| scene.nodes[i].parent.is_none()) {
-                    tree(ui, scene, root);
+                    if let Some(clicked) = tree(ui, scene, root, **selection) {
+                        **selection = Some(clicked);
+                        *selected = scene.nodes[clicked].material;
+                        println!("{}", super::selection::describe(scene, Some(clicked)));
+                    }
                 }
             });
             ui.collapsing("Keys", |ui| {
@@ -61,6 +60,66 @@ pub fn show(root: &mut egui::Ui, edits: &mut Edits<'_>, info: &PanelInfo<'_>) {
             });
         });
     });
+}
+
+/// "Save" into the scene file, "Save as" a new file next to it.
+fn save_section(ui: &mut egui::Ui, edits: &mut Edits<'_>) {
+    let Some(path) = edits.save_to else { return };
+    let say = |saved: &mut String, text: String| {
+        println!("{text}");
+        *saved = text;
+    };
+    if edits.save_as.is_empty() {
+        let stem = path.file_stem().map_or("scene".into(), |s| s.to_string_lossy().into_owned());
+        *edits.save_as = format!("{stem}-edited.json");
+    }
+    // One row whatever the path's length, so the buttons stay where a user (or a test) finds them.
+    ui.horizontal(|ui| {
+        let save = ui.button("Save").on_hover_text("write the lights and materials into the scene file");
+        let save_as = ui.button("Save as").on_hover_text("write them into a new file in the scene's folder");
+        ui.add(egui::TextEdit::singleline(edits.save_as).desired_width(140.0));
+        if save.clicked() {
+            let text = match crate::scene::save::save(path, edits.scene) {
+                Ok(()) => format!("saved {}", path.display()),
+                Err(e) => format!("not saved: {e}"),
+            };
+            say(edits.saved, text);
+        }
+        if save_as.clicked() {
+            let folder = path.parent().unwrap_or(std::path::Path::new("."));
+            let target = folder.join(edits.save_as.trim());
+            let text = match crate::scene::save::save_as(path, &target, edits.scene) {
+                Ok(()) => {
+                    *edits.saved_as = Some(target.clone());
+                    format!("saved as {}", target.display())
+                }
+                Err(e) => format!("not saved: {e}"),
+            };
+            say(edits.saved, text);
+        }
+    });
+    ui.label(format!("scene file: {}", path.display()));
+    if !edits.saved.is_empty() {
+        ui.label(edits.saved.as_str());
+    }
+}
+
+/// The clicked node: its name, shape and material (the Material section switches to it when
+/// the selection changes).
+fn selection_section(ui: &mut egui::Ui, scene: &Scene, selection: &mut Option<usize>) {
+    match *selection {
+        Some(n) if n < scene.nodes.len() => {
+            ui.horizontal(|ui| {
+                ui.label(super::selection::describe(scene, Some(n)).replacen("selected node", "Selected:", 1));
+                if ui.small_button("×").on_hover_text("clear the selection").clicked() {
+                    *selection = None;
+                }
+            });
+        }
+        _ => {
+            ui.label("Click a node in the image to select it.");
+        }
+    }
 }
 
 fn view_section(ui: &mut egui::Ui, view: &mut ViewState) {
@@ -196,16 +255,28 @@ fn colour(ui: &mut egui::Ui, rgb: &mut [f64; 3], label: &str) {
     });
 }
 
-fn tree(ui: &mut egui::Ui, scene: &Scene, node: usize) {
+/// The subtree at `node`, the selection highlighted; returns a node whose label was clicked.
+fn tree(ui: &mut egui::Ui, scene: &Scene, node: usize, selection: Option<usize>) -> Option<usize> {
     let n = &scene.nodes[node];
     let label = format!("{}{}", n.name, if n.shape.is_some() { "" } else { " (group)" });
+    let mut clicked = None;
     if n.children.is_empty() {
-        ui.label(label);
+        if ui.selectable_label(selection == Some(node), label).clicked() {
+            clicked = Some(node);
+        }
     } else {
-        ui.collapsing(label, |ui| {
-            for &child in &n.children {
-                tree(ui, scene, child);
-            }
-        });
+        let id = ui.make_persistent_id(("scene-node", node));
+        egui::collapsing_header::CollapsingState::load_with_default_open(ui.ctx(), id, true)
+            .show_header(ui, |ui| {
+                if ui.selectable_label(selection == Some(node), label).clicked() {
+                    clicked = Some(node);
+                }
+            })
+            .body(|ui| {
+                for &child in &n.children {
+                    clicked = clicked.or(tree(ui, scene, child, selection));
+                }
+            });
     }
+    clicked
 }

@@ -10,6 +10,7 @@ use super::input::{self, Action};
 use super::overlay::Overlay;
 use super::rig::CameraRig;
 use super::script::{Script, Step};
+use super::selection::Selection;
 use super::state::{self, SavedState, STATE_VERSION};
 use super::window_gpu::WindowGpu;
 use super::window_state::{Pointer, WindowSize};
@@ -57,7 +58,12 @@ struct Viewer {
     /// The panel (F1), made the first time it is shown; the material it edits.
     overlay: Option<Overlay>,
     panel_material: usize,
+    /// The node a click picked (the GPU's pick pass), and a click waiting for its frame.
+    selection: Selection,
     panel_saved: String,
+    /// The panel's "Save as" name, and the file it wrote (which the viewer then follows).
+    panel_save_as: String,
+    panel_saved_as: Option<PathBuf>,
     /// The scene's file (none: the demo), watched and reloaded when it changes.
     reloader: Option<Reloader>,
     /// Something changed since the last frame: render one. With nothing changing, the viewer
@@ -120,7 +126,10 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         reloader,
         overlay: None,
         panel_material: 0,
+        selection: Selection::default(),
         panel_saved: String::new(),
+        panel_save_as: String::new(),
+        panel_saved_as: None,
         dirty: true,
     };
     event_loop.run_app(&mut viewer).context("event loop")?;
@@ -201,22 +210,25 @@ impl Viewer {
             None => Ok(()),
         };
         let overlay: Option<&mut dyn FnMut(vk::CommandBuffer) -> crate::gpu::GpuResult<()>> = Some(&mut draw_panel);
-        let output = FrameOutput {
-            framebuffer: presenter.framebuffer(index),
-            readback,
-            wait: &wait,
-            signal: &signal,
-            overlay,
-            pick: None,
-        };
+        let pick = self.selection.pending.take();
+        let framebuffer = presenter.framebuffer(index);
+        let output = FrameOutput { framebuffer, readback, wait: &wait, signal: &signal, overlay, pick };
         gpu.renderer.render(&data, &self.scene.meshes, output)?;
         self.window_size.recreate |= gpu.presenter.present(index)?;
+        if pick.is_some() {
+            // A click is rare: waiting for this frame to read its answer costs one frame.
+            let node = gpu.renderer.picked()?;
+            if let Some(material) = self.selection.picked(&self.scene, node) {
+                self.panel_material = material;
+            }
+        }
         if shot {
             gpu.renderer.wait_idle()?;
             println!("saved {}", gpu.presenter.save_screenshot()?.display());
         }
         self.stats.frame(now, times.map(|t| t.total_ms));
-        self.dirty = false;
+        // A pick's answer came after this frame's panel: one more frame shows it there.
+        self.dirty = pick.is_some();
         if self.title_at.elapsed().as_secs_f64() > 0.5 {
             if let Some(w) = &self.window {
                 let title = self.controls.title(self.stats.title_ms(), self.stats.last_gpu_ms());
@@ -326,10 +338,20 @@ impl Viewer {
             view: &mut self.controls.view,
             base: &mut self.base,
             selected: &mut self.panel_material,
+            selection: &mut self.selection.node,
             save_to: self.reloader.as_ref().map(Reloader::path).filter(|p| !super::scene_arg::is_obj(p)),
             saved: &mut self.panel_saved,
+            save_as: &mut self.panel_save_as,
+            saved_as: &mut self.panel_saved_as,
         };
-        Ok(super::overlay::run_frame(overlay, window, gpu, &self.stats, edits)?)
+        super::overlay::run_frame(overlay, window, gpu, &self.stats, edits)?;
+        if let Some(path) = self.panel_saved_as.take() {
+            // The new file is the scene from now on: watched, and what "Save" writes.
+            if let Some(r) = self.reloader.as_mut() {
+                r.follow(&self.scene, &path);
+            }
+        }
+        Ok(())
     }
 
     fn shutdown(&mut self) {
@@ -404,7 +426,11 @@ impl ApplicationHandler for Viewer {
                 }
             }
             WindowEvent::MouseInput { .. } | WindowEvent::CursorMoved { .. } | WindowEvent::MouseWheel { .. } => {
-                super::window_state::camera_input(&mut self.pointer, &mut self.controls.rig, &event);
+                let click = super::window_state::camera_input(&mut self.pointer, &mut self.controls.rig, &event);
+                if let Some(at) = click {
+                    let size = self.window_size.size;
+                    self.selection.click(at, (size.width, size.height));
+                }
             }
             WindowEvent::RedrawRequested => {
                 self.run_script_steps(event_loop);

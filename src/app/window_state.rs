@@ -26,13 +26,18 @@ impl WindowSize {
     }
 }
 
-/// Mouse state for the camera drags.
+/// Mouse state for the camera drags and clicks.
 #[derive(Default)]
 pub struct Pointer {
     cursor: Option<(f64, f64)>,
     pub left: bool,
     pub right: bool,
+    /// How far the cursor went since the left button went down (pixels, summed).
+    travel: f64,
 }
+
+/// A left press and release that moved the cursor less than this is a click, not a drag.
+const CLICK_TRAVEL_PX: f64 = 4.0;
 
 /// What a cursor move with a button held does to the camera.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,6 +49,16 @@ pub enum Drag {
 }
 
 impl Pointer {
+    /// The left button went down or up; returns the cursor's pixel when that was a click.
+    pub fn left_button(&mut self, down: bool) -> Option<(f64, f64)> {
+        let click = !down && self.left && self.travel < CLICK_TRAVEL_PX;
+        self.left = down;
+        if down {
+            self.travel = 0.0;
+        }
+        self.cursor.filter(|_| click)
+    }
+
     /// Records the cursor at (`x`, `y`) and returns the drag since the last position.
     pub fn moved(&mut self, x: f64, y: f64) -> Option<Drag> {
         let drag = self.cursor.and_then(|(px, py)| {
@@ -51,6 +66,7 @@ impl Pointer {
             if !(dx.is_finite() && dy.is_finite()) {
                 None
             } else if self.left {
+                self.travel += dx.hypot(dy);
                 Some(Drag::Orbit(dx, dy))
             } else if self.right {
                 Some(Drag::Look(dx, dy))
@@ -64,14 +80,19 @@ impl Pointer {
 }
 
 /// What the mouse does to the camera: left-drag orbits, right-drag looks around, the wheel
-/// zooms.
-pub fn camera_input(pointer: &mut Pointer, rig: &mut super::rig::CameraRig, event: &winit::event::WindowEvent) {
+/// zooms. Returns the cursor's pixel when the left button was clicked (pressed and released
+/// without dragging): the viewer selects the node there.
+pub fn camera_input(
+    pointer: &mut Pointer,
+    rig: &mut super::rig::CameraRig,
+    event: &winit::event::WindowEvent,
+) -> Option<(f64, f64)> {
     use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
     match event {
         WindowEvent::MouseInput { state, button, .. } => {
             let down = *state == ElementState::Pressed;
             match button {
-                MouseButton::Left => pointer.left = down,
+                MouseButton::Left => return pointer.left_button(down),
                 MouseButton::Right => pointer.right = down,
                 _ => {}
             }
@@ -92,6 +113,7 @@ pub fn camera_input(pointer: &mut Pointer, rig: &mut super::rig::CameraRig, even
         }
         _ => {}
     }
+    None
 }
 
 #[cfg(test)]
@@ -115,5 +137,14 @@ mod tests {
         assert_eq!(p.moved(13.0, 9.0), Some(Drag::Orbit(3.0, -1.0)));
         p.left = false;
         assert_eq!(p.moved(f64::NAN, 0.0), None);
+        // A press and release in place is a click at the cursor; a drag is not.
+        let mut p = Pointer::default();
+        p.moved(40.0, 30.0);
+        assert_eq!(p.left_button(true), None);
+        assert_eq!(p.left_button(false), Some((40.0, 30.0)));
+        p.left_button(true);
+        p.moved(43.0, 34.0);
+        assert_eq!(p.left_button(false), None, "5 px of drag orbits, it does not select");
+        assert_eq!(p.left_button(false), None, "a release without a press is no click");
     }
 }

@@ -67,12 +67,31 @@ pub fn updated(text: &str, origin: &str, scene: &Scene) -> Result<String, LoadEr
 
 /// Saves `scene`'s lights and materials into its scene file at `path`.
 pub fn save(path: &Path, scene: &Scene) -> Result<(), String> {
-    let origin = path.display().to_string();
-    let text = files::read_text(path, super::file::MAX_SCENE_BYTES).map_err(|e| e.to_string())?;
+    write(path, path, scene)
+}
+
+/// "Save as": the scene file at `source` with `scene`'s lights and materials, written to a new
+/// file `target` (never over an existing one). The file's OBJ paths are relative to its
+/// folder, so the copy must load from `target`'s folder as it is.
+pub fn save_as(source: &Path, target: &Path, scene: &Scene) -> Result<(), String> {
+    if target.extension().and_then(|e| e.to_str()) != Some("json") {
+        return Err(format!("{}: a scene file's name ends in .json", target.display()));
+    }
+    if std::fs::symlink_metadata(target).is_ok() {
+        return Err(format!("{} exists; Save as writes a new file (choose another name)", target.display()));
+    }
+    write(source, target, scene)
+}
+
+fn write(source: &Path, target: &Path, scene: &Scene) -> Result<(), String> {
+    let origin = source.display().to_string();
+    let text = files::read_text(source, super::file::MAX_SCENE_BYTES).map_err(|e| e.to_string())?;
     let out = updated(&text, &origin, scene).map_err(|e| e.to_string())?;
-    // What we write must load as it did.
-    super::file::parse(&out, &origin, path.parent()).map_err(|e| format!("the saved scene would not load: {e}"))?;
-    files::write_atomic(path, out.as_bytes())
+    // What we write must load as it did, from where it goes.
+    let folder = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    super::file::parse(&out, &target.display().to_string(), Some(folder))
+        .map_err(|e| format!("the saved scene would not load: {e}"))?;
+    files::write_atomic(target, out.as_bytes())
 }
 
 #[cfg(test)]
@@ -96,5 +115,35 @@ mod tests {
             serde_json::from_str::<Value>(t).unwrap().as_object().unwrap().keys().cloned().collect()
         };
         assert_eq!(keys(text), keys(&out));
+    }
+
+    #[test]
+    fn save_as_writes_a_new_file_that_loads_from_its_folder() {
+        let dir = std::env::temp_dir().join(format!("illum-save-as-{}", std::process::id()));
+        let models = dir.join("models");
+        let scenes = dir.join("scenes");
+        std::fs::create_dir_all(&models).unwrap();
+        std::fs::create_dir_all(&scenes).unwrap();
+        let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
+        std::fs::copy(repo.join("assets/models/torus.obj"), models.join("torus.obj")).unwrap();
+        std::fs::copy(repo.join("assets/models/gem.obj"), models.join("gem.obj")).unwrap();
+        let source = scenes.join("hierarchy.json");
+        std::fs::copy(repo.join("assets/scenes/hierarchy.json"), &source).unwrap();
+        let mut scene = super::super::file::load(&source).expect("loads");
+        scene.lights[0].intensity = 0.25;
+        let copy = scenes.join("copy.json");
+        save_as(&source, &copy, &scene).expect("save as");
+        assert_eq!(super::super::file::load(&copy).expect("the copy loads").lights[0].intensity, 0.25);
+        let original = super::super::file::load(&source).expect("loads");
+        assert_ne!(original.lights[0].intensity, 0.25, "the source file is untouched");
+        let again = save_as(&source, &copy, &scene).expect_err("an existing file is not written over");
+        assert!(again.contains("exists"), "{again}");
+        // From another folder its "../models/torus.obj" would point elsewhere.
+        let elsewhere = save_as(&source, &dir.join("moved.json"), &scene).expect_err("paths would break");
+        assert!(elsewhere.contains("would not load"), "{elsewhere}");
+        assert!(!dir.join("moved.json").exists());
+        let named = save_as(&source, &scenes.join("copy.txt"), &scene).expect_err("not .json");
+        assert!(named.contains(".json"), "{named}");
+        std::fs::remove_dir_all(&dir).ok();
     }
 }
