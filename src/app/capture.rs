@@ -26,6 +26,9 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     // supersampling 2x2), output and readback (8): what an untiled capture holds.
     let s = settings.aa.supersample() as u64;
     if args.tile.is_some() || tiled::needs_tiles(extent, 28 * s * s + 8) {
+        if args.overlay {
+            bail!("--overlay draws the panel on untiled captures only (this one is tiled)");
+        }
         return capture_tiled(args, &mut scene, &settings, extent);
     }
     let cache = crate::gpu::pipeline_cache::default_path();
@@ -36,7 +39,25 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
         crate::gpu::device::type_name(headless.device.properties.device_type)
     );
     let setup = start.elapsed();
-    let capture = headless.render_frames(&mut scene, &settings, args.frames)?;
+    let mut overlay = match args.overlay {
+        true => {
+            let validation = args.gpu.validation.then(|| headless.validation_messages());
+            let view = headless.offscreen.image.view;
+            Some(super::overlay::for_capture(&headless.device, view, extent, &mut scene, &settings, validation)?)
+        }
+        false => None,
+    };
+    let capture = match overlay.as_mut() {
+        Some(panel) => {
+            // SAFETY: called by the renderer while recording the last frame, after its post
+            // pass wrote the offscreen image the panel's framebuffer views.
+            let mut draw = |cmd| unsafe { panel.record(cmd, 0) };
+            headless.render_frames_with(&mut scene, &settings, args.frames, Some(&mut draw))?
+        }
+        None => headless.render_frames(&mut scene, &settings, args.frames)?,
+    };
+    // The panel's Vulkan objects before the device's teardown (leak reports count).
+    drop(overlay);
     let (image, reports) = (&capture.image, &capture.reports);
     image.write_png(&args.out).map_err(anyhow::Error::msg).context("writing the capture")?;
     let total = start.elapsed();

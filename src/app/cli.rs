@@ -255,6 +255,9 @@ pub struct CaptureArgs {
     /// earlier frames of `--frames` are 1/60 s apart before it.
     #[arg(long, value_parser = parse_seconds)]
     pub time: Option<f64>,
+    /// Draw the viewer's panel (F1) over the image, as the viewer shows it (untiled captures).
+    #[arg(long)]
+    pub overlay: bool,
     #[command(flatten)]
     pub settings: ViewSettingsArgs,
     #[command(flatten)]

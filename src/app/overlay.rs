@@ -1,5 +1,6 @@
 //! The viewer's on-screen panel (F1): egui, fed by egui-winit, drawn by egui-ash-renderer in
-//! a render pass of its own after the post-process pass, on the swapchain image. Versions
+//! a render pass of its own after the post-process pass, on the swapchain image — or, for
+//! `illum capture --overlay`, on the headless output image with no window behind it. Versions
 //! chosen to line up with the project's: egui-ash-renderer 0.13 uses ash 0.38 and
 //! gpu-allocator 0.28, egui-winit 0.36 uses winit 0.30.
 
@@ -12,7 +13,8 @@ use winit::window::Window;
 
 pub struct Overlay {
     pub ctx: egui::Context,
-    state: egui_winit::State,
+    /// The window's input (none headless: the panel is drawn, not used).
+    state: Option<egui_winit::State>,
     // Field order is drop order: the renderer's buffers and textures before the allocator.
     renderer: Renderer<egui_ash_renderer::allocator::GpuAllocator>,
     _allocator: Arc<Mutex<gpu_allocator::vulkan::Allocator>>,
@@ -33,9 +35,25 @@ fn err(context: &'static str) -> impl Fn(egui_ash_renderer::RendererError) -> Gp
     move |e| GpuError::Setup(format!("{context}: {e}"))
 }
 
+/// Where the panel is drawn: a window's swapchain images (left for presentation) or the
+/// headless output image (left for the copy to the host).
+pub enum OverlayTarget<'a> {
+    Window(&'a Window),
+    Headless,
+}
+
 impl Overlay {
-    pub fn new(device: &Arc<Device>, window: &Window, format: vk::Format, frames_in_flight: usize) -> GpuResult<Self> {
-        let render_pass = overlay_pass(device, format)?;
+    pub fn new(
+        device: &Arc<Device>,
+        target: OverlayTarget<'_>,
+        format: vk::Format,
+        frames_in_flight: usize,
+    ) -> GpuResult<Self> {
+        let layout = match target {
+            OverlayTarget::Window(_) => vk::ImageLayout::PRESENT_SRC_KHR,
+            OverlayTarget::Headless => vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+        };
+        let render_pass = overlay_pass(device, format, layout)?;
         let allocator = gpu_allocator::vulkan::Allocator::new(&gpu_allocator::vulkan::AllocatorCreateDesc {
             instance: device.instance.raw.clone(),
             device: device.raw.clone(),
@@ -57,14 +75,17 @@ impl Overlay {
         .map_err(err("the overlay renderer"))?;
         let ctx = egui::Context::default();
         let max_side = device.properties.limits.max_image_dimension2_d as usize;
-        let state = egui_winit::State::new(
-            ctx.clone(),
-            egui::ViewportId::ROOT,
-            window,
-            Some(window.scale_factor() as f32),
-            None,
-            Some(max_side),
-        );
+        let state = match target {
+            OverlayTarget::Window(window) => Some(egui_winit::State::new(
+                ctx.clone(),
+                egui::ViewportId::ROOT,
+                window,
+                Some(window.scale_factor() as f32),
+                None,
+                Some(max_side),
+            )),
+            OverlayTarget::Headless => None,
+        };
         Ok(Self {
             ctx,
             state,
@@ -84,15 +105,16 @@ impl Overlay {
 
     /// Passes a window event to the panel; `true` when the panel used it (the camera must not).
     pub fn on_window_event(&mut self, window: &Window, event: &winit::event::WindowEvent) -> bool {
-        if !self.visible {
-            return false;
+        match self.state.as_mut() {
+            Some(state) if self.visible => state.on_window_event(window, event).consumed,
+            _ => false,
         }
-        self.state.on_window_event(window, event).consumed
     }
 
     /// Runs the panel's UI for this frame and uploads the textures it changed. Call after
-    /// the frame slot's fence (textures egui frees are freed here, a frame later).
-    pub fn run(&mut self, window: &Window, ui: impl FnMut(&mut egui::Ui)) -> GpuResult<()> {
+    /// the frame slot's fence (textures egui frees are freed here, a frame later). `window`:
+    /// the window whose input the panel takes; none headless.
+    pub fn run(&mut self, window: Option<&Window>, ui: impl FnMut(&mut egui::Ui)) -> GpuResult<()> {
         self.primitives.clear();
         if !self.to_free.is_empty() {
             self.device.wait_idle()?;
@@ -103,9 +125,22 @@ impl Overlay {
         if !self.visible {
             return Ok(());
         }
-        let input = self.state.take_egui_input(window);
+        let input = match (self.state.as_mut(), window) {
+            (Some(state), Some(window)) => state.take_egui_input(window),
+            // Headless: one still frame of the framebuffer's size, at one pixel per point.
+            _ => {
+                let e = self.framebuffer_extent;
+                let size = egui::vec2(e.width as f32, e.height as f32);
+                egui::RawInput {
+                    screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, size)),
+                    ..Default::default()
+                }
+            }
+        };
         let output = self.ctx.run_ui(input, ui);
-        self.state.handle_platform_output(window, output.platform_output);
+        if let (Some(state), Some(window)) = (self.state.as_mut(), window) {
+            state.handle_platform_output(window, output.platform_output);
+        }
         for (id, deltas) in &output.textures_delta.set {
             for delta in deltas {
                 self.renderer
@@ -152,8 +187,9 @@ impl Overlay {
         }
     }
 
-    /// Draws the panel over swapchain image `index` (after the post pass left it in
-    /// PRESENT_SRC_KHR); nothing when hidden.
+    /// Draws the panel over image `index` of those [`fit`](Self::fit) was given (after the
+    /// post pass left it in PRESENT_SRC_KHR, or TRANSFER_SRC_OPTIMAL headless); nothing when
+    /// hidden.
     ///
     /// # Safety
     /// `cmd` must be recording outside a render pass, after the post pass wrote the image.
@@ -188,8 +224,9 @@ fn is_srgb(format: vk::Format) -> bool {
     matches!(format, vk::Format::B8G8R8A8_SRGB | vk::Format::R8G8B8A8_SRGB)
 }
 
-/// One subpass over the swapchain image, keeping what the post pass wrote.
-fn overlay_pass(device: &Device, format: vk::Format) -> GpuResult<vk::RenderPass> {
+/// One subpass over the output image, keeping what the post pass wrote and leaving the image
+/// in `layout`, as the post pass left it.
+fn overlay_pass(device: &Device, format: vk::Format, layout: vk::ImageLayout) -> GpuResult<vk::RenderPass> {
     let attachments = [vk::AttachmentDescription::default()
         .format(format)
         .samples(vk::SampleCountFlags::TYPE_1)
@@ -197,8 +234,8 @@ fn overlay_pass(device: &Device, format: vk::Format) -> GpuResult<vk::RenderPass
         .store_op(vk::AttachmentStoreOp::STORE)
         .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
         .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
-        .initial_layout(vk::ImageLayout::PRESENT_SRC_KHR)
-        .final_layout(vk::ImageLayout::PRESENT_SRC_KHR)];
+        .initial_layout(layout)
+        .final_layout(layout)];
     let color = [vk::AttachmentReference { attachment: 0, layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL }];
     let subpasses = [vk::SubpassDescription::default()
         .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
@@ -234,7 +271,7 @@ fn overlay_pass(device: &Device, format: vk::Format) -> GpuResult<vk::RenderPass
 pub fn toggle(overlay: &mut Option<Overlay>, gpu: &super::window_gpu::WindowGpu, window: &Window) {
     if overlay.is_none() {
         let frames = crate::gpu::frame::FRAMES_IN_FLIGHT;
-        match Overlay::new(&gpu.device, window, gpu.presenter.format(), frames) {
+        match Overlay::new(&gpu.device, OverlayTarget::Window(window), gpu.presenter.format(), frames) {
             Ok(o) => *overlay = Some(o),
             Err(e) => {
                 eprintln!("illum: the panel is unavailable: {e}");
@@ -261,5 +298,49 @@ pub fn run_frame(
     let validation = gpu.instance.validation.then(|| gpu.instance.canary().count());
     let info = super::panel::PanelInfo { frame_ms: &frame_ms, gpu_ms: &gpu_ms, validation_messages: validation };
     let mut edits = edits;
-    overlay.run(window, |ui| super::panel::show(ui, &mut edits, &info))
+    overlay.run(Some(window), |ui| super::panel::show(ui, &mut edits, &info))
+}
+
+/// The panel as the viewer shows it (F1), made to draw over a headless capture of
+/// `extent` into `view` (`illum capture --overlay`): its UI run with no input, twice, so the
+/// second pass lays out with the sizes the first measured.
+pub fn for_capture(
+    device: &Arc<Device>,
+    view: vk::ImageView,
+    extent: vk::Extent2D,
+    scene: &mut crate::scene::Scene,
+    settings: &crate::render::RenderSettings,
+    validation_messages: Option<u64>,
+) -> GpuResult<Overlay> {
+    let format = crate::render::targets::OUTPUT_FORMAT;
+    let mut overlay = Overlay::new(device, OverlayTarget::Headless, format, crate::gpu::frame::FRAMES_IN_FLIGHT)?;
+    overlay.visible = true;
+    // SAFETY: a new overlay: no frame has used a framebuffer of it.
+    unsafe { overlay.fit(&[view], extent)? };
+    let mut view_state = super::state::ViewState {
+        model: settings.model,
+        contours: settings.contours_on(settings.model),
+        texture: settings.texture,
+        compare: settings.compare,
+        aa: settings.aa,
+    };
+    let mut base = settings.clone();
+    let (mut material, mut selection, mut saved, mut save_as, mut saved_as) =
+        (0, None, String::new(), String::new(), None);
+    let info = super::panel::PanelInfo { frame_ms: &[], gpu_ms: &[], validation_messages };
+    for _ in 0..2 {
+        let mut edits = super::panel::Edits {
+            scene,
+            view: &mut view_state,
+            base: &mut base,
+            selected: &mut material,
+            selection: &mut selection,
+            save_to: None,
+            saved: &mut saved,
+            save_as: &mut save_as,
+            saved_as: &mut saved_as,
+        };
+        overlay.run(None, |ui| super::panel::show(ui, &mut edits, &info))?;
+    }
+    Ok(overlay)
 }

@@ -20,7 +20,7 @@ use std::time::Instant;
 pub struct Offscreen {
     // Drop order: framebuffer before the image it views.
     framebuffer: Framebuffer,
-    image: Image,
+    pub image: Image,
     readback: Buffer,
 }
 
@@ -107,6 +107,18 @@ impl Headless {
     /// `settings.particle_time`; the frames before it are 1/60 s apart before that, so the
     /// image does not depend on the frame count and each frame simulates a frame's steps.
     pub fn render_frames(&mut self, scene: &mut Scene, settings: &RenderSettings, frames: u32) -> GpuResult<Capture> {
+        self.render_frames_with(scene, settings, frames, None)
+    }
+
+    /// As [`render_frames`](Self::render_frames); `overlay` records into the last frame after
+    /// its post pass, before the readback (`capture --overlay`: the panel).
+    pub fn render_frames_with(
+        &mut self,
+        scene: &mut Scene,
+        settings: &RenderSettings,
+        frames: u32,
+        mut overlay: Option<&mut dyn FnMut(vk::CommandBuffer) -> GpuResult<()>>,
+    ) -> GpuResult<Capture> {
         let frames = frames.max(1);
         let extent = self.offscreen.image.extent;
         let mut reports: Vec<FrameReport> = Vec::new();
@@ -139,7 +151,10 @@ impl Headless {
                 readback,
                 wait: &[],
                 signal: &[],
-                overlay: None,
+                overlay: match overlay.as_deref_mut() {
+                    Some(draw) if i == frames - 1 => Some(draw as &mut dyn FnMut(vk::CommandBuffer) -> GpuResult<()>),
+                    _ => None,
+                },
                 pick: if i == frames - 1 { self.pick } else { None },
             };
             let report = self.renderer.render(&data, &scene.meshes, output)?;
