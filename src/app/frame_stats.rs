@@ -1,8 +1,16 @@
 //! The viewer's frame statistics: frame and GPU times of the recent frames in fixed-size
 //! windows (memory does not grow with the session), for the title and the closing report.
 
+use crate::gpu::query::GpuTimes;
 use crate::stats::Summary;
 use std::time::Instant;
+
+/// The GPU passes timed apart, as the panel's graph names them.
+pub const PASSES: [&str; 5] = ["simulation", "geometry", "particles", "shading", "post"];
+
+fn pass_times(t: &GpuTimes) -> [f64; PASSES.len()] {
+    [t.simulation_ms, t.geometry_ms, t.particles_ms, t.shading_ms, t.post_ms]
+}
 
 /// Frames whose times are kept: about 17 s at 60 Hz.
 pub const WINDOW: usize = 1024;
@@ -56,19 +64,24 @@ pub struct FrameStats {
     warmed_up: bool,
     frame_ms: Window,
     gpu_ms: Window,
+    /// Each of [`PASSES`], per frame.
+    passes: [Window; PASSES.len()],
 }
 
 impl FrameStats {
     /// Records a frame that started at `now`, with the GPU time it measured for an earlier one.
-    pub fn frame(&mut self, now: Instant, gpu_ms: Option<f64>) {
+    pub fn frame(&mut self, now: Instant, gpu: Option<GpuTimes>) {
         if let Some(t) = self.last_frame {
             if self.warmed_up {
                 self.frame_ms.push((now - t).as_secs_f64() * 1e3);
             }
             self.warmed_up = true;
         }
-        if let Some(g) = gpu_ms {
-            self.gpu_ms.push(g);
+        if let Some(g) = gpu {
+            self.gpu_ms.push(g.total_ms);
+            for (window, ms) in self.passes.iter_mut().zip(pass_times(&g)) {
+                window.push(ms);
+            }
         }
         self.last_frame = Some(now);
         self.frames += 1;
@@ -79,6 +92,11 @@ impl FrameStats {
     /// The most recent frame times (ms) and GPU times, oldest first, at most `n` of each.
     pub fn recent(&self, n: usize) -> (Vec<f64>, Vec<f64>) {
         (self.frame_ms.latest(n), self.gpu_ms.latest(n))
+    }
+
+    /// The most recent GPU times of each pass of [`PASSES`], oldest first, at most `n` each.
+    pub fn recent_passes(&self, n: usize) -> Vec<(&'static str, Vec<f64>)> {
+        PASSES.iter().zip(&self.passes).map(|(&name, w)| (name, w.latest(n))).collect()
     }
 
     pub fn pause(&mut self) {
@@ -125,12 +143,17 @@ mod tests {
         let mut stats = FrameStats::default();
         let t0 = Instant::now();
         for i in 0..(3 * WINDOW as u64) {
-            stats.frame(t0 + Duration::from_millis(10 * i), Some(i as f64));
+            let gpu = GpuTimes { total_ms: i as f64, post_ms: 0.5 * i as f64, ..GpuTimes::default() };
+            stats.frame(t0 + Duration::from_millis(10 * i), Some(gpu));
         }
         assert_eq!(stats.frames, 3 * WINDOW as u64);
         assert_eq!(stats.frame_ms.values.len(), WINDOW);
         assert_eq!(stats.gpu_ms.values.len(), WINDOW);
         assert_eq!(stats.last_gpu_ms(), Some((3 * WINDOW - 1) as f64));
+        let passes = stats.recent_passes(4);
+        assert!(passes.iter().all(|(_, v)| v.len() == 4) && stats.passes.iter().all(|w| w.values.len() == WINDOW));
+        let post = &passes.iter().find(|(n, _)| *n == "post").expect("post").1;
+        assert_eq!(post.last().copied(), Some(0.5 * (3 * WINDOW - 1) as f64), "the latest last");
         assert!((stats.title_ms() - 10.0).abs() < 1e-6);
         let report = stats.report().expect("frames were timed");
         assert!(

@@ -295,8 +295,14 @@ pub fn run_frame(
     // SAFETY: a swapchain recreate waited for the device before its views changed.
     unsafe { overlay.fit(gpu.presenter.image_views(), gpu.presenter.extent())? };
     let (frame_ms, gpu_ms) = stats.recent(240);
+    let passes = stats.recent_passes(240);
     let validation = gpu.instance.validation.then(|| gpu.instance.canary().count());
-    let info = super::panel::PanelInfo { frame_ms: &frame_ms, gpu_ms: &gpu_ms, validation_messages: validation };
+    let info = super::panel::PanelInfo {
+        frame_ms: &frame_ms,
+        gpu_ms: &gpu_ms,
+        passes: &passes,
+        validation_messages: validation,
+    };
     let mut edits = edits;
     overlay.run(Some(window), |ui| super::panel::show(ui, &mut edits, &info))
 }
@@ -327,7 +333,7 @@ pub fn for_capture(
     let mut base = settings.clone();
     let (mut material, mut selection, mut saved, mut save_as, mut saved_as) =
         (0, None, String::new(), String::new(), None);
-    let info = super::panel::PanelInfo { frame_ms: &[], gpu_ms: &[], validation_messages };
+    let info = super::panel::PanelInfo { frame_ms: &[], gpu_ms: &[], passes: &[], validation_messages };
     for _ in 0..2 {
         let mut edits = super::panel::Edits {
             scene,

@@ -11,6 +11,8 @@ use glam::DVec3;
 pub struct PanelInfo<'a> {
     pub frame_ms: &'a [f64],
     pub gpu_ms: &'a [f64],
+    /// GPU time of each pass (name, recent values), drawn under the frame graph.
+    pub passes: &'a [(&'static str, Vec<f64>)],
     pub validation_messages: Option<u64>,
 }
 
@@ -208,7 +210,21 @@ fn timing_section(ui: &mut egui::Ui, info: &PanelInfo<'_>) {
     ui.collapsing("Frame time", |ui| {
         let last = |v: &[f64]| v.last().map_or("-".to_string(), |t| format!("{t:.1} ms"));
         ui.label(format!("frame {} · GPU {}", last(info.frame_ms), last(info.gpu_ms)));
-        graph(ui, info.frame_ms, info.gpu_ms);
+        let white = [(info.frame_ms, egui::Color32::WHITE), (info.gpu_ms, egui::Color32::from_rgb(255, 160, 40))];
+        graph(ui, &white);
+        // The GPU passes, each its own colour, on their own scale.
+        let passes: Vec<(&[f64], egui::Color32)> =
+            info.passes.iter().enumerate().map(|(i, (_, v))| (&v[..], PASS_COLOURS[i % PASS_COLOURS.len()])).collect();
+        if passes.iter().any(|(v, _)| v.len() >= 2) {
+            graph(ui, &passes);
+            ui.horizontal_wrapped(|ui| {
+                for (i, (name, v)) in info.passes.iter().enumerate() {
+                    let colour = PASS_COLOURS[i % PASS_COLOURS.len()];
+                    let text = egui::RichText::new(format!("{name} {}", last(v))).color(colour);
+                    ui.add(egui::Label::new(text).extend());
+                }
+            });
+        }
         match info.validation_messages {
             Some(n) => ui.label(format!("validation messages: {n}")),
             None => ui.label("validation: off (--validation)"),
@@ -216,13 +232,21 @@ fn timing_section(ui: &mut egui::Ui, info: &PanelInfo<'_>) {
     });
 }
 
-/// Frame (white) and GPU (orange) times as lines, 0 at the bottom.
-fn graph(ui: &mut egui::Ui, frame: &[f64], gpu: &[f64]) {
+const PASS_COLOURS: [egui::Color32; 5] = [
+    egui::Color32::from_rgb(120, 200, 255),
+    egui::Color32::from_rgb(140, 230, 120),
+    egui::Color32::from_rgb(230, 200, 90),
+    egui::Color32::from_rgb(240, 120, 200),
+    egui::Color32::from_rgb(190, 160, 255),
+];
+
+/// Time series as lines over a shared scale, 0 at the bottom.
+fn graph(ui: &mut egui::Ui, series: &[(&[f64], egui::Color32)]) {
     let (rect, _) = ui.allocate_exact_size(egui::vec2(ui.available_width(), 60.0), egui::Sense::hover());
     let painter = ui.painter_at(rect);
     painter.rect_filled(rect, 2.0, egui::Color32::from_gray(30));
-    let top = frame.iter().chain(gpu).fold(1.0f64, |m, &v| m.max(v));
-    for (values, color) in [(frame, egui::Color32::WHITE), (gpu, egui::Color32::from_rgb(255, 160, 40))] {
+    let top = series.iter().flat_map(|(v, _)| v.iter()).fold(1.0f64, |m, &v| m.max(v));
+    for &(values, color) in series {
         if values.len() < 2 {
             continue;
         }

@@ -226,7 +226,7 @@ impl Viewer {
             gpu.renderer.wait_idle()?;
             println!("saved {}", gpu.presenter.save_screenshot()?.display());
         }
-        self.stats.frame(now, times.map(|t| t.total_ms));
+        self.stats.frame(now, times);
         // A pick's answer came after this frame's panel: one more frame shows it there.
         self.dirty = pick.is_some();
         if self.title_at.elapsed().as_secs_f64() > 0.5 {
