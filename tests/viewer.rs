@@ -362,8 +362,9 @@ fn real_x_resizes_unmaps_and_keys_stay_clean() {
 
 /// Hot reload: the viewer watches its scene file and the OBJ files it loaded. An edit (the
 /// stage's colour) reloads within half a second and shows (screenshots before and after
-/// differ); a broken edit keeps the last good scene and names the file and line; touching an
-/// OBJ the scene loaded reloads too. Keys are real XTEST presses.
+/// differ); a broken edit keeps the last good scene and names the file and line (on stderr, in
+/// the title and in the panel, until mended); touching an OBJ the scene loaded reloads too.
+/// Keys are real XTEST presses.
 #[test]
 fn scene_edits_reload_and_broken_ones_keep_the_last_good_scene() {
     if !display_available() || !xdotool_available() {
@@ -401,20 +402,27 @@ fn scene_edits_reload_and_broken_ones_keep_the_last_good_scene() {
     std::fs::write(dir.join("models/torus.obj"), std::fs::read(root.join("assets/models/torus.obj")).expect("torus"))
         .expect("touch");
     pause(700);
+    // The panel names the error while the file is broken, and no longer once it is mended.
+    xdotool(&["key", "F1"]);
+    pause(2000);
+    xdotool(&["key", "p"]);
+    pause(800);
+    std::fs::write(&scene, &recoloured).expect("mend");
+    pause(700);
+    xdotool(&["key", "p"]);
+    pause(800);
     xdotool(&["key", "Escape"]);
     let (stdout, stderr) = finish_clean(child);
-    assert_eq!(stdout.matches("reloaded").count(), 1, "one good reload: {stdout}");
+    assert_eq!(stdout.matches("reloaded").count(), 2, "the edit and the mend reload: {stdout}");
     let failed = stderr.lines().filter(|l| l.contains("reload failed")).collect::<Vec<_>>();
     eprintln!("{}", failed.join("\n"));
     assert!(failed.len() >= 2, "the broken edit and the touched OBJ each tried: {stderr}");
     assert!(failed[0].contains("hierarchy.json:2:"), "the error names file and line: {}", failed[0]);
     let s = screenshots(&dir);
-    assert_eq!(s.len(), 2, "two screenshots: {s:?}");
-    let (a, b) = (
-        illum::image::RgbaImage::read_png(&s[0]).expect("png"),
-        illum::image::RgbaImage::read_png(&s[1]).expect("png"),
-    );
-    assert_ne!(a.data, b.data, "the edit shows on screen");
+    assert_eq!(s.len(), 4, "four screenshots: {s:?}");
+    let shot = |i: usize| illum::image::RgbaImage::read_png(&s[i]).expect("png").data;
+    assert_ne!(shot(0), shot(1), "the edit shows on screen");
+    assert_ne!(shot(2), shot(3), "the panel's error line goes once the file is mended");
 }
 
 /// The panel (F1) with real input: F1 through XTEST shows it (the screenshot changes), and a

@@ -290,6 +290,7 @@ pub fn run_frame(
     window: &Window,
     gpu: &super::window_gpu::WindowGpu,
     stats: &super::frame_stats::FrameStats,
+    reload_error: Option<&str>,
     edits: super::panel::Edits<'_>,
 ) -> GpuResult<()> {
     // SAFETY: a swapchain recreate waited for the device before its views changed.
@@ -302,6 +303,7 @@ pub fn run_frame(
         gpu_ms: &gpu_ms,
         passes: &passes,
         validation_messages: validation,
+        reload_error,
     };
     let mut edits = edits;
     overlay.run(Some(window), |ui| super::panel::show(ui, &mut edits, &info))
@@ -333,7 +335,8 @@ pub fn for_capture(
     let mut base = settings.clone();
     let (mut material, mut selection, mut saved, mut save_as, mut saved_as) =
         (0, None, String::new(), String::new(), None);
-    let info = super::panel::PanelInfo { frame_ms: &[], gpu_ms: &[], passes: &[], validation_messages };
+    let info =
+        super::panel::PanelInfo { frame_ms: &[], gpu_ms: &[], passes: &[], validation_messages, reload_error: None };
     for _ in 0..2 {
         let mut edits = super::panel::Edits {
             scene,

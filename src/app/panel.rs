@@ -14,6 +14,8 @@ pub struct PanelInfo<'a> {
     /// GPU time of each pass (name, recent values), drawn under the frame graph.
     pub passes: &'a [(&'static str, Vec<f64>)],
     pub validation_messages: Option<u64>,
+    /// Why the last edit of the scene's files did not load (the last good scene stays).
+    pub reload_error: Option<&'a str>,
 }
 
 /// What the panel edits: the scene, the view's toggles, the settings, and which material.
@@ -38,6 +40,10 @@ pub fn show(root: &mut egui::Ui, edits: &mut Edits<'_>, info: &PanelInfo<'_>) {
     egui::Panel::left("illum-panel").default_size(280.0).show(root, |ui| {
         egui::ScrollArea::vertical().show(ui, |ui| {
             ui.heading("illum");
+            if let Some(e) = info.reload_error {
+                let text = format!("reload failed, showing the last good scene:\n{e}");
+                ui.colored_label(egui::Color32::from_rgb(255, 110, 90), text);
+            }
             save_section(ui, edits);
             let Edits { scene, view, base, selected, selection, .. } = edits;
             let (scene, view, base, selected): (&mut Scene, &mut ViewState, &mut RenderSettings, &mut usize) =

@@ -344,7 +344,8 @@ impl Viewer {
             save_as: &mut self.panel_save_as,
             saved_as: &mut self.panel_saved_as,
         };
-        super::overlay::run_frame(overlay, window, gpu, &self.stats, edits)?;
+        let reload_error = self.reloader.as_ref().and_then(|r| r.error.as_deref());
+        super::overlay::run_frame(overlay, window, gpu, &self.stats, reload_error, edits)?;
         if let Some(path) = self.panel_saved_as.take() {
             // The new file is the scene from now on: watched, and what "Save" writes.
             if let Some(r) = self.reloader.as_mut() {
