@@ -20,6 +20,10 @@ layout(constant_id = SPEC_SPHERE) const bool SPHERE = false;
 // Band-limited wood variant: turbulence keeps only the octaves the pixel's footprint (the
 // screen-space derivatives of the object position) resolves.
 layout(constant_id = SPEC_BAND_LIMIT) const bool BAND_LIMIT = false;
+// Image texture variant: the material's texture (MTL map_Kd) multiplies k_d, sampled with
+// mipmaps at the interpolated texture coordinates (OBJ's v runs up from the image's bottom).
+layout(constant_id = SPEC_TEXTURED) const bool TEXTURED = false;
+layout(set = 2, binding = 0) uniform sampler2D textures[MAX_TEXTURES];
 
 // The exact sphere point on the view ray through q (a point of the inscribed mesh). Solved
 // from q, not from the eye, so every term is O(1) in float.
@@ -39,6 +43,7 @@ layout(location = 0) in vec3 in_world_normal;
 layout(location = 1) in vec3 in_object_pos;
 layout(location = 2) in vec3 in_lit;
 layout(location = 3) flat in vec4 in_depth_plane;
+layout(location = 4) in vec2 in_uv;
 
 layout(location = 0) out vec4 out_albedo;
 layout(location = 1) out uvec2 out_surface;
@@ -58,6 +63,11 @@ void main() {
     float footprint = 0.0;
     if (WOOD && BAND_LIMIT) footprint = max(length(dFdx(object_pos)), length(dFdy(object_pos)));
     vec3 kd = PER_VERTEX ? in_lit : (WOOD ? wood_color(object_pos, m, BAND_LIMIT ? max(footprint, 1e-30) : 0.0) : m.base_color.rgb);
+    // The index is the draw's material's: dynamically uniform, so the sampler array may take it.
+    uint texture_index = uint(m.coeffs.w);
+    if (TEXTURED && texture_index > 0u) {
+        kd *= texture(textures[min(texture_index - 1u, uint(MAX_TEXTURES - 1))], vec2(in_uv.x, 1.0 - in_uv.y)).rgb;
+    }
     // The cofactor matrix flips normals when det < 0; the winding flips too. Undo both so
     // the normal faces the side being seen. Interpolated normals are renormalized per pixel.
     bool mirrored = node.info.y != 0u;

@@ -12,6 +12,9 @@ layout(constant_id = SPEC_VERTEX_MODEL) const int VERTEX_MODEL = MODEL_BLINN_PHO
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
+// Texture coordinates (vertex binding 1) in the textured variant; the position's x, y otherwise,
+// never used then.
+layout(location = 2) in vec2 in_uv;
 
 #include "node.glsl"
 
@@ -24,11 +27,13 @@ layout(location = 2) out vec3 out_lit;
 // point p (clip w is the view depth, and the matrix's w row is the unit forward vector in
 // camera-relative space). Constant per draw; the analytic sphere variant reads it per pixel.
 layout(location = 3) flat out vec4 out_depth_plane;
+layout(location = 4) out vec2 out_uv;
 
 void main() {
     vec4 world = node.model * vec4(in_position, 1.0);
     out_world_normal = cofactor_matrix() * in_normal;
     out_object_pos = in_position;
+    out_uv = in_uv;
     View view = frame.views[push.view_index];
     gl_Position = view.view_proj * world;
     vec4 w_row = vec4(view.view_proj[0][3], view.view_proj[1][3], view.view_proj[2][3], view.view_proj[3][3]);

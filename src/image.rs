@@ -64,6 +64,33 @@ impl RgbaImage {
     }
 }
 
+/// Decodes a PNG of any colour type and bit depth (palette and grey expanded, 16-bit cut
+/// to 8) into RGBA8; `origin` names it in errors. Refuses a side over `max_side`, before
+/// decoding (the png crate's memory limit stops what the header hides).
+pub fn decode_png(bytes: &[u8], origin: &str, max_side: u32) -> Result<RgbaImage, String> {
+    let limits = png::Limits { bytes: (max_side as usize).pow(2) * 8 };
+    let mut decoder = png::Decoder::new_with_limits(std::io::Cursor::new(bytes), limits);
+    decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
+    let mut reader = decoder.read_info().map_err(|e| format!("{origin}: not a readable PNG ({e})"))?;
+    let (width, height) = (reader.info().width, reader.info().height);
+    if width == 0 || height == 0 || width > max_side || height > max_side {
+        return Err(format!("{origin}: {width}x{height} pixels; at most {max_side}x{max_side} are supported"));
+    }
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).map_err(|e| format!("{origin}: damaged PNG ({e})"))?;
+    let pixels = (info.width * info.height) as usize;
+    let data = match info.color_type {
+        png::ColorType::Rgba => buf[..pixels * 4].to_vec(),
+        png::ColorType::Rgb => buf[..pixels * 3].chunks_exact(3).flat_map(|c| [c[0], c[1], c[2], 255]).collect(),
+        png::ColorType::GrayscaleAlpha => {
+            buf[..pixels * 2].chunks_exact(2).flat_map(|c| [c[0], c[0], c[0], c[1]]).collect()
+        }
+        png::ColorType::Grayscale => buf[..pixels].iter().flat_map(|&g| [g, g, g, 255]).collect(),
+        png::ColorType::Indexed => return Err(format!("{origin}: palette PNG left unexpanded")),
+    };
+    Ok(RgbaImage { width: info.width, height: info.height, data })
+}
+
 type PngFile = std::io::BufWriter<std::fs::File>;
 
 /// An sRGB RGBA8 PNG encoder writing to `path`.

@@ -10,6 +10,8 @@ pub const MAX_VIEWS: usize = 2;
 pub const MAX_LIGHTS: usize = 4;
 /// Materials in the material uniform block; a scene with more is refused.
 pub const MAX_MATERIALS: usize = 64;
+/// Image textures (MTL `map_Kd`) the globals set binds; a scene with more is refused.
+pub const MAX_TEXTURES: usize = 16;
 
 /// Particle emitters in a scene, particle slots in all, and the shapes particles collide with.
 pub const MAX_EMITTERS: usize = 8;
@@ -40,6 +42,8 @@ pub const SPEC_PER_VERTEX: u32 = 1;
 pub const SPEC_VERTEX_MODEL: u32 = 2;
 pub const SPEC_SPHERE: u32 = 3;
 pub const SPEC_BAND_LIMIT: u32 = 4;
+/// The draw's mesh has texture coordinates and its material an image texture.
+pub const SPEC_TEXTURED: u32 = 5;
 /// lighting.glsl's `LIGHT_COUNT`, in every stage that lights (kept apart from the others).
 pub const SPEC_LIGHT_COUNT: u32 = 8;
 /// shade.frag's `MODEL`.
@@ -59,6 +63,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("MAX_VIEWS", MAX_VIEWS as u32),
     ("MAX_LIGHTS", MAX_LIGHTS as u32),
     ("MAX_MATERIALS", MAX_MATERIALS as u32),
+    ("MAX_TEXTURES", MAX_TEXTURES as u32),
     ("MAX_EMITTERS", MAX_EMITTERS as u32),
     ("MAX_PARTICLES", MAX_PARTICLES as u32),
     ("MAX_COLLIDERS", MAX_COLLIDERS as u32),
@@ -78,6 +83,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("SPEC_VERTEX_MODEL", SPEC_VERTEX_MODEL),
     ("SPEC_SPHERE", SPEC_SPHERE),
     ("SPEC_BAND_LIMIT", SPEC_BAND_LIMIT),
+    ("SPEC_TEXTURED", SPEC_TEXTURED),
     ("SPEC_LIGHT_COUNT", SPEC_LIGHT_COUNT),
     ("SPEC_SHADE_MODEL", SPEC_SHADE_MODEL),
     ("SPEC_DETECTOR", SPEC_DETECTOR),

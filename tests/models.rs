@@ -198,3 +198,81 @@ fn feature_lines_match_the_exact_feature_curves() {
     assert!(results[2].2 >= 0.85, "no lines across the cow's smooth curvature: {results:?}");
     common::finish(h);
 }
+
+/// MTL `map_Kd`: the image texture multiplies `Kd` where the mesh has texture coordinates
+/// (tests/wild/textured: a cube whose faces each show a 64×64 checker with a dark mark in one
+/// corner, one face a plain MTL colour). Seen face-on, so every pixel magnifies the texture
+/// (the full-resolution level, bilinear), the GPU's image agrees with the reference's —
+/// which interpolates the coordinates over the triangle and filters the same sRGB texels — within
+/// the model bounds of the analytic scene, under both models. In the default three-quarter
+/// view both checker colours are drawn.
+#[test]
+fn mtl_textures_are_sampled_as_the_reference_samples_them() {
+    let Some(mut h) = common::headless(384, 216) else { return };
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/wild/textured/textured.obj");
+    let mut scene = illum::app::scene_arg::load(Some(&path)).expect("textured.obj loads");
+    assert_eq!(scene.textures.len(), 1, "one texture");
+    assert_eq!((scene.textures[0].image.width, scene.textures[0].image.height), (64, 64));
+    let mesh = &scene.meshes[0];
+    assert_eq!(mesh.uvs.len(), mesh.vertices.len(), "texture coordinates kept");
+    let crate_material = scene.materials.iter().find(|m| m.name == "crate").expect("crate");
+    assert_eq!(crate_material.texture, Some(0));
+    let plain = RenderSettings { contours: Some(false), ..RenderSettings::default() };
+    let (gpu, _) = h.capture(&mut scene, &plain, 1).expect("render");
+    let count = |f: &dyn Fn([u8; 4]) -> bool| {
+        (0..gpu.height).flat_map(|y| (0..gpu.width).map(move |x| (x, y))).filter(|&(x, y)| f(gpu.pixel(x, y))).count()
+    };
+    let orange = count(&|p| p[0] as i32 - p[2] as i32 > 80);
+    let teal = count(&|p| p[2] as i32 - p[0] as i32 > 60);
+    assert!(orange > 1000 && teal > 1000, "the checker shows: {orange} orange, {teal} teal px");
+    // Face-on: the +z face (its centre at z = 0.5 of the framed cube) fills the middle.
+    let node = scene.nodes.iter().position(|n| n.shape.is_some()).expect("the model's node");
+    scene.update_world();
+    let centre = scene.nodes[node].world().transform_point3(glam::DVec3::ZERO);
+    let size = scene.nodes[node].world().transform_vector3(glam::DVec3::X).length();
+    scene.camera.target = centre;
+    scene.camera.eye = centre + glam::DVec3::Z * 2.6 * size;
+    scene.camera.up = glam::DVec3::Y;
+    for model in Model::ALL {
+        let settings = RenderSettings { model, ..plain.clone() };
+        let (acc, gpu, reference) = illum::accuracy::evaluate(&mut h, &mut scene, &settings).expect("render");
+        let s = acc.colour;
+        eprintln!(
+            "textured cube face-on, {}: mean {:.3}/255, p99 {:.0}/255, max {:.0} over {} interior px",
+            model.name(),
+            s.mean,
+            s.p99,
+            s.max,
+            s.pixels
+        );
+        if !(s.pixels > 5_000 && s.mean <= 1.0 && s.p99 <= 4.0) {
+            let at = common::write_failure(&format!("textured-{}", model.name()), &gpu, &reference.image);
+            panic!("{}: {s:?} (images at {at}-*.png)", model.name());
+        }
+    }
+    common::finish(h);
+}
+
+/// A texture that is missing or not a PNG is named, and the material drawn without it; one
+/// outside the model's folder is refused, as an MTL library outside it is.
+#[test]
+fn bad_textures_are_named_and_outside_ones_refused() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("bad-textures-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("model")).expect("dir");
+    let obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl a\nf 1/1 2/2 3/3\n";
+    let parse = |mtl: &str| {
+        std::fs::write(dir.join("model/m.mtl"), mtl).expect("mtl");
+        illum::scene::obj::parse_with_notes(obj.as_bytes(), "m.obj", &dir.join("model"), &dir.join("model"), 40.0)
+    };
+    let (mesh, notes) = parse("newmtl a\nmap_Kd missing.png\n").expect("loads without the texture");
+    assert!(mesh.textures.is_empty() && mesh.materials[0].texture.is_none());
+    assert!(notes.iter().any(|n| n.contains("missing.png") && n.contains("drawn without it")), "{notes:?}");
+    std::fs::write(dir.join("model/fake.png"), b"not a png at all").expect("fake");
+    let (_, notes) = parse("newmtl a\nmap_Kd -s 1 1 1 fake.png\n").expect("loads without the texture");
+    assert!(notes.iter().any(|n| n.contains("fake.png") && n.contains("not a readable PNG")), "{notes:?}");
+    std::fs::write(dir.join("outside.png"), b"x").expect("outside");
+    let e = parse("newmtl a\nmap_Kd ../outside.png\n").expect_err("outside the folder");
+    assert!(e.to_string().contains("inside the asset folder"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

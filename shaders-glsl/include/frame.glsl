@@ -34,7 +34,7 @@ layout(set = 0, binding = 0, std140) uniform FrameBlock {
 
 struct Material {
     vec4 base_color;   // rgb k_d (linear)
-    vec4 coeffs;       // ambient strength, specular strength, shininess, unused (wood is a pipeline variant)
+    vec4 coeffs;       // ambient strength, specular strength, shininess, image texture index + 1 (0: none)
     vec4 wood_light;   // rgb, w = rings per unit radius
     vec4 wood_dark;    // rgb, w = ring wobble (noise amplitude, in rings)
     vec4 wood_params;  // x: noise frequency (per object-space unit), y: turbulence octaves, z: ring fall width

@@ -63,7 +63,7 @@ pub fn stage(mesh: MeshData, path: &Path) -> Result<Scene, LoadError> {
     // Its MTL materials where it has them (else the wood sized to it).
     let mut mesh = mesh;
     let origin = path.display().to_string();
-    mesh.adopt_materials(&mut scene.materials, crate::scene::MAX_MATERIALS, false)
+    mesh.adopt_materials(&mut scene.materials, &mut scene.textures, crate::scene::MAX_MATERIALS, false)
         .map_err(|e| LoadError::limit(origin, e))?;
     scene.meshes = vec![mesh];
     // Scale the model to radius 1, resting on the floor at y = 0.

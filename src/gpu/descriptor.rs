@@ -17,14 +17,24 @@ impl DescriptorSetLayout {
         name: &str,
         bindings: &[(vk::DescriptorType, vk::ShaderStageFlags)],
     ) -> GpuResult<Self> {
+        let counted: Vec<_> = bindings.iter().map(|&(ty, stages)| (ty, stages, 1)).collect();
+        Self::with_counts(device, name, &counted)
+    }
+
+    /// As [`new`](Self::new), each binding an array of `count` descriptors.
+    pub fn with_counts(
+        device: &Arc<Device>,
+        name: &str,
+        bindings: &[(vk::DescriptorType, vk::ShaderStageFlags, u32)],
+    ) -> GpuResult<Self> {
         let bindings: Vec<_> = bindings
             .iter()
             .enumerate()
-            .map(|(i, (ty, stages))| {
+            .map(|(i, (ty, stages, count))| {
                 vk::DescriptorSetLayoutBinding::default()
                     .binding(i as u32)
                     .descriptor_type(*ty)
-                    .descriptor_count(1)
+                    .descriptor_count(*count)
                     .stage_flags(*stages)
             })
             .collect();
@@ -110,6 +120,24 @@ pub unsafe fn write_image(
     let info = [vk::DescriptorImageInfo::default().image_view(view).image_layout(layout).sampler(sampler)];
     let write =
         vk::WriteDescriptorSet::default().dst_set(set).dst_binding(binding).descriptor_type(ty).image_info(&info);
+    // SAFETY: the caller guarantees no pending command buffer uses the set.
+    unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
+}
+
+/// Points the array binding `binding` of `set` at `images`, from element 0.
+///
+/// # Safety
+/// No command buffer that uses `set` may be pending, and every view and sampler must outlive
+/// every later use of `set`.
+pub unsafe fn write_image_array(
+    device: &Device,
+    set: vk::DescriptorSet,
+    binding: u32,
+    ty: vk::DescriptorType,
+    images: &[vk::DescriptorImageInfo],
+) {
+    let write =
+        vk::WriteDescriptorSet::default().dst_set(set).dst_binding(binding).descriptor_type(ty).image_info(images);
     // SAFETY: the caller guarantees no pending command buffer uses the set.
     unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
 }

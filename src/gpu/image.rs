@@ -48,11 +48,16 @@ pub fn texel_bytes(format: vk::Format) -> u64 {
 
 impl Image {
     pub fn new(device: &Arc<Device>, desc: &ImageDesc<'_>) -> GpuResult<Self> {
+        Self::with_levels(device, desc, 1)
+    }
+
+    /// An image with `levels` mip levels, its view covering all of them.
+    pub fn with_levels(device: &Arc<Device>, desc: &ImageDesc<'_>, levels: u32) -> GpuResult<Self> {
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(desc.format)
             .extent(vk::Extent3D { width: desc.extent.width, height: desc.extent.height, depth: 1 })
-            .mip_levels(1)
+            .mip_levels(levels)
             .array_layers(1)
             .samples(vk::SampleCountFlags::TYPE_1)
             .tiling(vk::ImageTiling::OPTIMAL)
@@ -88,7 +93,7 @@ impl Image {
         let alloc = image.allocation.as_ref().ok_or_else(|| GpuError::Setup("no allocation".into()))?;
         // SAFETY: memory from an allocation made for these requirements.
         unsafe { device.raw.bind_image_memory(raw, alloc.memory(), alloc.offset()) }.ctx("vkBindImageMemory")?;
-        image.view = create_view(device, raw, desc.format)?;
+        image.view = create_view_levels(device, raw, desc.format, levels)?;
         device.set_name(raw, desc.name);
         device.set_name(image.view, desc.name);
         Ok(image)
@@ -97,11 +102,16 @@ impl Image {
 
 /// A 2D view of one mip and layer (also used for swapchain images).
 pub fn create_view(device: &Device, image: vk::Image, format: vk::Format) -> GpuResult<vk::ImageView> {
+    create_view_levels(device, image, format, 1)
+}
+
+/// A 2D view of the first `levels` mip levels of one layer.
+fn create_view_levels(device: &Device, image: vk::Image, format: vk::Format, levels: u32) -> GpuResult<vk::ImageView> {
     let info = vk::ImageViewCreateInfo::default()
         .image(image)
         .view_type(vk::ImageViewType::TYPE_2D)
         .format(format)
-        .subresource_range(color_range(aspect(format)));
+        .subresource_range(color_range(aspect(format)).level_count(levels));
     // SAFETY: `image` is a live image of this device with this format.
     unsafe { device.raw.create_image_view(&info, None) }.ctx("vkCreateImageView")
 }

@@ -66,8 +66,11 @@ pub enum MeshInput {
     None,
     /// Location 0 only (the pick pass: depth and coverage need no normal).
     Position,
-    /// Location 0 position, location 1 normal.
+    /// Location 0 position, location 1 normal; location 2 (texture coordinates, which the
+    /// untextured variants never use) reads the position's x and y.
     PositionNormal,
+    /// As `PositionNormal`, location 2 from vertex binding 1 (two floats per vertex).
+    PositionNormalUv,
 }
 
 /// Creation parameters of a graphics [`Pipeline`].
@@ -117,10 +120,14 @@ impl Pipeline {
                 .name(c"main")
                 .specialization_info(&specialization),
         ];
-        let bindings = [vk::VertexInputBindingDescription::default()
-            .binding(0)
-            .stride(MESH_VERTEX_STRIDE)
-            .input_rate(vk::VertexInputRate::VERTEX)];
+        let bindings = [
+            vk::VertexInputBindingDescription::default()
+                .binding(0)
+                .stride(MESH_VERTEX_STRIDE)
+                .input_rate(vk::VertexInputRate::VERTEX),
+            vk::VertexInputBindingDescription::default().binding(1).stride(8).input_rate(vk::VertexInputRate::VERTEX),
+        ];
+        let uv_binding = u32::from(desc.mesh_input == MeshInput::PositionNormalUv);
         let attributes = [
             vk::VertexInputAttributeDescription::default()
                 .location(0)
@@ -132,16 +139,23 @@ impl Pipeline {
                 .binding(0)
                 .format(vk::Format::R32G32B32_SFLOAT)
                 .offset(12),
+            vk::VertexInputAttributeDescription::default()
+                .location(2)
+                .binding(uv_binding)
+                .format(vk::Format::R32G32_SFLOAT)
+                .offset(0),
         ];
         let mut vertex_input = vk::PipelineVertexInputStateCreateInfo::default();
-        let used = match desc.mesh_input {
-            MeshInput::None => 0,
-            MeshInput::Position => 1,
-            MeshInput::PositionNormal => 2,
+        let (used, bound) = match desc.mesh_input {
+            MeshInput::None => (0, 0),
+            MeshInput::Position => (1, 1),
+            MeshInput::PositionNormal => (3, 1),
+            MeshInput::PositionNormalUv => (3, 2),
         };
         if used > 0 {
-            vertex_input =
-                vertex_input.vertex_binding_descriptions(&bindings).vertex_attribute_descriptions(&attributes[..used]);
+            vertex_input = vertex_input
+                .vertex_binding_descriptions(&bindings[..bound])
+                .vertex_attribute_descriptions(&attributes[..used]);
         }
         let assembly =
             vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);

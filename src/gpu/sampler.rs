@@ -1,4 +1,5 @@
-//! A nearest-neighbour, clamp-to-edge sampler: the post-process pass reads exact texels.
+//! Samplers: nearest and clamped for the post-process pass (it reads exact texels), trilinear
+//! and repeating for image textures.
 
 use super::device::Device;
 use super::error::{GpuResult, VkContext};
@@ -20,6 +21,25 @@ impl Sampler {
             .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .max_lod(0.0);
+        // SAFETY: valid create info; destroyed in Drop.
+        let raw = unsafe { device.raw.create_sampler(&info, None) }.ctx("vkCreateSampler")?;
+        device.set_name(raw, name);
+        Ok(Self { raw, device: device.clone() })
+    }
+}
+
+impl Sampler {
+    /// Bilinear within a mip level, linear between levels, repeating (OBJ texture coordinates
+    /// wrap), every level of the image.
+    pub fn trilinear_repeat(device: &Arc<Device>, name: &str) -> GpuResult<Self> {
+        let info = vk::SamplerCreateInfo::default()
+            .mag_filter(vk::Filter::LINEAR)
+            .min_filter(vk::Filter::LINEAR)
+            .mipmap_mode(vk::SamplerMipmapMode::LINEAR)
+            .address_mode_u(vk::SamplerAddressMode::REPEAT)
+            .address_mode_v(vk::SamplerAddressMode::REPEAT)
+            .address_mode_w(vk::SamplerAddressMode::REPEAT)
+            .max_lod(vk::LOD_CLAMP_NONE);
         // SAFETY: valid create info; destroyed in Drop.
         let raw = unsafe { device.raw.create_sampler(&info, None) }.ctx("vkCreateSampler")?;
         device.set_name(raw, name);

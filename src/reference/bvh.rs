@@ -37,6 +37,8 @@ pub struct MeshHit {
     pub triangle: usize,
     pub normal: DVec3,
     pub face_normal: DVec3,
+    /// Barycentric (u, v): the hit is (1 − u − v) a + u b + v c of the triangle's corners.
+    pub barycentric: (f64, f64),
 }
 
 impl MeshBvh {
@@ -131,7 +133,7 @@ impl MeshBvh {
         let [a, b, c] = self.corners(tri);
         let normal = self.normals[a] * (1.0 - u - v) + self.normals[b] * u + self.normals[c] * v;
         let face_normal = (self.positions[b] - self.positions[a]).cross(self.positions[c] - self.positions[a]);
-        Some(MeshHit { t, triangle: tri as usize, normal, face_normal })
+        Some(MeshHit { t, triangle: tri as usize, normal, face_normal, barycentric: (u, v) })
     }
 
     fn corners(&self, tri: u32) -> [usize; 3] {

@@ -13,6 +13,7 @@ pub mod particle_spheres;
 pub mod particles;
 pub mod raycast;
 pub mod shading;
+pub mod texture;
 pub mod wood;
 
 pub use noise::perlin_noise;

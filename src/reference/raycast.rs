@@ -12,7 +12,7 @@ use crate::render::frame_data::{view_setups, ViewSetup};
 use crate::render::settings::{Model, RenderSettings};
 use crate::scene::graph::{cofactor, Scene, Shape};
 use ash::vk;
-use glam::{DMat3, DMat4, DVec3, DVec4};
+use glam::{DMat3, DMat4, DVec2, DVec3, DVec4};
 
 /// What the reference produced: the image and, per pixel, coverage and contour flags.
 pub struct ReferenceImage {
@@ -34,6 +34,8 @@ struct Hit {
     facing: Option<DVec3>,
     /// A mesh part's own material (an OBJ's MTL group), over the node's.
     material: Option<usize>,
+    /// A mesh's interpolated texture coordinates, where it has them.
+    uv: Option<DVec2>,
 }
 
 /// Each scene mesh's BVH (`None` where no visible node draws it).
@@ -64,12 +66,14 @@ fn intersect(scene: &Scene, meshes: &[Option<MeshBvh>], origin: DVec3, dir: DVec
         let inv = model.inverse();
         let o = inv.transform_point3(origin);
         let d = inv.transform_vector3(dir);
-        let (mut facing, mut material) = (None, None);
+        let (mut facing, mut material, mut uv) = (None, None, None);
         let hit = match shape {
             Shape::Mesh(m) => meshes.get(*m).and_then(Option::as_ref).and_then(|bvh| {
                 let h = bvh.intersect(o, d, 1e-9)?;
                 facing = Some(h.face_normal);
-                material = scene.meshes[*m].part_of(h.triangle).and_then(|p| p.material);
+                let mesh = &scene.meshes[*m];
+                material = mesh.part_of(h.triangle).and_then(|p| p.material);
+                uv = super::texture::interpolated_uv(mesh, h.triangle, h.barycentric);
                 Some((h.t, o + d * h.t, h.normal))
             }),
             Shape::Sphere { .. } => {
@@ -106,7 +110,7 @@ fn intersect(scene: &Scene, meshes: &[Option<MeshBvh>], origin: DVec3, dir: DVec
                 let sign = DMat3::from_mat4(model).determinant().signum();
                 let n = (cof * n_obj * sign).normalize_or_zero();
                 let facing = facing.map(|f| cof * f * sign);
-                best = Some(Hit { t, node: i, object_pos: p, normal: n, facing, material });
+                best = Some(Hit { t, node: i, object_pos: p, normal: n, facing, material, uv });
             }
         }
     }
@@ -188,6 +192,7 @@ impl<'a> Caster<'a> {
                     normal: n,
                     facing: None,
                     material: None,
+                    uv: None,
                 });
                 particle = Some(s.material);
             }
@@ -213,7 +218,10 @@ impl<'a> Caster<'a> {
         let kd = if material.wood && settings.texture {
             wood_color(hit.object_pos, &material)
         } else {
-            DVec3::from(material.base_color)
+            // An image texture multiplies k_d where the mesh has coordinates (as on the GPU).
+            let texture = material.texture.and_then(|t| scene.textures.get(t)).zip(hit.uv);
+            let tint = texture.map_or(DVec3::ONE, |(t, uv)| super::texture::sample(&t.image, uv));
+            DVec3::from(material.base_color) * tint
         };
         let lights = &scene.lights[..scene.lights.len().min(crate::scene::MAX_LIGHTS)];
         let linear = match view.model {

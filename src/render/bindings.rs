@@ -29,6 +29,8 @@ pub struct Layouts {
     post: DescriptorSetLayout,
     /// Set 1 of the particle impostors: the particle slots and the draw block.
     pub particle_set: DescriptorSetLayout,
+    /// Set 2 of the geometry pipelines: the image textures (`render/textures.rs`).
+    pub textures: DescriptorSetLayout,
     pub geometry: PipelineLayout,
     pub shade: PipelineLayout,
     pub post_pipeline: PipelineLayout,
@@ -51,12 +53,18 @@ impl Layouts {
             "particle impostors",
             &[(T::STORAGE_BUFFER, St::VERTEX), (T::UNIFORM_BUFFER, vf)],
         )?;
-        let geometry = PipelineLayout::new(device, "geometry layout", &[globals.raw, node.raw], PUSH_BYTES)?;
+        let textures = DescriptorSetLayout::with_counts(
+            device,
+            "image textures",
+            &[(T::COMBINED_IMAGE_SAMPLER, St::FRAGMENT, crate::shader_interface::MAX_TEXTURES as u32)],
+        )?;
+        let geometry =
+            PipelineLayout::new(device, "geometry layout", &[globals.raw, node.raw, textures.raw], PUSH_BYTES)?;
         let particles =
             PipelineLayout::new(device, "particle impostor layout", &[globals.raw, particle_set.raw], PUSH_BYTES)?;
         let shade = PipelineLayout::new(device, "shading layout", &[globals.raw, inputs.raw], PUSH_BYTES)?;
         let post_pipeline = PipelineLayout::new(device, "post layout", &[globals.raw, post.raw], PUSH_BYTES)?;
-        Ok(Self { globals, node, inputs, post, particle_set, geometry, shade, post_pipeline, particles })
+        Ok(Self { globals, node, inputs, post, particle_set, textures, geometry, shade, post_pipeline, particles })
     }
 
     pub fn pipeline_layouts(&self) -> pipelines::Layouts {

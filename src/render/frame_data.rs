@@ -8,7 +8,7 @@ use super::uniforms::{FrameUniform, Mat4, MaterialUniform, MaterialsUniform, Nod
 use crate::scene::camera::Camera;
 use crate::scene::graph::{cofactor, NodeId, Scene, Shape, Tessellation};
 use crate::scene::lod;
-use crate::shader_interface::{MAX_LIGHTS, MAX_MATERIALS};
+use crate::shader_interface::{MAX_LIGHTS, MAX_MATERIALS, MAX_TEXTURES};
 use ash::vk;
 use glam::{DMat4, DVec3};
 
@@ -39,14 +39,16 @@ pub struct Draw {
     pub cull: Cull,
     /// Indices drawn (first, count); `None`: the whole mesh.
     pub range: Option<(u32, u32)>,
+    /// The mesh's texture coordinates are bound and its material's image texture sampled.
+    pub textured: bool,
 }
 
-/// What selects a draw's geometry pipeline: wood, analytic sphere, culling.
-pub type DrawClass = (bool, bool, Cull);
+/// What selects a draw's geometry pipeline: wood, analytic sphere, culling, image texture.
+pub type DrawClass = (bool, bool, Cull, bool);
 
 impl Draw {
     pub fn class(&self) -> DrawClass {
-        (self.wood, self.sphere, self.cull)
+        (self.wood, self.sphere, self.cull, self.textured)
     }
 }
 
@@ -79,6 +81,8 @@ pub struct FrameData {
     pub supersample: u32,
     /// The particle simulation's steps and draws (`None`: no emitters, or particles off).
     pub particles: Option<super::particle_data::ParticleFrame>,
+    /// The scene's image textures, which the materials' texture indices name.
+    pub textures: Vec<std::sync::Arc<crate::scene::texture::TextureData>>,
 }
 
 impl FrameData {
@@ -307,12 +311,19 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
                 }
             }
         }
-        let parts = match shape {
-            Shape::Mesh(i) => scene.meshes.get(*i).map_or(&[][..], |m| &m.parts[..]),
-            _ => &[],
+        let mesh = match shape {
+            Shape::Mesh(i) => scene.meshes.get(*i),
+            _ => None,
+        };
+        let parts = mesh.map_or(&[][..], |m| &m.parts[..]);
+        let has_uvs = mesh.is_some_and(|m| !m.uvs.is_empty());
+        // An image texture where the mesh has coordinates for it (procedural wood wins).
+        let textured = |material: usize, wood: bool| {
+            has_uvs && !wood && scene.materials.get(material).and_then(|m| m.texture).is_some_and(|t| t < MAX_TEXTURES)
         };
         if parts.is_empty() {
-            draws.push(Draw { node_id, mesh: key, node: node_u, wood, sphere, cull, range: None });
+            let textured = textured(node.material, wood);
+            draws.push(Draw { node_id, mesh: key, node: node_u, wood, sphere, cull, range: None, textured });
         }
         // An OBJ's material groups: one draw each, with its MTL material.
         for part in parts {
@@ -321,7 +332,8 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
             node_u.info[0] = material as u32;
             let wood = settings.texture && scene.materials.get(material).is_some_and(|m| m.wood);
             let range = Some((part.first_index, part.index_count));
-            draws.push(Draw { node_id, mesh: key, node: node_u, wood, sphere, cull, range });
+            let textured = textured(material, wood);
+            draws.push(Draw { node_id, mesh: key, node: node_u, wood, sphere, cull, range, textured });
         }
     }
     let mut order: Vec<usize> = (0..draws.len()).collect();
@@ -340,5 +352,6 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         settings: settings.clone(),
         supersample,
         particles,
+        textures: scene.textures.iter().take(MAX_TEXTURES).cloned().collect(),
     }
 }

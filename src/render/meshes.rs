@@ -14,6 +14,8 @@ pub struct GpuMesh {
     pub vertices: Buffer,
     pub indices: Buffer,
     pub index_count: u32,
+    /// Texture coordinates (vertex binding 1), for meshes that have them.
+    pub uvs: Option<Buffer>,
 }
 
 #[derive(Default)]
@@ -53,17 +55,31 @@ impl MeshCache {
 pub fn upload(device: &Arc<Device>, pool: &CommandPool, data: &MeshData, name: &str) -> GpuResult<GpuMesh> {
     let vbytes: &[u8] = bytemuck::cast_slice(&data.vertices);
     let ibytes: &[u8] = bytemuck::cast_slice(&data.indices);
+    let tbytes: &[u8] = bytemuck::cast_slice(&data.uvs);
     let mut staging = Buffer::new(
         device,
         &BufferDesc {
             name: "mesh staging",
-            size: (vbytes.len() + ibytes.len()) as u64,
+            size: (vbytes.len() + ibytes.len() + tbytes.len()) as u64,
             usage: vk::BufferUsageFlags::TRANSFER_SRC,
             location: MemoryLocation::CpuToGpu,
         },
     )?;
     staging.write(0, vbytes)?;
     staging.write(vbytes.len(), ibytes)?;
+    staging.write(vbytes.len() + ibytes.len(), tbytes)?;
+    let uvs = match tbytes.is_empty() {
+        true => None,
+        false => Some(Buffer::new(
+            device,
+            &BufferDesc {
+                name: &format!("{name} texture coordinates"),
+                size: tbytes.len() as u64,
+                usage: vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
+                location: MemoryLocation::GpuOnly,
+            },
+        )?),
+    };
     let vertices = Buffer::new(
         device,
         &BufferDesc {
@@ -97,6 +113,11 @@ pub fn upload(device: &Arc<Device>, pool: &CommandPool, data: &MeshData, name: &
                 indices.raw,
                 &[vk::BufferCopy { src_offset: vbytes.len() as u64, dst_offset: 0, size: ibytes.len() as u64 }],
             );
+            if let Some(uvs) = &uvs {
+                let src_offset = (vbytes.len() + ibytes.len()) as u64;
+                let region = vk::BufferCopy { src_offset, dst_offset: 0, size: tbytes.len() as u64 };
+                device.raw.cmd_copy_buffer(cmd, staging.raw, uvs.raw, &[region]);
+            }
             // Orders the copies before every later vertex and index fetch from these buffers.
             let barrier = vk::MemoryBarrier::default()
                 .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
@@ -112,5 +133,5 @@ pub fn upload(device: &Arc<Device>, pool: &CommandPool, data: &MeshData, name: &
             );
         }
     })?;
-    Ok(GpuMesh { vertices, indices, index_count: data.indices.len() as u32 })
+    Ok(GpuMesh { vertices, indices, index_count: data.indices.len() as u32, uvs })
 }

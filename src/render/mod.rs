@@ -5,7 +5,7 @@
 //!   `uniforms`: the std140 blocks.
 //! - `renderer`: owns the passes and turns frame data into a submitted frame; `record`: the
 //!   command recording; `bindings`: descriptor sets and uniform buffers; `pipelines`: the
-//!   variants; `renderpass`, `targets`, `meshes`: Vulkan objects of the passes.
+//!   variants; `renderpass`, `targets`, `meshes`, `textures`: Vulkan objects of the passes.
 //! - `particles`: the GPU particle system (slot buffer, compute steps, barriers);
 //!   `particle_data`: scene → its simulation and draw blocks.
 //! - `pick`: which node is under a pixel (the viewer's click), by a 1×1 id pass.
@@ -26,6 +26,7 @@ pub mod renderer;
 pub mod renderpass;
 pub mod settings;
 pub mod targets;
+pub mod textures;
 pub mod tiled;
 pub mod uniforms;
 pub mod visibility;

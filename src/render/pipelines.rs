@@ -29,6 +29,8 @@ pub enum PipelineKey {
         sphere: bool,
         lights: u32,
         cull: Cull,
+        /// Texture coordinates from vertex binding 1 and the material's image sampled.
+        textured: bool,
     },
     /// Subpass 1: an illumination model or `SHADE_PASSTHROUGH`; covered pixels only.
     /// `lights`: the scene's light count (0 for the variants that light nothing).
@@ -45,7 +47,7 @@ impl PipelineKey {
     pub fn geometry(
         settings: &RenderSettings,
         light_count: u32,
-        (wood, sphere, cull): DrawClass,
+        (wood, sphere, cull, textured): DrawClass,
         model: Model,
     ) -> Self {
         let per_vertex = settings.per_vertex;
@@ -60,6 +62,7 @@ impl PipelineKey {
             sphere,
             lights,
             cull,
+            textured: textured && !per_vertex,
         }
     }
 
@@ -179,30 +182,39 @@ impl Pipelines {
             }
         };
         let desc = match key {
-            PipelineKey::Geometry { reversed_z, wood, band_limit, per_vertex, model, sphere, lights, cull } => {
-                GraphicsPipelineDesc {
-                    name: &name,
-                    vertex: &self.gbuffer_vert,
-                    fragment: &self.gbuffer_frag,
-                    layout: layouts.geometry,
-                    render_pass: gbuffer.raw,
-                    subpass: 0,
-                    color_attachments: 2,
-                    mesh_input: MeshInput::PositionNormal,
-                    depth_compare: Some(if reversed_z { vk::CompareOp::GREATER } else { vk::CompareOp::LESS }),
-                    depth_write: true,
-                    cull: cull.mode(),
-                    polygon: vk::PolygonMode::FILL,
-                    constants: vec![
-                        (si::SPEC_WOOD, wood as u32),
-                        (si::SPEC_PER_VERTEX, per_vertex as u32),
-                        (si::SPEC_VERTEX_MODEL, model),
-                        (si::SPEC_SPHERE, sphere as u32),
-                        (si::SPEC_BAND_LIMIT, band_limit as u32),
-                        (si::SPEC_LIGHT_COUNT, lights),
-                    ],
-                }
-            }
+            PipelineKey::Geometry {
+                reversed_z,
+                wood,
+                band_limit,
+                per_vertex,
+                model,
+                sphere,
+                lights,
+                cull,
+                textured,
+            } => GraphicsPipelineDesc {
+                name: &name,
+                vertex: &self.gbuffer_vert,
+                fragment: &self.gbuffer_frag,
+                layout: layouts.geometry,
+                render_pass: gbuffer.raw,
+                subpass: 0,
+                color_attachments: 2,
+                mesh_input: if textured { MeshInput::PositionNormalUv } else { MeshInput::PositionNormal },
+                depth_compare: Some(if reversed_z { vk::CompareOp::GREATER } else { vk::CompareOp::LESS }),
+                depth_write: true,
+                cull: cull.mode(),
+                polygon: vk::PolygonMode::FILL,
+                constants: vec![
+                    (si::SPEC_WOOD, wood as u32),
+                    (si::SPEC_PER_VERTEX, per_vertex as u32),
+                    (si::SPEC_VERTEX_MODEL, model),
+                    (si::SPEC_SPHERE, sphere as u32),
+                    (si::SPEC_BAND_LIMIT, band_limit as u32),
+                    (si::SPEC_TEXTURED, textured as u32),
+                    (si::SPEC_LIGHT_COUNT, lights),
+                ],
+            },
             PipelineKey::Shade { reversed_z, variant, lights } => {
                 // A read-only depth test picks the pixels: covered ones lie beyond the cleared
                 // value (reversed: > 0, standard: < 1), where the triangle is drawn.

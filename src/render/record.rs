@@ -35,6 +35,8 @@ pub struct Recorder<'a> {
     pub gbuffer_pass: &'a RenderPass,
     pub gbuffer_fb: &'a Framebuffer,
     pub post_pass: &'a RenderPass,
+    /// Set 2 of the geometry pipelines: the image textures.
+    pub textures: vk::DescriptorSet,
 }
 
 impl Recorder<'_> {
@@ -102,6 +104,8 @@ impl Recorder<'_> {
                     if !bound_globals {
                         let layout = layouts.geometry.raw;
                         d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &[globals], &[]);
+                        let textures = [self.textures];
+                        d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 2, &textures, &[]);
                         bound_globals = true;
                     }
                     set_viewport(d, cmd, scaled(view.rect, data.supersample), 0.0, 1.0);
@@ -222,6 +226,10 @@ impl Recorder<'_> {
                     d.cmd_bind_vertex_buffers(self.cmd, 0, &[mesh.vertices.raw], &[0]);
                     d.cmd_bind_index_buffer(self.cmd, mesh.indices.raw, 0, vk::IndexType::UINT32);
                     bound = Some(draw.mesh);
+                }
+                // A run's draws share a class: textured ones all have coordinates.
+                if let (true, Some(uvs)) = (draw.textured, &mesh.uvs) {
+                    d.cmd_bind_vertex_buffers(self.cmd, 1, &[uvs.raw], &[0]);
                 }
                 let offset = [self.bindings.node_offset(i)];
                 d.cmd_bind_descriptor_sets(self.cmd, vk::PipelineBindPoint::GRAPHICS, layout, 1, &node_set, &offset);

@@ -13,6 +13,7 @@ use super::pipelines::{PipelineKey, Pipelines};
 use super::record::{Readback, Recorder};
 use super::renderpass::{self, Framebuffer, RenderPass};
 use super::targets::Targets;
+use super::textures::Textures;
 use crate::gpu::frame::{Frames, FRAMES_IN_FLIGHT};
 use crate::gpu::pipeline_cache::PipelineCache;
 use crate::gpu::query::{GpuTimes, TimestampPool};
@@ -70,6 +71,7 @@ pub struct Renderer {
     particles: Option<ParticleSystem>,
     /// Made for the first pick (a click in the viewer).
     picker: Option<Picker>,
+    textures: Textures,
     bindings: Bindings,
     gbuffer_fb: Framebuffer,
     /// At the output's size times the frame's supersampling.
@@ -95,11 +97,15 @@ impl Renderer {
             Some(path) => PipelineCache::persistent(device, path.clone())?,
             None => PipelineCache::new(device)?,
         };
+        let frames = Frames::new(device)?;
+        let bindings = Bindings::new(device, &targets)?;
+        let textures = Textures::new(device, &bindings.layouts.textures, &frames.pool)?;
         Ok(Self {
-            frames: Frames::new(device)?,
+            frames,
             particles: None,
             picker: None,
-            bindings: Bindings::new(device, &targets)?,
+            textures,
+            bindings,
             gbuffer_fb,
             targets,
             output_extent: desc.extent,
@@ -190,6 +196,8 @@ impl Renderer {
         for draw in &data.draws {
             self.meshes.ensure(&self.device, &self.frames.pool, draw.mesh, meshes)?;
         }
+        // New textures wait for the frames in flight (the set is shared by both slots).
+        self.textures.ensure(&data.textures, &mut self.frames)?;
         let layouts = self.bindings.layouts.pipeline_layouts();
         for key in PipelineKey::for_frame(data) {
             self.pipelines.ensure(key, &layouts, &self.gbuffer_pass, &self.post_pass)?;
@@ -225,6 +233,7 @@ impl Renderer {
             gbuffer_pass: &self.gbuffer_pass,
             gbuffer_fb: &self.gbuffer_fb,
             post_pass: &self.post_pass,
+            textures: self.textures.set(),
         };
         // SAFETY: the slot's command buffer is recording (begin_frame); the pipelines and
         // meshes were made above and its uniforms hold `data`.

@@ -50,7 +50,8 @@ pub struct FrameUniform {
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct MaterialUniform {
     pub base_color: Vec4,
-    /// ambient, specular, shininess, unused (wood is a pipeline variant, not a uniform).
+    /// ambient, specular, shininess, and the image texture's index + 1 (0: none; wood is a
+    /// pipeline variant, not a uniform).
     pub coeffs: Vec4,
     pub wood_light: Vec4,
     pub wood_dark: Vec4,
@@ -62,7 +63,12 @@ impl From<&Material> for MaterialUniform {
         let c = |v: [f64; 3], w: f64| [v[0] as f32, v[1] as f32, v[2] as f32, w as f32];
         Self {
             base_color: c(m.base_color, 1.0),
-            coeffs: [m.ambient as f32, m.specular as f32, m.shininess as f32, 0.0],
+            coeffs: [
+                m.ambient as f32,
+                m.specular as f32,
+                m.shininess as f32,
+                m.texture.map_or(0.0, |t| t as f32 + 1.0),
+            ],
             wood_light: c(m.wood_light, m.ring_scale),
             wood_dark: c(m.wood_dark, m.wobble),
             wood_params: [m.wood_frequency as f32, m.octaves as f32, m.ring_fall as f32, 0.0],

@@ -324,7 +324,7 @@ fn add_node(
                 LoadError::new(origin, LoadErrorKind::Node { node: name.clone(), source: Box::new(source) })
             })?;
             // The MTL's materials, unless the node names its own.
-            mesh.adopt_materials(&mut scene.materials, MAX_MATERIALS, node.material.is_some())
+            mesh.adopt_materials(&mut scene.materials, &mut scene.textures, MAX_MATERIALS, node.material.is_some())
                 .map_err(|e| LoadError::limit(origin, format!("node {}: {e}", files::quote(&name))))?;
             scene.meshes.push(mesh);
             Some(Shape::Mesh(scene.meshes.len() - 1))

@@ -93,6 +93,8 @@ pub struct Scene {
     pub lights: Vec<Light>,
     pub camera: Camera,
     pub meshes: Vec<MeshData>,
+    /// Image textures of the materials (MTL `map_Kd`), which `Material::texture` indexes.
+    pub textures: Vec<std::sync::Arc<super::texture::TextureData>>,
     /// Particle emitters (attached to nodes) and the simulation they run under.
     pub emitters: Vec<super::emitter::Emitter>,
     pub simulation: super::emitter::Simulation,

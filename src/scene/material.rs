@@ -26,6 +26,10 @@ pub struct Material {
     pub octaves: u32,
     /// Fraction of each ring taken by the sine-smoothed falling edge of the saw wave.
     pub ring_fall: f64,
+    /// An image texture (into `Scene::textures`) multiplying the base colour where the mesh
+    /// has texture coordinates: an MTL's `map_Kd`. Not a scene-file field.
+    #[serde(skip)]
+    pub texture: Option<usize>,
 }
 
 impl Default for Material {
@@ -44,6 +48,7 @@ impl Default for Material {
             wobble: 0.6,
             octaves: 4,
             ring_fall: 0.25,
+            texture: None,
         }
     }
 }

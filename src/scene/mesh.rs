@@ -18,8 +18,14 @@ pub struct MeshData {
     pub parts: Vec<MeshPart>,
     /// The materials of its MTL library, which `parts` index (before the scene adopts them).
     pub materials: Vec<super::material::Material>,
-    /// The files it was read from (OBJ, MTL): what hot reload watches.
+    /// The files it was read from (OBJ, MTL, textures): what hot reload watches.
     pub sources: Vec<std::path::PathBuf>,
+    /// Texture coordinates, one per vertex (OBJ `vt`, origin at the image's bottom left), or
+    /// empty: kept only when a material of the mesh has an image texture.
+    pub uvs: Vec<[f32; 2]>,
+    /// The image textures its MTL materials name (their `texture` indexes these until the
+    /// scene adopts them).
+    pub textures: Vec<std::sync::Arc<super::texture::TextureData>>,
 }
 
 /// A run of triangles with one material.
@@ -41,7 +47,7 @@ impl Default for MeshData {
 /// Equal contents are equal meshes, whatever their ids.
 impl PartialEq for MeshData {
     fn eq(&self, other: &Self) -> bool {
-        self.vertices == other.vertices && self.indices == other.indices
+        self.vertices == other.vertices && self.indices == other.indices && self.uvs == other.uvs
     }
 }
 
@@ -57,6 +63,8 @@ impl MeshData {
             parts: Vec::new(),
             materials: Vec::new(),
             sources: Vec::new(),
+            uvs: Vec::new(),
+            textures: Vec::new(),
         }
     }
 
@@ -67,16 +75,19 @@ impl MeshData {
         self.parts.get(i.checked_sub(1)?).filter(|p| index < p.first_index + p.index_count)
     }
 
-    /// Moves the MTL materials into `materials` (the scene's, at most `limit`) and points the
-    /// parts at them; `override_material`: the node names its own material, which every part
-    /// then uses (the MTL's are left out). Returns an error message past the limit.
+    /// Moves the MTL materials into `materials` (the scene's, at most `limit`) and their
+    /// textures into `textures` (at most `MAX_TEXTURES`), and points the parts at them;
+    /// `override_material`: the node names its own material, which every part then uses (the
+    /// MTL's are left out). Returns an error message past a limit.
     pub fn adopt_materials(
         &mut self,
         materials: &mut Vec<super::material::Material>,
+        textures: &mut Vec<std::sync::Arc<super::texture::TextureData>>,
         limit: usize,
         override_material: bool,
     ) -> Result<(), String> {
         let own = std::mem::take(&mut self.materials);
+        let own_textures = std::mem::take(&mut self.textures);
         if override_material || own.is_empty() {
             self.parts.iter_mut().for_each(|p| p.material = None);
             return Ok(());
@@ -88,8 +99,19 @@ impl MeshData {
                 own.len()
             ));
         }
-        let base = materials.len();
-        materials.extend(own);
+        let max_textures = crate::shader_interface::MAX_TEXTURES;
+        if textures.len() + own_textures.len() > max_textures {
+            return Err(format!(
+                "{} image textures in the scene, at most {max_textures} are supported",
+                textures.len() + own_textures.len()
+            ));
+        }
+        let (base, texture_base) = (materials.len(), textures.len());
+        materials.extend(own.into_iter().map(|mut m| {
+            m.texture = m.texture.map(|t| texture_base + t);
+            m
+        }));
+        textures.extend(own_textures);
         self.parts.iter_mut().for_each(|p| p.material = p.material.map(|m| base + m));
         Ok(())
     }
@@ -195,6 +217,13 @@ pub const DEFAULT_CREASE_DEG: f64 = 35.0;
 /// texture seams) still smooth together. Corners with the same position and normal share a
 /// vertex; a crease duplicates it. Returns the vertices and indices of the new mesh.
 pub fn crease_normals(positions: &[Vec3], indices: &[u32], crease_deg: f64) -> MeshData {
+    crease_normals_with_uvs(positions, &[], indices, crease_deg)
+}
+
+/// [`crease_normals`] carrying texture coordinates along (`uvs`: one per position, or empty):
+/// corners share a vertex only where position, normal and texture coordinate all agree, so a
+/// texture seam stays a seam.
+pub fn crease_normals_with_uvs(positions: &[Vec3], uvs: &[[f32; 2]], indices: &[u32], crease_deg: f64) -> MeshData {
     let cos_crease = crease_deg.to_radians().cos() as f32;
     let tris: Vec<[usize; 3]> =
         indices.chunks_exact(3).map(|t| [t[0] as usize, t[1] as usize, t[2] as usize]).collect();
@@ -262,10 +291,13 @@ pub fn crease_normals(positions: &[Vec3], indices: &[u32], crease_deg: f64) -> M
         let v = tris[c / 3][c % 3];
         let w = welded[v] as usize;
         let bits = [n.x.to_bits(), n.y.to_bits(), n.z.to_bits()];
+        let uv = uvs.get(v).copied();
+        let uv_bits = uv.map(|t| [t[0].to_bits(), t[1].to_bits()]);
         let mut at = head[w];
         while at != u32::MAX {
             let e = &mesh.vertices[at as usize];
-            if [e[3].to_bits(), e[4].to_bits(), e[5].to_bits()] == bits {
+            let same_uv = uv_bits.is_none_or(|b| mesh.uvs[at as usize].map(f32::to_bits) == b);
+            if [e[3].to_bits(), e[4].to_bits(), e[5].to_bits()] == bits && same_uv {
                 break;
             }
             at = next[at as usize];
@@ -274,6 +306,9 @@ pub fn crease_normals(positions: &[Vec3], indices: &[u32], crease_deg: f64) -> M
             let p = positions[v];
             at = mesh.vertices.len() as u32;
             mesh.vertices.push([p.x, p.y, p.z, n.x, n.y, n.z]);
+            if let Some(t) = uv {
+                mesh.uvs.push(t);
+            }
             next.push(head[w]);
             head[w] = at;
         }

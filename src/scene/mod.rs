@@ -2,7 +2,8 @@
 //!
 //! - `graph`: nodes and world transforms; `camera`, `light`, `material`: what nodes are seen
 //!   with; `emitter`: particle emitters and their simulation, `collider`: what particles
-//!   bounce off; `mesh`: generated shapes and mesh data; `lod`: tessellation from screen-space error.
+//!   bounce off; `mesh`: generated shapes and mesh data; `texture`: image textures (MTL
+//!   `map_Kd`); `lod`: tessellation from screen-space error.
 //! - `file`: scene JSON; `save`: edits written back into it; `obj`: OBJ meshes; `demo`: the
 //!   built-in scenes. Their error is
 //!   `crate::files::LoadError` (re-exported here), and they read through `crate::files`.
@@ -19,8 +20,9 @@ pub mod material;
 pub mod mesh;
 pub mod obj;
 pub mod save;
+pub mod texture;
 
 pub use crate::files::{LoadError, LoadErrorKind};
 /// The scene's limits: the shaders' uniform arrays hold this many lights and materials.
-pub use crate::shader_interface::{MAX_LIGHTS, MAX_MATERIALS};
+pub use crate::shader_interface::{MAX_LIGHTS, MAX_MATERIALS, MAX_TEXTURES};
 pub use graph::{Scene, Shape};

@@ -6,7 +6,8 @@
 //! mismatched normals generated with a crease angle.
 
 use super::material::Material;
-use super::mesh::{crease_normals, MeshData, DEFAULT_CREASE_DEG};
+use super::mesh::{crease_normals_with_uvs, MeshData, DEFAULT_CREASE_DEG};
+use super::texture::TextureData;
 use crate::files::{self, LoadError};
 use glam::Vec3;
 use std::path::Path;
@@ -139,18 +140,45 @@ fn parse_timed(
     mesh.sources = libraries.into_inner().unwrap_or_default();
     let mut notes = notes;
     let materials = materials.unwrap_or_default();
+    // Texture coordinates are kept only when some material has an image to map with them.
+    let textured = materials.iter().any(|m| m.diffuse_texture.is_some());
     for model in &models {
         let first = mesh.indices.len() as u32;
-        append(&mut mesh, &model.mesh, origin, crease_deg)?;
+        append(&mut mesh, &model.mesh, origin, crease_deg, textured)?;
         let count = mesh.indices.len() as u32 - first;
         let material = model.mesh.material_id.filter(|&m| m < materials.len());
         if count > 0 && !materials.is_empty() {
             mesh.parts.push(super::mesh::MeshPart { first_index: first, index_count: count, material });
         }
     }
+    let mut textures: Vec<std::path::PathBuf> = Vec::new();
     for m in &materials {
-        let (material, note) = mtl_material(m, origin)?;
+        let (mut material, note) = mtl_material(m, origin)?;
         notes.extend(note);
+        if let Some(spec) = &m.diffuse_texture {
+            match texture_file(spec, base, asset_root, origin)? {
+                Err(note) => notes.push(note),
+                Ok(path) => {
+                    let known = textures.iter().position(|t| *t == path);
+                    let index = match known {
+                        Some(i) => Some(i),
+                        None => match TextureData::load(path.clone()) {
+                            Ok(texture) => {
+                                mesh.textures.push(texture);
+                                mesh.sources.push(path.clone());
+                                textures.push(path);
+                                Some(mesh.textures.len() - 1)
+                            }
+                            Err(e) => {
+                                notes.push(format!("material {}: map_Kd {e}; drawn without it", files::quote(&m.name)));
+                                None
+                            }
+                        },
+                    };
+                    material.texture = index;
+                }
+            }
+        }
         mesh.materials.push(material);
     }
     if mesh.indices.is_empty() {
@@ -158,6 +186,27 @@ fn parse_timed(
     }
     let normals = started.elapsed().as_secs_f64() - parse;
     Ok((mesh, notes, LoadTimes { read: 0.0, parse, normals }))
+}
+
+/// The file an MTL `map_Kd` names (options such as `-s 1 1 1` before it are skipped: the
+/// name is the last word), which must lie inside the asset folder like the MTL itself.
+/// `Ok(Err(note))`: nothing to read (a name left empty).
+fn texture_file(
+    spec: &str,
+    base: &Path,
+    asset_root: &Path,
+    origin: &str,
+) -> Result<Result<std::path::PathBuf, String>, LoadError> {
+    let Some(name) = spec.split_whitespace().last() else {
+        return Ok(Err(format!("map_Kd {}: no file name", files::quote(spec))));
+    };
+    if !files::contained(Path::new(name), base, asset_root) {
+        return Err(LoadError::path(
+            origin,
+            format!("texture {} must be a relative path inside the asset folder", files::quote(name)),
+        ));
+    }
+    Ok(Ok(base.join(name)))
 }
 
 /// An MTL material as a Blinn-Phong one: `Kd` the base colour (linear, as the MTL format's
@@ -350,7 +399,9 @@ fn f32_holds(lo: [f64; 3], hi: [f64; 3], origin: &str) -> Result<(), LoadError> 
     Ok(())
 }
 
-fn append(out: &mut MeshData, mesh: &tobj::Mesh, origin: &str, crease_deg: f64) -> Result<(), LoadError> {
+/// Appends one tobj mesh: its triangles of non-zero area, its normals (or crease-aware
+/// generated ones) and, when `uvs`, its texture coordinates (zeros where it has none).
+fn append(out: &mut MeshData, mesh: &tobj::Mesh, origin: &str, crease_deg: f64, uvs: bool) -> Result<(), LoadError> {
     let positions: Vec<Vec3> = mesh.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect();
     if positions.iter().any(|p| !p.is_finite()) {
         return Err(LoadError::value(origin, "non-finite position"));
@@ -372,16 +423,25 @@ fn append(out: &mut MeshData, mesh: &tobj::Mesh, origin: &str, crease_deg: f64) 
             .chunks_exact(3)
             .all(|n| n.iter().all(|v| v.is_finite()) && Vec3::new(n[0], n[1], n[2]).length_squared() > 1e-12);
     let base = out.vertices.len() as u32;
+    let texcoords: Vec<[f32; 2]> = if !uvs {
+        Vec::new()
+    } else if mesh.texcoords.len() == positions.len() * 2 && mesh.texcoords.iter().all(|t| t.is_finite()) {
+        mesh.texcoords.chunks_exact(2).map(|t| [t[0], t[1]]).collect()
+    } else {
+        vec![[0.0; 2]; positions.len()]
+    };
     if normals_ok {
         // The file's normals are kept as they are.
         let normals = mesh.normals.chunks_exact(3).map(|n| Vec3::new(n[0], n[1], n[2]).normalize());
         for (p, n) in positions.iter().zip(normals) {
             out.vertices.push([p.x, p.y, p.z, n.x, n.y, n.z]);
         }
+        out.uvs.extend_from_slice(&texcoords);
         out.indices.extend(indices.iter().map(|i| i + base));
     } else {
-        let generated = crease_normals(&positions, &indices, crease_deg);
+        let generated = crease_normals_with_uvs(&positions, &texcoords, &indices, crease_deg);
         out.vertices.extend_from_slice(&generated.vertices);
+        out.uvs.extend_from_slice(&generated.uvs);
         out.indices.extend(generated.indices.iter().map(|i| i + base));
     }
     if out.vertices.len() > MAX_VERTICES {

@@ -1,0 +1,212 @@
+//! GPU image textures (MTL `map_Kd`): each texture uploaded once with a full mip chain
+//! (linear blits, which filter sRGB texels in linear light), and the one descriptor set the
+//! geometry pipelines sample them through (set 2: an array of `MAX_TEXTURES`, unused entries a
+//! white texel).
+
+use crate::gpu::command::CommandPool;
+use crate::gpu::descriptor::{self, DescriptorPool, DescriptorSetLayout};
+use crate::gpu::frame::Frames;
+use crate::gpu::sampler::Sampler;
+use crate::gpu::{Buffer, BufferDesc, Device, GpuResult, Image, ImageDesc};
+use crate::image::RgbaImage;
+use crate::scene::texture::TextureData;
+use crate::shader_interface::MAX_TEXTURES;
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// Texels as the files hold them: sRGB-encoded, decoded to linear by the sampler.
+const FORMAT: vk::Format = vk::Format::R8G8B8A8_SRGB;
+
+pub struct Textures {
+    // Field order is drop order: the pool (and its set) before the images it points at.
+    _pool: DescriptorPool,
+    set: vk::DescriptorSet,
+    images: HashMap<u64, Image>,
+    white: Image,
+    sampler: Sampler,
+    /// The texture ids the set holds, in order.
+    bound: Vec<u64>,
+    device: Arc<Device>,
+}
+
+impl Textures {
+    pub fn new(device: &Arc<Device>, layout: &DescriptorSetLayout, uploads: &CommandPool) -> GpuResult<Self> {
+        let size = vk::DescriptorPoolSize {
+            ty: vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+            descriptor_count: MAX_TEXTURES as u32,
+        };
+        let pool = DescriptorPool::new(device, "image textures", 1, &[size])?;
+        let set = pool.allocate(layout)?;
+        let white = RgbaImage { width: 1, height: 1, data: vec![255; 4] };
+        let mut textures = Self {
+            _pool: pool,
+            set,
+            images: HashMap::new(),
+            white: upload(device, uploads, &white, "white texel")?,
+            sampler: Sampler::trilinear_repeat(device, "image texture sampler")?,
+            bound: vec![u64::MAX],
+            device: device.clone(),
+        };
+        // SAFETY: a fresh set no command buffer has used.
+        unsafe { textures.write(&[]) };
+        textures.bound.clear();
+        Ok(textures)
+    }
+
+    pub fn set(&self) -> vk::DescriptorSet {
+        self.set
+    }
+
+    /// Makes `textures` resident and the set hold them in this order (index i is the
+    /// materials' texture i), uploading through `frames`' pool. Changing the set waits for
+    /// every frame in flight.
+    pub fn ensure(&mut self, textures: &[Arc<TextureData>], frames: &mut Frames) -> GpuResult<()> {
+        let ids: Vec<u64> = textures.iter().take(MAX_TEXTURES).map(|t| t.id()).collect();
+        if ids == self.bound {
+            return Ok(());
+        }
+        for t in textures.iter().take(MAX_TEXTURES) {
+            if !self.images.contains_key(&t.id()) {
+                let image = upload(&self.device, &frames.pool, &t.image, &t.path.display().to_string())?;
+                self.images.insert(t.id(), image);
+            }
+        }
+        frames.wait_all()?;
+        // SAFETY: every frame finished (waited above): no pending command buffer uses the set.
+        unsafe { self.write(&ids) };
+        self.bound = ids;
+        Ok(())
+    }
+
+    /// Points the set's entries at the images of `ids`, the rest at the white texel.
+    ///
+    /// # Safety
+    /// No pending command buffer may use the set.
+    unsafe fn write(&self, ids: &[u64]) {
+        let infos: Vec<vk::DescriptorImageInfo> = (0..MAX_TEXTURES)
+            .map(|i| {
+                let image = ids.get(i).and_then(|id| self.images.get(id)).unwrap_or(&self.white);
+                vk::DescriptorImageInfo::default()
+                    .image_view(image.view)
+                    .image_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)
+                    .sampler(self.sampler.raw)
+            })
+            .collect();
+        // SAFETY: guaranteed by the caller; the images and sampler live as long as `self`.
+        unsafe {
+            descriptor::write_image_array(&self.device, self.set, 0, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, &infos)
+        };
+    }
+}
+
+/// Mip levels of a full chain down to 1×1, or 1 where the format cannot be blitted with a
+/// linear filter.
+fn levels(device: &Device, width: u32, height: u32) -> u32 {
+    // SAFETY: a query on the live physical device.
+    let props = unsafe { device.instance.raw.get_physical_device_format_properties(device.physical, FORMAT) };
+    use vk::FormatFeatureFlags as F;
+    let needed = F::BLIT_SRC | F::BLIT_DST | F::SAMPLED_IMAGE_FILTER_LINEAR;
+    if props.optimal_tiling_features.contains(needed) {
+        32 - width.max(height).leading_zeros()
+    } else {
+        1
+    }
+}
+
+/// Uploads `image` through a staging buffer and fills its mip chain by blits.
+fn upload(device: &Arc<Device>, uploads: &CommandPool, image: &RgbaImage, name: &str) -> GpuResult<Image> {
+    let mut staging = Buffer::new(
+        device,
+        &BufferDesc {
+            name: "texture staging",
+            size: image.data.len() as u64,
+            usage: vk::BufferUsageFlags::TRANSFER_SRC,
+            location: MemoryLocation::CpuToGpu,
+        },
+    )?;
+    staging.write(0, &image.data)?;
+    let levels = levels(device, image.width, image.height);
+    use vk::ImageUsageFlags as U;
+    let extent = vk::Extent2D { width: image.width, height: image.height };
+    let desc = ImageDesc { name, extent, format: FORMAT, usage: U::SAMPLED | U::TRANSFER_DST | U::TRANSFER_SRC };
+    let gpu = Image::with_levels(device, &desc, levels)?;
+    let d = &device.raw;
+    let range = |level: u32, count: u32| {
+        vk::ImageSubresourceRange::default()
+            .aspect_mask(vk::ImageAspectFlags::COLOR)
+            .base_mip_level(level)
+            .level_count(count)
+            .layer_count(1)
+    };
+    let layers = |level: u32| {
+        vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).mip_level(level).layer_count(1)
+    };
+    let barrier = |level, count, old, new, src, dst| {
+        vk::ImageMemoryBarrier::default()
+            .old_layout(old)
+            .new_layout(new)
+            .src_access_mask(src)
+            .dst_access_mask(dst)
+            .image(gpu.raw)
+            .subresource_range(range(level, count))
+    };
+    use vk::AccessFlags as A;
+    use vk::ImageLayout as L;
+    use vk::PipelineStageFlags as S;
+    let none = vk::DependencyFlags::empty();
+    uploads.run_once(|cmd| {
+        // SAFETY: `cmd` is recording; image and staging buffer are live and sized for this.
+        unsafe {
+            // Every level from UNDEFINED to TRANSFER_DST before the copy and the blits write it.
+            let all = barrier(0, levels, L::UNDEFINED, L::TRANSFER_DST_OPTIMAL, A::empty(), A::TRANSFER_WRITE);
+            d.cmd_pipeline_barrier(cmd, S::TOP_OF_PIPE, S::TRANSFER, none, &[], &[], &[all]);
+            let region = vk::BufferImageCopy::default().image_subresource(layers(0)).image_extent(vk::Extent3D {
+                width: image.width,
+                height: image.height,
+                depth: 1,
+            });
+            d.cmd_copy_buffer_to_image(cmd, staging.raw, gpu.raw, L::TRANSFER_DST_OPTIMAL, &[region]);
+            let size = |level: u32| {
+                let (w, h) = ((image.width >> level).max(1) as i32, (image.height >> level).max(1) as i32);
+                [vk::Offset3D::default(), vk::Offset3D { x: w, y: h, z: 1 }]
+            };
+            for level in 1..levels {
+                // Orders the write of the level above (copy or blit) before the blit reads it.
+                let above = barrier(
+                    level - 1,
+                    1,
+                    L::TRANSFER_DST_OPTIMAL,
+                    L::TRANSFER_SRC_OPTIMAL,
+                    A::TRANSFER_WRITE,
+                    A::TRANSFER_READ,
+                );
+                d.cmd_pipeline_barrier(cmd, S::TRANSFER, S::TRANSFER, none, &[], &[], &[above]);
+                let blit = vk::ImageBlit::default()
+                    .src_subresource(layers(level - 1))
+                    .src_offsets(size(level - 1))
+                    .dst_subresource(layers(level))
+                    .dst_offsets(size(level));
+                d.cmd_blit_image(
+                    cmd,
+                    gpu.raw,
+                    L::TRANSFER_SRC_OPTIMAL,
+                    gpu.raw,
+                    L::TRANSFER_DST_OPTIMAL,
+                    &[blit],
+                    vk::Filter::LINEAR,
+                );
+            }
+            // Orders the last writes and reads before every later fragment shader sample.
+            let read = L::SHADER_READ_ONLY_OPTIMAL;
+            let mut done =
+                vec![barrier(levels - 1, 1, L::TRANSFER_DST_OPTIMAL, read, A::TRANSFER_WRITE, A::SHADER_READ)];
+            if levels > 1 {
+                done.push(barrier(0, levels - 1, L::TRANSFER_SRC_OPTIMAL, read, A::empty(), A::SHADER_READ));
+            }
+            d.cmd_pipeline_barrier(cmd, S::TRANSFER, S::FRAGMENT_SHADER, none, &[], &[], &done);
+        }
+    })?;
+    Ok(gpu)
+}
