@@ -258,8 +258,15 @@ fn an_idle_viewer_sleeps() {
 /// Runs `xdotool` with `args`; its output. Real X requests from another client: resizes go
 /// through the X server (racing the viewer's presents), keys through XTEST.
 fn xdotool(args: &[&str]) -> String {
-    let out = Command::new("xdotool").args(args).output().expect("run xdotool");
-    String::from_utf8_lossy(&out.stdout).into_owned()
+    for _ in 0..3 {
+        let out = Command::new("xdotool").args(args).output().expect("run xdotool");
+        // A busy Xvfb can refuse a connection for a moment: try again, as a user would.
+        if !String::from_utf8_lossy(&out.stderr).contains("Can't open display") {
+            return String::from_utf8_lossy(&out.stdout).into_owned();
+        }
+        std::thread::sleep(std::time::Duration::from_millis(300));
+    }
+    panic!("xdotool could not open the display three times: {args:?}")
 }
 
 /// Starts `illum` with `args` in `dir` and finds its X window; a start whose X connection was
@@ -316,7 +323,10 @@ fn screenshots(dir: &Path) -> Vec<PathBuf> {
 }
 
 fn xdotool_available() -> bool {
-    let ok = Command::new("xdotool").arg("version").output().is_ok_and(|o| o.status.success());
+    // Found on PATH (`xdotool version` would need the display, which a loaded Xvfb can refuse
+    // for a moment).
+    let path = std::env::var_os("PATH").unwrap_or_default();
+    let ok = std::env::split_paths(&path).any(|dir| dir.join("xdotool").is_file());
     assert!(ok || !common::in_ci(), "CI=true but xdotool is missing (.ci/run installs it)");
     if !ok {
         eprintln!("SKIPPED: xdotool is not installed");
