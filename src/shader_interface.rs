@@ -53,6 +53,8 @@ pub const SPEC_DETECTOR: u32 = 0;
 pub const SPEC_WIDE: u32 = 1;
 /// post.frag's `SUPERSAMPLE`: G-buffer pixels per output pixel along each axis (1 or 2).
 pub const SPEC_SUPERSAMPLE: u32 = 2;
+/// post.frag's `FXAA`: FXAA 3.11 on the image before contours.
+pub const SPEC_FXAA: u32 = 3;
 
 /// particles.comp's `INTEGRATOR` and `DISCRETE` (the collision test).
 pub const SPEC_INTEGRATOR: u32 = 0;
@@ -89,6 +91,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("SPEC_DETECTOR", SPEC_DETECTOR),
     ("SPEC_WIDE", SPEC_WIDE),
     ("SPEC_SUPERSAMPLE", SPEC_SUPERSAMPLE),
+    ("SPEC_FXAA", SPEC_FXAA),
     ("SPEC_INTEGRATOR", SPEC_INTEGRATOR),
     ("SPEC_DISCRETE", SPEC_DISCRETE),
 ];

@@ -123,6 +123,58 @@ fn supersampling_halves_the_edge_error() {
     common::finish(h);
 }
 
+/// FXAA 3.11 against the integrated truth, in the same frames as no anti-aliasing: without
+/// contour lines the edge error drops (it blends across silhouettes), so does the image's mean
+/// error, and FLIP rises at most 5 % (it also softens some wood grain); with lines it stays off,
+/// so they are the very same pixels.
+#[test]
+fn fxaa_lowers_the_edge_error_and_keeps_the_contours() {
+    use illum::render::settings::Antialiasing;
+    const W: u32 = 384;
+    const H: u32 = 216;
+    let mut scene = demo::analytic_auto();
+    let Some(mut h) = common::headless(W, H) else { return };
+    for (model, contours) in [(Model::BlinnPhong, false), (Model::Gooch, false), (Model::Gooch, true)] {
+        let off = RenderSettings { model, contours: Some(contours), ..RenderSettings::default() };
+        let fxaa = RenderSettings { aa: Antialiasing::Fxaa, ..off.clone() };
+        let (a, gpu_off, _, truth) = measure(&mut h, &mut scene, &off, &off, Some(SAMPLES_PER_AXIS)).expect("render");
+        let (b, gpu, _, _) = measure(&mut h, &mut scene, &fxaa, &off, None).expect("render");
+        let truth = truth.expect("integrated");
+        let (ea, eb) = (a.image.expect("integrated"), image_error(&gpu, &truth));
+        let name = format!("{}{}", model.name(), if contours { " + contours" } else { "" });
+        print_row(&format!("{name}, aa off"), &ea);
+        print_row(&format!("{name}, fxaa"), &eb);
+        // FXAA blurs some texture detail too: FLIP may rise a little, never by more than 5 %.
+        // Under contour lines it stays off (the lines cover the silhouettes it would blend).
+        let ok = match contours {
+            false => {
+                eb.edge.mean < 0.9 * ea.edge.mean && eb.all.mean < ea.all.mean && eb.flip_mean <= 1.05 * ea.flip_mean
+            }
+            true => gpu.data == gpu_off.data,
+        };
+        if !ok {
+            common::write_failure(&format!("fxaa-{}{}", model.name(), contours as u8), &gpu, &truth.image);
+        }
+        assert!(ok, "{model:?}: {eb:?} vs {ea:?}");
+        if contours {
+            // The line colour's pixels are the same set with and without FXAA.
+            let c = off.contour.color.map(|v| (srgb_encode(v) * 255.0).round() as u8);
+            let line = |img: &illum::image::RgbaImage| -> Vec<bool> {
+                img.data.chunks_exact(4).map(|p| p[..3] == c[..]).collect()
+            };
+            let (lo, lf) = (line(&gpu_off), line(&gpu));
+            let differ = lo.iter().zip(&lf).filter(|(x, y)| x != y).count();
+            eprintln!(
+                "  contour pixels: {} without, {} with FXAA, {differ} differ",
+                lo.iter().filter(|&&x| x).count(),
+                lf.iter().filter(|&&x| x).count()
+            );
+            assert!(lo.iter().filter(|&&x| x).count() > 100 && differ == 0, "contours change under FXAA: {differ}");
+        }
+    }
+    common::finish(h);
+}
+
 /// Band-limited wood against fixed octave counts, every pixel against the integrated truth
 /// (8 octaves, box-filtered): at a size where the finest octaves are below a pixel it is at
 /// least as accurate as evaluating all 8 and clearly better than stopping at 3; at a size

@@ -127,7 +127,8 @@ pub struct ViewSettingsArgs {
     /// Side by side: one viewport per illumination model.
     #[arg(long)]
     pub compare: bool,
-    /// Anti-aliasing: off, or ssaa (supersampling 2x2, box-filtered).
+    /// Anti-aliasing: off, ssaa (supersampling 2x2, box-filtered) or fxaa (FXAA 3.11, views
+    /// without contour lines).
     #[arg(long, value_enum)]
     pub aa: Option<Antialiasing>,
     /// Band-limited wood: only the turbulence octaves each pixel resolves (default on).

@@ -39,7 +39,8 @@ pub enum PipelineKey {
     Particles { reversed_z: bool, wood: bool, band_limit: bool },
     /// Post-process: one of the `DETECTOR_*` values. `wide`: contour lines wider than 1 px.
     /// `supersample`: G-buffer pixels per output pixel along each axis, box-filtered.
-    Post { detector: u32, wide: bool, supersample: u32 },
+    /// `fxaa`: FXAA 3.11 before the contours (single-sample frames only).
+    Post { detector: u32, wide: bool, supersample: u32, fxaa: bool },
 }
 
 impl PipelineKey {
@@ -89,7 +90,11 @@ impl PipelineKey {
             (true, ContourDetector::AbsoluteDepth) => si::DETECTOR_ABSOLUTE_DEPTH,
         };
         let wide = detector != si::DETECTOR_NONE && settings.contour.width.clamp(1, 8) > 1;
-        PipelineKey::Post { detector, wide, supersample: settings.aa.supersample() }
+        // Contour lines are drawn over the silhouettes FXAA would blend: it would only smear
+        // the surface and background beside them (measured: edge error up 7 % under Gooch with
+        // lines), so a view with contours keeps its single sample.
+        let fxaa = settings.aa == super::settings::Antialiasing::Fxaa && detector == si::DETECTOR_NONE;
+        PipelineKey::Post { detector, wide, supersample: settings.aa.supersample(), fxaa }
     }
 
     /// Every pipeline the frame binds, in the order it binds them.
@@ -237,9 +242,13 @@ impl Pipelines {
                 polygon: vk::PolygonMode::FILL,
                 constants: vec![(si::SPEC_WOOD, wood as u32), (si::SPEC_BAND_LIMIT, band_limit as u32)],
             },
-            PipelineKey::Post { detector, wide, supersample } => {
-                let constants =
-                    [(si::SPEC_DETECTOR, detector), (si::SPEC_WIDE, wide as u32), (si::SPEC_SUPERSAMPLE, supersample)];
+            PipelineKey::Post { detector, wide, supersample, fxaa } => {
+                let constants = [
+                    (si::SPEC_DETECTOR, detector),
+                    (si::SPEC_WIDE, wide as u32),
+                    (si::SPEC_SUPERSAMPLE, supersample),
+                    (si::SPEC_FXAA, fxaa as u32),
+                ];
                 full_screen(&self.fullscreen, &self.post, layouts.post, post.raw, 0, &constants, None)
             }
         };

@@ -46,22 +46,27 @@ pub enum Antialiasing {
     /// detected on every sample at twice the distance (the same width in output pixels), the
     /// four samples box-filtered in linear light by the post pass.
     Ssaa,
+    /// FXAA 3.11 (Lottes 2011, the "quality" algorithm) in the post pass on the shaded image,
+    /// before contour lines are drawn over it: one sample per pixel, edges found from luma
+    /// and blended across.
+    Fxaa,
 }
 
 impl Antialiasing {
-    pub const ALL: [Antialiasing; 2] = [Antialiasing::Off, Antialiasing::Ssaa];
+    pub const ALL: [Antialiasing; 3] = [Antialiasing::Off, Antialiasing::Ssaa, Antialiasing::Fxaa];
 
     pub fn name(self) -> &'static str {
         match self {
             Antialiasing::Off => "off",
             Antialiasing::Ssaa => "ssaa",
+            Antialiasing::Fxaa => "fxaa",
         }
     }
 
     /// G-buffer pixels per output pixel along each axis.
     pub fn supersample(self) -> u32 {
         match self {
-            Antialiasing::Off => 1,
+            Antialiasing::Off | Antialiasing::Fxaa => 1,
             Antialiasing::Ssaa => 2,
         }
     }
