@@ -138,7 +138,7 @@ fn fxaa_lowers_the_edge_error_and_keeps_the_contours() {
         let off = RenderSettings { model, contours: Some(contours), ..RenderSettings::default() };
         let fxaa = RenderSettings { aa: Antialiasing::Fxaa, ..off.clone() };
         let (a, gpu_off, _, truth) = measure(&mut h, &mut scene, &off, &off, Some(SAMPLES_PER_AXIS)).expect("render");
-        let (b, gpu, _, _) = measure(&mut h, &mut scene, &fxaa, &off, None).expect("render");
+        let (_, gpu, _, _) = measure(&mut h, &mut scene, &fxaa, &off, None).expect("render");
         let truth = truth.expect("integrated");
         let (ea, eb) = (a.image.expect("integrated"), image_error(&gpu, &truth));
         let name = format!("{}{}", model.name(), if contours { " + contours" } else { "" });
