@@ -6,6 +6,8 @@
 #include "surface.glsl"
 #include "depth.glsl"
 
+layout(location = 5) flat in uint in_node;
+#define NODE_INDEX in_node
 #include "node.glsl"
 
 // Pipeline variant: procedural wood (1) or the material's base colour (0).

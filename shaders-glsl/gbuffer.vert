@@ -16,6 +16,7 @@ layout(location = 1) in vec3 in_normal;
 // never used then.
 layout(location = 2) in vec2 in_uv;
 
+#define NODE_INDEX gl_InstanceIndex
 #include "node.glsl"
 
 layout(push_constant) uniform Push { uint view_index; } push;
@@ -28,12 +29,15 @@ layout(location = 2) out vec3 out_lit;
 // camera-relative space). Constant per draw; the analytic sphere variant reads it per pixel.
 layout(location = 3) flat out vec4 out_depth_plane;
 layout(location = 4) out vec2 out_uv;
+// The node block's index, for the fragment stage.
+layout(location = 5) flat out uint out_node;
 
 void main() {
     vec4 world = node.model * vec4(in_position, 1.0);
     out_world_normal = cofactor_matrix() * in_normal;
     out_object_pos = in_position;
     out_uv = in_uv;
+    out_node = uint(gl_InstanceIndex);
     View view = frame.views[push.view_index];
     gl_Position = view.view_proj * world;
     vec4 w_row = vec4(view.view_proj[0][3], view.view_proj[1][3], view.view_proj[2][3], view.view_proj[3][3]);

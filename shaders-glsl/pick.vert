@@ -5,6 +5,7 @@
 
 layout(location = 0) in vec3 in_position;
 
+#define NODE_INDEX gl_InstanceIndex
 #include "node.glsl"
 
 layout(push_constant) uniform Push { uint view_index; uint id; } push;

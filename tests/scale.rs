@@ -1,6 +1,6 @@
 //! A 10,000-node scene (a grid of spheres under 100 row nodes) renders correctly: every
-//! sphere is drawn where its centre projects, the ones outside the view are culled, under
-//! validation with 0 messages.
+//! sphere is drawn where its centre projects, the ones outside the view are culled, the rest
+//! drawn by a few instanced calls, under validation with 0 messages.
 
 mod common;
 
@@ -18,6 +18,9 @@ fn ten_thousand_nodes_render_where_they_should() {
     assert_eq!(last.draws + last.culled, 10_000);
     // The grid is wider than a 16:9 view: its outer columns are culled.
     assert!(last.culled > 0 && last.draws > 9_000, "{} drawn, {} culled", last.draws, last.culled);
+    // Instanced: the spheres share one mesh and two pipeline classes at most (culled both
+    // ways or not): a handful of calls, not one per node.
+    assert!(last.draw_calls <= 4, "{} draws in {} calls", last.draws, last.draw_calls);
     let aspect = w as f64 / h as f64;
     let camera = scene.camera.sanitized();
     let view_proj = camera.projection(aspect, true) * camera.view();

@@ -1,13 +1,22 @@
-// The per-node uniform block (dynamic offset). Mirrors NodeUniform in src/render/uniforms.rs.
+// The per-node blocks: one std430 array element per draw, which the instanced draws index.
+// Mirrors NodeUniform in src/render/uniforms.rs. A shader defines NODE_INDEX before including
+// this file (the vertex stage: gl_InstanceIndex, which counts from the draw's first instance;
+// the fragment stage: that index passed on flat), and reads its node as `node`.
 #ifndef NODE_GLSL
 #define NODE_GLSL
 
-layout(set = 1, binding = 0, std140) uniform NodeBlock {
+struct Node {
     mat4 model;            // object → camera-relative world
     vec4 normal_matrix[3]; // cofactor of mat3(model), scaled: finite for zero and negative scale
     uvec4 info;            // x: material index, y: 1 when det(model) < 0
     vec4 eye_object;       // xyz: the eye in object space; w: 1 when the eye is outside the shape
-} node;
+};
+
+layout(set = 1, binding = 0, std430) readonly buffer NodeBlock {
+    Node nodes[];
+};
+
+#define node nodes[NODE_INDEX]
 
 mat3 cofactor_matrix() {
     return mat3(node.normal_matrix[0].xyz, node.normal_matrix[1].xyz, node.normal_matrix[2].xyz);

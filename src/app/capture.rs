@@ -63,7 +63,7 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     let total = start.elapsed();
     let last = reports.last().copied().unwrap_or_default();
     eprintln!(
-        "{}x{} {} ({}{}{}): {} frames, {} draws, {} culled",
+        "{}x{} {} ({}{}{}): {} frames, {} draws in {} instanced calls, {} culled",
         extent.width,
         extent.height,
         settings.model.name(),
@@ -72,6 +72,7 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
         if settings.compare { ", compare" } else { "" },
         reports.len(),
         last.draws,
+        last.draw_calls,
         last.culled
     );
     let times: Vec<_> = reports.iter().filter_map(|r| r.gpu).collect();

@@ -98,7 +98,8 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     let warmup = if args.quick { 2 } else { 5 };
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let all = variants::all(args.quick);
-    let node_counts: &[usize] = if args.quick { &[1, 100, 1000] } else { &[1, 10, 100, 1000, 3000, 10_000] };
+    let node_counts: &[usize] =
+        if args.quick { &[1, 100, 1000] } else { &[1, 10, 100, 1000, 3000, 10_000, 30_000, 100_000] };
     let steps = all.len() as u64 + node_counts.len() as u64 + 8;
     let bar = indicatif::ProgressBar::new(steps);
     bar.set_style(
@@ -180,18 +181,18 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     let grid_frames = (warmup + frames.min(20)) as u32;
     for &n in node_counts {
         bar.set_message(format!("{n} nodes"));
-        let (build, record, gpu, _) = grid_cost(&mut headless, &mut demo::grid(n), grid_frames, warmup)?;
+        let (build, record, gpu, _) = grid_cost(&mut headless, &mut demo::grid_overview(n), grid_frames, warmup)?;
         scaling.push((n, build, record, gpu));
         bar.inc(1);
     }
     // Culling: the largest grid with 90 % of its rows moved behind the camera.
     bar.set_message("culling");
     let largest = node_counts.last().copied().unwrap_or(1);
-    let mut hidden = demo::grid(largest);
+    let mut hidden = demo::grid_overview(largest);
     let row_nodes: Vec<usize> = (0..hidden.nodes.len()).filter(|&i| hidden.nodes[i].parent.is_none()).collect();
     for &row in row_nodes.iter().take(row_nodes.len() * 9 / 10) {
         let mut t = *hidden.nodes[row].local();
-        t.translation.y += 500.0; // the camera looks down from y = 80
+        t.translation.y += 2.0 * hidden.camera.eye.y; // above the camera, which looks down
         hidden.set_local(row, t);
     }
     let (build, record, gpu, drawn) = grid_cost(&mut headless, &mut hidden, grid_frames, warmup)?;

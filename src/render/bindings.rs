@@ -44,7 +44,7 @@ impl Layouts {
         let vf = St::VERTEX | St::FRAGMENT;
         let ubo = (T::UNIFORM_BUFFER, vf);
         let globals = DescriptorSetLayout::new(device, "globals (frame, materials, noise)", &[ubo, ubo, ubo])?;
-        let node = DescriptorSetLayout::new(device, "per-node uniforms", &[(T::UNIFORM_BUFFER_DYNAMIC, vf)])?;
+        let node = DescriptorSetLayout::new(device, "per-node blocks", &[(T::STORAGE_BUFFER, vf)])?;
         let inputs = DescriptorSetLayout::new(device, "G-buffer inputs", &[(T::INPUT_ATTACHMENT, St::FRAGMENT); 2])?;
         let post =
             DescriptorSetLayout::new(device, "post-process samplers", &[(T::COMBINED_IMAGE_SAMPLER, St::FRAGMENT); 2])?;
@@ -99,8 +99,6 @@ pub struct Bindings {
     sampler: Sampler,
     _pool: DescriptorPool,
     pub layouts: Layouts,
-    /// Bytes between two node blocks: the block rounded up to the dynamic-offset alignment.
-    node_stride: u64,
     device: Arc<Device>,
 }
 
@@ -111,30 +109,20 @@ impl Bindings {
         let size = |ty, descriptor_count| vk::DescriptorPoolSize { ty, descriptor_count };
         let sizes = [
             size(vk::DescriptorType::UNIFORM_BUFFER, 3 * slots_n),
-            size(vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC, slots_n),
+            size(vk::DescriptorType::STORAGE_BUFFER, slots_n),
             size(vk::DescriptorType::INPUT_ATTACHMENT, 2),
             size(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 2),
         ];
         let pool = DescriptorPool::new(device, "renderer descriptors", 2 * slots_n + 2, &sizes)?;
-        let node_stride = device.uniform_stride(std::mem::size_of::<NodeUniform>() as u64);
         let noise = noise_table(device)?;
         let slots = (0..FRAMES_IN_FLIGHT)
-            .map(|i| SlotUniforms::new(device, &pool, &layouts, &noise, i, node_stride))
+            .map(|i| SlotUniforms::new(device, &pool, &layouts, &noise, i))
             .collect::<GpuResult<Vec<_>>>()?;
         let sampler = Sampler::nearest(device, "post-process nearest sampler")?;
         let input_set = pool.allocate(&layouts.inputs)?;
         let post_set = pool.allocate(&layouts.post)?;
-        let bindings = Self {
-            slots,
-            input_set,
-            post_set,
-            noise,
-            sampler,
-            _pool: pool,
-            layouts,
-            node_stride,
-            device: device.clone(),
-        };
+        let bindings =
+            Self { slots, input_set, post_set, noise, sampler, _pool: pool, layouts, device: device.clone() };
         // SAFETY: the sets were just allocated; no command buffer has used them.
         unsafe { bindings.write_targets(targets) };
         Ok(bindings)
@@ -148,11 +136,6 @@ impl Bindings {
     /// The per-node set of frame slot `slot`, bound with [`node_offset`](Self::node_offset).
     pub fn node_set(&self, slot: usize) -> vk::DescriptorSet {
         self.slots[slot].node_set
-    }
-
-    /// The dynamic offset of draw `i`'s node block.
-    pub fn node_offset(&self, i: usize) -> u32 {
-        (i as u64 * self.node_stride) as u32
     }
 
     /// Points the input-attachment and sampler sets at `targets`.
@@ -202,28 +185,27 @@ impl Bindings {
         if data.draws.len() > res.node_capacity {
             let capacity = data.draws.len().next_power_of_two();
             // The old buffer is dropped here: only this slot's finished frames used it.
-            res.nodes = node_buffer(&self.device, slot, self.node_stride, capacity)?;
+            res.nodes = node_buffer(&self.device, slot, capacity)?;
             res.node_capacity = capacity;
-            let range = std::mem::size_of::<NodeUniform>() as u64;
             // SAFETY: guaranteed by the caller; the set now points at the buffer it holds.
             unsafe {
                 descriptor::write_buffer(
                     &self.device,
                     res.node_set,
                     0,
-                    vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC,
+                    vk::DescriptorType::STORAGE_BUFFER,
                     res.nodes.raw,
-                    range,
+                    vk::WHOLE_SIZE,
                 )
             };
         }
         res.frame.write(0, bytemuck::bytes_of(&data.frame))?;
         res.materials.write(0, bytemuck::bytes_of(&*data.materials))?;
-        let stride = self.node_stride as usize;
+        // Draw i's block is element i of the array (its instance index), packed.
         let mapped = res.nodes.mapped_mut()?;
-        for (i, draw) in data.draws.iter().enumerate() {
-            let bytes = bytemuck::bytes_of(&draw.node);
-            mapped[i * stride..i * stride + bytes.len()].copy_from_slice(bytes);
+        let block = std::mem::size_of::<NodeUniform>();
+        for (chunk, draw) in mapped.chunks_exact_mut(block).zip(&data.draws) {
+            chunk.copy_from_slice(bytemuck::bytes_of(&draw.node));
         }
         Ok(())
     }
@@ -236,7 +218,6 @@ impl SlotUniforms {
         layouts: &Layouts,
         noise: &Buffer,
         slot: usize,
-        stride: u64,
     ) -> GpuResult<Self> {
         let ubo = |name: String, size: usize| {
             let usage = vk::BufferUsageFlags::UNIFORM_BUFFER;
@@ -247,30 +228,31 @@ impl SlotUniforms {
         };
         let frame = ubo(format!("frame {slot} uniforms"), std::mem::size_of::<FrameUniform>())?;
         let materials = ubo(format!("frame {slot} materials"), std::mem::size_of::<MaterialsUniform>())?;
-        let nodes = node_buffer(device, slot, stride, INITIAL_NODES)?;
+        let nodes = node_buffer(device, slot, INITIAL_NODES)?;
         let globals_set = pool.allocate(&layouts.globals)?;
         let node_set = pool.allocate(&layouts.node)?;
         use vk::DescriptorType as T;
-        let node_range = std::mem::size_of::<NodeUniform>() as u64;
         // SAFETY: fresh sets no command buffer has used; the buffers live in this slot (the
         // noise table in `Bindings`) as long as the sets.
         unsafe {
             descriptor::write_buffer(device, globals_set, 0, T::UNIFORM_BUFFER, frame.raw, frame.size);
             descriptor::write_buffer(device, globals_set, 1, T::UNIFORM_BUFFER, materials.raw, materials.size);
             descriptor::write_buffer(device, globals_set, 2, T::UNIFORM_BUFFER, noise.raw, noise.size);
-            descriptor::write_buffer(device, node_set, 0, T::UNIFORM_BUFFER_DYNAMIC, nodes.raw, node_range);
+            descriptor::write_buffer(device, node_set, 0, T::STORAGE_BUFFER, nodes.raw, vk::WHOLE_SIZE);
         }
         Ok(Self { frame, materials, nodes, node_capacity: INITIAL_NODES, globals_set, node_set })
     }
 }
 
-fn node_buffer(device: &Arc<Device>, slot: usize, stride: u64, capacity: usize) -> GpuResult<Buffer> {
+/// The node blocks of one frame slot: a storage buffer, one packed block per draw (instanced
+/// draws index it by instance).
+fn node_buffer(device: &Arc<Device>, slot: usize, capacity: usize) -> GpuResult<Buffer> {
     Buffer::new(
         device,
         &BufferDesc {
-            name: &format!("frame {slot} node uniforms"),
-            size: stride * capacity as u64,
-            usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
+            name: &format!("frame {slot} node blocks"),
+            size: (std::mem::size_of::<NodeUniform>() * capacity) as u64,
+            usage: vk::BufferUsageFlags::STORAGE_BUFFER,
             location: MemoryLocation::CpuToGpu,
         },
     )

@@ -67,9 +67,7 @@ pub struct FrameData {
     pub materials: Box<MaterialsUniform>,
     pub draws: Vec<Draw>,
     pub views: Vec<ViewSetup>,
-    /// Indices into `draws` grouped by class (plain before wood, so early depth tests spare
-    /// the noise where plain objects cover it), in scene order within a class.
-    pub order: Vec<usize>,
+
     /// Lights in `frame.lights`; a pipeline constant of the lighting shaders.
     pub light_count: u32,
     /// The settings the frame was built with (pipeline variants, clear values).
@@ -86,9 +84,23 @@ pub struct FrameData {
 }
 
 impl FrameData {
-    /// Runs of `order` whose draws share a geometry pipeline.
-    pub fn class_runs(&self) -> impl Iterator<Item = &[usize]> {
-        self.order.chunk_by(|&a, &b| self.draws[a].class() == self.draws[b].class())
+    /// Runs of `draws` that share a geometry pipeline (`draws` is sorted by class).
+    pub fn class_runs(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+        let mut start = 0;
+        self.draws.chunk_by(|a, b| a.class() == b.class()).map(move |run| {
+            start += run.len();
+            start - run.len()..start
+        })
+    }
+
+    /// Runs within `run` that draw the same mesh and index range: one instanced draw each
+    /// (the draws' node blocks are consecutive, instance i reads block `first + i`).
+    pub fn instance_runs(&self, run: std::ops::Range<usize>) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+        let mut start = run.start;
+        self.draws[run].chunk_by(|a, b| a.mesh == b.mesh && a.range == b.range).map(move |batch| {
+            start += batch.len();
+            start - batch.len()..start
+        })
     }
 }
 
@@ -201,7 +213,6 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
     let supersample = settings.aa.supersample();
     let ss = supersample as f32;
     let origin = camera.eye;
-    let to_origin = DMat4::from_translation(-origin);
     let from_origin = DMat4::from_translation(origin);
     let mut frame = FrameUniform::default();
     for (slot, v) in frame.views.iter_mut().zip(&views) {
@@ -274,8 +285,15 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
                 None => continue,
             },
         };
-        let model = world * DMat4::from_scale(DVec3::splat(local_scale));
-        let relative = to_origin * model;
+        // world × scale(s) and translate(−eye) × model, written out: the same values as the
+        // matrix products (a column scaled, the translation moved), without two 4×4 products.
+        let model = DMat4::from_cols(
+            world.x_axis * local_scale,
+            world.y_axis * local_scale,
+            world.z_axis * local_scale,
+            world.w_axis,
+        );
+        let relative = DMat4::from_cols(model.x_axis, model.y_axis, model.z_axis, model.w_axis - origin.extend(0.0));
         // Scaled by a positive factor so tiny or huge scales stay in f32 range.
         let cof = cofactor(&model);
         let biggest = cof.to_cols_array().iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -336,8 +354,16 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
             draws.push(Draw { node_id, mesh: key, node: node_u, wood, sphere, cull, range, textured });
         }
     }
-    let mut order: Vec<usize> = (0..draws.len()).collect();
-    order.sort_by_key(|&i| draws[i].class());
+    // Plain before wooden (early depth tests spare the noise where plain objects cover it),
+    // then by mesh and index range, so nodes sharing a mesh draw as one instanced call; in
+    // scene order within (a stable sort).
+    let mut first_seen: std::collections::HashMap<(MeshKey, Option<(u32, u32)>), usize> = Default::default();
+    for d in &draws {
+        let next = first_seen.len();
+        first_seen.entry((d.mesh, d.range)).or_insert(next);
+    }
+    // Stable, one key per draw: in place, without a second draw list.
+    draws.sort_by_cached_key(|d| (d.class(), first_seen[&(d.mesh, d.range)]));
     // The focal length in G-buffer pixels (a tile's pixels are the full image's).
     let focal_px = full.height as f64 * ss as f64 / (2.0 * (camera.fov_y_deg.to_radians() / 2.0).tan());
     let particles = super::particle_data::build(scene, settings, origin, focal_px);
@@ -346,7 +372,6 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         materials,
         draws,
         views,
-        order,
         light_count,
         culled,
         settings: settings.clone(),

@@ -154,14 +154,8 @@ impl Picker {
         // this picker and outlives the submission (the caller waits before replacing them).
         unsafe {
             d.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
-            d.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                layout,
-                0,
-                &[bindings.globals_set(slot)],
-                &[],
-            );
+            let sets = [bindings.globals_set(slot), bindings.node_set(slot)];
+            d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &sets, &[]);
             if let Some((vi, view)) = data.views.iter().enumerate().find(|(_, v)| inside(&v.rect)) {
                 // The view's viewport moved so that the cursor's pixel is the target's only one.
                 let viewport = vk::Viewport {
@@ -188,15 +182,13 @@ impl Picker {
                     d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
                     d.cmd_bind_vertex_buffers(cmd, 0, &[mesh.vertices.raw], &[0]);
                     d.cmd_bind_index_buffer(cmd, mesh.indices.raw, 0, vk::IndexType::UINT32);
-                    let offset = [bindings.node_offset(i)];
-                    let set = [bindings.node_set(slot)];
-                    d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 1, &set, &offset);
                     let stages =
                         vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT | vk::ShaderStageFlags::COMPUTE;
                     let push = [vi as u32, i as u32 + 1, 0, 0];
                     d.cmd_push_constants(cmd, layout, stages, 0, bytemuck::bytes_of(&push));
                     let (first, count) = draw.range.unwrap_or((0, mesh.index_count));
-                    d.cmd_draw_indexed(cmd, count, 1, first, 0, 0);
+                    // Instance i: draw i's node block, as the G-buffer pass reads it.
+                    d.cmd_draw_indexed(cmd, count, 1, first, 0, i as u32);
                 }
             }
             d.cmd_end_render_pass(cmd);

@@ -102,7 +102,7 @@ impl PipelineKey {
         let mut keys = Vec::new();
         for view in &data.views {
             for run in data.class_runs() {
-                keys.push(Self::geometry(&data.settings, data.light_count, data.draws[run[0]].class(), view.model));
+                keys.push(Self::geometry(&data.settings, data.light_count, data.draws[run.start].class(), view.model));
             }
             if let Some(p) = data.particles.as_ref().filter(|p| p.visible) {
                 keys.extend(p.emitters.iter().map(|e| Self::particles(&data.settings, e.wood)));

@@ -98,14 +98,13 @@ impl Recorder<'_> {
             let mut bound_globals = false;
             for (vi, view) in data.views.iter().enumerate() {
                 for run in data.class_runs() {
-                    let class = data.draws[run[0]].class();
+                    let class = data.draws[run.start].class();
                     let key = PipelineKey::geometry(&data.settings, data.light_count, class, view.model);
                     d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key)?);
                     if !bound_globals {
                         let layout = layouts.geometry.raw;
-                        d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &[globals], &[]);
-                        let textures = [self.textures];
-                        d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 2, &textures, &[]);
+                        let sets = [globals, self.bindings.node_set(slot), self.textures];
+                        d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &sets, &[]);
                         bound_globals = true;
                     }
                     set_viewport(d, cmd, scaled(view.rect, data.supersample), 0.0, 1.0);
@@ -201,17 +200,16 @@ impl Recorder<'_> {
         Ok(())
     }
 
-    /// Draws the nodes of one pipeline run, each with its dynamic uniform offset.
+    /// Draws the nodes of one pipeline run: one instanced call per mesh and index range, the
+    /// instance index naming the node block.
     ///
     /// # Safety
-    /// `cmd` must be recording inside subpass 0 with a geometry pipeline bound.
-    unsafe fn draw_nodes(&self, data: &FrameData, run: &[usize]) -> GpuResult<()> {
+    /// `cmd` must be recording inside subpass 0 with a geometry pipeline and the node set bound.
+    unsafe fn draw_nodes(&self, data: &FrameData, run: std::ops::Range<usize>) -> GpuResult<()> {
         let d = &self.device.raw;
-        let layout = self.bindings.layouts.geometry.raw;
-        let node_set = [self.bindings.node_set(self.slot)];
         let mut bound = None;
-        for &i in run {
-            let draw = &data.draws[i];
+        for batch in data.instance_runs(run) {
+            let draw = &data.draws[batch.start];
             let mesh = self
                 .meshes
                 .get(&draw.mesh)
@@ -219,22 +217,21 @@ impl Recorder<'_> {
             if mesh.index_count == 0 {
                 continue;
             }
-            // SAFETY: guaranteed by the caller; the offset stays inside the slot's node buffer,
-            // which `Bindings::upload` grew to hold every draw.
+            // SAFETY: guaranteed by the caller; the instances stay inside the slot's node
+            // buffer, which `Bindings::upload` grew to hold every draw.
             unsafe {
                 if bound != Some(draw.mesh) {
                     d.cmd_bind_vertex_buffers(self.cmd, 0, &[mesh.vertices.raw], &[0]);
                     d.cmd_bind_index_buffer(self.cmd, mesh.indices.raw, 0, vk::IndexType::UINT32);
+                    // A run's draws share a class: textured ones all have coordinates.
+                    if let (true, Some(uvs)) = (draw.textured, &mesh.uvs) {
+                        d.cmd_bind_vertex_buffers(self.cmd, 1, &[uvs.raw], &[0]);
+                    }
                     bound = Some(draw.mesh);
                 }
-                // A run's draws share a class: textured ones all have coordinates.
-                if let (true, Some(uvs)) = (draw.textured, &mesh.uvs) {
-                    d.cmd_bind_vertex_buffers(self.cmd, 1, &[uvs.raw], &[0]);
-                }
-                let offset = [self.bindings.node_offset(i)];
-                d.cmd_bind_descriptor_sets(self.cmd, vk::PipelineBindPoint::GRAPHICS, layout, 1, &node_set, &offset);
                 let (first, count) = draw.range.unwrap_or((0, mesh.index_count));
-                d.cmd_draw_indexed(self.cmd, count, 1, first, 0, 0);
+                let instances = (batch.end - batch.start) as u32;
+                d.cmd_draw_indexed(self.cmd, count, instances, first, 0, batch.start as u32);
             }
         }
         Ok(())

@@ -57,6 +57,8 @@ pub struct FrameReport {
     /// Uploading uniforms and recording the command buffer.
     pub cpu_record_ms: f64,
     pub draws: usize,
+    /// Instanced draw calls that drew them (all views).
+    pub draw_calls: usize,
     /// Shapes left out because no view's frustum reaches them (`render::visibility`).
     pub culled: usize,
     /// This frame's GPU times: `None` from [`Renderer::render`]; the caller fills them in
@@ -254,7 +256,16 @@ impl Renderer {
         }
         let cpu_record_ms = started.elapsed().as_secs_f64() * 1e3;
         self.frames.submit(output.wait, output.signal)?;
-        Ok(FrameReport { cpu_build_ms: 0.0, cpu_record_ms, draws: data.draws.len(), culled: data.culled, gpu: None })
+        let calls: usize = data.class_runs().map(|run| data.instance_runs(run).count()).sum();
+        let draw_calls = calls * data.views.len();
+        Ok(FrameReport {
+            cpu_build_ms: 0.0,
+            cpu_record_ms,
+            draws: data.draws.len(),
+            draw_calls,
+            culled: data.culled,
+            gpu: None,
+        })
     }
 
     /// The particle slots as the GPU left them (waits for every frame in flight); empty

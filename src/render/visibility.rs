@@ -4,7 +4,9 @@
 //! cropped one too), so culling never removes a pixel the frame would show.
 
 use super::frame_data::ViewSetup;
-use crate::scene::graph::{Scene, Shape};
+pub use crate::scene::bounds::shape_sphere;
+use crate::scene::bounds::Bounds;
+use crate::scene::graph::Scene;
 use glam::{DMat4, DVec3, DVec4};
 
 /// The six planes of a view frustum (Vulkan clip space: -w ≤ x, y ≤ w, 0 ≤ z ≤ w), each with
@@ -35,50 +37,20 @@ impl Frustum {
     }
 }
 
-/// The world bounding sphere of a shape drawn with `world` (None: nothing to draw).
-pub fn shape_sphere(shape: &Shape, world: &DMat4, scene: &Scene) -> Option<(DVec3, f64)> {
-    let scale =
-        world.x_axis.truncate().length().max(world.y_axis.truncate().length()).max(world.z_axis.truncate().length());
-    let (center, radius) = match *shape {
-        Shape::Sphere { radius, .. } => (DVec3::ZERO, radius),
-        Shape::Plane { size } => (DVec3::ZERO, size * std::f64::consts::FRAC_1_SQRT_2),
-        Shape::Cube { size } => (DVec3::ZERO, size * 0.75f64.sqrt()),
-        Shape::Mesh(i) => {
-            let (c, r) = scene.meshes.get(i)?.bounding_sphere();
-            (c.as_dvec3(), r as f64)
-        }
-    };
-    Some((world.transform_point3(center), radius * scale))
-}
-
-/// The smallest sphere around two spheres.
-fn union(a: (DVec3, f64), b: (DVec3, f64)) -> (DVec3, f64) {
-    let d = b.0.distance(a.0);
-    if d + b.1 <= a.1 {
-        return a;
-    }
-    if d + a.1 <= b.1 {
-        return b;
-    }
-    let radius = (d + a.1 + b.1) * 0.5;
-    let center = a.0 + (b.0 - a.0) * ((radius - a.1) / d.max(f64::MIN_POSITIVE));
-    (center, radius)
-}
-
 /// Per node: whether its shape is seen by some view (`scene.update_world()` must have run).
 /// Nodes are visited in index order, where a parent always comes before its children.
 pub fn visible_nodes(scene: &Scene, views: &[ViewSetup]) -> Vec<bool> {
     let frustums: Vec<Frustum> = views.iter().map(|v| Frustum::from_view_proj(&v.view_proj)).collect();
     let seen = |s: (DVec3, f64)| frustums.iter().any(|f| !f.excludes(s.0, s.1));
-    let own: Vec<Option<(DVec3, f64)>> =
-        scene.nodes.iter().map(|n| n.shape.as_ref().and_then(|s| shape_sphere(s, &n.world(), scene))).collect();
-    // Bottom-up: the sphere around each subtree's shapes.
-    let mut subtree = own.clone();
-    for i in (0..scene.nodes.len()).rev() {
-        if let (Some(p), Some(s)) = (scene.nodes[i].parent, subtree[i]) {
-            subtree[p] = Some(subtree[p].map_or(s, |q| union(q, s)));
-        }
-    }
+    // The spheres `update_world` keeps (computed here if it has not run since a change).
+    let fresh;
+    let bounds = if scene.bounds.current(scene) {
+        &scene.bounds
+    } else {
+        fresh = Bounds::of(scene);
+        &fresh
+    };
+    let (own, subtree) = (&bounds.own, &bounds.subtree);
     // Top-down: a subtree no view sees is skipped whole.
     let mut in_view = vec![false; scene.nodes.len()];
     let mut subtree_seen = vec![false; scene.nodes.len()];
@@ -96,7 +68,7 @@ mod tests {
     use crate::render::frame_data::view_setups;
     use crate::render::settings::RenderSettings;
     use crate::scene::camera::Camera;
-    use crate::scene::graph::{Tessellation, Transform};
+    use crate::scene::graph::{Shape, Tessellation, Transform};
     use ash::vk;
 
     const BALL: Shape = Shape::Sphere { radius: 0.5, tessellation: Tessellation::Fixed { slices: 8, stacks: 4 } };
@@ -145,6 +117,7 @@ mod tests {
 
     #[test]
     fn spheres_union() {
+        use crate::scene::bounds::union;
         let (c, r) = union((DVec3::ZERO, 1.0), (DVec3::new(4.0, 0.0, 0.0), 1.0));
         assert!((c - DVec3::new(2.0, 0.0, 0.0)).length() < 1e-12 && (r - 3.0).abs() < 1e-12);
         assert_eq!(union((DVec3::ZERO, 5.0), (DVec3::X, 1.0)), (DVec3::ZERO, 5.0));

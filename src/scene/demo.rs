@@ -116,6 +116,17 @@ pub fn grid(n: usize) -> Scene {
     s
 }
 
+/// [`grid`] seen whole: the camera raised until every sphere is in its (60°, 16:9 or wider)
+/// view, so nothing is culled — the bench's all-in-view baseline.
+pub fn grid_overview(n: usize) -> Scene {
+    let mut s = grid(n);
+    let side = (n as f64).sqrt().ceil();
+    let height = ((side / 2.0 + 1.0) / 30f64.to_radians().tan()).max(s.camera.eye.y);
+    s.camera.eye.y = height;
+    s.camera.far = height + 10.0;
+    s
+}
+
 /// The analytic scene with its spheres tessellated by screen-space error (auto-LOD).
 pub fn analytic_auto() -> Scene {
     let mut s = analytic();

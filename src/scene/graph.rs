@@ -98,6 +98,8 @@ pub struct Scene {
     /// Particle emitters (attached to nodes) and the simulation they run under.
     pub emitters: Vec<super::emitter::Emitter>,
     pub simulation: super::emitter::Simulation,
+    /// The shapes' and subtrees' world bounding spheres, as of the last `update_world`.
+    pub bounds: super::bounds::Bounds,
 }
 
 impl Scene {
@@ -125,6 +127,7 @@ impl Scene {
         if let Some(p) = parent {
             self.nodes[p].children.push(id);
         }
+        self.bounds.stale = true;
         id
     }
 
@@ -132,11 +135,16 @@ impl Scene {
     pub fn set_local(&mut self, id: NodeId, local: Transform) {
         self.nodes[id].local = local;
         self.nodes[id].dirty = true;
+        self.bounds.stale = true;
     }
 
-    /// Recomputes world transforms top-down, only for dirty nodes and their descendants.
-    /// Returns how many nodes were recomputed.
+    /// Recomputes world transforms top-down, only for dirty nodes and their descendants, and
+    /// then the bounding spheres. Returns how many nodes were recomputed (none, at once, when
+    /// nothing changed since the last call).
     pub fn update_world(&mut self) -> usize {
+        if self.bounds.current(self) {
+            return 0;
+        }
         let mut recomputed = 0;
         let mut stack: Vec<(NodeId, bool)> =
             self.nodes.iter().enumerate().filter(|(_, n)| n.parent.is_none()).map(|(i, _)| (i, false)).collect();
@@ -152,6 +160,7 @@ impl Scene {
                 stack.push((child, dirty));
             }
         }
+        self.bounds = super::bounds::Bounds::of(self);
         recomputed
     }
 

@@ -1,6 +1,6 @@
 //! The scene: graph, meshes, materials, lights, camera, level of detail and scene files.
 //!
-//! - `graph`: nodes and world transforms; `camera`, `light`, `material`: what nodes are seen
+//! - `graph`: nodes and world transforms; `bounds`: their world bounding spheres (culling); `camera`, `light`, `material`: what nodes are seen
 //!   with; `emitter`: particle emitters and their simulation, `collider`: what particles
 //!   bounce off; `mesh`: generated shapes and mesh data; `texture`: image textures (MTL
 //!   `map_Kd`); `lod`: tessellation from screen-space error.
@@ -8,6 +8,7 @@
 //!   built-in scenes. Their error is
 //!   `crate::files::LoadError` (re-exported here), and they read through `crate::files`.
 
+pub mod bounds;
 pub mod camera;
 pub mod collider;
 pub mod demo;

@@ -1,0 +1,70 @@
+//! World bounding spheres of the scene's shapes and of each subtree, kept with the scene and
+//! recomputed only when a transform changed (`Scene::update_world`): frustum culling then
+//! costs a test per node it reaches, not a sphere per node every frame.
+
+use super::graph::{Scene, Shape};
+use glam::{DMat4, DVec3};
+
+/// A sphere: centre and radius.
+pub type Sphere = (DVec3, f64);
+
+#[derive(Clone, Debug, Default)]
+pub struct Bounds {
+    /// Per node: its shape's world sphere (`None`: no shape).
+    pub own: Vec<Option<Sphere>>,
+    /// Per node: the sphere around every shape of its subtree.
+    pub subtree: Vec<Option<Sphere>>,
+    /// A transform or node changed since they were computed.
+    pub(super) stale: bool,
+}
+
+impl Bounds {
+    /// Whether they describe `scene` as its world transforms stand.
+    pub fn current(&self, scene: &Scene) -> bool {
+        !self.stale && self.own.len() == scene.nodes.len()
+    }
+
+    /// Computes both for `scene` (world transforms up to date).
+    pub fn of(scene: &Scene) -> Self {
+        let own: Vec<Option<Sphere>> =
+            scene.nodes.iter().map(|n| n.shape.as_ref().and_then(|s| shape_sphere(s, &n.world(), scene))).collect();
+        // Bottom-up: a parent always comes before its children.
+        let mut subtree = own.clone();
+        for i in (0..scene.nodes.len()).rev() {
+            if let (Some(p), Some(s)) = (scene.nodes[i].parent, subtree[i]) {
+                subtree[p] = Some(subtree[p].map_or(s, |q| union(q, s)));
+            }
+        }
+        Self { own, subtree, stale: false }
+    }
+}
+
+/// The world bounding sphere of a shape drawn with `world` (None: nothing to draw).
+pub fn shape_sphere(shape: &Shape, world: &DMat4, scene: &Scene) -> Option<Sphere> {
+    let scale =
+        world.x_axis.truncate().length().max(world.y_axis.truncate().length()).max(world.z_axis.truncate().length());
+    let (center, radius) = match *shape {
+        Shape::Sphere { radius, .. } => (DVec3::ZERO, radius),
+        Shape::Plane { size } => (DVec3::ZERO, size * std::f64::consts::FRAC_1_SQRT_2),
+        Shape::Cube { size } => (DVec3::ZERO, size * 0.75f64.sqrt()),
+        Shape::Mesh(i) => {
+            let (c, r) = scene.meshes.get(i)?.bounding_sphere();
+            (c.as_dvec3(), r as f64)
+        }
+    };
+    Some((world.transform_point3(center), radius * scale))
+}
+
+/// The smallest sphere around two spheres.
+pub fn union(a: Sphere, b: Sphere) -> Sphere {
+    let d = b.0.distance(a.0);
+    if d + b.1 <= a.1 {
+        return a;
+    }
+    if d + a.1 <= b.1 {
+        return b;
+    }
+    let radius = (d + a.1 + b.1) * 0.5;
+    let center = a.0 + (b.0 - a.0) * ((radius - a.1) / d.max(f64::MIN_POSITIVE));
+    (center, radius)
+}
