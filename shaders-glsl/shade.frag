@@ -18,6 +18,9 @@ layout(push_constant) uniform Push { uint view_index; } push;
 // read-only depth test passes covered pixels only (depth beyond the cleared value) before
 // the shader runs; the post pass fills the background, which costs a full-screen draw less.
 layout(constant_id = SPEC_SHADE_MODEL) const int MODEL = MODEL_BLINN_PHONG;
+// Pipeline variant: the output image itself is the target (no post-process pass): the colour
+// is clamped and a NaN or Inf shown as magenta here, as the post pass would.
+layout(constant_id = SPEC_DIRECT) const bool DIRECT = false;
 
 // Alpha 1 over the cleared alpha 0 tells the post pass this pixel is covered.
 layout(location = 0) out vec4 out_color;
@@ -35,10 +38,10 @@ void main() {
     vec4 albedo = subpassLoad(g_albedo);
     vec3 kd = albedo.rgb;
     Material m = materials[min(uint(albedo.a), uint(MAX_MATERIALS - 1))];
-    if (MODEL == SHADE_PASSTHROUGH) {
-        out_color = vec4(subpassLoad(g_albedo).rgb, 1.0);
-        return;
+    vec3 color = MODEL == SHADE_PASSTHROUGH ? kd : (MODEL == MODEL_GOOCH ? gooch(n, v, pos, kd) : blinn_phong(n, v, pos, kd, m));
+    if (DIRECT) {
+        if (any(isnan(color)) || any(isinf(color))) color = vec3(1.0, 0.0, 1.0);
+        color = clamp(color, 0.0, 1.0);
     }
-    vec3 color = MODEL == MODEL_GOOCH ? gooch(n, v, pos, kd) : blinn_phong(n, v, pos, kd, m);
     out_color = vec4(color, 1.0);
 }

@@ -46,8 +46,9 @@ pub const SPEC_BAND_LIMIT: u32 = 4;
 pub const SPEC_TEXTURED: u32 = 5;
 /// lighting.glsl's `LIGHT_COUNT`, in every stage that lights (kept apart from the others).
 pub const SPEC_LIGHT_COUNT: u32 = 8;
-/// shade.frag's `MODEL`.
+/// shade.frag's `MODEL` and `DIRECT` (writing the output image: no post pass).
 pub const SPEC_SHADE_MODEL: u32 = 0;
+pub const SPEC_DIRECT: u32 = 1;
 /// post.frag's `DETECTOR` and `WIDE`.
 pub const SPEC_DETECTOR: u32 = 0;
 pub const SPEC_WIDE: u32 = 1;
@@ -88,6 +89,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("SPEC_TEXTURED", SPEC_TEXTURED),
     ("SPEC_LIGHT_COUNT", SPEC_LIGHT_COUNT),
     ("SPEC_SHADE_MODEL", SPEC_SHADE_MODEL),
+    ("SPEC_DIRECT", SPEC_DIRECT),
     ("SPEC_DETECTOR", SPEC_DETECTOR),
     ("SPEC_WIDE", SPEC_WIDE),
     ("SPEC_SUPERSAMPLE", SPEC_SUPERSAMPLE),

@@ -49,6 +49,7 @@ fn key(p: &vk::PhysicalDeviceProperties) -> u64 {
         shaders::SHADE_VERT,
         shaders::SHADE_FRAG,
         shaders::POST_FRAG,
+        shaders::BACKGROUND_FRAG,
         shaders::NOISE_COMP,
         shaders::PARTICLES_COMP,
         shaders::PARTICLE_VERT,

@@ -81,6 +81,10 @@ pub struct FrameData {
     pub particles: Option<super::particle_data::ParticleFrame>,
     /// The scene's image textures, which the materials' texture indices name.
     pub textures: Vec<std::sync::Arc<crate::scene::texture::TextureData>>,
+    /// The post-process pass would only copy the shaded image and draw the background (no
+    /// contour lines, no anti-aliasing): the shading subpass writes the output image itself
+    /// and the background, and the post pass is skipped (`renderpass::gbuffer_direct`).
+    pub direct: bool,
 }
 
 impl FrameData {
@@ -295,10 +299,11 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         );
         let relative = DMat4::from_cols(model.x_axis, model.y_axis, model.z_axis, model.w_axis - origin.extend(0.0));
         // Scaled by a positive factor so tiny or huge scales stay in f32 range.
-        let cof = cofactor(&model);
-        let biggest = cof.to_cols_array().iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let cof = if biggest > 0.0 && biggest.is_finite() { cof * (1.0 / biggest) } else { cof };
-        let det = glam::DMat3::from_mat4(model).determinant();
+        let cofactors = cofactor(&model);
+        let biggest = cofactors.to_cols_array().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let cof = if biggest > 0.0 && biggest.is_finite() { cofactors * (1.0 / biggest) } else { cofactors };
+        // det(A) = a · (b × c): the cofactors' first column is b × c.
+        let det = model.x_axis.truncate().dot(cofactors.x_axis);
         let mut node_u = NodeUniform {
             model: m4(&relative),
             normal_matrix: [
@@ -314,8 +319,9 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         let mut cull = Cull::None;
         let closed = matches!(shape, Shape::Sphere { .. } | Shape::Cube { .. });
         if closed && det.abs() > 1e-300 {
-            // The eye (the origin of camera-relative space) in the shape's object space.
-            let eye_object = relative.inverse().transform_point3(DVec3::ZERO);
+            // The eye (the origin of camera-relative space) in the shape's object space:
+            // −A⁻¹t for relative = [A | t], with A⁻¹ = cofactorsᵀ / det (no 4×4 inverse).
+            let eye_object = -(cofactors.transpose() * relative.w_axis.truncate()) / det;
             if eye_object.is_finite() {
                 // The unit sphere (its mesh is inscribed) or the unit cube [-0.5, 0.5]^3.
                 let (outside, radius) = match shape {
@@ -358,15 +364,34 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
     // then by mesh and index range, so nodes sharing a mesh draw as one instanced call; in
     // scene order within (a stable sort).
     let mut first_seen: std::collections::HashMap<(MeshKey, Option<(u32, u32)>), usize> = Default::default();
-    for d in &draws {
-        let next = first_seen.len();
-        first_seen.entry((d.mesh, d.range)).or_insert(next);
+    let mut last = None;
+    let ranks: Vec<usize> = (draws.iter())
+        .map(|d| {
+            let key = (d.mesh, d.range);
+            match last {
+                Some((k, rank)) if k == key => rank, // runs of one mesh: no lookup
+                _ => {
+                    let next = first_seen.len();
+                    let rank = *first_seen.entry(key).or_insert(next);
+                    last = Some((key, rank));
+                    rank
+                }
+            }
+        })
+        .collect();
+    let key = |i: usize| (draws[i].class(), ranks[i]);
+    // Stable; not at all when the scene's order already groups them.
+    if !(1..draws.len()).all(|i| key(i - 1) <= key(i)) {
+        let mut order: Vec<usize> = (0..draws.len()).collect();
+        order.sort_by_key(|&i| key(i));
+        draws = order.into_iter().map(|i| draws[i]).collect();
     }
-    // Stable, one key per draw: in place, without a second draw list.
-    draws.sort_by_cached_key(|d| (d.class(), first_seen[&(d.mesh, d.range)]));
     // The focal length in G-buffer pixels (a tile's pixels are the full image's).
     let focal_px = full.height as f64 * ss as f64 / (2.0 * (camera.fov_y_deg.to_radians() / 2.0).tan());
     let particles = super::particle_data::build(scene, settings, origin, focal_px);
+    // Decided for the whole image, not a tile's views: every tile renders the same way.
+    let direct = settings.aa == super::settings::Antialiasing::Off
+        && settings.viewport_models().into_iter().all(|m| !settings.contours_on(m));
     FrameData {
         frame,
         materials,
@@ -378,5 +403,6 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         supersample,
         particles,
         textures: scene.textures.iter().take(MAX_TEXTURES).cloned().collect(),
+        direct,
     }
 }

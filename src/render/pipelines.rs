@@ -31,12 +31,17 @@ pub enum PipelineKey {
         cull: Cull,
         /// Texture coordinates from vertex binding 1 and the material's image sampled.
         textured: bool,
+        /// In the direct G-buffer pass (no post pass; `FrameData::direct`).
+        direct: bool,
     },
     /// Subpass 1: an illumination model or `SHADE_PASSTHROUGH`; covered pixels only.
     /// `lights`: the scene's light count (0 for the variants that light nothing).
-    Shade { reversed_z: bool, variant: u32, lights: u32 },
+    /// `direct`: writing the output image (clamped, NaN as magenta) in the direct pass.
+    Shade { reversed_z: bool, variant: u32, lights: u32, direct: bool },
+    /// Direct pass, subpass 1: the background gradient where nothing was drawn.
+    Background,
     /// Subpass 0: the particle impostors of an emitter (`wood`: its material's texture).
-    Particles { reversed_z: bool, wood: bool, band_limit: bool },
+    Particles { reversed_z: bool, wood: bool, band_limit: bool, direct: bool },
     /// Post-process: one of the `DETECTOR_*` values. `wide`: contour lines wider than 1 px.
     /// `supersample`: G-buffer pixels per output pixel along each axis, box-filtered.
     /// `fxaa`: FXAA 3.11 before the contours (single-sample frames only).
@@ -50,6 +55,7 @@ impl PipelineKey {
         light_count: u32,
         (wood, sphere, cull, textured): DrawClass,
         model: Model,
+        direct: bool,
     ) -> Self {
         let per_vertex = settings.per_vertex;
         let (model, lights) = if per_vertex { (model.index(), light_count) } else { (0, 0) };
@@ -64,21 +70,23 @@ impl PipelineKey {
             lights,
             cull,
             textured: textured && !per_vertex,
+            direct,
         }
     }
 
     /// The impostor pipeline of an emitter whose material is `wood`en (with the texture on).
-    pub fn particles(settings: &RenderSettings, wood: bool) -> Self {
-        PipelineKey::Particles { reversed_z: settings.reversed_z, wood, band_limit: wood && settings.band_limited_wood }
+    pub fn particles(settings: &RenderSettings, wood: bool, direct: bool) -> Self {
+        let band_limit = wood && settings.band_limited_wood;
+        PipelineKey::Particles { reversed_z: settings.reversed_z, wood, band_limit, direct }
     }
 
     /// The shading subpass's pipeline for the covered pixels of a view with `model`.
-    pub fn shade(settings: &RenderSettings, light_count: u32, model: Model) -> Self {
+    pub fn shade(settings: &RenderSettings, light_count: u32, model: Model, direct: bool) -> Self {
         let reversed_z = settings.reversed_z;
         if settings.per_vertex {
-            PipelineKey::Shade { reversed_z, variant: si::SHADE_PASSTHROUGH, lights: 0 }
+            PipelineKey::Shade { reversed_z, variant: si::SHADE_PASSTHROUGH, lights: 0, direct }
         } else {
-            PipelineKey::Shade { reversed_z, variant: model.index(), lights: light_count }
+            PipelineKey::Shade { reversed_z, variant: model.index(), lights: light_count, direct }
         }
     }
 
@@ -101,14 +109,18 @@ impl PipelineKey {
     pub fn for_frame(data: &FrameData) -> Vec<Self> {
         let mut keys = Vec::new();
         for view in &data.views {
+            let (settings, lights, direct) = (&data.settings, data.light_count, data.direct);
             for run in data.class_runs() {
-                keys.push(Self::geometry(&data.settings, data.light_count, data.draws[run.start].class(), view.model));
+                keys.push(Self::geometry(settings, lights, data.draws[run.start].class(), view.model, direct));
             }
             if let Some(p) = data.particles.as_ref().filter(|p| p.visible) {
-                keys.extend(p.emitters.iter().map(|e| Self::particles(&data.settings, e.wood)));
+                keys.extend(p.emitters.iter().map(|e| Self::particles(settings, e.wood, direct)));
             }
-            keys.push(Self::shade(&data.settings, data.light_count, view.model));
-            keys.push(Self::post(&data.settings, view.contours));
+            keys.push(Self::shade(settings, lights, view.model, direct));
+            keys.push(match direct {
+                true => PipelineKey::Background,
+                false => Self::post(settings, view.contours),
+            });
         }
         keys
     }
@@ -129,6 +141,7 @@ pub struct Pipelines {
     shade_vert: ShaderModule,
     shade: ShaderModule,
     post: ShaderModule,
+    background: ShaderModule,
     particle_vert: ShaderModule,
     particle_frag: ShaderModule,
     pub cache: PipelineCache,
@@ -145,6 +158,7 @@ impl Pipelines {
             shade_vert: ShaderModule::new(device, "shade.vert", shaders::SHADE_VERT)?,
             shade: ShaderModule::new(device, "shade.frag", shaders::SHADE_FRAG)?,
             post: ShaderModule::new(device, "post.frag", shaders::POST_FRAG)?,
+            background: ShaderModule::new(device, "background.frag", shaders::BACKGROUND_FRAG)?,
             particle_vert: ShaderModule::new(device, "particle.vert", shaders::PARTICLE_VERT)?,
             particle_frag: ShaderModule::new(device, "particle.frag", shaders::PARTICLE_FRAG)?,
             cache,
@@ -163,8 +177,10 @@ impl Pipelines {
         key: PipelineKey,
         layouts: &Layouts,
         gbuffer: &RenderPass,
+        direct_pass: &RenderPass,
         post: &RenderPass,
     ) -> GpuResult<()> {
+        let pass = |direct: bool| if direct { direct_pass.raw } else { gbuffer.raw };
         if self.map.contains_key(&key) {
             return Ok(());
         }
@@ -197,12 +213,13 @@ impl Pipelines {
                 lights,
                 cull,
                 textured,
+                direct,
             } => GraphicsPipelineDesc {
                 name: &name,
                 vertex: &self.gbuffer_vert,
                 fragment: &self.gbuffer_frag,
                 layout: layouts.geometry,
-                render_pass: gbuffer.raw,
+                render_pass: pass(direct),
                 subpass: 0,
                 color_attachments: 2,
                 mesh_input: if textured { MeshInput::PositionNormalUv } else { MeshInput::PositionNormal },
@@ -220,19 +237,25 @@ impl Pipelines {
                     (si::SPEC_LIGHT_COUNT, lights),
                 ],
             },
-            PipelineKey::Shade { reversed_z, variant, lights } => {
+            PipelineKey::Shade { reversed_z, variant, lights, direct } => {
                 // A read-only depth test picks the pixels: covered ones lie beyond the cleared
                 // value (reversed: > 0, standard: < 1), where the triangle is drawn.
                 let compare = if reversed_z { vk::CompareOp::LESS } else { vk::CompareOp::GREATER };
-                let constants = [(si::SPEC_SHADE_MODEL, variant), (si::SPEC_LIGHT_COUNT, lights)];
-                full_screen(&self.shade_vert, &self.shade, layouts.shade, gbuffer.raw, 1, &constants, Some(compare))
+                let constants =
+                    [(si::SPEC_SHADE_MODEL, variant), (si::SPEC_LIGHT_COUNT, lights), (si::SPEC_DIRECT, direct as u32)];
+                full_screen(&self.shade_vert, &self.shade, layouts.shade, pass(direct), 1, &constants, Some(compare))
             }
-            PipelineKey::Particles { reversed_z, wood, band_limit } => GraphicsPipelineDesc {
+            PipelineKey::Background => {
+                // The pixels still at the cleared depth, where the triangle is drawn.
+                let compare = Some(vk::CompareOp::EQUAL);
+                full_screen(&self.fullscreen, &self.background, layouts.shade, direct_pass.raw, 1, &[], compare)
+            }
+            PipelineKey::Particles { reversed_z, wood, band_limit, direct } => GraphicsPipelineDesc {
                 name: &name,
                 vertex: &self.particle_vert,
                 fragment: &self.particle_frag,
                 layout: layouts.particles,
-                render_pass: gbuffer.raw,
+                render_pass: pass(direct),
                 subpass: 0,
                 color_attachments: 2,
                 mesh_input: MeshInput::None,

@@ -99,7 +99,7 @@ impl Recorder<'_> {
             for (vi, view) in data.views.iter().enumerate() {
                 for run in data.class_runs() {
                     let class = data.draws[run.start].class();
-                    let key = PipelineKey::geometry(&data.settings, data.light_count, class, view.model);
+                    let key = PipelineKey::geometry(&data.settings, data.light_count, class, view.model, data.direct);
                     d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key)?);
                     if !bound_globals {
                         let layout = layouts.geometry.raw;
@@ -130,13 +130,27 @@ impl Recorder<'_> {
                 // The triangle's depth is the cleared value (viewport depth range pinned to it).
                 set_viewport(d, cmd, scaled(view.rect, data.supersample), clear_depth, clear_depth);
                 push_view_index(d, cmd, layouts.shade.raw, vi as u32);
-                // Covered pixels only (the depth test); the post pass draws the background.
-                let key = PipelineKey::shade(&data.settings, data.light_count, view.model);
+                // Covered pixels only (the depth test); the post pass draws the background,
+                // or, with no post pass, the background pipeline the pixels left uncovered.
+                let key = PipelineKey::shade(&data.settings, data.light_count, view.model, data.direct);
                 d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key)?);
                 d.cmd_draw(cmd, 3, 1, 0, 0);
+                if data.direct {
+                    d.cmd_bind_pipeline(
+                        cmd,
+                        vk::PipelineBindPoint::GRAPHICS,
+                        self.pipelines.get(PipelineKey::Background)?,
+                    );
+                    d.cmd_draw(cmd, 3, 1, 0, 0);
+                }
             }
             d.cmd_end_render_pass(cmd);
             stamp(2, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
+            if data.direct {
+                // The G-buffer pass wrote the output image: no post-process pass.
+                stamp(3, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
+                return self.finish(cmd, overlay, readback);
+            }
 
             // Post-process at the output's size: contours from neighbouring surface texels (1/z
             // and normal), the box filter of supersampled pixels, sRGB output.
@@ -157,13 +171,26 @@ impl Recorder<'_> {
             }
             d.cmd_end_render_pass(cmd);
             stamp(3, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
-            if let Some(draw) = overlay {
-                draw(cmd)?;
-            }
+            self.finish(cmd, overlay, readback)
+        }
+    }
 
-            if let Some(rb) = readback {
-                record_readback(d, cmd, rb);
-            }
+    /// After the passes that wrote the output image: the panel, then the copy to the host.
+    ///
+    /// # Safety
+    /// `cmd` must be recording outside a render pass, the output image written.
+    unsafe fn finish(
+        &self,
+        cmd: vk::CommandBuffer,
+        overlay: Option<&mut dyn FnMut(vk::CommandBuffer) -> GpuResult<()>>,
+        readback: Option<&Readback<'_>>,
+    ) -> GpuResult<()> {
+        if let Some(draw) = overlay {
+            draw(cmd)?;
+        }
+        if let Some(rb) = readback {
+            // SAFETY: guaranteed by the caller.
+            unsafe { record_readback(&self.device.raw, cmd, rb) };
         }
         Ok(())
     }
@@ -187,7 +214,7 @@ impl Recorder<'_> {
             for (vi, view) in data.views.iter().enumerate() {
                 set_viewport(d, self.cmd, scaled(view.rect, data.supersample), 0.0, 1.0);
                 for (ei, run) in frame.emitters.iter().enumerate() {
-                    let key = PipelineKey::particles(&data.settings, run.wood);
+                    let key = PipelineKey::particles(&data.settings, run.wood, data.direct);
                     d.cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key)?);
                     let stages =
                         vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT | vk::ShaderStageFlags::COMPUTE;

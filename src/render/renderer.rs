@@ -76,6 +76,9 @@ pub struct Renderer {
     textures: Textures,
     bindings: Bindings,
     gbuffer_fb: Framebuffer,
+    /// The direct pass's framebuffers (G-buffer targets + an output image), by output view;
+    /// made on first use, dropped when the targets or the output images change.
+    direct_fbs: std::collections::HashMap<vk::ImageView, Framebuffer>,
     /// At the output's size times the frame's supersampling.
     targets: Targets,
     /// The size of the image the post pass writes.
@@ -85,6 +88,9 @@ pub struct Renderer {
     pipelines: Pipelines,
     timestamps: Option<TimestampPool>,
     gbuffer_pass: RenderPass,
+    /// The G-buffer pass writing the output image itself, for frames the post pass has
+    /// nothing to do for (`FrameData::direct`).
+    direct_pass: RenderPass,
     post_pass: RenderPass,
     pub device: Arc<Device>,
 }
@@ -93,6 +99,7 @@ impl Renderer {
     pub fn new(device: &Arc<Device>, desc: &RendererDesc) -> GpuResult<Self> {
         let gbuffer_pass = renderpass::gbuffer(device)?;
         let post_pass = renderpass::post(device, desc.output_format, desc.present)?;
+        let direct_pass = renderpass::gbuffer_direct(device, desc.output_format, desc.present)?;
         let targets = Targets::new(device, desc.extent)?;
         let gbuffer_fb = gbuffer_framebuffer(device, &gbuffer_pass, &targets)?;
         let cache = match &desc.pipeline_cache {
@@ -109,6 +116,7 @@ impl Renderer {
             textures,
             bindings,
             gbuffer_fb,
+            direct_fbs: Default::default(),
             targets,
             output_extent: desc.extent,
             supersample: 1,
@@ -116,6 +124,7 @@ impl Renderer {
             pipelines: Pipelines::new(device, cache)?,
             timestamps: TimestampPool::new(device, FRAMES_IN_FLIGHT as u32)?,
             gbuffer_pass,
+            direct_pass,
             post_pass,
             device: device.clone(),
         })
@@ -138,6 +147,10 @@ impl Renderer {
     /// Recreates the size-dependent targets for a new output size; waits for every frame in
     /// flight first.
     pub fn resize(&mut self, extent: vk::Extent2D) -> GpuResult<()> {
+        // The output images may be new (a swapchain recreate calls this): the direct
+        // framebuffers around the old ones go (every frame waited for by the caller).
+        self.frames.wait_all()?;
+        self.direct_fbs.clear();
         if extent.width == 0 || extent.height == 0 {
             return Ok(());
         }
@@ -156,6 +169,7 @@ impl Renderer {
         self.frames.wait_all()?;
         self.targets = Targets::new(&self.device, extent)?;
         self.gbuffer_fb = gbuffer_framebuffer(&self.device, &self.gbuffer_pass, &self.targets)?;
+        self.direct_fbs.clear();
         // SAFETY: every frame finished (waited above), so no pending frame uses the sets.
         unsafe { self.bindings.write_targets(&self.targets) };
         Ok(())
@@ -195,14 +209,19 @@ impl Renderer {
             // Anti-aliasing switched: a G-buffer of another size (waits for the frames in flight).
             self.fit_targets(data.supersample)?;
         }
+        // Draws come sorted by mesh within a class: a lookup per run of one mesh, not per node.
+        let mut last = None;
         for draw in &data.draws {
-            self.meshes.ensure(&self.device, &self.frames.pool, draw.mesh, meshes)?;
+            if last != Some(draw.mesh) {
+                self.meshes.ensure(&self.device, &self.frames.pool, draw.mesh, meshes)?;
+                last = Some(draw.mesh);
+            }
         }
         // New textures wait for the frames in flight (the set is shared by both slots).
         self.textures.ensure(&data.textures, &mut self.frames)?;
         let layouts = self.bindings.layouts.pipeline_layouts();
         for key in PipelineKey::for_frame(data) {
-            self.pipelines.ensure(key, &layouts, &self.gbuffer_pass, &self.post_pass)?;
+            self.pipelines.ensure(key, &layouts, &self.gbuffer_pass, &self.direct_pass, &self.post_pass)?;
         }
         let slot = self.frames.current;
         if let Some(frame) = &data.particles {
@@ -224,6 +243,20 @@ impl Renderer {
         }
         // SAFETY: begin_frame waited for this slot's fence.
         unsafe { self.bindings.upload(slot, data)? };
+        // No post pass: the G-buffer pass writes the output image, through a framebuffer of
+        // the targets and that image (direct frames are never supersampled: that needs post).
+        let output_view = output.framebuffer.views.first().copied().unwrap_or_default();
+        if data.direct && !self.direct_fbs.contains_key(&output_view) {
+            let t = &self.targets;
+            let views = [t.albedo.view, t.surface.view, t.depth.view, output_view];
+            let fb =
+                Framebuffer::new(&self.device, &self.direct_pass, &views, t.extent, "direct G-buffer framebuffer")?;
+            self.direct_fbs.insert(output_view, fb);
+        }
+        let (gbuffer_pass, gbuffer_fb) = match data.direct {
+            true => (&self.direct_pass, &self.direct_fbs[&output_view]),
+            false => (&self.gbuffer_pass, &self.gbuffer_fb),
+        };
         let recorder = Recorder {
             device: &self.device,
             cmd: self.frames.current().cmd,
@@ -232,8 +265,8 @@ impl Renderer {
             pipelines: &self.pipelines,
             meshes: &self.meshes,
             timestamps: self.timestamps.as_ref(),
-            gbuffer_pass: &self.gbuffer_pass,
-            gbuffer_fb: &self.gbuffer_fb,
+            gbuffer_pass,
+            gbuffer_fb,
             post_pass: &self.post_pass,
             textures: self.textures.set(),
         };

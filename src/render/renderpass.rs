@@ -58,8 +58,29 @@ fn attachment(
 /// 1/z) and depth;
 /// subpass 1 shades each pixel from them (input attachments) into HDR colour.
 pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
+    gbuffer_into(device, None)
+}
+
+/// The G-buffer pass of a frame whose post-process pass would do nothing (no contour lines, no
+/// anti-aliasing): subpass 1 writes the shaded pixels and the background straight into the
+/// output image (`format`; left for presentation when `present`, else for the copy to the
+/// host), so there is no HDR target and no post pass.
+pub fn gbuffer_direct(device: &Arc<Device>, format: vk::Format, present: bool) -> GpuResult<RenderPass> {
+    gbuffer_into(device, Some((format, present)))
+}
+
+fn gbuffer_into(device: &Arc<Device>, direct: Option<(vk::Format, bool)>) -> GpuResult<RenderPass> {
     use vk::AttachmentLoadOp as Load;
     use vk::AttachmentStoreOp as Store;
+    // Attachment 3: HDR colour for the post pass, or the output image itself. Every output
+    // pixel is written (shaded or background): its old contents are not loaded.
+    let colour = match direct {
+        None => attachment(HDR_FORMAT, Load::CLEAR, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL),
+        Some((format, present)) => {
+            let final_layout = if present { L::PRESENT_SRC_KHR } else { L::TRANSFER_SRC_OPTIMAL };
+            attachment(format, Load::DONT_CARE, Store::STORE, final_layout)
+        }
+    };
     let attachments = [
         attachment(ALBEDO_FORMAT, Load::DONT_CARE, Store::DONT_CARE, L::SHADER_READ_ONLY_OPTIMAL),
         // Cleared: 1/z = 0 marks the pixels no surface covers, for the contour detector.
@@ -67,9 +88,9 @@ pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
         // Only this pass uses depth (the geometry subpass's tests and the shading subpass's
         // read-only test that picks covered pixels); the post pass gets 1/z from the surface.
         attachment(DEPTH_FORMAT, Load::CLEAR, Store::DONT_CARE, L::DEPTH_STENCIL_READ_ONLY_OPTIMAL),
-        // Cleared to alpha 0; the shading subpass writes the covered pixels with alpha 1, so
-        // the post pass knows the background from the one texel it reads anyway.
-        attachment(HDR_FORMAT, Load::CLEAR, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL),
+        // HDR: cleared to alpha 0; the shading subpass writes the covered pixels with alpha
+        // 1, so the post pass knows the background from the one texel it reads anyway.
+        colour,
     ];
     let geometry_colors = [
         vk::AttachmentReference { attachment: ALBEDO, layout: L::COLOR_ATTACHMENT_OPTIMAL },
@@ -110,10 +131,12 @@ pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
             ),
         // Orders the previous frame's post-process reads of HDR (fragment shader) and its
         // shading writes before this frame's HDR layout transition and writes in subpass 1.
+        // Direct: the output image's last use — the acquire semaphore's wait (at colour
+        // output), the previous copy to the host (transfer) — before its transition and writes.
         vk::SubpassDependency::default()
             .src_subpass(vk::SUBPASS_EXTERNAL)
             .dst_subpass(1)
-            .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT | S::FRAGMENT_SHADER)
+            .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT | S::FRAGMENT_SHADER | S::TRANSFER)
             .dst_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
             .src_access_mask(A::COLOR_ATTACHMENT_WRITE)
             .dst_access_mask(A::COLOR_ATTACHMENT_WRITE),
@@ -130,19 +153,21 @@ pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
         // Orders the shading subpass's HDR writes, and the store operations of the surface
         // target and depth (which happen at the end of subpass 1, their last use), before the
         // post-process pass samples HDR and the surface at neighbouring pixels: not BY_REGION.
+        // Direct: the output's writes before the copy to the host, the panel's pass (colour
+        // output) or the present (which waits on a semaphore).
         vk::SubpassDependency::default()
             .src_subpass(1)
             .dst_subpass(vk::SUBPASS_EXTERNAL)
             .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT | S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS)
-            .dst_stage_mask(S::FRAGMENT_SHADER)
+            .dst_stage_mask(S::FRAGMENT_SHADER | S::TRANSFER | S::COLOR_ATTACHMENT_OUTPUT)
             .src_access_mask(A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE)
-            .dst_access_mask(A::SHADER_READ),
+            .dst_access_mask(A::SHADER_READ | A::TRANSFER_READ | A::COLOR_ATTACHMENT_READ | A::COLOR_ATTACHMENT_WRITE),
     ];
     let info =
         vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses).dependencies(&dependencies);
     // SAFETY: the create info points at locals that outlive the call.
     let raw = unsafe { device.raw.create_render_pass(&info, None) }.ctx("vkCreateRenderPass (G-buffer)")?;
-    device.set_name(raw, "G-buffer pass");
+    device.set_name(raw, if direct.is_some() { "G-buffer pass (direct output)" } else { "G-buffer pass" });
     Ok(RenderPass { raw, device: device.clone() })
 }
 
@@ -192,6 +217,8 @@ pub fn post(device: &Arc<Device>, format: vk::Format, present: bool) -> GpuResul
 pub struct Framebuffer {
     pub raw: vk::Framebuffer,
     pub extent: vk::Extent2D,
+    /// Its attachments' views, in the pass's order.
+    pub views: Vec<vk::ImageView>,
     device: Arc<Device>,
 }
 
@@ -212,7 +239,7 @@ impl Framebuffer {
         // SAFETY: the views are live and match the pass's attachments.
         let raw = unsafe { device.raw.create_framebuffer(&info, None) }.ctx("vkCreateFramebuffer")?;
         device.set_name(raw, name);
-        Ok(Self { raw, extent, device: device.clone() })
+        Ok(Self { raw, extent, views: views.to_vec(), device: device.clone() })
     }
 }
 

@@ -1,0 +1,17 @@
+#version 450
+// Subpass 1 of the direct G-buffer pass (a frame with nothing for the post-process pass to
+// do): the background gradient where nothing was drawn. A read-only depth test passes only the
+// pixels still at the cleared depth (the triangle lies at that depth), before the shader runs.
+#include "frame.glsl"
+
+layout(location = 0) out vec4 out_color;
+
+layout(early_fragment_tests) in;
+
+void main() {
+    // As the post pass draws it: the full image's gradient, a tile's rows offset.
+    float t = (gl_FragCoord.y + frame.options.y) * frame.extent.w;
+    vec3 color = mix(frame.background_top.rgb, frame.background_bottom.rgb, t);
+    // The target is an sRGB format: the hardware encodes on write.
+    out_color = vec4(clamp(color, 0.0, 1.0), 1.0);
+}
