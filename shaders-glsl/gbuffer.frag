@@ -6,9 +6,11 @@
 #include "surface.glsl"
 #include "depth.glsl"
 
-layout(location = 5) flat in uint in_node;
-#define NODE_INDEX in_node
-#include "node.glsl"
+// The node's block as gbuffer.vert passes it on (flat): material index and mirrored flag, the
+// eye in object space, the cofactor matrix's columns.
+layout(location = 5) flat in uvec2 in_info;
+layout(location = 6) flat in vec4 in_eye_object;
+layout(location = 7) flat in vec3 in_cofactor[3];
 
 // Pipeline variant: procedural wood (1) or the material's base colour (0).
 layout(constant_id = SPEC_WOOD) const bool WOOD = false;
@@ -30,13 +32,13 @@ layout(set = 2, binding = 0) uniform sampler2D textures[MAX_TEXTURES];
 // The exact sphere point on the view ray through q (a point of the inscribed mesh). Solved
 // from q, not from the eye, so every term is O(1) in float.
 vec3 sphere_point(vec3 q) {
-    vec3 d = q - node.eye_object.xyz;
+    vec3 d = q - in_eye_object.xyz;
     d *= inversesqrt(max(dot(d, d), 1e-30));
     float b = dot(q, d);
     float c = dot(q, q) - 1.0;        // <= 0: the inscribed mesh lies inside the sphere
     float root = sqrt(max(b * b - c, 0.0));
     // Eye outside: the front surface, towards the eye; inside: the far surface.
-    float s = node.eye_object.w != 0.0 ? -b - root : -b + root;
+    float s = in_eye_object.w != 0.0 ? -b - root : -b + root;
     vec3 p = q + s * d;
     return p * inversesqrt(max(dot(p, p), 1e-30));
 }
@@ -53,13 +55,13 @@ layout(location = 1) out uvec2 out_surface;
 layout(push_constant) uniform Push { uint view_index; } push;
 
 void main() {
-    uint index = min(node.info.x, uint(MAX_MATERIALS - 1));
+    uint index = min(in_info.x, uint(MAX_MATERIALS - 1));
     Material m = materials[index];
     vec3 object_pos = in_object_pos;
     vec3 world_normal = in_world_normal;
     if (SPHERE) {
         object_pos = sphere_point(in_object_pos);
-        world_normal = cofactor_matrix() * object_pos;
+        world_normal = mat3(in_cofactor[0], in_cofactor[1], in_cofactor[2]) * object_pos;
     }
     // In uniform control flow (the variants are constants): derivatives need the whole quad.
     float footprint = 0.0;
@@ -72,7 +74,7 @@ void main() {
     }
     // The cofactor matrix flips normals when det < 0; the winding flips too. Undo both so
     // the normal faces the side being seen. Interpolated normals are renormalized per pixel.
-    bool mirrored = node.info.y != 0u;
+    bool mirrored = in_info.y != 0u;
     vec3 n = world_normal * (mirrored ? -1.0 : 1.0);
     n = n * inversesqrt(max(dot(n, n), 1e-30));
     if (gl_FrontFacing == mirrored) n = -n;

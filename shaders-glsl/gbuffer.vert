@@ -29,15 +29,22 @@ layout(location = 2) out vec3 out_lit;
 // camera-relative space). Constant per draw; the analytic sphere variant reads it per pixel.
 layout(location = 3) flat out vec4 out_depth_plane;
 layout(location = 4) out vec2 out_uv;
-// The node block's index, for the fragment stage.
-layout(location = 5) flat out uint out_node;
+// What the fragment stage needs of the node block, passed on flat: a per-triangle constant
+// there, where an indexed storage-buffer read would be a gather on every pixel of a CPU
+// rasterizer's SIMD lanes. x: material index, y: mirrored; the eye in object space; the
+// cofactor matrix's columns (the analytic sphere's normal).
+layout(location = 5) flat out uvec2 out_info;
+layout(location = 6) flat out vec4 out_eye_object;
+layout(location = 7) flat out vec3 out_cofactor[3];
 
 void main() {
     vec4 world = node.model * vec4(in_position, 1.0);
     out_world_normal = cofactor_matrix() * in_normal;
     out_object_pos = in_position;
     out_uv = in_uv;
-    out_node = uint(gl_InstanceIndex);
+    out_info = node.info.xy;
+    out_eye_object = node.eye_object;
+    out_cofactor = vec3[3](node.normal_matrix[0].xyz, node.normal_matrix[1].xyz, node.normal_matrix[2].xyz);
     View view = frame.views[push.view_index];
     gl_Position = view.view_proj * world;
     vec4 w_row = vec4(view.view_proj[0][3], view.view_proj[1][3], view.view_proj[2][3], view.view_proj[3][3]);

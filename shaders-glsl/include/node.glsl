@@ -1,7 +1,7 @@
 // The per-node blocks: one std430 array element per draw, which the instanced draws index.
 // Mirrors NodeUniform in src/render/uniforms.rs. A shader defines NODE_INDEX before including
-// this file (the vertex stage: gl_InstanceIndex, which counts from the draw's first instance;
-// the fragment stage: that index passed on flat), and reads its node as `node`.
+// this file (gl_InstanceIndex in the vertex stages, which counts from the draw's first
+// instance) and reads its node as `node`; fragment stages get what they need passed on flat.
 #ifndef NODE_GLSL
 #define NODE_GLSL
 
