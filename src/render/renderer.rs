@@ -1,6 +1,8 @@
-//! The renderer: owns both passes, their pipelines and bindings, the G-buffer targets and the
-//! mesh cache, and turns a [`FrameData`] the caller built into one submitted frame:
-//! G-buffer pass (geometry subpass, shading subpass) → post-process pass → optional readback.
+//! The renderer: owns the passes, their pipelines and bindings, the G-buffer targets and the
+//! mesh and texture caches, and turns a [`FrameData`] the caller built into one submitted
+//! frame: G-buffer pass (geometry subpass, shading subpass) → post-process pass → optional
+//! readback; or, when the post pass would do nothing, the direct G-buffer pass writing the
+//! output image → readback.
 //! Recording lives in `record.rs`, uniforms and descriptor sets in `bindings.rs`.
 
 use super::bindings::Bindings;
