@@ -45,22 +45,8 @@ impl RgbaImage {
     }
 
     pub fn read_png(path: &Path) -> Result<Self, String> {
-        let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
-        decoder.set_transformations(png::Transformations::EXPAND);
-        let mut reader = decoder.read_info().map_err(|e| format!("{}: {e}", path.display()))?;
-        let mut buf = vec![0; reader.output_buffer_size()];
-        let info = reader.next_frame(&mut buf).map_err(|e| format!("{}: {e}", path.display()))?;
-        if info.bit_depth != png::BitDepth::Eight {
-            return Err(format!("{}: only 8-bit PNGs are supported", path.display()));
-        }
-        let pixels = (info.width * info.height) as usize;
-        let data = match info.color_type {
-            png::ColorType::Rgba => buf[..pixels * 4].to_vec(),
-            png::ColorType::Rgb => buf[..pixels * 3].chunks_exact(3).flat_map(|c| [c[0], c[1], c[2], 255]).collect(),
-            other => return Err(format!("{}: unsupported PNG colour type {other:?}", path.display())),
-        };
-        Ok(Self { width: info.width, height: info.height, data })
+        let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        decode_png(&bytes, &path.display().to_string(), 1 << 15)
     }
 }
 

@@ -68,36 +68,18 @@ pub fn upload(device: &Arc<Device>, pool: &CommandPool, data: &MeshData, name: &
     staging.write(0, vbytes)?;
     staging.write(vbytes.len(), ibytes)?;
     staging.write(vbytes.len() + ibytes.len(), tbytes)?;
+    // Device-local, filled by the copies below.
+    let local = |what: &str, size: usize, usage: vk::BufferUsageFlags| {
+        let usage = usage | vk::BufferUsageFlags::TRANSFER_DST;
+        let name = format!("{name} {what}");
+        Buffer::new(device, &BufferDesc { name: &name, size: size as u64, usage, location: MemoryLocation::GpuOnly })
+    };
     let uvs = match tbytes.is_empty() {
         true => None,
-        false => Some(Buffer::new(
-            device,
-            &BufferDesc {
-                name: &format!("{name} texture coordinates"),
-                size: tbytes.len() as u64,
-                usage: vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
-                location: MemoryLocation::GpuOnly,
-            },
-        )?),
+        false => Some(local("texture coordinates", tbytes.len(), vk::BufferUsageFlags::VERTEX_BUFFER)?),
     };
-    let vertices = Buffer::new(
-        device,
-        &BufferDesc {
-            name: &format!("{name} vertices"),
-            size: vbytes.len() as u64,
-            usage: vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
-            location: MemoryLocation::GpuOnly,
-        },
-    )?;
-    let indices = Buffer::new(
-        device,
-        &BufferDesc {
-            name: &format!("{name} indices"),
-            size: ibytes.len() as u64,
-            usage: vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
-            location: MemoryLocation::GpuOnly,
-        },
-    )?;
+    let vertices = local("vertices", vbytes.len(), vk::BufferUsageFlags::VERTEX_BUFFER)?;
+    let indices = local("indices", ibytes.len(), vk::BufferUsageFlags::INDEX_BUFFER)?;
     pool.run_once(|cmd| {
         // SAFETY: `cmd` is recording; the buffers are live and large enough.
         unsafe {
