@@ -17,6 +17,7 @@ use crate::reference::integrated::{self, IntegratedImage, SAMPLES_PER_AXIS};
 use crate::reference::raycast;
 use crate::render::headless::Headless;
 use crate::render::settings::{Model, RenderSettings};
+use crate::render::targets::Targets;
 use crate::render::FrameReport;
 use crate::scene::demo;
 use crate::stats::Summary;
@@ -205,7 +206,8 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     let mesh_report = large_mesh::measure(&mut headless, args.quick)?;
     bar.inc(1);
     let heat_maps = write_heat_maps(&args.out, &rows, &images, &truths)?;
-    let bytes_per_pixel = headless.renderer.attachment_bytes_per_pixel() + 4;
+    // G-buffer and output image; the HDR target only where the post pass runs.
+    let bytes_per_pixel = (Targets::bytes_per_pixel_of(false) + 4, Targets::bytes_per_pixel_of(true) + 4);
     check_validation(&headless)?;
     drop(headless);
 

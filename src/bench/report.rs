@@ -19,7 +19,8 @@ pub struct Measured<'a> {
     pub demo_rows: &'a [DemoRow],
     pub scaling: &'a [NodeRow],
     pub culling: &'a CullRow,
-    pub bytes_per_pixel: u64,
+    /// Attachment bytes per pixel: (a direct frame, a frame with the post pass).
+    pub bytes_per_pixel: (u64, u64),
     /// Process start to first frame: (cold, warm pipeline cache).
     pub startup_ms: Option<(f64, f64)>,
     /// FLIP heat maps written: (variant, path).
@@ -215,7 +216,11 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
     for (variant, path) in m.heat_maps {
         let _ = writeln!(text, "FLIP heat map of {variant}: {}", path.display());
     }
-    let _ = writeln!(text, "attachment memory: {bytes_per_pixel} bytes per pixel (G-buffer, HDR and output)");
+    let _ = writeln!(
+        text,
+        "attachment memory: {} bytes per pixel for the default (direct) frame: G-buffer and output; {} with the post pass's HDR target",
+        bytes_per_pixel.0, bytes_per_pixel.1
+    );
     if let Some((cold, warm)) = startup_ms {
         let _ = writeln!(
             text,

@@ -145,7 +145,7 @@ impl Bindings {
     pub unsafe fn write_targets(&self, targets: &Targets) {
         use vk::DescriptorType as T;
         let read = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
-        let (albedo, surface, hdr) = (targets.albedo.view, targets.surface.view, targets.hdr.view);
+        let (albedo, surface) = (targets.albedo.view, targets.surface.view);
         // SAFETY: guaranteed by the caller; the views live as long as `targets`, which the
         // renderer replaces only together with a new call of this function.
         unsafe {
@@ -160,7 +160,9 @@ impl Bindings {
                     vk::Sampler::null(),
                 );
             }
-            for (i, view) in [hdr, surface].into_iter().enumerate() {
+            // Without an HDR target no frame binds the post set: it stays as it was.
+            let hdr = targets.hdr.as_ref().map(|h| h.view);
+            for (i, view) in hdr.into_iter().flat_map(|h| [h, surface]).enumerate() {
                 let sampler = self.sampler.raw;
                 descriptor::write_image(
                     &self.device,

@@ -19,7 +19,7 @@ use super::textures::Textures;
 use crate::gpu::frame::{Frames, FRAMES_IN_FLIGHT};
 use crate::gpu::pipeline_cache::PipelineCache;
 use crate::gpu::query::{GpuTimes, TimestampPool};
-use crate::gpu::{Device, GpuResult};
+use crate::gpu::{Device, GpuResult, Image};
 use crate::scene::mesh::MeshData;
 use ash::vk;
 use std::sync::Arc;
@@ -77,7 +77,8 @@ pub struct Renderer {
     picker: Option<Picker>,
     textures: Textures,
     bindings: Bindings,
-    gbuffer_fb: Framebuffer,
+    /// The G-buffer pass's framebuffer: only with an HDR target (a frame that needs post).
+    gbuffer_fb: Option<Framebuffer>,
     /// The direct pass's framebuffers (G-buffer targets + an output image), by output view;
     /// made on first use, dropped when the targets or the output images change.
     direct_fbs: std::collections::HashMap<vk::ImageView, Framebuffer>,
@@ -102,8 +103,9 @@ impl Renderer {
         let gbuffer_pass = renderpass::gbuffer(device)?;
         let post_pass = renderpass::post(device, desc.output_format, desc.present)?;
         let direct_pass = renderpass::gbuffer_direct(device, desc.output_format, desc.present)?;
-        let targets = Targets::new(device, desc.extent)?;
-        let gbuffer_fb = gbuffer_framebuffer(device, &gbuffer_pass, &targets)?;
+        // No HDR target until a frame needs the post pass (the default frame does not).
+        let targets = Targets::new(device, desc.extent, false)?;
+        let gbuffer_fb = None;
         let cache = match &desc.pipeline_cache {
             Some(path) => PipelineCache::persistent(device, path.clone())?,
             None => PipelineCache::new(device)?,
@@ -157,21 +159,27 @@ impl Renderer {
             return Ok(());
         }
         self.output_extent = extent;
-        self.fit_targets(self.supersample)
+        let hdr = self.targets.hdr.is_some();
+        self.fit_targets(self.supersample, hdr)
     }
 
-    /// Makes the G-buffer targets the output's size times `supersample`, if they are not.
-    fn fit_targets(&mut self, supersample: u32) -> GpuResult<()> {
+    /// Makes the G-buffer targets the output's size times `supersample`, with an HDR target
+    /// if `hdr` (kept once made: a view switching contours on and off does not reallocate).
+    fn fit_targets(&mut self, supersample: u32, hdr: bool) -> GpuResult<()> {
         let o = self.output_extent;
         let extent = vk::Extent2D { width: o.width * supersample, height: o.height * supersample };
         self.supersample = supersample;
-        if extent == self.targets.extent {
+        let hdr = hdr || self.targets.hdr.is_some();
+        if extent == self.targets.extent && hdr == self.targets.hdr.is_some() {
             return Ok(());
         }
         self.frames.wait_all()?;
-        self.targets = Targets::new(&self.device, extent)?;
-        self.gbuffer_fb = gbuffer_framebuffer(&self.device, &self.gbuffer_pass, &self.targets)?;
+        self.gbuffer_fb = None;
         self.direct_fbs.clear();
+        self.targets = Targets::new(&self.device, extent, hdr)?;
+        if let Some(hdr) = &self.targets.hdr {
+            self.gbuffer_fb = Some(gbuffer_framebuffer(&self.device, &self.gbuffer_pass, &self.targets, hdr)?);
+        }
         // SAFETY: every frame finished (waited above), so no pending frame uses the sets.
         unsafe { self.bindings.write_targets(&self.targets) };
         Ok(())
@@ -207,10 +215,9 @@ impl Renderer {
         mut output: FrameOutput<'_>,
     ) -> GpuResult<FrameReport> {
         let started = Instant::now();
-        if data.supersample != self.supersample {
-            // Anti-aliasing switched: a G-buffer of another size (waits for the frames in flight).
-            self.fit_targets(data.supersample)?;
-        }
+        // Anti-aliasing switched (a G-buffer of another size), or the first frame that needs the
+        // post pass (an HDR target): new targets, after the frames in flight.
+        self.fit_targets(data.supersample, !data.direct)?;
         // Draws come sorted by mesh within a class: a lookup per run of one mesh, not per node.
         let mut last = None;
         for draw in &data.draws {
@@ -257,7 +264,10 @@ impl Renderer {
         }
         let (gbuffer_pass, gbuffer_fb) = match data.direct {
             true => (&self.direct_pass, &self.direct_fbs[&output_view]),
-            false => (&self.gbuffer_pass, &self.gbuffer_fb),
+            false => {
+                let fb = self.gbuffer_fb.as_ref().ok_or_else(|| crate::gpu::GpuError::Setup("no HDR target".into()))?;
+                (&self.gbuffer_pass, fb)
+            }
         };
         let recorder = Recorder {
             device: &self.device,
@@ -341,7 +351,7 @@ impl Drop for Renderer {
     }
 }
 
-fn gbuffer_framebuffer(device: &Arc<Device>, pass: &RenderPass, t: &Targets) -> GpuResult<Framebuffer> {
-    let views = [t.albedo.view, t.surface.view, t.depth.view, t.hdr.view];
+fn gbuffer_framebuffer(device: &Arc<Device>, pass: &RenderPass, t: &Targets, hdr: &Image) -> GpuResult<Framebuffer> {
+    let views = [t.albedo.view, t.surface.view, t.depth.view, hdr.view];
     Framebuffer::new(device, pass, &views, t.extent, "G-buffer framebuffer")
 }

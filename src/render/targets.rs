@@ -24,11 +24,13 @@ pub struct Targets {
     pub albedo: Image,
     pub surface: Image,
     pub depth: Image,
-    pub hdr: Image,
+    /// HDR colour for the post pass; `None` while every frame has gone through the direct
+    /// pass (`FrameData::direct`), which writes the output image instead.
+    pub hdr: Option<Image>,
 }
 
 impl Targets {
-    pub fn new(device: &Arc<Device>, extent: vk::Extent2D) -> GpuResult<Self> {
+    pub fn new(device: &Arc<Device>, extent: vk::Extent2D, hdr: bool) -> GpuResult<Self> {
         let make = |name: &str, format, usage| Image::new(device, &ImageDesc { name, extent, format, usage });
         use vk::ImageUsageFlags as U;
         Ok(Self {
@@ -42,14 +44,26 @@ impl Targets {
             surface: make("gbuffer surface", SURFACE_FORMAT, U::COLOR_ATTACHMENT | U::INPUT_ATTACHMENT | U::SAMPLED)?,
             // Only depth-tested inside the render pass; shaders read 1/z from the surface.
             depth: make("gbuffer depth", DEPTH_FORMAT, U::DEPTH_STENCIL_ATTACHMENT | U::TRANSIENT_ATTACHMENT)?,
-            hdr: make("hdr colour", HDR_FORMAT, U::COLOR_ATTACHMENT | U::SAMPLED)?,
+            hdr: match hdr {
+                true => Some(make("hdr colour", HDR_FORMAT, U::COLOR_ATTACHMENT | U::SAMPLED)?),
+                false => None,
+            },
         })
     }
 
-    /// Bytes per pixel of the attachments (reported by the bench).
+    /// Bytes per pixel of the attachments a frame uses: with the post pass's HDR target or
+    /// without it (a direct frame). Reported by the bench.
+    pub fn bytes_per_pixel_of(post: bool) -> u64 {
+        use crate::gpu::image::texel_bytes;
+        let gbuffer = texel_bytes(ALBEDO_FORMAT) + texel_bytes(SURFACE_FORMAT) + texel_bytes(DEPTH_FORMAT);
+        gbuffer + if post { texel_bytes(HDR_FORMAT) } else { 0 }
+    }
+
+    /// Bytes per pixel of the attachments these targets hold.
     pub fn bytes_per_pixel(&self) -> u64 {
-        [&self.albedo, &self.surface, &self.depth, &self.hdr]
+        [Some(&self.albedo), Some(&self.surface), Some(&self.depth), self.hdr.as_ref()]
             .iter()
+            .flatten()
             .map(|i| crate::gpu::image::texel_bytes(i.format))
             .sum()
     }
