@@ -76,6 +76,9 @@ impl Textures {
         frames.wait_all()?;
         // SAFETY: every frame finished (waited above): no pending command buffer uses the set.
         unsafe { self.write(&ids) };
+        // Textures no longer named (a hot-reloaded scene reads its files anew): no frame uses
+        // them any more (waited above) and the set no longer points at them.
+        self.images.retain(|id, _| ids.contains(id));
         self.bound = ids;
         Ok(())
     }
