@@ -21,10 +21,7 @@ impl Sampler {
             .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .max_lod(0.0);
-        // SAFETY: valid create info; destroyed in Drop.
-        let raw = unsafe { device.raw.create_sampler(&info, None) }.ctx("vkCreateSampler")?;
-        device.set_name(raw, name);
-        Ok(Self { raw, device: device.clone() })
+        Self::create(device, name, &info)
     }
 }
 
@@ -40,8 +37,14 @@ impl Sampler {
             .address_mode_v(vk::SamplerAddressMode::REPEAT)
             .address_mode_w(vk::SamplerAddressMode::REPEAT)
             .max_lod(vk::LOD_CLAMP_NONE);
+        Self::create(device, name, &info)
+    }
+}
+
+impl Sampler {
+    fn create(device: &Arc<Device>, name: &str, info: &vk::SamplerCreateInfo<'_>) -> GpuResult<Self> {
         // SAFETY: valid create info; destroyed in Drop.
-        let raw = unsafe { device.raw.create_sampler(&info, None) }.ctx("vkCreateSampler")?;
+        let raw = unsafe { device.raw.create_sampler(info, None) }.ctx("vkCreateSampler")?;
         device.set_name(raw, name);
         Ok(Self { raw, device: device.clone() })
     }

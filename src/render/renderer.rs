@@ -139,10 +139,6 @@ impl Renderer {
         self.output_extent
     }
 
-    pub fn attachment_bytes_per_pixel(&self) -> u64 {
-        self.targets.bytes_per_pixel()
-    }
-
     /// Whether the queue can time frames (`begin_frame` returns GPU times).
     pub fn has_timestamps(&self) -> bool {
         self.timestamps.is_some()

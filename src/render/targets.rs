@@ -58,13 +58,4 @@ impl Targets {
         let gbuffer = texel_bytes(ALBEDO_FORMAT) + texel_bytes(SURFACE_FORMAT) + texel_bytes(DEPTH_FORMAT);
         gbuffer + if post { texel_bytes(HDR_FORMAT) } else { 0 }
     }
-
-    /// Bytes per pixel of the attachments these targets hold.
-    pub fn bytes_per_pixel(&self) -> u64 {
-        [Some(&self.albedo), Some(&self.surface), Some(&self.depth), self.hdr.as_ref()]
-            .iter()
-            .flatten()
-            .map(|i| crate::gpu::image::texel_bytes(i.format))
-            .sum()
-    }
 }

@@ -4,7 +4,6 @@
 //! cropped one too), so culling never removes a pixel the frame would show.
 
 use super::frame_data::ViewSetup;
-pub use crate::scene::bounds::shape_sphere;
 use crate::scene::bounds::Bounds;
 use crate::scene::graph::Scene;
 use glam::{DMat4, DVec3, DVec4};
