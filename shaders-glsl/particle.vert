@@ -1,12 +1,14 @@
 #version 450
-// Subpass 0 (geometry): one camera-facing quad per particle slot (an instance), covering the
-// sphere's silhouette exactly: the quad lies in the plane through the centre perpendicular
-// to the view ray, where the silhouette cone's section is a circle of radius r d / sqrt(d² − r²).
-// Empty slots collapse to a point and draw nothing.
+// Subpass 0 (geometry): one camera-facing triangle per particle the splat left to the
+// rasterizer (an instance; its slot from the splat's impostor list), covering the sphere's
+// silhouette exactly: the triangle lies in the plane through the centre perpendicular to the
+// view ray, where the silhouette cone's section is a circle of radius r d / sqrt(d² − r²).
 #include "frame.glsl"
 #include "particle_draw.glsl"
 
-layout(location = 0) out vec3 out_point;      // camera-relative point on the quad
+layout(set = 1, binding = 3, std430) readonly buffer Lists { uint lists[]; };
+
+layout(location = 0) out vec3 out_point;      // camera-relative point on the triangle
 layout(location = 1) flat out vec4 out_sphere; // camera-relative centre, drawn radius
 layout(location = 2) flat out uint out_key;
 
@@ -15,24 +17,19 @@ layout(location = 2) flat out uint out_key;
 const vec2 CORNERS[3] = vec2[3](vec2(0.0, 2.0), vec2(-1.7320508, -1.0), vec2(1.7320508, -1.0));
 
 void main() {
-    ParticleSlot p = slots[gl_InstanceIndex];
-    EmitterDraw d = emitter_draws[push.emitter];
+    ParticleSlot p = slots[lists[push.list_base + gl_InstanceIndex]];
     View view = frame.views[push.view_index];
-    vec3 c = p.position + d.offset_radius.xyz;
-    // View depth: the view-projection's w row is the unit forward vector (camera-relative).
-    float depth = view.view_proj[0][3] * c.x + view.view_proj[1][3] * c.y + view.view_proj[2][3] * c.z + view.view_proj[3][3];
-    // A particle smaller than the smallest drawn radius (in pixels) is drawn at that radius, so
-    // it always covers a pixel centre: it never blinks in and out as it moves (it is larger on
-    // screen than it is; see README).
-    float r = max(d.offset_radius.w, pixel.y * max(depth, 0.0) / pixel.x);
-    float dist = length(c);
+    vec3 c;
+    float r;
+    bool drawn = particle_sphere(p, emitter_draws[push.emitter], view, c, r);
     out_key = p.key;
     out_sphere = vec4(c, r);
     out_point = c;
-    if (p.key == 0xFFFFFFFFu || dist <= r * 1.0001 || depth <= 0.0) {
+    if (!drawn) {
         gl_Position = vec4(2.0, 2.0, 2.0, 1.0); // every corner the same point: no area
         return;
     }
+    float dist = length(c);
     vec3 dir = c / dist;
     vec3 helper = abs(dir.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
     vec3 right = normalize(cross(helper, dir));

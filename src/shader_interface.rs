@@ -17,6 +17,11 @@ pub const MAX_TEXTURES: usize = 16;
 pub const MAX_EMITTERS: usize = 8;
 pub const MAX_PARTICLES: usize = 1 << 20;
 pub const MAX_COLLIDERS: usize = 64;
+/// The particle splat (particle_splat.comp): a particle whose silhouette's pixel box holds
+/// more pixels than this is rasterized as an impostor instead; covered pixels are resolved in
+/// square tiles of this side.
+pub const SPLAT_MAX_PIXELS: usize = 256;
+pub const SPLAT_TILE: usize = 16;
 /// Contacts particles.comp resolves within one step (then the particle stays at the last).
 pub const MAX_BOUNCES: usize = 3;
 /// particles.comp's `INTEGRATOR` (`scene::emitter::Integrator`'s order).
@@ -71,6 +76,8 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("MAX_PARTICLES", MAX_PARTICLES as u32),
     ("MAX_COLLIDERS", MAX_COLLIDERS as u32),
     ("MAX_BOUNCES", MAX_BOUNCES as u32),
+    ("SPLAT_MAX_PIXELS", SPLAT_MAX_PIXELS as u32),
+    ("SPLAT_TILE", SPLAT_TILE as u32),
     ("INTEGRATOR_EXPLICIT_EULER", INTEGRATOR_EXPLICIT_EULER),
     ("INTEGRATOR_SEMI_IMPLICIT_EULER", INTEGRATOR_SEMI_IMPLICIT_EULER),
     ("INTEGRATOR_EXACT", INTEGRATOR_EXACT),

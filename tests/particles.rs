@@ -231,3 +231,52 @@ fn steps_are_deterministic_and_far_emitters_keep_precision() {
     assert!(worst < 1e-4, "the far emitter keeps f32 precision");
     common::finish(h);
 }
+
+/// The splat (small particles kept per pixel by a compute shader, resolved once per pixel)
+/// and the rasterized impostors draw the same particles: a dense cloud of small particles
+/// (splatted) and one of large ones (too large to splat, rasterized even with the splat on),
+/// side by side in two views, supersampled (a G-buffer twice the size), with wood. Pixels
+/// may differ only where two particles' hits tie or a ray grazes a silhouette (the splat's
+/// ray through the pixel centre against the impostor's interpolated one); and a splatted
+/// frame is the same bytes when rendered again (the nearest-hit minimum ignores order).
+#[test]
+fn the_splat_and_the_impostors_draw_the_same_particles() {
+    let Some(mut h) = common::headless(320, 180) else { return };
+    let mut scene = demo::demo().expect("demo");
+    let mut large = scene.emitters[0].clone();
+    (large.name, large.radius, large.max_count) = ("large".into(), 0.45, 64);
+    let small = &mut scene.emitters[0];
+    (small.max_count, small.rate) = (4096, 8192.0);
+    scene.emitters.push(large);
+    let settings = RenderSettings {
+        compare: true,
+        aa: illum::render::settings::Antialiasing::Ssaa,
+        particle_time: Some(0.6),
+        ..RenderSettings::default()
+    };
+    let raster = RenderSettings { particle_splat: false, ..settings.clone() };
+    let (splat, _) = h.capture(&mut scene, &settings, 1).expect("render");
+    let (again, _) = h.capture(&mut scene, &settings, 1).expect("render");
+    let (impostors, _) = h.capture(&mut scene, &raster, 1).expect("render");
+    let (none, _) =
+        h.capture(&mut scene, &RenderSettings { particle_time: None, ..settings.clone() }, 1).expect("render");
+    assert_eq!(splat.data, again.data, "the splat is deterministic");
+    let differ = |a: &illum::image::RgbaImage, b: &illum::image::RgbaImage, by: u8| {
+        a.data
+            .chunks_exact(4)
+            .zip(b.data.chunks_exact(4))
+            .filter(|(p, q)| (0..3).any(|i| p[i].abs_diff(q[i]) > by))
+            .count()
+    };
+    let particles = differ(&splat, &none, 0);
+    let (off, far_off) = (differ(&splat, &impostors, 1), differ(&splat, &impostors, 24));
+    eprintln!(
+        "splat vs impostors: {off} px differ by > 1/255, {far_off} by > 24/255, of {particles} px the particles change"
+    );
+    assert!(particles > 2000, "the particles cover {particles} px");
+    if off * 100 > particles || far_off * 400 > particles {
+        let at = common::write_failure("particle-splat", &splat, &impostors);
+        panic!("splat and impostors differ at {off} px (> 1/255), {far_off} px (> 24/255) of {particles} (images at {at}-*.png)");
+    }
+    common::finish(h);
+}

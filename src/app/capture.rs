@@ -92,14 +92,15 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
             let alive: u64 = p.emitters.iter().map(|e| e.emitter.alive(p.target_step, p.time_step)).sum();
             eprintln!(
                 "particles: {alive} alive of {} slots after {} steps of {:.4} s ({} integrator, {:?} contacts); \
-                 GPU median: simulation {:.2} ms, impostors {:.2} ms",
+                 GPU median: simulation {:.2} ms, drawing {:.2} ms (splat {:.2} ms)",
                 p.slots(),
                 p.target_step,
                 p.time_step,
                 p.integrator.name(),
                 p.collisions,
                 of(|g| g.simulation_ms).median,
-                of(|g| g.particles_ms).median
+                of(|g| g.particles_ms).median,
+                of(|g| g.splat_ms).median
             );
         }
     }

@@ -47,9 +47,10 @@ pub fn measure(device: &Arc<Device>, extent: vk::Extent2D, frames: usize) -> Gpu
             unsafe {
                 stamps.reset(cmd, 0);
                 stamps.stamp(cmd, 0, 0, vk::PipelineStageFlags::TOP_OF_PIPE);
-                // No particles, no nodes: the simulation and node stamps right after it.
-                stamps.stamp(cmd, 0, 4, vk::PipelineStageFlags::TOP_OF_PIPE);
-                stamps.stamp(cmd, 0, 5, vk::PipelineStageFlags::TOP_OF_PIPE);
+                // No particles, no nodes: the simulation, splat and node stamps right after it.
+                for index in [4, 6, 5] {
+                    stamps.stamp(cmd, 0, index, vk::PipelineStageFlags::TOP_OF_PIPE);
+                }
                 let begin = vk::RenderPassBeginInfo::default()
                     .render_pass(pass.raw)
                     .framebuffer(framebuffer.raw)

@@ -54,8 +54,13 @@ fn settings_at(time: f64) -> RenderSettings {
 /// 1/60 s a frame. The impostors' time comes from a timestamp inside subpass 0, which a
 /// rasterizer that defers draws (lavapipe bins them) may attribute late: the frame's total is
 /// the number to trust.
-fn frame_costs(h: &mut Headless, scene: &mut Scene, time: f64, frames: u32) -> Result<(Summary, Summary, Summary)> {
-    let (_, reports) = h.capture(scene, &settings_at(time), frames)?;
+fn frame_costs(
+    h: &mut Headless,
+    scene: &mut Scene,
+    settings: &RenderSettings,
+    frames: u32,
+) -> Result<(Summary, Summary, Summary)> {
+    let (_, reports) = h.capture(scene, settings, frames)?;
     let gpu: Vec<_> = reports.iter().skip(1).filter_map(|r| r.gpu).collect();
     let sim = Summary::of(&gpu.iter().map(|g| g.simulation_ms).collect::<Vec<_>>());
     let draw = Summary::of(&gpu.iter().map(|g| g.particles_ms).collect::<Vec<_>>());
@@ -102,7 +107,7 @@ pub fn measure(h: &mut Headless, out: &Path, quick: bool) -> Result<String> {
             let mut timing = flight(timing_slots, 2.0, 3.0, 0.0, -1000.0);
             timing.simulation.time_step = dt;
             timing.simulation.integrator = integrator;
-            let (sim, draw, _) = frame_costs(h, &mut timing, 1.0, frames)?;
+            let (sim, draw, _) = frame_costs(h, &mut timing, &settings_at(1.0), frames)?;
             let name = integrator.name();
             let _ = writeln!(text, "    {name:<20} dt 1/{:<4.0} error {error:.2e}  sim {:.3} ms", 1.0 / dt, sim.median);
             let _ = writeln!(
@@ -168,7 +173,9 @@ pub fn measure(h: &mut Headless, out: &Path, quick: bool) -> Result<String> {
     let counts: &[u32] = if quick { &[1024, 4096] } else { &[1024, 4096, 16_384, 65_536, 262_144, 1_048_576] };
     let _ = writeln!(
         text,
-        "  demo scene, particles: simulation ms, impostor ms (timestamp in subpass 0), whole frame ms, simulation ns per particle"
+        "  demo scene, particles: simulation ms, drawing ms (the splat's compute pass + impostor and resolve draws, \
+         timestamps in subpass 0), whole frame ms, simulation ns per particle; \"rasterized\": the splat off, every \
+         particle an impostor"
     );
     for &n in counts {
         let mut scene = demo::demo()?;
@@ -176,18 +183,28 @@ pub fn measure(h: &mut Headless, out: &Path, quick: bool) -> Result<String> {
         (e.max_count, e.rate) = (n, n as f64 / 0.5);
         // Fewer frames where one takes seconds on a CPU rasterizer.
         let frames = if n > 65_536 { frames.min(6) } else { frames };
-        let (sim, draw, total) = frame_costs(h, &mut scene, 0.6, frames)?;
-        let per = sim.median * 1e6 / n as f64;
-        let _ = writeln!(
-            text,
-            "    {n:>8}: simulation {:>8.3} ms, impostors {:>8.3} ms, frame {:>8.2} ms, {per:.1} ns per particle",
-            sim.median, draw.median, total.median
-        );
-        let _ = writeln!(
-            csv,
-            "scale,exact,{:.6},{n},{:.4},{:.4},{per:.3},simulation ns per particle (frame {:.3} ms)",
-            scene.simulation.time_step, sim.median, draw.median, total.median
-        );
+        let splat = settings_at(0.6);
+        let raster = RenderSettings { particle_splat: false, ..splat.clone() };
+        let variants: &[(&str, &RenderSettings)] =
+            if n >= 65_536 && !quick { &[("", &splat), (" rasterized", &raster)] } else { &[("", &splat)] };
+        for (label, settings) in variants {
+            let (sim, draw, total) = frame_costs(h, &mut scene, settings, frames)?;
+            let per = sim.median * 1e6 / n as f64;
+            let _ = writeln!(
+                text,
+                "    {n:>8}{label}: simulation {:>8.3} ms, drawing {:>8.3} ms, frame {:>8.2} ms, {per:.1} ns per particle",
+                sim.median, draw.median, total.median
+            );
+            let _ = writeln!(
+                csv,
+                "{},exact,{:.6},{n},{:.4},{:.4},{per:.3},simulation ns per particle (frame {:.3} ms)",
+                if label.is_empty() { "scale" } else { "scale-rasterized" },
+                scene.simulation.time_step,
+                sim.median,
+                draw.median,
+                total.median
+            );
+        }
     }
     crate::files::write_file(&out.join("bench-particles.csv"), csv.as_bytes()).map_err(anyhow::Error::msg)?;
     Ok(text)

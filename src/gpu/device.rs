@@ -63,6 +63,8 @@ pub struct Device {
     pub queue: vk::Queue,
     /// Nanoseconds per timestamp tick, or `None` when the queue has no timestamps.
     pub timestamp_period: Option<f64>,
+    /// `shaderInt64` and `shaderBufferInt64Atomics` are enabled (the particle splat).
+    pub atomic_int64: bool,
     allocator: ManuallyDrop<Mutex<Allocator>>,
     debug_utils: Option<ash::ext::debug_utils::Device>,
 }
@@ -93,14 +95,25 @@ impl Device {
         if desc.surface.is_some() {
             extensions.push(ash::khr::swapchain::NAME.as_ptr());
         }
-        // illum needs no optional core feature; the query above is still made first (best
-        // practice) and the enabled set is explicit.
-        let _ = features;
-        let enabled = vk::PhysicalDeviceFeatures::default();
-        let create_info = vk::DeviceCreateInfo::default()
+        // Optional features, enabled where offered: 64-bit buffer atomics let the particle
+        // splat (render/particles.rs) keep the nearest particle per pixel in one atomicMin;
+        // without them every particle is drawn as a rasterized impostor.
+        let mut offered12 = vk::PhysicalDeviceVulkan12Features::default();
+        if properties.api_version >= vk::API_VERSION_1_2 {
+            let mut query = vk::PhysicalDeviceFeatures2::default().push_next(&mut offered12);
+            // SAFETY: `adapter.raw` came from this instance, which is Vulkan 1.2, as is the device.
+            unsafe { inst.get_physical_device_features2(adapter.raw, &mut query) };
+        }
+        let atomic_int64 = features.shader_int64 == vk::TRUE && offered12.shader_buffer_int64_atomics == vk::TRUE;
+        let enabled = vk::PhysicalDeviceFeatures::default().shader_int64(atomic_int64);
+        let mut enabled12 = vk::PhysicalDeviceVulkan12Features::default().shader_buffer_int64_atomics(atomic_int64);
+        let mut create_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
             .enabled_extension_names(&extensions)
             .enabled_features(&enabled);
+        if properties.api_version >= vk::API_VERSION_1_2 {
+            create_info = create_info.push_next(&mut enabled12);
+        }
         // SAFETY: the create info points at locals that outlive the call.
         let raw = unsafe { inst.create_device(adapter.raw, &create_info, None) }.ctx("vkCreateDevice")?;
         // SAFETY: queue 0 of the family we asked for exists.
@@ -131,6 +144,7 @@ impl Device {
             queue_family: adapter.queue_family,
             queue,
             timestamp_period,
+            atomic_int64,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             debug_utils,
             instance,

@@ -5,10 +5,10 @@ use super::error::{GpuResult, VkContext};
 use ash::vk;
 use std::sync::Arc;
 
-/// Timestamps per frame: 0 begin, 4 after the particle simulation, 5 after the nodes' draws
-/// (before the particles'), 1 after the geometry subpass, 2 after the G-buffer pass, 3 after
-/// the post-process pass.
-pub const STAMPS: u32 = 6;
+/// Timestamps per frame: 0 begin, 4 after the particle simulation, 6 after the particle
+/// splat, 5 after the nodes' draws (before the particles'), 1 after the geometry subpass, 2
+/// after the G-buffer pass, 3 after the post-process pass.
+pub const STAMPS: u32 = 7;
 
 pub struct TimestampPool {
     pub raw: vk::QueryPool,
@@ -22,8 +22,11 @@ pub struct TimestampPool {
 pub struct GpuTimes {
     /// The particle simulation's compute dispatches (0 without particles).
     pub simulation_ms: f64,
-    /// The particle impostors' draws within subpass 0.
+    /// Drawing the particles: the splat (a compute pass before the G-buffer pass) and the
+    /// impostor and resolve draws within subpass 0.
     pub particles_ms: f64,
+    /// The splat alone.
+    pub splat_ms: f64,
     /// Subpass 0 (geometry into the G-buffer, with its clears). A timestamp inside a render
     /// pass: exact on an immediate renderer such as lavapipe, approximate on a tiler.
     pub geometry_ms: f64,
@@ -84,10 +87,11 @@ impl TimestampPool {
         let ms = |a: u64, b: u64| b.saturating_sub(a) as f64 * self.period_ns / 1e6;
         Ok(GpuTimes {
             simulation_ms: ms(ticks[0], ticks[4]),
-            particles_ms: ms(ticks[5], ticks[1]),
-            geometry_ms: ms(ticks[4], ticks[1]),
+            particles_ms: ms(ticks[4], ticks[6]) + ms(ticks[5], ticks[1]),
+            splat_ms: ms(ticks[4], ticks[6]),
+            geometry_ms: ms(ticks[6], ticks[1]),
             shading_ms: ms(ticks[1], ticks[2]),
-            gbuffer_ms: ms(ticks[4], ticks[2]),
+            gbuffer_ms: ms(ticks[6], ticks[2]),
             post_ms: ms(ticks[2], ticks[3]),
             total_ms: ms(ticks[0], ticks[3]),
         })

@@ -27,7 +27,7 @@ pub struct Layouts {
     node: DescriptorSetLayout,
     inputs: DescriptorSetLayout,
     post: DescriptorSetLayout,
-    /// Set 1 of the particle impostors: the particle slots and the draw block.
+    /// Set 1 of the particle splat, impostors and resolve (`render/particles.rs`).
     pub particle_set: DescriptorSetLayout,
     /// Set 2 of the geometry pipelines: the image textures (`render/textures.rs`).
     pub textures: DescriptorSetLayout,
@@ -42,16 +42,26 @@ impl Layouts {
         use vk::DescriptorType as T;
         use vk::ShaderStageFlags as St;
         let vf = St::VERTEX | St::FRAGMENT;
-        let ubo = (T::UNIFORM_BUFFER, vf);
+        // The particle splat (a compute shader) reads the frame block too.
+        let ubo = (T::UNIFORM_BUFFER, vf | St::COMPUTE);
         let globals = DescriptorSetLayout::new(device, "globals (frame, materials, noise)", &[ubo, ubo, ubo])?;
         let node = DescriptorSetLayout::new(device, "per-node blocks", &[(T::STORAGE_BUFFER, vf)])?;
         let inputs = DescriptorSetLayout::new(device, "G-buffer inputs", &[(T::INPUT_ATTACHMENT, St::FRAGMENT); 2])?;
         let post =
             DescriptorSetLayout::new(device, "post-process samplers", &[(T::COMBINED_IMAGE_SAMPLER, St::FRAGMENT); 2])?;
+        // Slots, draw block, and the splat's nearest-particle words, lists and indirect draws
+        // (render/particles.rs), shared by the splat, the impostors and the resolve.
+        let all = vf | St::COMPUTE;
         let particle_set = DescriptorSetLayout::new(
             device,
-            "particle impostors",
-            &[(T::STORAGE_BUFFER, St::VERTEX), (T::UNIFORM_BUFFER, vf)],
+            "particle drawing",
+            &[
+                (T::STORAGE_BUFFER, all),
+                (T::UNIFORM_BUFFER, all),
+                (T::STORAGE_BUFFER, St::FRAGMENT | St::COMPUTE),
+                (T::STORAGE_BUFFER, St::VERTEX | St::COMPUTE),
+                (T::STORAGE_BUFFER, St::COMPUTE),
+            ],
         )?;
         let textures = DescriptorSetLayout::with_counts(
             device,

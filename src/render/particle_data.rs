@@ -60,7 +60,7 @@ pub struct SimBlock {
 pub struct EmitterDrawGpu {
     /// The simulation origin relative to the eye, particle radius.
     pub offset_radius: Vec4,
-    /// x: material index.
+    /// x: material index, y: first slot, z: slots, w: wooden (1) or not.
     pub info: [u32; 4],
 }
 
@@ -69,6 +69,9 @@ pub struct EmitterDrawGpu {
 pub struct DrawBlock {
     /// x: focal length in G-buffer pixels; y: the smallest drawn radius in pixels.
     pub pixel: Vec4,
+    /// x: slots of every emitter, y: emitters, z, w: the G-buffer's width and height (set by
+    /// the renderer, which knows its targets).
+    pub counts: [u32; 4],
     pub draws: [EmitterDrawGpu; MAX_EMITTERS],
 }
 
@@ -99,6 +102,8 @@ pub struct ParticleFrame {
     pub epoch: u64,
     /// Draw the particles (the simulation runs either way).
     pub visible: bool,
+    /// Splat the small particles (`RenderSettings::particle_splat`).
+    pub splat: bool,
     /// The simulation's seed and origin (part of what makes a scene's state its own).
     pub seed: u32,
     pub origin: DVec3,
@@ -156,11 +161,13 @@ pub fn build(scene: &Scene, settings: &RenderSettings, eye: DVec3, focal_px: f64
             info: [base, e.max_count, emitter_seed(sim.seed, i), e.life_steps(dt) as u32],
         };
         let material = e.material.min(MAX_MATERIALS - 1);
-        draw.draws[i] = EmitterDrawGpu { offset_radius: v4(offset, e.radius), info: [material as u32, 0, 0, 0] };
         let wood = settings.texture && scene.materials.get(e.material).is_some_and(|m| m.wood);
+        let info = [material as u32, base, e.max_count, wood as u32];
+        draw.draws[i] = EmitterDrawGpu { offset_radius: v4(offset, e.radius), info };
         runs.push(EmitterRun { emitter: e.clone(), base, wood });
         base += e.max_count;
     }
+    draw.counts = [base, runs.len() as u32, 0, 0];
     Some(ParticleFrame {
         sim: Box::new(block),
         draw,
@@ -171,6 +178,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, eye: DVec3, focal_px: f64
         target_step: sim.steps_for(time),
         epoch: settings.particle_epoch,
         visible: settings.particles_visible,
+        splat: settings.particle_splat,
         seed: sim.seed,
         origin: sim.origin,
     })
@@ -192,6 +200,9 @@ mod tests {
         assert_eq!(size_of::<EmitterSimGpu>(), 128);
         assert_eq!(size_of::<ColliderGpu>(), 64);
         assert_eq!([offset_of!(SimBlock, emitters), offset_of!(SimBlock, colliders)], [32, 32 + 128 * MAX_EMITTERS]);
-        assert_eq!([offset_of!(DrawBlock, draws), size_of::<EmitterDrawGpu>()], [16, 32]);
+        assert_eq!(
+            [offset_of!(DrawBlock, counts), offset_of!(DrawBlock, draws), size_of::<EmitterDrawGpu>()],
+            [16, 32, 32]
+        );
     }
 }

@@ -1,12 +1,16 @@
 //! The GPU particle system: the slot buffer the compute shader advances and the impostor
 //! pass draws, the per-frame-slot simulation and draw blocks, the compute pipelines (one per
-//! integrator and collision test) and the recording of a frame's steps with its barriers.
+//! integrator and collision test) and the recording of a frame's steps with its barriers;
+//! then the splat (`particle_splat.comp`), which sorts each frame's particles into those it
+//! keeps per pixel (resolved by `particle_resolve.*` once per covered pixel) and those left
+//! to the rasterized impostors (indirect draws of `particle.*`).
 //!
 //! Frames in flight: the slot buffer is one buffer shared by every frame. That is safe
 //! because each frame's steps begin with a barrier after everything earlier on the queue
 //! that read or wrote it (the previous frame's draws and steps), and end with a barrier
 //! before this frame's vertex reads; frames are submitted to one queue in order. The blocks
-//! the CPU writes are per frame slot, written after that slot's fence.
+//! the CPU writes, and the splat's buffers, are per frame slot, written after that slot's
+//! fence (the splat's also behind a barrier after the slot's previous draws).
 
 use super::bindings::Layouts;
 use super::particle_data::{DrawBlock, ParticleFrame, ParticleSlot, SimBlock};
@@ -15,14 +19,62 @@ use crate::gpu::frame::FRAMES_IN_FLIGHT;
 use crate::gpu::pipeline::{Pipeline, PipelineLayout, ShaderModule};
 use crate::gpu::{shaders, Buffer, BufferDesc, Device, GpuError, GpuResult};
 use crate::scene::emitter::{CollisionTest, Integrator};
-use crate::shader_interface as si;
+use crate::shader_interface::{self as si, MAX_EMITTERS, MAX_VIEWS, SPLAT_TILE};
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 use std::collections::HashMap;
 use std::sync::Arc;
 
-/// Invocations per workgroup of particles.comp.
+/// Invocations per workgroup of particles.comp and particle_splat.comp.
 const GROUP: u32 = 64;
+
+/// Indirect draws in a slot's draw buffer: impostors per (view, emitter), tiles per view.
+const DRAWS: usize = MAX_VIEWS * MAX_EMITTERS + MAX_VIEWS;
+
+/// Where the parts of the splat's list buffer start (u32 words), as particle_draw.glsl's
+/// `impostor_list`, `tile_list` and `tile_flags` compute them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SplatLayout {
+    pub slots: u32,
+    pub width: u32,
+    pub height: u32,
+}
+
+impl SplatLayout {
+    pub fn tiles(&self) -> u32 {
+        self.width.div_ceil(SPLAT_TILE as u32) * self.height.div_ceil(SPLAT_TILE as u32)
+    }
+    pub fn impostor_list(&self, view: u32, first_slot: u32) -> u32 {
+        view * self.slots + first_slot
+    }
+    pub fn tile_list(&self, view: u32) -> u32 {
+        MAX_VIEWS as u32 * self.slots + view * self.tiles()
+    }
+    fn tile_flags(&self) -> u32 {
+        MAX_VIEWS as u32 * (self.slots + self.tiles())
+    }
+    fn list_words(&self) -> u32 {
+        self.tile_flags() + self.tiles()
+    }
+    /// Byte offset of draw `index` in the draw buffer.
+    pub fn impostor_draw(view: u32, emitter: u32) -> u64 {
+        (view as u64 * MAX_EMITTERS as u64 + emitter as u64) * DRAW_BYTES
+    }
+    pub fn tile_draw(view: u32) -> u64 {
+        (MAX_VIEWS as u64 * MAX_EMITTERS as u64 + view as u64) * DRAW_BYTES
+    }
+}
+
+const DRAW_BYTES: u64 = std::mem::size_of::<vk::DrawIndirectCommand>() as u64;
+
+/// One frame slot's splat buffers: the nearest particle per G-buffer pixel (64-bit words),
+/// the lists (impostor slots, resolve tiles, tile flags) and the indirect draws.
+struct SplatBuffers {
+    vis: Buffer,
+    lists: Buffer,
+    pub draws: Buffer,
+    layout: SplatLayout,
+}
 
 pub struct ParticleSystem {
     // Field order is drop order: sets (pool) before the buffers they point at.
@@ -30,6 +82,12 @@ pub struct ParticleSystem {
     compute_sets: Vec<vk::DescriptorSet>,
     draw_sets: Vec<vk::DescriptorSet>,
     _pool: DescriptorPool,
+    splat: Vec<Option<SplatBuffers>>,
+    /// The splat (64-bit atomics) and the list-only variant; made on first use.
+    splat_pipelines: [Option<Pipeline>; 2],
+    splat_modules: [Option<ShaderModule>; 2],
+    /// Set 0 (globals) + set 1 (particle drawing): the renderer's particle layout.
+    draw_layout: vk::PipelineLayout,
     sim_blocks: Vec<Buffer>,
     draw_blocks: Vec<Buffer>,
     pub state: Buffer,
@@ -60,7 +118,7 @@ impl ParticleSystem {
             device,
             "particle descriptors",
             2 * n,
-            &[size(T::STORAGE_BUFFER, 3 * n), size(T::UNIFORM_BUFFER, 2 * n)],
+            &[size(T::STORAGE_BUFFER, 6 * n), size(T::UNIFORM_BUFFER, 2 * n)],
         )?;
         let state = Buffer::new(
             device,
@@ -111,6 +169,10 @@ impl ParticleSystem {
             compute_sets,
             draw_sets,
             _pool: pool,
+            splat: (0..FRAMES_IN_FLIGHT).map(|_| None).collect(),
+            splat_pipelines: [None, None],
+            splat_modules: [None, None],
+            draw_layout: layouts.particles.raw,
             sim_blocks,
             draw_blocks,
             state,
@@ -133,7 +195,13 @@ impl ParticleSystem {
     ///
     /// # Safety
     /// Slot `slot`'s fence must have signalled (no pending frame reads its blocks).
-    pub unsafe fn prepare(&mut self, slot: usize, frame: &ParticleFrame, cache: vk::PipelineCache) -> GpuResult<()> {
+    pub unsafe fn prepare(
+        &mut self,
+        slot: usize,
+        frame: &ParticleFrame,
+        cache: vk::PipelineCache,
+        gbuffer: vk::Extent2D,
+    ) -> GpuResult<()> {
         let key = (frame.integrator, frame.collisions);
         if !self.pipelines.contains_key(&key) {
             let name = format!("particles {} {:?}", frame.integrator.name(), frame.collisions);
@@ -152,7 +220,133 @@ impl ParticleSystem {
             self.pipelines.insert(key, pipeline);
         }
         self.sim_blocks[slot].write(0, bytemuck::bytes_of(&*frame.sim))?;
-        self.draw_blocks[slot].write(0, bytemuck::bytes_of(&frame.draw))?;
+        let mut draw = frame.draw;
+        draw.counts[2] = gbuffer.width;
+        draw.counts[3] = gbuffer.height;
+        self.draw_blocks[slot].write(0, bytemuck::bytes_of(&draw))?;
+        let layout = SplatLayout { slots: self.slots, width: gbuffer.width, height: gbuffer.height };
+        if self.splat[slot].as_ref().is_none_or(|b| b.layout != layout) {
+            self.splat[slot] = None;
+            let buffers = self.splat_buffers(slot, layout)?;
+            // SAFETY: the slot's fence signalled (the caller's guarantee): no pending frame
+            // uses this set, and the buffers it pointed at go only now.
+            unsafe {
+                let (d, set) = (&self.device, self.draw_sets[slot]);
+                use vk::DescriptorType as T;
+                descriptor::write_buffer(d, set, 2, T::STORAGE_BUFFER, buffers.vis.raw, vk::WHOLE_SIZE);
+                descriptor::write_buffer(d, set, 3, T::STORAGE_BUFFER, buffers.lists.raw, vk::WHOLE_SIZE);
+                descriptor::write_buffer(d, set, 4, T::STORAGE_BUFFER, buffers.draws.raw, vk::WHOLE_SIZE);
+            }
+            self.splat[slot] = Some(buffers);
+        }
+        let variant = self.splat_variant(frame.splat);
+        if self.splat_pipelines[variant].is_none() {
+            let (name, code) = match variant {
+                0 => ("particle_list.comp", shaders::PARTICLE_LIST_COMP),
+                _ => ("particle_splat.comp", shaders::PARTICLE_SPLAT_COMP),
+            };
+            let module = ShaderModule::new(&self.device, name, code)?;
+            let pipeline = Pipeline::compute_specialized(&self.device, cache, name, &module, self.draw_layout, &[])?;
+            self.splat_modules[variant] = Some(module);
+            self.splat_pipelines[variant] = Some(pipeline);
+        }
+        Ok(())
+    }
+
+    /// 1 when the frame's particles are splatted (asked, and the device has 64-bit atomics),
+    /// 0 when every one is rasterized.
+    fn splat_variant(&self, asked: bool) -> usize {
+        (asked && self.device.atomic_int64) as usize
+    }
+
+    /// Whether this frame's particles are splatted (then the resolve draws them).
+    pub fn splats(&self, frame: &ParticleFrame) -> bool {
+        self.splat_variant(frame.splat) == 1
+    }
+
+    /// The indirect draws of slot `slot` (prepared).
+    pub fn draw_buffer(&self, slot: usize) -> GpuResult<(vk::Buffer, SplatLayout)> {
+        let b = self.splat[slot].as_ref().ok_or_else(|| GpuError::Setup("particle splat not prepared".into()))?;
+        Ok((b.draws.raw, b.layout))
+    }
+
+    fn splat_buffers(&self, slot: usize, layout: SplatLayout) -> GpuResult<SplatBuffers> {
+        let storage = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST;
+        let make = |what: &str, size: u64, usage| {
+            let name = format!("frame {slot} particle {what}");
+            Buffer::new(&self.device, &BufferDesc { name: &name, size, usage, location: MemoryLocation::GpuOnly })
+        };
+        // The per-pixel words only where the splat can run.
+        let pixels = if self.device.atomic_int64 { layout.width as u64 * layout.height as u64 } else { 1 };
+        Ok(SplatBuffers {
+            vis: make("splat words", pixels * 8, storage)?,
+            lists: make("lists", layout.list_words() as u64 * 4, storage)?,
+            draws: make("indirect draws", DRAWS as u64 * DRAW_BYTES, storage | vk::BufferUsageFlags::INDIRECT_BUFFER)?,
+            layout,
+        })
+    }
+
+    /// Records the splat for the frame's `views` after its steps: clears the slot's words,
+    /// flags and draw counts, then sorts every particle into the per-pixel words or the
+    /// impostor lists. `globals` is the slot's set 0.
+    ///
+    /// # Safety
+    /// `cmd` must be recording outside a render pass, after [`record_steps`](Self::record_steps);
+    /// [`prepare`](Self::prepare) ran for this frame and slot; `globals` holds this frame's views.
+    pub unsafe fn record_splat(
+        &self,
+        cmd: vk::CommandBuffer,
+        slot: usize,
+        frame: &ParticleFrame,
+        globals: vk::DescriptorSet,
+        views: u32,
+    ) -> GpuResult<()> {
+        let d = &self.device.raw;
+        use vk::AccessFlags as A;
+        use vk::PipelineStageFlags as S;
+        let barrier = |src: S, dst: S, src_access: A, dst_access: A| {
+            let b = vk::MemoryBarrier::default().src_access_mask(src_access).dst_access_mask(dst_access);
+            // SAFETY: `cmd` is recording outside a render pass (the caller's guarantee).
+            unsafe { d.cmd_pipeline_barrier(cmd, src, dst, vk::DependencyFlags::empty(), &[b], &[], &[]) };
+        };
+        let variant = self.splat_variant(frame.splat);
+        let (Some(b), Some(pipeline)) = (self.splat[slot].as_ref(), self.splat_pipelines[variant].as_ref()) else {
+            return Err(GpuError::Setup("particle splat not prepared".into()));
+        };
+        let draws: Vec<vk::DrawIndirectCommand> = (0..DRAWS)
+            .map(|i| vk::DrawIndirectCommand {
+                vertex_count: if i < MAX_VIEWS * MAX_EMITTERS { 3 } else { 6 },
+                instance_count: 0,
+                first_vertex: 0,
+                first_instance: 0,
+            })
+            .collect();
+        let words = |n: u32| n as u64 * 4;
+        let read = A::SHADER_READ | A::INDIRECT_COMMAND_READ;
+        // SAFETY: recording outside a render pass; the buffers have TRANSFER_DST usage and
+        // live in this system; the sets were written in `prepare`.
+        unsafe {
+            // Orders this slot's previous draws (list, word and indirect reads) before the clears.
+            barrier(S::VERTEX_SHADER | S::FRAGMENT_SHADER | S::DRAW_INDIRECT, S::TRANSFER, read, A::TRANSFER_WRITE);
+            if variant == 1 {
+                d.cmd_fill_buffer(cmd, b.vis.raw, 0, vk::WHOLE_SIZE, u32::MAX); // no particle anywhere
+            }
+            let flags = b.layout.tile_flags();
+            d.cmd_fill_buffer(cmd, b.lists.raw, words(flags), words(b.layout.tiles()), 0);
+            // SAFETY: DrawIndirectCommand is four u32s.
+            let bytes = std::slice::from_raw_parts(draws.as_ptr().cast::<u8>(), draws.len() * DRAW_BYTES as usize);
+            d.cmd_update_buffer(cmd, b.draws.raw, 0, bytes);
+            // Orders the clears before the splat's reads and atomics.
+            barrier(S::TRANSFER, S::COMPUTE_SHADER, A::TRANSFER_WRITE, A::SHADER_READ | A::SHADER_WRITE);
+            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipeline.raw);
+            let sets = [globals, self.draw_sets[slot]];
+            d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.draw_layout, 0, &sets, &[]);
+            d.cmd_dispatch(cmd, self.slots.div_ceil(GROUP), views, 1);
+            // Orders the splat's writes before the impostors' list reads, the resolve's word
+            // reads and both draws' indirect counts.
+            let dst = S::VERTEX_SHADER | S::FRAGMENT_SHADER | S::DRAW_INDIRECT;
+            barrier(S::COMPUTE_SHADER, dst, A::SHADER_WRITE, read);
+        }
         Ok(())
     }
 
@@ -175,7 +369,12 @@ impl ParticleSystem {
         let rw = A::SHADER_READ | A::SHADER_WRITE;
         if signature != self.signature || frame.target_step < self.steps_done {
             // Orders earlier frames' steps (writes) and draws (reads) before the fill.
-            barrier(S::COMPUTE_SHADER | S::VERTEX_SHADER, S::TRANSFER, A::SHADER_WRITE, A::TRANSFER_WRITE);
+            barrier(
+                S::COMPUTE_SHADER | S::VERTEX_SHADER | S::FRAGMENT_SHADER,
+                S::TRANSFER,
+                A::SHADER_WRITE,
+                A::TRANSFER_WRITE,
+            );
             // Every word 0xFFFFFFFF: every slot's key is NONE (empty).
             // SAFETY: recording outside a render pass; the buffer has TRANSFER_DST usage.
             unsafe { d.cmd_fill_buffer(cmd, self.state.raw, 0, vk::WHOLE_SIZE, u32::MAX) };
@@ -191,7 +390,7 @@ impl ParticleSystem {
         if frame.target_step > self.steps_done {
             // Orders the previous frame's steps (writes) and draws (reads, a write-after-read
             // hazard) before this frame's first step.
-            barrier(S::COMPUTE_SHADER | S::VERTEX_SHADER, S::COMPUTE_SHADER, A::SHADER_WRITE, rw);
+            barrier(S::COMPUTE_SHADER | S::VERTEX_SHADER | S::FRAGMENT_SHADER, S::COMPUTE_SHADER, A::SHADER_WRITE, rw);
             // SAFETY: recording; the set and pipeline live in this system.
             unsafe {
                 d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipeline.raw);
@@ -218,8 +417,10 @@ impl ParticleSystem {
             }
             self.steps_done = frame.target_step;
         }
-        // Orders the steps' writes before the impostors' vertex shader reads the slots.
-        barrier(S::COMPUTE_SHADER | S::TRANSFER, S::VERTEX_SHADER, A::SHADER_WRITE | A::TRANSFER_WRITE, A::SHADER_READ);
+        // Orders the steps' writes before the splat, the impostors' vertex shader and the
+        // resolve read the slots.
+        let readers = S::COMPUTE_SHADER | S::VERTEX_SHADER | S::FRAGMENT_SHADER;
+        barrier(S::COMPUTE_SHADER | S::TRANSFER, readers, A::SHADER_WRITE | A::TRANSFER_WRITE, A::SHADER_READ);
         Ok(())
     }
 

@@ -5,6 +5,7 @@
 
 use super::cull::Cull;
 use super::frame_data::{DrawClass, FrameData};
+use super::particle_data::ParticleFrame;
 use super::renderpass::RenderPass;
 use super::settings::{ContourDetector, Model, RenderSettings};
 use crate::gpu::pipeline::{GraphicsPipelineDesc, MeshInput, Pipeline, ShaderModule};
@@ -42,6 +43,8 @@ pub enum PipelineKey {
     Background,
     /// Subpass 0: the particle impostors of an emitter (`wood`: its material's texture).
     Particles { reversed_z: bool, wood: bool, band_limit: bool, direct: bool },
+    /// Subpass 0: the particle splat's resolve (`wood`: some emitter's material is wooden).
+    ParticleResolve { reversed_z: bool, wood: bool, band_limit: bool, direct: bool },
     /// Post-process: one of the `DETECTOR_*` values. `wide`: contour lines wider than 1 px.
     /// `supersample`: G-buffer pixels per output pixel along each axis, box-filtered.
     /// `fxaa`: FXAA 3.11 before the contours (single-sample frames only).
@@ -80,6 +83,13 @@ impl PipelineKey {
         PipelineKey::Particles { reversed_z: settings.reversed_z, wood, band_limit, direct }
     }
 
+    /// The splat's resolve for the frame's emitters.
+    pub fn particle_resolve(settings: &RenderSettings, frame: &ParticleFrame, direct: bool) -> Self {
+        let wood = frame.emitters.iter().any(|e| e.wood);
+        let band_limit = wood && settings.band_limited_wood;
+        PipelineKey::ParticleResolve { reversed_z: settings.reversed_z, wood, band_limit, direct }
+    }
+
     /// The shading subpass's pipeline for the covered pixels of a view with `model`.
     pub fn shade(settings: &RenderSettings, light_count: u32, model: Model, direct: bool) -> Self {
         let reversed_z = settings.reversed_z;
@@ -115,6 +125,9 @@ impl PipelineKey {
             }
             if let Some(p) = data.particles.as_ref().filter(|p| p.visible) {
                 keys.extend(p.emitters.iter().map(|e| Self::particles(settings, e.wood, direct)));
+                if p.splat {
+                    keys.push(Self::particle_resolve(settings, p, direct));
+                }
             }
             keys.push(Self::shade(settings, lights, view.model, direct));
             keys.push(match direct {
@@ -144,6 +157,8 @@ pub struct Pipelines {
     background: ShaderModule,
     particle_vert: ShaderModule,
     particle_frag: ShaderModule,
+    resolve_vert: ShaderModule,
+    resolve_frag: ShaderModule,
     pub cache: PipelineCache,
     device: Arc<Device>,
 }
@@ -161,6 +176,8 @@ impl Pipelines {
             background: ShaderModule::new(device, "background.frag", shaders::BACKGROUND_FRAG)?,
             particle_vert: ShaderModule::new(device, "particle.vert", shaders::PARTICLE_VERT)?,
             particle_frag: ShaderModule::new(device, "particle.frag", shaders::PARTICLE_FRAG)?,
+            resolve_vert: ShaderModule::new(device, "particle_resolve.vert", shaders::PARTICLE_RESOLVE_VERT)?,
+            resolve_frag: ShaderModule::new(device, "particle_resolve.frag", shaders::PARTICLE_RESOLVE_FRAG)?,
             cache,
             device: device.clone(),
         })
@@ -250,10 +267,19 @@ impl Pipelines {
                 let compare = Some(vk::CompareOp::EQUAL);
                 full_screen(&self.fullscreen, &self.background, layouts.shade, direct_pass.raw, 1, &[], compare)
             }
-            PipelineKey::Particles { reversed_z, wood, band_limit, direct } => GraphicsPipelineDesc {
+            PipelineKey::Particles { reversed_z, wood, band_limit, direct }
+            | PipelineKey::ParticleResolve { reversed_z, wood, band_limit, direct } => GraphicsPipelineDesc {
                 name: &name,
-                vertex: &self.particle_vert,
-                fragment: &self.particle_frag,
+                vertex: if matches!(key, PipelineKey::Particles { .. }) {
+                    &self.particle_vert
+                } else {
+                    &self.resolve_vert
+                },
+                fragment: if matches!(key, PipelineKey::Particles { .. }) {
+                    &self.particle_frag
+                } else {
+                    &self.resolve_frag
+                },
                 layout: layouts.particles,
                 render_pass: pass(direct),
                 subpass: 0,

@@ -5,7 +5,7 @@
 use super::bindings::Bindings;
 use super::frame_data::{scaled, FrameData};
 use super::meshes::MeshCache;
-use super::particles::ParticleSystem;
+use super::particles::{ParticleSystem, SplatLayout};
 use super::pipelines::{PipelineKey, Pipelines};
 use super::renderpass::{Framebuffer, RenderPass};
 use crate::gpu::query::TimestampPool;
@@ -85,6 +85,13 @@ impl Recorder<'_> {
                 system.record_steps(cmd, slot, frame)?;
             }
             stamp(4, vk::PipelineStageFlags::COMPUTE_SHADER);
+            // Which particles each pixel keeps and which are rasterized (their drawing's first part).
+            if let (Some(system), Some(frame)) = (particles.as_deref(), data.particles.as_ref()) {
+                if frame.visible {
+                    system.record_splat(cmd, slot, frame, globals, data.views.len() as u32)?;
+                }
+            }
+            stamp(6, vk::PipelineStageFlags::COMPUTE_SHADER);
             let begin = vk::RenderPassBeginInfo::default()
                 .render_pass(self.gbuffer_pass.raw)
                 .framebuffer(self.gbuffer_fb.raw)
@@ -195,10 +202,12 @@ impl Recorder<'_> {
         Ok(())
     }
 
-    /// Draws each emitter's slots as impostors (one instance per slot) in every view.
+    /// Draws the particles in every view: each emitter's impostors (the slots the splat left
+    /// to the rasterizer, an indirect count), then the splat's resolve over its tiles.
     ///
     /// # Safety
-    /// `cmd` must be recording inside subpass 0; the impostor pipelines exist.
+    /// `cmd` must be recording inside subpass 0, after the frame's splat; the impostor and
+    /// resolve pipelines exist.
     unsafe fn draw_particles(
         &self,
         data: &FrameData,
@@ -211,16 +220,24 @@ impl Recorder<'_> {
         // SAFETY: guaranteed by the caller; the sets live in the renderer.
         unsafe {
             d.cmd_bind_descriptor_sets(self.cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &sets, &[]);
+            let (draws, splat) = system.draw_buffer(self.slot)?;
+            let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT | vk::ShaderStageFlags::COMPUTE;
             for (vi, view) in data.views.iter().enumerate() {
+                let vi = vi as u32;
                 set_viewport(d, self.cmd, scaled(view.rect, data.supersample), 0.0, 1.0);
                 for (ei, run) in frame.emitters.iter().enumerate() {
                     let key = PipelineKey::particles(&data.settings, run.wood, data.direct);
                     d.cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key)?);
-                    let stages =
-                        vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT | vk::ShaderStageFlags::COMPUTE;
-                    let push = [vi as u32, ei as u32, 0, 0];
+                    let push = [vi, ei as u32, splat.impostor_list(vi, run.base), 0];
                     d.cmd_push_constants(self.cmd, layout, stages, 0, bytemuck::bytes_of(&push));
-                    d.cmd_draw(self.cmd, 3, run.emitter.max_count, 0, run.base);
+                    d.cmd_draw_indirect(self.cmd, draws, SplatLayout::impostor_draw(vi, ei as u32), 1, 0);
+                }
+                if system.splats(frame) {
+                    let key = PipelineKey::particle_resolve(&data.settings, frame, data.direct);
+                    d.cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key)?);
+                    let push = [vi, 0, splat.tile_list(vi), 0];
+                    d.cmd_push_constants(self.cmd, layout, stages, 0, bytemuck::bytes_of(&push));
+                    d.cmd_draw_indirect(self.cmd, draws, SplatLayout::tile_draw(vi), 1, 0);
                 }
             }
         }

@@ -243,7 +243,7 @@ impl Renderer {
             }
             if let Some(system) = self.particles.as_mut() {
                 // SAFETY: begin_frame waited for this slot's fence.
-                unsafe { system.prepare(slot, frame, self.pipelines.cache.raw)? };
+                unsafe { system.prepare(slot, frame, self.pipelines.cache.raw, self.targets.extent)? };
             }
         }
         // SAFETY: begin_frame waited for this slot's fence.

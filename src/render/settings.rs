@@ -181,6 +181,11 @@ pub struct RenderSettings {
     pub particle_epoch: u64,
     /// Draw the particles (off: they keep being simulated, unseen).
     pub particles_visible: bool,
+    /// Particles a few pixels across are splatted by a compute shader (the nearest per pixel
+    /// kept by a 64-bit atomic minimum) and resolved once per covered pixel; larger ones, and
+    /// all of them when this is off or the device lacks 64-bit atomics, are rasterized as
+    /// impostors. The two give the same pixels (tests/particles.rs).
+    pub particle_splat: bool,
 }
 
 impl Default for RenderSettings {
@@ -205,6 +210,7 @@ impl Default for RenderSettings {
             particle_time: Some(DEFAULT_PARTICLE_TIME),
             particle_epoch: 0,
             particles_visible: true,
+            particle_splat: true,
         }
     }
 }
