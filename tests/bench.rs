@@ -86,6 +86,7 @@ fn quick_bench_writes_csv_and_charts() {
     // Under xvfb-run (CI) there is a display: the windowed frame is measured.
     if std::env::var_os("DISPLAY").is_some() {
         assert!(report.contains("demo in a real window (mailbox"), "the windowed row: {report}");
+        assert!(report.contains("demo with 4096 particles in a real window: median frame"), "{report}");
     }
     let svg = std::fs::read_to_string(out.join("particles.svg")).expect("particles.svg");
     assert!(svg.contains("<circle"), "particles.svg has no points");

@@ -54,6 +54,8 @@ struct Viewer {
     title_at: Instant,
     pointer: Pointer,
     screenshot_requested: bool,
+    /// Particle steps simulated in each frame slot's last frame (against its GPU time).
+    steps_in_slot: [u64; crate::gpu::frame::FRAMES_IN_FLIGHT],
     script: Script,
     /// The panel (F1), made the first time it is shown; the material it edits.
     overlay: Option<Overlay>,
@@ -122,6 +124,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         title_at: Instant::now(),
         pointer: Pointer::default(),
         screenshot_requested: false,
+        steps_in_slot: [0; crate::gpu::frame::FRAMES_IN_FLIGHT],
         script,
         reloader,
         overlay: None,
@@ -176,14 +179,17 @@ impl Viewer {
         self.controls.tick(elapsed);
         let time_step = self.scene.simulation.time_step;
         let running = self.base.particle_time.is_some() && !self.scene.emitters.is_empty();
-        if running {
-            // Paused: advance() adds nothing.
-            self.controls.particles.advance(elapsed, time_step);
-        }
-        self.scene.camera = self.controls.rig.camera();
-        let settings = self.controls.settings(&self.base, time_step);
         let slot = gpu.renderer.frames.current;
         let times = gpu.renderer.begin_frame()?;
+        // The slot's last frame: what its steps cost (the clock's budget).
+        if let Some(t) = times {
+            self.controls.particles.measured(t.simulation_ms, self.steps_in_slot[slot]);
+        }
+        // Paused: advance() adds nothing.
+        let steps = if running { self.controls.particles.advance(elapsed, time_step) } else { 0 };
+        self.steps_in_slot[slot] = steps;
+        self.scene.camera = self.controls.rig.camera();
+        let settings = self.controls.settings(&self.base, time_step);
         let Some((index, suboptimal)) = gpu.presenter.acquire(slot)? else {
             gpu.renderer.frames.abandon()?;
             self.window_size.recreate = true;

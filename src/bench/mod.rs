@@ -216,12 +216,28 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     let startup_ms = startup_time(width, height);
     bar.set_message("windowed");
     let headless_default = demo_rows.first().map_or(f64::NAN, |r| r.1.median);
-    let window_report = match windowed::measure(width, height, if args.quick { 20 } else { 120 }) {
+    let mut window_report = match windowed::measure(width, height, if args.quick { 20 } else { 120 }, None) {
         Ok((frame, gpu)) => format!(
             "demo in a real window (mailbox, {width}x{height}): median frame {frame:.2} ms{}; headless GPU {headless_default:.2} ms\n",
             gpu.map(|g| format!(", GPU {g:.2} ms")).unwrap_or_default()
         ),
         Err(why) => format!("demo in a real window: not measured ({why})\n"),
+    };
+    // The same with the emitter at 262,144 particles: the viewer's clock gives the steps a
+    // frame's budget allows (SIM_BUDGET_MS), so this is the frame a user sees.
+    let slots = if args.quick { 4096 } else { 262_144 };
+    let frames = if args.quick { 20 } else { 120 };
+    let particle_window = windowed::particle_demo(&std::env::temp_dir(), slots).and_then(|scene| {
+        let measured = windowed::measure(width, height, frames, Some(&scene));
+        let _ = std::fs::remove_file(&scene);
+        measured
+    });
+    window_report += &match particle_window {
+        Ok((frame, gpu)) => format!(
+            "demo with {slots} particles in a real window: median frame {frame:.2} ms{}\n",
+            gpu.map(|g| format!(", GPU {g:.2} ms")).unwrap_or_default()
+        ),
+        Err(why) => format!("demo with {slots} particles in a real window: not measured ({why})\n"),
     };
     bar.inc(1);
     bar.finish_and_clear();
