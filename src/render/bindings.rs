@@ -214,11 +214,7 @@ impl Bindings {
         res.frame.write(0, bytemuck::bytes_of(&data.frame))?;
         res.materials.write(0, bytemuck::bytes_of(&*data.materials))?;
         // Draw i's block is element i of the array (its instance index), packed.
-        let mapped = res.nodes.mapped_mut()?;
-        let block = std::mem::size_of::<NodeUniform>();
-        for (chunk, draw) in mapped.chunks_exact_mut(block).zip(&data.draws) {
-            chunk.copy_from_slice(bytemuck::bytes_of(&draw.node));
-        }
+        res.nodes.write(0, bytemuck::cast_slice(&data.nodes))?;
         Ok(())
     }
 }

@@ -30,7 +30,6 @@ pub struct Draw {
     /// The scene node this draw shows.
     pub node_id: NodeId,
     pub mesh: MeshKey,
-    pub node: NodeUniform,
     /// Drawn with the procedural-wood pipeline variant.
     pub wood: bool,
     /// A generated sphere shaded as the exact analytic sphere (ray per pixel).
@@ -66,6 +65,11 @@ pub struct FrameData {
     pub frame: FrameUniform,
     pub materials: Box<MaterialsUniform>,
     pub draws: Vec<Draw>,
+    /// Draw i's node block (its instance's), packed as the GPU reads them: one copy uploads all.
+    pub nodes: Vec<NodeUniform>,
+    /// The instanced draws: runs of `draws` of one class, mesh and index range, in order
+    /// (found once from compact keys: walking the large draws again costs a cache miss each).
+    pub batches: Vec<(DrawClass, std::ops::Range<usize>)>,
     pub views: Vec<ViewSetup>,
 
     /// Lights in `frame.lights`; a pipeline constant of the lighting shaders.
@@ -90,21 +94,13 @@ pub struct FrameData {
 impl FrameData {
     /// Runs of `draws` that share a geometry pipeline (`draws` is sorted by class).
     pub fn class_runs(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
-        let mut start = 0;
-        self.draws.chunk_by(|a, b| a.class() == b.class()).map(move |run| {
-            start += run.len();
-            start - run.len()..start
-        })
+        self.batches.chunk_by(|a, b| a.0 == b.0).map(|run| run[0].1.start..run[run.len() - 1].1.end)
     }
 
     /// Runs within `run` that draw the same mesh and index range: one instanced draw each
     /// (the draws' node blocks are consecutive, instance i reads block `first + i`).
     pub fn instance_runs(&self, run: std::ops::Range<usize>) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
-        let mut start = run.start;
-        self.draws[run].chunk_by(|a, b| a.mesh == b.mesh && a.range == b.range).map(move |batch| {
-            start += batch.len();
-            start - batch.len()..start
-        })
+        self.batches.iter().map(|b| b.1.clone()).filter(move |b| b.start >= run.start && b.end <= run.end)
     }
 }
 
@@ -266,14 +262,30 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
 
     let forward = (camera.target - camera.eye).normalize_or_zero();
     let mut draws = Vec::with_capacity(scene.nodes.len());
-    let in_view = super::visibility::visible_nodes(scene, &views);
+    let mut nodes = Vec::with_capacity(scene.nodes.len());
+    let mut culler = super::visibility::Culler::new(scene, &views);
     let mut culled = 0;
+    // Each draw's sort key, kept apart from the draws (which are large: reading a byte of
+    // each again was a cache miss per draw): (class, rank of its mesh and range).
+    let mut keys: Vec<(DrawClass, usize)> = Vec::with_capacity(scene.nodes.len());
+    let mut first_seen: std::collections::HashMap<(MeshKey, Option<(u32, u32)>), usize> = Default::default();
+    let mut last = None;
+    let mut rank_of = |key: (MeshKey, Option<(u32, u32)>)| match last {
+        Some((k, rank)) if k == key => rank, // runs of one mesh: no lookup
+        _ => {
+            let next = first_seen.len();
+            let rank = *first_seen.entry(key).or_insert(next);
+            last = Some((key, rank));
+            rank
+        }
+    };
     for (node_id, node) in scene.nodes.iter().enumerate() {
+        let seen = culler.visit(node_id, node.parent);
         let Some(shape) = &node.shape else { continue };
         if !node.visible {
             continue;
         }
-        if !in_view[node_id] {
+        if !seen {
             culled += 1;
             continue;
         }
@@ -347,7 +359,9 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         };
         if parts.is_empty() {
             let textured = textured(node.material, wood);
-            draws.push(Draw { node_id, mesh: key, node: node_u, wood, sphere, cull, range: None, textured });
+            keys.push(((wood, sphere, cull, textured), rank_of((key, None))));
+            draws.push(Draw { node_id, mesh: key, wood, sphere, cull, range: None, textured });
+            nodes.push(node_u);
         }
         // An OBJ's material groups: one draw each, with its MTL material.
         for part in parts {
@@ -357,34 +371,27 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
             let wood = settings.texture && scene.materials.get(material).is_some_and(|m| m.wood);
             let range = Some((part.first_index, part.index_count));
             let textured = textured(material, wood);
-            draws.push(Draw { node_id, mesh: key, node: node_u, wood, sphere, cull, range, textured });
+            keys.push(((wood, sphere, cull, textured), rank_of((key, range))));
+            draws.push(Draw { node_id, mesh: key, wood, sphere, cull, range, textured });
+            nodes.push(node_u);
         }
     }
     // Plain before wooden (early depth tests spare the noise where plain objects cover it),
-    // then by mesh and index range, so nodes sharing a mesh draw as one instanced call; in
-    // scene order within (a stable sort).
-    let mut first_seen: std::collections::HashMap<(MeshKey, Option<(u32, u32)>), usize> = Default::default();
-    let mut last = None;
-    let ranks: Vec<usize> = (draws.iter())
-        .map(|d| {
-            let key = (d.mesh, d.range);
-            match last {
-                Some((k, rank)) if k == key => rank, // runs of one mesh: no lookup
-                _ => {
-                    let next = first_seen.len();
-                    let rank = *first_seen.entry(key).or_insert(next);
-                    last = Some((key, rank));
-                    rank
-                }
-            }
-        })
-        .collect();
-    let key = |i: usize| (draws[i].class(), ranks[i]);
+    // then by mesh and index range (ranked by first appearance), so nodes sharing a mesh draw
+    // as one instanced call; in scene order within (a stable sort).
     // Stable; not at all when the scene's order already groups them.
-    if !(1..draws.len()).all(|i| key(i - 1) <= key(i)) {
+    if !keys.is_sorted() {
         let mut order: Vec<usize> = (0..draws.len()).collect();
-        order.sort_by_key(|&i| key(i));
-        draws = order.into_iter().map(|i| draws[i]).collect();
+        order.sort_by_key(|&i| keys[i]);
+        draws = order.iter().map(|&i| draws[i]).collect();
+        nodes = order.iter().map(|&i| nodes[i]).collect();
+        keys = order.iter().map(|&i| keys[i]).collect();
+    }
+    let mut batches = Vec::new();
+    let mut start = 0;
+    for run in keys.chunk_by(|a, b| a == b) {
+        batches.push((run[0].0, start..start + run.len()));
+        start += run.len();
     }
     // The focal length in G-buffer pixels (a tile's pixels are the full image's).
     let focal_px = full.height as f64 * ss as f64 / (2.0 * (camera.fov_y_deg.to_radians() / 2.0).tan());
@@ -396,6 +403,8 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         frame,
         materials,
         draws,
+        nodes,
+        batches,
         views,
         light_count,
         culled,

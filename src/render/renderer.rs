@@ -216,10 +216,11 @@ impl Renderer {
         self.fit_targets(data.supersample, !data.direct)?;
         // Draws come sorted by mesh within a class: a lookup per run of one mesh, not per node.
         let mut last = None;
-        for draw in &data.draws {
-            if last != Some(draw.mesh) {
-                self.meshes.ensure(&self.device, &self.frames.pool, draw.mesh, meshes)?;
-                last = Some(draw.mesh);
+        for (_, batch) in &data.batches {
+            let mesh = data.draws[batch.start].mesh;
+            if last != Some(mesh) {
+                self.meshes.ensure(&self.device, &self.frames.pool, mesh, meshes)?;
+                last = Some(mesh);
             }
         }
         // New textures wait for the frames in flight (the set is shared by both slots).
@@ -297,7 +298,7 @@ impl Renderer {
         }
         let cpu_record_ms = started.elapsed().as_secs_f64() * 1e3;
         self.frames.submit(output.wait, output.signal)?;
-        let calls: usize = data.class_runs().map(|run| data.instance_runs(run).count()).sum();
+        let calls = data.batches.len();
         let draw_calls = calls * data.views.len();
         Ok(FrameReport {
             cpu_build_ms: 0.0,

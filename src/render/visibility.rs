@@ -39,26 +39,42 @@ impl Frustum {
 /// Per node: whether its shape is seen by some view (`scene.update_world()` must have run).
 /// Nodes are visited in index order, where a parent always comes before its children.
 pub fn visible_nodes(scene: &Scene, views: &[ViewSetup]) -> Vec<bool> {
-    let frustums: Vec<Frustum> = views.iter().map(|v| Frustum::from_view_proj(&v.view_proj)).collect();
-    let seen = |s: (DVec3, f64)| frustums.iter().any(|f| !f.excludes(s.0, s.1));
-    // The spheres `update_world` keeps (computed here if it has not run since a change).
-    let fresh;
-    let bounds = if scene.bounds.current(scene) {
-        &scene.bounds
-    } else {
-        fresh = Bounds::of(scene);
-        &fresh
-    };
-    let (own, subtree) = (&bounds.own, &bounds.subtree);
-    // Top-down: a subtree no view sees is skipped whole.
-    let mut in_view = vec![false; scene.nodes.len()];
-    let mut subtree_seen = vec![false; scene.nodes.len()];
-    for (i, node) in scene.nodes.iter().enumerate() {
-        let parent_seen = node.parent.is_none_or(|p| subtree_seen[p]);
-        subtree_seen[i] = parent_seen && subtree[i].is_some_and(seen);
-        in_view[i] = subtree_seen[i] && own[i].is_some_and(seen);
+    let mut culler = Culler::new(scene, views);
+    scene.nodes.iter().enumerate().map(|(i, node)| culler.visit(i, node.parent)).collect()
+}
+
+/// [`visible_nodes`] one node at a time, for a caller that walks the nodes in index order
+/// anyway (the frame's build: one pass over the nodes, not two).
+pub struct Culler<'a> {
+    frustums: Vec<Frustum>,
+    /// The spheres `update_world` keeps, or computed here if it has not run since a change.
+    kept: &'a Bounds,
+    fresh: Option<Bounds>,
+    subtree_seen: Vec<bool>,
+}
+
+impl<'a> Culler<'a> {
+    pub fn new(scene: &'a Scene, views: &[ViewSetup]) -> Self {
+        let frustums = views.iter().map(|v| Frustum::from_view_proj(&v.view_proj)).collect();
+        let fresh = (!scene.bounds.current(scene)).then(|| Bounds::of(scene));
+        Self { frustums, kept: &scene.bounds, fresh, subtree_seen: vec![false; scene.nodes.len()] }
     }
-    in_view
+
+    fn seen(&self, s: (DVec3, f64)) -> bool {
+        self.frustums.iter().any(|f| !f.excludes(s.0, s.1))
+    }
+
+    /// Whether node `i` (whose parent is `parent`) is seen; call for every node, in order.
+    /// Top-down: a subtree no view sees is skipped whole.
+    pub fn visit(&mut self, i: usize, parent: Option<usize>) -> bool {
+        let bounds = self.fresh.as_ref().unwrap_or(self.kept);
+        let (own, subtree) = (bounds.own[i], bounds.subtree[i]);
+        let parent_seen = parent.is_none_or(|p| self.subtree_seen[p]);
+        let subtree_seen = parent_seen && subtree.is_some_and(|s| self.seen(s));
+        self.subtree_seen[i] = subtree_seen;
+        // A leaf's subtree is its own shape: tested once.
+        subtree_seen && own.is_some_and(|s| own == subtree || self.seen(s))
+    }
 }
 
 #[cfg(test)]
