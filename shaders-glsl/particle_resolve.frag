@@ -9,16 +9,20 @@ layout(constant_id = SPEC_WOOD) const bool WOOD = false; // some emitter is wood
 layout(constant_id = SPEC_BAND_LIMIT) const bool BAND_LIMIT = false;
 
 // The splat's 64-bit words as two halves (no 64-bit types needed here): x the slot, y the
-// hit distance's bits; all ones where no particle covers the pixel.
-layout(set = 1, binding = 2, std430) readonly buffer Vis { uvec2 vis[]; };
+// hit distance's bits; all ones where no particle covers the pixel. Every word the splat
+// wrote lies in a tile this pass draws, so it puts back the all-ones the next frame's splat
+// starts from (no clear of the whole buffer each frame).
+layout(set = 1, binding = 2, std430) buffer Vis { uvec2 vis[]; };
 
 layout(location = 0) out vec4 out_albedo;
 layout(location = 1) out uvec2 out_surface;
 
 void main() {
     uvec2 px = uvec2(gl_FragCoord.xy);
-    uvec2 word = vis[px.y * counts.z + px.x];
+    uint at = px.y * counts.z + px.x;
+    uvec2 word = vis[at];
     if (word.y == 0xFFFFFFFFu) discard;
+    vis[at] = uvec2(0xFFFFFFFFu);
     ParticleSlot p = slots[word.x];
     EmitterDraw d = emitter_draws[emitter_of(word.x)];
     View view = frame.views[push.view_index];

@@ -65,6 +65,8 @@ pub struct Device {
     pub timestamp_period: Option<f64>,
     /// `shaderInt64` and `shaderBufferInt64Atomics` are enabled (the particle splat).
     pub atomic_int64: bool,
+    /// `fragmentStoresAndAtomics` is enabled (the particle splat's resolve).
+    pub fragment_stores: bool,
     allocator: ManuallyDrop<Mutex<Allocator>>,
     debug_utils: Option<ash::ext::debug_utils::Device>,
 }
@@ -96,8 +98,9 @@ impl Device {
             extensions.push(ash::khr::swapchain::NAME.as_ptr());
         }
         // Optional features, enabled where offered: 64-bit buffer atomics let the particle
-        // splat (render/particles.rs) keep the nearest particle per pixel in one atomicMin;
-        // without them every particle is drawn as a rasterized impostor.
+        // splat (render/particles.rs) keep the nearest particle per pixel in one atomicMin,
+        // and its resolve clears the words it read; without both every particle is drawn as a
+        // rasterized impostor.
         let mut offered12 = vk::PhysicalDeviceVulkan12Features::default();
         if properties.api_version >= vk::API_VERSION_1_2 {
             let mut query = vk::PhysicalDeviceFeatures2::default().push_next(&mut offered12);
@@ -105,7 +108,11 @@ impl Device {
             unsafe { inst.get_physical_device_features2(adapter.raw, &mut query) };
         }
         let atomic_int64 = features.shader_int64 == vk::TRUE && offered12.shader_buffer_int64_atomics == vk::TRUE;
-        let enabled = vk::PhysicalDeviceFeatures::default().shader_int64(atomic_int64);
+        // The splat's resolve resets the words it read (a store from a fragment shader).
+        let fragment_stores = features.fragment_stores_and_atomics == vk::TRUE;
+        let enabled = vk::PhysicalDeviceFeatures::default()
+            .shader_int64(atomic_int64)
+            .fragment_stores_and_atomics(fragment_stores);
         let mut enabled12 = vk::PhysicalDeviceVulkan12Features::default().shader_buffer_int64_atomics(atomic_int64);
         let mut create_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
@@ -145,6 +152,7 @@ impl Device {
             queue,
             timestamp_period,
             atomic_int64,
+            fragment_stores,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             debug_utils,
             instance,

@@ -71,6 +71,8 @@ const DRAW_BYTES: u64 = std::mem::size_of::<vk::DrawIndirectCommand>() as u64;
 /// the lists (impostor slots, resolve tiles, tile flags) and the indirect draws.
 struct SplatBuffers {
     vis: Buffer,
+    /// The words hold no all-ones yet (made, not yet filled); afterwards the resolve keeps them.
+    vis_fresh: std::cell::Cell<bool>,
     lists: Buffer,
     pub draws: Buffer,
     layout: SplatLayout,
@@ -256,7 +258,7 @@ impl ParticleSystem {
     /// 1 when the frame's particles are splatted (asked, and the device has 64-bit atomics),
     /// 0 when every one is rasterized.
     fn splat_variant(&self, asked: bool) -> usize {
-        (asked && self.device.atomic_int64) as usize
+        (asked && self.device.atomic_int64 && self.device.fragment_stores) as usize
     }
 
     /// Whether this frame's particles are splatted (then the resolve draws them).
@@ -277,9 +279,10 @@ impl ParticleSystem {
             Buffer::new(&self.device, &BufferDesc { name: &name, size, usage, location: MemoryLocation::GpuOnly })
         };
         // The per-pixel words only where the splat can run.
-        let pixels = if self.device.atomic_int64 { layout.width as u64 * layout.height as u64 } else { 1 };
+        let pixels = if self.splat_variant(true) == 1 { layout.width as u64 * layout.height as u64 } else { 1 };
         Ok(SplatBuffers {
             vis: make("splat words", pixels * 8, storage)?,
+            vis_fresh: std::cell::Cell::new(true),
             lists: make("lists", layout.list_words() as u64 * 4, storage)?,
             draws: make("indirect draws", DRAWS as u64 * DRAW_BYTES, storage | vk::BufferUsageFlags::INDIRECT_BUFFER)?,
             layout,
@@ -326,9 +329,13 @@ impl ParticleSystem {
         // SAFETY: recording outside a render pass; the buffers have TRANSFER_DST usage and
         // live in this system; the sets were written in `prepare`.
         unsafe {
-            // Orders this slot's previous draws (list, word and indirect reads) before the clears.
-            barrier(S::VERTEX_SHADER | S::FRAGMENT_SHADER | S::DRAW_INDIRECT, S::TRANSFER, read, A::TRANSFER_WRITE);
-            if variant == 1 {
+            // Orders this slot's previous draws (list and indirect reads; the resolve's word
+            // reads and resets) before the clears and this splat.
+            let (src, dst) =
+                (S::VERTEX_SHADER | S::FRAGMENT_SHADER | S::DRAW_INDIRECT, S::TRANSFER | S::COMPUTE_SHADER);
+            let dst_access = A::TRANSFER_WRITE | A::SHADER_READ | A::SHADER_WRITE;
+            barrier(src, dst, read | A::SHADER_WRITE, dst_access);
+            if variant == 1 && b.vis_fresh.replace(false) {
                 d.cmd_fill_buffer(cmd, b.vis.raw, 0, vk::WHOLE_SIZE, u32::MAX); // no particle anywhere
             }
             let flags = b.layout.tile_flags();
