@@ -4,6 +4,7 @@
 #include "frame.glsl"
 #include "wood.glsl"
 #include "surface.glsl"
+#include "albedo.glsl"
 #include "depth.glsl"
 
 // The node's block as gbuffer.vert passes it on (flat): material index and mirrored flag, the
@@ -78,7 +79,7 @@ void main() {
     vec3 n = world_normal * (mirrored ? -1.0 : 1.0);
     n = n * inversesqrt(max(dot(n, n), 1e-30));
     if (gl_FrontFacing == mirrored) n = -n;
-    out_albedo = vec4(kd, float(index));
+    out_albedo = albedo_pack(kd, index);
     View view = frame.views[push.view_index];
     float w = inverse_view_z(gl_FragCoord.z, view.depth.x, view.depth.y, view.depth.z != 0.0);
     if (SPHERE) {

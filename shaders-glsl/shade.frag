@@ -4,6 +4,7 @@
 #include "frame.glsl"
 #include "lighting.glsl"
 #include "surface.glsl"
+#include "albedo.glsl"
 
 layout(input_attachment_index = 0, set = 1, binding = 0) uniform subpassInput g_albedo;
 layout(input_attachment_index = 1, set = 1, binding = 1) uniform usubpassInput g_surface;
@@ -37,7 +38,7 @@ void main() {
     vec3 n = surface_normal(surface);
     vec4 albedo = subpassLoad(g_albedo);
     vec3 kd = albedo.rgb;
-    Material m = materials[min(uint(albedo.a), uint(MAX_MATERIALS - 1))];
+    Material m = materials[min(albedo_material(albedo), uint(MAX_MATERIALS - 1))];
     vec3 color = MODEL == SHADE_PASSTHROUGH ? kd : (MODEL == MODEL_GOOCH ? gooch(n, v, pos, kd) : blinn_phong(n, v, pos, kd, m));
     if (DIRECT) {
         if (any(isnan(color)) || any(isinf(color))) color = vec3(1.0, 0.0, 1.0);

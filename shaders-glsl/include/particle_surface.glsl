@@ -6,6 +6,7 @@
 #include "frame.glsl"
 #include "wood.glsl"
 #include "surface.glsl"
+#include "albedo.glsl"
 #include "particle_draw.glsl"
 
 // Which part of the wood each particle shows: a point of noise space from its key.
@@ -36,7 +37,7 @@ void particle_texel(vec3 dir, vec3 c, float r, float h2, uint key, EmitterDraw d
     }
     vec4 clip = view.view_proj * vec4(point, 1.0);
     depth = clip.z / clip.w;
-    albedo = vec4(kd, float(index));
+    albedo = albedo_pack(kd, index);
     surface = surface_pack(n, 1.0 / clip.w);
 }
 

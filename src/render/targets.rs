@@ -6,9 +6,9 @@ use crate::gpu::{Device, GpuResult, Image, ImageDesc};
 use ash::vk;
 use std::sync::Arc;
 
-/// Base colour k_d (rgb) and material index (a, exact in half floats up to 2048). Half
-/// floats: 8-bit would quantize k_d before lighting.
-pub const ALBEDO_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
+/// Base colour k_d (rgb, sRGB-encoded 8 bits: a step below half an output step at any
+/// lighting up to 1) and material index (linear alpha, index / 255); include/albedo.glsl.
+pub const ALBEDO_FORMAT: vk::Format = vk::Format::R8G8B8A8_SRGB;
 /// The surface target (include/surface.glsl): x the world normal, octahedral as two snorm16
 /// (angular error < 5e-5 rad: under 0.5/255 of specular even at shininess 10,000); y 1/z_view
 /// as f32, 0 where nothing was drawn. The contour detector reads a neighbour's normal and

@@ -21,7 +21,7 @@ pub const MARGIN: u32 = 16;
 pub const DEFAULT_TILE: u32 = 2048;
 
 /// Attachment bytes per pixel above which a capture is tiled (G-buffer, HDR, output and
-/// readback are about 36 bytes per pixel): 1 GiB, i.e. from about 5500 × 5500 pixels.
+/// readback are about 32 bytes per pixel): 1 GiB, i.e. from about 5500 × 5500 pixels.
 pub const UNTILED_BYTES: u64 = 1 << 30;
 
 /// Whether a capture of `extent` at `bytes_per_pixel` needs tiles.
