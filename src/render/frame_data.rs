@@ -279,8 +279,12 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
             rank
         }
     };
-    for (node_id, node) in scene.nodes.iter().enumerate() {
+    let mut next = 0;
+    while next < scene.nodes.len() {
+        let (node_id, node) = (next, &scene.nodes[next]);
         let seen = culler.visit(node_id, node.parent);
+        let (after, passed) = culler.next(node_id);
+        (next, culled) = (after, culled + passed as usize);
         let Some(shape) = &node.shape else { continue };
         if !node.visible {
             continue;

@@ -64,7 +64,18 @@ impl<'a> Culler<'a> {
         self.frustums.iter().any(|f| !f.excludes(s.0, s.1))
     }
 
-    /// Whether node `i` (whose parent is `parent`) is seen; call for every node, in order.
+    /// Where the walk goes on after node `i` was visited: past its subtree (with the number
+    /// of shapes passed over) when no view sees it and its nodes are the run after it.
+    pub fn next(&self, i: usize) -> (usize, u32) {
+        let bounds = self.fresh.as_ref().unwrap_or(self.kept);
+        match self.subtree_seen[i] {
+            true => (i + 1, 0),
+            false => (bounds.subtree_end[i], bounds.subtree_shapes[i] - bounds.own[i].is_some() as u32),
+        }
+    }
+
+    /// Whether node `i` (whose parent is `parent`) is seen; call for every node, in order,
+    /// or go on where [`next`](Self::next) says.
     /// Top-down: a subtree no view sees is skipped whole.
     pub fn visit(&mut self, i: usize, parent: Option<usize>) -> bool {
         let bounds = self.fresh.as_ref().unwrap_or(self.kept);
@@ -128,6 +139,45 @@ mod tests {
         let open = s.add(None, "group reaching", Transform::at(DVec3::new(0.0, 0.0, 10.0)), None, 0);
         s.add(Some(open), "in front", Transform::at(DVec3::new(0.0, 0.0, -15.0)), Some(BALL), 0);
         assert_eq!(visible(&mut s), [false, false, false, false, true]);
+    }
+
+    /// The frame's build passes over a culled subtree in one step where its nodes are the run
+    /// after it, and visits them one by one where they are not; either way it draws what
+    /// `visible_nodes` sees and counts the rest as culled.
+    #[test]
+    fn the_build_skips_culled_subtrees_and_draws_what_is_seen() {
+        let mut s = scene();
+        let hidden = s.add(None, "group behind", Transform::at(DVec3::new(0.0, 0.0, 10.0)), None, 0);
+        for x in [-1.0, 0.0, 1.0] {
+            s.add(Some(hidden), "in the run", Transform::at(DVec3::new(x, 0.0, 0.0)), Some(BALL), 0);
+        }
+        let late = s.add(None, "group behind, children later", Transform::at(DVec3::new(0.0, 0.0, 12.0)), None, 0);
+        s.add(None, "ahead", Transform::at(DVec3::new(0.0, 0.0, -5.0)), Some(BALL), 0);
+        s.add(Some(late), "after another root", Transform::at(DVec3::X), Some(BALL), 0);
+        s.add(Some(hidden), "reaching in front", Transform::at(DVec3::new(0.0, 0.0, -15.0)), Some(BALL), 0);
+        let seen = visible(&mut s);
+        let b = &s.bounds;
+        assert_eq!(b.subtree_end[late], late + 1, "its child is not in the run after it");
+        assert_eq!(b.subtree_end[hidden], hidden + 1, "its last child comes after other nodes");
+        let settings = RenderSettings::default();
+        let data = crate::render::frame_data::build(&s, &settings, vk::Extent2D { width: 160, height: 90 });
+        let drawn: Vec<usize> = data.draws.iter().map(|d| d.node_id).collect();
+        let expected: Vec<usize> = (0..seen.len()).filter(|&i| seen[i]).collect();
+        assert_eq!(drawn, expected);
+        assert_eq!(data.culled, 4);
+
+        // Depth-first: the hidden group's subtree is one run, passed over whole.
+        let mut t = scene();
+        let group = t.add(None, "group behind", Transform::at(DVec3::new(0.0, 0.0, 10.0)), None, 0);
+        for x in [-1.0, 0.0, 1.0] {
+            t.add(Some(group), "in the run", Transform::at(DVec3::new(x, 0.0, 0.0)), Some(BALL), 0);
+        }
+        t.add(None, "ahead", Transform::at(DVec3::new(0.0, 0.0, -5.0)), Some(BALL), 0);
+        let seen = visible(&mut t);
+        assert_eq!((t.bounds.subtree_end[group], t.bounds.subtree_shapes[group]), (4, 3));
+        let data = crate::render::frame_data::build(&t, &settings, vk::Extent2D { width: 160, height: 90 });
+        assert_eq!(data.draws.iter().map(|d| d.node_id).collect::<Vec<_>>(), [4]);
+        assert_eq!((seen, data.culled), (vec![false, false, false, false, true], 3));
     }
 
     #[test]

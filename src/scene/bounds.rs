@@ -14,6 +14,12 @@ pub struct Bounds {
     pub own: Vec<Option<Sphere>>,
     /// Per node: the sphere around every shape of its subtree.
     pub subtree: Vec<Option<Sphere>>,
+    /// Per node: one past the last index of its subtree where the subtree is the run of
+    /// indices after it (nodes in depth-first order), else the next index: a culled subtree
+    /// is passed over in one step, its nodes not even read.
+    pub subtree_end: Vec<usize>,
+    /// Per node: the shapes in that run (counted as culled when it is passed over).
+    pub subtree_shapes: Vec<u32>,
     /// A transform or node changed since they were computed.
     pub(super) stale: bool,
 }
@@ -29,13 +35,27 @@ impl Bounds {
         let own: Vec<Option<Sphere>> =
             scene.nodes.iter().map(|n| n.shape.as_ref().and_then(|s| shape_sphere(s, &n.world(), scene))).collect();
         // Bottom-up: a parent always comes before its children.
+        let n = scene.nodes.len();
         let mut subtree = own.clone();
-        for i in (0..scene.nodes.len()).rev() {
-            if let (Some(p), Some(s)) = (scene.nodes[i].parent, subtree[i]) {
-                subtree[p] = Some(subtree[p].map_or(s, |q| union(q, s)));
+        let (mut end, mut size): (Vec<usize>, Vec<usize>) = ((1..=n).collect(), vec![1; n]);
+        let mut shapes: Vec<u32> = own.iter().map(|s| s.is_some() as u32).collect();
+        for i in (0..n).rev() {
+            if let Some(p) = scene.nodes[i].parent {
+                if let Some(s) = subtree[i] {
+                    subtree[p] = Some(subtree[p].map_or(s, |q| union(q, s)));
+                }
+                end[p] = end[p].max(end[i]);
+                size[p] += size[i];
+                shapes[p] += shapes[i];
             }
         }
-        Self { own, subtree, stale: false }
+        // Contiguous only where the run after i holds exactly its descendants.
+        for i in 0..n {
+            if end[i] - i != size[i] {
+                (end[i], shapes[i]) = (i + 1, own[i].is_some() as u32);
+            }
+        }
+        Self { own, subtree, subtree_end: end, subtree_shapes: shapes, stale: false }
     }
 }
 
