@@ -29,12 +29,8 @@ void main() {
         gl_Position = vec4(2.0, 2.0, 2.0, 1.0); // every corner the same point: no area
         return;
     }
-    float dist = length(c);
-    vec3 dir = c / dist;
-    vec3 helper = abs(dir.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
-    vec3 right = normalize(cross(helper, dir));
-    vec3 up = cross(dir, right);
-    float half_size = r * dist * inversesqrt(dist * dist - r * r);
+    vec3 right, up;
+    float half_size = silhouette_circle(c, r, right, up);
     vec2 corner = CORNERS[gl_VertexIndex];
     out_point = c + (corner.x * right + corner.y * up) * half_size;
     gl_Position = view.view_proj * vec4(out_point, 1.0);

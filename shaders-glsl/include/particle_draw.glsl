@@ -72,6 +72,18 @@ vec3 ray_towards(View view, vec2 xy) {
     return p.xyz / p.w - view.eye.xyz;
 }
 
+// The plane through the sphere's centre (camera-relative `c`, radius `r`) perpendicular to the
+// view ray, where the silhouette cone's section is a circle of radius r d / sqrt(d² − r²):
+// two unit axes in it and that radius.
+float silhouette_circle(vec3 c, float r, out vec3 right, out vec3 up) {
+    float dist = length(c);
+    vec3 dir = c / dist;
+    vec3 helper = abs(dir.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
+    right = normalize(cross(helper, dir));
+    up = cross(dir, right);
+    return r * dist * inversesqrt(dist * dist - r * r);
+}
+
 // The unit camera-relative ray through G-buffer position `xy` of `view`.
 vec3 pixel_ray(View view, vec2 xy) {
     return normalize(ray_towards(view, xy));

@@ -28,14 +28,10 @@ layout(set = 1, binding = 4, std430) buffer Draws { DrawCommand draws[]; };
 // The pixel box (inclusive, clipped to the view) whose centres may see the sphere; false when
 // it cannot be splatted (a corner of its bounds at or behind the eye plane, or too many pixels).
 bool splat_box(vec3 c, float r, View view, out ivec4 box) {
+    // The square around the silhouette circle: its projection holds the silhouette's.
+    vec3 right, up;
+    float half_size = silhouette_circle(c, r, right, up);
     float dist = length(c);
-    vec3 dir = c / dist;
-    vec3 helper = abs(dir.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
-    vec3 right = normalize(cross(helper, dir));
-    vec3 up = cross(dir, right);
-    // The square around the silhouette circle in the plane through the centre (see
-    // particle.vert): its projection holds the silhouette's.
-    float half_size = r * dist * inversesqrt(dist * dist - r * r);
     vec2 lo = vec2(1e30), hi = vec2(-1e30);
     for (int k = 0; k < 4; k++) {
         vec2 s = vec2((k & 1) == 0 ? -1.0 : 1.0, (k & 2) == 0 ? -1.0 : 1.0);

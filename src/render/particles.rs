@@ -85,9 +85,8 @@ pub struct ParticleSystem {
     draw_sets: Vec<vk::DescriptorSet>,
     _pool: DescriptorPool,
     splat: Vec<Option<SplatBuffers>>,
-    /// The splat (64-bit atomics) and the list-only variant; made on first use.
+    /// The list-only variant and the splat (64-bit atomics); made on first use.
     splat_pipelines: [Option<Pipeline>; 2],
-    splat_modules: [Option<ShaderModule>; 2],
     /// Set 0 (globals) + set 1 (particle drawing): the renderer's particle layout.
     draw_layout: vk::PipelineLayout,
     sim_blocks: Vec<Buffer>,
@@ -173,7 +172,6 @@ impl ParticleSystem {
             _pool: pool,
             splat: (0..FRAMES_IN_FLIGHT).map(|_| None).collect(),
             splat_pipelines: [None, None],
-            splat_modules: [None, None],
             draw_layout: layouts.particles.raw,
             sim_blocks,
             draw_blocks,
@@ -248,8 +246,8 @@ impl ParticleSystem {
                 _ => ("particle_splat.comp", shaders::PARTICLE_SPLAT_COMP),
             };
             let module = ShaderModule::new(&self.device, name, code)?;
+            // The module may go once the pipeline exists.
             let pipeline = Pipeline::compute_specialized(&self.device, cache, name, &module, self.draw_layout, &[])?;
-            self.splat_modules[variant] = Some(module);
             self.splat_pipelines[variant] = Some(pipeline);
         }
         Ok(())
