@@ -305,10 +305,9 @@ impl ParticleSystem {
         let d = &self.device.raw;
         use vk::AccessFlags as A;
         use vk::PipelineStageFlags as S;
-        let barrier = |src: S, dst: S, src_access: A, dst_access: A| {
-            let b = vk::MemoryBarrier::default().src_access_mask(src_access).dst_access_mask(dst_access);
-            // SAFETY: `cmd` is recording outside a render pass (the caller's guarantee).
-            unsafe { d.cmd_pipeline_barrier(cmd, src, dst, vk::DependencyFlags::empty(), &[b], &[], &[]) };
+        // SAFETY: `cmd` is recording outside a render pass (the caller's guarantee).
+        let barrier = |src: S, dst: S, src_access: A, dst_access: A| unsafe {
+            memory_barrier(d, cmd, (src, src_access), (dst, dst_access))
         };
         let variant = self.splat_variant(frame.splat);
         let (Some(b), Some(pipeline)) = (self.splat[slot].as_ref(), self.splat_pipelines[variant].as_ref()) else {
@@ -365,10 +364,9 @@ impl ParticleSystem {
         let d = &self.device.raw;
         use vk::AccessFlags as A;
         use vk::PipelineStageFlags as S;
-        let barrier = |src: S, dst: S, src_access: A, dst_access: A| {
-            let b = vk::MemoryBarrier::default().src_access_mask(src_access).dst_access_mask(dst_access);
-            // SAFETY: `cmd` is recording outside a render pass (the caller's guarantee).
-            unsafe { d.cmd_pipeline_barrier(cmd, src, dst, vk::DependencyFlags::empty(), &[b], &[], &[]) };
+        // SAFETY: `cmd` is recording outside a render pass (the caller's guarantee).
+        let barrier = |src: S, dst: S, src_access: A, dst_access: A| unsafe {
+            memory_barrier(d, cmd, (src, src_access), (dst, dst_access))
         };
         let signature = frame.signature();
         let rw = A::SHADER_READ | A::SHADER_WRITE;
@@ -466,3 +464,18 @@ impl ParticleSystem {
 }
 
 use std::mem::size_of;
+
+/// One global memory barrier from `src` (stages, accesses) to `dst`.
+///
+/// # Safety
+/// `cmd` must be recording outside a render pass.
+unsafe fn memory_barrier(
+    d: &ash::Device,
+    cmd: vk::CommandBuffer,
+    src: (vk::PipelineStageFlags, vk::AccessFlags),
+    dst: (vk::PipelineStageFlags, vk::AccessFlags),
+) {
+    let b = vk::MemoryBarrier::default().src_access_mask(src.1).dst_access_mask(dst.1);
+    // SAFETY: guaranteed by the caller.
+    unsafe { d.cmd_pipeline_barrier(cmd, src.0, dst.0, vk::DependencyFlags::empty(), &[b], &[], &[]) };
+}
