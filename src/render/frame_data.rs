@@ -363,8 +363,9 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         };
         if parts.is_empty() {
             let textured = textured(node.material, wood);
-            keys.push(((wood, sphere, cull, textured), rank_of((key, None))));
-            draws.push(Draw { node_id, mesh: key, wood, sphere, cull, range: None, textured });
+            let draw = Draw { node_id, mesh: key, wood, sphere, cull, range: None, textured };
+            keys.push((draw.class(), rank_of((key, None))));
+            draws.push(draw);
             nodes.push(node_u);
         }
         // An OBJ's material groups: one draw each, with its MTL material.
@@ -375,8 +376,9 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
             let wood = settings.texture && scene.materials.get(material).is_some_and(|m| m.wood);
             let range = Some((part.first_index, part.index_count));
             let textured = textured(material, wood);
-            keys.push(((wood, sphere, cull, textured), rank_of((key, range))));
-            draws.push(Draw { node_id, mesh: key, wood, sphere, cull, range, textured });
+            let draw = Draw { node_id, mesh: key, wood, sphere, cull, range, textured };
+            keys.push((draw.class(), rank_of((key, range))));
+            draws.push(draw);
             nodes.push(node_u);
         }
     }

@@ -56,7 +56,8 @@ impl SplatLayout {
     fn list_words(&self) -> u32 {
         self.tile_flags() + self.tiles()
     }
-    /// Byte offset of draw `index` in the draw buffer.
+    /// Byte offsets in the draw buffer of the impostor draw of (view, emitter) and of the
+    /// tile draw of a view.
     pub fn impostor_draw(view: u32, emitter: u32) -> u64 {
         (view as u64 * MAX_EMITTERS as u64 + emitter as u64) * DRAW_BYTES
     }
@@ -74,7 +75,7 @@ struct SplatBuffers {
     /// The words hold no all-ones yet (made, not yet filled); afterwards the resolve keeps them.
     vis_fresh: std::cell::Cell<bool>,
     lists: Buffer,
-    pub draws: Buffer,
+    draws: Buffer,
     layout: SplatLayout,
 }
 
