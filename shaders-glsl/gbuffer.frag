@@ -6,6 +6,8 @@
 #include "surface.glsl"
 #include "albedo.glsl"
 #include "depth.glsl"
+#include "coverage.glsl"
+#include "sphere.glsl"
 
 // The node's block as gbuffer.vert passes it on (flat): material index and mirrored flag, the
 // eye in object space, the cofactor matrix's columns.
@@ -29,20 +31,10 @@ layout(constant_id = SPEC_BAND_LIMIT) const bool BAND_LIMIT = false;
 // mipmaps at the interpolated texture coordinates (OBJ's v runs up from the image's bottom).
 layout(constant_id = SPEC_TEXTURED) const bool TEXTURED = false;
 layout(set = 2, binding = 0) uniform sampler2D textures[MAX_TEXTURES];
-
-// The exact sphere point on the view ray through q (a point of the inscribed mesh). Solved
-// from q, not from the eye, so every term is O(1) in float.
-vec3 sphere_point(vec3 q) {
-    vec3 d = q - in_eye_object.xyz;
-    d *= inversesqrt(max(dot(d, d), 1e-30));
-    float b = dot(q, d);
-    float c = dot(q, q) - 1.0;        // <= 0: the inscribed mesh lies inside the sphere
-    float root = sqrt(max(b * b - c, 0.0));
-    // Eye outside: the front surface, towards the eye; inside: the far surface.
-    float s = in_eye_object.w != 0.0 ? -b - root : -b + root;
-    vec3 p = q + s * d;
-    return p * inversesqrt(max(dot(p, p), 1e-30));
-}
+// Analytic anti-aliasing variant: COVERAGE_SPHERE or COVERAGE_PLANE (the unit square of a
+// plane node) keeps only the pixels the exact outline covers wholly; fringe.frag blends the
+// partly covered ones over the surface the G-buffer then holds there (COVERAGE_NONE: off).
+layout(constant_id = SPEC_COVERAGE) const int COVERAGE = COVERAGE_NONE;
 
 layout(location = 0) in vec3 in_world_normal;
 layout(location = 1) in vec3 in_object_pos;
@@ -61,10 +53,14 @@ void main() {
     vec3 object_pos = in_object_pos;
     vec3 world_normal = in_world_normal;
     if (SPHERE) {
-        object_pos = sphere_point(in_object_pos);
+        object_pos = sphere_point(in_object_pos, in_eye_object);
         world_normal = mat3(in_cofactor[0], in_cofactor[1], in_cofactor[2]) * object_pos;
     }
     // In uniform control flow (the variants are constants): derivatives need the whole quad.
+    vec2 unused_centre;
+    float coverage = 1.0;
+    if (COVERAGE == COVERAGE_SPHERE && in_eye_object.w != 0.0) coverage = sphere_coverage(in_object_pos, in_eye_object.xyz, unused_centre);
+    if (COVERAGE == COVERAGE_PLANE) coverage = plane_coverage(in_object_pos, unused_centre);
     float footprint = 0.0;
     if (WOOD && BAND_LIMIT) footprint = max(length(dFdx(object_pos)), length(dFdy(object_pos)));
     vec3 kd = PER_VERTEX ? in_lit : (WOOD ? wood_color(object_pos, m, BAND_LIMIT ? max(footprint, 1e-30) : 0.0) : m.base_color.rgb);
@@ -79,6 +75,8 @@ void main() {
     vec3 n = world_normal * (mirrored ? -1.0 : 1.0);
     n = n * inversesqrt(max(dot(n, n), 1e-30));
     if (gl_FrontFacing == mirrored) n = -n;
+    // After every derivative: the partly covered pixels are left to the surface behind.
+    if (coverage < GBUFFER_FULL) discard;
     out_albedo = albedo_pack(kd, index);
     View view = frame.views[push.view_index];
     float w = inverse_view_z(gl_FragCoord.z, view.depth.x, view.depth.y, view.depth.z != 0.0);

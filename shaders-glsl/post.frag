@@ -191,7 +191,9 @@ vec3 single(ivec2 p, ivec2 lo, ivec2 hi) {
     // FXAA's quad derivatives rely on.)
     vec4 hdr = texelFetch(hdr_tex, clamp(p, lo, hi), 0);
     bool covered = hdr.a > 0.0;
-    vec3 color = covered ? hdr.rgb : background(gl_FragCoord.y);
+    // Premultiplied over the background: the analytic anti-aliasing's fringe leaves the
+    // covered fraction in alpha (a view beside one with contour lines goes through here).
+    vec3 color = hdr.rgb + (1.0 - hdr.a) * background(gl_FragCoord.y);
     // Outside any branch: the neighbourhood comes partly from quad derivatives.
     if (FXAA) color = fxaa(p, lo, hi, color);
     if (DETECTOR != DETECTOR_NONE) {

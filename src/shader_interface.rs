@@ -49,6 +49,19 @@ pub const SPEC_SPHERE: u32 = 3;
 pub const SPEC_BAND_LIMIT: u32 = 4;
 /// The draw's mesh has texture coordinates and its material an image texture.
 pub const SPEC_TEXTURED: u32 = 5;
+/// gbuffer.frag's and fringe.vert/.frag's `COVERAGE`: the analytic shape whose exact outline
+/// decides a pixel's coverage (analytic anti-aliasing), or none.
+pub const SPEC_COVERAGE: u32 = 6;
+pub const COVERAGE_NONE: u32 = 0;
+pub const COVERAGE_SPHERE: u32 = 1;
+pub const COVERAGE_PLANE: u32 = 2;
+/// fringe.frag's `DIRECT` (its model is `SPEC_VERTEX_MODEL`'s, its wood `SPEC_WOOD`'s).
+pub const SPEC_FRINGE_DIRECT: u32 = 7;
+/// Segments of a sphere's fringe ring (fringe.vert): the chord's sagitta stays under 0.25 px
+/// up to a silhouette radius of 800 px.
+pub const FRINGE_SPHERE_SEGMENTS: u32 = 128;
+/// Segments of each edge of a plane's fringe frame.
+pub const FRINGE_EDGE_SEGMENTS: u32 = 16;
 /// lighting.glsl's `LIGHT_COUNT`, in every stage that lights (kept apart from the others).
 pub const SPEC_LIGHT_COUNT: u32 = 8;
 /// shade.frag's `MODEL` and `DIRECT` (writing the output image: no post pass).
@@ -94,6 +107,13 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("SPEC_SPHERE", SPEC_SPHERE),
     ("SPEC_BAND_LIMIT", SPEC_BAND_LIMIT),
     ("SPEC_TEXTURED", SPEC_TEXTURED),
+    ("SPEC_COVERAGE", SPEC_COVERAGE),
+    ("COVERAGE_NONE", COVERAGE_NONE),
+    ("COVERAGE_SPHERE", COVERAGE_SPHERE),
+    ("COVERAGE_PLANE", COVERAGE_PLANE),
+    ("SPEC_FRINGE_DIRECT", SPEC_FRINGE_DIRECT),
+    ("FRINGE_SPHERE_SEGMENTS", FRINGE_SPHERE_SEGMENTS),
+    ("FRINGE_EDGE_SEGMENTS", FRINGE_EDGE_SEGMENTS),
     ("SPEC_LIGHT_COUNT", SPEC_LIGHT_COUNT),
     ("SPEC_SHADE_MODEL", SPEC_SHADE_MODEL),
     ("SPEC_DIRECT", SPEC_DIRECT),

@@ -41,15 +41,18 @@ fn quick_bench_writes_csv_and_charts() {
     let mean = |r: &Vec<&str>| r[7].parse::<f64>().unwrap();
     assert!(mean(gouraud) > mean(default), "per-vertex shading should be less accurate than per-pixel");
     // Every pixel against the integrated truth (column image_mean_255, edge_mean_255): half
-    // resolution shows its error at the edges, supersampling lowers it.
+    // resolution shows its error at the edges, supersampling lowers it, and the default
+    // (analytic coverage) lowers it further.
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let column = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name}"));
     let value = |r: &Vec<&str>, name: &str| r[column(name)].parse::<f64>().unwrap();
     let half = rows.iter().find(|r| r[0] == "render scale 0.5").unwrap();
     let ssaa = rows.iter().find(|r| r[0] == "aa ssaa").expect("an anti-aliasing row");
+    let off = rows.iter().find(|r| r[0] == "aa off").expect("the single-sample row");
     assert!(value(half, "edge_mean_255") > 1.5 * value(default, "edge_mean_255"), "{csv}");
     assert!(value(half, "image_mean_255") > 1.5 * value(default, "image_mean_255"), "{csv}");
-    assert!(value(ssaa, "edge_mean_255") < 0.8 * value(default, "edge_mean_255"), "{csv}");
+    assert!(value(ssaa, "edge_mean_255") < 0.8 * value(off, "edge_mean_255"), "{csv}");
+    assert!(value(default, "edge_mean_255") < 0.6 * value(ssaa, "edge_mean_255"), "{csv}");
     assert!(value(default, "flip_mean") > 0.0 && value(default, "flip_mean") < 0.1, "{csv}");
     for heat in ["heat-default.png", "heat-worst.png"] {
         let map = illum::image::RgbaImage::read_png(&out.join(heat)).expect(heat);

@@ -102,7 +102,7 @@ fn supersampling_halves_the_edge_error() {
     let mut scene = demo::analytic_auto();
     let Some(mut h) = common::headless(W, H) else { return };
     for model in Model::ALL {
-        let off = RenderSettings { model, ..RenderSettings::default() };
+        let off = RenderSettings { model, aa: Antialiasing::Off, ..RenderSettings::default() };
         let ssaa = RenderSettings { aa: Antialiasing::Ssaa, ..off.clone() };
         let (a, _, _, truth) = measure(&mut h, &mut scene, &off, &off, Some(SAMPLES_PER_AXIS)).expect("render");
         let (b, gpu, _, _) = measure(&mut h, &mut scene, &ssaa, &off, None).expect("render");
@@ -137,7 +137,8 @@ fn fxaa_lowers_the_edge_error_and_keeps_the_contours() {
     let mut scene = demo::analytic_auto();
     let Some(mut h) = common::headless(W, H) else { return };
     for (model, contours) in [(Model::BlinnPhong, false), (Model::Gooch, false), (Model::Gooch, true)] {
-        let off = RenderSettings { model, contours: Some(contours), ..RenderSettings::default() };
+        let off =
+            RenderSettings { model, contours: Some(contours), aa: Antialiasing::Off, ..RenderSettings::default() };
         let fxaa = RenderSettings { aa: Antialiasing::Fxaa, ..off.clone() };
         let (a, gpu_off, _, truth) = measure(&mut h, &mut scene, &off, &off, Some(SAMPLES_PER_AXIS)).expect("render");
         let (_, gpu, _, _) = measure(&mut h, &mut scene, &fxaa, &off, None).expect("render");
@@ -205,4 +206,49 @@ fn band_limited_wood_keeps_what_the_pixel_resolves() {
         common::finish(gpu);
         assert!(eb.all.mean <= e8.all.mean * 1.01 && eb.all.mean < e3.all.mean, "{w}x{h}: {eb:?} vs {e8:?} / {e3:?}");
     }
+}
+
+/// Analytic coverage (the default) against the integrated truth, in the same frames as no
+/// anti-aliasing: the analytic scene's outlines are spheres' silhouettes and a plane's edges,
+/// so at the edges the error must meet the bounds (edge-pixel mean ≤ 2/255, every pixel's
+/// p99 ≤ 3/255, under 0.3 of the single sample's edge error), the inside of surfaces
+/// keep their pixels, and views with contour lines stay the very same pixels.
+#[test]
+fn analytic_coverage_meets_the_edge_bounds() {
+    use illum::render::settings::Antialiasing;
+    const W: u32 = 384;
+    const H: u32 = 216;
+    let mut scene = demo::analytic_auto();
+    let Some(mut h) = common::headless(W, H) else { return };
+    for (model, contours) in [(Model::BlinnPhong, false), (Model::Gooch, false), (Model::Gooch, true)] {
+        let analytic = RenderSettings { model, contours: Some(contours), ..RenderSettings::default() };
+        assert_eq!(analytic.aa, Antialiasing::Analytic, "the default");
+        let off = RenderSettings { aa: Antialiasing::Off, ..analytic.clone() };
+        let (a, gpu_off, _, truth) = measure(&mut h, &mut scene, &off, &off, Some(SAMPLES_PER_AXIS)).expect("render");
+        let (b, gpu, _, _) = measure(&mut h, &mut scene, &analytic, &off, None).expect("render");
+        let truth = truth.expect("integrated");
+        let (ea, eb) = (a.image.expect("integrated"), image_error(&gpu, &truth));
+        let name = format!("{}{}", model.name(), if contours { " + contours" } else { "" });
+        print_row(&format!("{name}, aa off"), &ea);
+        print_row(&format!("{name}, analytic"), &eb);
+        eprintln!(
+            "  inside silhouettes: off mean {:.3} max {:.0}; analytic mean {:.3} max {:.0}",
+            a.colour.mean, a.colour.max, b.colour.mean, b.colour.max
+        );
+        let ok = match contours {
+            false => {
+                eb.edge.mean <= 2.0
+                    && eb.all.p99 <= 3.0
+                    && eb.edge.mean < 0.3 * ea.edge.mean
+                    && eb.flip_mean < ea.flip_mean
+                    && b.colour.max <= a.colour.max
+            }
+            true => gpu.data == gpu_off.data,
+        };
+        if !ok {
+            common::write_failure(&format!("analytic-{}{}", model.name(), contours as u8), &gpu, &truth.image);
+        }
+        assert!(ok, "{name}: {eb:?} vs {ea:?}; inside {:?} vs {:?}", b.colour, a.colour);
+    }
+    common::finish(h);
 }

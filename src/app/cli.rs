@@ -127,8 +127,9 @@ pub struct ViewSettingsArgs {
     /// Side by side: one viewport per illumination model.
     #[arg(long)]
     pub compare: bool,
-    /// Anti-aliasing: off, ssaa (supersampling 2x2, box-filtered) or fxaa (FXAA 3.11, views
-    /// without contour lines).
+    /// Anti-aliasing: analytic (default: exact coverage of spheres' and planes' outlines),
+    /// off, ssaa (supersampling 2x2, box-filtered) or fxaa (FXAA 3.11); analytic and fxaa in
+    /// views without contour lines.
     #[arg(long, value_enum)]
     pub aa: Option<Antialiasing>,
     /// Band-limited wood: only the turbulence octaves each pixel resolves (default on).

@@ -90,6 +90,9 @@ pub struct GraphicsPipelineDesc<'a> {
     pub depth_write: bool,
     pub cull: vk::CullModeFlags,
     pub polygon: vk::PolygonMode,
+    /// Blends the fragment's colour over the target by its alpha (the analytic
+    /// anti-aliasing's fringe: alpha is the covered fraction); alpha accumulates coverage.
+    pub blend: bool,
     /// Specialization constants of both stages: (constant_id, 32-bit value); a stage
     /// ignores the ids it does not declare.
     pub constants: Vec<(u32, u32)>,
@@ -172,7 +175,18 @@ impl Pipeline {
             .depth_write_enable(desc.depth_compare.is_some() && desc.depth_write)
             .depth_compare_op(desc.depth_compare.unwrap_or(vk::CompareOp::ALWAYS));
         let blend_attachments: Vec<_> = (0..desc.color_attachments)
-            .map(|_| vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA))
+            .map(|_| {
+                use vk::BlendFactor as F;
+                vk::PipelineColorBlendAttachmentState::default()
+                    .color_write_mask(vk::ColorComponentFlags::RGBA)
+                    .blend_enable(desc.blend)
+                    .src_color_blend_factor(F::SRC_ALPHA)
+                    .dst_color_blend_factor(F::ONE_MINUS_SRC_ALPHA)
+                    .color_blend_op(vk::BlendOp::ADD)
+                    .src_alpha_blend_factor(F::ONE)
+                    .dst_alpha_blend_factor(F::ONE_MINUS_SRC_ALPHA)
+                    .alpha_blend_op(vk::BlendOp::ADD)
+            })
             .collect();
         let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];

@@ -3,12 +3,14 @@
 //! which draw was which node.
 
 use super::cull::{closed_cull, Cull};
-use super::settings::{Model, RenderSettings};
+use super::settings::{Antialiasing, Model, RenderSettings};
 use super::uniforms::{FrameUniform, Mat4, MaterialUniform, MaterialsUniform, NodeUniform, Vec4};
 use crate::scene::camera::Camera;
 use crate::scene::graph::{cofactor, NodeId, Scene, Shape, Tessellation};
 use crate::scene::lod;
-use crate::shader_interface::{MAX_LIGHTS, MAX_MATERIALS, MAX_TEXTURES};
+use crate::shader_interface::{
+    COVERAGE_NONE, COVERAGE_PLANE, COVERAGE_SPHERE, MAX_LIGHTS, MAX_MATERIALS, MAX_TEXTURES,
+};
 use ash::vk;
 use glam::{DMat4, DVec3};
 
@@ -36,18 +38,22 @@ pub struct Draw {
     pub sphere: bool,
     /// Which faces the rasterizer may skip.
     pub cull: Cull,
+    /// The analytic shape whose exact outline the analytic anti-aliasing follows
+    /// (`shader_interface::COVERAGE_*`): an analytic sphere's, a plane's, or none.
+    pub outline: u32,
     /// Indices drawn (first, count); `None`: the whole mesh.
     pub range: Option<(u32, u32)>,
     /// The mesh's texture coordinates are bound and its material's image texture sampled.
     pub textured: bool,
 }
 
-/// What selects a draw's geometry pipeline: wood, analytic sphere, culling, image texture.
-pub type DrawClass = (bool, bool, Cull, bool);
+/// What selects a draw's geometry pipeline: wood, analytic sphere, culling, image texture,
+/// analytic outline.
+pub type DrawClass = (bool, bool, Cull, bool, u32);
 
 impl Draw {
     pub fn class(&self) -> DrawClass {
-        (self.wood, self.sphere, self.cull, self.textured)
+        (self.wood, self.sphere, self.cull, self.textured, self.outline)
     }
 }
 
@@ -93,6 +99,12 @@ pub struct FrameData {
 
 impl FrameData {
     /// Runs of `draws` that share a geometry pipeline (`draws` is sorted by class).
+    /// Whether `view` is anti-aliased by analytic coverage: the setting, where no contour
+    /// lines are drawn over the silhouettes and lighting is per pixel.
+    pub fn analytic_aa(&self, view: &ViewSetup) -> bool {
+        self.settings.aa == Antialiasing::Analytic && !view.contours && !self.settings.per_vertex
+    }
+
     pub fn class_runs(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
         self.batches.chunk_by(|a, b| a.0 == b.0).map(|run| run[0].1.start..run[run.len() - 1].1.end)
     }
@@ -351,6 +363,12 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
                 }
             }
         }
+        let outline = match shape {
+            _ if settings.per_vertex || det.abs() <= 1e-300 => COVERAGE_NONE,
+            Shape::Sphere { .. } if sphere => COVERAGE_SPHERE,
+            Shape::Plane { .. } => COVERAGE_PLANE,
+            _ => COVERAGE_NONE,
+        };
         let mesh = match shape {
             Shape::Mesh(i) => scene.meshes.get(*i),
             _ => None,
@@ -363,7 +381,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         };
         if parts.is_empty() {
             let textured = textured(node.material, wood);
-            let draw = Draw { node_id, mesh: key, wood, sphere, cull, range: None, textured };
+            let draw = Draw { node_id, mesh: key, wood, sphere, cull, outline, range: None, textured };
             keys.push((draw.class(), rank_of((key, None))));
             draws.push(draw);
             nodes.push(node_u);
@@ -376,7 +394,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
             let wood = settings.texture && scene.materials.get(material).is_some_and(|m| m.wood);
             let range = Some((part.first_index, part.index_count));
             let textured = textured(material, wood);
-            let draw = Draw { node_id, mesh: key, wood, sphere, cull, range, textured };
+            let draw = Draw { node_id, mesh: key, wood, sphere, cull, outline, range, textured };
             keys.push((draw.class(), rank_of((key, range))));
             draws.push(draw);
             nodes.push(node_u);
@@ -403,7 +421,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
     let focal_px = full.height as f64 * ss as f64 / (2.0 * (camera.fov_y_deg.to_radians() / 2.0).tan());
     let particles = super::particle_data::build(scene, settings, origin, focal_px);
     // Decided for the whole image, not a tile's views: every tile renders the same way.
-    let direct = settings.aa == super::settings::Antialiasing::Off
+    let direct = matches!(settings.aa, Antialiasing::Off | Antialiasing::Analytic)
         && settings.viewport_models().into_iter().all(|m| !settings.contours_on(m));
     FrameData {
         frame,

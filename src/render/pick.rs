@@ -106,6 +106,7 @@ impl Picker {
                 depth_write: true,
                 cull: draw.cull.mode(),
                 polygon: vk::PolygonMode::FILL,
+                blend: false,
                 constants: Vec::new(),
             };
             self.pipelines.insert(key, Pipeline::graphics(&self.device, cache, &desc)?);

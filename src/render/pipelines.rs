@@ -34,7 +34,13 @@ pub enum PipelineKey {
         textured: bool,
         /// In the direct G-buffer pass (no post pass; `FrameData::direct`).
         direct: bool,
+        /// Analytic anti-aliasing: `COVERAGE_*` of the outline whose partly covered pixels
+        /// are left to the fringe.
+        coverage: u32,
     },
+    /// Subpass 1, after the shading: the fringe of draws whose outline is `coverage`
+    /// (analytic anti-aliasing), shaded forward with `model` and blended.
+    Fringe { reversed_z: bool, coverage: u32, wood: bool, band_limit: bool, model: u32, lights: u32, direct: bool },
     /// Subpass 1: an illumination model or `SHADE_PASSTHROUGH`; covered pixels only.
     /// `lights`: the scene's light count (0 for the variants that light nothing).
     /// `direct`: writing the output image (clamped, NaN as magenta) in the direct pass.
@@ -56,9 +62,10 @@ impl PipelineKey {
     pub fn geometry(
         settings: &RenderSettings,
         light_count: u32,
-        (wood, sphere, cull, textured): DrawClass,
+        (wood, sphere, cull, textured, outline): DrawClass,
         model: Model,
         direct: bool,
+        analytic_aa: bool,
     ) -> Self {
         let per_vertex = settings.per_vertex;
         let (model, lights) = if per_vertex { (model.index(), light_count) } else { (0, 0) };
@@ -73,6 +80,21 @@ impl PipelineKey {
             lights,
             cull,
             textured: textured && !per_vertex,
+            direct,
+            coverage: if analytic_aa { outline } else { si::COVERAGE_NONE },
+        }
+    }
+
+    /// The fringe pipeline of draws of `class` (an outline) in a view shading with `model`.
+    pub fn fringe(settings: &RenderSettings, light_count: u32, class: DrawClass, model: Model, direct: bool) -> Self {
+        let (wood, _, _, _, coverage) = class;
+        PipelineKey::Fringe {
+            reversed_z: settings.reversed_z,
+            coverage,
+            wood,
+            band_limit: wood && settings.band_limited_wood,
+            model: model.index(),
+            lights: light_count,
             direct,
         }
     }
@@ -120,8 +142,10 @@ impl PipelineKey {
         let mut keys = Vec::new();
         for view in &data.views {
             let (settings, lights, direct) = (&data.settings, data.light_count, data.direct);
+            let analytic = data.analytic_aa(view);
             for run in data.class_runs() {
-                keys.push(Self::geometry(settings, lights, data.draws[run.start].class(), view.model, direct));
+                let class = data.draws[run.start].class();
+                keys.push(Self::geometry(settings, lights, class, view.model, direct, analytic));
             }
             if let Some(p) = data.particles.as_ref().filter(|p| p.visible) {
                 keys.extend(p.emitters.iter().map(|e| Self::particles(settings, e.wood, direct)));
@@ -130,10 +154,20 @@ impl PipelineKey {
                 }
             }
             keys.push(Self::shade(settings, lights, view.model, direct));
-            keys.push(match direct {
-                true => PipelineKey::Background,
-                false => Self::post(settings, view.contours),
-            });
+            if direct {
+                keys.push(PipelineKey::Background);
+            }
+            if analytic {
+                for run in data.class_runs() {
+                    let class = data.draws[run.start].class();
+                    if class.4 != si::COVERAGE_NONE {
+                        keys.push(Self::fringe(settings, lights, class, view.model, direct));
+                    }
+                }
+            }
+            if !direct {
+                keys.push(Self::post(settings, view.contours));
+            }
         }
         keys
     }
@@ -159,6 +193,8 @@ pub struct Pipelines {
     particle_frag: ShaderModule,
     resolve_vert: ShaderModule,
     resolve_frag: ShaderModule,
+    fringe_vert: ShaderModule,
+    fringe_frag: ShaderModule,
     pub cache: PipelineCache,
     device: Arc<Device>,
 }
@@ -178,6 +214,8 @@ impl Pipelines {
             particle_frag: ShaderModule::new(device, "particle.frag", shaders::PARTICLE_FRAG)?,
             resolve_vert: ShaderModule::new(device, "particle_resolve.vert", shaders::PARTICLE_RESOLVE_VERT)?,
             resolve_frag: ShaderModule::new(device, "particle_resolve.frag", shaders::PARTICLE_RESOLVE_FRAG)?,
+            fringe_vert: ShaderModule::new(device, "fringe.vert", shaders::FRINGE_VERT)?,
+            fringe_frag: ShaderModule::new(device, "fringe.frag", shaders::FRINGE_FRAG)?,
             cache,
             device: device.clone(),
         })
@@ -216,6 +254,7 @@ impl Pipelines {
                 depth_write: false,
                 cull: vk::CullModeFlags::NONE,
                 polygon: vk::PolygonMode::FILL,
+                blend: false,
                 constants: constants.to_vec(),
             }
         };
@@ -231,6 +270,7 @@ impl Pipelines {
                 cull,
                 textured,
                 direct,
+                coverage,
             } => GraphicsPipelineDesc {
                 name: &name,
                 vertex: &self.gbuffer_vert,
@@ -244,6 +284,7 @@ impl Pipelines {
                 depth_write: true,
                 cull: cull.mode(),
                 polygon: vk::PolygonMode::FILL,
+                blend: false,
                 constants: vec![
                     (si::SPEC_WOOD, wood as u32),
                     (si::SPEC_PER_VERTEX, per_vertex as u32),
@@ -252,8 +293,36 @@ impl Pipelines {
                     (si::SPEC_BAND_LIMIT, band_limit as u32),
                     (si::SPEC_TEXTURED, textured as u32),
                     (si::SPEC_LIGHT_COUNT, lights),
+                    (si::SPEC_COVERAGE, coverage),
                 ],
             },
+            PipelineKey::Fringe { reversed_z, coverage, wood, band_limit, model, lights, direct } => {
+                GraphicsPipelineDesc {
+                    name: &name,
+                    vertex: &self.fringe_vert,
+                    fragment: &self.fringe_frag,
+                    layout: layouts.geometry,
+                    render_pass: pass(direct),
+                    subpass: 1,
+                    color_attachments: 1,
+                    mesh_input: MeshInput::None,
+                    // Behind nearer surfaces (the read-only depth of subpass 1), in front of
+                    // what the G-buffer holds at its partly covered pixels.
+                    depth_compare: Some(if reversed_z { vk::CompareOp::GREATER } else { vk::CompareOp::LESS }),
+                    depth_write: false,
+                    cull: vk::CullModeFlags::NONE,
+                    polygon: vk::PolygonMode::FILL,
+                    blend: true,
+                    constants: vec![
+                        (si::SPEC_COVERAGE, coverage),
+                        (si::SPEC_WOOD, wood as u32),
+                        (si::SPEC_BAND_LIMIT, band_limit as u32),
+                        (si::SPEC_VERTEX_MODEL, model),
+                        (si::SPEC_LIGHT_COUNT, lights),
+                        (si::SPEC_FRINGE_DIRECT, direct as u32),
+                    ],
+                }
+            }
             PipelineKey::Shade { reversed_z, variant, lights, direct } => {
                 // A read-only depth test picks the pixels: covered ones lie beyond the cleared
                 // value (reversed: > 0, standard: < 1), where the triangle is drawn.
@@ -289,6 +358,7 @@ impl Pipelines {
                 depth_write: true,
                 cull: vk::CullModeFlags::NONE,
                 polygon: vk::PolygonMode::FILL,
+                blend: false,
                 constants: vec![(si::SPEC_WOOD, wood as u32), (si::SPEC_BAND_LIMIT, band_limit as u32)],
             },
             PipelineKey::Post { detector, wide, supersample, fxaa } => {

@@ -10,6 +10,7 @@ use super::pipelines::{PipelineKey, Pipelines};
 use super::renderpass::{Framebuffer, RenderPass};
 use crate::gpu::query::TimestampPool;
 use crate::gpu::{Buffer, Device, GpuError, GpuResult};
+use crate::shader_interface as si;
 use ash::vk;
 
 /// Copies the output image to a host-visible buffer after the post-process pass.
@@ -106,7 +107,14 @@ impl Recorder<'_> {
             for (vi, view) in data.views.iter().enumerate() {
                 for run in data.class_runs() {
                     let class = data.draws[run.start].class();
-                    let key = PipelineKey::geometry(&data.settings, data.light_count, class, view.model, data.direct);
+                    let key = PipelineKey::geometry(
+                        &data.settings,
+                        data.light_count,
+                        class,
+                        view.model,
+                        data.direct,
+                        data.analytic_aa(view),
+                    );
                     d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key)?);
                     if !bound_globals {
                         let layout = layouts.geometry.raw;
@@ -151,6 +159,7 @@ impl Recorder<'_> {
                     d.cmd_draw(cmd, 3, 1, 0, 0);
                 }
             }
+            self.draw_fringes(data)?;
             d.cmd_end_render_pass(cmd);
             stamp(2, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
             if data.direct {
@@ -238,6 +247,43 @@ impl Recorder<'_> {
                     let push = [vi, 0, splat.tile_list(vi), 0];
                     d.cmd_push_constants(self.cmd, layout, stages, 0, bytemuck::bytes_of(&push));
                     d.cmd_draw_indirect(self.cmd, draws, SplatLayout::tile_draw(vi), 1, 0);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Analytic anti-aliasing: the fringe band of every draw with an analytic outline, in the
+    /// views that use it, blended over the shaded pixels.
+    ///
+    /// # Safety
+    /// `cmd` must be recording inside subpass 1, after the shading; the fringe pipelines exist.
+    unsafe fn draw_fringes(&self, data: &FrameData) -> GpuResult<()> {
+        let d = &self.device.raw;
+        let layout = self.bindings.layouts.geometry.raw;
+        let mut bound_sets = false;
+        for (vi, view) in data.views.iter().enumerate().filter(|(_, v)| data.analytic_aa(v)) {
+            for batch in &data.batches {
+                let (class, ref nodes) = *batch;
+                let vertices = match class.4 {
+                    si::COVERAGE_SPHERE => 6 * si::FRINGE_SPHERE_SEGMENTS,
+                    si::COVERAGE_PLANE => 6 * 4 * si::FRINGE_EDGE_SEGMENTS,
+                    _ => continue,
+                };
+                let key = PipelineKey::fringe(&data.settings, data.light_count, class, view.model, data.direct);
+                // SAFETY: guaranteed by the caller; the sets live in the renderer, and the
+                // instances stay inside the slot's node buffer.
+                unsafe {
+                    if !bound_sets {
+                        let sets =
+                            [self.bindings.globals_set(self.slot), self.bindings.node_set(self.slot), self.textures];
+                        d.cmd_bind_descriptor_sets(self.cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &sets, &[]);
+                        bound_sets = true;
+                    }
+                    d.cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key)?);
+                    set_viewport(d, self.cmd, scaled(view.rect, data.supersample), 0.0, 1.0);
+                    push_view_index(d, self.cmd, layout, vi as u32);
+                    d.cmd_draw(self.cmd, vertices, (nodes.end - nodes.start) as u32, 0, nodes.start as u32);
                 }
             }
         }

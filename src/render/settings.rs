@@ -50,23 +50,32 @@ pub enum Antialiasing {
     /// before contour lines are drawn over it: one sample per pixel, edges found from luma
     /// and blended across.
     Fxaa,
+    /// Exact coverage of the analytic shapes' outlines (generated spheres' silhouettes,
+    /// planes' edges): the G-buffer keeps the pixels an outline covers wholly, and a band along
+    /// each outline blends the shape, shaded at the covered part's centre, over what lies
+    /// behind by the covered fraction. Meshes keep one sample; views with contour lines too
+    /// (the lines are drawn over the silhouettes).
+    Analytic,
 }
 
 impl Antialiasing {
-    pub const ALL: [Antialiasing; 3] = [Antialiasing::Off, Antialiasing::Ssaa, Antialiasing::Fxaa];
+    /// In the order the viewer's key steps through them, from the default.
+    pub const ALL: [Antialiasing; 4] =
+        [Antialiasing::Analytic, Antialiasing::Ssaa, Antialiasing::Fxaa, Antialiasing::Off];
 
     pub fn name(self) -> &'static str {
         match self {
             Antialiasing::Off => "off",
             Antialiasing::Ssaa => "ssaa",
             Antialiasing::Fxaa => "fxaa",
+            Antialiasing::Analytic => "analytic",
         }
     }
 
     /// G-buffer pixels per output pixel along each axis.
     pub fn supersample(self) -> u32 {
         match self {
-            Antialiasing::Off | Antialiasing::Fxaa => 1,
+            Antialiasing::Off | Antialiasing::Fxaa | Antialiasing::Analytic => 1,
             Antialiasing::Ssaa => 2,
         }
     }
@@ -205,7 +214,7 @@ impl Default for RenderSettings {
             octaves_override: None,
             per_vertex: false,
             tile: None,
-            aa: Antialiasing::Off,
+            aa: Antialiasing::Analytic,
             band_limited_wood: true,
             particle_time: Some(DEFAULT_PARTICLE_TIME),
             particle_epoch: 0,

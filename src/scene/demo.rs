@@ -44,7 +44,7 @@ pub fn analytic() -> Scene {
         materials: vec![
             Material::plain("floor", [0.35, 0.36, 0.38]),
             Material { shininess: 64.0, specular: 0.6, ..Material::plain("red", [0.75, 0.15, 0.1]) },
-            Material { octaves: 3, ..Material::wooden("oak") },
+            Material::wooden("oak"),
         ],
         ..Scene::default()
     };

@@ -22,7 +22,8 @@ pub struct Material {
     pub ring_scale: f64,
     /// How far turbulence pushes the ring radius, in rings.
     pub wobble: f64,
-    /// Turbulence octaves (1..=8).
+    /// Turbulence octaves (1..=8). Default 8: converged (within 2⁻⁸ of the infinite sum);
+    /// the band-limited default evaluates only the octaves a pixel resolves.
     pub octaves: u32,
     /// Fraction of each ring taken by the sine-smoothed falling edge of the saw wave.
     pub ring_fall: f64,
@@ -46,7 +47,7 @@ impl Default for Material {
             wood_frequency: 2.0,
             ring_scale: 4.0,
             wobble: 0.6,
-            octaves: 4,
+            octaves: 8,
             ring_fall: 0.25,
             texture: None,
         }

@@ -1,0 +1,97 @@
+#version 450
+// Subpass 1, after the shading (analytic anti-aliasing): a band along an analytic shape's
+// exact outline, MARGIN_PX to either side, generated from gl_VertexIndex: a ring around a
+// sphere's silhouette circle, or a frame around a plane's square. fringe.frag blends the
+// pixels in it that the outline covers in part; gbuffer.frag left them to what lies behind.
+#include "frame.glsl"
+
+#define NODE_INDEX gl_InstanceIndex
+#include "node.glsl"
+
+layout(constant_id = SPEC_COVERAGE) const int COVERAGE = COVERAGE_SPHERE;
+
+layout(push_constant) uniform Push { uint view_index; } push;
+
+// The band's point in object space (the silhouette circle's plane, or the plane y = 0):
+// interpolated, the point where each pixel's ray meets that plane.
+layout(location = 0) out vec3 out_object_pos;
+layout(location = 1) flat out uint out_node;
+layout(location = 2) flat out vec4 out_eye_object;
+
+// Half the band's width in pixels: every pixel the outline crosses has its centre within
+// 0.71 px of it; the rest covers the sagitta of the band's chords (< 0.25 px).
+const float MARGIN_PX = 1.5;
+
+// Two triangles per segment: (i, inner) (i, outer) (i + 1, outer), (i, inner) (i + 1, outer)
+// (i + 1, inner).
+const int STEP[6] = int[6](0, 0, 1, 0, 1, 1);
+const bool OUTER[6] = bool[6](false, true, true, false, true, false);
+
+// Object units along `dir` that move the projection of p (object space) MARGIN_PX pixels,
+// at most `cap` (and `cap` where p is behind the eye).
+float margin(mat4 object_to_clip, View view, vec3 p, vec3 dir, float cap) {
+    vec4 c = object_to_clip * vec4(p, 1.0);
+    vec4 u = object_to_clip * vec4(dir, 0.0);
+    if (c.w <= 1e-6) return cap;
+    vec2 ndc_rate = (u.xy * c.w - c.xy * u.w) / (c.w * c.w);
+    float rate = length(ndc_rate * 0.5 * view.viewport.zw);
+    return rate > 0.0 ? min(MARGIN_PX / rate, cap) : cap;
+}
+
+void main() {
+    View view = frame.views[push.view_index];
+    out_eye_object = node.eye_object;
+    mat4 object_to_clip = view.view_proj * node.model;
+    int corner = gl_VertexIndex % 6;
+    bool outer = OUTER[corner];
+    vec3 p;
+    if (COVERAGE == COVERAGE_SPHERE) {
+        int i = gl_VertexIndex / 6 + STEP[corner];
+        vec3 eye = node.eye_object.xyz;
+        float e2 = dot(eye, eye);
+        if (node.eye_object.w == 0.0 || e2 <= 1.0) {
+            gl_Position = vec4(2.0, 2.0, 0.5, 1.0); // eye inside: no silhouette, no band
+            out_object_pos = vec3(0.0);
+            out_node = uint(gl_InstanceIndex);
+            return;
+        }
+        // The silhouette circle: centre eye / |eye|^2, radius sqrt(1 - 1 / |eye|^2), in the
+        // plane normal to the eye direction (tangent rays from the eye touch it).
+        vec3 axis = eye * inversesqrt(e2);
+        vec3 helper = abs(axis.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0);
+        vec3 u = normalize(cross(axis, helper));
+        vec3 w = cross(axis, u);
+        vec3 centre = eye / e2;
+        float r = sqrt(1.0 - 1.0 / e2);
+        float theta = 6.28318530717958647692 * float(i) / float(FRINGE_SPHERE_SEGMENTS);
+        vec3 dir = cos(theta) * u + sin(theta) * w;
+        float delta = margin(object_to_clip, view, centre + r * dir, dir, r);
+        p = centre + (outer ? r + delta : max(r - delta, 0.0)) * dir;
+    } else {
+        // The square |x|, |z| <= 1/2 of y = 0, edge k from corner k to corner k + 1.
+        int segment = gl_VertexIndex / 6;
+        int edge = segment / int(FRINGE_EDGE_SEGMENTS);
+        int i = segment % int(FRINGE_EDGE_SEGMENTS) + STEP[corner];
+        const vec2 CORNERS[4] = vec2[4](vec2(-0.5, -0.5), vec2(0.5, -0.5), vec2(0.5, 0.5), vec2(-0.5, 0.5));
+        vec2 a = CORNERS[edge], b = CORNERS[(edge + 1) & 3];
+        vec2 at = mix(a, b, float(i) / float(FRINGE_EDGE_SEGMENTS));
+        // Outward: the edge's normal; at a corner the diagonal, a margin along both edges.
+        vec2 normal = vec2(b.y - a.y, a.x - b.x);
+        bool is_corner = i == 0 || i == int(FRINGE_EDGE_SEGMENTS);
+        vec2 out_dir = is_corner ? 2.0 * at : normal;
+        vec3 q = vec3(at.x, 0.0, at.y);
+        float delta;
+        if (is_corner) {
+            delta = max(margin(object_to_clip, view, q, vec3(out_dir.x, 0.0, 0.0), 0.1),
+                        margin(object_to_clip, view, q, vec3(0.0, 0.0, out_dir.y), 0.1));
+        } else {
+            delta = margin(object_to_clip, view, q, vec3(normal.x, 0.0, normal.y), 0.1);
+        }
+        // Inwards no further than the centre, so the frame's triangles never fold over.
+        vec2 moved = at + (outer ? delta : -min(delta, 0.5)) * out_dir;
+        p = vec3(moved.x, 0.0, moved.y);
+    }
+    out_object_pos = p;
+    out_node = uint(gl_InstanceIndex);
+    gl_Position = object_to_clip * vec4(p, 1.0);
+}
