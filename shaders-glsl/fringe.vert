@@ -27,15 +27,25 @@ const float MARGIN_PX = 1.5;
 const int STEP[6] = int[6](0, 0, 1, 0, 1, 1);
 const bool OUTER[6] = bool[6](false, true, true, false, true, false);
 
-// Object units along `dir` that move the projection of p (object space) MARGIN_PX pixels,
-// at most `cap` (and `cap` where p is behind the eye).
-float margin(mat4 object_to_clip, View view, vec3 p, vec3 dir, float cap) {
+// The screen-space rate (pixels per object unit) of the projection of p + t dir at t = 0;
+// zero where p is behind the eye.
+vec2 screen_rate(mat4 object_to_clip, View view, vec3 p, vec3 dir) {
     vec4 c = object_to_clip * vec4(p, 1.0);
     vec4 u = object_to_clip * vec4(dir, 0.0);
-    if (c.w <= 1e-6) return cap;
-    vec2 ndc_rate = (u.xy * c.w - c.xy * u.w) / (c.w * c.w);
-    float rate = length(ndc_rate * 0.5 * view.viewport.zw);
-    return rate > 0.0 ? min(MARGIN_PX / rate, cap) : cap;
+    if (c.w <= 1e-6) return vec2(0.0);
+    return (u.xy * c.w - c.xy * u.w) / (c.w * c.w) * 0.5 * view.viewport.zw;
+}
+
+// Object units along `dir` that move the projection of p MARGIN_PX pixels away from the
+// outline through p whose direction is `along` (measured across the outline's projection:
+// at a grazing view a step along dir moves mostly along the outline), at most `cap` (and
+// `cap` where p is behind the eye).
+float margin(mat4 object_to_clip, View view, vec3 p, vec3 dir, vec3 along, float cap) {
+    vec2 d = screen_rate(object_to_clip, view, p, dir);
+    vec2 t = screen_rate(object_to_clip, view, p, along);
+    float len = length(t);
+    float across = len > 0.0 ? abs(d.x * t.y - d.y * t.x) / len : length(d);
+    return across > 0.0 ? min(MARGIN_PX / across, cap) : cap;
 }
 
 void main() {
@@ -65,7 +75,8 @@ void main() {
         float r = sqrt(1.0 - 1.0 / e2);
         float theta = 6.28318530717958647692 * float(i) / float(FRINGE_SPHERE_SEGMENTS);
         vec3 dir = cos(theta) * u + sin(theta) * w;
-        float delta = margin(object_to_clip, view, centre + r * dir, dir, r);
+        vec3 tangent = cross(axis, dir);
+        float delta = margin(object_to_clip, view, centre + r * dir, dir, tangent, r);
         p = centre + (outer ? r + delta : max(r - delta, 0.0)) * dir;
     } else {
         // The square |x|, |z| <= 1/2 of y = 0, edge k from corner k to corner k + 1.
@@ -81,11 +92,14 @@ void main() {
         vec2 out_dir = is_corner ? 2.0 * at : normal;
         vec3 q = vec3(at.x, 0.0, at.y);
         float delta;
+        vec3 x_axis = vec3(1.0, 0.0, 0.0), z_axis = vec3(0.0, 0.0, 1.0);
         if (is_corner) {
-            delta = max(margin(object_to_clip, view, q, vec3(out_dir.x, 0.0, 0.0), 0.1),
-                        margin(object_to_clip, view, q, vec3(0.0, 0.0, out_dir.y), 0.1));
+            // Away from the edge along z by a step in x, and from the edge along x by one in z.
+            delta = max(margin(object_to_clip, view, q, x_axis, z_axis, 0.5),
+                        margin(object_to_clip, view, q, z_axis, x_axis, 0.5));
         } else {
-            delta = margin(object_to_clip, view, q, vec3(normal.x, 0.0, normal.y), 0.1);
+            vec3 along = vec3(b.x - a.x, 0.0, b.y - a.y);
+            delta = margin(object_to_clip, view, q, vec3(normal.x, 0.0, normal.y), along, 0.5);
         }
         // Inwards no further than the centre, so the frame's triangles never fold over.
         vec2 moved = at + (outer ? delta : -min(delta, 0.5)) * out_dir;

@@ -61,7 +61,7 @@ pub const SPEC_FRINGE_DIRECT: u32 = 7;
 /// up to a silhouette radius of 800 px.
 pub const FRINGE_SPHERE_SEGMENTS: u32 = 128;
 /// Segments of each edge of a plane's fringe frame.
-pub const FRINGE_EDGE_SEGMENTS: u32 = 16;
+pub const FRINGE_EDGE_SEGMENTS: u32 = 64;
 /// lighting.glsl's `LIGHT_COUNT`, in every stage that lights (kept apart from the others).
 pub const SPEC_LIGHT_COUNT: u32 = 8;
 /// shade.frag's `MODEL` and `DIRECT` (writing the output image: no post pass).
