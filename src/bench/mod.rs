@@ -213,7 +213,10 @@ pub fn run(args: &BenchConfig) -> Result<()> {
 
     // Process start to first frame: a fresh `illum capture` of one frame.
     bar.set_message("start-up");
-    let startup_ms = startup_time(width, height);
+    // At the capture's default particle time (2 s: the first frame runs 240 simulation steps)
+    // and at 0 s, the viewer's first frame.
+    let startup_ms: Vec<_> =
+        [2.0, 0.0].into_iter().filter_map(|t| startup_time(width, height, t).map(|ms| (t, ms))).collect();
     bar.set_message("windowed");
     let headless_default = demo_rows.first().map_or(f64::NAN, |r| r.1.median);
     let mut window_report = match windowed::measure(width, height, if args.quick { 20 } else { 120 }, None) {
@@ -306,9 +309,10 @@ fn check_validation(h: &Headless) -> Result<()> {
     Ok(())
 }
 
-/// Process start to first frame written by `illum capture`: (cold, warm) — the first run
-/// with no pipeline cache file, then the best of two runs that find the one it wrote.
-fn startup_time(width: u32, height: u32) -> Option<(f64, f64)> {
+/// Process start to first frame written by `illum capture` with the particles at `time`
+/// seconds: (cold, warm) — the first run with no pipeline cache file, then the best of two
+/// runs that find the one it wrote.
+fn startup_time(width: u32, height: u32, time: f64) -> Option<(f64, f64)> {
     let exe = std::env::current_exe().ok()?;
     let out = std::env::temp_dir().join(format!("illum-startup-{}.png", std::process::id()));
     let cache = std::env::temp_dir().join(format!("illum-startup-{}.pipelines", std::process::id()));
@@ -319,6 +323,7 @@ fn startup_time(width: u32, height: u32) -> Option<(f64, f64)> {
         let status = std::process::Command::new(&exe)
             .args(["capture", "--frames", "1", "--size", &format!("{width}x{height}"), "--out"])
             .arg(&out)
+            .args(["--time", &time.to_string()])
             .env("ILLUM_PIPELINE_CACHE", &cache)
             .stdout(std::process::Stdio::null())
             .stderr(std::process::Stdio::null())

@@ -22,7 +22,8 @@ pub struct Measured<'a> {
     /// Attachment bytes per pixel: (a direct frame, a frame with the post pass).
     pub bytes_per_pixel: (u64, u64),
     /// Process start to first frame: (cold, warm pipeline cache).
-    pub startup_ms: Option<(f64, f64)>,
+    /// Start to first frame per particle time (s): (cold, warm) ms.
+    pub startup_ms: Vec<(f64, (f64, f64))>,
     /// FLIP heat maps written: (variant, path).
     pub heat_maps: &'a [(String, std::path::PathBuf)],
 }
@@ -31,7 +32,7 @@ pub struct Measured<'a> {
 pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
     let (device, extent, floor, rows, demo_rows, scaling) =
         (m.device, m.extent, m.floor, m.rows, m.demo_rows, m.scaling);
-    let (bytes_per_pixel, startup_ms) = (m.bytes_per_pixel, m.startup_ms);
+    let (bytes_per_pixel, startup_ms) = (m.bytes_per_pixel, m.startup_ms.clone());
     let mut csv = String::from("variant,family,gpu_ms_median,gpu_ms_p10,gpu_ms_p90,cpu_ms_median,ratio_to_floor,mean_error_255,p99_error_255,max_error_255,contour_f1,interior_px,silhouette_error_px,image_mean_255,image_p99_255,image_p999_255,image_max_255,edge_mean_255,edge_px,flip_mean\n");
     for r in rows {
         let _ = writeln!(
@@ -221,10 +222,10 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
         "attachment memory: {} bytes per pixel for the default (direct) frame: G-buffer and output; {} with the post pass's HDR target",
         bytes_per_pixel.0, bytes_per_pixel.1
     );
-    if let Some((cold, warm)) = startup_ms {
+    for (time, (cold, warm)) in startup_ms {
         let _ = writeln!(
             text,
-            "process start to first frame written: {cold:.0} ms cold (no pipeline cache file), {warm:.0} ms warm (best of 2)"
+            "process start to first frame written, particles at {time} s: {cold:.0} ms cold (no pipeline cache file), {warm:.0} ms warm (best of 2)"
         );
     }
     let _ = writeln!(

@@ -226,23 +226,87 @@ impl Pipelines {
         self.map.get(&key).map(|p| p.raw).ok_or_else(|| GpuError::Setup(format!("pipeline {key:?} was never created")))
     }
 
-    /// Creates the pipeline for `key` if it does not exist yet.
-    pub fn ensure(
+    /// Creates the pipelines of `keys` that do not exist yet, on as many threads as the
+    /// machine has cores (pipeline creation is compilation: on a CPU driver it is most of the
+    /// first frame's time, and drivers compile separate pipelines concurrently).
+    pub fn ensure_all(
         &mut self,
-        key: PipelineKey,
+        keys: impl IntoIterator<Item = PipelineKey>,
         layouts: &Layouts,
         gbuffer: &RenderPass,
         direct_pass: &RenderPass,
         post: &RenderPass,
     ) -> GpuResult<()> {
-        let pass = |direct: bool| if direct { direct_pass.raw } else { gbuffer.raw };
-        if self.map.contains_key(&key) {
+        let mut missing = Vec::new();
+        for key in keys {
+            if !self.map.contains_key(&key) && !missing.contains(&key) {
+                missing.push(key);
+            }
+        }
+        if missing.is_empty() {
             return Ok(());
         }
-        let name = format!("{key:?}");
+        let names: Vec<String> = missing.iter().map(|k| format!("{k:?}")).collect();
+        let descs: Vec<_> = missing
+            .iter()
+            .zip(&names)
+            .map(|(&k, name)| self.desc(k, name, layouts, gbuffer, direct_pass, post))
+            .collect();
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, descs.len());
+        let (device, cache) = (&self.device, self.cache.raw);
+        let created: Vec<GpuResult<Pipeline>> = if threads == 1 {
+            descs.iter().map(|d| Pipeline::graphics(device, cache, d)).collect()
+        } else {
+            // Pipeline i on thread i mod threads; the cache is internally synchronized.
+            let per_thread: Vec<Vec<(usize, GpuResult<Pipeline>)>> = std::thread::scope(|scope| {
+                let handles: Vec<_> = (0..threads)
+                    .map(|t| {
+                        let descs = &descs;
+                        scope.spawn(move || {
+                            (t..descs.len())
+                                .step_by(threads)
+                                .map(|i| (i, Pipeline::graphics(device, cache, &descs[i])))
+                                .collect::<Vec<_>>()
+                        })
+                    })
+                    .collect();
+                handles
+                    .into_iter()
+                    .map(|h| {
+                        h.join().unwrap_or_else(|_| vec![(0, Err(GpuError::Setup("pipeline thread panicked".into())))])
+                    })
+                    .collect()
+            });
+            let mut ordered: Vec<Option<GpuResult<Pipeline>>> = (0..descs.len()).map(|_| None).collect();
+            for (i, result) in per_thread.into_iter().flatten() {
+                ordered[i] = Some(result);
+            }
+            ordered
+                .into_iter()
+                .map(|r| r.unwrap_or_else(|| Err(GpuError::Setup("pipeline not created".into()))))
+                .collect()
+        };
+        drop(descs);
+        for (key, pipeline) in missing.into_iter().zip(created) {
+            self.map.insert(key, pipeline?);
+        }
+        Ok(())
+    }
+
+    /// Creation parameters of the pipeline for `key`.
+    fn desc<'a>(
+        &'a self,
+        key: PipelineKey,
+        name: &'a str,
+        layouts: &Layouts,
+        gbuffer: &RenderPass,
+        direct_pass: &RenderPass,
+        post: &RenderPass,
+    ) -> GraphicsPipelineDesc<'a> {
+        let pass = |direct: bool| if direct { direct_pass.raw } else { gbuffer.raw };
         let full_screen = |vertex, fragment, layout, render_pass, subpass, constants: &[(u32, u32)], depth_compare| {
             GraphicsPipelineDesc {
-                name: &name,
+                name,
                 vertex,
                 fragment,
                 layout,
@@ -258,7 +322,7 @@ impl Pipelines {
                 constants: constants.to_vec(),
             }
         };
-        let desc = match key {
+        match key {
             PipelineKey::Geometry {
                 reversed_z,
                 wood,
@@ -272,7 +336,7 @@ impl Pipelines {
                 direct,
                 coverage,
             } => GraphicsPipelineDesc {
-                name: &name,
+                name,
                 vertex: &self.gbuffer_vert,
                 fragment: &self.gbuffer_frag,
                 layout: layouts.geometry,
@@ -298,7 +362,7 @@ impl Pipelines {
             },
             PipelineKey::Fringe { reversed_z, coverage, wood, band_limit, model, lights, direct } => {
                 GraphicsPipelineDesc {
-                    name: &name,
+                    name,
                     vertex: &self.fringe_vert,
                     fragment: &self.fringe_frag,
                     layout: layouts.geometry,
@@ -338,7 +402,7 @@ impl Pipelines {
             }
             PipelineKey::Particles { reversed_z, wood, band_limit, direct }
             | PipelineKey::ParticleResolve { reversed_z, wood, band_limit, direct } => GraphicsPipelineDesc {
-                name: &name,
+                name,
                 vertex: if matches!(key, PipelineKey::Particles { .. }) {
                     &self.particle_vert
                 } else {
@@ -370,9 +434,6 @@ impl Pipelines {
                 ];
                 full_screen(&self.fullscreen, &self.post, layouts.post, post.raw, 0, &constants, None)
             }
-        };
-        let pipeline = Pipeline::graphics(&self.device, self.cache.raw, &desc)?;
-        self.map.insert(key, pipeline);
-        Ok(())
+        }
     }
 }

@@ -226,9 +226,13 @@ impl Renderer {
         // New textures wait for the frames in flight (the set is shared by both slots).
         self.textures.ensure(&data.textures, &mut self.frames)?;
         let layouts = self.bindings.layouts.pipeline_layouts();
-        for key in PipelineKey::for_frame(data) {
-            self.pipelines.ensure(key, &layouts, &self.gbuffer_pass, &self.direct_pass, &self.post_pass)?;
-        }
+        self.pipelines.ensure_all(
+            PipelineKey::for_frame(data),
+            &layouts,
+            &self.gbuffer_pass,
+            &self.direct_pass,
+            &self.post_pass,
+        )?;
         let slot = self.frames.current;
         if let Some(frame) = &data.particles {
             if self.particles.as_ref().is_none_or(|p| p.slots < frame.slots()) {
