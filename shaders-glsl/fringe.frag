@@ -47,9 +47,12 @@ void main() {
         object_point = vec3(clamp(at.x, -0.5, 0.5), 0.0, clamp(at.z, -0.5, 0.5));
         object_normal = vec3(0.0, 1.0, 0.0);
     }
-    Material m = materials[min(node.info.x, uint(MAX_MATERIALS - 1))];
     float footprint = 0.0;
     if (WOOD && BAND_LIMIT) footprint = max(length(dFdx(object_point)), length(dFdy(object_point)));
+    // The last derivative is taken: wholly covered pixels are the G-buffer's (FRINGE_FULL sits
+    // above its GBUFFER_FULL), uncovered ones nobody's; neither is shaded.
+    if (coverage <= 0.0 || coverage >= FRINGE_FULL) discard;
+    Material m = materials[min(node.info.x, uint(MAX_MATERIALS - 1))];
     vec3 kd = WOOD ? wood_color(object_point, m, BAND_LIMIT ? max(footprint, 1e-30) : 0.0) : m.base_color.rgb;
     // The cofactor matrix flips normals where det < 0: undone by the mirrored flag.
     vec3 n = safe_normalize(cofactor_matrix() * object_normal) * (node.info.y != 0u ? -1.0 : 1.0);
@@ -63,7 +66,5 @@ void main() {
         if (any(isnan(color)) || any(isinf(color))) color = vec3(1.0, 0.0, 1.0);
         color = clamp(color, 0.0, 1.0);
     }
-    // Wholly covered pixels are the G-buffer's (FRINGE_FULL sits above its GBUFFER_FULL).
-    if (coverage <= 0.0 || coverage >= FRINGE_FULL) discard;
     out_color = vec4(color, coverage);
 }

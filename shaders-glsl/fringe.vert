@@ -38,9 +38,11 @@ vec2 screen_rate(mat4 object_to_clip, View view, vec3 p, vec3 dir) {
 
 // Object units along `dir` that move the projection of p MARGIN_PX pixels away from the
 // outline through p whose direction is `along` (measured across the outline's projection:
-// at a grazing view a step along dir moves mostly along the outline), at most `cap` (and
-// `cap` where p is behind the eye).
+// at a grazing view a step along dir moves mostly along the outline), at most `cap`; 0 where
+// p is behind the eye (a band's part there is clipped, and the one in front, near the eye,
+// needs less and less).
 float margin(mat4 object_to_clip, View view, vec3 p, vec3 dir, vec3 along, float cap) {
+    if ((object_to_clip * vec4(p, 1.0)).w <= 1e-6) return 0.0;
     vec2 d = screen_rate(object_to_clip, view, p, dir);
     vec2 t = screen_rate(object_to_clip, view, p, along);
     float len = length(t);
