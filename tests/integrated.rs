@@ -252,3 +252,46 @@ fn analytic_coverage_meets_the_edge_bounds() {
     }
     common::finish(h);
 }
+
+/// Analytic coverage where its geometry is least ordinary: an ellipsoid (a sphere node scaled
+/// unevenly), a mirrored sphere and plane (negative scale), and a sphere so near the eye that
+/// its silhouette leaves the image. Against the integrated truth the edge error must still
+/// fall to under 0.35 of one sample's and stay within 2.5/255.
+#[test]
+fn analytic_coverage_holds_for_scaled_mirrored_and_near_shapes() {
+    use glam::DVec3;
+    use illum::render::settings::Antialiasing;
+    use illum::scene::graph::{Shape, Tessellation, Transform};
+    const W: u32 = 384;
+    const H: u32 = 216;
+    let mut scene = demo::analytic_auto();
+    for id in 0..scene.nodes.len() {
+        let node = &scene.nodes[id];
+        let scale = match (node.name.as_str(), &node.shape) {
+            ("red ball", _) => DVec3::new(1.35, 0.8, 1.1),
+            ("wooden ball", _) => DVec3::new(-1.0, 1.0, 1.0),
+            (_, Some(Shape::Plane { .. })) => DVec3::new(1.0, 1.0, -1.0),
+            _ => continue,
+        };
+        let local = Transform { scale, ..*node.local() };
+        scene.set_local(id, local);
+    }
+    let near = Transform { translation: DVec3::new(-0.55, 1.05, 2.35), ..Transform::default() };
+    scene.add(None, "near ball", near, Some(Shape::Sphere { radius: 0.3, tessellation: Tessellation::Auto }), 1);
+    scene.update_world();
+    let Some(mut h) = common::headless(W, H) else { return };
+    let analytic = RenderSettings::default();
+    let off = RenderSettings { aa: Antialiasing::Off, ..analytic.clone() };
+    let (a, _, _, truth) = measure(&mut h, &mut scene, &off, &off, Some(SAMPLES_PER_AXIS)).expect("render");
+    let (_, gpu, _, _) = measure(&mut h, &mut scene, &analytic, &off, None).expect("render");
+    let truth = truth.expect("integrated");
+    let (ea, eb) = (a.image.expect("integrated"), image_error(&gpu, &truth));
+    print_row("odd shapes, aa off", &ea);
+    print_row("odd shapes, analytic", &eb);
+    common::finish(h);
+    let ok = eb.edge.mean < 0.35 * ea.edge.mean && eb.edge.mean <= 2.5;
+    if !ok {
+        common::write_failure("analytic-odd-shapes", &gpu, &truth.image);
+    }
+    assert!(ok, "{eb:?} vs {ea:?}");
+}
