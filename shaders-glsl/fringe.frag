@@ -35,7 +35,8 @@ void main() {
     vec3 q = in_object_pos;
     // Everything below runs in uniform control flow: the derivatives need the whole quad.
     vec2 centre;
-    float coverage = COVERAGE == COVERAGE_SPHERE ? sphere_coverage(q, in_eye_object.xyz, centre) : plane_coverage(q, centre);
+    float coverage = COVERAGE == COVERAGE_SPHERE ? sphere_coverage(q, in_eye_object.xyz, centre)
+                   : (COVERAGE == COVERAGE_CUBE ? cube_coverage(q, in_eye_object.xyz, centre) : plane_coverage(q, centre));
     // The band's plane is affine in the pixel: the covered part's centre is a step along it.
     vec3 at = q + dFdxFine(q) * centre.x + dFdyFine(q) * centre.y;
     vec3 object_point;
@@ -43,6 +44,8 @@ void main() {
     if (COVERAGE == COVERAGE_SPHERE) {
         object_point = sphere_point(at, in_eye_object);
         object_normal = object_point;
+    } else if (COVERAGE == COVERAGE_CUBE) {
+        object_point = cube_point(at, in_eye_object.xyz, object_normal);
     } else {
         object_point = vec3(clamp(at.x, -0.5, 0.5), 0.0, clamp(at.z, -0.5, 0.5));
         object_normal = vec3(0.0, 1.0, 0.0);
@@ -57,8 +60,12 @@ void main() {
     // The cofactor matrix flips normals where det < 0: undone by the mirrored flag.
     vec3 n = safe_normalize(cofactor_matrix() * object_normal) * (node.info.y != 0u ? -1.0 : 1.0);
     vec3 pos = (node.model * vec4(object_point, 1.0)).xyz;
+    // The depth test at the shaded point (the band's own plane is only near it: a cube's
+    // rectangle stands at its centre).
+    vec4 clip = view.view_proj * vec4(pos, 1.0);
+    gl_FragDepth = clip.z / clip.w;
     vec3 v = safe_normalize(view.eye.xyz - pos);
-    // A plane is seen from either side; a sphere's outward normal stays (at its silhouette it
+    // A plane is seen from either side; a sphere's and a cube's outward normal stays (at its silhouette it
     // is at right angles to v, where a flip would light the wrong side).
     if (COVERAGE == COVERAGE_PLANE && dot(n, v) < 0.0) n = -n;
     vec3 color = MODEL == MODEL_GOOCH ? gooch(n, v, pos, kd) : blinn_phong(n, v, pos, kd, m);

@@ -1,7 +1,8 @@
 #version 450
 // Subpass 1, after the shading (analytic anti-aliasing): a band along an analytic shape's
 // exact outline, MARGIN_PX to either side, generated from gl_VertexIndex: a ring around a
-// sphere's silhouette circle, or a frame around a plane's square. fringe.frag blends the
+// sphere's silhouette circle, a frame around a plane's square, or a ring around a cube's
+// silhouette polygon. fringe.frag blends the
 // pixels in it that the outline covers in part; gbuffer.frag left them to what lies behind.
 #include "frame.glsl"
 
@@ -80,6 +81,69 @@ void main() {
         vec3 tangent = cross(axis, dir);
         float delta = margin(object_to_clip, view, centre + r * dir, dir, tangent, r);
         p = centre + (outer ? r + delta : max(r - delta, 0.0)) * dir;
+    } else if (COVERAGE == COVERAGE_CUBE) {
+        // The cube's silhouette: the convex hull of its eight projected corners (pixels),
+        // a ring MARGIN_PX to either side with mitred corners, on the plane of the centre's
+        // view depth (fringe.frag writes the exact depth). One segment per hull edge.
+        bool outside = node.eye_object.w != 0.0;
+        if (!outside || node.info.z == 0u) {
+            gl_Position = vec4(2.0, 2.0, 0.5, 1.0); // eye inside, or a corner behind it
+            out_object_pos = vec3(0.0);
+            out_node = uint(gl_InstanceIndex);
+            return;
+        }
+        vec2 scale = 0.5 * view.viewport.zw;
+        vec2 pts[8];
+        vec2 mean = vec2(0.0);
+        int start = 0;
+        for (int k = 0; k < 8; ++k) {
+            vec4 c = object_to_clip * vec4(vec3(k & 1, (k >> 1) & 1, (k >> 2) & 1) - 0.5, 1.0);
+            pts[k] = c.xy / c.w * scale;
+            mean += pts[k] / 8.0;
+            if (pts[k].x < pts[start].x || (pts[k].x == pts[start].x && pts[k].y < pts[start].y)) start = k;
+        }
+        // Gift wrapping: from the leftmost corner, each next hull point has every corner on
+        // one side (collinear: the farther one).
+        int hull[8];
+        int count = 0;
+        int cur = start;
+        for (int step = 0; step < 8; ++step) {
+            hull[count++] = cur;
+            int next = cur;
+            for (int k = 0; k < 8; ++k) {
+                if (k == cur) continue;
+                vec2 a = pts[next] - pts[cur], b = pts[k] - pts[cur];
+                float turn = a.x * b.y - a.y * b.x;
+                if (next == cur || turn < 0.0 || (turn == 0.0 && dot(b, b) > dot(a, a))) next = k;
+            }
+            cur = next;
+            if (cur == start) break;
+        }
+        int segment = gl_VertexIndex / 6;
+        if (segment >= count) {
+            gl_Position = vec4(2.0, 2.0, 0.5, 1.0);
+            out_object_pos = vec3(0.0);
+            out_node = uint(gl_InstanceIndex);
+            return;
+        }
+        int v = (segment + STEP[corner]) % count;
+        vec2 at = pts[hull[v]];
+        vec2 before = pts[hull[(v + count - 1) % count]], after = pts[hull[(v + 1) % count]];
+        // The two edges' outward normals (away from the corners' mean, inside the hull).
+        vec2 e1 = normalize(at - before), e2 = normalize(after - at);
+        vec2 n1 = vec2(e1.y, -e1.x), n2 = vec2(e2.y, -e2.x);
+        if (dot(n1, at - mean) < 0.0) { n1 = -n1; n2 = -n2; }
+        vec2 miter = normalize(n1 + n2);
+        float reach = MARGIN_PX / max(dot(miter, n1), 0.25);
+        // Inwards no further than the mean, so the ring's triangles never fold over.
+        vec2 moved = outer ? at + miter * reach : at - miter * min(reach, 0.9 * length(at - mean));
+        vec2 ndc = moved / scale;
+        vec4 far_point = view.inv_view_proj * vec4(ndc, 0.5, 1.0);
+        vec3 dir = far_point.xyz / far_point.w - view.eye.xyz;
+        vec3 forward = vec3(view.view_proj[0][3], view.view_proj[1][3], view.view_proj[2][3]);
+        float depth = (object_to_clip * vec4(0.0, 0.0, 0.0, 1.0)).w;
+        vec3 world = view.eye.xyz + dir * (depth / dot(dir, forward));
+        p = inverse(mat3(node.model)) * (world - node.model[3].xyz);
     } else {
         // The square |x|, |z| <= 1/2 of y = 0, edge k from corner k to corner k + 1.
         int segment = gl_VertexIndex / 6;

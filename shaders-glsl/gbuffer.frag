@@ -11,7 +11,7 @@
 
 // The node's block as gbuffer.vert passes it on (flat): material index and mirrored flag, the
 // eye in object space, the cofactor matrix's columns.
-layout(location = 5) flat in uvec2 in_info;
+layout(location = 5) flat in uvec3 in_info;
 layout(location = 6) flat in vec4 in_eye_object;
 layout(location = 7) flat in vec3 in_cofactor[3];
 
@@ -32,7 +32,7 @@ layout(constant_id = SPEC_BAND_LIMIT) const bool BAND_LIMIT = false;
 layout(constant_id = SPEC_TEXTURED) const bool TEXTURED = false;
 layout(set = 2, binding = 0) uniform sampler2D textures[MAX_TEXTURES];
 // Analytic anti-aliasing variant: COVERAGE_SPHERE or COVERAGE_PLANE (the unit square of a
-// plane node) keeps only the pixels the exact outline covers wholly; fringe.frag blends the
+// plane node, COVERAGE_CUBE the silhouette of a cube node) keeps only the pixels the exact outline covers wholly; fringe.frag blends the
 // partly covered ones over the surface the G-buffer then holds there (COVERAGE_NONE: off).
 layout(constant_id = SPEC_COVERAGE) const int COVERAGE = COVERAGE_NONE;
 
@@ -61,6 +61,7 @@ void main() {
     float coverage = 1.0;
     if (COVERAGE == COVERAGE_SPHERE && in_eye_object.w != 0.0) coverage = sphere_coverage(in_object_pos, in_eye_object.xyz, unused_centre);
     if (COVERAGE == COVERAGE_PLANE) coverage = plane_coverage(in_object_pos, unused_centre);
+    if (COVERAGE == COVERAGE_CUBE && in_eye_object.w != 0.0 && in_info.z != 0u) coverage = cube_coverage(in_object_pos, in_eye_object.xyz, unused_centre);
     float footprint = 0.0;
     if (WOOD && BAND_LIMIT) footprint = max(length(dFdx(object_pos)), length(dFdy(object_pos)));
     vec3 kd = PER_VERTEX ? in_lit : (WOOD ? wood_color(object_pos, m, BAND_LIMIT ? max(footprint, 1e-30) : 0.0) : m.base_color.rgb);

@@ -31,9 +31,10 @@ layout(location = 3) flat out vec4 out_depth_plane;
 layout(location = 4) out vec2 out_uv;
 // What the fragment stage needs of the node block, passed on flat: a per-triangle constant
 // there, where an indexed storage-buffer read would be a gather on every pixel of a CPU
-// rasterizer's SIMD lanes. x: material index, y: mirrored; the eye in object space; the
+// rasterizer's SIMD lanes. x: material index, y: mirrored, z: a cube's outline may be
+// anti-aliased (all its corners in front of the eye); the eye in object space; the
 // cofactor matrix's columns (the analytic sphere's normal).
-layout(location = 5) flat out uvec2 out_info;
+layout(location = 5) flat out uvec3 out_info;
 layout(location = 6) flat out vec4 out_eye_object;
 layout(location = 7) flat out vec3 out_cofactor[3];
 
@@ -42,7 +43,7 @@ void main() {
     out_world_normal = cofactor_matrix() * in_normal;
     out_object_pos = in_position;
     out_uv = in_uv;
-    out_info = node.info.xy;
+    out_info = node.info.xyz;
     out_eye_object = node.eye_object;
     out_cofactor = vec3[3](node.normal_matrix[0].xyz, node.normal_matrix[1].xyz, node.normal_matrix[2].xyz);
     View view = frame.views[push.view_index];

@@ -55,6 +55,7 @@ pub const SPEC_COVERAGE: u32 = 6;
 pub const COVERAGE_NONE: u32 = 0;
 pub const COVERAGE_SPHERE: u32 = 1;
 pub const COVERAGE_PLANE: u32 = 2;
+pub const COVERAGE_CUBE: u32 = 3;
 /// fringe.frag's `DIRECT` (its model is `SPEC_VERTEX_MODEL`'s, its wood `SPEC_WOOD`'s).
 pub const SPEC_FRINGE_DIRECT: u32 = 7;
 /// Segments of a sphere's fringe ring (fringe.vert): the chord's sagitta stays under 0.25 px
@@ -111,6 +112,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("COVERAGE_NONE", COVERAGE_NONE),
     ("COVERAGE_SPHERE", COVERAGE_SPHERE),
     ("COVERAGE_PLANE", COVERAGE_PLANE),
+    ("COVERAGE_CUBE", COVERAGE_CUBE),
     ("SPEC_FRINGE_DIRECT", SPEC_FRINGE_DIRECT),
     ("FRINGE_SPHERE_SEGMENTS", FRINGE_SPHERE_SEGMENTS),
     ("FRINGE_EDGE_SEGMENTS", FRINGE_EDGE_SEGMENTS),

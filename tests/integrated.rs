@@ -254,8 +254,9 @@ fn analytic_coverage_meets_the_edge_bounds() {
 }
 
 /// Analytic coverage where its geometry is least ordinary: an ellipsoid (a sphere node scaled
-/// unevenly), a mirrored sphere and plane (negative scale), and a sphere so near the eye that
-/// its silhouette leaves the image. Against the integrated truth the edge error must still
+/// unevenly), a mirrored sphere and plane (negative scale), a sphere so near the eye that its
+/// silhouette leaves the image, and a turned box (its silhouette anti-aliased, the edges
+/// between its visible faces at one sample). Against the integrated truth the edge error must still
 /// fall to under 0.35 of one sample's and stay within 2.5/255.
 #[test]
 fn analytic_coverage_holds_for_scaled_mirrored_and_near_shapes() {
@@ -278,6 +279,9 @@ fn analytic_coverage_holds_for_scaled_mirrored_and_near_shapes() {
     }
     let near = Transform { translation: DVec3::new(-0.55, 1.05, 2.35), ..Transform::default() };
     scene.add(None, "near ball", near, Some(Shape::Sphere { radius: 0.3, tessellation: Tessellation::Auto }), 1);
+    let rotation = glam::DQuat::from_euler(glam::EulerRot::YXZ, 0.7, 0.35, 0.2);
+    let block = Transform { translation: DVec3::new(0.05, 0.25, 0.75), rotation, scale: DVec3::new(0.7, 0.3, 0.4) };
+    scene.add(None, "block", block, Some(Shape::Cube { size: 1.0 }), 1);
     scene.update_world();
     let Some(mut h) = common::headless(W, H) else { return };
     let analytic = RenderSettings::default();

@@ -74,6 +74,46 @@ float plane_coverage(vec3 q, out vec2 centre) {
     return box_coverage(sx, nx) * box_coverage(sz, nz);
 }
 
+// The unit cube [-1/2, 1/2]^3 seen from `eye` along the ray through q: how far the ray misses
+// it, as the slab test's gap between the last entry and the first exit (distance along the
+// ray; negative where it hits). Smooth across each silhouette edge, which is all a pixel's
+// coverage needs (at a silhouette corner the two edges' bands meet).
+float cube_outline(vec3 q, vec3 eye) {
+    vec3 d = q - eye;
+    d *= inversesqrt(max(dot(d, d), 1e-30));
+    vec3 inv = 1.0 / mix(vec3(1e-20), d, greaterThan(abs(d), vec3(1e-20)));
+    vec3 t1 = (vec3(-0.5) - eye) * inv, t2 = (vec3(0.5) - eye) * inv;
+    vec3 lo = min(t1, t2), hi = max(t1, t2);
+    return max(max(lo.x, lo.y), lo.z) - min(min(hi.x, hi.y), hi.z);
+}
+
+// Coverage of the pixel by the unit cube's silhouette (its faces' shared edges inside the
+// silhouette keep one sample), from the ray through q; `centre` as sphere_coverage's.
+float cube_coverage(vec3 q, vec3 eye, out vec2 centre) {
+    float f = cube_outline(q, eye);
+    vec2 n;
+    float s = pixel_distance(f, vec2(dFdxFine(f), dFdyFine(f)), n);
+    centre = covered_centre(s, n);
+    return box_coverage(s, n);
+}
+
+// The unit cube's point nearest the ray from `eye` through q where it enters (or, for a ray
+// that misses, halfway through the slabs' gap, pulled onto the cube), and the outward axis
+// of the face it lies on.
+vec3 cube_point(vec3 q, vec3 eye, out vec3 normal) {
+    vec3 d = q - eye;
+    d *= inversesqrt(max(dot(d, d), 1e-30));
+    vec3 inv = 1.0 / mix(vec3(1e-20), d, greaterThan(abs(d), vec3(1e-20)));
+    vec3 t1 = (vec3(-0.5) - eye) * inv, t2 = (vec3(0.5) - eye) * inv;
+    vec3 lo = min(t1, t2), hi = max(t1, t2);
+    float enter = max(max(lo.x, lo.y), lo.z), leave = min(min(hi.x, hi.y), hi.z);
+    vec3 p = clamp(eye + d * (enter <= leave ? enter : 0.5 * (enter + leave)), -0.5, 0.5);
+    vec3 a = abs(p);
+    normal = a.x >= a.y && a.x >= a.z ? vec3(sign(p.x), 0.0, 0.0)
+           : (a.y >= a.z ? vec3(0.0, sign(p.y), 0.0) : vec3(0.0, 0.0, sign(p.z)));
+    return p;
+}
+
 // A pixel the shape covers this much or more is kept whole in the G-buffer; fringe.frag
 // blends every pixel below FRINGE_FULL (a little above, so no pixel falls between the two).
 const float GBUFFER_FULL = 0.999;

@@ -8,7 +8,8 @@
 struct Node {
     mat4 model;            // object → camera-relative world
     vec4 normal_matrix[3]; // cofactor of mat3(model), scaled: finite for zero and negative scale
-    uvec4 info;            // x: material index, y: 1 when det(model) < 0
+    uvec4 info;            // x: material index, y: 1 when det(model) < 0, z: a cube whose
+                           // corners are all in front of the eye (analytic anti-aliasing)
     vec4 eye_object;       // xyz: the eye in object space; w: 1 when the eye is outside the shape
 };
 

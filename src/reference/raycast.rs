@@ -57,7 +57,7 @@ fn intersect(scene: &Scene, meshes: &[Option<MeshBvh>], origin: DVec3, dir: DVec
             Shape::Sphere { radius, .. } => radius,
             Shape::Plane { size } => size,
             Shape::Mesh(_) => 1.0,
-            Shape::Cube { .. } => continue, // cubes are not traced (no test scene has one)
+            Shape::Cube { size } => size,
         };
         let model = node.world() * DMat4::from_scale(DVec3::splat(size));
         if model.determinant().abs() < 1e-300 {
@@ -94,6 +94,7 @@ fn intersect(scene: &Scene, meshes: &[Option<MeshBvh>], origin: DVec3, dir: DVec
                     })
                 }
             }
+            Shape::Cube { .. } => slab(o, d),
             _ => {
                 if d.y.abs() < 1e-300 {
                     None
@@ -115,6 +116,37 @@ fn intersect(scene: &Scene, meshes: &[Option<MeshBvh>], origin: DVec3, dir: DVec
         }
     }
     best
+}
+
+/// The ray o + t d against the unit cube [-1/2, 1/2]³ (the slab test): the nearest t > 0,
+/// its point and the outward normal of the face it lies on.
+fn slab(o: DVec3, d: DVec3) -> Option<(f64, DVec3, DVec3)> {
+    let (mut enter, mut leave) = ((f64::NEG_INFINITY, DVec3::ZERO), (f64::INFINITY, DVec3::ZERO));
+    for axis in 0..3 {
+        let (oa, da) = (o[axis], d[axis]);
+        let mut n = DVec3::ZERO;
+        if da.abs() < 1e-300 {
+            if oa.abs() > 0.5 {
+                return None;
+            }
+            continue;
+        }
+        let (t1, t2) = ((-0.5 - oa) / da, (0.5 - oa) / da);
+        // Entering through the face the ray meets first: −axis when it travels along +axis.
+        n[axis] = if da > 0.0 { -1.0 } else { 1.0 };
+        let (near, far) = if t1 < t2 { (t1, t2) } else { (t2, t1) };
+        if near > enter.0 {
+            enter = (near, n);
+        }
+        if far < leave.0 {
+            leave = (far, -n);
+        }
+    }
+    if enter.0 > leave.0 {
+        return None;
+    }
+    let (t, n) = if enter.0 > 1e-9 { enter } else { leave };
+    (t > 1e-9).then(|| (t, o + d * t, n))
 }
 
 /// One ray's result: the G-buffer sample the contour detector reads, the colour before

@@ -9,7 +9,7 @@ use crate::scene::camera::Camera;
 use crate::scene::graph::{cofactor, NodeId, Scene, Shape, Tessellation};
 use crate::scene::lod;
 use crate::shader_interface::{
-    COVERAGE_NONE, COVERAGE_PLANE, COVERAGE_SPHERE, MAX_LIGHTS, MAX_MATERIALS, MAX_TEXTURES,
+    COVERAGE_CUBE, COVERAGE_NONE, COVERAGE_PLANE, COVERAGE_SPHERE, MAX_LIGHTS, MAX_MATERIALS, MAX_TEXTURES,
 };
 use ash::vk;
 use glam::{DMat4, DVec3};
@@ -357,9 +357,18 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
                     _ => (eye_object.abs().max_element() > 0.5, 0.75f64.sqrt()),
                 };
                 cull = closed_cull(&relative, radius, outside, forward, camera.near, det);
-                if matches!(shape, Shape::Sphere { .. }) && !settings.per_vertex {
+                if !settings.per_vertex {
                     node_u.eye_object = v4(eye_object.to_array(), if outside { 1.0 } else { 0.0 });
-                    sphere = true;
+                    sphere = matches!(shape, Shape::Sphere { .. });
+                }
+                // A cube's outline is anti-aliased where every corner is in front of the eye
+                // (its fringe is the rectangle around the projected corners).
+                if matches!(shape, Shape::Cube { .. }) {
+                    let in_front = |k: usize| {
+                        let corner = DVec3::new((k & 1) as f64, ((k >> 1) & 1) as f64, ((k >> 2) & 1) as f64);
+                        relative.transform_point3(corner - 0.5).dot(forward) > camera.near
+                    };
+                    node_u.info[2] = (0..8).all(in_front) as u32;
                 }
             }
         }
@@ -367,6 +376,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
             _ if settings.per_vertex || det.abs() <= 1e-300 => COVERAGE_NONE,
             Shape::Sphere { .. } if sphere => COVERAGE_SPHERE,
             Shape::Plane { .. } => COVERAGE_PLANE,
+            Shape::Cube { .. } if node_u.eye_object[3] != 0.0 => COVERAGE_CUBE,
             _ => COVERAGE_NONE,
         };
         let mesh = match shape {

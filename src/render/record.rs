@@ -268,6 +268,7 @@ impl Recorder<'_> {
                 let vertices = match class.4 {
                     si::COVERAGE_SPHERE => 6 * si::FRINGE_SPHERE_SEGMENTS,
                     si::COVERAGE_PLANE => 6 * 4 * si::FRINGE_EDGE_SEGMENTS,
+                    si::COVERAGE_CUBE => 6 * 8,
                     _ => continue,
                 };
                 let key = PipelineKey::fringe(&data.settings, data.light_count, class, view.model, data.direct);
