@@ -51,9 +51,14 @@ float margin(mat4 object_to_clip, View view, vec3 p, vec3 dir, vec3 along, float
     return across > 0.0 ? min(MARGIN_PX / across, cap) : cap;
 }
 
+// A vertex of no band: every triangle of it has zero area outside the view.
+const vec4 NO_BAND = vec4(2.0, 2.0, 0.5, 1.0);
+
 void main() {
     View view = frame.views[push.view_index];
     out_eye_object = node.eye_object;
+    out_node = uint(gl_InstanceIndex);
+    out_object_pos = vec3(0.0);
     mat4 object_to_clip = view.view_proj * node.model;
     int corner = gl_VertexIndex % 6;
     bool outer = OUTER[corner];
@@ -63,9 +68,7 @@ void main() {
         vec3 eye = node.eye_object.xyz;
         float e2 = dot(eye, eye);
         if (node.eye_object.w == 0.0 || e2 <= 1.0) {
-            gl_Position = vec4(2.0, 2.0, 0.5, 1.0); // eye inside: no silhouette, no band
-            out_object_pos = vec3(0.0);
-            out_node = uint(gl_InstanceIndex);
+            gl_Position = NO_BAND; // eye inside: no silhouette
             return;
         }
         // The silhouette circle: centre eye / |eye|^2, radius sqrt(1 - 1 / |eye|^2), in the
@@ -87,9 +90,7 @@ void main() {
         // view depth (fringe.frag writes the exact depth). One segment per hull edge.
         bool outside = node.eye_object.w != 0.0;
         if (!outside || node.info.z == 0u) {
-            gl_Position = vec4(2.0, 2.0, 0.5, 1.0); // eye inside, or a corner behind it
-            out_object_pos = vec3(0.0);
-            out_node = uint(gl_InstanceIndex);
+            gl_Position = NO_BAND; // eye inside, or a corner behind it
             return;
         }
         vec2 scale = 0.5 * view.viewport.zw;
@@ -121,9 +122,7 @@ void main() {
         }
         int segment = gl_VertexIndex / 6;
         if (segment >= count) {
-            gl_Position = vec4(2.0, 2.0, 0.5, 1.0);
-            out_object_pos = vec3(0.0);
-            out_node = uint(gl_InstanceIndex);
+            gl_Position = NO_BAND; // past the hull's last edge
             return;
         }
         int v = (segment + STEP[corner]) % count;
@@ -172,6 +171,5 @@ void main() {
         p = vec3(moved.x, 0.0, moved.y);
     }
     out_object_pos = p;
-    out_node = uint(gl_InstanceIndex);
     gl_Position = object_to_clip * vec4(p, 1.0);
 }

@@ -51,14 +51,19 @@ float sphere_outline(vec3 q, vec3 eye) {
     return sqrt(max(dot(q, q) - b * b, 0.0)) - 1.0;
 }
 
-// Coverage of the pixel by the unit sphere, from the ray through q (varying per pixel; in
-// uniform control flow: fine derivatives). `centre` is set to covered_centre's offset.
-float sphere_coverage(vec3 q, vec3 eye, out vec2 centre) {
-    float f = sphere_outline(q, eye);
+// Coverage of the pixel by an outline from its smooth function f (f = 0 on it, f < 0 inside,
+// varying per pixel; in uniform control flow: fine derivatives). `centre` is set to
+// covered_centre's offset.
+float outline_coverage(float f, out vec2 centre) {
     vec2 n;
     float s = pixel_distance(f, vec2(dFdxFine(f), dFdyFine(f)), n);
     centre = covered_centre(s, n);
     return box_coverage(s, n);
+}
+
+// Coverage of the pixel by the unit sphere, from the ray through q.
+float sphere_coverage(vec3 q, vec3 eye, out vec2 centre) {
+    return outline_coverage(sphere_outline(q, eye), centre);
 }
 
 // Coverage of the pixel by the unit square |x|, |z| <= 1/2 of the plane y = 0, from q, the
@@ -74,40 +79,35 @@ float plane_coverage(vec3 q, out vec2 centre) {
     return box_coverage(sx, nx) * box_coverage(sz, nz);
 }
 
-// The unit cube [-1/2, 1/2]^3 seen from `eye` along the ray through q: how far the ray misses
-// it, as the slab test's gap between the last entry and the first exit (distance along the
-// ray; negative where it hits). Smooth across each silhouette edge, which is all a pixel's
-// coverage needs (at a silhouette corner the two edges' bands meet).
-float cube_outline(vec3 q, vec3 eye) {
-    vec3 d = q - eye;
+// The unit cube [-1/2, 1/2]^3 and the ray from `eye` through q (slab test): where it enters
+// (the last slab entry) and leaves (the first exit), distances along the unit direction d.
+vec2 cube_slabs(vec3 q, vec3 eye, out vec3 d) {
+    d = q - eye;
     d *= inversesqrt(max(dot(d, d), 1e-30));
     vec3 inv = 1.0 / mix(vec3(1e-20), d, greaterThan(abs(d), vec3(1e-20)));
     vec3 t1 = (vec3(-0.5) - eye) * inv, t2 = (vec3(0.5) - eye) * inv;
     vec3 lo = min(t1, t2), hi = max(t1, t2);
-    return max(max(lo.x, lo.y), lo.z) - min(min(hi.x, hi.y), hi.z);
+    return vec2(max(max(lo.x, lo.y), lo.z), min(min(hi.x, hi.y), hi.z));
 }
 
-// Coverage of the pixel by the unit cube's silhouette (its faces' shared edges inside the
-// silhouette keep one sample), from the ray through q; `centre` as sphere_coverage's.
+// Coverage of the pixel by the unit cube's silhouette (the edges between its faces inside the
+// silhouette keep one sample), from the ray through q: the outline function is how far the
+// ray misses, the gap between entry and exit (negative where it hits); smooth across each
+// silhouette edge, which is all a pixel's coverage needs (at a silhouette corner the two
+// edges' bands meet).
 float cube_coverage(vec3 q, vec3 eye, out vec2 centre) {
-    float f = cube_outline(q, eye);
-    vec2 n;
-    float s = pixel_distance(f, vec2(dFdxFine(f), dFdyFine(f)), n);
-    centre = covered_centre(s, n);
-    return box_coverage(s, n);
+    vec3 d;
+    vec2 span = cube_slabs(q, eye, d);
+    return outline_coverage(span.x - span.y, centre);
 }
 
-// The unit cube's point nearest the ray from `eye` through q where it enters (or, for a ray
-// that misses, halfway through the slabs' gap, pulled onto the cube), and the outward axis
-// of the face it lies on.
+// The unit cube's point where the ray from `eye` through q enters it (or, for a ray that
+// misses, halfway through the slabs' gap, pulled onto the cube), and the outward axis of the
+// face it lies on.
 vec3 cube_point(vec3 q, vec3 eye, out vec3 normal) {
-    vec3 d = q - eye;
-    d *= inversesqrt(max(dot(d, d), 1e-30));
-    vec3 inv = 1.0 / mix(vec3(1e-20), d, greaterThan(abs(d), vec3(1e-20)));
-    vec3 t1 = (vec3(-0.5) - eye) * inv, t2 = (vec3(0.5) - eye) * inv;
-    vec3 lo = min(t1, t2), hi = max(t1, t2);
-    float enter = max(max(lo.x, lo.y), lo.z), leave = min(min(hi.x, hi.y), hi.z);
-    vec3 p = clamp(eye + d * (enter <= leave ? enter : 0.5 * (enter + leave)), -0.5, 0.5);
+    vec3 d;
+    vec2 span = cube_slabs(q, eye, d);
+    vec3 p = clamp(eye + d * (span.x <= span.y ? span.x : 0.5 * (span.x + span.y)), -0.5, 0.5);
     vec3 a = abs(p);
     normal = a.x >= a.y && a.x >= a.z ? vec3(sign(p.x), 0.0, 0.0)
            : (a.y >= a.z ? vec3(0.0, sign(p.y), 0.0) : vec3(0.0, 0.0, sign(p.z)));
