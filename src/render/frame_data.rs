@@ -39,7 +39,7 @@ pub struct Draw {
     /// Which faces the rasterizer may skip.
     pub cull: Cull,
     /// The analytic shape whose exact outline the analytic anti-aliasing follows
-    /// (`shader_interface::COVERAGE_*`): an analytic sphere's, a plane's, or none.
+    /// (`shader_interface::COVERAGE_*`): an analytic sphere's, a plane's, a cube's, or none.
     pub outline: u32,
     /// Indices drawn (first, count); `None`: the whole mesh.
     pub range: Option<(u32, u32)>,
@@ -92,19 +92,20 @@ pub struct FrameData {
     /// The scene's image textures, which the materials' texture indices name.
     pub textures: Vec<std::sync::Arc<crate::scene::texture::TextureData>>,
     /// The post-process pass would only copy the shaded image and draw the background (no
-    /// contour lines, no anti-aliasing): the shading subpass writes the output image itself
+    /// contour lines, no anti-aliasing in it: analytic coverage blends its fringes in the
+    /// shading subpass): the shading subpass writes the output image itself
     /// and the background, and the post pass is skipped (`renderpass::gbuffer_direct`).
     pub direct: bool,
 }
 
 impl FrameData {
-    /// Runs of `draws` that share a geometry pipeline (`draws` is sorted by class).
     /// Whether `view` is anti-aliased by analytic coverage: the setting, where no contour
     /// lines are drawn over the silhouettes and lighting is per pixel.
     pub fn analytic_aa(&self, view: &ViewSetup) -> bool {
         self.settings.aa == Antialiasing::Analytic && !view.contours && !self.settings.per_vertex
     }
 
+    /// Runs of `draws` that share a geometry pipeline (`draws` is sorted by class).
     pub fn class_runs(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
         self.batches.chunk_by(|a, b| a.0 == b.0).map(|run| run[0].1.start..run[run.len() - 1].1.end)
     }
@@ -362,7 +363,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
                     sphere = matches!(shape, Shape::Sphere { .. });
                 }
                 // A cube's outline is anti-aliased where every corner is in front of the eye
-                // (its fringe is the rectangle around the projected corners).
+                // (its fringe rings the hull of the projected corners).
                 if matches!(shape, Shape::Cube { .. }) {
                     let in_front = |k: usize| {
                         let corner = DVec3::new((k & 1) as f64, ((k >> 1) & 1) as f64, ((k >> 2) & 1) as f64);
