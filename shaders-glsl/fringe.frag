@@ -53,7 +53,8 @@ void main() {
     float footprint = 0.0;
     if (WOOD && BAND_LIMIT) footprint = max(length(dFdx(object_point)), length(dFdy(object_point)));
     // The last derivative is taken: wholly covered pixels are the G-buffer's (FRINGE_FULL sits
-    // above its GBUFFER_FULL), uncovered ones nobody's; neither is shaded.
+    // above its GBUFFER_FULL), uncovered ones nobody's. (A GPU skips the shading below for
+    // them; a CPU rasterizer runs it under the SIMD mask anyway, so the bands stay thin.)
     if (coverage <= 0.0 || coverage >= FRINGE_FULL) discard;
     Material m = materials[min(node.info.x, uint(MAX_MATERIALS - 1))];
     vec3 kd = WOOD ? wood_color(object_point, m, BAND_LIMIT ? max(footprint, 1e-30) : 0.0) : m.base_color.rgb;
