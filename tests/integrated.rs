@@ -91,6 +91,33 @@ fn every_pixel_against_the_integrated_truth() {
     assert!(scaled.flip_mean > 1.2 * full.flip_mean, "{scaled:?} vs {full:?}");
 }
 
+/// One sample (`off`) and an anti-aliasing `method` rendered on the same device, both against
+/// the integrated truth of `off` (the method's own settings only change the GPU side).
+struct Against {
+    off: illum::accuracy::Accuracy,
+    off_image: illum::image::RgbaImage,
+    method: illum::accuracy::Accuracy,
+    image: illum::image::RgbaImage,
+    truth: integrated::IntegratedImage,
+    /// Every pixel's error of `off` and of `method` against the truth.
+    e_off: illum::accuracy::ImageError,
+    e_method: illum::accuracy::ImageError,
+}
+
+fn against_one_sample(
+    h: &mut illum::render::headless::Headless,
+    scene: &mut illum::scene::Scene,
+    off: &RenderSettings,
+    method: &RenderSettings,
+) -> Against {
+    let (a, off_image, _, truth) = measure(h, scene, off, off, Some(SAMPLES_PER_AXIS)).expect("render");
+    let (b, image, _, _) = measure(h, scene, method, off, None).expect("render");
+    let truth = truth.expect("integrated");
+    let e_off = a.image.clone().expect("integrated");
+    let e_method = image_error(&image, &truth);
+    Against { off: a, off_image, method: b, image, truth, e_off, e_method }
+}
+
 /// Supersampling 2×2 against the integrated truth: every model, contours at their default,
 /// the edge error well below the single-sample frame's, the inside of surfaces as good, the
 /// contour lines still there (F1 against the exact curves, pixels at least half covered).
@@ -104,10 +131,8 @@ fn supersampling_halves_the_edge_error() {
     for model in Model::ALL {
         let off = RenderSettings { model, aa: Antialiasing::Off, ..RenderSettings::default() };
         let ssaa = RenderSettings { aa: Antialiasing::Ssaa, ..off.clone() };
-        let (a, _, _, truth) = measure(&mut h, &mut scene, &off, &off, Some(SAMPLES_PER_AXIS)).expect("render");
-        let (b, gpu, _, _) = measure(&mut h, &mut scene, &ssaa, &off, None).expect("render");
-        let truth = truth.expect("integrated");
-        let (ea, eb) = (a.image.expect("integrated"), image_error(&gpu, &truth));
+        let Against { off: a, method: b, image: gpu, truth, e_off: ea, e_method: eb, .. } =
+            against_one_sample(&mut h, &mut scene, &off, &ssaa);
         print_row(&format!("{}, aa off", model.name()), &ea);
         print_row(&format!("{}, ssaa 2x2", model.name()), &eb);
         eprintln!("  contour F1 off {:.3}, ssaa {:.3}", a.contour_f1, b.contour_f1);
@@ -140,10 +165,8 @@ fn fxaa_lowers_the_edge_error_and_keeps_the_contours() {
         let off =
             RenderSettings { model, contours: Some(contours), aa: Antialiasing::Off, ..RenderSettings::default() };
         let fxaa = RenderSettings { aa: Antialiasing::Fxaa, ..off.clone() };
-        let (a, gpu_off, _, truth) = measure(&mut h, &mut scene, &off, &off, Some(SAMPLES_PER_AXIS)).expect("render");
-        let (_, gpu, _, _) = measure(&mut h, &mut scene, &fxaa, &off, None).expect("render");
-        let truth = truth.expect("integrated");
-        let (ea, eb) = (a.image.expect("integrated"), image_error(&gpu, &truth));
+        let Against { off_image: gpu_off, image: gpu, truth, e_off: ea, e_method: eb, .. } =
+            against_one_sample(&mut h, &mut scene, &off, &fxaa);
         let name = format!("{}{}", model.name(), if contours { " + contours" } else { "" });
         print_row(&format!("{name}, aa off"), &ea);
         print_row(&format!("{name}, fxaa"), &eb);
@@ -224,10 +247,8 @@ fn analytic_coverage_meets_the_edge_bounds() {
         let analytic = RenderSettings { model, contours: Some(contours), ..RenderSettings::default() };
         assert_eq!(analytic.aa, Antialiasing::Analytic, "the default");
         let off = RenderSettings { aa: Antialiasing::Off, ..analytic.clone() };
-        let (a, gpu_off, _, truth) = measure(&mut h, &mut scene, &off, &off, Some(SAMPLES_PER_AXIS)).expect("render");
-        let (b, gpu, _, _) = measure(&mut h, &mut scene, &analytic, &off, None).expect("render");
-        let truth = truth.expect("integrated");
-        let (ea, eb) = (a.image.expect("integrated"), image_error(&gpu, &truth));
+        let Against { off: a, off_image: gpu_off, method: b, image: gpu, truth, e_off: ea, e_method: eb } =
+            against_one_sample(&mut h, &mut scene, &off, &analytic);
         let name = format!("{}{}", model.name(), if contours { " + contours" } else { "" });
         print_row(&format!("{name}, aa off"), &ea);
         print_row(&format!("{name}, analytic"), &eb);
@@ -286,10 +307,8 @@ fn analytic_coverage_holds_for_scaled_mirrored_and_near_shapes() {
     let Some(mut h) = common::headless(W, H) else { return };
     let analytic = RenderSettings::default();
     let off = RenderSettings { aa: Antialiasing::Off, ..analytic.clone() };
-    let (a, _, _, truth) = measure(&mut h, &mut scene, &off, &off, Some(SAMPLES_PER_AXIS)).expect("render");
-    let (_, gpu, _, _) = measure(&mut h, &mut scene, &analytic, &off, None).expect("render");
-    let truth = truth.expect("integrated");
-    let (ea, eb) = (a.image.expect("integrated"), image_error(&gpu, &truth));
+    let Against { image: gpu, truth, e_off: ea, e_method: eb, .. } =
+        against_one_sample(&mut h, &mut scene, &off, &analytic);
     print_row("odd shapes, aa off", &ea);
     print_row("odd shapes, analytic", &eb);
     common::finish(h);
