@@ -113,7 +113,7 @@ fn against_one_sample(
     let (a, off_image, _, truth) = measure(h, scene, off, off, Some(SAMPLES_PER_AXIS)).expect("render");
     let (b, image, _, _) = measure(h, scene, method, off, None).expect("render");
     let truth = truth.expect("integrated");
-    let e_off = a.image.clone().expect("integrated");
+    let e_off = a.image.expect("integrated");
     let e_method = image_error(&image, &truth);
     Against { off: a, off_image, method: b, image, truth, e_off, e_method }
 }
