@@ -43,7 +43,7 @@ layout(location = 3) flat in vec4 in_depth_plane;
 layout(location = 4) in vec2 in_uv;
 
 layout(location = 0) out vec4 out_albedo;
-layout(location = 1) out uvec2 out_surface;
+layout(location = 1) out SURFACE_T out_surface;
 
 layout(push_constant) uniform Push { uint view_index; } push;
 

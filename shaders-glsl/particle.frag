@@ -13,7 +13,7 @@ layout(location = 1) flat in vec4 in_sphere;
 layout(location = 2) flat in uint in_key;
 
 layout(location = 0) out vec4 out_albedo;
-layout(location = 1) out uvec2 out_surface;
+layout(location = 1) out SURFACE_T out_surface;
 
 void main() {
     vec3 dir = normalize(in_point);

@@ -15,7 +15,7 @@ layout(constant_id = SPEC_BAND_LIMIT) const bool BAND_LIMIT = false;
 layout(set = 1, binding = 2, std430) buffer Vis { uvec2 vis[]; };
 
 layout(location = 0) out vec4 out_albedo;
-layout(location = 1) out uvec2 out_surface;
+layout(location = 1) out SURFACE_T out_surface;
 
 void main() {
     uvec2 px = uvec2(gl_FragCoord.xy);

@@ -68,6 +68,18 @@ pub const SPEC_LIGHT_COUNT: u32 = 8;
 /// shade.frag's `MODEL` and `DIRECT` (writing the output image: no post pass).
 pub const SPEC_SHADE_MODEL: u32 = 0;
 pub const SPEC_DIRECT: u32 = 1;
+/// shade_ms.frag's `STEP` (MSAA 4×): which of the shading subpass's three draws. The first
+/// classifies each pixel into the edge mask (a 1-sample depth: `MSAA_MASK_SAME` where its
+/// samples agree, `MSAA_MASK_EDGE` where not, the cleared value where no sample is covered);
+/// the others shade the pixels one mask value selects by an early depth test.
+pub const SPEC_MSAA_STEP: u32 = 2;
+pub const MSAA_CLASSIFY: u32 = 1;
+pub const MSAA_SHADE_ONCE: u32 = 2;
+pub const MSAA_SHADE_SAMPLES: u32 = 3;
+/// The edge mask's depth values (the mask is cleared to `MSAA_MASK_CLEAR`).
+pub const MSAA_MASK_SAME: f32 = 0.0;
+pub const MSAA_MASK_EDGE: f32 = 1.0;
+pub const MSAA_MASK_CLEAR: f32 = 0.5;
 /// post.frag's `DETECTOR` and `WIDE`.
 pub const SPEC_DETECTOR: u32 = 0;
 pub const SPEC_WIDE: u32 = 1;
@@ -123,6 +135,10 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("SPEC_WIDE", SPEC_WIDE),
     ("SPEC_SUPERSAMPLE", SPEC_SUPERSAMPLE),
     ("SPEC_FXAA", SPEC_FXAA),
+    ("SPEC_MSAA_STEP", SPEC_MSAA_STEP),
+    ("MSAA_CLASSIFY", MSAA_CLASSIFY),
+    ("MSAA_SHADE_ONCE", MSAA_SHADE_ONCE),
+    ("MSAA_SHADE_SAMPLES", MSAA_SHADE_SAMPLES),
     ("SPEC_INTEGRATOR", SPEC_INTEGRATOR),
     ("SPEC_DISCRETE", SPEC_DISCRETE),
 ];

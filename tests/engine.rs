@@ -7,7 +7,6 @@ use illum::scene::demo;
 
 #[test]
 fn validation_layer_is_present() {
-    // In CI a missing layer fails here (and in every test below) rather than skipping.
     // In CI a missing layer fails here (and in every test below); elsewhere it skips, loudly.
     let available = common::validation_available();
     assert!(available || !common::in_ci(), "CI=true but the validation layer is unavailable");
@@ -28,6 +27,23 @@ fn renders_frames_and_tears_down_with_zero_validation_messages() {
         let (image, reports) = h.capture(&mut scene, &settings, 2).expect("capture");
         assert_eq!(reports.len(), 2);
         assert!(image.data.chunks_exact(4).any(|p| p[0] != image.data[0]), "frame {i} is blank");
+    }
+    // Every anti-aliasing method in turn (targets of another size or sample count each) with
+    // the demo's particles, splatted and as impostors, lines on and off, one side by side.
+    use illum::render::settings::Antialiasing;
+    for (i, aa) in Antialiasing::ALL.into_iter().enumerate() {
+        for splat in [true, false] {
+            let settings = RenderSettings {
+                aa,
+                contours: Some(i % 2 == 0),
+                compare: i == 1,
+                particle_time: Some(0.5),
+                particle_splat: splat,
+                ..RenderSettings::default()
+            };
+            let (image, _) = h.capture(&mut scene, &settings, 1).expect("capture");
+            assert!(image.data.chunks_exact(4).any(|p| p[0] != image.data[0]), "{aa:?} is blank");
+        }
     }
     h.renderer.resize(ash::vk::Extent2D { width: 200, height: 100 }).expect("resize");
     common::finish(h);

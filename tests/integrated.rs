@@ -202,6 +202,50 @@ fn fxaa_lowers_the_edge_error_and_keeps_the_contours() {
     common::finish(h);
 }
 
+/// MSAA 4× (per-sample shading where a pixel's samples differ) against the integrated truth:
+/// the edge error well below one sample's, the inside of surfaces as good (those pixels are
+/// shaded once, as without MSAA), FLIP no worse; with contour lines on, the lines are still
+/// there (F1 against the exact curves, detected on the surface most of a pixel's samples hold)
+/// and the edge error no worse.
+#[test]
+fn msaa_lowers_the_edge_error_and_keeps_the_contours() {
+    use illum::render::settings::Antialiasing;
+    const W: u32 = 384;
+    const H: u32 = 216;
+    let mut scene = demo::analytic_auto();
+    let Some(mut h) = common::headless(W, H) else { return };
+    for (model, contours) in [(Model::BlinnPhong, false), (Model::Gooch, false), (Model::Gooch, true)] {
+        let off =
+            RenderSettings { model, contours: Some(contours), aa: Antialiasing::Off, ..RenderSettings::default() };
+        let msaa = RenderSettings { aa: Antialiasing::Msaa, ..off.clone() };
+        let Against { off: a, method: b, image: gpu, truth, e_off: ea, e_method: eb, .. } =
+            against_one_sample(&mut h, &mut scene, &off, &msaa);
+        let name = format!("{}{}", model.name(), if contours { " + contours" } else { "" });
+        print_row(&format!("{name}, aa off"), &ea);
+        print_row(&format!("{name}, msaa 4x"), &eb);
+        eprintln!(
+            "  inside silhouettes: off mean {:.3} max {:.0}; msaa mean {:.3} max {:.0}; contour F1 off {:.3}, msaa {:.3}",
+            a.colour.mean, a.colour.max, b.colour.mean, b.colour.max, a.contour_f1, b.contour_f1
+        );
+        // Inside surfaces: shaded once per pixel, as without MSAA.
+        let inside = b.colour.max <= a.colour.max + 1.0 && b.colour.mean <= a.colour.mean + 0.05;
+        let ok = inside
+            && eb.flip_mean <= 1.02 * ea.flip_mean
+            && match contours {
+                // Measured at 384×216: Blinn-Phong 6.35 → 4.17, Gooch 5.63 → 3.22.
+                false => eb.edge.mean < 0.7 * ea.edge.mean && eb.all.p99 <= ea.all.p99,
+                // The lines (one sample, on or off) cover the silhouettes: the edge error stays
+                // what it was (26.4 → 26.4), the lines where they were.
+                true => b.contour_f1 >= 0.9 && eb.edge.mean <= 1.05 * ea.edge.mean,
+            };
+        if !ok {
+            common::write_failure(&format!("msaa-{}{}", model.name(), contours as u8), &gpu, &truth.image);
+        }
+        assert!(ok, "{name}: {eb:?} vs {ea:?}; inside {:?} vs {:?}", b.colour, a.colour);
+    }
+    common::finish(h);
+}
+
 /// Band-limited wood against fixed octave counts, every pixel against the integrated truth
 /// (8 octaves, box-filtered): at a size where the finest octaves are below a pixel it is at
 /// least as accurate as evaluating all 8 and clearly better than stopping at 3; at a size

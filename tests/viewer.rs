@@ -113,7 +113,7 @@ fn hotkeys_change_the_view_and_quit_saves_it() {
     let dir = scratch("keys");
     let script = r#"[{"frame": 1, "key": "M"}, {"frame": 2, "key": "C"}, {"frame": 3, "key": "T"},
                      {"frame": 4, "key": "V"}, {"frame": 5, "key": "X"}, {"frame": 6, "key": "P"},
-                     {"frame": 8, "key": "Escape"}]"#;
+                     {"frame": 7, "key": "X"}, {"frame": 8, "key": "Escape"}]"#;
     let (ok, stdout, stderr) = view(&dir, 1000, Some(script), &[]);
     assert!(ok, "{stdout}\n{stderr}");
     assert!(stdout.contains("0 validation messages"), "{stdout}\n{stderr}");
@@ -122,7 +122,9 @@ fn hotkeys_change_the_view_and_quit_saves_it() {
     assert_eq!(s["view"]["contours"], false, "M turns Gooch's contours on, C turns them off");
     assert_eq!(s["view"]["texture"], false);
     assert_eq!(s["view"]["compare"], true);
-    assert_eq!(s["view"]["aa"], "ssaa", "X switches anti-aliasing (the G-buffer grows under validation)");
+    // Analytic → MSAA (4-sample targets, the screenshot taken with them) → SSAA (the G-buffer
+    // grows), under validation.
+    assert_eq!(s["view"]["aa"], "ssaa", "X switches anti-aliasing twice");
     let shots: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .filter_map(|e| e.ok())

@@ -23,7 +23,7 @@ float sphere_half_chord2(vec3 dir, vec3 c, float r) {
 }
 
 void particle_texel(vec3 dir, vec3 c, float r, float h2, uint key, EmitterDraw d, View view, bool wood,
-                    bool band_limit, out vec4 albedo, out uvec2 surface, out float depth) {
+                    bool band_limit, out vec4 albedo, out SURFACE_T surface, out float depth) {
     float t = dot(dir, c) - sqrt(max(h2, 0.0));
     vec3 point = t * dir;
     vec3 n = (point - c) / r;

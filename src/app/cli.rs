@@ -128,8 +128,9 @@ pub struct ViewSettingsArgs {
     #[arg(long)]
     pub compare: bool,
     /// Anti-aliasing: analytic (default: exact coverage of spheres' and planes' outlines),
-    /// off, ssaa (supersampling 2x2, box-filtered) or fxaa (FXAA 3.11); analytic and fxaa in
-    /// views without contour lines.
+    /// msaa (MSAA 4x, per-sample shading where a pixel's samples differ), ssaa (supersampling
+    /// 2x2, box-filtered), fxaa (FXAA 3.11) or off; analytic and fxaa in views without contour
+    /// lines.
     #[arg(long, value_enum)]
     pub aa: Option<Antialiasing>,
     /// Band-limited wood: only the turbulence octaves each pixel resolves (default on).

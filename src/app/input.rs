@@ -42,7 +42,12 @@ pub const KEYMAP: &[Binding] = &[
     bind(KeyCode::KeyC, "C", Action::ToggleContours, "C        contour lines on/off"),
     bind(KeyCode::KeyT, "T", Action::ToggleTexture, "T        procedural wood texture on/off"),
     bind(KeyCode::KeyV, "V", Action::ToggleCompare, "V        side-by-side comparison (one viewport per model)"),
-    bind(KeyCode::KeyX, "X", Action::NextAntialiasing, "X        anti-aliasing: off / supersampling 2x2 / FXAA"),
+    bind(
+        KeyCode::KeyX,
+        "X",
+        Action::NextAntialiasing,
+        "X        anti-aliasing: analytic / MSAA 4x / SSAA 2x2 / FXAA / off",
+    ),
     bind(KeyCode::KeyG, "G", Action::ToggleParticles, "G        particles shown / hidden (they keep moving)"),
     bind(KeyCode::KeyK, "K", Action::PauseParticles, "K        pause / resume the particle simulation"),
     bind(KeyCode::KeyE, "E", Action::RestartParticles, "E        restart the particle emitters"),

@@ -21,6 +21,7 @@ pub fn measure(device: &Arc<Device>, extent: vk::Extent2D, frames: usize) -> Gpu
             extent,
             format: OUTPUT_FORMAT,
             usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+            samples: vk::SampleCountFlags::TYPE_1,
         },
     )?;
     let buffer = Buffer::new(

@@ -13,6 +13,8 @@ pub struct ImageDesc<'a> {
     pub extent: vk::Extent2D,
     pub format: vk::Format,
     pub usage: vk::ImageUsageFlags,
+    /// Samples per pixel (`TYPE_1` but for a multisampled G-buffer).
+    pub samples: vk::SampleCountFlags,
 }
 
 pub struct Image {
@@ -59,7 +61,7 @@ impl Image {
             .extent(vk::Extent3D { width: desc.extent.width, height: desc.extent.height, depth: 1 })
             .mip_levels(levels)
             .array_layers(1)
-            .samples(vk::SampleCountFlags::TYPE_1)
+            .samples(desc.samples)
             .tiling(vk::ImageTiling::OPTIMAL)
             .usage(desc.usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)

@@ -93,6 +93,10 @@ pub struct GraphicsPipelineDesc<'a> {
     /// Blends the fragment's colour over the target by its alpha (the analytic
     /// anti-aliasing's fringe: alpha is the covered fraction); alpha accumulates coverage.
     pub blend: bool,
+    /// Writes colour at all (false: a draw that writes depth only, e.g. MSAA's edge mask).
+    pub color_write: bool,
+    /// Rasterization samples: the render pass subpass's sample count.
+    pub samples: vk::SampleCountFlags,
     /// Specialization constants of both stages: (constant_id, 32-bit value); a stage
     /// ignores the ids it does not declare.
     pub constants: Vec<(u32, u32)>,
@@ -168,8 +172,7 @@ impl Pipeline {
             .cull_mode(desc.cull)
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
             .line_width(1.0);
-        let multisample =
-            vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
+        let multisample = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(desc.samples);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(desc.depth_compare.is_some())
             .depth_write_enable(desc.depth_compare.is_some() && desc.depth_write)
@@ -178,7 +181,11 @@ impl Pipeline {
             .map(|_| {
                 use vk::BlendFactor as F;
                 vk::PipelineColorBlendAttachmentState::default()
-                    .color_write_mask(vk::ColorComponentFlags::RGBA)
+                    .color_write_mask(if desc.color_write {
+                        vk::ColorComponentFlags::RGBA
+                    } else {
+                        vk::ColorComponentFlags::empty()
+                    })
                     .blend_enable(desc.blend)
                     .src_color_blend_factor(F::SRC_ALPHA)
                     .dst_color_blend_factor(F::ONE_MINUS_SRC_ALPHA)

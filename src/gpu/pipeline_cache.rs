@@ -42,23 +42,8 @@ fn fnv(parts: &[&[u8]]) -> u64 {
 /// What the file must have been written by: this driver and this build.
 fn key(p: &vk::PhysicalDeviceProperties) -> u64 {
     let ids = [p.vendor_id, p.device_id, p.driver_version].map(u32::to_le_bytes).concat();
-    let spirv = [
-        shaders::GBUFFER_VERT,
-        shaders::GBUFFER_FRAG,
-        shaders::FULLSCREEN_VERT,
-        shaders::SHADE_VERT,
-        shaders::SHADE_FRAG,
-        shaders::POST_FRAG,
-        shaders::BACKGROUND_FRAG,
-        shaders::NOISE_COMP,
-        shaders::PARTICLES_COMP,
-        shaders::PARTICLE_VERT,
-        shaders::PARTICLE_FRAG,
-        shaders::PICK_VERT,
-        shaders::PICK_FRAG,
-    ];
     let mut parts: Vec<&[u8]> = vec![env!("CARGO_PKG_VERSION").as_bytes(), &ids, &p.pipeline_cache_uuid];
-    parts.extend(spirv.iter().map(|s| &s[..]));
+    parts.extend(shaders::ALL.iter().copied());
     fnv(&parts)
 }
 

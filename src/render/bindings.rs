@@ -156,10 +156,12 @@ impl Bindings {
         use vk::DescriptorType as T;
         let read = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
         let (albedo, surface) = (targets.albedo.view, targets.surface.view);
+        // The shading subpass reads the G-buffer's own surface: the 4-sample one with MSAA.
+        let input_surface = targets.surface_ms.as_ref().map_or(surface, |s| s.view);
         // SAFETY: guaranteed by the caller; the views live as long as `targets`, which the
         // renderer replaces only together with a new call of this function.
         unsafe {
-            for (i, view) in [albedo, surface].into_iter().enumerate() {
+            for (i, view) in [albedo, input_surface].into_iter().enumerate() {
                 descriptor::write_image(
                     &self.device,
                     self.input_set,

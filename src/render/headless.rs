@@ -34,6 +34,7 @@ impl Offscreen {
                 extent,
                 format: OUTPUT_FORMAT,
                 usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+                samples: vk::SampleCountFlags::TYPE_1,
             },
         )?;
         let framebuffer = renderer.output_framebuffer(image.view, extent, "headless output framebuffer")?;

@@ -48,6 +48,7 @@ impl Picker {
                 extent: one,
                 format: ID_FORMAT,
                 usage: U::COLOR_ATTACHMENT | U::TRANSFER_SRC,
+                samples: vk::SampleCountFlags::TYPE_1,
             },
         )?;
         let depth = Image::new(
@@ -57,6 +58,7 @@ impl Picker {
                 extent: one,
                 format: DEPTH_FORMAT,
                 usage: U::DEPTH_STENCIL_ATTACHMENT | U::TRANSIENT_ATTACHMENT,
+                samples: vk::SampleCountFlags::TYPE_1,
             },
         )?;
         let pass = pick_pass(device)?;
@@ -107,6 +109,8 @@ impl Picker {
                 cull: draw.cull.mode(),
                 polygon: vk::PolygonMode::FILL,
                 blend: false,
+                color_write: true,
+                samples: vk::SampleCountFlags::TYPE_1,
                 constants: Vec::new(),
             };
             self.pipelines.insert(key, Pipeline::graphics(&self.device, cache, &desc)?);

@@ -8,6 +8,7 @@ use super::frame_data::{DrawClass, FrameData};
 use super::particle_data::ParticleFrame;
 use super::renderpass::RenderPass;
 use super::settings::{ContourDetector, Model, RenderSettings};
+use super::targets::sample_flags;
 use crate::gpu::pipeline::{GraphicsPipelineDesc, MeshInput, Pipeline, ShaderModule};
 use crate::gpu::pipeline_cache::PipelineCache;
 use crate::gpu::{shaders, Device, GpuError, GpuResult};
@@ -37,6 +38,8 @@ pub enum PipelineKey {
         /// Analytic anti-aliasing: `COVERAGE_*` of the outline whose partly covered pixels
         /// are left to the fringe.
         coverage: u32,
+        /// In the MSAA 4× G-buffer pass (4 samples, the float surface target).
+        msaa: bool,
     },
     /// Subpass 1, after the shading: the fringe of draws whose outline is `coverage`
     /// (analytic anti-aliasing), shaded forward with `model` and blended.
@@ -44,13 +47,15 @@ pub enum PipelineKey {
     /// Subpass 1: an illumination model or `SHADE_PASSTHROUGH`; covered pixels only.
     /// `lights`: the scene's light count (0 for the variants that light nothing).
     /// `direct`: writing the output image (clamped, NaN as magenta) in the direct pass.
-    Shade { reversed_z: bool, variant: u32, lights: u32, direct: bool },
+    /// `msaa`: 0, or which draw of MSAA's shading subpass (`si::MSAA_*`: the edge mask, the
+    /// pixels shaded once, the pixels shaded per sample) over the 4-sample G-buffer.
+    Shade { reversed_z: bool, variant: u32, lights: u32, direct: bool, msaa: u32 },
     /// Direct pass, subpass 1: the background gradient where nothing was drawn.
     Background,
     /// Subpass 0: the particle impostors of an emitter (`wood`: its material's texture).
-    Particles { reversed_z: bool, wood: bool, band_limit: bool, direct: bool },
+    Particles { reversed_z: bool, wood: bool, band_limit: bool, direct: bool, msaa: bool },
     /// Subpass 0: the particle splat's resolve (`wood`: some emitter's material is wooden).
-    ParticleResolve { reversed_z: bool, wood: bool, band_limit: bool, direct: bool },
+    ParticleResolve { reversed_z: bool, wood: bool, band_limit: bool, direct: bool, msaa: bool },
     /// Post-process: one of the `DETECTOR_*` values. `wide`: contour lines wider than 1 px.
     /// `supersample`: G-buffer pixels per output pixel along each axis, box-filtered.
     /// `fxaa`: FXAA 3.11 before the contours (single-sample frames only).
@@ -82,6 +87,7 @@ impl PipelineKey {
             textured: textured && !per_vertex,
             direct,
             coverage: if analytic_aa { outline } else { si::COVERAGE_NONE },
+            msaa: settings.aa.samples() > 1,
         }
     }
 
@@ -102,23 +108,30 @@ impl PipelineKey {
     /// The impostor pipeline of an emitter whose material is `wood`en (with the texture on).
     pub fn particles(settings: &RenderSettings, wood: bool, direct: bool) -> Self {
         let band_limit = wood && settings.band_limited_wood;
-        PipelineKey::Particles { reversed_z: settings.reversed_z, wood, band_limit, direct }
+        let msaa = settings.aa.samples() > 1;
+        PipelineKey::Particles { reversed_z: settings.reversed_z, wood, band_limit, direct, msaa }
     }
 
     /// The splat's resolve for the frame's emitters.
     pub fn particle_resolve(settings: &RenderSettings, frame: &ParticleFrame, direct: bool) -> Self {
         let wood = frame.emitters.iter().any(|e| e.wood);
         let band_limit = wood && settings.band_limited_wood;
-        PipelineKey::ParticleResolve { reversed_z: settings.reversed_z, wood, band_limit, direct }
+        let msaa = settings.aa.samples() > 1;
+        PipelineKey::ParticleResolve { reversed_z: settings.reversed_z, wood, band_limit, direct, msaa }
     }
 
-    /// The shading subpass's pipeline for the covered pixels of a view with `model`.
-    pub fn shade(settings: &RenderSettings, light_count: u32, model: Model, direct: bool) -> Self {
+    /// The shading subpass's pipeline for the covered pixels of a view with `model`; with MSAA
+    /// the draw `msaa` (`si::MSAA_*`; ignored without MSAA).
+    pub fn shade(settings: &RenderSettings, light_count: u32, model: Model, direct: bool, msaa: u32) -> Self {
         let reversed_z = settings.reversed_z;
-        if settings.per_vertex {
-            PipelineKey::Shade { reversed_z, variant: si::SHADE_PASSTHROUGH, lights: 0, direct }
+        let msaa = if settings.aa.samples() > 1 { msaa } else { 0 };
+        if msaa == si::MSAA_CLASSIFY {
+            // The same for every model.
+            PipelineKey::Shade { reversed_z, variant: 0, lights: 0, direct, msaa }
+        } else if settings.per_vertex {
+            PipelineKey::Shade { reversed_z, variant: si::SHADE_PASSTHROUGH, lights: 0, direct, msaa }
         } else {
-            PipelineKey::Shade { reversed_z, variant: model.index(), lights: light_count, direct }
+            PipelineKey::Shade { reversed_z, variant: model.index(), lights: light_count, direct, msaa }
         }
     }
 
@@ -153,7 +166,13 @@ impl PipelineKey {
                     keys.push(Self::particle_resolve(settings, p, direct));
                 }
             }
-            keys.push(Self::shade(settings, lights, view.model, direct));
+            if settings.aa.samples() > 1 {
+                for step in [si::MSAA_CLASSIFY, si::MSAA_SHADE_ONCE, si::MSAA_SHADE_SAMPLES] {
+                    keys.push(Self::shade(settings, lights, view.model, direct, step));
+                }
+            } else {
+                keys.push(Self::shade(settings, lights, view.model, direct, 0));
+            }
             if direct {
                 keys.push(PipelineKey::Background);
             }
@@ -173,6 +192,16 @@ impl PipelineKey {
     }
 }
 
+/// The render passes pipelines are made for.
+pub struct Passes<'a> {
+    pub gbuffer: &'a RenderPass,
+    /// The G-buffer pass of MSAA 4×.
+    pub gbuffer_ms: &'a RenderPass,
+    /// The G-buffer pass writing the output image (no post pass).
+    pub direct: &'a RenderPass,
+    pub post: &'a RenderPass,
+}
+
 pub struct Layouts {
     pub geometry: vk::PipelineLayout,
     pub shade: vk::PipelineLayout,
@@ -184,6 +213,12 @@ pub struct Pipelines {
     map: HashMap<PipelineKey, Pipeline>,
     gbuffer_vert: ShaderModule,
     gbuffer_frag: ShaderModule,
+    /// The `_ms` modules: build.rs's variants for the MSAA 4× G-buffer (float surface).
+    gbuffer_ms_frag: ShaderModule,
+    shade_ms: ShaderModule,
+    shade_ms_classify: ShaderModule,
+    particle_ms_frag: ShaderModule,
+    resolve_ms_frag: ShaderModule,
     fullscreen: ShaderModule,
     shade_vert: ShaderModule,
     shade: ShaderModule,
@@ -205,6 +240,11 @@ impl Pipelines {
             map: HashMap::new(),
             gbuffer_vert: ShaderModule::new(device, "gbuffer.vert", shaders::GBUFFER_VERT)?,
             gbuffer_frag: ShaderModule::new(device, "gbuffer.frag", shaders::GBUFFER_FRAG)?,
+            gbuffer_ms_frag: ShaderModule::new(device, "gbuffer_ms.frag", shaders::GBUFFER_MS_FRAG)?,
+            shade_ms: ShaderModule::new(device, "shade_ms.frag", shaders::SHADE_MS_FRAG)?,
+            shade_ms_classify: ShaderModule::new(device, "shade_ms_classify.frag", shaders::SHADE_MS_CLASSIFY_FRAG)?,
+            particle_ms_frag: ShaderModule::new(device, "particle_ms.frag", shaders::PARTICLE_MS_FRAG)?,
+            resolve_ms_frag: ShaderModule::new(device, "particle_resolve_ms.frag", shaders::PARTICLE_RESOLVE_MS_FRAG)?,
             fullscreen: ShaderModule::new(device, "fullscreen.vert", shaders::FULLSCREEN_VERT)?,
             shade_vert: ShaderModule::new(device, "shade.vert", shaders::SHADE_VERT)?,
             shade: ShaderModule::new(device, "shade.frag", shaders::SHADE_FRAG)?,
@@ -233,9 +273,7 @@ impl Pipelines {
         &mut self,
         keys: impl IntoIterator<Item = PipelineKey>,
         layouts: &Layouts,
-        gbuffer: &RenderPass,
-        direct_pass: &RenderPass,
-        post: &RenderPass,
+        passes: &Passes<'_>,
     ) -> GpuResult<()> {
         let mut missing = Vec::new();
         for key in keys {
@@ -247,11 +285,7 @@ impl Pipelines {
             return Ok(());
         }
         let names: Vec<String> = missing.iter().map(|k| format!("{k:?}")).collect();
-        let descs: Vec<_> = missing
-            .iter()
-            .zip(&names)
-            .map(|(&k, name)| self.desc(k, name, layouts, gbuffer, direct_pass, post))
-            .collect();
+        let descs: Vec<_> = missing.iter().zip(&names).map(|(&k, name)| self.desc(k, name, layouts, passes)).collect();
         let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, descs.len());
         let (device, cache) = (&self.device, self.cache.raw);
         let created: Vec<GpuResult<Pipeline>> = if threads == 1 {
@@ -299,11 +333,16 @@ impl Pipelines {
         key: PipelineKey,
         name: &'a str,
         layouts: &Layouts,
-        gbuffer: &RenderPass,
-        direct_pass: &RenderPass,
-        post: &RenderPass,
+        passes: &Passes<'_>,
     ) -> GraphicsPipelineDesc<'a> {
-        let pass = |direct: bool| if direct { direct_pass.raw } else { gbuffer.raw };
+        let Passes { gbuffer, gbuffer_ms, direct: direct_pass, post } = passes;
+        let pass = |direct: bool, msaa: bool| match (direct, msaa) {
+            (true, _) => direct_pass.raw,
+            (false, true) => gbuffer_ms.raw,
+            (false, false) => gbuffer.raw,
+        };
+        let samples = |msaa: bool| sample_flags(if msaa { 4 } else { 1 });
+        let one = samples(false);
         let full_screen = |vertex, fragment, layout, render_pass, subpass, constants: &[(u32, u32)], depth_compare| {
             GraphicsPipelineDesc {
                 name,
@@ -319,6 +358,8 @@ impl Pipelines {
                 cull: vk::CullModeFlags::NONE,
                 polygon: vk::PolygonMode::FILL,
                 blend: false,
+                color_write: true,
+                samples: one,
                 constants: constants.to_vec(),
             }
         };
@@ -335,12 +376,13 @@ impl Pipelines {
                 textured,
                 direct,
                 coverage,
+                msaa,
             } => GraphicsPipelineDesc {
                 name,
                 vertex: &self.gbuffer_vert,
-                fragment: &self.gbuffer_frag,
+                fragment: if msaa { &self.gbuffer_ms_frag } else { &self.gbuffer_frag },
                 layout: layouts.geometry,
-                render_pass: pass(direct),
+                render_pass: pass(direct, msaa),
                 subpass: 0,
                 color_attachments: 2,
                 mesh_input: if textured { MeshInput::PositionNormalUv } else { MeshInput::PositionNormal },
@@ -349,6 +391,8 @@ impl Pipelines {
                 cull: cull.mode(),
                 polygon: vk::PolygonMode::FILL,
                 blend: false,
+                color_write: true,
+                samples: samples(msaa),
                 constants: vec![
                     (si::SPEC_WOOD, wood as u32),
                     (si::SPEC_PER_VERTEX, per_vertex as u32),
@@ -366,7 +410,7 @@ impl Pipelines {
                     vertex: &self.fringe_vert,
                     fragment: &self.fringe_frag,
                     layout: layouts.geometry,
-                    render_pass: pass(direct),
+                    render_pass: pass(direct, false),
                     subpass: 1,
                     color_attachments: 1,
                     mesh_input: MeshInput::None,
@@ -377,6 +421,8 @@ impl Pipelines {
                     cull: vk::CullModeFlags::NONE,
                     polygon: vk::PolygonMode::FILL,
                     blend: true,
+                    color_write: true,
+                    samples: one,
                     constants: vec![
                         (si::SPEC_COVERAGE, coverage),
                         (si::SPEC_WOOD, wood as u32),
@@ -387,34 +433,62 @@ impl Pipelines {
                     ],
                 }
             }
-            PipelineKey::Shade { reversed_z, variant, lights, direct } => {
+            PipelineKey::Shade { reversed_z, variant, lights, direct, msaa } => {
                 // A read-only depth test picks the pixels: covered ones lie beyond the cleared
-                // value (reversed: > 0, standard: < 1), where the triangle is drawn.
-                let compare = if reversed_z { vk::CompareOp::LESS } else { vk::CompareOp::GREATER };
-                let constants =
-                    [(si::SPEC_SHADE_MODEL, variant), (si::SPEC_LIGHT_COUNT, lights), (si::SPEC_DIRECT, direct as u32)];
-                full_screen(&self.shade_vert, &self.shade, layouts.shade, pass(direct), 1, &constants, Some(compare))
+                // value (reversed: > 0, standard: < 1), where the triangle is drawn. MSAA's
+                // subpass 1 tests its edge mask instead (a 1-sample depth): the classifying
+                // draw writes it (always), the two shading draws pass where it equals the
+                // triangle's depth (the viewport pins it to the mask value they shade).
+                let compare = match msaa {
+                    0 if reversed_z => vk::CompareOp::LESS,
+                    0 => vk::CompareOp::GREATER,
+                    si::MSAA_CLASSIFY => vk::CompareOp::ALWAYS,
+                    _ => vk::CompareOp::EQUAL,
+                };
+                let constants = [
+                    (si::SPEC_SHADE_MODEL, variant),
+                    (si::SPEC_LIGHT_COUNT, lights),
+                    (si::SPEC_DIRECT, direct as u32),
+                    (si::SPEC_MSAA_STEP, msaa),
+                ];
+                let fragment = match msaa {
+                    0 => &self.shade,
+                    si::MSAA_CLASSIFY => &self.shade_ms_classify,
+                    _ => &self.shade_ms,
+                };
+                let pass = pass(direct, msaa != 0);
+                // The classifier needs no view ray.
+                let vertex = if msaa == si::MSAA_CLASSIFY { &self.fullscreen } else { &self.shade_vert };
+                let desc = full_screen(vertex, fragment, layouts.shade, pass, 1, &constants, Some(compare));
+                GraphicsPipelineDesc {
+                    // MSAA: HDR and the single-sample surface (neither by the classifying draw).
+                    color_attachments: if msaa != 0 { 2 } else { 1 },
+                    color_write: msaa != si::MSAA_CLASSIFY,
+                    depth_write: msaa == si::MSAA_CLASSIFY,
+                    ..desc
+                }
             }
             PipelineKey::Background => {
                 // The pixels still at the cleared depth, where the triangle is drawn.
                 let compare = Some(vk::CompareOp::EQUAL);
                 full_screen(&self.fullscreen, &self.background, layouts.shade, direct_pass.raw, 1, &[], compare)
             }
-            PipelineKey::Particles { reversed_z, wood, band_limit, direct }
-            | PipelineKey::ParticleResolve { reversed_z, wood, band_limit, direct } => GraphicsPipelineDesc {
+            PipelineKey::Particles { reversed_z, wood, band_limit, direct, msaa }
+            | PipelineKey::ParticleResolve { reversed_z, wood, band_limit, direct, msaa } => GraphicsPipelineDesc {
                 name,
                 vertex: if matches!(key, PipelineKey::Particles { .. }) {
                     &self.particle_vert
                 } else {
                     &self.resolve_vert
                 },
-                fragment: if matches!(key, PipelineKey::Particles { .. }) {
-                    &self.particle_frag
-                } else {
-                    &self.resolve_frag
+                fragment: match (matches!(key, PipelineKey::Particles { .. }), msaa) {
+                    (true, false) => &self.particle_frag,
+                    (true, true) => &self.particle_ms_frag,
+                    (false, false) => &self.resolve_frag,
+                    (false, true) => &self.resolve_ms_frag,
                 },
                 layout: layouts.particles,
-                render_pass: pass(direct),
+                render_pass: pass(direct, msaa),
                 subpass: 0,
                 color_attachments: 2,
                 mesh_input: MeshInput::None,
@@ -423,6 +497,8 @@ impl Pipelines {
                 cull: vk::CullModeFlags::NONE,
                 polygon: vk::PolygonMode::FILL,
                 blend: false,
+                color_write: true,
+                samples: samples(msaa),
                 constants: vec![(si::SPEC_WOOD, wood as u32), (si::SPEC_BAND_LIMIT, band_limit as u32)],
             },
             PipelineKey::Post { detector, wide, supersample, fxaa } => {

@@ -66,7 +66,11 @@ impl Recorder<'_> {
             vk::ClearValue { color: vk::ClearColorValue { uint32: [0; 4] } },
             vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: clear_depth, stencil: 0 } },
             vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
+            // MSAA: the single-sample surface (renderpass::SURFACE_SINGLE) and the edge mask.
+            vk::ClearValue { color: vk::ClearColorValue { uint32: [0; 4] } },
+            vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: si::MSAA_MASK_CLEAR, stencil: 0 } },
         ];
+        let clears = &clears[..self.gbuffer_fb.views.len()];
         let stamp = |index: u32, stage| {
             if let Some(ts) = self.timestamps {
                 // SAFETY: this slot's queries were reset at the start of this command buffer.
@@ -97,7 +101,7 @@ impl Recorder<'_> {
                 .render_pass(self.gbuffer_pass.raw)
                 .framebuffer(self.gbuffer_fb.raw)
                 .render_area(full)
-                .clear_values(&clears);
+                .clear_values(clears);
             d.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
 
             // Subpass 0: geometry into the G-buffer, once per viewport, one pipeline per run
@@ -142,12 +146,28 @@ impl Recorder<'_> {
             let sets = [globals, self.bindings.input_set];
             d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layouts.shade.raw, 0, &sets, &[]);
             for (vi, view) in data.views.iter().enumerate() {
-                // The triangle's depth is the cleared value (viewport depth range pinned to it).
-                set_viewport(d, cmd, scaled(view.rect, data.supersample), clear_depth, clear_depth);
+                let rect = scaled(view.rect, data.supersample);
                 push_view_index(d, cmd, layouts.shade.raw, vi as u32);
+                if data.settings.aa.samples() > 1 {
+                    // MSAA: the edge mask (written by the first draw, which sets its depth per
+                    // pixel), then each shading draw at the mask value of the pixels it shades.
+                    for (step, depth) in [
+                        (si::MSAA_CLASSIFY, (0.0, 1.0)),
+                        (si::MSAA_SHADE_ONCE, (si::MSAA_MASK_SAME, si::MSAA_MASK_SAME)),
+                        (si::MSAA_SHADE_SAMPLES, (si::MSAA_MASK_EDGE, si::MSAA_MASK_EDGE)),
+                    ] {
+                        let key = PipelineKey::shade(&data.settings, data.light_count, view.model, false, step);
+                        d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key)?);
+                        set_viewport(d, cmd, rect, depth.0, depth.1);
+                        d.cmd_draw(cmd, 3, 1, 0, 0);
+                    }
+                    continue;
+                }
+                // The triangle's depth is the cleared value (viewport depth range pinned to it).
+                set_viewport(d, cmd, rect, clear_depth, clear_depth);
                 // Covered pixels only (the depth test); the post pass draws the background,
                 // or, with no post pass, the background pipeline the pixels left uncovered.
-                let key = PipelineKey::shade(&data.settings, data.light_count, view.model, data.direct);
+                let key = PipelineKey::shade(&data.settings, data.light_count, view.model, data.direct, 0);
                 d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key)?);
                 d.cmd_draw(cmd, 3, 1, 0, 0);
                 if data.direct {

@@ -11,7 +11,7 @@ use super::meshes::MeshCache;
 use super::particle_data::ParticleSlot;
 use super::particles::ParticleSystem;
 use super::pick::Picker;
-use super::pipelines::{PipelineKey, Pipelines};
+use super::pipelines::{Passes, PipelineKey, Pipelines};
 use super::record::{Readback, Recorder};
 use super::renderpass::{self, Framebuffer, RenderPass};
 use super::targets::Targets;
@@ -77,7 +77,8 @@ pub struct Renderer {
     picker: Option<Picker>,
     textures: Textures,
     bindings: Bindings,
-    /// The G-buffer pass's framebuffer: only with an HDR target (a frame that needs post).
+    /// The G-buffer pass's framebuffer (the MSAA pass's with 4-sample targets): only with an
+    /// HDR target (a frame that needs post).
     gbuffer_fb: Option<Framebuffer>,
     /// The direct pass's framebuffers (G-buffer targets + an output image), by output view;
     /// made on first use, dropped when the targets or the output images change.
@@ -91,6 +92,8 @@ pub struct Renderer {
     pipelines: Pipelines,
     timestamps: Option<TimestampPool>,
     gbuffer_pass: RenderPass,
+    /// The G-buffer pass of MSAA 4× (4-sample targets).
+    gbuffer_ms_pass: RenderPass,
     /// The G-buffer pass writing the output image itself, for frames the post pass has
     /// nothing to do for (`FrameData::direct`).
     direct_pass: RenderPass,
@@ -101,10 +104,11 @@ pub struct Renderer {
 impl Renderer {
     pub fn new(device: &Arc<Device>, desc: &RendererDesc) -> GpuResult<Self> {
         let gbuffer_pass = renderpass::gbuffer(device)?;
+        let gbuffer_ms_pass = renderpass::gbuffer_ms(device)?;
         let post_pass = renderpass::post(device, desc.output_format, desc.present)?;
         let direct_pass = renderpass::gbuffer_direct(device, desc.output_format, desc.present)?;
         // No HDR target until a frame needs the post pass (the default frame does not).
-        let targets = Targets::new(device, desc.extent, false)?;
+        let targets = Targets::new(device, desc.extent, false, 1)?;
         let gbuffer_fb = None;
         let cache = match &desc.pipeline_cache {
             Some(path) => PipelineCache::persistent(device, path.clone())?,
@@ -128,6 +132,7 @@ impl Renderer {
             pipelines: Pipelines::new(device, cache)?,
             timestamps: TimestampPool::new(device, FRAMES_IN_FLIGHT as u32)?,
             gbuffer_pass,
+            gbuffer_ms_pass,
             direct_pass,
             post_pass,
             device: device.clone(),
@@ -156,25 +161,27 @@ impl Renderer {
         }
         self.output_extent = extent;
         let hdr = self.targets.hdr.is_some();
-        self.fit_targets(self.supersample, hdr)
+        self.fit_targets(self.supersample, self.targets.samples, hdr)
     }
 
-    /// Makes the G-buffer targets the output's size times `supersample`, with an HDR target
-    /// if `hdr` (kept once made: a view switching contours on and off does not reallocate).
-    fn fit_targets(&mut self, supersample: u32, hdr: bool) -> GpuResult<()> {
+    /// Makes the G-buffer targets the output's size times `supersample`, with `samples` per
+    /// pixel and an HDR target if `hdr` (kept once made: a view switching contours on and off
+    /// does not reallocate).
+    fn fit_targets(&mut self, supersample: u32, samples: u32, hdr: bool) -> GpuResult<()> {
         let o = self.output_extent;
         let extent = vk::Extent2D { width: o.width * supersample, height: o.height * supersample };
         self.supersample = supersample;
         let hdr = hdr || self.targets.hdr.is_some();
-        if extent == self.targets.extent && hdr == self.targets.hdr.is_some() {
+        if extent == self.targets.extent && hdr == self.targets.hdr.is_some() && samples == self.targets.samples {
             return Ok(());
         }
         self.frames.wait_all()?;
         self.gbuffer_fb = None;
         self.direct_fbs.clear();
-        self.targets = Targets::new(&self.device, extent, hdr)?;
+        self.targets = Targets::new(&self.device, extent, hdr, samples)?;
+        let pass = if samples > 1 { &self.gbuffer_ms_pass } else { &self.gbuffer_pass };
         if let Some(hdr) = &self.targets.hdr {
-            self.gbuffer_fb = Some(gbuffer_framebuffer(&self.device, &self.gbuffer_pass, &self.targets, hdr)?);
+            self.gbuffer_fb = Some(gbuffer_framebuffer(&self.device, pass, &self.targets, hdr)?);
         }
         // SAFETY: every frame finished (waited above), so no pending frame uses the sets.
         unsafe { self.bindings.write_targets(&self.targets) };
@@ -213,7 +220,7 @@ impl Renderer {
         let started = Instant::now();
         // Anti-aliasing switched (a G-buffer of another size), or the first frame that needs the
         // post pass (an HDR target): new targets, after the frames in flight.
-        self.fit_targets(data.supersample, !data.direct)?;
+        self.fit_targets(data.supersample, data.settings.aa.samples(), !data.direct)?;
         // Draws come sorted by mesh within a class: a lookup per run of one mesh, not per node.
         let mut last = None;
         for (_, batch) in &data.batches {
@@ -226,13 +233,13 @@ impl Renderer {
         // New textures wait for the frames in flight (the set is shared by both slots).
         self.textures.ensure(&data.textures, &mut self.frames)?;
         let layouts = self.bindings.layouts.pipeline_layouts();
-        self.pipelines.ensure_all(
-            PipelineKey::for_frame(data),
-            &layouts,
-            &self.gbuffer_pass,
-            &self.direct_pass,
-            &self.post_pass,
-        )?;
+        let passes = Passes {
+            gbuffer: &self.gbuffer_pass,
+            gbuffer_ms: &self.gbuffer_ms_pass,
+            direct: &self.direct_pass,
+            post: &self.post_pass,
+        };
+        self.pipelines.ensure_all(PipelineKey::for_frame(data), &layouts, &passes)?;
         let slot = self.frames.current;
         if let Some(frame) = &data.particles {
             if self.particles.as_ref().is_none_or(|p| p.slots < frame.slots()) {
@@ -267,7 +274,8 @@ impl Renderer {
             true => (&self.direct_pass, &self.direct_fbs[&output_view]),
             false => {
                 let fb = self.gbuffer_fb.as_ref().ok_or_else(|| crate::gpu::GpuError::Setup("no HDR target".into()))?;
-                (&self.gbuffer_pass, fb)
+                let pass = if self.targets.samples > 1 { &self.gbuffer_ms_pass } else { &self.gbuffer_pass };
+                (pass, fb)
             }
         };
         let recorder = Recorder {
@@ -353,6 +361,11 @@ impl Drop for Renderer {
 }
 
 fn gbuffer_framebuffer(device: &Arc<Device>, pass: &RenderPass, t: &Targets, hdr: &Image) -> GpuResult<Framebuffer> {
-    let views = [t.albedo.view, t.surface.view, t.depth.view, hdr.view];
+    let views = match (&t.surface_ms, &t.mask) {
+        // The attachments of renderpass::gbuffer_ms: the 4-sample surface; the single one and
+        // the edge mask last.
+        (Some(ms), Some(mask)) => vec![t.albedo.view, ms.view, t.depth.view, hdr.view, t.surface.view, mask.view],
+        _ => vec![t.albedo.view, t.surface.view, t.depth.view, hdr.view],
+    };
     Framebuffer::new(device, pass, &views, t.extent, "G-buffer framebuffer")
 }

@@ -1,6 +1,6 @@
 //! The two render passes and their framebuffers. Every subpass dependency says what it orders.
 
-use super::targets::{ALBEDO_FORMAT, DEPTH_FORMAT, HDR_FORMAT, SURFACE_FORMAT};
+use super::targets::{sample_flags, ALBEDO_FORMAT, DEPTH_FORMAT, HDR_FORMAT, SURFACE_FORMAT, SURFACE_MS_FORMAT};
 use crate::gpu::{Device, GpuResult, VkContext};
 use ash::vk;
 use std::sync::Arc;
@@ -32,6 +32,11 @@ pub const ALBEDO: u32 = 0;
 pub const SURFACE: u32 = 1;
 pub const DEPTH: u32 = 2;
 pub const HDR: u32 = 3;
+/// MSAA pass only: the single-sample surface the shading subpass writes for the post pass
+/// (attachment `SURFACE` is then the 4-sample one).
+pub const SURFACE_SINGLE: u32 = 4;
+/// MSAA pass only: the edge mask, a 1-sample depth the shading subpass writes and tests.
+pub const MASK: u32 = 5;
 
 use vk::AccessFlags as A;
 use vk::ImageLayout as L;
@@ -58,7 +63,17 @@ fn attachment(
 /// 1/z) and depth;
 /// subpass 1 shades each pixel from them (input attachments) into HDR colour.
 pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
-    gbuffer_into(device, None)
+    gbuffer_into(device, None, 1)
+}
+
+/// The G-buffer pass of MSAA 4×: base colour, surface (`SURFACE_MS_FORMAT`) and depth have 4
+/// samples and never leave the pass; subpass 1 reads all four of a pixel (`subpassInputMS`)
+/// and writes the 1-sample HDR target and the 1-sample surface (`SURFACE_SINGLE`: sample 0,
+/// for the post pass's contour detector). Its depth attachment is the edge mask (`MASK`, one
+/// sample: a subpass's colour and depth attachments share one sample count): its first draw
+/// classifies each pixel, the next two shade the pixels of one class each (`shade.frag`).
+pub fn gbuffer_ms(device: &Arc<Device>) -> GpuResult<RenderPass> {
+    gbuffer_into(device, None, 4)
 }
 
 /// The G-buffer pass of a frame whose post-process pass would do nothing (no contour lines, no
@@ -66,10 +81,10 @@ pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
 /// output image (`format`; left for presentation when `present`, else for the copy to the
 /// host), so there is no HDR target and no post pass.
 pub fn gbuffer_direct(device: &Arc<Device>, format: vk::Format, present: bool) -> GpuResult<RenderPass> {
-    gbuffer_into(device, Some((format, present)))
+    gbuffer_into(device, Some((format, present)), 1)
 }
 
-fn gbuffer_into(device: &Arc<Device>, direct: Option<(vk::Format, bool)>) -> GpuResult<RenderPass> {
+fn gbuffer_into(device: &Arc<Device>, direct: Option<(vk::Format, bool)>, samples: u32) -> GpuResult<RenderPass> {
     use vk::AttachmentLoadOp as Load;
     use vk::AttachmentStoreOp as Store;
     // Attachment 3: HDR colour for the post pass, or the output image itself. Every output
@@ -81,17 +96,28 @@ fn gbuffer_into(device: &Arc<Device>, direct: Option<(vk::Format, bool)>) -> Gpu
             attachment(format, Load::DONT_CARE, Store::STORE, final_layout)
         }
     };
-    let attachments = [
-        attachment(ALBEDO_FORMAT, Load::DONT_CARE, Store::DONT_CARE, L::SHADER_READ_ONLY_OPTIMAL),
-        // Cleared: 1/z = 0 marks the pixels no surface covers, for the contour detector.
-        attachment(SURFACE_FORMAT, Load::CLEAR, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL),
+    let (ms, msaa) = (sample_flags(samples), samples > 1);
+    // Cleared: 1/z = 0 marks the pixels no surface covers, for the contour detector; the
+    // 4-sample one is cleared for the shading subpass and not stored.
+    let surface = match msaa {
+        true => attachment(SURFACE_MS_FORMAT, Load::CLEAR, Store::DONT_CARE, L::SHADER_READ_ONLY_OPTIMAL).samples(ms),
+        false => attachment(SURFACE_FORMAT, Load::CLEAR, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL),
+    };
+    let mut attachments = vec![
+        attachment(ALBEDO_FORMAT, Load::DONT_CARE, Store::DONT_CARE, L::SHADER_READ_ONLY_OPTIMAL).samples(ms),
+        surface,
         // Only this pass uses depth (the geometry subpass's tests and the shading subpass's
         // read-only test that picks covered pixels); the post pass gets 1/z from the surface.
-        attachment(DEPTH_FORMAT, Load::CLEAR, Store::DONT_CARE, L::DEPTH_STENCIL_READ_ONLY_OPTIMAL),
+        attachment(DEPTH_FORMAT, Load::CLEAR, Store::DONT_CARE, L::DEPTH_STENCIL_READ_ONLY_OPTIMAL).samples(ms),
         // HDR: cleared to alpha 0; the shading subpass writes the covered pixels with alpha
         // 1, so the post pass knows the background from the one texel it reads anyway.
         colour,
     ];
+    if msaa {
+        attachments.push(attachment(SURFACE_FORMAT, Load::CLEAR, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL));
+        // Cleared to MSAA_MASK_CLEAR: no shading draw passes where the classifier wrote nothing.
+        attachments.push(attachment(DEPTH_FORMAT, Load::CLEAR, Store::DONT_CARE, L::DEPTH_STENCIL_ATTACHMENT_OPTIMAL));
+    }
     let geometry_colors = [
         vk::AttachmentReference { attachment: ALBEDO, layout: L::COLOR_ATTACHMENT_OPTIMAL },
         vk::AttachmentReference { attachment: SURFACE, layout: L::COLOR_ATTACHMENT_OPTIMAL },
@@ -101,20 +127,25 @@ fn gbuffer_into(device: &Arc<Device>, direct: Option<(vk::Format, bool)>) -> Gpu
         vk::AttachmentReference { attachment: ALBEDO, layout: L::SHADER_READ_ONLY_OPTIMAL },
         vk::AttachmentReference { attachment: SURFACE, layout: L::SHADER_READ_ONLY_OPTIMAL },
     ];
-    let shading_colors = [vk::AttachmentReference { attachment: HDR, layout: L::COLOR_ATTACHMENT_OPTIMAL }];
+    let shading_colors = [
+        vk::AttachmentReference { attachment: HDR, layout: L::COLOR_ATTACHMENT_OPTIMAL },
+        vk::AttachmentReference { attachment: SURFACE_SINGLE, layout: L::COLOR_ATTACHMENT_OPTIMAL },
+    ];
     // Read-only depth test in the shading subpass: picks covered vs background pixels
     // before any shading runs.
     let shading_depth = vk::AttachmentReference { attachment: DEPTH, layout: L::DEPTH_STENCIL_READ_ONLY_OPTIMAL };
+    let mask = vk::AttachmentReference { attachment: MASK, layout: L::DEPTH_STENCIL_ATTACHMENT_OPTIMAL };
+    let shading = vk::SubpassDescription::default()
+        .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
+        .input_attachments(&shading_inputs)
+        .color_attachments(&shading_colors[..if msaa { 2 } else { 1 }]);
     let subpasses = [
         vk::SubpassDescription::default()
             .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
             .color_attachments(&geometry_colors)
             .depth_stencil_attachment(&geometry_depth),
-        vk::SubpassDescription::default()
-            .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
-            .input_attachments(&shading_inputs)
-            .color_attachments(&shading_colors)
-            .depth_stencil_attachment(&shading_depth),
+        // Multisampled: the edge mask (see gbuffer_ms).
+        shading.depth_stencil_attachment(if msaa { &mask } else { &shading_depth }),
     ];
     let dependencies = [
         // Orders the previous frame's post-process reads of the surface target (sampled in its
@@ -130,16 +161,26 @@ fn gbuffer_into(device: &Arc<Device>, direct: Option<(vk::Format, bool)>) -> Gpu
                 A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_READ,
             ),
         // Orders the previous frame's post-process reads of HDR (fragment shader) and its
-        // shading writes before this frame's HDR layout transition and writes in subpass 1.
+        // shading writes before this frame's HDR layout transition and writes in subpass 1
+        // (MSAA: and the single-sample surface's clear and writes, read by that post pass;
+        // and the previous frame's edge-mask tests and writes before this frame's clear of it).
         // Direct: the output image's last use — the acquire semaphore's wait (at colour
         // output), the previous copy to the host (transfer) — before its transition and writes.
         vk::SubpassDependency::default()
             .src_subpass(vk::SUBPASS_EXTERNAL)
             .dst_subpass(1)
-            .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT | S::FRAGMENT_SHADER | S::TRANSFER)
-            .dst_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
-            .src_access_mask(A::COLOR_ATTACHMENT_WRITE)
-            .dst_access_mask(A::COLOR_ATTACHMENT_WRITE),
+            .src_stage_mask(
+                S::COLOR_ATTACHMENT_OUTPUT
+                    | S::FRAGMENT_SHADER
+                    | S::TRANSFER
+                    | S::EARLY_FRAGMENT_TESTS
+                    | S::LATE_FRAGMENT_TESTS,
+            )
+            .dst_stage_mask(S::COLOR_ATTACHMENT_OUTPUT | S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS)
+            .src_access_mask(A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE)
+            .dst_access_mask(
+                A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_READ,
+            ),
         // Orders subpass 0's writes of base colour, surface and depth before subpass 1 reads
         // them as input attachments and tests against depth, at the same pixel (BY_REGION).
         vk::SubpassDependency::default()
@@ -167,7 +208,12 @@ fn gbuffer_into(device: &Arc<Device>, direct: Option<(vk::Format, bool)>) -> Gpu
         vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses).dependencies(&dependencies);
     // SAFETY: the create info points at locals that outlive the call.
     let raw = unsafe { device.raw.create_render_pass(&info, None) }.ctx("vkCreateRenderPass (G-buffer)")?;
-    device.set_name(raw, if direct.is_some() { "G-buffer pass (direct output)" } else { "G-buffer pass" });
+    let name = match (direct.is_some(), samples > 1) {
+        (true, _) => "G-buffer pass (direct output)",
+        (false, true) => "G-buffer pass (MSAA 4x)",
+        (false, false) => "G-buffer pass",
+    };
+    device.set_name(raw, name);
     Ok(RenderPass { raw, device: device.clone() })
 }
 

@@ -46,6 +46,12 @@ pub enum Antialiasing {
     /// detected on every sample at twice the distance (the same width in output pixels), the
     /// four samples box-filtered in linear light by the post pass.
     Ssaa,
+    /// MSAA 4×: the G-buffer has 4 samples per pixel (coverage and depth at the standard
+    /// sample locations, one fragment shading per pixel and triangle); the shading subpass
+    /// shades a pixel once where its samples agree and each sample where they differ (the
+    /// deferred-MSAA edge mask) and resolves them in linear light. Contour lines are detected
+    /// on the surface most of a pixel's samples hold.
+    Msaa,
     /// FXAA 3.11 (Lottes 2011, the "quality" algorithm) in the post pass on the shaded image,
     /// before contour lines are drawn over it: one sample per pixel, edges found from luma
     /// and blended across.
@@ -60,13 +66,14 @@ pub enum Antialiasing {
 
 impl Antialiasing {
     /// In the order the viewer's key steps through them, from the default.
-    pub const ALL: [Antialiasing; 4] =
-        [Antialiasing::Analytic, Antialiasing::Ssaa, Antialiasing::Fxaa, Antialiasing::Off];
+    pub const ALL: [Antialiasing; 5] =
+        [Antialiasing::Analytic, Antialiasing::Msaa, Antialiasing::Ssaa, Antialiasing::Fxaa, Antialiasing::Off];
 
     pub fn name(self) -> &'static str {
         match self {
             Antialiasing::Off => "off",
             Antialiasing::Ssaa => "ssaa",
+            Antialiasing::Msaa => "msaa",
             Antialiasing::Fxaa => "fxaa",
             Antialiasing::Analytic => "analytic",
         }
@@ -75,8 +82,16 @@ impl Antialiasing {
     /// G-buffer pixels per output pixel along each axis.
     pub fn supersample(self) -> u32 {
         match self {
-            Antialiasing::Off | Antialiasing::Fxaa | Antialiasing::Analytic => 1,
+            Antialiasing::Off | Antialiasing::Fxaa | Antialiasing::Analytic | Antialiasing::Msaa => 1,
             Antialiasing::Ssaa => 2,
+        }
+    }
+
+    /// Samples per G-buffer pixel.
+    pub fn samples(self) -> u32 {
+        match self {
+            Antialiasing::Msaa => 4,
+            _ => 1,
         }
     }
 

@@ -133,7 +133,13 @@ fn upload(device: &Arc<Device>, uploads: &CommandPool, image: &RgbaImage, name: 
     let levels = levels(device, image.width, image.height);
     use vk::ImageUsageFlags as U;
     let extent = vk::Extent2D { width: image.width, height: image.height };
-    let desc = ImageDesc { name, extent, format: FORMAT, usage: U::SAMPLED | U::TRANSFER_DST | U::TRANSFER_SRC };
+    let desc = ImageDesc {
+        name,
+        extent,
+        format: FORMAT,
+        usage: U::SAMPLED | U::TRANSFER_DST | U::TRANSFER_SRC,
+        samples: vk::SampleCountFlags::TYPE_1,
+    };
     let gpu = Image::with_levels(device, &desc, levels)?;
     let d = &device.raw;
     let range = |level: u32, count: u32| {
