@@ -2,6 +2,11 @@
 //! view's frustum, and a whole subtree is skipped when the sphere around all of its shapes
 //! meets none. The planes come from the exact f64 view-projection of each view (a tile's
 //! cropped one too), so culling never removes a pixel the frame would show.
+//!
+//! Plane masking (Assarsson & Möller 2000, "Optimized View Frustum Culling Algorithms for
+//! Bounding Boxes", §3): a subtree's sphere wholly inside a plane puts every sphere in it
+//! inside that plane too, so a node is tested only against the planes its parent's subtree
+//! sphere straddles — in a grid seen whole, most nodes against none or two of six.
 
 use super::frame_data::ViewSetup;
 use crate::scene::bounds::Bounds;
@@ -30,11 +35,31 @@ impl Frustum {
         Self { planes }
     }
 
-    /// Whether the sphere lies wholly outside (a NaN never culls).
-    pub fn excludes(&self, center: DVec3, radius: f64) -> bool {
-        self.planes.iter().any(|p| p.truncate().dot(center) + p.w < -radius)
+    /// The sphere against the planes in `mask` (bit i: plane i): `None` when it lies wholly
+    /// outside one of them, else the planes of `mask` it straddles (those its contents must
+    /// still be tested against). A NaN never culls and keeps its planes.
+    pub fn classify(&self, center: DVec3, radius: f64, mask: u8) -> Option<u8> {
+        let mut straddled = 0;
+        for (i, p) in self.planes.iter().enumerate() {
+            if mask & (1 << i) == 0 {
+                continue;
+            }
+            let d = p.truncate().dot(center) + p.w;
+            if d < -radius {
+                return None;
+            }
+            if d < radius || d.is_nan() {
+                straddled |= 1 << i;
+            }
+        }
+        Some(straddled)
     }
 }
+
+/// Every plane of a [`Frustum`].
+pub const ALL_PLANES: u8 = 0b11_1111;
+/// A [`Culler`] mask: the subtree is outside this view.
+const OUTSIDE: u8 = 0x80;
 
 /// Per node: whether its shape is seen by some view (`scene.update_world()` must have run).
 /// Nodes are visited in index order, where a parent always comes before its children.
@@ -51,17 +76,22 @@ pub struct Culler<'a> {
     kept: &'a Bounds,
     fresh: Option<Bounds>,
     subtree_seen: Vec<bool>,
+    /// Per node and view (node-major): the planes its subtree sphere straddles, or `OUTSIDE`.
+    masks: Vec<u8>,
 }
 
 impl<'a> Culler<'a> {
     pub fn new(scene: &'a Scene, views: &[ViewSetup]) -> Self {
         let frustums = views.iter().map(|v| Frustum::from_view_proj(&v.view_proj)).collect();
         let fresh = (!scene.bounds.current(scene)).then(|| Bounds::of(scene));
-        Self { frustums, kept: &scene.bounds, fresh, subtree_seen: vec![false; scene.nodes.len()] }
-    }
-
-    fn seen(&self, s: (DVec3, f64)) -> bool {
-        self.frustums.iter().any(|f| !f.excludes(s.0, s.1))
+        let n = scene.nodes.len();
+        Self {
+            frustums,
+            kept: &scene.bounds,
+            fresh,
+            subtree_seen: vec![false; n],
+            masks: vec![OUTSIDE; n * views.len()],
+        }
     }
 
     /// Where the walk goes on after node `i` was visited: past its subtree (with the number
@@ -81,10 +111,28 @@ impl<'a> Culler<'a> {
         let bounds = self.fresh.as_ref().unwrap_or(self.kept);
         let (own, subtree) = (bounds.own[i], bounds.subtree[i]);
         let parent_seen = parent.is_none_or(|p| self.subtree_seen[p]);
-        let subtree_seen = parent_seen && subtree.is_some_and(|s| self.seen(s));
+        let views = self.frustums.len();
+        let mut subtree_seen = false;
+        let mut own_seen = false;
+        if let (true, Some(sphere)) = (parent_seen, subtree) {
+            for (v, frustum) in self.frustums.iter().enumerate() {
+                let inherited = parent.map_or(ALL_PLANES, |p| self.masks[p * views + v]);
+                let mask = match inherited {
+                    OUTSIDE => OUTSIDE,
+                    planes => frustum.classify(sphere.0, sphere.1, planes).unwrap_or(OUTSIDE),
+                };
+                self.masks[i * views + v] = mask;
+                if mask == OUTSIDE {
+                    continue;
+                }
+                subtree_seen = true;
+                // A leaf's subtree is its own shape: tested once. Otherwise the shape lies in
+                // the subtree's sphere: only the planes that sphere straddles are left.
+                own_seen |= own.is_some_and(|s| own == subtree || frustum.classify(s.0, s.1, mask).is_some());
+            }
+        }
         self.subtree_seen[i] = subtree_seen;
-        // A leaf's subtree is its own shape: tested once.
-        subtree_seen && own.is_some_and(|s| own == subtree || self.seen(s))
+        own_seen
     }
 }
 
@@ -178,6 +226,44 @@ mod tests {
         let data = crate::render::frame_data::build(&t, &settings, vk::Extent2D { width: 160, height: 90 });
         assert_eq!(data.draws.iter().map(|d| d.node_id).collect::<Vec<_>>(), [4]);
         assert_eq!((seen, data.culled), (vec![false, false, false, false, true], 3));
+    }
+
+    /// Plane masking changes no answer: over nested groups straddling every plane, in one view
+    /// and in two side by side, each shape is seen exactly when its own sphere meets a view's
+    /// frustum, tested against all six planes.
+    #[test]
+    fn plane_masking_sees_what_testing_every_plane_sees() {
+        let mut s = scene();
+        let mut seed = 12345u64;
+        let mut random = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for g in 0..40 {
+            let at = DVec3::new(random() * 40.0 - 20.0, random() * 24.0 - 12.0, -random() * 110.0 + 5.0);
+            let group = s.add(None, "group", Transform::at(at), None, 0);
+            let inner = s.add(Some(group), "inner", Transform::at(DVec3::new(0.0, 1.0, -1.0)), Some(BALL), 0);
+            for k in 0..12 {
+                let parent = if k % 3 == 0 { inner } else { group };
+                let offset = DVec3::new(random() * 12.0 - 6.0, random() * 12.0 - 6.0, random() * 12.0 - 6.0);
+                s.add(Some(parent), "child", Transform::at(offset * (1.0 + g as f64 / 10.0)), Some(BALL), 0);
+            }
+        }
+        s.update_world();
+        for compare in [false, true] {
+            let settings = RenderSettings { compare, ..RenderSettings::default() };
+            let views = view_setups(&s, &settings, vk::Extent2D { width: 160, height: 90 });
+            let frustums: Vec<Frustum> = views.iter().map(|v| Frustum::from_view_proj(&v.view_proj)).collect();
+            let seen = visible_nodes(&s, &views);
+            let mut shown = 0;
+            for (i, own) in s.bounds.own.iter().enumerate() {
+                let every_plane =
+                    own.is_some_and(|o| frustums.iter().any(|f| f.classify(o.0, o.1, ALL_PLANES).is_some()));
+                assert_eq!(seen[i], every_plane, "node {i}, compare {compare}");
+                shown += every_plane as usize;
+            }
+            assert!(shown > 50 && shown < 480, "the scene straddles the frustum: {shown} of 520 seen");
+        }
     }
 
     #[test]
