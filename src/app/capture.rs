@@ -22,10 +22,12 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
         settings.particle_time = Some(t);
     }
     let extent = vk::Extent2D { width: args.size.width, height: args.size.height };
-    // G-buffer and HDR (28 bytes per G-buffer pixel, 4 of them per output pixel under
-    // supersampling 2x2), output and readback (8): what an untiled capture holds.
+    // G-buffer and HDR (per G-buffer pixel: 24 bytes, 116 with MSAA's 4 samples; 4 G-buffer
+    // pixels per output pixel under supersampling 2x2), output and readback (8): what an
+    // untiled capture holds.
     let s = settings.aa.supersample() as u64;
-    if args.tile.is_some() || tiled::needs_tiles(extent, 28 * s * s + 8) {
+    let gbuffer = crate::render::targets::Targets::bytes_per_pixel_of(true, settings.aa.samples());
+    if args.tile.is_some() || tiled::needs_tiles(extent, gbuffer * s * s + 8) {
         if args.overlay {
             bail!("--overlay draws the panel on untiled captures only (this one is tiled)");
         }
