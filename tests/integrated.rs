@@ -136,14 +136,15 @@ fn supersampling_halves_the_edge_error() {
         print_row(&format!("{}, aa off", model.name()), &ea);
         print_row(&format!("{}, ssaa 2x2", model.name()), &eb);
         eprintln!("  contour F1 off {:.3}, ssaa {:.3}", a.contour_f1, b.contour_f1);
-        assert!(eb.edge.mean < 0.6 * ea.edge.mean, "{model:?}: {eb:?} vs {ea:?}");
+        // Measured at 384×216: Blinn-Phong 6.35 → 2.53, Gooch with lines 26.4 → 10.2.
+        assert!(eb.edge.mean < 0.5 * ea.edge.mean, "{model:?}: {eb:?} vs {ea:?}");
         // FLIP: no worse than one sample, give or take 2 % (the single-sample frame with no
         // post pass skips the HDR target's half-float rounding, which supersampling keeps).
         assert!(eb.all.p99 <= ea.all.p99 && eb.flip_mean <= 1.02 * ea.flip_mean, "{model:?}: {eb:?} vs {ea:?}");
         if off.contours_on(model) {
             assert!(b.contour_f1 >= 0.9, "{model:?}: contours under SSAA: F1 {}", b.contour_f1);
         }
-        if eb.edge.mean >= 0.6 * ea.edge.mean {
+        if eb.edge.mean >= 0.5 * ea.edge.mean {
             common::write_failure(&format!("ssaa-{}", model.name()), &gpu, &truth.image);
         }
     }
@@ -232,10 +233,10 @@ fn msaa_lowers_the_edge_error_and_keeps_the_contours() {
         let ok = inside
             && eb.flip_mean <= 1.02 * ea.flip_mean
             && match contours {
-                // Measured at 384×216: Blinn-Phong 6.35 → 4.17, Gooch 5.63 → 3.22.
-                false => eb.edge.mean < 0.7 * ea.edge.mean && eb.all.p99 <= ea.all.p99,
+                // Measured at 384×216: Blinn-Phong 6.35 → 3.01, Gooch 5.63 → 2.35.
+                false => eb.edge.mean < 0.55 * ea.edge.mean && eb.all.p99 <= ea.all.p99,
                 // The lines (one sample, on or off) cover the silhouettes: the edge error stays
-                // what it was (26.4 → 26.4), the lines where they were.
+                // what it was (26.4 → 26.1), the lines where they were.
                 true => b.contour_f1 >= 0.9 && eb.edge.mean <= 1.05 * ea.edge.mean,
             };
         if !ok {

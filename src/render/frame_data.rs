@@ -274,6 +274,11 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
     }
 
     let forward = (camera.target - camera.eye).normalize_or_zero();
+    // Auto-LOD's 0.5 px silhouette bound holds at the spacing of the frame's samples: a
+    // G-buffer pixel of supersampling (half an output pixel), half a pixel under MSAA 4× (its
+    // samples resolve a silhouette twice as finely along each axis).
+    let sample_rate = supersample as f64 * if settings.aa.samples() > 1 { 2.0 } else { 1.0 };
+    let lod_height = full.height as f64 * sample_rate;
     let mut draws = Vec::with_capacity(scene.nodes.len());
     let mut nodes = Vec::with_capacity(scene.nodes.len());
     let mut culler = super::visibility::Culler::new(scene, &views);
@@ -309,7 +314,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         let world = node.world();
         let (key, local_scale) = match *shape {
             Shape::Sphere { radius, tessellation } => {
-                (sphere_key(&world, radius, tessellation, settings, &camera, full.height as f64), radius)
+                (sphere_key(&world, radius, tessellation, settings, &camera, lod_height), radius)
             }
             Shape::Plane { size } => (MeshKey::Plane, size),
             Shape::Cube { size } => (MeshKey::Cube, size),
