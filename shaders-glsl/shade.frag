@@ -1,11 +1,11 @@
 #version 450
 // Subpass 1 (shading): reads this pixel's G-buffer through input attachments and applies the
 // view's illumination model, writing linear HDR colour.
-// Built twice (build.rs): as is, one sample per pixel; with MSAA (shade_ms.frag) over a
-// 4-sample G-buffer, the deferred-MSAA edge mask: a pixel whose four samples hold the same
-// surface and base colour is shaded once, any other pixel once per sample, the samples
-// averaged in linear light with the covered fraction in alpha (premultiplied; the post pass
-// puts the background behind).
+// Built three times (build.rs): as is, one sample per pixel; over MSAA's 4-sample G-buffer
+// the deferred-MSAA edge mask — shade_ms_classify.frag marks each pixel whose four samples
+// agree (agrees() below), then shade_ms.frag shades those once and the others once per
+// sample, averaged in linear light with the covered fraction in alpha (premultiplied; the
+// post pass puts the background behind).
 #include "frame.glsl"
 #include "lighting.glsl"
 #include "surface.glsl"
@@ -28,8 +28,9 @@ layout(push_constant) uniform Push { uint view_index; } push;
 // SHADE_PASSTHROUGH when subpass 0 lit per vertex and the G-buffer colour is final. A
 // read-only depth test passes covered pixels only (depth beyond the cleared value) before
 // the shader runs; the post pass fills the background, which costs a full-screen draw less.
-// (MSAA: no depth test — a 4-sample depth attachment cannot share a subpass with the
-// 1-sample colour — the shader discards the pixels no sample covers.)
+// (MSAA: the test is against the 1-sample edge mask instead — a 4-sample depth cannot share a
+// subpass with the 1-sample colour — which the classifier leaves cleared where no sample is
+// covered.)
 layout(constant_id = SPEC_SHADE_MODEL) const int MODEL = MODEL_BLINN_PHONG;
 // Pipeline variant: the output image itself is the target (no post-process pass): the colour
 // is clamped and a NaN or Inf shown as magenta here, as the post pass would.
@@ -38,8 +39,8 @@ layout(constant_id = SPEC_DIRECT) const bool DIRECT = false;
 // Alpha 1 over the cleared alpha 0 tells the post pass this pixel is covered.
 layout(location = 0) out vec4 out_color;
 #ifdef MSAA
-// Sample 0's surface, single-sample, for the post pass's contour detector (cleared to
-// uncovered where this shader discards).
+// The pixel's surface as one sample, for the post pass's contour detector (cleared to
+// uncovered where no shading draw runs).
 layout(location = 1) out uvec2 out_surface;
 #endif
 
