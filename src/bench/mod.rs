@@ -67,6 +67,9 @@ pub struct CullRow {
     pub gpu: Summary,
 }
 
+/// Rounds the variants' (and the demo's) timed frames are split into, interleaved.
+const ROUNDS: usize = 4;
+
 fn speed(reports: &[FrameReport], warmup: usize) -> (Summary, Summary) {
     let r = &reports[warmup.min(reports.len().saturating_sub(1))..];
     let gpu: Vec<f64> = r.iter().filter_map(|r| r.gpu.map(|g| g.total_ms)).collect();
@@ -121,8 +124,37 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     let mut truths: Vec<(RenderSettings, IntegratedImage)> = Vec::new();
     // Each variant's GPU image, for the heat maps of the default and the worst.
     let mut images: Vec<(RgbaImage, usize)> = Vec::new();
+    // Speed first, in interleaved rounds: each round times every variant for a share of the
+    // frames (after a warm-up: pipelines, targets of another size), so the VM's drift over
+    // the run (20-40 %) spreads over all variants instead of favouring whichever ran in a calm
+    // minute; a variant's numbers are over all its rounds.
+    let mut scaled_headless: Vec<Option<Headless>> = Vec::new();
     for variant in &all {
+        scaled_headless.push(match variant.scale == 1.0 {
+            true => None,
+            false => {
+                let small = vk::Extent2D {
+                    width: ((width as f64 * variant.scale) as u32).max(1),
+                    height: ((height as f64 * variant.scale) as u32).max(1),
+                };
+                Some(Headless::new(small, args.validation, args.device.clone())?)
+            }
+        });
+    }
+    let per_round = frames.div_ceil(ROUNDS);
+    let mut timed: Vec<Vec<FrameReport>> = vec![Vec::new(); all.len()];
+    for round in 0..ROUNDS {
+        for (i, variant) in all.iter().enumerate() {
+            bar.set_message(format!("{} (round {} of {ROUNDS})", variant.name, round + 1));
+            let mut scene = base_scene.clone();
+            let h = scaled_headless[i].as_mut().unwrap_or(&mut headless);
+            let (_, reports) = h.capture(&mut scene, &variant.settings, (warmup + per_round) as u32)?;
+            timed[i].extend_from_slice(&reports[warmup.min(reports.len() - 1)..]);
+        }
+    }
+    for (variant, reports) in all.iter().zip(&timed) {
         bar.set_message(variant.name.clone());
+        let (gpu, cpu) = speed(reports, 0);
         let mut scene = base_scene.clone();
         let truth = variants::truth(&variant.settings);
         let truth_index = match truths.iter().position(|(s, _)| *s == truth) {
@@ -133,27 +165,19 @@ pub fn run(args: &BenchConfig) -> Result<()> {
                 truths.len() - 1
             }
         };
-        let (gpu, cpu, mut accuracy, image) = if variant.scale == 1.0 {
-            let (_, reports) = headless.capture(&mut scene, &variant.settings, (warmup + frames) as u32)?;
-            let (gpu, cpu) = speed(&reports, warmup);
-            let (accuracy, image, _) = compare::evaluate_against(&mut headless, &mut scene, &variant.settings, &truth)?;
-            (gpu, cpu, accuracy, image)
-        } else {
-            let small = vk::Extent2D {
-                width: ((width as f64 * variant.scale) as u32).max(1),
-                height: ((height as f64 * variant.scale) as u32).max(1),
-            };
-            let mut scaled = Headless::new(small, args.validation, args.device.clone())?;
-            let (_, reports) = scaled.capture(&mut scene, &variant.settings, (warmup + frames) as u32)?;
-            let (gpu, cpu) = speed(&reports, warmup);
+        let i = rows.len();
+        let (mut accuracy, image) = if let Some(scaled) = scaled_headless[i].as_mut() {
             let (on, _) = scaled.capture(&mut scene, &variant.settings, 1)?;
             let off_settings = RenderSettings { contours: Some(false), ..variant.settings.clone() };
             let (off, _) = scaled.capture(&mut scene, &off_settings, 1)?;
             let reference = raycast::render(&scene, &truth, extent);
             let image = on.upscaled(width, height);
             let accuracy = compare::compare(&image, Some(&off.upscaled(width, height)), &reference, &variant.settings);
-            check_validation(&scaled)?;
-            (gpu, cpu, accuracy, image)
+            check_validation(scaled)?;
+            (accuracy, image)
+        } else {
+            let (accuracy, image, _) = compare::evaluate_against(&mut headless, &mut scene, &variant.settings, &truth)?;
+            (accuracy, image)
         };
         accuracy.image = Some(compare::image_error(&image, &truths[truth_index].1));
         images.push((image, truth_index));
@@ -163,17 +187,26 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     }
 
     // The demo scene: speed per model and the comparison view, against the floor.
-    let mut demo_rows = Vec::new();
+    // The demo scene: speed per model and the comparison view, against the floor (in rounds
+    // too).
     let mut demo_scene = demo::demo()?;
-    for (name, settings) in [
+    let demo_settings = [
         ("demo, Blinn-Phong (default)", RenderSettings::default()),
         ("demo, Gooch + contours", RenderSettings { model: Model::Gooch, ..RenderSettings::default() }),
         ("demo, side by side", RenderSettings { compare: true, ..RenderSettings::default() }),
-    ] {
-        bar.set_message(name);
-        let (_, reports) = headless.capture(&mut demo_scene, &settings, (warmup + frames) as u32)?;
-        let (gpu, cpu) = speed(&reports, warmup);
-        demo_rows.push((name, gpu, cpu));
+    ];
+    let mut demo_timed: Vec<Vec<FrameReport>> = vec![Vec::new(); demo_settings.len()];
+    for round in 0..ROUNDS {
+        for ((name, settings), timed) in demo_settings.iter().zip(&mut demo_timed) {
+            bar.set_message(format!("{name} (round {} of {ROUNDS})", round + 1));
+            let (_, reports) = headless.capture(&mut demo_scene, settings, (warmup + per_round) as u32)?;
+            timed.extend_from_slice(&reports[warmup.min(reports.len() - 1)..]);
+        }
+    }
+    let mut demo_rows = Vec::new();
+    for ((name, _), reports) in demo_settings.iter().zip(&demo_timed) {
+        let (gpu, cpu) = speed(reports, 0);
+        demo_rows.push((*name, gpu, cpu));
         bar.inc(1);
     }
 
