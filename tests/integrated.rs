@@ -10,7 +10,7 @@ use ash::vk;
 use illum::accuracy::{image_error, measure};
 use illum::reference::integrated::{self, SAMPLES_PER_AXIS};
 use illum::reference::shading::srgb_encode;
-use illum::render::settings::{Model, RenderSettings};
+use illum::render::settings::{Antialiasing, Model, RenderSettings};
 use illum::scene::demo;
 use std::time::Instant;
 
@@ -118,12 +118,53 @@ fn against_one_sample(
     Against { off: a, off_image, method: b, image, truth, e_off, e_method }
 }
 
+/// One of the views the anti-aliasing tests judge a method in.
+struct View {
+    contours: bool,
+    /// Its single-sample settings (the method's differ in `aa` only).
+    off: RenderSettings,
+}
+
+/// Judges `aa` in three views of the analytic scene at 384×216 — Blinn-Phong and Gooch without
+/// contour lines, Gooch with them — each rendered at one sample and with `aa`, both against
+/// the integrated truth: prints both rows and asserts `check` of each (a failure writes the
+/// images first).
+fn in_three_views(aa: Antialiasing, mut check: impl FnMut(&View, &Against) -> bool) {
+    let mut scene = demo::analytic_auto();
+    let Some(mut h) = common::headless(384, 216) else { return };
+    for (model, contours) in [(Model::BlinnPhong, false), (Model::Gooch, false), (Model::Gooch, true)] {
+        let off =
+            RenderSettings { model, contours: Some(contours), aa: Antialiasing::Off, ..RenderSettings::default() };
+        let method = RenderSettings { aa, ..off.clone() };
+        let r = against_one_sample(&mut h, &mut scene, &off, &method);
+        let name = format!("{}{}", model.name(), if contours { " + contours" } else { "" });
+        print_row(&format!("{name}, aa off"), &r.e_off);
+        print_row(&format!("{name}, {}", aa.name()), &r.e_method);
+        let view = View { contours, off };
+        if !check(&view, &r) {
+            common::write_failure(
+                &format!("{}-{}{}", aa.name(), model.name(), contours as u8),
+                &r.image,
+                &r.truth.image,
+            );
+            panic!(
+                "{name}, {}: {:?} vs {:?}; inside {:?} vs {:?}",
+                aa.name(),
+                r.e_method,
+                r.e_off,
+                r.method.colour,
+                r.off.colour
+            );
+        }
+    }
+    common::finish(h);
+}
+
 /// Supersampling 2×2 against the integrated truth: every model, contours at their default,
 /// the edge error well below the single-sample frame's, the inside of surfaces as good, the
 /// contour lines still there (F1 against the exact curves, pixels at least half covered).
 #[test]
 fn supersampling_halves_the_edge_error() {
-    use illum::render::settings::Antialiasing;
     const W: u32 = 384;
     const H: u32 = 216;
     let mut scene = demo::analytic_auto();
@@ -157,50 +198,31 @@ fn supersampling_halves_the_edge_error() {
 /// rounding); with lines it stays off, so they are the very same pixels.
 #[test]
 fn fxaa_lowers_the_edge_error_and_keeps_the_contours() {
-    use illum::render::settings::Antialiasing;
-    const W: u32 = 384;
-    const H: u32 = 216;
-    let mut scene = demo::analytic_auto();
-    let Some(mut h) = common::headless(W, H) else { return };
-    for (model, contours) in [(Model::BlinnPhong, false), (Model::Gooch, false), (Model::Gooch, true)] {
-        let off =
-            RenderSettings { model, contours: Some(contours), aa: Antialiasing::Off, ..RenderSettings::default() };
-        let fxaa = RenderSettings { aa: Antialiasing::Fxaa, ..off.clone() };
-        let Against { off_image: gpu_off, image: gpu, truth, e_off: ea, e_method: eb, .. } =
-            against_one_sample(&mut h, &mut scene, &off, &fxaa);
-        let name = format!("{}{}", model.name(), if contours { " + contours" } else { "" });
-        print_row(&format!("{name}, aa off"), &ea);
-        print_row(&format!("{name}, fxaa"), &eb);
+    in_three_views(Antialiasing::Fxaa, |case, r| {
+        let (ea, eb) = (&r.e_off, &r.e_method);
         // FXAA blurs some texture detail too, and its frame keeps the HDR target's half-float
         // rounding that the plain single-sample frame (no post pass) skips: FLIP may rise, by
         // at most 15 %. Under contour lines it stays off (the lines cover the silhouettes).
-        let ok = match contours {
-            false => {
-                eb.edge.mean < 0.9 * ea.edge.mean && eb.all.mean < ea.all.mean && eb.flip_mean <= 1.15 * ea.flip_mean
-            }
-            true => gpu.data == gpu_off.data,
+        if !case.contours {
+            return eb.edge.mean < 0.9 * ea.edge.mean
+                && eb.all.mean < ea.all.mean
+                && eb.flip_mean <= 1.15 * ea.flip_mean;
+        }
+        // The line colour's pixels are the same set with and without FXAA.
+        let c = case.off.contour.color.map(|v| (srgb_encode(v) * 255.0).round() as u8);
+        let line = |img: &illum::image::RgbaImage| -> Vec<bool> {
+            img.data.chunks_exact(4).map(|p| p[..3] == c[..]).collect()
         };
-        if !ok {
-            common::write_failure(&format!("fxaa-{}{}", model.name(), contours as u8), &gpu, &truth.image);
-        }
-        assert!(ok, "{model:?}: {eb:?} vs {ea:?}");
-        if contours {
-            // The line colour's pixels are the same set with and without FXAA.
-            let c = off.contour.color.map(|v| (srgb_encode(v) * 255.0).round() as u8);
-            let line = |img: &illum::image::RgbaImage| -> Vec<bool> {
-                img.data.chunks_exact(4).map(|p| p[..3] == c[..]).collect()
-            };
-            let (lo, lf) = (line(&gpu_off), line(&gpu));
-            let differ = lo.iter().zip(&lf).filter(|(x, y)| x != y).count();
-            eprintln!(
-                "  contour pixels: {} without, {} with FXAA, {differ} differ",
-                lo.iter().filter(|&&x| x).count(),
-                lf.iter().filter(|&&x| x).count()
-            );
-            assert!(lo.iter().filter(|&&x| x).count() > 100 && differ == 0, "contours change under FXAA: {differ}");
-        }
-    }
-    common::finish(h);
+        let (lo, lf) = (line(&r.off_image), line(&r.image));
+        let differ = lo.iter().zip(&lf).filter(|(x, y)| x != y).count();
+        eprintln!(
+            "  contour pixels: {} without, {} with FXAA, {differ} differ",
+            lo.iter().filter(|&&x| x).count(),
+            lf.iter().filter(|&&x| x).count()
+        );
+        assert!(lo.iter().filter(|&&x| x).count() > 100 && differ == 0, "contours change under FXAA: {differ}");
+        r.image.data == r.off_image.data
+    });
 }
 
 /// MSAA 4× (per-sample shading where a pixel's samples differ) against the integrated truth:
@@ -210,41 +232,24 @@ fn fxaa_lowers_the_edge_error_and_keeps_the_contours() {
 /// and the edge error no worse.
 #[test]
 fn msaa_lowers_the_edge_error_and_keeps_the_contours() {
-    use illum::render::settings::Antialiasing;
-    const W: u32 = 384;
-    const H: u32 = 216;
-    let mut scene = demo::analytic_auto();
-    let Some(mut h) = common::headless(W, H) else { return };
-    for (model, contours) in [(Model::BlinnPhong, false), (Model::Gooch, false), (Model::Gooch, true)] {
-        let off =
-            RenderSettings { model, contours: Some(contours), aa: Antialiasing::Off, ..RenderSettings::default() };
-        let msaa = RenderSettings { aa: Antialiasing::Msaa, ..off.clone() };
-        let Against { off: a, method: b, image: gpu, truth, e_off: ea, e_method: eb, .. } =
-            against_one_sample(&mut h, &mut scene, &off, &msaa);
-        let name = format!("{}{}", model.name(), if contours { " + contours" } else { "" });
-        print_row(&format!("{name}, aa off"), &ea);
-        print_row(&format!("{name}, msaa 4x"), &eb);
+    in_three_views(Antialiasing::Msaa, |case, r| {
+        let (a, b, ea, eb) = (&r.off, &r.method, &r.e_off, &r.e_method);
         eprintln!(
             "  inside silhouettes: off mean {:.3} max {:.0}; msaa mean {:.3} max {:.0}; contour F1 off {:.3}, msaa {:.3}",
             a.colour.mean, a.colour.max, b.colour.mean, b.colour.max, a.contour_f1, b.contour_f1
         );
         // Inside surfaces: shaded once per pixel, as without MSAA.
         let inside = b.colour.max <= a.colour.max + 1.0 && b.colour.mean <= a.colour.mean + 0.05;
-        let ok = inside
+        inside
             && eb.flip_mean <= 1.02 * ea.flip_mean
-            && match contours {
+            && match case.contours {
                 // Measured at 384×216: Blinn-Phong 6.35 → 3.01, Gooch 5.63 → 2.35.
                 false => eb.edge.mean < 0.55 * ea.edge.mean && eb.all.p99 <= ea.all.p99,
                 // The lines (one sample, on or off) cover the silhouettes: the edge error stays
                 // what it was (26.4 → 26.1), the lines where they were.
                 true => b.contour_f1 >= 0.9 && eb.edge.mean <= 1.05 * ea.edge.mean,
-            };
-        if !ok {
-            common::write_failure(&format!("msaa-{}{}", model.name(), contours as u8), &gpu, &truth.image);
-        }
-        assert!(ok, "{name}: {eb:?} vs {ea:?}; inside {:?} vs {:?}", b.colour, a.colour);
-    }
-    common::finish(h);
+            }
+    });
 }
 
 /// Band-limited wood against fixed octave counts, every pixel against the integrated truth
@@ -283,25 +288,14 @@ fn band_limited_wood_keeps_what_the_pixel_resolves() {
 /// keep their pixels, and views with contour lines stay the very same pixels.
 #[test]
 fn analytic_coverage_meets_the_edge_bounds() {
-    use illum::render::settings::Antialiasing;
-    const W: u32 = 384;
-    const H: u32 = 216;
-    let mut scene = demo::analytic_auto();
-    let Some(mut h) = common::headless(W, H) else { return };
-    for (model, contours) in [(Model::BlinnPhong, false), (Model::Gooch, false), (Model::Gooch, true)] {
-        let analytic = RenderSettings { model, contours: Some(contours), ..RenderSettings::default() };
-        assert_eq!(analytic.aa, Antialiasing::Analytic, "the default");
-        let off = RenderSettings { aa: Antialiasing::Off, ..analytic.clone() };
-        let Against { off: a, off_image: gpu_off, method: b, image: gpu, truth, e_off: ea, e_method: eb } =
-            against_one_sample(&mut h, &mut scene, &off, &analytic);
-        let name = format!("{}{}", model.name(), if contours { " + contours" } else { "" });
-        print_row(&format!("{name}, aa off"), &ea);
-        print_row(&format!("{name}, analytic"), &eb);
+    assert_eq!(RenderSettings::default().aa, Antialiasing::Analytic, "the default");
+    in_three_views(Antialiasing::Analytic, |case, r| {
+        let (a, b, ea, eb) = (&r.off, &r.method, &r.e_off, &r.e_method);
         eprintln!(
             "  inside silhouettes: off mean {:.3} max {:.0}; analytic mean {:.3} max {:.0}",
             a.colour.mean, a.colour.max, b.colour.mean, b.colour.max
         );
-        let ok = match contours {
+        match case.contours {
             false => {
                 eb.edge.mean <= 2.0
                     && eb.all.p99 <= 3.0
@@ -309,14 +303,9 @@ fn analytic_coverage_meets_the_edge_bounds() {
                     && eb.flip_mean < ea.flip_mean
                     && b.colour.max <= a.colour.max
             }
-            true => gpu.data == gpu_off.data,
-        };
-        if !ok {
-            common::write_failure(&format!("analytic-{}{}", model.name(), contours as u8), &gpu, &truth.image);
+            true => r.image.data == r.off_image.data,
         }
-        assert!(ok, "{name}: {eb:?} vs {ea:?}; inside {:?} vs {:?}", b.colour, a.colour);
-    }
-    common::finish(h);
+    });
 }
 
 /// Analytic coverage where its geometry is least ordinary: an ellipsoid (a sphere node scaled
@@ -327,7 +316,6 @@ fn analytic_coverage_meets_the_edge_bounds() {
 #[test]
 fn analytic_coverage_holds_for_scaled_mirrored_and_near_shapes() {
     use glam::DVec3;
-    use illum::render::settings::Antialiasing;
     use illum::scene::graph::{Shape, Tessellation, Transform};
     const W: u32 = 384;
     const H: u32 = 216;
