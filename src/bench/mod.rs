@@ -240,7 +240,11 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     bar.inc(1);
     let heat_maps = write_heat_maps(&args.out, &rows, &images, &truths)?;
     // G-buffer and output image; the HDR target only where the post pass runs.
-    let bytes_per_pixel = (Targets::bytes_per_pixel_of(false, 1) + 4, Targets::bytes_per_pixel_of(true, 1) + 4);
+    let bytes_per_pixel = (
+        Targets::bytes_per_pixel_of(false, 1) + 4,
+        Targets::bytes_per_pixel_of(true, 1) + 4,
+        Targets::bytes_per_pixel_of(true, 4) + 4,
+    );
     check_validation(&headless)?;
     drop(headless);
 

@@ -19,8 +19,8 @@ pub struct Measured<'a> {
     pub demo_rows: &'a [DemoRow],
     pub scaling: &'a [NodeRow],
     pub culling: &'a CullRow,
-    /// Attachment bytes per pixel: (a direct frame, a frame with the post pass).
-    pub bytes_per_pixel: (u64, u64),
+    /// Attachment bytes per pixel: (a direct frame, a frame with the post pass, MSAA 4×).
+    pub bytes_per_pixel: (u64, u64, u64),
     /// Process start to first frame: (cold, warm pipeline cache).
     /// Start to first frame per particle time (s): (cold, warm) ms.
     pub startup_ms: Vec<(f64, (f64, f64))>,
@@ -219,8 +219,8 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
     }
     let _ = writeln!(
         text,
-        "attachment memory: {} bytes per pixel for the default (direct) frame: G-buffer and output; {} with the post pass's HDR target",
-        bytes_per_pixel.0, bytes_per_pixel.1
+        "attachment memory: {} bytes per pixel for the default (direct) frame: G-buffer and output; {} with the post pass's HDR target; {} under MSAA 4x",
+        bytes_per_pixel.0, bytes_per_pixel.1, bytes_per_pixel.2
     );
     for (time, (cold, warm)) in startup_ms {
         let _ = writeln!(
