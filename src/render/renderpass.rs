@@ -99,9 +99,12 @@ fn gbuffer_into(device: &Arc<Device>, direct: Option<(vk::Format, bool)>, sample
     let (ms, msaa) = (sample_flags(samples), samples > 1);
     // Cleared: 1/z = 0 marks the pixels no surface covers, for the contour detector; the
     // 4-sample one is cleared for the shading subpass and not stored.
-    let surface = match msaa {
-        true => attachment(SURFACE_MS_FORMAT, Load::CLEAR, Store::DONT_CARE, L::SHADER_READ_ONLY_OPTIMAL).samples(ms),
-        false => attachment(SURFACE_FORMAT, Load::CLEAR, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL),
+    // Direct: no post pass reads it and the shading subpass reads covered pixels only, so it
+    // is neither cleared nor stored.
+    let surface = match (msaa, direct.is_some()) {
+        (true, _) => attachment(SURFACE_MS_FORMAT, Load::CLEAR, Store::DONT_CARE, L::SHADER_READ_ONLY_OPTIMAL).samples(ms),
+        (false, true) => attachment(SURFACE_FORMAT, Load::DONT_CARE, Store::DONT_CARE, L::SHADER_READ_ONLY_OPTIMAL),
+        (false, false) => attachment(SURFACE_FORMAT, Load::CLEAR, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL),
     };
     let mut attachments = vec![
         attachment(ALBEDO_FORMAT, Load::DONT_CARE, Store::DONT_CARE, L::SHADER_READ_ONLY_OPTIMAL).samples(ms),
