@@ -10,8 +10,7 @@ layout(early_fragment_tests) in;
 
 void main() {
     // As the post pass draws it: the full image's gradient, a tile's rows offset.
-    float t = (gl_FragCoord.y + frame.options.y) * frame.extent.w;
-    vec3 color = mix(frame.background_top.rgb, frame.background_bottom.rgb, t);
+    vec3 color = background_at(gl_FragCoord.y);
     // The target is an sRGB format: the hardware encodes on write.
     out_color = vec4(clamp(color, 0.0, 1.0), 1.0);
 }

@@ -69,11 +69,6 @@ bool edge_absolute(Sample c, Sample a, Sample b) {
     return abs(a.z - c.z) > frame.options.z || abs(b.z - c.z) > frame.options.z;
 }
 
-// The background gradient at G-buffer row `row` (a pixel centre, in the tile's rows).
-vec3 background(float row) {
-    return mix(frame.background_top.rgb, frame.background_bottom.rgb, (row + frame.options.y) * frame.extent.w);
-}
-
 bool edge(Sample c, Sample ax, Sample bx, Sample ay, Sample by) {
     return DETECTOR == DETECTOR_ABSOLUTE_DEPTH
         ? edge_absolute(c, ax, bx) || edge_absolute(c, ay, by)
@@ -85,7 +80,7 @@ bool edge(Sample c, Sample ax, Sample bx, Sample ay, Sample by) {
 vec3 color_at(ivec2 q, ivec2 lo, ivec2 hi) {
     q = clamp(q, lo, hi);
     vec4 hdr = texelFetch(hdr_tex, q, 0);
-    return hdr.a > 0.0 ? hdr.rgb : background(float(q.y) + 0.5);
+    return hdr.a > 0.0 ? hdr.rgb : background_at(float(q.y) + 0.5);
 }
 
 // FXAA's luma: of the gamma-2 encoded colour (close to perceptual), as FXAA expects.
@@ -193,7 +188,7 @@ vec3 single(ivec2 p, ivec2 lo, ivec2 hi) {
     bool covered = hdr.a > 0.0;
     // Premultiplied over the background: the analytic anti-aliasing's fringe leaves the
     // covered fraction in alpha (a view beside one with contour lines goes through here).
-    vec3 color = hdr.rgb + (1.0 - hdr.a) * background(gl_FragCoord.y);
+    vec3 color = hdr.rgb + (1.0 - hdr.a) * background_at(gl_FragCoord.y);
     // Outside any branch: the neighbourhood comes partly from quad derivatives.
     if (FXAA) color = fxaa(p, lo, hi, color);
     if (DETECTOR != DETECTOR_NONE) {
@@ -227,7 +222,7 @@ vec3 supersampled(ivec2 p, ivec2 lo, ivec2 hi) {
         for (int i = 0; i < SUPERSAMPLE; ++i) {
             ivec2 q = p * SUPERSAMPLE + ivec2(i, j);
             vec4 hdr = texelFetch(hdr_tex, q, 0);
-            vec3 color = hdr.a > 0.0 ? hdr.rgb : background(float(q.y) + 0.5);
+            vec3 color = hdr.a > 0.0 ? hdr.rgb : background_at(float(q.y) + 0.5);
             if (DETECTOR != DETECTOR_NONE && hdr.a > 0.0) {
                 Sample c = fetch(q, lo, hi);
                 Sample ax = fetch(q - ivec2(w, 0), lo, hi), bx = fetch(q + ivec2(w, 0), lo, hi);

@@ -44,4 +44,10 @@ layout(set = 0, binding = 1, std140) uniform MaterialBlock {
     Material materials[MAX_MATERIALS];
 };
 
+// The background gradient (linear) at G-buffer row `row` (a pixel centre, in the tile's rows:
+// the full image's gradient, a tile's rows offset).
+vec3 background_at(float row) {
+    return mix(frame.background_top.rgb, frame.background_bottom.rgb, (row + frame.options.y) * frame.extent.w);
+}
+
 #endif
