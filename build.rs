@@ -24,6 +24,7 @@ const VARIANTS: &[(&str, &str, &[&str])] = &[
     ("particle_resolve.frag", "particle_resolve_ms.frag", &["SURFACE_FLOAT", "MSAA"]),
     ("shade.frag", "shade_ms.frag", &["SURFACE_FLOAT", "MSAA"]),
     ("shade.frag", "shade_ms_classify.frag", &["SURFACE_FLOAT", "MSAA", "MSAA_CLASSIFY_DRAW"]),
+    ("background.frag", "background_ms.frag", &["MSAA"]),
 ];
 
 fn main() {

@@ -5,6 +5,10 @@
 #include "frame.glsl"
 
 layout(location = 0) out vec4 out_color;
+#ifdef MSAA
+// MSAA's direct pass (background_ms.frag) also has the single-sample surface: uncovered here.
+layout(location = 1) out uvec2 out_surface;
+#endif
 
 layout(early_fragment_tests) in;
 
@@ -13,4 +17,7 @@ void main() {
     vec3 color = background_at(gl_FragCoord.y);
     // The target is an sRGB format: the hardware encodes on write.
     out_color = vec4(clamp(color, 0.0, 1.0), 1.0);
+#ifdef MSAA
+    out_surface = uvec2(0u);
+#endif
 }

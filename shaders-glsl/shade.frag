@@ -5,7 +5,7 @@
 // the deferred-MSAA edge mask — shade_ms_classify.frag marks each pixel whose four samples
 // agree (agrees() below), then shade_ms.frag shades those once and the others once per
 // sample, averaged in linear light with the covered fraction in alpha (premultiplied; the
-// post pass puts the background behind).
+// post pass puts the background behind — or, writing the output directly, this shader).
 #include "frame.glsl"
 #include "lighting.glsl"
 #include "surface.glsl"
@@ -49,6 +49,12 @@ layout(location = 1) out uvec2 out_surface;
 #ifndef MSAA_CLASSIFY_DRAW
 layout(early_fragment_tests) in;
 #endif
+
+// The direct pass's output (no post pass): clamped, a NaN or Inf shown as magenta.
+vec3 direct_output(vec3 color) {
+    if (any(isnan(color)) || any(isinf(color))) return vec3(1.0, 0.0, 1.0);
+    return clamp(color, 0.0, 1.0);
+}
 
 // The colour of one G-buffer sample seen along `ray` (scaled to unit view depth).
 vec3 shade(View view, vec3 ray, SURFACE_T surface, vec4 albedo) {
@@ -113,7 +119,8 @@ void main() {
     if (STEP == MSAA_SHADE_ONCE) {
         // Inside a surface: one shading, at the pixel's centre.
         out_surface = surface_pack_single(surface_normal(s[0]), surface_w(s[0]));
-        out_color = vec4(shade(view, in_ray, s[0], a[0]), 1.0);
+        vec3 color = shade(view, in_ray, s[0], a[0]);
+        out_color = vec4(DIRECT ? direct_output(color) : color, 1.0);
         return;
     }
     // An edge: each covered sample shaded along its own ray (the ray's step per pixel from
@@ -140,16 +147,14 @@ void main() {
         covered += 1.0;
     }
     out_surface = surface_pack_single(surface_normal(s[best]), surface_w(s[best]));
-    out_color = vec4(0.25 * sum, 0.25 * covered);
+    // Direct: the background behind the uncovered samples here (no post pass to put it).
+    out_color = DIRECT ? vec4(direct_output(0.25 * (sum + (4.0 - covered) * background_at(gl_FragCoord.y))), 1.0)
+                       : vec4(0.25 * sum, 0.25 * covered);
 }
 #else
 void main() {
     View view = frame.views[push.view_index];
     vec3 color = shade(view, in_ray, SURFACE_TEXEL(subpassLoad(g_surface)), subpassLoad(g_albedo));
-    if (DIRECT) {
-        if (any(isnan(color)) || any(isinf(color))) color = vec3(1.0, 0.0, 1.0);
-        color = clamp(color, 0.0, 1.0);
-    }
-    out_color = vec4(color, 1.0);
+    out_color = vec4(DIRECT ? direct_output(color) : color, 1.0);
 }
 #endif

@@ -243,7 +243,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     let bytes_per_pixel = (
         Targets::bytes_per_pixel_of(false, 1) + 4,
         Targets::bytes_per_pixel_of(true, 1) + 4,
-        Targets::bytes_per_pixel_of(true, 4) + 4,
+        Targets::bytes_per_pixel_of(false, 4) + 4,
     );
     check_validation(&headless)?;
     drop(headless);

@@ -19,7 +19,8 @@ pub struct Measured<'a> {
     pub demo_rows: &'a [DemoRow],
     pub scaling: &'a [NodeRow],
     pub culling: &'a CullRow,
-    /// Attachment bytes per pixel: (a direct frame, a frame with the post pass, MSAA 4×).
+    /// Attachment bytes per pixel: (a direct frame, a frame with the post pass, MSAA 4×'s
+    /// direct frame).
     pub bytes_per_pixel: (u64, u64, u64),
     /// Process start to first frame: (cold, warm pipeline cache).
     /// Start to first frame per particle time (s): (cold, warm) ms.
@@ -219,7 +220,7 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
     }
     let _ = writeln!(
         text,
-        "attachment memory: {} bytes per pixel for the default (direct) frame: G-buffer and output; {} with the post pass's HDR target; {} under MSAA 4x",
+        "attachment memory: {} bytes per pixel for the default (direct) frame: G-buffer and output; {} with the post pass's HDR target; {} for MSAA 4x's direct frame",
         bytes_per_pixel.0, bytes_per_pixel.1, bytes_per_pixel.2
     );
     for (time, (cold, warm)) in startup_ms {

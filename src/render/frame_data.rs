@@ -437,7 +437,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
     let focal_px = full.height as f64 * ss as f64 / (2.0 * (camera.fov_y_deg.to_radians() / 2.0).tan());
     let particles = super::particle_data::build(scene, settings, origin, focal_px);
     // Decided for the whole image, not a tile's views: every tile renders the same way.
-    let direct = matches!(settings.aa, Antialiasing::Off | Antialiasing::Analytic)
+    let direct = matches!(settings.aa, Antialiasing::Off | Antialiasing::Analytic | Antialiasing::Msaa)
         && settings.viewport_models().into_iter().all(|m| !settings.contours_on(m));
     FrameData {
         frame,

@@ -50,8 +50,9 @@ pub enum PipelineKey {
     /// `msaa`: 0, or which draw of MSAA's shading subpass (`si::MSAA_*`: the edge mask, the
     /// pixels shaded once, the pixels shaded per sample) over the 4-sample G-buffer.
     Shade { reversed_z: bool, variant: u32, lights: u32, direct: bool, msaa: u32 },
-    /// Direct pass, subpass 1: the background gradient where nothing was drawn.
-    Background,
+    /// Direct pass, subpass 1: the background gradient where nothing was drawn (`msaa`: where
+    /// MSAA's edge mask says no sample is covered).
+    Background { msaa: bool },
     /// Subpass 0: the particle impostors of an emitter (`wood`: its material's texture).
     Particles { reversed_z: bool, wood: bool, band_limit: bool, direct: bool, msaa: bool },
     /// Subpass 0: the particle splat's resolve (`wood`: some emitter's material is wooden).
@@ -174,7 +175,7 @@ impl PipelineKey {
                 keys.push(Self::shade(settings, lights, view.model, direct, 0));
             }
             if direct {
-                keys.push(PipelineKey::Background);
+                keys.push(PipelineKey::Background { msaa: settings.aa.samples() > 1 });
             }
             if analytic {
                 for run in data.class_runs() {
@@ -197,8 +198,9 @@ pub struct Passes<'a> {
     pub gbuffer: &'a RenderPass,
     /// The G-buffer pass of MSAA 4×.
     pub gbuffer_ms: &'a RenderPass,
-    /// The G-buffer pass writing the output image (no post pass).
+    /// The G-buffer pass writing the output image (no post pass), and MSAA's.
     pub direct: &'a RenderPass,
+    pub direct_ms: &'a RenderPass,
     pub post: &'a RenderPass,
 }
 
@@ -217,6 +219,7 @@ pub struct Pipelines {
     gbuffer_ms_frag: ShaderModule,
     shade_ms: ShaderModule,
     shade_ms_classify: ShaderModule,
+    background_ms: ShaderModule,
     particle_ms_frag: ShaderModule,
     resolve_ms_frag: ShaderModule,
     fullscreen: ShaderModule,
@@ -243,6 +246,7 @@ impl Pipelines {
             gbuffer_ms_frag: ShaderModule::new(device, "gbuffer_ms.frag", shaders::GBUFFER_MS_FRAG)?,
             shade_ms: ShaderModule::new(device, "shade_ms.frag", shaders::SHADE_MS_FRAG)?,
             shade_ms_classify: ShaderModule::new(device, "shade_ms_classify.frag", shaders::SHADE_MS_CLASSIFY_FRAG)?,
+            background_ms: ShaderModule::new(device, "background_ms.frag", shaders::BACKGROUND_MS_FRAG)?,
             particle_ms_frag: ShaderModule::new(device, "particle_ms.frag", shaders::PARTICLE_MS_FRAG)?,
             resolve_ms_frag: ShaderModule::new(device, "particle_resolve_ms.frag", shaders::PARTICLE_RESOLVE_MS_FRAG)?,
             fullscreen: ShaderModule::new(device, "fullscreen.vert", shaders::FULLSCREEN_VERT)?,
@@ -335,9 +339,10 @@ impl Pipelines {
         layouts: &Layouts,
         passes: &Passes<'_>,
     ) -> GraphicsPipelineDesc<'a> {
-        let Passes { gbuffer, gbuffer_ms, direct: direct_pass, post } = passes;
+        let Passes { gbuffer, gbuffer_ms, direct: direct_pass, direct_ms, post } = passes;
         let pass = |direct: bool, msaa: bool| match (direct, msaa) {
-            (true, _) => direct_pass.raw,
+            (true, true) => direct_ms.raw,
+            (true, false) => direct_pass.raw,
             (false, true) => gbuffer_ms.raw,
             (false, false) => gbuffer.raw,
         };
@@ -468,10 +473,14 @@ impl Pipelines {
                     ..desc
                 }
             }
-            PipelineKey::Background => {
-                // The pixels still at the cleared depth, where the triangle is drawn.
+            PipelineKey::Background { msaa } => {
+                // The pixels still at the cleared depth (MSAA: the edge mask's cleared value),
+                // where the triangle is drawn.
                 let compare = Some(vk::CompareOp::EQUAL);
-                full_screen(&self.fullscreen, &self.background, layouts.shade, direct_pass.raw, 1, &[], compare)
+                let fragment = if msaa { &self.background_ms } else { &self.background };
+                let desc = full_screen(&self.fullscreen, fragment, layouts.shade, pass(true, msaa), 1, &[], compare);
+                // MSAA: the subpass also has the single-sample surface (written, not kept).
+                GraphicsPipelineDesc { color_attachments: if msaa { 2 } else { 1 }, ..desc }
             }
             PipelineKey::Particles { reversed_z, wood, band_limit, direct, msaa }
             | PipelineKey::ParticleResolve { reversed_z, wood, band_limit, direct, msaa } => GraphicsPipelineDesc {

@@ -156,9 +156,16 @@ impl Recorder<'_> {
                         (si::MSAA_SHADE_ONCE, (si::MSAA_MASK_SAME, si::MSAA_MASK_SAME)),
                         (si::MSAA_SHADE_SAMPLES, (si::MSAA_MASK_EDGE, si::MSAA_MASK_EDGE)),
                     ] {
-                        let key = PipelineKey::shade(&data.settings, data.light_count, view.model, false, step);
+                        let key = PipelineKey::shade(&data.settings, data.light_count, view.model, data.direct, step);
                         d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key)?);
                         set_viewport(d, cmd, rect, depth.0, depth.1);
+                        d.cmd_draw(cmd, 3, 1, 0, 0);
+                    }
+                    if data.direct {
+                        // No post pass: the background where no sample is covered.
+                        let key = PipelineKey::Background { msaa: true };
+                        d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key)?);
+                        set_viewport(d, cmd, rect, si::MSAA_MASK_CLEAR, si::MSAA_MASK_CLEAR);
                         d.cmd_draw(cmd, 3, 1, 0, 0);
                     }
                     continue;
@@ -174,7 +181,7 @@ impl Recorder<'_> {
                     d.cmd_bind_pipeline(
                         cmd,
                         vk::PipelineBindPoint::GRAPHICS,
-                        self.pipelines.get(PipelineKey::Background)?,
+                        self.pipelines.get(PipelineKey::Background { msaa: false })?,
                     );
                     d.cmd_draw(cmd, 3, 1, 0, 0);
                 }

@@ -97,6 +97,8 @@ pub struct Renderer {
     /// The G-buffer pass writing the output image itself, for frames the post pass has
     /// nothing to do for (`FrameData::direct`).
     direct_pass: RenderPass,
+    /// MSAA 4×'s direct pass.
+    direct_ms_pass: RenderPass,
     post_pass: RenderPass,
     pub device: Arc<Device>,
 }
@@ -107,6 +109,7 @@ impl Renderer {
         let gbuffer_ms_pass = renderpass::gbuffer_ms(device)?;
         let post_pass = renderpass::post(device, desc.output_format, desc.present)?;
         let direct_pass = renderpass::gbuffer_direct(device, desc.output_format, desc.present)?;
+        let direct_ms_pass = renderpass::gbuffer_direct_ms(device, desc.output_format, desc.present)?;
         // No HDR target until a frame needs the post pass (the default frame does not).
         let targets = Targets::new(device, desc.extent, false, 1)?;
         let gbuffer_fb = None;
@@ -134,6 +137,7 @@ impl Renderer {
             gbuffer_pass,
             gbuffer_ms_pass,
             direct_pass,
+            direct_ms_pass,
             post_pass,
             device: device.clone(),
         })
@@ -237,6 +241,7 @@ impl Renderer {
             gbuffer: &self.gbuffer_pass,
             gbuffer_ms: &self.gbuffer_ms_pass,
             direct: &self.direct_pass,
+            direct_ms: &self.direct_ms_pass,
             post: &self.post_pass,
         };
         self.pipelines.ensure_all(PipelineKey::for_frame(data), &layouts, &passes)?;
@@ -263,15 +268,15 @@ impl Renderer {
         // No post pass: the G-buffer pass writes the output image, through a framebuffer of
         // the targets and that image (direct frames are never supersampled: that needs post).
         let output_view = output.framebuffer.views.first().copied().unwrap_or_default();
+        let direct_pass = if self.targets.samples > 1 { &self.direct_ms_pass } else { &self.direct_pass };
         if data.direct && !self.direct_fbs.contains_key(&output_view) {
+            let views = gbuffer_views(&self.targets, output_view);
             let t = &self.targets;
-            let views = [t.albedo.view, t.surface.view, t.depth.view, output_view];
-            let fb =
-                Framebuffer::new(&self.device, &self.direct_pass, &views, t.extent, "direct G-buffer framebuffer")?;
+            let fb = Framebuffer::new(&self.device, direct_pass, &views, t.extent, "direct G-buffer framebuffer")?;
             self.direct_fbs.insert(output_view, fb);
         }
         let (gbuffer_pass, gbuffer_fb) = match data.direct {
-            true => (&self.direct_pass, &self.direct_fbs[&output_view]),
+            true => (direct_pass, &self.direct_fbs[&output_view]),
             false => {
                 let fb = self.gbuffer_fb.as_ref().ok_or_else(|| crate::gpu::GpuError::Setup("no HDR target".into()))?;
                 let pass = if self.targets.samples > 1 { &self.gbuffer_ms_pass } else { &self.gbuffer_pass };
@@ -361,11 +366,15 @@ impl Drop for Renderer {
 }
 
 fn gbuffer_framebuffer(device: &Arc<Device>, pass: &RenderPass, t: &Targets, hdr: &Image) -> GpuResult<Framebuffer> {
-    let views = match (&t.surface_ms, &t.mask) {
-        // The attachments of renderpass::gbuffer_ms: the 4-sample surface; the single one and
-        // the edge mask last.
-        (Some(ms), Some(mask)) => vec![t.albedo.view, ms.view, t.depth.view, hdr.view, t.surface.view, mask.view],
-        _ => vec![t.albedo.view, t.surface.view, t.depth.view, hdr.view],
-    };
-    Framebuffer::new(device, pass, &views, t.extent, "G-buffer framebuffer")
+    Framebuffer::new(device, pass, &gbuffer_views(t, hdr.view), t.extent, "G-buffer framebuffer")
+}
+
+/// The attachments of a G-buffer pass whose attachment 3 is `colour` (HDR or the output):
+/// MSAA's (renderpass::gbuffer_ms) put the 4-sample surface at 1, the single one and the edge
+/// mask last.
+fn gbuffer_views(t: &Targets, colour: vk::ImageView) -> Vec<vk::ImageView> {
+    match (&t.surface_ms, &t.mask) {
+        (Some(ms), Some(mask)) => vec![t.albedo.view, ms.view, t.depth.view, colour, t.surface.view, mask.view],
+        _ => vec![t.albedo.view, t.surface.view, t.depth.view, colour],
+    }
 }

@@ -84,6 +84,13 @@ pub fn gbuffer_direct(device: &Arc<Device>, format: vk::Format, present: bool) -
     gbuffer_into(device, Some((format, present)), 1)
 }
 
+/// MSAA 4×'s direct pass: as [`gbuffer_ms`] with the output image as attachment 3 (its shading
+/// draws put the background behind an edge's uncovered samples, a background draw fills the
+/// pixels no sample covers); the single-sample surface is written but not kept.
+pub fn gbuffer_direct_ms(device: &Arc<Device>, format: vk::Format, present: bool) -> GpuResult<RenderPass> {
+    gbuffer_into(device, Some((format, present)), 4)
+}
+
 fn gbuffer_into(device: &Arc<Device>, direct: Option<(vk::Format, bool)>, samples: u32) -> GpuResult<RenderPass> {
     use vk::AttachmentLoadOp as Load;
     use vk::AttachmentStoreOp as Store;
@@ -102,7 +109,9 @@ fn gbuffer_into(device: &Arc<Device>, direct: Option<(vk::Format, bool)>, sample
     // Direct: no post pass reads it and the shading subpass reads covered pixels only, so it
     // is neither cleared nor stored.
     let surface = match (msaa, direct.is_some()) {
-        (true, _) => attachment(SURFACE_MS_FORMAT, Load::CLEAR, Store::DONT_CARE, L::SHADER_READ_ONLY_OPTIMAL).samples(ms),
+        (true, _) => {
+            attachment(SURFACE_MS_FORMAT, Load::CLEAR, Store::DONT_CARE, L::SHADER_READ_ONLY_OPTIMAL).samples(ms)
+        }
         (false, true) => attachment(SURFACE_FORMAT, Load::DONT_CARE, Store::DONT_CARE, L::SHADER_READ_ONLY_OPTIMAL),
         (false, false) => attachment(SURFACE_FORMAT, Load::CLEAR, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL),
     };
@@ -117,7 +126,9 @@ fn gbuffer_into(device: &Arc<Device>, direct: Option<(vk::Format, bool)>, sample
         colour,
     ];
     if msaa {
-        attachments.push(attachment(SURFACE_FORMAT, Load::CLEAR, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL));
+        let (load, store) =
+            if direct.is_some() { (Load::DONT_CARE, Store::DONT_CARE) } else { (Load::CLEAR, Store::STORE) };
+        attachments.push(attachment(SURFACE_FORMAT, load, store, L::SHADER_READ_ONLY_OPTIMAL));
         // Cleared to MSAA_MASK_CLEAR: no shading draw passes where the classifier wrote nothing.
         attachments.push(attachment(DEPTH_FORMAT, Load::CLEAR, Store::DONT_CARE, L::DEPTH_STENCIL_ATTACHMENT_OPTIMAL));
     }
@@ -212,7 +223,8 @@ fn gbuffer_into(device: &Arc<Device>, direct: Option<(vk::Format, bool)>, sample
     // SAFETY: the create info points at locals that outlive the call.
     let raw = unsafe { device.raw.create_render_pass(&info, None) }.ctx("vkCreateRenderPass (G-buffer)")?;
     let name = match (direct.is_some(), samples > 1) {
-        (true, _) => "G-buffer pass (direct output)",
+        (true, true) => "G-buffer pass (MSAA 4x, direct output)",
+        (true, false) => "G-buffer pass (direct output)",
         (false, true) => "G-buffer pass (MSAA 4x)",
         (false, false) => "G-buffer pass",
     };
