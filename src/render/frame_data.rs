@@ -277,7 +277,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
     // Auto-LOD's 0.5 px silhouette bound holds at the spacing of the frame's samples: a
     // G-buffer pixel of supersampling (half an output pixel), half a pixel under MSAA 4× (its
     // samples resolve a silhouette twice as finely along each axis).
-    let sample_rate = supersample as f64 * if settings.aa.samples() > 1 { 2.0 } else { 1.0 };
+    let sample_rate = supersample as f64 * if settings.aa.msaa() { 2.0 } else { 1.0 };
     let lod_height = full.height as f64 * sample_rate;
     let mut draws = Vec::with_capacity(scene.nodes.len());
     let mut nodes = Vec::with_capacity(scene.nodes.len());

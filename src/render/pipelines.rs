@@ -88,7 +88,7 @@ impl PipelineKey {
             textured: textured && !per_vertex,
             direct,
             coverage: if analytic_aa { outline } else { si::COVERAGE_NONE },
-            msaa: settings.aa.samples() > 1,
+            msaa: settings.aa.msaa(),
         }
     }
 
@@ -109,7 +109,7 @@ impl PipelineKey {
     /// The impostor pipeline of an emitter whose material is `wood`en (with the texture on).
     pub fn particles(settings: &RenderSettings, wood: bool, direct: bool) -> Self {
         let band_limit = wood && settings.band_limited_wood;
-        let msaa = settings.aa.samples() > 1;
+        let msaa = settings.aa.msaa();
         PipelineKey::Particles { reversed_z: settings.reversed_z, wood, band_limit, direct, msaa }
     }
 
@@ -117,7 +117,7 @@ impl PipelineKey {
     pub fn particle_resolve(settings: &RenderSettings, frame: &ParticleFrame, direct: bool) -> Self {
         let wood = frame.emitters.iter().any(|e| e.wood);
         let band_limit = wood && settings.band_limited_wood;
-        let msaa = settings.aa.samples() > 1;
+        let msaa = settings.aa.msaa();
         PipelineKey::ParticleResolve { reversed_z: settings.reversed_z, wood, band_limit, direct, msaa }
     }
 
@@ -125,7 +125,7 @@ impl PipelineKey {
     /// the draw `msaa` (`si::MSAA_*`; ignored without MSAA).
     pub fn shade(settings: &RenderSettings, light_count: u32, model: Model, direct: bool, msaa: u32) -> Self {
         let reversed_z = settings.reversed_z;
-        let msaa = if settings.aa.samples() > 1 { msaa } else { 0 };
+        let msaa = if settings.aa.msaa() { msaa } else { 0 };
         if msaa == si::MSAA_CLASSIFY {
             // The same for every model.
             PipelineKey::Shade { reversed_z, variant: 0, lights: 0, direct, msaa }
@@ -167,7 +167,7 @@ impl PipelineKey {
                     keys.push(Self::particle_resolve(settings, p, direct));
                 }
             }
-            if settings.aa.samples() > 1 {
+            if settings.aa.msaa() {
                 for step in [si::MSAA_CLASSIFY, si::MSAA_SHADE_ONCE, si::MSAA_SHADE_SAMPLES] {
                     keys.push(Self::shade(settings, lights, view.model, direct, step));
                 }
@@ -175,7 +175,7 @@ impl PipelineKey {
                 keys.push(Self::shade(settings, lights, view.model, direct, 0));
             }
             if direct {
-                keys.push(PipelineKey::Background { msaa: settings.aa.samples() > 1 });
+                keys.push(PipelineKey::Background { msaa: settings.aa.msaa() });
             }
             if analytic {
                 for run in data.class_runs() {

@@ -148,7 +148,7 @@ impl Recorder<'_> {
             for (vi, view) in data.views.iter().enumerate() {
                 let rect = scaled(view.rect, data.supersample);
                 push_view_index(d, cmd, layouts.shade.raw, vi as u32);
-                if data.settings.aa.samples() > 1 {
+                if data.settings.aa.msaa() {
                     // MSAA: the edge mask (written by the first draw, which sets its depth per
                     // pixel), then each shading draw at the mask value of the pixels it shades.
                     for (step, depth) in [

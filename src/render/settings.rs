@@ -95,6 +95,11 @@ impl Antialiasing {
         }
     }
 
+    /// Whether the G-buffer is multisampled (MSAA's passes, targets and shader variants).
+    pub fn msaa(self) -> bool {
+        self.samples() > 1
+    }
+
     pub fn next(self) -> Antialiasing {
         let i = Self::ALL.iter().position(|&a| a == self).unwrap_or(0);
         Self::ALL[(i + 1) % Self::ALL.len()]
