@@ -243,7 +243,7 @@ fn msaa_lowers_the_edge_error_and_keeps_the_contours() {
         inside
             && eb.flip_mean <= 1.02 * ea.flip_mean
             && match case.contours {
-                // Measured at 384×216: Blinn-Phong 6.35 → 3.01, Gooch 5.63 → 2.35.
+                // Measured at 384×216: Blinn-Phong 6.35 → 3.03, Gooch 5.63 → 2.36.
                 false => eb.edge.mean < 0.55 * ea.edge.mean && eb.all.p99 <= ea.all.p99,
                 // The lines (one sample, on or off) cover the silhouettes: the edge error stays
                 // what it was (26.4 → 26.1), the lines where they were.
