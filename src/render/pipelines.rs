@@ -6,7 +6,7 @@
 use super::cull::Cull;
 use super::frame_data::{DrawClass, FrameData};
 use super::particle_data::ParticleFrame;
-use super::renderpass::RenderPass;
+use super::renderpass::Passes;
 use super::settings::{ContourDetector, Model, RenderSettings};
 use super::targets::sample_flags;
 use crate::gpu::pipeline::{GraphicsPipelineDesc, MeshInput, Pipeline, ShaderModule};
@@ -193,17 +193,6 @@ impl PipelineKey {
     }
 }
 
-/// The render passes pipelines are made for.
-pub struct Passes<'a> {
-    pub gbuffer: &'a RenderPass,
-    /// The G-buffer pass of MSAA 4×.
-    pub gbuffer_ms: &'a RenderPass,
-    /// The G-buffer pass writing the output image (no post pass), and MSAA's.
-    pub direct: &'a RenderPass,
-    pub direct_ms: &'a RenderPass,
-    pub post: &'a RenderPass,
-}
-
 pub struct Layouts {
     pub geometry: vk::PipelineLayout,
     pub shade: vk::PipelineLayout,
@@ -277,7 +266,7 @@ impl Pipelines {
         &mut self,
         keys: impl IntoIterator<Item = PipelineKey>,
         layouts: &Layouts,
-        passes: &Passes<'_>,
+        passes: &Passes,
     ) -> GpuResult<()> {
         let mut missing = Vec::new();
         for key in keys {
@@ -337,15 +326,9 @@ impl Pipelines {
         key: PipelineKey,
         name: &'a str,
         layouts: &Layouts,
-        passes: &Passes<'_>,
+        passes: &Passes,
     ) -> GraphicsPipelineDesc<'a> {
-        let Passes { gbuffer, gbuffer_ms, direct: direct_pass, direct_ms, post } = passes;
-        let pass = |direct: bool, msaa: bool| match (direct, msaa) {
-            (true, true) => direct_ms.raw,
-            (true, false) => direct_pass.raw,
-            (false, true) => gbuffer_ms.raw,
-            (false, false) => gbuffer.raw,
-        };
+        let pass = |direct: bool, msaa: bool| passes.gbuffer_for(direct, msaa).raw;
         let samples = |msaa: bool| sample_flags(if msaa { 4 } else { 1 });
         let one = samples(false);
         let full_screen = |vertex, fragment, layout, render_pass, subpass, constants: &[(u32, u32)], depth_compare| {
@@ -517,7 +500,7 @@ impl Pipelines {
                     (si::SPEC_SUPERSAMPLE, supersample),
                     (si::SPEC_FXAA, fxaa as u32),
                 ];
-                full_screen(&self.fullscreen, &self.post, layouts.post, post.raw, 0, &constants, None)
+                full_screen(&self.fullscreen, &self.post, layouts.post, passes.post.raw, 0, &constants, None)
             }
         }
     }

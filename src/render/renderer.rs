@@ -11,9 +11,9 @@ use super::meshes::MeshCache;
 use super::particle_data::ParticleSlot;
 use super::particles::ParticleSystem;
 use super::pick::Picker;
-use super::pipelines::{Passes, PipelineKey, Pipelines};
+use super::pipelines::{PipelineKey, Pipelines};
 use super::record::{Readback, Recorder};
-use super::renderpass::{self, Framebuffer, RenderPass};
+use super::renderpass::{Framebuffer, Passes, RenderPass};
 use super::targets::Targets;
 use super::textures::Textures;
 use crate::gpu::frame::{Frames, FRAMES_IN_FLIGHT};
@@ -91,25 +91,14 @@ pub struct Renderer {
     meshes: MeshCache,
     pipelines: Pipelines,
     timestamps: Option<TimestampPool>,
-    gbuffer_pass: RenderPass,
-    /// The G-buffer pass of MSAA 4× (4-sample targets).
-    gbuffer_ms_pass: RenderPass,
-    /// The G-buffer pass writing the output image itself, for frames the post pass has
-    /// nothing to do for (`FrameData::direct`).
-    direct_pass: RenderPass,
-    /// MSAA 4×'s direct pass.
-    direct_ms_pass: RenderPass,
-    post_pass: RenderPass,
+    /// The G-buffer passes (plain, MSAA, each also writing the output directly) and post.
+    passes: Passes,
     pub device: Arc<Device>,
 }
 
 impl Renderer {
     pub fn new(device: &Arc<Device>, desc: &RendererDesc) -> GpuResult<Self> {
-        let gbuffer_pass = renderpass::gbuffer(device)?;
-        let gbuffer_ms_pass = renderpass::gbuffer_ms(device)?;
-        let post_pass = renderpass::post(device, desc.output_format, desc.present)?;
-        let direct_pass = renderpass::gbuffer_direct(device, desc.output_format, desc.present)?;
-        let direct_ms_pass = renderpass::gbuffer_direct_ms(device, desc.output_format, desc.present)?;
+        let passes = Passes::new(device, desc.output_format, desc.present)?;
         // No HDR target until a frame needs the post pass (the default frame does not).
         let targets = Targets::new(device, desc.extent, false, 1)?;
         let gbuffer_fb = None;
@@ -134,11 +123,7 @@ impl Renderer {
             meshes: MeshCache::default(),
             pipelines: Pipelines::new(device, cache)?,
             timestamps: TimestampPool::new(device, FRAMES_IN_FLIGHT as u32)?,
-            gbuffer_pass,
-            gbuffer_ms_pass,
-            direct_pass,
-            direct_ms_pass,
-            post_pass,
+            passes,
             device: device.clone(),
         })
     }
@@ -183,7 +168,7 @@ impl Renderer {
         self.gbuffer_fb = None;
         self.direct_fbs.clear();
         self.targets = Targets::new(&self.device, extent, hdr, samples)?;
-        let pass = if samples > 1 { &self.gbuffer_ms_pass } else { &self.gbuffer_pass };
+        let pass = self.passes.gbuffer_for(false, samples > 1);
         if let Some(hdr) = &self.targets.hdr {
             self.gbuffer_fb = Some(gbuffer_framebuffer(&self.device, pass, &self.targets, hdr)?);
         }
@@ -194,7 +179,7 @@ impl Renderer {
 
     /// A framebuffer for the post-process pass around an output image view.
     pub fn output_framebuffer(&self, view: vk::ImageView, extent: vk::Extent2D, name: &str) -> GpuResult<Framebuffer> {
-        Framebuffer::new(&self.device, &self.post_pass, &[view], extent, name)
+        Framebuffer::new(&self.device, &self.passes.post, &[view], extent, name)
     }
 
     /// Waits for the next frame slot's fence and begins its command buffer.
@@ -237,14 +222,7 @@ impl Renderer {
         // New textures wait for the frames in flight (the set is shared by both slots).
         self.textures.ensure(&data.textures, &mut self.frames)?;
         let layouts = self.bindings.layouts.pipeline_layouts();
-        let passes = Passes {
-            gbuffer: &self.gbuffer_pass,
-            gbuffer_ms: &self.gbuffer_ms_pass,
-            direct: &self.direct_pass,
-            direct_ms: &self.direct_ms_pass,
-            post: &self.post_pass,
-        };
-        self.pipelines.ensure_all(PipelineKey::for_frame(data), &layouts, &passes)?;
+        self.pipelines.ensure_all(PipelineKey::for_frame(data), &layouts, &self.passes)?;
         let slot = self.frames.current;
         if let Some(frame) = &data.particles {
             if self.particles.as_ref().is_none_or(|p| p.slots < frame.slots()) {
@@ -268,20 +246,16 @@ impl Renderer {
         // No post pass: the G-buffer pass writes the output image, through a framebuffer of
         // the targets and that image (direct frames are never supersampled: that needs post).
         let output_view = output.framebuffer.views.first().copied().unwrap_or_default();
-        let direct_pass = if self.targets.samples > 1 { &self.direct_ms_pass } else { &self.direct_pass };
+        let gbuffer_pass = self.passes.gbuffer_for(data.direct, self.targets.samples > 1);
         if data.direct && !self.direct_fbs.contains_key(&output_view) {
             let views = gbuffer_views(&self.targets, output_view);
             let t = &self.targets;
-            let fb = Framebuffer::new(&self.device, direct_pass, &views, t.extent, "direct G-buffer framebuffer")?;
+            let fb = Framebuffer::new(&self.device, gbuffer_pass, &views, t.extent, "direct G-buffer framebuffer")?;
             self.direct_fbs.insert(output_view, fb);
         }
-        let (gbuffer_pass, gbuffer_fb) = match data.direct {
-            true => (direct_pass, &self.direct_fbs[&output_view]),
-            false => {
-                let fb = self.gbuffer_fb.as_ref().ok_or_else(|| crate::gpu::GpuError::Setup("no HDR target".into()))?;
-                let pass = if self.targets.samples > 1 { &self.gbuffer_ms_pass } else { &self.gbuffer_pass };
-                (pass, fb)
-            }
+        let gbuffer_fb = match data.direct {
+            true => &self.direct_fbs[&output_view],
+            false => self.gbuffer_fb.as_ref().ok_or_else(|| crate::gpu::GpuError::Setup("no HDR target".into()))?,
         };
         let recorder = Recorder {
             device: &self.device,
@@ -293,7 +267,7 @@ impl Renderer {
             timestamps: self.timestamps.as_ref(),
             gbuffer_pass,
             gbuffer_fb,
-            post_pass: &self.post_pass,
+            post_pass: &self.passes.post,
             textures: self.textures.set(),
         };
         // SAFETY: the slot's command buffer is recording (begin_frame); the pipelines and

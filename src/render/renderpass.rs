@@ -1,4 +1,5 @@
-//! The two render passes and their framebuffers. Every subpass dependency says what it orders.
+//! The render passes (the G-buffer pass and its direct and MSAA twins, the post pass) and their
+//! framebuffers. Every subpass dependency says what it orders.
 
 use super::targets::{sample_flags, ALBEDO_FORMAT, DEPTH_FORMAT, HDR_FORMAT, SURFACE_FORMAT, SURFACE_MS_FORMAT};
 use crate::gpu::{Device, GpuResult, VkContext};
@@ -24,6 +25,42 @@ impl Drop for RenderPass {
     fn drop(&mut self) {
         // SAFETY: dropped after the frames and pipelines using it.
         unsafe { self.device.raw.destroy_render_pass(self.raw, None) };
+    }
+}
+
+/// Every render pass a renderer records into (pipelines are made for them).
+pub struct Passes {
+    pub gbuffer: RenderPass,
+    /// MSAA 4×'s G-buffer pass (4-sample targets).
+    pub gbuffer_ms: RenderPass,
+    /// The G-buffer pass writing the output image itself, for frames the post pass has
+    /// nothing to do for (`FrameData::direct`), and MSAA's.
+    pub direct: RenderPass,
+    pub direct_ms: RenderPass,
+    pub post: RenderPass,
+}
+
+impl Passes {
+    /// `format`: the output image's; `present`: whether it is presented.
+    pub fn new(device: &Arc<Device>, format: vk::Format, present: bool) -> GpuResult<Self> {
+        Ok(Self {
+            gbuffer: gbuffer(device)?,
+            gbuffer_ms: gbuffer_ms(device)?,
+            direct: gbuffer_direct(device, format, present)?,
+            direct_ms: gbuffer_direct_ms(device, format, present)?,
+            post: post(device, format, present)?,
+        })
+    }
+
+    /// The G-buffer pass writing the output image (`direct`) or HDR for the post pass, with
+    /// 4-sample targets (`msaa`) or 1-sample ones.
+    pub fn gbuffer_for(&self, direct: bool, msaa: bool) -> &RenderPass {
+        match (direct, msaa) {
+            (true, true) => &self.direct_ms,
+            (true, false) => &self.direct,
+            (false, true) => &self.gbuffer_ms,
+            (false, false) => &self.gbuffer,
+        }
     }
 }
 
@@ -68,8 +105,8 @@ pub fn gbuffer(device: &Arc<Device>) -> GpuResult<RenderPass> {
 
 /// The G-buffer pass of MSAA 4×: base colour, surface (`SURFACE_MS_FORMAT`) and depth have 4
 /// samples and never leave the pass; subpass 1 reads all four of a pixel (`subpassInputMS`)
-/// and writes the 1-sample HDR target and the 1-sample surface (`SURFACE_SINGLE`: sample 0,
-/// for the post pass's contour detector). Its depth attachment is the edge mask (`MASK`, one
+/// and writes the 1-sample HDR target and the 1-sample surface (`SURFACE_SINGLE`: the surface
+/// most of a pixel's samples hold, for the post pass's contour detector). Its depth attachment is the edge mask (`MASK`, one
 /// sample: a subpass's colour and depth attachments share one sample count): its first draw
 /// classifies each pixel, the next two shade the pixels of one class each (`shade.frag`).
 pub fn gbuffer_ms(device: &Arc<Device>) -> GpuResult<RenderPass> {

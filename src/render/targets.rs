@@ -30,8 +30,8 @@ pub struct Targets {
     /// The HDR target always has one: the shading subpass resolves as it shades.
     pub samples: u32,
     pub albedo: Image,
-    /// Single-sample (RG32UI): what the post pass reads. With MSAA the shading subpass writes it
-    /// from each pixel's sample 0.
+    /// Single-sample (RG32UI): what the post pass reads. With MSAA the shading subpass writes it:
+    /// per pixel the surface most of its samples hold.
     pub surface: Image,
     /// MSAA only: the 4-sample surface (`SURFACE_MS_FORMAT`) the geometry subpass writes and the
     /// shading subpass reads; never leaves the pass.
