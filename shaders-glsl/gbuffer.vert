@@ -40,12 +40,13 @@ layout(location = 7) flat out vec3 out_cofactor[3];
 
 void main() {
     vec4 world = node.model * vec4(in_position, 1.0);
-    out_world_normal = cofactor_matrix() * in_normal;
+    mat3 cofactor = cofactor_matrix();
+    out_world_normal = cofactor * in_normal;
     out_object_pos = in_position;
     out_uv = in_uv;
     out_info = node.info.xyz;
     out_eye_object = node.eye_object;
-    out_cofactor = vec3[3](node.normal_matrix[0].xyz, node.normal_matrix[1].xyz, node.normal_matrix[2].xyz);
+    out_cofactor = vec3[3](cofactor[0], cofactor[1], cofactor[2]);
     View view = frame.views[push.view_index];
     gl_Position = view.view_proj * world;
     vec4 w_row = vec4(view.view_proj[0][3], view.view_proj[1][3], view.view_proj[2][3], view.view_proj[3][3]);

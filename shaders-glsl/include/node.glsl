@@ -7,7 +7,6 @@
 
 struct Node {
     mat4 model;            // object → camera-relative world
-    vec4 normal_matrix[3]; // cofactor of mat3(model), scaled: finite for zero and negative scale
     uvec4 info;            // x: material index, y: 1 when det(model) < 0, z: a cube whose
                            // corners are all in front of the eye (analytic anti-aliasing)
     vec4 eye_object;       // xyz: the eye in object space; w: 1 when the eye is outside the shape
@@ -19,8 +18,18 @@ layout(set = 1, binding = 0, std430) readonly buffer NodeBlock {
 
 #define node nodes[NODE_INDEX]
 
+// The normal matrix: the cofactor matrix of mat3(model) (the adjugate's transpose), which
+// transforms normals as the inverse transpose does up to a positive factor times det's sign
+// and stays finite for zero and negative scales. From the columns scaled to a largest entry
+// of 1 (a positive factor: directions unchanged), so products of huge or tiny scales stay in
+// f32 range. Computed here rather than stored: a node block 48 bytes smaller for the CPU to
+// build and upload, for three cross products per vertex.
 mat3 cofactor_matrix() {
-    return mat3(node.normal_matrix[0].xyz, node.normal_matrix[1].xyz, node.normal_matrix[2].xyz);
+    mat3 a = mat3(node.model);
+    vec3 m = max(max(abs(a[0]), abs(a[1])), abs(a[2]));
+    float biggest = max(max(m.x, m.y), m.z);
+    if (biggest > 0.0 && !isinf(biggest)) a *= 1.0 / biggest;
+    return mat3(cross(a[1], a[2]), cross(a[2], a[0]), cross(a[0], a[1]));
 }
 
 #endif

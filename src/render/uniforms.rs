@@ -91,8 +91,9 @@ impl Default for MaterialsUniform {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct NodeUniform {
+    /// Object → camera-relative world. Its normal matrix is computed where it is used
+    /// (node.glsl): 48 bytes less per node to build, copy and read.
     pub model: Mat4,
-    pub normal_matrix: [Vec4; 3],
     /// x: material index, y: 1 when det(model) < 0.
     pub info: [u32; 4],
     /// xyz: the eye in object space; w: 1 when the eye is outside the shape.
@@ -148,11 +149,10 @@ mod tests {
         assert_eq!(size_of::<MaterialsUniform>(), 80 * MAX_MATERIALS);
         let node = [
             offset_of!(NodeUniform, model),
-            offset_of!(NodeUniform, normal_matrix),
             offset_of!(NodeUniform, info),
             offset_of!(NodeUniform, eye_object),
             size_of::<NodeUniform>(),
         ];
-        assert_eq!(node, [0, 64, 112, 128, 144]);
+        assert_eq!(node, [0, 64, 80, 96]);
     }
 }

@@ -62,18 +62,26 @@ pub enum Shape {
     Mesh(usize),
 }
 
+/// Laid out by hand (`repr(C)`, a cache line's alignment): what the frame's build reads of
+/// every node — its world transform, shape, material, parent and visibility — fills the first
+/// three cache lines, the rest (what edits and files need) the last two. At 100,000 nodes the
+/// build streams the nodes from memory, and lines it skips are lines it does not wait for.
 #[derive(Clone, Debug)]
+#[repr(C, align(64))]
 pub struct Node {
-    pub name: String,
-    pub parent: Option<NodeId>,
-    pub children: Vec<NodeId>,
-    local: Transform,
     world: DMat4,
-    dirty: bool,
     pub shape: Option<Shape>,
     pub material: usize,
+    pub parent: Option<NodeId>,
     pub visible: bool,
+    dirty: bool,
+    local: Transform,
+    pub children: Vec<NodeId>,
+    pub name: String,
 }
+
+// What the frame's build reads lies in the first three cache lines (it prefetches those).
+const _: () = assert!(std::mem::offset_of!(Node, dirty) < 192 && std::mem::align_of::<Node>() == 64);
 
 impl Node {
     pub fn local(&self) -> &Transform {
