@@ -52,10 +52,15 @@ fn cpu_cost_per_node_is_measured() {
         let r = &reports[1..];
         let build = r.iter().map(|r| r.cpu_build_ms).sum::<f64>() / r.len() as f64;
         let record = r.iter().map(|r| r.cpu_record_ms).sum::<f64>() / r.len() as f64;
+        let thread = r.iter().map(|r| r.cpu_build_thread_ms + r.cpu_record_thread_ms).sum::<f64>() / r.len() as f64;
         eprintln!(
-            "{n:>6} nodes: build {build:.3} ms, upload+record {record:.3} ms, {:.3} us/node",
-            (build + record) * 1e3 / n as f64
+            "{n:>6} nodes: build {build:.3} ms, upload+record {record:.3} ms, {:.3} us/node ({:.3} as thread CPU time)",
+            (build + record) * 1e3 / n as f64,
+            thread * 1e3 / n as f64
         );
+        // The thread's CPU time is part of the wall time it ran in (both clocks' resolution
+        // is far below these spans).
+        assert!(thread <= (build + record) * 1.05 + 0.05, "thread CPU {thread:.3} ms > wall {:.3} ms", build + record);
         assert_eq!(reports[0].draws + reports[0].culled, n);
     }
     common::finish(headless);

@@ -107,9 +107,11 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
         }
     }
     eprintln!(
-        "last frame CPU: build {:.3} ms, record {:.3} ms; setup {:.0} ms, wall {:.0} ms",
+        "last frame CPU: build {:.3} ms, record {:.3} ms (the thread's CPU time {:.3}, {:.3} ms); setup {:.0} ms, wall {:.0} ms",
         last.cpu_build_ms,
         last.cpu_record_ms,
+        last.cpu_build_thread_ms,
+        last.cpu_record_thread_ms,
         setup.as_secs_f64() * 1e3,
         total.as_secs_f64() * 1e3
     );

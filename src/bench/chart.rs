@@ -113,12 +113,13 @@ fn label_offsets(points: &[Point], pixels: &[(i32, i32)]) -> Vec<(i32, i32)> {
     offsets
 }
 
-pub fn cost_vs_nodes(path: &Path, rows: &[(usize, f64, f64)]) -> Result<(), String> {
+/// `rows`: (nodes, build ms, record ms, build + record as the thread's CPU time ms).
+pub fn cost_vs_nodes(path: &Path, rows: &[(usize, f64, f64, f64)]) -> Result<(), String> {
     let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let max_n = rows.iter().map(|r| r.0).max().unwrap_or(10).max(10) as f64 * 1.5;
-    let max_ms = rows.iter().map(|r| r.1.max(r.2)).fold(0.01, f64::max) * 2.0;
-    let min_ms = rows.iter().map(|r| r.1.min(r.2)).fold(f64::INFINITY, f64::min).max(1e-4) * 0.5;
+    let max_ms = rows.iter().map(|r| r.1.max(r.2).max(r.3)).fold(0.01, f64::max) * 2.0;
+    let min_ms = rows.iter().map(|r| r.1.min(r.2).min(r.3)).fold(f64::INFINITY, f64::min).max(1e-4) * 0.5;
     let mut chart = ChartBuilder::on(&root)
         .caption("CPU frame cost against node count", ("sans-serif", 20))
         .margin(20)
@@ -135,10 +136,14 @@ pub fn cost_vs_nodes(path: &Path, rows: &[(usize, f64, f64)]) -> Result<(), Stri
         .y_label_formatter(&|v| format!("{v:.3}"))
         .draw()
         .map_err(err)?;
-    let series = [("build (scene → uniforms, draws)", 1usize, RED), ("upload + record", 2, BLUE)];
+    let series = [
+        ("build (scene → uniforms, draws)", 1usize, RED),
+        ("upload + record", 2, BLUE),
+        ("both, the thread's CPU time", 3, GREEN),
+    ];
     for (name, col, color) in series {
-        let pts: Vec<(f64, f64)> =
-            rows.iter().map(|r| (r.0 as f64, if col == 1 { r.1 } else { r.2 }.max(min_ms))).collect();
+        let value = |r: &(usize, f64, f64, f64)| [r.1, r.2, r.3][col - 1];
+        let pts: Vec<(f64, f64)> = rows.iter().map(|r| (r.0 as f64, value(r).max(min_ms))).collect();
         chart
             .draw_series(LineSeries::new(pts.clone(), ShapeStyle::from(&color).stroke_width(2)))
             .map_err(err)?
@@ -146,12 +151,12 @@ pub fn cost_vs_nodes(path: &Path, rows: &[(usize, f64, f64)]) -> Result<(), Stri
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
         chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(err)?;
     }
-    // 1 µs per node, the target line.
-    let target: Vec<(f64, f64)> = [1.0f64, max_n].iter().map(|&n| (n, (n * 1e-3).max(min_ms))).collect();
+    // 0.1 µs per node, the target line.
+    let target: Vec<(f64, f64)> = [1.0f64, max_n].iter().map(|&n| (n, (n * 1e-4).max(min_ms))).collect();
     chart
         .draw_series(LineSeries::new(target, ShapeStyle::from(&BLACK).stroke_width(1)))
         .map_err(err)?
-        .label("1 µs per node")
+        .label("0.1 µs per node")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
     chart.configure_series_labels().border_style(BLACK).background_style(WHITE).draw().map_err(err)?;
     root.present().map_err(err)

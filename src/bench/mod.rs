@@ -55,16 +55,33 @@ pub struct Row {
 /// A demo-scene configuration's speed: (name, GPU ms, CPU ms).
 pub type DemoRow = (&'static str, Summary, Summary);
 
-/// CPU cost at one node count: (nodes, build ms, record ms, GPU ms).
-pub type NodeRow = (usize, Summary, Summary, Summary);
+/// CPU cost of a grid of nodes: wall times, the building thread's CPU times (without the time
+/// the CPU driver's threads held the two cores), the GPU's.
+pub struct GridCost {
+    pub build: Summary,
+    pub record: Summary,
+    pub build_thread: Summary,
+    pub record_thread: Summary,
+    pub gpu: Summary,
+    /// Draws of the last frame.
+    pub drawn: usize,
+}
+
+impl GridCost {
+    /// Median build + record per node in µs: (wall, thread CPU).
+    pub fn us_per_node(&self, nodes: usize) -> (f64, f64) {
+        let per = |ms: f64| ms * 1e3 / nodes.max(1) as f64;
+        (per(self.build.median + self.record.median), per(self.build_thread.median + self.record_thread.median))
+    }
+}
+
+/// CPU cost at one node count.
+pub type NodeRow = (usize, GridCost);
 
 /// The largest grid with 90 % of its rows behind the camera: what culling leaves to pay.
 pub struct CullRow {
     pub nodes: usize,
-    pub drawn: usize,
-    pub build: Summary,
-    pub record: Summary,
-    pub gpu: Summary,
+    pub cost: GridCost,
 }
 
 /// Rounds the variants' (and the demo's) timed frames are split into, interleaved.
@@ -215,8 +232,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     let grid_frames = (warmup + frames.min(20)) as u32;
     for &n in node_counts {
         bar.set_message(format!("{n} nodes"));
-        let (build, record, gpu, _) = grid_cost(&mut headless, &mut demo::grid_overview(n), grid_frames, warmup)?;
-        scaling.push((n, build, record, gpu));
+        scaling.push((n, grid_cost(&mut headless, &mut demo::grid_overview(n), grid_frames, warmup)?));
         bar.inc(1);
     }
     // Culling: the largest grid with 90 % of its rows moved behind the camera.
@@ -229,8 +245,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
         t.translation.y += 2.0 * hidden.camera.eye.y; // above the camera, which looks down
         hidden.set_local(row, t);
     }
-    let (build, record, gpu, drawn) = grid_cost(&mut headless, &mut hidden, grid_frames, warmup)?;
-    let culling = CullRow { nodes: largest, drawn, build, record, gpu };
+    let culling = CullRow { nodes: largest, cost: grid_cost(&mut headless, &mut hidden, grid_frames, warmup)? };
     bar.inc(1);
     bar.set_message("particles");
     let particle_report = particles::measure(&mut headless, &args.out, args.quick)?;
@@ -325,19 +340,19 @@ fn write_heat_maps(
     Ok(written)
 }
 
-/// CPU build, CPU record and GPU time of `scene` after `warmup` frames, and its draws.
-fn grid_cost(
-    headless: &mut Headless,
-    scene: &mut crate::scene::Scene,
-    frames: u32,
-    warmup: usize,
-) -> Result<(Summary, Summary, Summary, usize)> {
+/// What `scene` costs after `warmup` frames.
+fn grid_cost(headless: &mut Headless, scene: &mut crate::scene::Scene, frames: u32, warmup: usize) -> Result<GridCost> {
     let (_, reports) = headless.capture(scene, &RenderSettings::default(), frames)?;
     let r = &reports[warmup..];
-    let build = Summary::of(&r.iter().map(|r| r.cpu_build_ms).collect::<Vec<_>>());
-    let record = Summary::of(&r.iter().map(|r| r.cpu_record_ms).collect::<Vec<_>>());
-    let gpu = Summary::of(&r.iter().filter_map(|r| r.gpu.map(|g| g.total_ms)).collect::<Vec<_>>());
-    Ok((build, record, gpu, reports.last().map_or(0, |r| r.draws)))
+    let of = |f: fn(&crate::render::renderer::FrameReport) -> f64| Summary::of(&r.iter().map(f).collect::<Vec<_>>());
+    Ok(GridCost {
+        build: of(|r| r.cpu_build_ms),
+        record: of(|r| r.cpu_record_ms),
+        build_thread: of(|r| r.cpu_build_thread_ms),
+        record_thread: of(|r| r.cpu_record_thread_ms),
+        gpu: Summary::of(&r.iter().filter_map(|r| r.gpu.map(|g| g.total_ms)).collect::<Vec<_>>()),
+        drawn: reports.last().map_or(0, |r| r.draws),
+    })
 }
 
 fn check_validation(h: &Headless) -> Result<()> {

@@ -80,15 +80,15 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
     let csv_path = out.join("bench.csv");
     crate::files::write_file(&csv_path, csv.as_bytes()).map_err(anyhow::Error::msg)?;
 
-    let mut nodes_csv = String::from("nodes,cpu_build_ms,cpu_record_ms,us_per_node,gpu_ms\n");
-    for (n, b, r, g) in scaling {
+    let mut nodes_csv = String::from(
+        "nodes,cpu_build_ms,cpu_record_ms,us_per_node,thread_build_ms,thread_record_ms,thread_us_per_node,gpu_ms\n",
+    );
+    for (n, c) in scaling {
+        let (wall, thread) = c.us_per_node(*n);
         let _ = writeln!(
             nodes_csv,
-            "{n},{:.4},{:.4},{:.4},{:.4}",
-            b.median,
-            r.median,
-            (b.median + r.median) * 1e3 / *n as f64,
-            g.median
+            "{n},{:.4},{:.4},{wall:.4},{:.4},{:.4},{thread:.4},{:.4}",
+            c.build.median, c.record.median, c.build_thread.median, c.record_thread.median, c.gpu.median
         );
     }
     let nodes_csv_path = out.join("bench-nodes.csv");
@@ -113,7 +113,9 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
     }
     chart::speed_vs_accuracy(&chart_path, &title, &points).map_err(anyhow::Error::msg)?;
     let nodes_chart = out.join("cpu-vs-nodes.svg");
-    let chart_rows: Vec<(usize, f64, f64)> = scaling.iter().map(|(n, b, r, _)| (*n, b.median, r.median)).collect();
+    let chart_rows: Vec<(usize, f64, f64, f64)> = (scaling.iter())
+        .map(|(n, c)| (*n, c.build.median, c.record.median, c.build_thread.median + c.record_thread.median))
+        .collect();
     chart::cost_vs_nodes(&nodes_chart, &chart_rows).map_err(anyhow::Error::msg)?;
 
     let mut text = String::new();
@@ -182,29 +184,33 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
             (a.accuracy.colour.mean / f.accuracy.colour.mean.max(1e-12) - 1.0) * 100.0, a.gpu.median, c.variant.name, c.gpu.median
         );
     }
-    for (n, b, r, _) in scaling {
+    for (n, c) in scaling {
+        let (wall, thread) = c.us_per_node(*n);
         let _ = writeln!(
             text,
-            "{n:>6} nodes: CPU build {:.3} ms + record {:.3} ms = {:.3} µs/node",
-            b.median,
-            r.median,
-            (b.median + r.median) * 1e3 / *n as f64
+            "{n:>6} nodes: CPU build {:.3} ms + record {:.3} ms = {wall:.3} µs/node; the thread's CPU time {:.3} + {:.3} ms = {thread:.3} µs/node",
+            c.build.median, c.record.median, c.build_thread.median, c.record_thread.median
         );
     }
     let c = m.culling;
-    if let Some((_, b, r, g)) = scaling.iter().find(|row| row.0 == c.nodes) {
-        let (all_cpu, cpu) = (b.median + r.median, c.build.median + c.record.median);
+    if let Some((_, all)) = scaling.iter().find(|row| row.0 == c.nodes) {
+        let wall = |g: &super::GridCost| g.build.median + g.record.median;
         let _ = writeln!(
             text,
             "{:>6} nodes, 90 % of rows behind the camera: {} drawn; CPU {:.3} ms ({:.0} % of all in view), GPU {:.2} ms ({:.0} %)",
             c.nodes,
-            c.drawn,
-            cpu,
-            cpu / all_cpu.max(1e-9) * 100.0,
-            c.gpu.median,
-            c.gpu.median / g.median.max(1e-9) * 100.0
+            c.cost.drawn,
+            wall(&c.cost),
+            wall(&c.cost) / wall(all).max(1e-9) * 100.0,
+            c.cost.gpu.median,
+            c.cost.gpu.median / all.gpu.median.max(1e-9) * 100.0
         );
     }
+    let _ = writeln!(
+        text,
+        "(nodes: median wall time of building and of uploading + recording a frame, and the same as the thread's CPU \
+         time, which leaves out the time the CPU driver's threads — the previous frame's rasterizing — held the cores)"
+    );
     if let Some(e) = rows.iter().find_map(|r| r.accuracy.image) {
         let _ = writeln!(
             text,

@@ -132,7 +132,7 @@ impl Headless {
             if let Some(prev) = slots.iter().rposition(|&s| s == slot) {
                 reports[prev].gpu = gpu;
             }
-            let started = Instant::now();
+            let (started, started_cpu) = (Instant::now(), crate::stats::thread_cpu_ms());
             scene.update_world();
             let before_last = (frames - 1 - i) as f64 / 60.0;
             let frame_settings = RenderSettings {
@@ -141,6 +141,7 @@ impl Headless {
             };
             let data = frame_data::build(scene, &frame_settings, self.renderer.extent());
             let cpu_build_ms = started.elapsed().as_secs_f64() * 1e3;
+            let cpu_build_thread_ms = crate::stats::thread_cpu_ms() - started_cpu;
             let readback = (i == frames - 1).then_some(Readback {
                 image: self.offscreen.image.raw,
                 extent,
@@ -159,7 +160,7 @@ impl Headless {
                 pick: if i == frames - 1 { self.pick } else { None },
             };
             let report = self.renderer.render(&data, &scene.meshes, output)?;
-            reports.push(FrameReport { cpu_build_ms, ..report });
+            reports.push(FrameReport { cpu_build_ms, cpu_build_thread_ms, ..report });
             slots.push(slot);
             last = Some(data);
         }

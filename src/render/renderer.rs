@@ -58,6 +58,10 @@ pub struct FrameReport {
     pub cpu_build_ms: f64,
     /// Uploading uniforms and recording the command buffer.
     pub cpu_record_ms: f64,
+    /// The same two as the building thread's CPU time (`stats::thread_cpu_ms`): without the
+    /// time other threads — a CPU driver's rasterizers among them — held the cores.
+    pub cpu_build_thread_ms: f64,
+    pub cpu_record_thread_ms: f64,
     pub draws: usize,
     /// Instanced draw calls that drew them (all views).
     pub draw_calls: usize,
@@ -206,7 +210,7 @@ impl Renderer {
         meshes: &[MeshData],
         mut output: FrameOutput<'_>,
     ) -> GpuResult<FrameReport> {
-        let started = Instant::now();
+        let (started, started_cpu) = (Instant::now(), crate::stats::thread_cpu_ms());
         // Anti-aliasing switched (a G-buffer of another size), or the first frame that needs the
         // post pass (an HDR target): new targets, after the frames in flight.
         self.fit_targets(data.supersample, data.settings.aa.samples(), !data.direct)?;
@@ -288,12 +292,15 @@ impl Renderer {
             }
         }
         let cpu_record_ms = started.elapsed().as_secs_f64() * 1e3;
+        let cpu_record_thread_ms = crate::stats::thread_cpu_ms() - started_cpu;
         self.frames.submit(output.wait, output.signal)?;
         let calls = data.batches.len();
         let draw_calls = calls * data.views.len();
         Ok(FrameReport {
             cpu_build_ms: 0.0,
             cpu_record_ms,
+            cpu_build_thread_ms: 0.0,
+            cpu_record_thread_ms,
             draws: data.draws.len(),
             draw_calls,
             culled: data.culled,
