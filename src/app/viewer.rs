@@ -202,7 +202,9 @@ impl Viewer {
         }
         let shot = shot && gpu.presenter.can_screenshot();
         self.scene.update_world();
-        let data = frame_data::build(&self.scene, &settings, gpu.renderer.extent());
+        let extent = gpu.renderer.extent();
+        let blocks = gpu.renderer.node_blocks(self.scene.nodes.len())?;
+        let data = frame_data::build_into(&self.scene, &settings, extent, blocks);
         let wait = [(gpu.presenter.image_available(slot), vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)];
         let signal = [gpu.presenter.render_finished(index)];
         if shot {

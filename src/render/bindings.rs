@@ -2,7 +2,7 @@
 //! uniform buffers (frame, materials, per-node blocks at dynamic offsets) with their growth
 //! and upload, Perlin's permutation table, and the sets that point at the G-buffer targets.
 
-use super::frame_data::FrameData;
+use super::frame_data::{FrameData, NodeBlocks};
 use super::pipelines;
 use super::targets::Targets;
 use super::uniforms::{FrameUniform, MaterialsUniform, NodeUniform};
@@ -10,7 +10,7 @@ use crate::gpu::descriptor::{self, DescriptorPool, DescriptorSetLayout};
 use crate::gpu::frame::FRAMES_IN_FLIGHT;
 use crate::gpu::pipeline::PipelineLayout;
 use crate::gpu::sampler::Sampler;
-use crate::gpu::{Buffer, BufferDesc, Device, GpuResult};
+use crate::gpu::{Buffer, BufferDesc, Device, GpuError, GpuResult};
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
@@ -196,32 +196,69 @@ impl Bindings {
     /// reads its buffers or its node set.
     pub unsafe fn upload(&mut self, slot: usize, data: &FrameData) -> GpuResult<()> {
         let res = &mut self.slots[slot];
-        if data.draws.len() > res.node_capacity {
-            let capacity = data.draws.len().next_power_of_two();
-            // The old buffer is dropped here: only this slot's finished frames used it.
-            res.nodes = node_buffer(&self.device, slot, capacity)?;
-            res.node_capacity = capacity;
-            // SAFETY: guaranteed by the caller; the set now points at the buffer it holds.
-            unsafe {
-                descriptor::write_buffer(
-                    &self.device,
-                    res.node_set,
-                    0,
-                    vk::DescriptorType::STORAGE_BUFFER,
-                    res.nodes.raw,
-                    vk::WHOLE_SIZE,
-                )
-            };
+        if data.draws.len() > res.node_capacity && matches!(data.nodes, NodeBlocks::Owned(_)) {
+            // SAFETY: guaranteed by the caller.
+            unsafe { res.grow_nodes(&self.device, slot, data.draws.len())? };
         }
         res.frame.write(0, bytemuck::bytes_of(&data.frame))?;
         res.materials.write(0, bytemuck::bytes_of(&*data.materials))?;
         // Draw i's block is element i of the array (its instance index), packed.
-        res.nodes.write(0, bytemuck::cast_slice(&data.nodes))?;
+        match &data.nodes {
+            NodeBlocks::Owned(blocks) => res.nodes.write(0, bytemuck::cast_slice(blocks))?,
+            // Written there by the build (`node_blocks`), which had room for them.
+            NodeBlocks::InPlace { slot: s, count } if *s == slot && *count <= res.node_capacity => {}
+            NodeBlocks::InPlace { slot: s, .. } => {
+                return Err(GpuError::Setup(format!(
+                    "frame built into slot {s}'s node blocks, rendered in slot {slot}"
+                )))
+            }
+        }
         Ok(())
+    }
+
+    /// Slot `slot`'s node buffer as blocks, with room for at least `count` (grown to fit), for
+    /// the frame's build to write into (`frame_data::build_into`); `None` where the mapping is
+    /// not aligned for them (the build then keeps its own, and `upload` copies them).
+    ///
+    /// # Safety
+    /// As [`upload`](Self::upload): slot `slot`'s fence must have signalled.
+    pub unsafe fn node_blocks(&mut self, slot: usize, count: usize) -> GpuResult<Option<&mut [NodeUniform]>> {
+        let res = &mut self.slots[slot];
+        if count > res.node_capacity {
+            // SAFETY: guaranteed by the caller.
+            unsafe { res.grow_nodes(&self.device, slot, count)? };
+        }
+        let capacity = res.node_capacity;
+        let bytes = res.nodes.mapped_mut()?;
+        let len = (capacity * std::mem::size_of::<NodeUniform>()).min(bytes.len());
+        Ok(bytemuck::try_cast_slice_mut(&mut bytes[..len]).ok())
     }
 }
 
 impl SlotUniforms {
+    /// Replaces the node buffer by one with room for `count` blocks (the next power of two).
+    ///
+    /// # Safety
+    /// The slot's fence must have signalled: only its finished frames used the old buffer,
+    /// which is dropped here, and its node set.
+    unsafe fn grow_nodes(&mut self, device: &Arc<Device>, slot: usize, count: usize) -> GpuResult<()> {
+        let capacity = count.next_power_of_two();
+        self.nodes = node_buffer(device, slot, capacity)?;
+        self.node_capacity = capacity;
+        // SAFETY: guaranteed by the caller; the set now points at the buffer it holds.
+        unsafe {
+            descriptor::write_buffer(
+                device,
+                self.node_set,
+                0,
+                vk::DescriptorType::STORAGE_BUFFER,
+                self.nodes.raw,
+                vk::WHOLE_SIZE,
+            )
+        };
+        Ok(())
+    }
+
     fn new(
         device: &Arc<Device>,
         pool: &DescriptorPool,

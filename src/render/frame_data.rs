@@ -71,8 +71,8 @@ pub struct FrameData {
     pub frame: FrameUniform,
     pub materials: Box<MaterialsUniform>,
     pub draws: Vec<Draw>,
-    /// Draw i's node block (its instance's), packed as the GPU reads them: one copy uploads all.
-    pub nodes: Vec<NodeUniform>,
+    /// Draw i's node block (its instance's), packed as the GPU reads them.
+    pub nodes: NodeBlocks,
     /// The instanced draws: runs of `draws` of one class, mesh and index range, in order
     /// (found once from compact keys: walking the large draws again costs a cache miss each).
     pub batches: Vec<(DrawClass, std::ops::Range<usize>)>,
@@ -114,6 +114,79 @@ impl FrameData {
     /// (the draws' node blocks are consecutive, instance i reads block `first + i`).
     pub fn instance_runs(&self, run: std::ops::Range<usize>) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
         self.batches.iter().map(|b| b.1.clone()).filter(move |b| b.start >= run.start && b.end <= run.end)
+    }
+}
+
+/// Where a frame's node blocks are: its own (one copy uploads them all), or already in frame
+/// slot `slot`'s node buffer, written there by the build (`build_into`): at 100,000 nodes the
+/// copy was a tenth of a megabyte per thousand nodes to read and write again.
+#[derive(Clone, Debug)]
+pub enum NodeBlocks {
+    Owned(Vec<NodeUniform>),
+    InPlace { slot: usize, count: usize },
+}
+
+impl NodeBlocks {
+    pub fn len(&self) -> usize {
+        match self {
+            NodeBlocks::Owned(v) => v.len(),
+            NodeBlocks::InPlace { count, .. } => *count,
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// The build's sink for node blocks: a mapped slice while it has room, else (and always without
+/// one) a vector — a frame with more draws than the slice holds moves what it wrote there.
+struct NodeSink<'a> {
+    mapped: Option<(usize, &'a mut [NodeUniform])>,
+    owned: Vec<NodeUniform>,
+    len: usize,
+}
+
+impl<'a> NodeSink<'a> {
+    fn new(mapped: Option<(usize, &'a mut [NodeUniform])>, expected: usize) -> Self {
+        let owned = if mapped.is_some() { Vec::new() } else { Vec::with_capacity(expected) };
+        Self { mapped, owned, len: 0 }
+    }
+
+    #[inline]
+    fn push(&mut self, block: NodeUniform) {
+        if let Some((_, slice)) = &mut self.mapped {
+            if let Some(slot) = slice.get_mut(self.len) {
+                *slot = block;
+                self.len += 1;
+                return;
+            }
+            // Out of room: the rest goes to a vector, after what the slice holds.
+            self.owned = slice[..self.len].to_vec();
+            self.mapped = None;
+        }
+        self.owned.push(block);
+        self.len += 1;
+    }
+
+    /// Puts block `order[i]` at position i.
+    fn permute(&mut self, order: &[usize]) {
+        match &mut self.mapped {
+            Some((_, slice)) => {
+                let before = slice[..self.len].to_vec();
+                for (dst, &i) in slice.iter_mut().zip(order) {
+                    *dst = before[i];
+                }
+            }
+            None => self.owned = order.iter().map(|&i| self.owned[i]).collect(),
+        }
+    }
+
+    fn finish(self) -> NodeBlocks {
+        match self.mapped {
+            Some((slot, _)) => NodeBlocks::InPlace { slot, count: self.len },
+            None => NodeBlocks::Owned(self.owned),
+        }
     }
 }
 
@@ -246,6 +319,17 @@ fn prefetch_node(node: &crate::scene::graph::Node) {
 /// Camera-relative: every position the GPU sees is relative to the eye, computed in f64
 /// first, so an object 10⁶ units from the origin keeps full f32 precision near the camera.
 pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> FrameData {
+    build_into(scene, settings, extent, None)
+}
+
+/// [`build`], writing the node blocks into `mapped` — frame slot `.0`'s node buffer
+/// (`Renderer::node_blocks`) — while they fit (`FrameData::nodes` says where they went).
+pub fn build_into(
+    scene: &Scene,
+    settings: &RenderSettings,
+    extent: vk::Extent2D,
+    mapped: Option<(usize, &mut [NodeUniform])>,
+) -> FrameData {
     let camera = scene.camera.sanitized();
     let views = view_setups(scene, settings, extent);
     // The G-buffer's pixels: the output's, `supersample` times along each axis.
@@ -306,7 +390,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
     let sample_rate = supersample as f64 * if settings.aa.msaa() { 2.0 } else { 1.0 };
     let lod_height = full.height as f64 * sample_rate;
     let mut draws = Vec::with_capacity(scene.nodes.len());
-    let mut nodes = Vec::with_capacity(scene.nodes.len());
+    let mut nodes = NodeSink::new(mapped, scene.nodes.len());
     let mut culler = super::visibility::Culler::new(scene, &views);
     let mut culled = 0;
     // Each draw's sort key, kept apart from the draws (which are large: reading a byte of
@@ -446,7 +530,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         let mut order: Vec<usize> = (0..draws.len()).collect();
         order.sort_by_key(|&i| keys[i]);
         draws = order.iter().map(|&i| draws[i]).collect();
-        nodes = order.iter().map(|&i| nodes[i]).collect();
+        nodes.permute(&order);
         keys = order.iter().map(|&i| keys[i]).collect();
     }
     let mut batches = Vec::new();
@@ -465,7 +549,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         frame,
         materials,
         draws,
-        nodes,
+        nodes: nodes.finish(),
         batches,
         views,
         light_count,
@@ -475,5 +559,48 @@ pub fn build(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> 
         particles,
         textures: scene.textures.iter().take(MAX_TEXTURES).cloned().collect(),
         direct,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bytes(blocks: &[NodeUniform]) -> &[u8] {
+        bytemuck::cast_slice(blocks)
+    }
+
+    /// The demo scene and a plain cube after its wooden draws: out of class order, so the
+    /// build sorts them.
+    fn demo() -> (Scene, RenderSettings, vk::Extent2D) {
+        let mut scene = crate::scene::demo::demo().expect("demo scene");
+        let plain = scene.materials.iter().position(|m| !m.wood).expect("a plain material");
+        let cube = Some(Shape::Cube { size: 1.0 });
+        scene.add(None, "plain, last", crate::scene::graph::Transform::default(), cube, plain);
+        scene.update_world();
+        (scene, RenderSettings::default(), vk::Extent2D { width: 320, height: 180 })
+    }
+
+    #[test]
+    fn blocks_written_in_place_are_the_blocks_a_frame_keeps() {
+        let (scene, settings, extent) = demo();
+        let NodeBlocks::Owned(owned) = build(&scene, &settings, extent).nodes else { panic!("no slice: owned") };
+        assert!(owned.len() > 2);
+        let mut slice = vec![NodeUniform::default(); owned.len() + 3];
+        let data = build_into(&scene, &settings, extent, Some((1, &mut slice)));
+        assert!(data.draws.windows(2).any(|w| w[0].node_id > w[1].node_id), "the draws were sorted");
+        assert!(matches!(data.nodes, NodeBlocks::InPlace { slot: 1, count } if count == owned.len()));
+        assert_eq!(bytes(&slice[..owned.len()]), bytes(&owned), "in place, sorted the same way");
+    }
+
+    #[test]
+    fn a_slice_too_small_moves_the_blocks_to_the_frame() {
+        let (scene, settings, extent) = demo();
+        let NodeBlocks::Owned(owned) = build(&scene, &settings, extent).nodes else { panic!("no slice: owned") };
+        let mut slice = vec![NodeUniform::default(); owned.len() - 2];
+        let NodeBlocks::Owned(spilled) = build_into(&scene, &settings, extent, Some((0, &mut slice))).nodes else {
+            panic!("the blocks do not fit the slice: owned")
+        };
+        assert_eq!(bytes(&spilled), bytes(&owned));
     }
 }

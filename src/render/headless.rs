@@ -139,7 +139,9 @@ impl Headless {
                 particle_time: settings.particle_time.map(|t| (t - before_last).max(0.0)),
                 ..settings.clone()
             };
-            let data = frame_data::build(scene, &frame_settings, self.renderer.extent());
+            let extent = self.renderer.extent();
+            let blocks = self.renderer.node_blocks(scene.nodes.len())?;
+            let data = frame_data::build_into(scene, &frame_settings, extent, blocks);
             let cpu_build_ms = started.elapsed().as_secs_f64() * 1e3;
             let cpu_build_thread_ms = crate::stats::thread_cpu_ms() - started_cpu;
             let readback = (i == frames - 1).then_some(Readback {

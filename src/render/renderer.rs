@@ -16,6 +16,7 @@ use super::record::{Readback, Recorder};
 use super::renderpass::{Framebuffer, Passes, RenderPass};
 use super::targets::Targets;
 use super::textures::Textures;
+use super::uniforms::NodeUniform;
 use crate::gpu::frame::{Frames, FRAMES_IN_FLIGHT};
 use crate::gpu::pipeline_cache::PipelineCache;
 use crate::gpu::query::{GpuTimes, TimestampPool};
@@ -97,6 +98,9 @@ pub struct Renderer {
     timestamps: Option<TimestampPool>,
     /// The G-buffer passes (plain, MSAA, each also writing the output directly) and post.
     passes: Passes,
+    /// The slot whose fence `begin_frame` waited for, until the frame recorded in it is
+    /// submitted: its buffers may be written (`node_blocks`).
+    waited: Option<usize>,
     pub device: Arc<Device>,
 }
 
@@ -128,6 +132,7 @@ impl Renderer {
             pipelines: Pipelines::new(device, cache)?,
             timestamps: TimestampPool::new(device, FRAMES_IN_FLIGHT as u32)?,
             passes,
+            waited: None,
             device: device.clone(),
         })
     }
@@ -190,7 +195,22 @@ impl Renderer {
     /// Returns the GPU times of the frame this slot ran last.
     pub fn begin_frame(&mut self) -> GpuResult<Option<GpuTimes>> {
         let slot = self.frames.begin()?;
+        self.waited = Some(slot);
         self.slot_times(slot)
+    }
+
+    /// The node buffer of the slot [`begin_frame`](Self::begin_frame) began, with room for
+    /// at least `count` blocks, for the frame's build to write into
+    /// (`frame_data::build_into`: no copy at upload); `None` outside a begun frame or where
+    /// the mapping does not fit the blocks' alignment (the build then keeps its own).
+    pub fn node_blocks(&mut self, count: usize) -> GpuResult<Option<(usize, &mut [NodeUniform])>> {
+        let slot = self.frames.current;
+        if self.waited != Some(slot) {
+            return Ok(None);
+        }
+        // SAFETY: begin_frame waited for this slot's fence, and nothing was submitted in it
+        // since (`render` clears `waited` when it submits).
+        Ok(unsafe { self.bindings.node_blocks(slot, count)? }.map(|blocks| (slot, blocks)))
     }
 
     /// The GPU times slot `slot` measured last; call after its fence (e.g. after
@@ -293,6 +313,7 @@ impl Renderer {
         }
         let cpu_record_ms = started.elapsed().as_secs_f64() * 1e3;
         let cpu_record_thread_ms = crate::stats::thread_cpu_ms() - started_cpu;
+        self.waited = None;
         self.frames.submit(output.wait, output.signal)?;
         let calls = data.batches.len();
         let draw_calls = calls * data.views.len();
