@@ -49,6 +49,39 @@ fn renders_frames_and_tears_down_with_zero_validation_messages() {
     common::finish(h);
 }
 
+/// A direct frame's background copied into the output image (the default where the image
+/// takes copies) and drawn by the background pipeline (a swapchain without TRANSFER_DST)
+/// give the same image within 1/255 (the CPU's exact sRGB encoding of the gradient against
+/// the driver's): one sample and MSAA, a tile of a larger image (its rows offset), two sizes.
+#[test]
+fn copied_and_drawn_backgrounds_give_the_same_image() {
+    use illum::render::settings::{Antialiasing, Tile};
+    let mut scene = demo::demo().expect("demo scene");
+    let tile = Tile { x: 80, y: 60, width: 320, height: 180 };
+    let cases = [
+        ("one sample", RenderSettings::default()),
+        ("MSAA", RenderSettings { aa: Antialiasing::Msaa, ..RenderSettings::default() }),
+        ("tile", RenderSettings { tile: Some(tile), ..RenderSettings::default() }),
+    ];
+    for (w, h) in [(160, 90), (97, 61)] {
+        let mut images = Vec::new();
+        for make in [common::headless, common::headless_drawing_background] {
+            let Some(mut gpu) = make(w, h) else { return };
+            images
+                .push(cases.iter().map(|(_, s)| gpu.capture(&mut scene, s, 2).expect("capture").0).collect::<Vec<_>>());
+            common::finish(gpu);
+        }
+        for ((name, _), (copied, drawn)) in cases.iter().zip(images[0].iter().zip(&images[1])) {
+            let max = copied.data.iter().zip(&drawn.data).map(|(a, b)| a.abs_diff(*b)).max().unwrap_or(0);
+            let differing = copied.data.chunks_exact(4).zip(drawn.data.chunks_exact(4)).filter(|(a, b)| a != b).count();
+            eprintln!("{name} at {w}x{h}: max difference {max}/255 at {differing} pixels");
+            assert!(max <= 1, "{name} at {w}x{h}: copied and drawn backgrounds differ by {max}/255");
+            let shaded = drawn.data.chunks_exact(4).filter(|p| p[0].abs_diff(p[2]) > 40).count();
+            assert!(shaded > 0, "{name} at {w}x{h}: nothing but background");
+        }
+    }
+}
+
 #[test]
 fn gpu_timestamps_are_reported() {
     let Some(mut h) = common::headless(64, 64) else { return };

@@ -24,7 +24,8 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     let extent = vk::Extent2D { width: args.size.width, height: args.size.height };
     // G-buffer and HDR (per G-buffer pixel: 24 bytes, 116 with MSAA's 4 samples; 4 G-buffer
     // pixels per output pixel under supersampling 2x2), output and readback (8): what an
-    // untiled capture holds.
+    // untiled capture holds. (A direct frame holds no HDR target, but the background's
+    // staging copies, one per frame slot: the same 8 bytes.)
     let s = settings.aa.supersample() as u64;
     let gbuffer = crate::render::targets::Targets::bytes_per_pixel_of(true, settings.aa.samples());
     if args.tile.is_some() || tiled::needs_tiles(extent, gbuffer * s * s + 8) {

@@ -132,6 +132,18 @@ impl Presenter {
         self.swapchain.transfer_src
     }
 
+    /// Whether swapchain images take copies (TRANSFER_DST): the renderer copies the direct
+    /// frame's background in. Decided once, for the renderer's passes: a recreated swapchain
+    /// asks for the same usage of the same surface.
+    pub fn takes_copies(&self) -> bool {
+        self.swapchain.transfer_dst
+    }
+
+    /// Swapchain image `index`.
+    pub fn image(&self, index: u32) -> vk::Image {
+        self.swapchain.images[index as usize]
+    }
+
     /// Makes the screenshot buffer if there is none yet. Only where
     /// [`can_screenshot`](Self::can_screenshot).
     pub fn prepare_screenshot(&mut self) -> Result<()> {

@@ -205,7 +205,10 @@ impl Viewer {
         let extent = gpu.renderer.extent();
         let blocks = gpu.renderer.node_blocks(self.scene.nodes.len())?;
         let data = frame_data::build_into(&self.scene, &settings, extent, blocks);
-        let wait = [(gpu.presenter.image_available(slot), vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)];
+        // The image is first written by the copy of the background (transfer) or the colour
+        // attachment writes: the acquire's wait holds both.
+        let stages = vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT | vk::PipelineStageFlags::TRANSFER;
+        let wait = [(gpu.presenter.image_available(slot), stages)];
         let signal = [gpu.presenter.render_finished(index)];
         if shot {
             gpu.presenter.prepare_screenshot()?;
@@ -220,7 +223,8 @@ impl Viewer {
         let overlay: Option<&mut dyn FnMut(vk::CommandBuffer) -> crate::gpu::GpuResult<()>> = Some(&mut draw_panel);
         let pick = self.selection.pending.take();
         let framebuffer = presenter.framebuffer(index);
-        let output = FrameOutput { framebuffer, readback, wait: &wait, signal: &signal, overlay, pick };
+        let image = presenter.image(index);
+        let output = FrameOutput { framebuffer, image, readback, wait: &wait, signal: &signal, overlay, pick };
         gpu.renderer.render(&data, &self.scene.meshes, output)?;
         self.window_size.recreate |= gpu.presenter.present(index)?;
         if pick.is_some() {

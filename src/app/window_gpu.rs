@@ -49,6 +49,7 @@ impl WindowGpu {
             output_format: presenter.format(),
             present: true,
             pipeline_cache: crate::gpu::pipeline_cache::default_path(),
+            output_copies: presenter.takes_copies(),
         };
         let renderer = Renderer::new(&device, &desc)?;
         presenter.attach(&renderer)?;

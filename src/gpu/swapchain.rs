@@ -59,6 +59,8 @@ pub struct Swapchain {
     pub present_mode: vk::PresentModeKHR,
     /// Whether images can be copied from (screenshots).
     pub transfer_src: bool,
+    /// Whether images can be copied into (the direct frame's background).
+    pub transfer_dst: bool,
     device: Arc<Device>,
 }
 
@@ -132,9 +134,13 @@ impl Swapchain {
             count = count.min(caps.max_image_count);
         }
         let transfer_src = caps.supported_usage_flags.contains(vk::ImageUsageFlags::TRANSFER_SRC);
+        let transfer_dst = caps.supported_usage_flags.contains(vk::ImageUsageFlags::TRANSFER_DST);
         let mut usage = vk::ImageUsageFlags::COLOR_ATTACHMENT;
         if transfer_src {
             usage |= vk::ImageUsageFlags::TRANSFER_SRC;
+        }
+        if transfer_dst {
+            usage |= vk::ImageUsageFlags::TRANSFER_DST;
         }
         let alpha = [
             vk::CompositeAlphaFlagsKHR::OPAQUE,
@@ -172,6 +178,7 @@ impl Swapchain {
             render_finished: Vec::new(),
             present_mode,
             transfer_src,
+            transfer_dst,
             device: device.clone(),
         };
         // SAFETY: `raw` is live.

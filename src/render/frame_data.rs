@@ -93,8 +93,9 @@ pub struct FrameData {
     pub textures: Vec<std::sync::Arc<crate::scene::texture::TextureData>>,
     /// The post-process pass would only copy the shaded image and draw the background (no
     /// contour lines, no anti-aliasing in it: analytic coverage blends its fringes in the
-    /// shading subpass): the shading subpass writes the output image itself
-    /// and the background, and the post pass is skipped (`renderpass::gbuffer_direct`).
+    /// shading subpass): the shading subpass writes the output image itself over the
+    /// background (copied in before the pass, or drawn: `render::background`), and the post
+    /// pass is skipped (`renderpass::gbuffer_direct`).
     pub direct: bool,
 }
 

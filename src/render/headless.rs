@@ -33,7 +33,9 @@ impl Offscreen {
                 name: "headless output",
                 extent,
                 format: OUTPUT_FORMAT,
-                usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+                usage: vk::ImageUsageFlags::COLOR_ATTACHMENT
+                    | vk::ImageUsageFlags::TRANSFER_SRC
+                    | vk::ImageUsageFlags::TRANSFER_DST,
                 samples: vk::SampleCountFlags::TYPE_1,
             },
         )?;
@@ -84,9 +86,26 @@ impl Headless {
         device_name: Option<String>,
         pipeline_cache: Option<std::path::PathBuf>,
     ) -> GpuResult<Self> {
+        Self::with_desc(extent, validation, device_name, pipeline_cache, true)
+    }
+
+    /// As [`new`](Self::new), treating the output image as one that takes no copies: direct
+    /// frames draw their background (as on a swapchain without TRANSFER_DST usage), for the
+    /// tests that compare that with the copy.
+    pub fn drawing_background(extent: vk::Extent2D, validation: bool, device_name: Option<String>) -> GpuResult<Self> {
+        Self::with_desc(extent, validation, device_name, None, false)
+    }
+
+    fn with_desc(
+        extent: vk::Extent2D,
+        validation: bool,
+        device_name: Option<String>,
+        pipeline_cache: Option<std::path::PathBuf>,
+        output_copies: bool,
+    ) -> GpuResult<Self> {
         let instance = Arc::new(Instance::new(&InstanceDesc { validation, extensions: Vec::new() })?);
         let device = Device::new(instance.clone(), &DeviceDesc { name_contains: device_name, surface: None })?;
-        let desc = RendererDesc { extent, output_format: OUTPUT_FORMAT, present: false, pipeline_cache };
+        let desc = RendererDesc { extent, output_format: OUTPUT_FORMAT, present: false, pipeline_cache, output_copies };
         let renderer = Renderer::new(&device, &desc)?;
         let offscreen = Offscreen::new(&renderer, extent)?;
         Ok(Self { renderer, offscreen, device, instance, pick: None })
@@ -152,6 +171,7 @@ impl Headless {
             });
             let output = FrameOutput {
                 framebuffer: &self.offscreen.framebuffer,
+                image: self.offscreen.image.raw,
                 readback,
                 wait: &[],
                 signal: &[],

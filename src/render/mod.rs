@@ -11,6 +11,7 @@
 //! - `pick`: which node is under a pixel (the viewer's click), by a 1×1 id pass.
 //! - `headless`: offscreen output and readback; `noise_probe`: the GPU noise for tests.
 
+pub mod background;
 pub mod bindings;
 pub mod cull;
 pub mod frame_data;

@@ -151,8 +151,9 @@ impl PipelineKey {
         PipelineKey::Post { detector, wide, supersample: settings.aa.supersample(), fxaa }
     }
 
-    /// Every pipeline the frame binds, in the order it binds them.
-    pub fn for_frame(data: &FrameData) -> Vec<Self> {
+    /// Every pipeline the frame binds, in the order it binds them (`drawn_background`: a
+    /// direct frame draws its background rather than copying it in, `Passes::copied_background`).
+    pub fn for_frame(data: &FrameData, drawn_background: bool) -> Vec<Self> {
         let mut keys = Vec::new();
         for view in &data.views {
             let (settings, lights, direct) = (&data.settings, data.light_count, data.direct);
@@ -174,7 +175,7 @@ impl PipelineKey {
             } else {
                 keys.push(Self::shade(settings, lights, view.model, direct, 0));
             }
-            if direct {
+            if direct && drawn_background {
                 keys.push(PipelineKey::Background { msaa: settings.aa.msaa() });
             }
             if analytic {

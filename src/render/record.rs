@@ -2,6 +2,7 @@
 //! run, shading subpass per view), the post-process pass per view, timestamps between them,
 //! and the optional copy of the output image to the host.
 
+use super::background::BackgroundCopy;
 use super::bindings::Bindings;
 use super::frame_data::{scaled, FrameData};
 use super::meshes::MeshCache;
@@ -36,6 +37,9 @@ pub struct Recorder<'a> {
     pub gbuffer_pass: &'a RenderPass,
     pub gbuffer_fb: &'a Framebuffer,
     pub post_pass: &'a RenderPass,
+    /// A direct frame's background and the output image it is copied into before the
+    /// G-buffer pass (which then loads it); `None`: drawn in subpass 1, or no direct frame.
+    pub background: Option<(&'a BackgroundCopy, vk::Image)>,
     /// Set 2 of the geometry pipelines: the image textures.
     pub textures: vk::DescriptorSet,
 }
@@ -97,6 +101,9 @@ impl Recorder<'_> {
                 }
             }
             stamp(6, vk::PipelineStageFlags::COMPUTE_SHADER);
+            if let Some((background, image)) = self.background {
+                background.record(cmd, slot, image);
+            }
             let begin = vk::RenderPassBeginInfo::default()
                 .render_pass(self.gbuffer_pass.raw)
                 .framebuffer(self.gbuffer_fb.raw)
@@ -161,8 +168,9 @@ impl Recorder<'_> {
                         set_viewport(d, cmd, rect, depth.0, depth.1);
                         d.cmd_draw(cmd, 3, 1, 0, 0);
                     }
-                    if data.direct {
-                        // No post pass: the background where no sample is covered.
+                    if data.direct && self.background.is_none() {
+                        // No post pass: the background where no sample is covered (unless
+                        // copied in before the pass).
                         let key = PipelineKey::Background { msaa: true };
                         d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key)?);
                         set_viewport(d, cmd, rect, si::MSAA_MASK_CLEAR, si::MSAA_MASK_CLEAR);
@@ -173,11 +181,12 @@ impl Recorder<'_> {
                 // The triangle's depth is the cleared value (viewport depth range pinned to it).
                 set_viewport(d, cmd, rect, clear_depth, clear_depth);
                 // Covered pixels only (the depth test); the post pass draws the background,
-                // or, with no post pass, the background pipeline the pixels left uncovered.
+                // or, with no post pass, it was copied in before the pass, or the background
+                // pipeline draws the pixels left uncovered.
                 let key = PipelineKey::shade(&data.settings, data.light_count, view.model, data.direct, 0);
                 d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipelines.get(key)?);
                 d.cmd_draw(cmd, 3, 1, 0, 0);
-                if data.direct {
+                if data.direct && self.background.is_none() {
                     d.cmd_bind_pipeline(
                         cmd,
                         vk::PipelineBindPoint::GRAPHICS,

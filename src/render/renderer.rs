@@ -5,6 +5,7 @@
 //! output image → readback.
 //! Recording lives in `record.rs`, uniforms and descriptor sets in `bindings.rs`.
 
+use super::background::BackgroundCopy;
 use super::bindings::Bindings;
 use super::frame_data::FrameData;
 use super::meshes::MeshCache;
@@ -36,6 +37,9 @@ pub struct RendererDesc {
     /// A file that keeps the pipeline cache between runs (`gpu::pipeline_cache`); `None`:
     /// a cache for this run only.
     pub pipeline_cache: Option<std::path::PathBuf>,
+    /// The output images take copies (TRANSFER_DST usage): direct frames copy their
+    /// background in (`render::background`) where the format allows, else draw it.
+    pub output_copies: bool,
 }
 
 /// Where one frame goes: the post pass's framebuffer, an optional copy to the host, and the
@@ -45,6 +49,8 @@ pub struct FrameOutput<'a> {
     pub readback: Option<Readback<'a>>,
     pub wait: &'a [(vk::Semaphore, vk::PipelineStageFlags)],
     pub signal: &'a [vk::Semaphore],
+    /// The output image the framebuffer's attachment views (the background's copy target).
+    pub image: vk::Image,
     /// Recorded after the post pass, before the readback: the viewer's panel.
     pub overlay: Option<&'a mut dyn FnMut(vk::CommandBuffer) -> GpuResult<()>>,
     /// An output pixel whose node to find (`render/pick.rs`); read it with
@@ -98,6 +104,8 @@ pub struct Renderer {
     timestamps: Option<TimestampPool>,
     /// The G-buffer passes (plain, MSAA, each also writing the output directly) and post.
     passes: Passes,
+    /// The direct frames' background, where it is copied in (`Passes::copied_background`).
+    background: Option<BackgroundCopy>,
     /// The slot whose fence `begin_frame` waited for, until the frame recorded in it is
     /// submitted: its buffers may be written (`node_blocks`).
     waited: Option<usize>,
@@ -106,7 +114,9 @@ pub struct Renderer {
 
 impl Renderer {
     pub fn new(device: &Arc<Device>, desc: &RendererDesc) -> GpuResult<Self> {
-        let passes = Passes::new(device, desc.output_format, desc.present)?;
+        let copied_background = desc.output_copies && super::background::encodes(desc.output_format);
+        let passes = Passes::new(device, desc.output_format, desc.present, copied_background)?;
+        let background = copied_background.then(|| BackgroundCopy::new(device, desc.output_format));
         // No HDR target until a frame needs the post pass (the default frame does not).
         let targets = Targets::new(device, desc.extent, false, 1)?;
         let gbuffer_fb = None;
@@ -133,6 +143,7 @@ impl Renderer {
             timestamps: TimestampPool::new(device, FRAMES_IN_FLIGHT as u32)?,
             passes,
             waited: None,
+            background,
             device: device.clone(),
         })
     }
@@ -246,7 +257,8 @@ impl Renderer {
         // New textures wait for the frames in flight (the set is shared by both slots).
         self.textures.ensure(&data.textures, &mut self.frames)?;
         let layouts = self.bindings.layouts.pipeline_layouts();
-        self.pipelines.ensure_all(PipelineKey::for_frame(data), &layouts, &self.passes)?;
+        let drawn_background = !self.passes.copied_background;
+        self.pipelines.ensure_all(PipelineKey::for_frame(data, drawn_background), &layouts, &self.passes)?;
         let slot = self.frames.current;
         if let Some(frame) = &data.particles {
             if self.particles.as_ref().is_none_or(|p| p.slots < frame.slots()) {
@@ -267,6 +279,14 @@ impl Renderer {
         }
         // SAFETY: begin_frame waited for this slot's fence.
         unsafe { self.bindings.upload(slot, data)? };
+        let background = match (&mut self.background, data.direct) {
+            (Some(background), true) => {
+                // SAFETY: as above.
+                unsafe { background.prepare(slot, &data.frame, output.framebuffer.extent)? };
+                Some((&*background, output.image))
+            }
+            _ => None,
+        };
         // No post pass: the G-buffer pass writes the output image, through a framebuffer of
         // the targets and that image (direct frames are never supersampled: that needs post).
         let output_view = output.framebuffer.views.first().copied().unwrap_or_default();
@@ -292,6 +312,7 @@ impl Renderer {
             gbuffer_pass,
             gbuffer_fb,
             post_pass: &self.passes.post,
+            background,
             textures: self.textures.set(),
         };
         // SAFETY: the slot's command buffer is recording (begin_frame); the pipelines and

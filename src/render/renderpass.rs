@@ -38,17 +38,24 @@ pub struct Passes {
     pub direct: RenderPass,
     pub direct_ms: RenderPass,
     pub post: RenderPass,
+    /// The direct passes load the output image, into which the frame copied its background
+    /// (`render::background`), instead of drawing the background in subpass 1.
+    pub copied_background: bool,
 }
 
 impl Passes {
-    /// `format`: the output image's; `present`: whether it is presented.
-    pub fn new(device: &Arc<Device>, format: vk::Format, present: bool) -> GpuResult<Self> {
+    /// `format`: the output image's; `present`: whether it is presented; `copied_background`:
+    /// whether direct frames copy their background into it (it takes copies, and
+    /// `background::encodes` its format).
+    pub fn new(device: &Arc<Device>, format: vk::Format, present: bool, copied_background: bool) -> GpuResult<Self> {
+        let direct = Direct { format, present, loaded: copied_background };
         Ok(Self {
             gbuffer: gbuffer(device)?,
             gbuffer_ms: gbuffer_ms(device)?,
-            direct: gbuffer_direct(device, format, present)?,
-            direct_ms: gbuffer_direct_ms(device, format, present)?,
+            direct: gbuffer_direct(device, direct)?,
+            direct_ms: gbuffer_direct_ms(device, direct)?,
             post: post(device, format, present)?,
+            copied_background,
         })
     }
 
@@ -114,32 +121,49 @@ pub fn gbuffer_ms(device: &Arc<Device>) -> GpuResult<RenderPass> {
 }
 
 /// The G-buffer pass of a frame whose post-process pass would do nothing (no contour lines, no
-/// anti-aliasing): subpass 1 writes the shaded pixels and the background straight into the
-/// output image (`format`; left for presentation when `present`, else for the copy to the
-/// host), so there is no HDR target and no post pass.
-pub fn gbuffer_direct(device: &Arc<Device>, format: vk::Format, present: bool) -> GpuResult<RenderPass> {
-    gbuffer_into(device, Some((format, present)), 1)
+/// anti-aliasing): subpass 1 writes the shaded pixels straight into the output image (left
+/// for presentation when `present`, else for the copy to the host) over the background — loaded,
+/// copied in before the pass, or drawn by subpass 1 — so there is no HDR target and no post pass.
+pub fn gbuffer_direct(device: &Arc<Device>, direct: Direct) -> GpuResult<RenderPass> {
+    gbuffer_into(device, Some(direct), 1)
+}
+
+/// The output image of a direct pass: its format, whether it is presented (else copied to the
+/// host), and whether the pass loads it (the background copied in: in TRANSFER_DST_OPTIMAL
+/// at the pass's start) or writes every pixel itself.
+#[derive(Clone, Copy)]
+pub struct Direct {
+    pub format: vk::Format,
+    pub present: bool,
+    pub loaded: bool,
 }
 
 /// MSAA 4×'s direct pass: as [`gbuffer_ms`] with the output image as attachment 3 (its shading
 /// draws put the background behind an edge's uncovered samples, a background draw fills the
 /// pixels no sample covers); the single-sample surface is written but not kept.
-pub fn gbuffer_direct_ms(device: &Arc<Device>, format: vk::Format, present: bool) -> GpuResult<RenderPass> {
-    gbuffer_into(device, Some((format, present)), 4)
+pub fn gbuffer_direct_ms(device: &Arc<Device>, direct: Direct) -> GpuResult<RenderPass> {
+    gbuffer_into(device, Some(direct), 4)
 }
 
-fn gbuffer_into(device: &Arc<Device>, direct: Option<(vk::Format, bool)>, samples: u32) -> GpuResult<RenderPass> {
+fn gbuffer_into(device: &Arc<Device>, direct: Option<Direct>, samples: u32) -> GpuResult<RenderPass> {
     use vk::AttachmentLoadOp as Load;
     use vk::AttachmentStoreOp as Store;
     // Attachment 3: HDR colour for the post pass, or the output image itself. Every output
-    // pixel is written (shaded or background): its old contents are not loaded.
+    // pixel is written (shaded or background), or, loaded, holds the copied background where
+    // the shading writes nothing: its old contents are never needed.
     let colour = match direct {
         None => attachment(HDR_FORMAT, Load::CLEAR, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL),
-        Some((format, present)) => {
+        Some(Direct { format, present, loaded }) => {
             let final_layout = if present { L::PRESENT_SRC_KHR } else { L::TRANSFER_SRC_OPTIMAL };
-            attachment(format, Load::DONT_CARE, Store::STORE, final_layout)
+            match loaded {
+                true => {
+                    attachment(format, Load::LOAD, Store::STORE, final_layout).initial_layout(L::TRANSFER_DST_OPTIMAL)
+                }
+                false => attachment(format, Load::DONT_CARE, Store::STORE, final_layout),
+            }
         }
     };
+    let loaded = direct.is_some_and(|d| d.loaded);
     let (ms, msaa) = (sample_flags(samples), samples > 1);
     // Cleared: 1/z = 0 marks the pixels no surface covers, for the contour detector; the
     // 4-sample one is cleared for the shading subpass and not stored.
@@ -216,7 +240,9 @@ fn gbuffer_into(device: &Arc<Device>, direct: Option<(vk::Format, bool)>, sample
         // (MSAA: and the single-sample surface's clear and writes, read by that post pass;
         // and the previous frame's edge-mask tests and writes before this frame's clear of it).
         // Direct: the output image's last use — the acquire semaphore's wait (at colour
-        // output), the previous copy to the host (transfer) — before its transition and writes.
+        // output), the previous copy to the host (transfer) — before its transition and writes;
+        // loaded: the copy of the background into it (transfer writes) before its load
+        // (colour attachment reads) and the writes over it.
         vk::SubpassDependency::default()
             .src_subpass(vk::SUBPASS_EXTERNAL)
             .dst_subpass(1)
@@ -228,9 +254,16 @@ fn gbuffer_into(device: &Arc<Device>, direct: Option<(vk::Format, bool)>, sample
                     | S::LATE_FRAGMENT_TESTS,
             )
             .dst_stage_mask(S::COLOR_ATTACHMENT_OUTPUT | S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS)
-            .src_access_mask(A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE)
+            .src_access_mask(
+                A::COLOR_ATTACHMENT_WRITE
+                    | A::DEPTH_STENCIL_ATTACHMENT_WRITE
+                    | if loaded { A::TRANSFER_WRITE } else { A::empty() },
+            )
             .dst_access_mask(
-                A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_READ,
+                A::COLOR_ATTACHMENT_WRITE
+                    | A::DEPTH_STENCIL_ATTACHMENT_WRITE
+                    | A::DEPTH_STENCIL_ATTACHMENT_READ
+                    | if loaded { A::COLOR_ATTACHMENT_READ } else { A::empty() },
             ),
         // Orders subpass 0's writes of base colour, surface and depth before subpass 1 reads
         // them as input attachments and tests against depth, at the same pixel (BY_REGION).

@@ -47,9 +47,23 @@ pub fn in_ci() -> bool {
 /// A validated headless setup on lavapipe, or `None` (test skipped, said loudly) when this
 /// machine has no Vulkan driver or validation layer. In CI that is a failure, never a skip.
 pub fn headless(width: u32, height: u32) -> Option<TestGpu> {
+    headless_made(width, height, Headless::new)
+}
+
+/// As [`headless`], its output image treated as one that takes no copies: direct frames draw
+/// their background instead of copying it in.
+pub fn headless_drawing_background(width: u32, height: u32) -> Option<TestGpu> {
+    headless_made(width, height, Headless::drawing_background)
+}
+
+fn headless_made(
+    width: u32,
+    height: u32,
+    make: fn(vk::Extent2D, bool, Option<String>) -> illum::gpu::GpuResult<Headless>,
+) -> Option<TestGpu> {
     let extent = vk::Extent2D { width, height };
     let turn = vulkan_turn();
-    match Headless::new(extent, true, std::env::var("ILLUM_TEST_DEVICE").ok()) {
+    match make(extent, true, std::env::var("ILLUM_TEST_DEVICE").ok()) {
         Ok(h) => {
             if in_ci() {
                 assert!(

@@ -1,0 +1,151 @@
+//! The direct frame's background, copied in rather than drawn: the vertical gradient as the
+//! output image's bytes, filled on the CPU when its colours, size or rows change, and copied
+//! into the output image before the G-buffer pass, which loads it; the shading subpass then
+//! writes the covered pixels over it. Drawn instead, as a full-screen triangle behind a depth
+//! test that passes the uncovered pixels, it cost lavapipe about 36 M of the demo frame's
+//! ~505 M instructions and 77 M of an empty frame's 96 M at 1280×720 (the test itself, the
+//! gradient's sRGB encoding per pixel); the copy is a memcpy. Where the output images take no
+//! copies (no TRANSFER_DST usage) or have a format this does not encode, the background
+//! pipeline draws it as before (`Passes::copied_background`).
+
+use super::uniforms::FrameUniform;
+use crate::gpu::frame::FRAMES_IN_FLIGHT;
+use crate::gpu::{Buffer, BufferDesc, Device, GpuResult};
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+use std::sync::Arc;
+
+/// Whether the background of an output image in `format` can be copied in: 8-bit sRGB
+/// formats whose bytes this module writes.
+pub fn encodes(format: vk::Format) -> bool {
+    matches!(format, vk::Format::R8G8B8A8_SRGB | vk::Format::B8G8R8A8_SRGB)
+}
+
+/// What the gradient's bytes depend on: the output's size and format, the two colours and the
+/// rows of the full image the output shows (a tile's first row, the full height).
+#[derive(Clone, Copy, PartialEq)]
+struct Key {
+    extent: (u32, u32),
+    top: [f32; 3],
+    bottom: [f32; 3],
+    first_row: f32,
+    inverse_height: f32,
+}
+
+/// One staging buffer per frame slot (a slot's copy may still be reading its buffer while
+/// the next slot's frame is built), each with the gradient it holds.
+pub struct BackgroundCopy {
+    slots: Vec<(Buffer, Option<Key>)>,
+    format: vk::Format,
+    device: Arc<Device>,
+}
+
+impl BackgroundCopy {
+    pub fn new(device: &Arc<Device>, format: vk::Format) -> Self {
+        Self { slots: Vec::new(), format, device: device.clone() }
+    }
+
+    /// Makes slot `slot`'s buffer hold the background of `frame` (its colours and rows, as
+    /// `frame.glsl`'s `background_at` reads them) at `extent`.
+    ///
+    /// # Safety
+    /// Slot `slot`'s fence must have signalled: no copy of its buffer is pending.
+    pub unsafe fn prepare(&mut self, slot: usize, frame: &FrameUniform, extent: vk::Extent2D) -> GpuResult<()> {
+        let rgb = |c: [f32; 4]| [c[0], c[1], c[2]];
+        let key = Key {
+            extent: (extent.width, extent.height),
+            top: rgb(frame.background_top),
+            bottom: rgb(frame.background_bottom),
+            first_row: frame.options[1],
+            inverse_height: frame.extent[3],
+        };
+        while self.slots.len() < FRAMES_IN_FLIGHT {
+            self.slots.push((staging(&self.device, self.slots.len(), 4)?, None));
+        }
+        let bytes = extent.width as usize * extent.height as usize * 4;
+        let format = self.format;
+        let (buffer, held) = &mut self.slots[slot];
+        if *held == Some(key) {
+            return Ok(());
+        }
+        if (buffer.size as usize) < bytes {
+            *buffer = staging(&self.device, slot, bytes)?;
+        }
+        let mapped = buffer.mapped_mut()?;
+        let row_bytes = extent.width as usize * 4;
+        for (y, row) in mapped[..bytes].chunks_exact_mut(row_bytes).enumerate() {
+            let texel = texel(&key, format, y);
+            for px in row.chunks_exact_mut(4) {
+                px.copy_from_slice(&texel);
+            }
+        }
+        *held = Some(key);
+        Ok(())
+    }
+
+    /// Records the copy of slot `slot`'s background into `image` (the output, of the extent
+    /// [`prepare`](Self::prepare) was given), leaving it in TRANSFER_DST_OPTIMAL, the direct
+    /// pass's initial layout.
+    ///
+    /// # Safety
+    /// `cmd` must be recording outside a render pass, after `prepare` for this slot; `image`
+    /// must have TRANSFER_DST usage and outlive the frame.
+    pub unsafe fn record(&self, cmd: vk::CommandBuffer, slot: usize, image: vk::Image) {
+        let d = &self.device.raw;
+        let Some((buffer, Some(key))) = self.slots.get(slot) else { return };
+        let extent = vk::Extent2D { width: key.extent.0, height: key.extent.1 };
+        let range = crate::gpu::image::color_range(vk::ImageAspectFlags::COLOR);
+        let to_transfer = vk::ImageMemoryBarrier::default()
+            .old_layout(vk::ImageLayout::UNDEFINED)
+            .new_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
+            .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
+            .dst_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+            .image(image)
+            .subresource_range(range);
+        let layers = vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1);
+        let region = vk::BufferImageCopy::default().image_subresource(layers).image_extent(vk::Extent3D {
+            width: extent.width,
+            height: extent.height,
+            depth: 1,
+        });
+        use vk::PipelineStageFlags as S;
+        // SAFETY: guaranteed by the caller; the buffer lives in this slot until its fence.
+        unsafe {
+            // Orders the image's last use — an earlier frame's colour writes and its copy to
+            // the host (transfer), or for a swapchain image the acquire semaphore's wait,
+            // which the viewer places at both stages — before the transition and the copy.
+            // Its old contents are discarded (UNDEFINED): every pixel is written here.
+            let src = S::COLOR_ATTACHMENT_OUTPUT | S::TRANSFER;
+            d.cmd_pipeline_barrier(cmd, src, S::TRANSFER, vk::DependencyFlags::empty(), &[], &[], &[to_transfer]);
+            d.cmd_copy_buffer_to_image(cmd, buffer.raw, image, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &[region]);
+        }
+    }
+}
+
+/// Row `y`'s texel: `background_at` at the row's pixel centre, clamped, sRGB-encoded, in
+/// `format`'s byte order.
+fn texel(key: &Key, format: vk::Format, y: usize) -> [u8; 4] {
+    let t = (y as f32 + 0.5 + key.first_row) * key.inverse_height;
+    let channel = |i: usize| {
+        let linear = key.top[i] * (1.0 - t) + key.bottom[i] * t;
+        (crate::reference::shading::srgb_encode(linear.clamp(0.0, 1.0) as f64) * 255.0).round() as u8
+    };
+    let (r, g, b) = (channel(0), channel(1), channel(2));
+    match format {
+        vk::Format::B8G8R8A8_SRGB => [b, g, r, 255],
+        _ => [r, g, b, 255],
+    }
+}
+
+/// A host-visible buffer of `bytes` the copies read.
+fn staging(device: &Arc<Device>, slot: usize, bytes: usize) -> GpuResult<Buffer> {
+    Buffer::new(
+        device,
+        &BufferDesc {
+            name: &format!("frame {slot} background"),
+            size: bytes as u64,
+            usage: vk::BufferUsageFlags::TRANSFER_SRC,
+            location: MemoryLocation::CpuToGpu,
+        },
+    )
+}
