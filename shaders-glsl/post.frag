@@ -26,6 +26,11 @@ layout(constant_id = SPEC_SUPERSAMPLE) const int SUPERSAMPLE = 1;
 // Pipeline variant: FXAA 3.11 (Lottes 2011, the "quality" algorithm) on the shaded image and
 // the background before contour lines are drawn over it, so lines keep their width and colour.
 layout(constant_id = SPEC_FXAA) const bool FXAA = false;
+// Pipeline variant: the output image holds the background, copied in before this pass
+// (src/render/background.rs, exactly sRGB-encoded), which loads it: a pixel that would show
+// only background (nothing covered in its footprint, no line, unchanged by FXAA) is left as it
+// is. Else every pixel is written, the background from background_at.
+layout(constant_id = SPEC_BACKGROUND_LOADED) const bool BACKGROUND_LOADED = false;
 // Drawn once per viewport (scissored), so a view's pixels know their view.
 layout(push_constant) uniform Push { uint view_index; } push;
 
@@ -178,8 +183,9 @@ vec3 fxaa(ivec2 p, ivec2 lo, ivec2 hi, vec3 color_m) {
     return mix(color_m, color_at(p + across, lo, hi), clamp(offset, 0.0, 1.0));
 }
 
-// One output pixel from one G-buffer pixel (no supersampling).
-vec3 single(ivec2 p, ivec2 lo, ivec2 hi) {
+// One output pixel from one G-buffer pixel (no supersampling); `only_background`: nothing
+// but the background shows in it.
+vec3 single(ivec2 p, ivec2 lo, ivec2 hi, out bool only_background) {
     // The shading subpass wrote covered pixels with alpha 1 over the cleared alpha 0; the
     // rest is the background gradient.
     // (Clamped to the view: a helper lane outside it stands in for the edge pixel, which the
@@ -189,8 +195,14 @@ vec3 single(ivec2 p, ivec2 lo, ivec2 hi) {
     // Premultiplied over the background: the analytic anti-aliasing's fringe leaves the
     // covered fraction in alpha (a view beside one with contour lines goes through here).
     vec3 color = hdr.rgb + (1.0 - hdr.a) * background_at(gl_FragCoord.y);
+    // Lines are drawn on covered pixels only.
+    only_background = !covered;
     // Outside any branch: the neighbourhood comes partly from quad derivatives.
-    if (FXAA) color = fxaa(p, lo, hi, color);
+    if (FXAA) {
+        vec3 blended = fxaa(p, lo, hi, color);
+        only_background = only_background && blended == color;
+        color = blended;
+    }
     if (DETECTOR != DETECTOR_NONE) {
         // Outside any branch: derivatives need the whole quad in uniform control flow.
         Sample c = fetch(p, lo, hi);
@@ -214,14 +226,17 @@ vec3 single(ivec2 p, ivec2 lo, ivec2 hi) {
     return color;
 }
 
-// One output pixel from its SUPERSAMPLE x SUPERSAMPLE G-buffer pixels, box-filtered.
-vec3 supersampled(ivec2 p, ivec2 lo, ivec2 hi) {
+// One output pixel from its SUPERSAMPLE x SUPERSAMPLE G-buffer pixels, box-filtered;
+// `only_background`: none of them is covered (lines are drawn on covered ones only).
+vec3 supersampled(ivec2 p, ivec2 lo, ivec2 hi, out bool only_background) {
     int w = max(int(frame.contour.z), 1) * SUPERSAMPLE;
     vec3 sum = vec3(0.0);
+    only_background = true;
     for (int j = 0; j < SUPERSAMPLE; ++j) {
         for (int i = 0; i < SUPERSAMPLE; ++i) {
             ivec2 q = p * SUPERSAMPLE + ivec2(i, j);
             vec4 hdr = texelFetch(hdr_tex, q, 0);
+            only_background = only_background && hdr.a <= 0.0;
             vec3 color = hdr.a > 0.0 ? hdr.rgb : background_at(float(q.y) + 0.5);
             if (DETECTOR != DETECTOR_NONE && hdr.a > 0.0) {
                 Sample c = fetch(q, lo, hi);
@@ -241,7 +256,11 @@ void main() {
     // The view's G-buffer pixels, where the detector's fetches clamp.
     ivec2 lo = ivec2(view.viewport.xy);
     ivec2 hi = lo + ivec2(view.viewport.zw) - 1;
-    vec3 color = SUPERSAMPLE == 1 ? single(p, lo, hi) : supersampled(p, lo, hi);
+    bool only_background;
+    vec3 color = SUPERSAMPLE == 1 ? single(p, lo, hi, only_background) : supersampled(p, lo, hi, only_background);
+    // The copied background is already there (after every derivative: FXAA's quad needs
+    // this lane).
+    if (BACKGROUND_LOADED && only_background) discard;
     // A NaN or Inf never reaches the screen as an undefined value: it shows as magenta,
     // which the stability tests look for.
     if (any(isnan(color)) || any(isinf(color))) color = vec3(1.0, 0.0, 1.0);

@@ -87,6 +87,9 @@ pub const SPEC_WIDE: u32 = 1;
 pub const SPEC_SUPERSAMPLE: u32 = 2;
 /// post.frag's `FXAA`: FXAA 3.11 on the image before contours.
 pub const SPEC_FXAA: u32 = 3;
+/// post.frag's `BACKGROUND_LOADED`: the pass loads the background copied into the output
+/// image (`render::background`), so pixels that would show only background keep it.
+pub const SPEC_BACKGROUND_LOADED: u32 = 4;
 
 /// particles.comp's `INTEGRATOR` and `DISCRETE` (the collision test).
 pub const SPEC_INTEGRATOR: u32 = 0;
@@ -135,6 +138,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("SPEC_WIDE", SPEC_WIDE),
     ("SPEC_SUPERSAMPLE", SPEC_SUPERSAMPLE),
     ("SPEC_FXAA", SPEC_FXAA),
+    ("SPEC_BACKGROUND_LOADED", SPEC_BACKGROUND_LOADED),
     ("SPEC_MSAA_STEP", SPEC_MSAA_STEP),
     ("MSAA_CLASSIFY", MSAA_CLASSIFY),
     ("MSAA_SHADE_ONCE", MSAA_SHADE_ONCE),

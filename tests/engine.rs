@@ -49,19 +49,28 @@ fn renders_frames_and_tears_down_with_zero_validation_messages() {
     common::finish(h);
 }
 
-/// A direct frame's background copied into the output image (the default where the image
-/// takes copies) and drawn by the background pipeline (a swapchain without TRANSFER_DST)
-/// give the same image within 1/255 (the CPU's exact sRGB encoding of the gradient against
-/// the driver's): one sample and MSAA, a tile of a larger image (its rows offset), two sizes.
+/// The background copied into the output image (the default where the image takes copies)
+/// and drawn (a swapchain without TRANSFER_DST: the direct frame's background pipeline, the
+/// post pass's background_at) give the same image within 1/255 (the CPU's exact sRGB
+/// encoding of the gradient against the driver's): direct frames at one sample and MSAA,
+/// post-pass frames with contour lines, FXAA and supersampling, tiles of a larger image (their
+/// rows offset), two sizes.
 #[test]
 fn copied_and_drawn_backgrounds_give_the_same_image() {
-    use illum::render::settings::{Antialiasing, Tile};
+    use illum::render::settings::{Antialiasing, Model, Tile};
     let mut scene = demo::demo().expect("demo scene");
     let tile = Tile { x: 80, y: 60, width: 320, height: 180 };
+    let gooch = RenderSettings { model: Model::Gooch, ..RenderSettings::default() };
+    let ssaa = RenderSettings { aa: Antialiasing::Ssaa, ..RenderSettings::default() };
     let cases = [
         ("one sample", RenderSettings::default()),
         ("MSAA", RenderSettings { aa: Antialiasing::Msaa, ..RenderSettings::default() }),
         ("tile", RenderSettings { tile: Some(tile), ..RenderSettings::default() }),
+        ("contours", gooch.clone()),
+        ("MSAA, contours", RenderSettings { aa: Antialiasing::Msaa, ..gooch }),
+        ("FXAA", RenderSettings { aa: Antialiasing::Fxaa, ..RenderSettings::default() }),
+        ("SSAA", ssaa.clone()),
+        ("SSAA tile", RenderSettings { tile: Some(tile), ..ssaa }),
     ];
     for (w, h) in [(160, 90), (97, 61)] {
         let mut images = Vec::new();

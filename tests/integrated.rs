@@ -128,14 +128,10 @@ struct View {
 /// Judges `aa` in three views of the analytic scene at 384×216 — Blinn-Phong and Gooch without
 /// contour lines, Gooch with them — each rendered at one sample and with `aa`, both against
 /// the integrated truth: prints both rows and asserts `check` of each (a failure writes the
-/// images first). `drawn_background`: the direct frames draw their background, its sRGB
-/// encoded by the driver as the post pass's is, instead of copying the exactly encoded bytes
-/// in (`render::background`) — for a method whose frames go through the post pass, so that
-/// the comparison is of the method, not of the two background paths.
-fn in_three_views(aa: Antialiasing, drawn_background: bool, mut check: impl FnMut(&View, &Against) -> bool) {
+/// images first).
+fn in_three_views(aa: Antialiasing, mut check: impl FnMut(&View, &Against) -> bool) {
     let mut scene = demo::analytic_auto();
-    let make = if drawn_background { common::headless_drawing_background } else { common::headless };
-    let Some(mut h) = make(384, 216) else { return };
+    let Some(mut h) = common::headless(384, 216) else { return };
     for (model, contours) in [(Model::BlinnPhong, false), (Model::Gooch, false), (Model::Gooch, true)] {
         let off =
             RenderSettings { model, contours: Some(contours), aa: Antialiasing::Off, ..RenderSettings::default() };
@@ -199,12 +195,10 @@ fn supersampling_halves_the_edge_error() {
 /// FXAA 3.11 against the integrated truth, in the same frames as no anti-aliasing: without
 /// contour lines the edge error drops (it blends across silhouettes), so does the image's mean
 /// error, and FLIP rises at most 15 % (it softens some wood grain, and keeps the HDR target's
-/// rounding); with lines it stays off, so they are the very same pixels. Both frames encode
-/// the background as the post pass does (with the exactly encoded copy the one-sample frame's
-/// FLIP is 0.0121 for Gooch, FXAA's 0.0155: the background's encoding, not FXAA).
+/// rounding); with lines it stays off, so they are the very same pixels.
 #[test]
 fn fxaa_lowers_the_edge_error_and_keeps_the_contours() {
-    in_three_views(Antialiasing::Fxaa, true, |case, r| {
+    in_three_views(Antialiasing::Fxaa, |case, r| {
         let (ea, eb) = (&r.e_off, &r.e_method);
         // FXAA blurs some texture detail too, and its frame keeps the HDR target's half-float
         // rounding that the plain single-sample frame (no post pass) skips: FLIP may rise, by
@@ -238,7 +232,7 @@ fn fxaa_lowers_the_edge_error_and_keeps_the_contours() {
 /// and the edge error no worse.
 #[test]
 fn msaa_lowers_the_edge_error_and_keeps_the_contours() {
-    in_three_views(Antialiasing::Msaa, false, |case, r| {
+    in_three_views(Antialiasing::Msaa, |case, r| {
         let (a, b, ea, eb) = (&r.off, &r.method, &r.e_off, &r.e_method);
         eprintln!(
             "  inside silhouettes: off mean {:.3} max {:.0}; msaa mean {:.3} max {:.0}; contour F1 off {:.3}, msaa {:.3}",
@@ -295,7 +289,7 @@ fn band_limited_wood_keeps_what_the_pixel_resolves() {
 #[test]
 fn analytic_coverage_meets_the_edge_bounds() {
     assert_eq!(RenderSettings::default().aa, Antialiasing::Analytic, "the default");
-    in_three_views(Antialiasing::Analytic, false, |case, r| {
+    in_three_views(Antialiasing::Analytic, |case, r| {
         let (a, b, ea, eb) = (&r.off, &r.method, &r.e_off, &r.e_method);
         eprintln!(
             "  inside silhouettes: off mean {:.3} max {:.0}; analytic mean {:.3} max {:.0}",

@@ -1,12 +1,15 @@
-//! The direct frame's background, copied in rather than drawn: the vertical gradient as the
-//! output image's bytes, filled on the CPU when its colours, size or rows change, and copied
-//! into the output image before the G-buffer pass, which loads it; the shading subpass then
-//! writes the covered pixels over it. Drawn instead, as a full-screen triangle behind a depth
-//! test that passes the uncovered pixels, it cost lavapipe about 36 M of the demo frame's
-//! ~505 M instructions and 77 M of an empty frame's 96 M at 1280×720 (the test itself, the
-//! gradient's sRGB encoding per pixel); the copy is a memcpy. Where the output images take no
-//! copies (no TRANSFER_DST usage) or have a format this does not encode, the background
-//! pipeline draws it as before (`Passes::copied_background`).
+//! The frame's background, copied in rather than drawn: the vertical gradient as the output
+//! image's bytes, filled on the CPU when its colours, size or rows change, and copied into the
+//! output image before the frame's passes. The pass that writes the output loads it: a direct
+//! frame's shading subpass writes the covered pixels over it, the post pass leaves the pixels
+//! that show only background (post.frag's `BACKGROUND_LOADED`). Drawn instead, as a
+//! full-screen triangle behind a depth test that passes the uncovered pixels, it cost lavapipe
+//! about 36 M of the demo frame's ~505 M instructions and 77 M of an empty frame's 96 M at
+//! 1280×720 (the test itself, the gradient's sRGB encoding per pixel); the copy is a memcpy,
+//! and its bytes are exactly encoded (lavapipe's encoder is a level off on some rows, which
+//! FLIP sees on a smooth gradient). Where the output images take no copies (no TRANSFER_DST
+//! usage) or have a format this does not encode, the background pipeline and the post pass
+//! draw it (`Passes::copied_background`).
 
 use super::uniforms::FrameUniform;
 use crate::gpu::frame::FRAMES_IN_FLIGHT;
@@ -30,6 +33,8 @@ struct Key {
     bottom: [f32; 3],
     first_row: f32,
     inverse_height: f32,
+    /// G-buffer rows per output row (the gradient is the G-buffer's: `frame.extent`).
+    supersample: u32,
 }
 
 /// One staging buffer per frame slot (a slot's copy may still be reading its buffer while
@@ -46,11 +51,18 @@ impl BackgroundCopy {
     }
 
     /// Makes slot `slot`'s buffer hold the background of `frame` (its colours and rows, as
-    /// `frame.glsl`'s `background_at` reads them) at `extent`.
+    /// `frame.glsl`'s `background_at` reads them in G-buffer rows, `supersample` of them per
+    /// output row) at the output's `extent`.
     ///
     /// # Safety
     /// Slot `slot`'s fence must have signalled: no copy of its buffer is pending.
-    pub unsafe fn prepare(&mut self, slot: usize, frame: &FrameUniform, extent: vk::Extent2D) -> GpuResult<()> {
+    pub unsafe fn prepare(
+        &mut self,
+        slot: usize,
+        frame: &FrameUniform,
+        extent: vk::Extent2D,
+        supersample: u32,
+    ) -> GpuResult<()> {
         let rgb = |c: [f32; 4]| [c[0], c[1], c[2]];
         let key = Key {
             extent: (extent.width, extent.height),
@@ -58,6 +70,7 @@ impl BackgroundCopy {
             bottom: rgb(frame.background_bottom),
             first_row: frame.options[1],
             inverse_height: frame.extent[3],
+            supersample: supersample.max(1),
         };
         while self.slots.len() < FRAMES_IN_FLIGHT {
             self.slots.push((staging(&self.device, self.slots.len(), 4)?, None));
@@ -122,10 +135,11 @@ impl BackgroundCopy {
     }
 }
 
-/// Row `y`'s texel: `background_at` at the row's pixel centre, clamped, sRGB-encoded, in
+/// Output row `y`'s texel: `background_at` at the row's pixel centre (in G-buffer rows: the
+/// mean of a supersampled pixel's rows, the gradient being linear), clamped, sRGB-encoded, in
 /// `format`'s byte order.
 fn texel(key: &Key, format: vk::Format, y: usize) -> [u8; 4] {
-    let t = (y as f32 + 0.5 + key.first_row) * key.inverse_height;
+    let t = ((y as f32 + 0.5) * key.supersample as f32 + key.first_row) * key.inverse_height;
     let channel = |i: usize| {
         let linear = key.top[i] * (1.0 - t) + key.bottom[i] * t;
         (crate::reference::shading::srgb_encode(linear.clamp(0.0, 1.0) as f64) * 255.0).round() as u8

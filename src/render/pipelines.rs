@@ -500,6 +500,7 @@ impl Pipelines {
                     (si::SPEC_WIDE, wide as u32),
                     (si::SPEC_SUPERSAMPLE, supersample),
                     (si::SPEC_FXAA, fxaa as u32),
+                    (si::SPEC_BACKGROUND_LOADED, passes.copied_background as u32),
                 ];
                 full_screen(&self.fullscreen, &self.post, layouts.post, passes.post.raw, 0, &constants, None)
             }

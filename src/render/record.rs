@@ -37,8 +37,9 @@ pub struct Recorder<'a> {
     pub gbuffer_pass: &'a RenderPass,
     pub gbuffer_fb: &'a Framebuffer,
     pub post_pass: &'a RenderPass,
-    /// A direct frame's background and the output image it is copied into before the
-    /// G-buffer pass (which then loads it); `None`: drawn in subpass 1, or no direct frame.
+    /// The frame's background and the output image it is copied into before the G-buffer
+    /// pass (the pass that writes the output — direct G-buffer or post — then loads it);
+    /// `None`: drawn (by subpass 1 of a direct frame, or by the post pass).
     pub background: Option<(&'a BackgroundCopy, vk::Image)>,
     /// Set 2 of the geometry pipelines: the image textures.
     pub textures: vk::DescriptorSet,

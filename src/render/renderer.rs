@@ -104,7 +104,7 @@ pub struct Renderer {
     timestamps: Option<TimestampPool>,
     /// The G-buffer passes (plain, MSAA, each also writing the output directly) and post.
     passes: Passes,
-    /// The direct frames' background, where it is copied in (`Passes::copied_background`).
+    /// The frames' background, where it is copied in (`Passes::copied_background`).
     background: Option<BackgroundCopy>,
     /// The slot whose fence `begin_frame` waited for, until the frame recorded in it is
     /// submitted: its buffers may be written (`node_blocks`).
@@ -279,13 +279,13 @@ impl Renderer {
         }
         // SAFETY: begin_frame waited for this slot's fence.
         unsafe { self.bindings.upload(slot, data)? };
-        let background = match (&mut self.background, data.direct) {
-            (Some(background), true) => {
+        let background = match &mut self.background {
+            Some(background) => {
                 // SAFETY: as above.
-                unsafe { background.prepare(slot, &data.frame, output.framebuffer.extent)? };
+                unsafe { background.prepare(slot, &data.frame, output.framebuffer.extent, data.supersample)? };
                 Some((&*background, output.image))
             }
-            _ => None,
+            None => None,
         };
         // No post pass: the G-buffer pass writes the output image, through a framebuffer of
         // the targets and that image (direct frames are never supersampled: that needs post).

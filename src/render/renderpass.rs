@@ -38,14 +38,14 @@ pub struct Passes {
     pub direct: RenderPass,
     pub direct_ms: RenderPass,
     pub post: RenderPass,
-    /// The direct passes load the output image, into which the frame copied its background
-    /// (`render::background`), instead of drawing the background in subpass 1.
+    /// The direct passes and the post pass load the output image, into which the frame
+    /// copied its background (`render::background`), instead of drawing the background.
     pub copied_background: bool,
 }
 
 impl Passes {
     /// `format`: the output image's; `present`: whether it is presented; `copied_background`:
-    /// whether direct frames copy their background into it (it takes copies, and
+    /// whether frames copy their background into it (it takes copies, and
     /// `background::encodes` its format).
     pub fn new(device: &Arc<Device>, format: vk::Format, present: bool, copied_background: bool) -> GpuResult<Self> {
         let direct = Direct { format, present, loaded: copied_background };
@@ -54,7 +54,7 @@ impl Passes {
             gbuffer_ms: gbuffer_ms(device)?,
             direct: gbuffer_direct(device, direct)?,
             direct_ms: gbuffer_direct_ms(device, direct)?,
-            post: post(device, format, present)?,
+            post: post(device, format, present, copied_background)?,
             copied_background,
         })
     }
@@ -304,9 +304,18 @@ fn gbuffer_into(device: &Arc<Device>, direct: Option<Direct>, samples: u32) -> G
 
 /// The post-process pass: one subpass writing the final sRGB image. `present` selects the
 /// swapchain's final layout; otherwise the image is left ready for a copy to the host.
-pub fn post(device: &Arc<Device>, format: vk::Format, present: bool) -> GpuResult<RenderPass> {
+///
+/// `loaded`: the pass loads the background the frame copied into the image (in
+/// TRANSFER_DST_OPTIMAL at its start), and post.frag leaves the pixels that show only
+/// background as they are (`SPEC_BACKGROUND_LOADED`); else it writes every pixel.
+pub fn post(device: &Arc<Device>, format: vk::Format, present: bool, loaded: bool) -> GpuResult<RenderPass> {
     let final_layout = if present { L::PRESENT_SRC_KHR } else { L::TRANSFER_SRC_OPTIMAL };
-    let attachments = [attachment(format, vk::AttachmentLoadOp::DONT_CARE, vk::AttachmentStoreOp::STORE, final_layout)];
+    let output = match loaded {
+        true => attachment(format, vk::AttachmentLoadOp::LOAD, vk::AttachmentStoreOp::STORE, final_layout)
+            .initial_layout(L::TRANSFER_DST_OPTIMAL),
+        false => attachment(format, vk::AttachmentLoadOp::DONT_CARE, vk::AttachmentStoreOp::STORE, final_layout),
+    };
+    let attachments = [output];
     let colors = [vk::AttachmentReference { attachment: 0, layout: L::COLOR_ATTACHMENT_OPTIMAL }];
     let subpasses = [vk::SubpassDescription::default()
         .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
@@ -320,14 +329,15 @@ pub fn post(device: &Arc<Device>, format: vk::Format, present: bool) -> GpuResul
     let dependencies = [
         // Orders the last use of the output image (the previous frame's copy to the host, or
         // the acquire semaphore's wait at COLOR_ATTACHMENT_OUTPUT) before this pass's layout
-        // transition and colour writes.
+        // transition and colour writes; loaded: the copy of the background into it (transfer
+        // writes) before its load (colour attachment reads) and the writes over it.
         vk::SubpassDependency::default()
             .src_subpass(vk::SUBPASS_EXTERNAL)
             .dst_subpass(0)
             .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT | S::TRANSFER)
             .dst_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
-            .src_access_mask(A::empty())
-            .dst_access_mask(A::COLOR_ATTACHMENT_WRITE),
+            .src_access_mask(if loaded { A::TRANSFER_WRITE } else { A::empty() })
+            .dst_access_mask(A::COLOR_ATTACHMENT_WRITE | if loaded { A::COLOR_ATTACHMENT_READ } else { A::empty() }),
         // Orders the colour writes before the copy to the host (headless) or the present.
         vk::SubpassDependency::default()
             .src_subpass(0)
