@@ -127,19 +127,6 @@ pub enum NodeBlocks {
     InPlace { slot: usize, count: usize },
 }
 
-impl NodeBlocks {
-    pub fn len(&self) -> usize {
-        match self {
-            NodeBlocks::Owned(v) => v.len(),
-            NodeBlocks::InPlace { count, .. } => *count,
-        }
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-}
-
 /// The build's sink for node blocks: a mapped slice while it has room, else (and always without
 /// one) a vector — a frame with more draws than the slice holds moves what it wrote there.
 struct NodeSink<'a> {

@@ -89,9 +89,9 @@ impl Headless {
         Self::with_desc(extent, validation, device_name, pipeline_cache, true)
     }
 
-    /// As [`new`](Self::new), treating the output image as one that takes no copies: direct
-    /// frames draw their background (as on a swapchain without TRANSFER_DST usage), for the
-    /// tests that compare that with the copy.
+    /// As [`new`](Self::new), treating the output image as one that takes no copies: frames
+    /// draw their background (as on a swapchain without TRANSFER_DST usage), for the tests
+    /// that compare that with the copy.
     pub fn drawing_background(extent: vk::Extent2D, validation: bool, device_name: Option<String>) -> GpuResult<Self> {
         Self::with_desc(extent, validation, device_name, None, false)
     }

@@ -50,8 +50,8 @@ pub fn headless(width: u32, height: u32) -> Option<TestGpu> {
     headless_made(width, height, Headless::new)
 }
 
-/// As [`headless`], its output image treated as one that takes no copies: direct frames draw
-/// their background instead of copying it in.
+/// As [`headless`], its output image treated as one that takes no copies: frames draw their
+/// background instead of copying it in.
 pub fn headless_drawing_background(width: u32, height: u32) -> Option<TestGpu> {
     headless_made(width, height, Headless::drawing_background)
 }
