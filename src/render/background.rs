@@ -38,16 +38,17 @@ struct Key {
 }
 
 /// One staging buffer per frame slot (a slot's copy may still be reading its buffer while
-/// the next slot's frame is built), each with the gradient it holds.
+/// the next slot's frame is built), each with the gradient it holds; made by the slot's first
+/// `prepare`.
 pub struct BackgroundCopy {
-    slots: Vec<(Buffer, Option<Key>)>,
+    slots: Vec<Option<(Buffer, Key)>>,
     format: vk::Format,
     device: Arc<Device>,
 }
 
 impl BackgroundCopy {
     pub fn new(device: &Arc<Device>, format: vk::Format) -> Self {
-        Self { slots: Vec::new(), format, device: device.clone() }
+        Self { slots: (0..FRAMES_IN_FLIGHT).map(|_| None).collect(), format, device: device.clone() }
     }
 
     /// Makes slot `slot`'s buffer hold the background of `frame` (its colours and rows, as
@@ -72,40 +73,38 @@ impl BackgroundCopy {
             inverse_height: frame.extent[3],
             supersample: supersample.max(1),
         };
-        while self.slots.len() < FRAMES_IN_FLIGHT {
-            self.slots.push((staging(&self.device, self.slots.len(), 4)?, None));
-        }
         let bytes = extent.width as usize * extent.height as usize * 4;
-        let format = self.format;
-        let (buffer, held) = &mut self.slots[slot];
-        if *held == Some(key) {
-            return Ok(());
-        }
-        if (buffer.size as usize) < bytes {
-            *buffer = staging(&self.device, slot, bytes)?;
-        }
+        let held = self.slots[slot].take();
+        let mut buffer = match held {
+            Some((buffer, held)) if held == key => {
+                self.slots[slot] = Some((buffer, held));
+                return Ok(());
+            }
+            Some((buffer, _)) if buffer.size as usize >= bytes => buffer,
+            _ => staging(&self.device, slot, bytes)?,
+        };
         let mapped = buffer.mapped_mut()?;
         let row_bytes = extent.width as usize * 4;
         for (y, row) in mapped[..bytes].chunks_exact_mut(row_bytes).enumerate() {
-            let texel = texel(&key, format, y);
+            let texel = texel(&key, self.format, y);
             for px in row.chunks_exact_mut(4) {
                 px.copy_from_slice(&texel);
             }
         }
-        *held = Some(key);
+        self.slots[slot] = Some((buffer, key));
         Ok(())
     }
 
     /// Records the copy of slot `slot`'s background into `image` (the output, of the extent
-    /// [`prepare`](Self::prepare) was given), leaving it in TRANSFER_DST_OPTIMAL, the direct
-    /// pass's initial layout.
+    /// [`prepare`](Self::prepare) was given), leaving it in TRANSFER_DST_OPTIMAL, the initial
+    /// layout of the passes that load it.
     ///
     /// # Safety
     /// `cmd` must be recording outside a render pass, after `prepare` for this slot; `image`
     /// must have TRANSFER_DST usage and outlive the frame.
     pub unsafe fn record(&self, cmd: vk::CommandBuffer, slot: usize, image: vk::Image) {
         let d = &self.device.raw;
-        let Some((buffer, Some(key))) = self.slots.get(slot) else { return };
+        let Some(Some((buffer, key))) = self.slots.get(slot) else { return };
         let extent = vk::Extent2D { width: key.extent.0, height: key.extent.1 };
         let range = crate::gpu::image::color_range(vk::ImageAspectFlags::COLOR);
         let to_transfer = vk::ImageMemoryBarrier::default()
@@ -140,11 +139,9 @@ impl BackgroundCopy {
 /// `format`'s byte order.
 fn texel(key: &Key, format: vk::Format, y: usize) -> [u8; 4] {
     let t = ((y as f32 + 0.5) * key.supersample as f32 + key.first_row) * key.inverse_height;
-    let channel = |i: usize| {
-        let linear = key.top[i] * (1.0 - t) + key.bottom[i] * t;
-        (crate::reference::shading::srgb_encode(linear.clamp(0.0, 1.0) as f64) * 255.0).round() as u8
-    };
-    let (r, g, b) = (channel(0), channel(1), channel(2));
+    let linear = |i: usize| (key.top[i] * (1.0 - t) + key.bottom[i] * t) as f64;
+    // The reference's encoding (clamped, rounded to the nearest level).
+    let [r, g, b, _] = crate::reference::shading::to_srgb8(glam::DVec3::new(linear(0), linear(1), linear(2)));
     match format {
         vk::Format::B8G8R8A8_SRGB => [b, g, r, 255],
         _ => [r, g, b, 255],
