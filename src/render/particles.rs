@@ -192,17 +192,14 @@ impl ParticleSystem {
         self.draw_sets[slot]
     }
 
-    /// Makes the compute pipeline for the frame and writes its blocks into slot `slot`.
-    ///
-    /// # Safety
-    /// Slot `slot`'s fence must have signalled (no pending frame reads its blocks).
-    pub unsafe fn prepare(
-        &mut self,
-        slot: usize,
-        frame: &ParticleFrame,
-        cache: vk::PipelineCache,
-        gbuffer: vk::Extent2D,
-    ) -> GpuResult<()> {
+    /// Makes the compute pipelines `frame` needs and does not have yet: its integrator's
+    /// simulation and its splat (or list) pass. The renderer runs this beside the graphics
+    /// pipelines' creation, on a thread of its own (on a CPU driver pipeline creation is most
+    /// of the first frame's time).
+    pub fn ensure_pipelines(&mut self, frame: &ParticleFrame, cache: vk::PipelineCache) -> GpuResult<()> {
+        if self.has_pipelines(frame) {
+            return Ok(());
+        }
         let key = (frame.integrator, frame.collisions);
         if !self.pipelines.contains_key(&key) {
             let name = format!("particles {} {:?}", frame.integrator.name(), frame.collisions);
@@ -220,6 +217,39 @@ impl ParticleSystem {
             )?;
             self.pipelines.insert(key, pipeline);
         }
+        let variant = self.splat_variant(frame.splat);
+        if self.splat_pipelines[variant].is_none() {
+            let (name, code) = match variant {
+                0 => ("particle_list.comp", shaders::PARTICLE_LIST_COMP),
+                _ => ("particle_splat.comp", shaders::PARTICLE_SPLAT_COMP),
+            };
+            let module = ShaderModule::new(&self.device, name, code)?;
+            // The module may go once the pipeline exists.
+            let pipeline = Pipeline::compute_specialized(&self.device, cache, name, &module, self.draw_layout, &[])?;
+            self.splat_pipelines[variant] = Some(pipeline);
+        }
+        Ok(())
+    }
+
+    /// Whether the compute pipelines `frame` needs exist.
+    pub fn has_pipelines(&self, frame: &ParticleFrame) -> bool {
+        self.pipelines.contains_key(&(frame.integrator, frame.collisions))
+            && self.splat_pipelines[self.splat_variant(frame.splat)].is_some()
+    }
+
+    /// Makes the compute pipelines for the frame (where [`ensure_pipelines`](Self::ensure_pipelines)
+    /// has not) and writes its blocks into slot `slot`.
+    ///
+    /// # Safety
+    /// Slot `slot`'s fence must have signalled (no pending frame reads its blocks).
+    pub unsafe fn prepare(
+        &mut self,
+        slot: usize,
+        frame: &ParticleFrame,
+        cache: vk::PipelineCache,
+        gbuffer: vk::Extent2D,
+    ) -> GpuResult<()> {
+        self.ensure_pipelines(frame, cache)?;
         self.sim_blocks[slot].write(0, bytemuck::bytes_of(&*frame.sim))?;
         let mut draw = frame.draw;
         draw.counts[2] = gbuffer.width;
@@ -239,17 +269,6 @@ impl ParticleSystem {
                 descriptor::write_buffer(d, set, 4, T::STORAGE_BUFFER, buffers.draws.raw, vk::WHOLE_SIZE);
             }
             self.splat[slot] = Some(buffers);
-        }
-        let variant = self.splat_variant(frame.splat);
-        if self.splat_pipelines[variant].is_none() {
-            let (name, code) = match variant {
-                0 => ("particle_list.comp", shaders::PARTICLE_LIST_COMP),
-                _ => ("particle_splat.comp", shaders::PARTICLE_SPLAT_COMP),
-            };
-            let module = ShaderModule::new(&self.device, name, code)?;
-            // The module may go once the pipeline exists.
-            let pipeline = Pipeline::compute_specialized(&self.device, cache, name, &module, self.draw_layout, &[])?;
-            self.splat_pipelines[variant] = Some(pipeline);
         }
         Ok(())
     }

@@ -256,9 +256,6 @@ impl Renderer {
         }
         // New textures wait for the frames in flight (the set is shared by both slots).
         self.textures.ensure(&data.textures, &mut self.frames)?;
-        let layouts = self.bindings.layouts.pipeline_layouts();
-        let drawn_background = !self.passes.copied_background;
-        self.pipelines.ensure_all(PipelineKey::for_frame(data, drawn_background), &layouts, &self.passes)?;
         let slot = self.frames.current;
         if let Some(frame) = &data.particles {
             if self.particles.as_ref().is_none_or(|p| p.slots < frame.slots()) {
@@ -272,6 +269,25 @@ impl Renderer {
                     frame.slots(),
                 )?);
             }
+        }
+        let layouts = self.bindings.layouts.pipeline_layouts();
+        let drawn_background = !self.passes.copied_background;
+        let keys = PipelineKey::for_frame(data, drawn_background);
+        let cache = self.pipelines.cache.raw;
+        let (pipelines, passes) = (&mut self.pipelines, &self.passes);
+        // The particles' compute pipelines on a thread beside the graphics pipelines' (which
+        // `ensure_all` spreads over the cores): on the first frame they were a serial ~40 ms
+        // after them on lavapipe.
+        let compute = self.particles.as_mut().zip(data.particles.as_ref()).filter(|(s, f)| !s.has_pipelines(f));
+        std::thread::scope(|scope| {
+            let compute = compute.map(|(system, frame)| scope.spawn(move || system.ensure_pipelines(frame, cache)));
+            let graphics = pipelines.ensure_all(keys, &layouts, passes);
+            let compute = compute.map(|h| {
+                h.join().unwrap_or_else(|_| Err(crate::gpu::GpuError::Setup("compute pipeline thread panicked".into())))
+            });
+            graphics.and(compute.unwrap_or(Ok(())))
+        })?;
+        if let Some(frame) = &data.particles {
             if let Some(system) = self.particles.as_mut() {
                 // SAFETY: begin_frame waited for this slot's fence.
                 unsafe { system.prepare(slot, frame, self.pipelines.cache.raw, self.targets.extent)? };
