@@ -34,7 +34,8 @@ impl Cull {
 #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN depth must not cull
 pub fn closed_cull(relative: &DMat4, radius: f64, outside: bool, forward: DVec3, near: f64, det: f64) -> Cull {
     let m = DMat3::from_mat4(*relative);
-    let scale = m.x_axis.length().max(m.y_axis.length()).max(m.z_axis.length());
+    // The longest column: one square root of the largest squared length (the same value).
+    let scale = m.x_axis.length_squared().max(m.y_axis.length_squared()).max(m.z_axis.length_squared()).sqrt();
     // The bounding sphere's nearest view depth (the eye is the origin of this space).
     let z_min = relative.w_axis.truncate().dot(forward) - radius * scale;
     if !outside || !(z_min > near) || !det.is_finite() || det == 0.0 {

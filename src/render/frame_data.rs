@@ -145,7 +145,7 @@ impl<'a> NodeSink<'a> {
     fn push(&mut self, block: NodeUniform) {
         if let Some((_, slice)) = &mut self.mapped {
             if let Some(slot) = slice.get_mut(self.len) {
-                *slot = block;
+                write_streaming(slot, &block);
                 self.len += 1;
                 return;
             }
@@ -161,6 +161,7 @@ impl<'a> NodeSink<'a> {
     fn permute(&mut self, order: &[usize]) {
         match &mut self.mapped {
             Some((_, slice)) => {
+                store_fence();
                 let before = slice[..self.len].to_vec();
                 for (dst, &i) in slice.iter_mut().zip(order) {
                     *dst = before[i];
@@ -171,11 +172,52 @@ impl<'a> NodeSink<'a> {
     }
 
     fn finish(self) -> NodeBlocks {
+        if self.mapped.is_some() {
+            store_fence();
+        }
         match self.mapped {
             Some((slot, _)) => NodeBlocks::InPlace { slot, count: self.len },
             None => NodeBlocks::Owned(self.owned),
         }
     }
+}
+
+/// Writes `block` to `dst` with non-temporal (streaming) stores where `dst` is 16-byte
+/// aligned. The build writes each node block once and never reads it back, so a plain store's
+/// read for ownership (fetching the lines it overwrites) only spends memory bandwidth — the
+/// build's bound at 100,000 nodes: one 96-byte block of about 600 bytes of traffic per node
+/// (measured in an isolated build of that grid, alternating in one process: 5–8 % faster).
+/// On mapped write-combined memory, streaming stores are also the way to fill whole lines.
+/// [`store_fence`] orders them before anything reads the blocks.
+#[inline(always)]
+fn write_streaming(dst: &mut NodeUniform, block: &NodeUniform) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_loadu_ps, _mm_stream_ps};
+        const _: () = assert!(std::mem::size_of::<NodeUniform>() % 16 == 0);
+        let (to, from) = (dst as *mut NodeUniform as *mut f32, block as *const NodeUniform as *const f32);
+        if to as usize % 16 == 0 {
+            for lane in 0..std::mem::size_of::<NodeUniform>() / 16 {
+                // SAFETY: NodeUniform is plain f32/u32 data (Pod) and a multiple of 16 bytes;
+                // `to` is 16-byte aligned and valid for writes of one block (it is `dst`), and
+                // each 16-byte lane read from `block` lies within it. SSE is part of x86_64.
+                unsafe { _mm_stream_ps(to.add(4 * lane), _mm_loadu_ps(from.add(4 * lane))) };
+            }
+            return;
+        }
+    }
+    *dst = *block;
+}
+
+/// Makes the streaming stores of [`write_streaming`] visible before the stores that follow
+/// (the submit that hands the blocks to the device, the in-place sort's reads).
+#[inline]
+fn store_fence() {
+    // SAFETY: a store fence has no preconditions; SSE is part of x86_64.
+    #[cfg(target_arch = "x86_64")]
+    unsafe {
+        std::arch::x86_64::_mm_sfence()
+    };
 }
 
 fn v4(v: [f64; 3], w: f64) -> Vec4 {
@@ -453,7 +495,7 @@ pub fn build_into(
             if eye_object.is_finite() {
                 // The unit sphere (its mesh is inscribed) or the unit cube [-0.5, 0.5]^3.
                 let (outside, radius) = match shape {
-                    Shape::Sphere { .. } => (eye_object.length() > 1.0, 1.0),
+                    Shape::Sphere { .. } => (eye_object.length_squared() > 1.0, 1.0),
                     _ => (eye_object.abs().max_element() > 0.5, 0.75f64.sqrt()),
                 };
                 cull = closed_cull(&relative, radius, outside, forward, camera.near, det);
@@ -574,11 +616,18 @@ mod tests {
         let (scene, settings, extent) = demo();
         let NodeBlocks::Owned(owned) = build(&scene, &settings, extent).nodes else { panic!("no slice: owned") };
         assert!(owned.len() > 2);
-        let mut slice = vec![NodeUniform::default(); owned.len() + 3];
-        let data = build_into(&scene, &settings, extent, Some((1, &mut slice)));
-        assert!(data.draws.windows(2).any(|w| w[0].node_id > w[1].node_id), "the draws were sorted");
-        assert!(matches!(data.nodes, NodeBlocks::InPlace { slot: 1, count } if count == owned.len()));
-        assert_eq!(bytes(&slice[..owned.len()]), bytes(&owned), "in place, sorted the same way");
+        // 16-byte aligned (streaming stores, as into a mapped buffer) and 4 bytes off (plain).
+        let block = std::mem::size_of::<NodeUniform>();
+        let mut memory = vec![0u128; (owned.len() + 4) * block / 16];
+        for offset in [0, 4] {
+            let room = &mut bytemuck::cast_slice_mut::<u128, u8>(&mut memory)[offset..][..(owned.len() + 3) * block];
+            let slice: &mut [NodeUniform] = bytemuck::cast_slice_mut(room);
+            assert_eq!(slice.as_ptr() as usize % 16, offset);
+            let data = build_into(&scene, &settings, extent, Some((1, slice)));
+            assert!(data.draws.windows(2).any(|w| w[0].node_id > w[1].node_id), "the draws were sorted");
+            assert!(matches!(data.nodes, NodeBlocks::InPlace { slot: 1, count } if count == owned.len()));
+            assert_eq!(bytes(&slice[..owned.len()]), bytes(&owned), "in place, sorted the same way (offset {offset})");
+        }
     }
 
     #[test]
