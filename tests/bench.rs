@@ -86,6 +86,11 @@ fn quick_bench_writes_csv_and_charts() {
     assert!(prow("stiff-drag", "exact")[6].parse::<f64>().unwrap() < 0.2, "{particles}");
     let report = std::fs::read_to_string(out.join("bench.txt")).expect("bench.txt");
     assert!(report.contains("large mesh: 20000 triangles"), "the large-mesh row: {report}");
+    // Start-up, with the warm run's own account of where its time went (read from its stderr).
+    let startup = (report.lines())
+        .find(|l| l.starts_with("process start to first frame written, particles at 2 s"))
+        .unwrap_or_else(|| panic!("no start-up line: {report}"));
+    assert!(startup.contains("; of it setup ") && !startup.contains("NaN"), "{startup}");
     // Under xvfb-run (CI) there is a display: the windowed frame is measured.
     if std::env::var_os("DISPLAY").is_some() {
         assert!(report.contains("demo in a real window (mailbox"), "the windowed row: {report}");

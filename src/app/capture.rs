@@ -116,6 +116,15 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
         setup.as_secs_f64() * 1e3,
         total.as_secs_f64() * 1e3
     );
+    // What the start cost: the first frame creates its pipelines; its GPU time includes what a
+    // driver compiles at first use (lavapipe: each shader variant, at its first draw).
+    let first = reports.first().copied().unwrap_or_default();
+    eprintln!(
+        "first frame: pipelines created in {:.0} ms of its {:.0} ms of recording, GPU {}",
+        first.cpu_pipelines_ms,
+        first.cpu_record_ms,
+        first.gpu.map_or("not timed".into(), |g| format!("{:.0} ms", g.total_ms))
+    );
     let lod = lod_summary(&scene, &capture.frame);
     if !lod.is_empty() {
         eprintln!("sphere tessellation (slices x stacks): {lod}");

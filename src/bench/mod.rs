@@ -361,32 +361,58 @@ fn check_validation(h: &Headless) -> Result<()> {
     Ok(())
 }
 
-/// Process start to first frame written by `illum capture` with the particles at `time`
-/// seconds: (cold, warm) — the first run with no pipeline cache file, then the best of two
-/// runs that find the one it wrote.
-fn startup_time(width: u32, height: u32, time: f64) -> Option<(f64, f64)> {
+/// Process start to first frame written by `illum capture`, and where a warm start's time went.
+#[derive(Clone, Copy, Debug)]
+pub struct Startup {
+    /// The first run, with no pipeline cache file.
+    pub cold_ms: f64,
+    /// The best of two runs that find the file the first wrote.
+    pub warm_ms: f64,
+    /// That warm run's own account (its stderr): setup (instance, device, renderer), the first
+    /// frame's pipeline creation and its GPU time; NaN where it printed none.
+    pub warm_setup_ms: f64,
+    pub warm_pipelines_ms: f64,
+    pub warm_gpu_ms: f64,
+}
+
+/// [`Startup`] of `illum capture` with the particles at `time` seconds.
+fn startup_time(width: u32, height: u32, time: f64) -> Option<Startup> {
     let exe = std::env::current_exe().ok()?;
     let out = std::env::temp_dir().join(format!("illum-startup-{}.png", std::process::id()));
     let cache = std::env::temp_dir().join(format!("illum-startup-{}.pipelines", std::process::id()));
     let _ = std::fs::remove_file(&cache);
-    let mut times = Vec::new();
+    let mut runs = Vec::new();
     for _ in 0..3 {
         let t = Instant::now();
-        let status = std::process::Command::new(&exe)
+        let output = std::process::Command::new(&exe)
             .args(["capture", "--frames", "1", "--size", &format!("{width}x{height}"), "--out"])
             .arg(&out)
             .args(["--time", &time.to_string()])
             .env("ILLUM_PIPELINE_CACHE", &cache)
             .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::null())
-            .status()
+            .stderr(std::process::Stdio::piped())
+            .output()
             .ok()?;
-        if !status.success() {
+        if !output.status.success() {
             return None;
         }
-        times.push(t.elapsed().as_secs_f64() * 1e3);
+        runs.push((t.elapsed().as_secs_f64() * 1e3, String::from_utf8_lossy(&output.stderr).into_owned()));
     }
     let _ = std::fs::remove_file(out);
     let _ = std::fs::remove_file(cache);
-    Some((times[0], times[1].min(times[2])))
+    let warm = if runs[1].0 <= runs[2].0 { &runs[1] } else { &runs[2] };
+    // "… setup 36 ms, wall …", "first frame: pipelines created in 95 ms … GPU 120 ms".
+    let after = |key: &str| -> f64 {
+        let number = warm.1.find(key).map(|at| &warm.1[at + key.len()..]).and_then(|rest| {
+            rest.split(|c: char| !(c.is_ascii_digit() || c == '.')).next().and_then(|n| n.parse().ok())
+        });
+        number.unwrap_or(f64::NAN)
+    };
+    Some(Startup {
+        cold_ms: runs[0].0,
+        warm_ms: warm.0,
+        warm_setup_ms: after("; setup "),
+        warm_pipelines_ms: after("pipelines created in "),
+        warm_gpu_ms: after("of recording, GPU "),
+    })
 }

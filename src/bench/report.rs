@@ -24,7 +24,7 @@ pub struct Measured<'a> {
     pub bytes_per_pixel: (u64, u64, u64),
     /// Process start to first frame: (cold, warm pipeline cache).
     /// Start to first frame per particle time (s): (cold, warm) ms.
-    pub startup_ms: Vec<(f64, (f64, f64))>,
+    pub startup_ms: Vec<(f64, super::Startup)>,
     /// FLIP heat maps written: (variant, path).
     pub heat_maps: &'a [(String, std::path::PathBuf)],
 }
@@ -229,10 +229,11 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
         "attachment memory: {} bytes per pixel for the default (direct) frame: G-buffer and output; {} with the post pass's HDR target; {} for MSAA 4x's direct frame",
         bytes_per_pixel.0, bytes_per_pixel.1, bytes_per_pixel.2
     );
-    for (time, (cold, warm)) in startup_ms {
+    for (time, s) in startup_ms {
         let _ = writeln!(
             text,
-            "process start to first frame written, particles at {time} s: {cold:.0} ms cold (no pipeline cache file), {warm:.0} ms warm (best of 2)"
+            "process start to first frame written, particles at {time} s: {:.0} ms cold (no pipeline cache file), {:.0} ms warm (best of 2; of it setup {:.0} ms, the first frame's pipelines {:.0} ms, its GPU time {:.0} ms)",
+            s.cold_ms, s.warm_ms, s.warm_setup_ms, s.warm_pipelines_ms, s.warm_gpu_ms
         );
     }
     let _ = writeln!(

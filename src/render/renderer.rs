@@ -69,6 +69,9 @@ pub struct FrameReport {
     /// time other threads — a CPU driver's rasterizers among them — held the cores.
     pub cpu_build_thread_ms: f64,
     pub cpu_record_thread_ms: f64,
+    /// Of the recording's wall time: creating the pipelines the frame needed and did not have
+    /// (the first frame's, a newly switched mode's; 0 once they exist).
+    pub cpu_pipelines_ms: f64,
     pub draws: usize,
     /// Instanced draw calls that drew them (all views).
     pub draw_calls: usize,
@@ -274,6 +277,7 @@ impl Renderer {
         let drawn_background = !self.passes.copied_background;
         let keys = PipelineKey::for_frame(data, drawn_background);
         let cache = self.pipelines.cache.raw;
+        let pipelines_started = Instant::now();
         let (pipelines, passes) = (&mut self.pipelines, &self.passes);
         // The particles' compute pipelines on a thread beside the graphics pipelines' (which
         // `ensure_all` spreads over the cores): on the first frame they were a serial ~40 ms
@@ -287,6 +291,7 @@ impl Renderer {
             });
             graphics.and(compute.unwrap_or(Ok(())))
         })?;
+        let cpu_pipelines_ms = pipelines_started.elapsed().as_secs_f64() * 1e3;
         if let Some(frame) = &data.particles {
             if let Some(system) = self.particles.as_mut() {
                 // SAFETY: begin_frame waited for this slot's fence.
@@ -359,6 +364,7 @@ impl Renderer {
             cpu_record_ms,
             cpu_build_thread_ms: 0.0,
             cpu_record_thread_ms,
+            cpu_pipelines_ms,
             draws: data.draws.len(),
             draw_calls,
             culled: data.culled,
