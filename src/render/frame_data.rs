@@ -74,7 +74,8 @@ pub struct FrameData {
     /// Draw i's node block (its instance's), packed as the GPU reads them.
     pub nodes: NodeBlocks,
     /// The instanced draws: runs of `draws` of one class, mesh and index range, in order
-    /// (found once from compact keys: walking the large draws again costs a cache miss each).
+    /// (noted as the build pushes the draws: walking the large draws again costs a cache miss
+    /// each).
     pub batches: Vec<(DrawClass, std::ops::Range<usize>)>,
     pub views: Vec<ViewSetup>,
 
@@ -218,6 +219,64 @@ fn store_fence() {
     unsafe {
         std::arch::x86_64::_mm_sfence()
     };
+}
+
+/// A draw's sort key: its class, then the rank of its mesh and index range (by first
+/// appearance).
+type DrawKey = (DrawClass, usize);
+
+/// The build's sort keys as runs of equal keys, noted as the draws are pushed. Where the
+/// scene's order already groups its draws (the generators' grids, files written depth-first)
+/// the runs are the frame's batches: no key is stored per draw and no second pass reads them
+/// (at 100,000 nodes a 16-byte key per draw was written, then read twice).
+#[derive(Default)]
+struct KeyRuns {
+    /// (key, index of the run's first draw), in draw order.
+    runs: Vec<(DrawKey, usize)>,
+    /// Some run's key is less than the run's before it.
+    out_of_order: bool,
+}
+
+impl KeyRuns {
+    /// Notes the key of draw `index` (pushed in order).
+    #[inline]
+    fn push(&mut self, key: DrawKey, index: usize) {
+        match self.runs.last() {
+            Some((last, _)) if *last == key => {}
+            last => {
+                self.out_of_order |= last.is_some_and(|(last, _)| *last > key);
+                self.runs.push((key, index));
+            }
+        }
+    }
+
+    /// Plain before wooden (early depth tests spare the noise where plain objects cover it),
+    /// then by mesh and index range (ranked by first appearance), so nodes sharing a mesh draw
+    /// as one instanced call; in scene order within (a stable sort), and not sorted at all
+    /// where the scene's order already groups them. Returns the runs as batches.
+    fn into_batches(self, draws: &mut Vec<Draw>, nodes: &mut NodeSink) -> Vec<(DrawClass, std::ops::Range<usize>)> {
+        let ends = |runs: &[(DrawKey, usize)], len: usize| -> Vec<(DrawClass, std::ops::Range<usize>)> {
+            (runs.iter().enumerate())
+                .map(|(i, &((class, _), start))| (class, start..runs.get(i + 1).map_or(len, |r| r.1)))
+                .collect()
+        };
+        if !self.out_of_order {
+            return ends(&self.runs, draws.len());
+        }
+        let mut keys = Vec::with_capacity(draws.len());
+        for (key, range) in self.runs.iter().map(|r| r.0).zip(ends(&self.runs, draws.len())) {
+            keys.extend(std::iter::repeat_n(key, range.1.len()));
+        }
+        let mut order: Vec<usize> = (0..draws.len()).collect();
+        order.sort_by_key(|&i| keys[i]);
+        *draws = order.iter().map(|&i| draws[i]).collect();
+        nodes.permute(&order);
+        let mut sorted = KeyRuns::default();
+        for (index, &i) in order.iter().enumerate() {
+            sorted.push(keys[i], index);
+        }
+        ends(&sorted.runs, draws.len())
+    }
 }
 
 fn v4(v: [f64; 3], w: f64) -> Vec4 {
@@ -423,9 +482,8 @@ pub fn build_into(
     let mut nodes = NodeSink::new(mapped, scene.nodes.len());
     let mut culler = super::visibility::Culler::new(scene, &views);
     let mut culled = 0;
-    // Each draw's sort key, kept apart from the draws (which are large: reading a byte of
-    // each again was a cache miss per draw): (class, rank of its mesh and range).
-    let mut keys: Vec<(DrawClass, usize)> = Vec::with_capacity(scene.nodes.len());
+    // Each draw's sort key, (class, rank of its mesh and range), as runs of equal keys.
+    let mut keys = KeyRuns::default();
     let mut first_seen: std::collections::HashMap<(MeshKey, Option<(u32, u32)>), usize> = Default::default();
     let mut last = None;
     let mut rank_of = |key: (MeshKey, Option<(u32, u32)>)| match last {
@@ -534,7 +592,7 @@ pub fn build_into(
         if parts.is_empty() {
             let textured = textured(node.material, wood);
             let draw = Draw { node_id, mesh: key, wood, sphere, cull, outline, range: None, textured };
-            keys.push((draw.class(), rank_of((key, None))));
+            keys.push((draw.class(), rank_of((key, None))), draws.len());
             draws.push(draw);
             nodes.push(node_u);
         }
@@ -547,28 +605,12 @@ pub fn build_into(
             let range = Some((part.first_index, part.index_count));
             let textured = textured(material, wood);
             let draw = Draw { node_id, mesh: key, wood, sphere, cull, outline, range, textured };
-            keys.push((draw.class(), rank_of((key, range))));
+            keys.push((draw.class(), rank_of((key, range))), draws.len());
             draws.push(draw);
             nodes.push(node_u);
         }
     }
-    // Plain before wooden (early depth tests spare the noise where plain objects cover it),
-    // then by mesh and index range (ranked by first appearance), so nodes sharing a mesh draw
-    // as one instanced call; in scene order within (a stable sort).
-    // Stable; not at all when the scene's order already groups them.
-    if !keys.is_sorted() {
-        let mut order: Vec<usize> = (0..draws.len()).collect();
-        order.sort_by_key(|&i| keys[i]);
-        draws = order.iter().map(|&i| draws[i]).collect();
-        nodes.permute(&order);
-        keys = order.iter().map(|&i| keys[i]).collect();
-    }
-    let mut batches = Vec::new();
-    let mut start = 0;
-    for run in keys.chunk_by(|a, b| a == b) {
-        batches.push((run[0].0, start..start + run.len()));
-        start += run.len();
-    }
+    let batches = keys.into_batches(&mut draws, &mut nodes);
     // The focal length in G-buffer pixels (a tile's pixels are the full image's).
     let focal_px = full.height as f64 * ss as f64 / (2.0 * (camera.fov_y_deg.to_radians() / 2.0).tan());
     let particles = super::particle_data::build(scene, settings, origin, focal_px);
@@ -627,6 +669,60 @@ mod tests {
             assert!(data.draws.windows(2).any(|w| w[0].node_id > w[1].node_id), "the draws were sorted");
             assert!(matches!(data.nodes, NodeBlocks::InPlace { slot: 1, count } if count == owned.len()));
             assert_eq!(bytes(&slice[..owned.len()]), bytes(&owned), "in place, sorted the same way (offset {offset})");
+        }
+    }
+
+    /// The runs noted while pushing give what a stable sort of per-draw keys gives: the same
+    /// order of draws and blocks and, as batches, the maximal runs of equal keys — for keys
+    /// already grouped and for keys in any order.
+    #[test]
+    fn key_runs_batch_as_a_stable_sort_of_the_keys() {
+        let mut seed = 99u64;
+        let mut random = move |n: u64| {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 33) % n) as usize
+        };
+        for case in 0..300 {
+            let len = random(40);
+            let mut keys: Vec<DrawKey> = (0..len)
+                .map(|_| {
+                    let class = random(3);
+                    ((class == 1, false, Cull::None, false, (class == 2) as u32), random(3))
+                })
+                .collect();
+            if case % 3 == 0 {
+                keys.sort();
+            }
+            let draw = |node_id| Draw {
+                node_id,
+                mesh: MeshKey::Cube,
+                wood: false,
+                sphere: false,
+                cull: Cull::None,
+                outline: 0,
+                range: None,
+                textured: false,
+            };
+            let mut draws: Vec<Draw> = (0..len).map(draw).collect();
+            let (mut runs, mut sink) = (KeyRuns::default(), NodeSink::new(None, len));
+            for (i, &key) in keys.iter().enumerate() {
+                runs.push(key, i);
+                sink.push(NodeUniform { info: [i as u32, 0, 0, 0], ..NodeUniform::default() });
+            }
+            let batches = runs.into_batches(&mut draws, &mut sink);
+            let mut order: Vec<usize> = (0..len).collect();
+            order.sort_by_key(|&i| keys[i]);
+            assert_eq!(draws.iter().map(|d| d.node_id).collect::<Vec<_>>(), order, "case {case}");
+            let NodeBlocks::Owned(blocks) = sink.finish() else { panic!("no slice: owned") };
+            assert_eq!(blocks.iter().map(|b| b.info[0] as usize).collect::<Vec<_>>(), order, "case {case}");
+            let sorted: Vec<DrawKey> = order.iter().map(|&i| keys[i]).collect();
+            let mut expected = Vec::new();
+            let mut start = 0;
+            for run in sorted.chunk_by(|a, b| a == b) {
+                expected.push((run[0].0, start..start + run.len()));
+                start += run.len();
+            }
+            assert_eq!(batches, expected, "case {case}");
         }
     }
 
