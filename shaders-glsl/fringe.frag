@@ -12,7 +12,7 @@
 
 layout(location = 0) in vec3 in_object_pos;
 layout(location = 1) flat in uint in_node;
-// The eye in object space (node.eye_object), passed flat: the quad's helper lanes, whose
+// The eye in object space (node_eye_object()), passed flat: the quad's helper lanes, whose
 // values the derivatives take, may not read a storage buffer on a CPU rasterizer.
 layout(location = 2) flat in vec4 in_eye_object;
 
@@ -56,11 +56,11 @@ void main() {
     // above its GBUFFER_FULL), uncovered ones nobody's. (A GPU skips the shading below for
     // them; a CPU rasterizer runs it under the SIMD mask anyway, so the bands stay thin.)
     if (coverage <= 0.0 || coverage >= FRINGE_FULL) discard;
-    Material m = materials[min(node.info.x, uint(MAX_MATERIALS - 1))];
+    Material m = materials[min(node_info().x, uint(MAX_MATERIALS - 1))];
     vec3 kd = WOOD ? wood_color(object_point, m, BAND_LIMIT ? max(footprint, 1e-30) : 0.0) : m.base_color.rgb;
     // The cofactor matrix flips normals where det < 0: undone by the mirrored flag.
-    vec3 n = safe_normalize(cofactor_matrix() * object_normal) * (node.info.y != 0u ? -1.0 : 1.0);
-    vec3 pos = (node.model * vec4(object_point, 1.0)).xyz;
+    vec3 n = safe_normalize(cofactor_matrix() * object_normal) * (node_info().y != 0u ? -1.0 : 1.0);
+    vec3 pos = (node_model() * vec4(object_point, 1.0)).xyz;
     // The depth test at the shaded point (the band's own plane is only near it: a cube's
     // rectangle stands at its centre).
     vec4 clip = view.view_proj * vec4(pos, 1.0);

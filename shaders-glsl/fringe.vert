@@ -56,18 +56,18 @@ const vec4 NO_BAND = vec4(2.0, 2.0, 0.5, 1.0);
 
 void main() {
     View view = frame.views[push.view_index];
-    out_eye_object = node.eye_object;
+    out_eye_object = node_eye_object();
     out_node = uint(gl_InstanceIndex);
     out_object_pos = vec3(0.0);
-    mat4 object_to_clip = view.view_proj * node.model;
+    mat4 object_to_clip = view.view_proj * node_model();
     int corner = gl_VertexIndex % 6;
     bool outer = OUTER[corner];
     vec3 p;
     if (COVERAGE == COVERAGE_SPHERE) {
         int i = gl_VertexIndex / 6 + STEP[corner];
-        vec3 eye = node.eye_object.xyz;
+        vec3 eye = node_eye_object().xyz;
         float e2 = dot(eye, eye);
-        if (node.eye_object.w == 0.0 || e2 <= 1.0) {
+        if (node_eye_object().w == 0.0 || e2 <= 1.0) {
             gl_Position = NO_BAND; // eye inside: no silhouette
             return;
         }
@@ -88,8 +88,8 @@ void main() {
         // The cube's silhouette: the convex hull of its eight projected corners (pixels),
         // a ring MARGIN_PX to either side with mitred corners, on the plane of the centre's
         // view depth (fringe.frag writes the exact depth). One segment per hull edge.
-        bool outside = node.eye_object.w != 0.0;
-        if (!outside || node.info.z == 0u) {
+        bool outside = node_eye_object().w != 0.0;
+        if (!outside || node_info().z == 0u) {
             gl_Position = NO_BAND; // eye inside, or a corner behind it
             return;
         }
@@ -142,7 +142,7 @@ void main() {
         vec3 forward = vec3(view.view_proj[0][3], view.view_proj[1][3], view.view_proj[2][3]);
         float depth = (object_to_clip * vec4(0.0, 0.0, 0.0, 1.0)).w;
         vec3 world = view.eye.xyz + dir * (depth / dot(dir, forward));
-        p = inverse(mat3(node.model)) * (world - node.model[3].xyz);
+        p = inverse(mat3(node_model())) * (world - node_model()[3].xyz);
     } else {
         // The square |x|, |z| <= 1/2 of y = 0, edge k from corner k to corner k + 1.
         int segment = gl_VertexIndex / 6;

@@ -39,23 +39,23 @@ layout(location = 6) flat out vec4 out_eye_object;
 layout(location = 7) flat out vec3 out_cofactor[3];
 
 void main() {
-    vec4 world = node.model * vec4(in_position, 1.0);
+    vec4 world = node_model() * vec4(in_position, 1.0);
     mat3 cofactor = cofactor_matrix();
     out_world_normal = cofactor * in_normal;
     out_object_pos = in_position;
     out_uv = in_uv;
-    out_info = node.info.xyz;
-    out_eye_object = node.eye_object;
+    out_info = node_info().xyz;
+    out_eye_object = node_eye_object();
     out_cofactor = vec3[3](cofactor[0], cofactor[1], cofactor[2]);
     View view = frame.views[push.view_index];
     gl_Position = view.view_proj * world;
     vec4 w_row = vec4(view.view_proj[0][3], view.view_proj[1][3], view.view_proj[2][3], view.view_proj[3][3]);
-    out_depth_plane = vec4(transpose(mat3(node.model)) * w_row.xyz, dot(w_row, node.model[3]));
+    out_depth_plane = vec4(transpose(mat3(node_model())) * w_row.xyz, dot(w_row, node_model()[3]));
     out_lit = vec3(0.0);
     if (PER_VERTEX) {
-        Material m = materials[min(node.info.x, uint(MAX_MATERIALS - 1))];
+        Material m = materials[min(node_info().x, uint(MAX_MATERIALS - 1))];
         vec3 kd = WOOD ? wood_color(in_position, m, 0.0) : m.base_color.rgb;
-        vec3 n = safe_normalize(out_world_normal * (node.info.y != 0u ? -1.0 : 1.0));
+        vec3 n = safe_normalize(out_world_normal * (node_info().y != 0u ? -1.0 : 1.0));
         vec3 v = safe_normalize(view.eye.xyz - world.xyz);
         if (dot(n, v) < 0.0) n = -n; // two-sided, decided per vertex
         out_lit = VERTEX_MODEL == MODEL_GOOCH ? gooch(n, v, world.xyz, kd) : blinn_phong(n, v, world.xyz, kd, m);

@@ -11,5 +11,5 @@ layout(location = 0) in vec3 in_position;
 layout(push_constant) uniform Push { uint view_index; uint id; } push;
 
 void main() {
-    gl_Position = frame.views[push.view_index].view_proj * (node.model * vec4(in_position, 1.0));
+    gl_Position = frame.views[push.view_index].view_proj * (node_model() * vec4(in_position, 1.0));
 }

@@ -96,7 +96,21 @@ pub const SPEC_INTEGRATOR: u32 = 0;
 pub const SPEC_DISCRETE: u32 = 1;
 
 /// Every constant above as (GLSL macro name, value): what build.rs defines for shaderc.
+/// A node block's `bits` (node.glsl, `NodeUniform`): the material index in the low 16 bits,
+/// then flags.
+pub const NODE_MATERIAL_MASK: u32 = 0xFFFF;
+/// det(model) < 0: the mesh's winding and normals are mirrored.
+pub const NODE_DET_NEGATIVE: u32 = 1 << 16;
+/// A cube whose corners are all in front of the eye (its outline is anti-aliased).
+pub const NODE_CUBE_IN_FRONT: u32 = 1 << 17;
+/// The eye is outside the closed shape (its `eye_object` is set).
+pub const NODE_EYE_OUTSIDE: u32 = 1 << 18;
+
 pub const GLSL_DEFINES: &[(&str, u32)] = &[
+    ("NODE_MATERIAL_MASK", NODE_MATERIAL_MASK),
+    ("NODE_DET_NEGATIVE", NODE_DET_NEGATIVE),
+    ("NODE_CUBE_IN_FRONT", NODE_CUBE_IN_FRONT),
+    ("NODE_EYE_OUTSIDE", NODE_EYE_OUTSIDE),
     ("MAX_VIEWS", MAX_VIEWS as u32),
     ("MAX_LIGHTS", MAX_LIGHTS as u32),
     ("MAX_MATERIALS", MAX_MATERIALS as u32),

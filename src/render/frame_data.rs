@@ -10,6 +10,7 @@ use crate::scene::graph::{cofactor, NodeId, Scene, Shape, Tessellation};
 use crate::scene::lod;
 use crate::shader_interface::{
     COVERAGE_CUBE, COVERAGE_NONE, COVERAGE_PLANE, COVERAGE_SPHERE, MAX_LIGHTS, MAX_MATERIALS, MAX_TEXTURES,
+    NODE_CUBE_IN_FRONT, NODE_DET_NEGATIVE, NODE_EYE_OUTSIDE,
 };
 use ash::vk;
 use glam::{DMat4, DVec3};
@@ -186,8 +187,8 @@ impl<'a> NodeSink<'a> {
 /// Writes `block` to `dst` with non-temporal (streaming) stores where `dst` is 16-byte
 /// aligned. The build writes each node block once and never reads it back, so a plain store's
 /// read for ownership (fetching the lines it overwrites) only spends memory bandwidth — the
-/// build's bound at 100,000 nodes: one 96-byte block of about 600 bytes of traffic per node
-/// (measured in an isolated build of that grid, alternating in one process: 5–8 % faster).
+/// build's bound at 100,000 nodes (with 96-byte blocks, measured in an isolated build of that
+/// grid, alternating in one process: 5–8 % faster).
 /// On mapped write-combined memory, streaming stores are also the way to fill whole lines.
 /// [`store_fence`] orders them before anything reads the blocks.
 #[inline(always)]
@@ -537,11 +538,8 @@ pub fn build_into(
         let cofactors = cofactor(&model);
         // det(A) = a · (b × c): the cofactors' first column is b × c.
         let det = model.x_axis.truncate().dot(cofactors.x_axis);
-        let mut node_u = NodeUniform {
-            model: m4(&relative),
-            info: [node.material.min(MAX_MATERIALS - 1) as u32, (det < 0.0) as u32, 0, 0],
-            eye_object: [0.0; 4],
-        };
+        let mut node_u = NodeUniform::new(&relative, node.material.min(MAX_MATERIALS - 1) as u32);
+        node_u.set_flag(NODE_DET_NEGATIVE, det < 0.0);
         let wood = settings.texture && scene.materials.get(node.material).is_some_and(|m| m.wood);
         let mut sphere = false;
         let mut cull = Cull::None;
@@ -558,7 +556,8 @@ pub fn build_into(
                 };
                 cull = closed_cull(&relative, radius, outside, forward, camera.near, det);
                 if !settings.per_vertex {
-                    node_u.eye_object = v4(eye_object.to_array(), if outside { 1.0 } else { 0.0 });
+                    node_u.eye_object = eye_object.as_vec3().to_array();
+                    node_u.set_flag(NODE_EYE_OUTSIDE, outside);
                     sphere = matches!(shape, Shape::Sphere { .. });
                 }
                 // A cube's outline is anti-aliased where every corner is in front of the eye
@@ -568,7 +567,7 @@ pub fn build_into(
                         let corner = DVec3::new((k & 1) as f64, ((k >> 1) & 1) as f64, ((k >> 2) & 1) as f64);
                         relative.transform_point3(corner - 0.5).dot(forward) > camera.near
                     };
-                    node_u.info[2] = (0..8).all(in_front) as u32;
+                    node_u.set_flag(NODE_CUBE_IN_FRONT, (0..8).all(in_front));
                 }
             }
         }
@@ -576,7 +575,7 @@ pub fn build_into(
             _ if settings.per_vertex || det.abs() <= 1e-300 => COVERAGE_NONE,
             Shape::Sphere { .. } if sphere => COVERAGE_SPHERE,
             Shape::Plane { .. } => COVERAGE_PLANE,
-            Shape::Cube { .. } if node_u.eye_object[3] != 0.0 => COVERAGE_CUBE,
+            Shape::Cube { .. } if node_u.flag(NODE_EYE_OUTSIDE) => COVERAGE_CUBE,
             _ => COVERAGE_NONE,
         };
         let mesh = match shape {
@@ -600,7 +599,7 @@ pub fn build_into(
         for part in parts {
             let material = part.material.unwrap_or(node.material).min(MAX_MATERIALS - 1);
             let mut node_u = node_u;
-            node_u.info[0] = material as u32;
+            node_u.set_material(material as u32);
             let wood = settings.texture && scene.materials.get(material).is_some_and(|m| m.wood);
             let range = Some((part.first_index, part.index_count));
             let textured = textured(material, wood);
@@ -707,14 +706,14 @@ mod tests {
             let (mut runs, mut sink) = (KeyRuns::default(), NodeSink::new(None, len));
             for (i, &key) in keys.iter().enumerate() {
                 runs.push(key, i);
-                sink.push(NodeUniform { info: [i as u32, 0, 0, 0], ..NodeUniform::default() });
+                sink.push(NodeUniform { bits: i as u32, ..NodeUniform::default() });
             }
             let batches = runs.into_batches(&mut draws, &mut sink);
             let mut order: Vec<usize> = (0..len).collect();
             order.sort_by_key(|&i| keys[i]);
             assert_eq!(draws.iter().map(|d| d.node_id).collect::<Vec<_>>(), order, "case {case}");
             let NodeBlocks::Owned(blocks) = sink.finish() else { panic!("no slice: owned") };
-            assert_eq!(blocks.iter().map(|b| b.info[0] as usize).collect::<Vec<_>>(), order, "case {case}");
+            assert_eq!(blocks.iter().map(|b| b.bits as usize).collect::<Vec<_>>(), order, "case {case}");
             let sorted: Vec<DrawKey> = order.iter().map(|&i| keys[i]).collect();
             let mut expected = Vec::new();
             let mut start = 0;

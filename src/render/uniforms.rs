@@ -91,13 +91,44 @@ impl Default for MaterialsUniform {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct NodeUniform {
-    /// Object → camera-relative world. Its normal matrix is computed where it is used
-    /// (node.glsl): 48 bytes less per node to build, copy and read.
-    pub model: Mat4,
-    /// x: material index, y: 1 when det(model) < 0.
-    pub info: [u32; 4],
-    /// xyz: the eye in object space; w: 1 when the eye is outside the shape.
-    pub eye_object: Vec4,
+    /// Object → camera-relative world, affine: its first three rows (the fourth is 0 0 0 1).
+    /// Its normal matrix is computed where it is used (node.glsl). 64 bytes in all, one cache
+    /// line: at 100,000 nodes writing the blocks is a fifth of the build's time.
+    pub rows: [[f32; 4]; 3],
+    /// The eye in object space (where `NODE_EYE_OUTSIDE` is set).
+    pub eye_object: [f32; 3],
+    /// The material index (`NODE_MATERIAL_MASK`) and the `NODE_*` flags (shader_interface).
+    pub bits: u32,
+}
+
+impl NodeUniform {
+    /// The block of the affine `model` (its fourth row is taken as 0 0 0 1) and `material`.
+    pub fn new(model: &glam::DMat4, material: u32) -> Self {
+        let m = model.as_mat4();
+        Self {
+            rows: [m.row(0).to_array(), m.row(1).to_array(), m.row(2).to_array()],
+            eye_object: [0.0; 3],
+            bits: material,
+        }
+    }
+
+    pub fn material(&self) -> u32 {
+        self.bits & crate::shader_interface::NODE_MATERIAL_MASK
+    }
+
+    pub fn set_material(&mut self, material: u32) {
+        let mask = crate::shader_interface::NODE_MATERIAL_MASK;
+        self.bits = (self.bits & !mask) | (material & mask);
+    }
+
+    /// Sets or clears `flag` (a `NODE_*` flag bit).
+    pub fn set_flag(&mut self, flag: u32, on: bool) {
+        self.bits = if on { self.bits | flag } else { self.bits & !flag };
+    }
+
+    pub fn flag(&self, flag: u32) -> bool {
+        self.bits & flag != 0
+    }
 }
 
 #[cfg(test)]
@@ -147,12 +178,13 @@ mod tests {
         ];
         assert_eq!(material, [0, 16, 32, 48, 64, 80]);
         assert_eq!(size_of::<MaterialsUniform>(), 80 * MAX_MATERIALS);
+        // std430 (node.glsl's storage buffer): a uint after a vec3 fills its fourth word.
         let node = [
-            offset_of!(NodeUniform, model),
-            offset_of!(NodeUniform, info),
+            offset_of!(NodeUniform, rows),
             offset_of!(NodeUniform, eye_object),
+            offset_of!(NodeUniform, bits),
             size_of::<NodeUniform>(),
         ];
-        assert_eq!(node, [0, 64, 80, 96]);
+        assert_eq!(node, [0, 48, 60, 64]);
     }
 }
