@@ -109,7 +109,9 @@ impl<'a> Culler<'a> {
     /// Top-down: a subtree no view sees is skipped whole.
     pub fn visit(&mut self, i: usize, parent: Option<usize>) -> bool {
         let bounds = self.fresh.as_ref().unwrap_or(self.kept);
-        let (own, subtree) = (bounds.own[i], bounds.subtree[i]);
+        let subtree = bounds.subtree[i];
+        let own_is_subtree = bounds.own_is_subtree[i];
+        let own = if own_is_subtree { subtree } else { bounds.own[i] };
         let parent_seen = parent.is_none_or(|p| self.subtree_seen[p]);
         let views = self.frustums.len();
         let mut subtree_seen = false;
@@ -128,7 +130,7 @@ impl<'a> Culler<'a> {
                 subtree_seen = true;
                 // A leaf's subtree is its own shape: tested once. Otherwise the shape lies in
                 // the subtree's sphere: only the planes that sphere straddles are left.
-                own_seen |= own.is_some_and(|s| own == subtree || frustum.classify(s.0, s.1, mask).is_some());
+                own_seen |= own.is_some_and(|s| own_is_subtree || frustum.classify(s.0, s.1, mask).is_some());
             }
         }
         self.subtree_seen[i] = subtree_seen;

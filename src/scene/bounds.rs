@@ -14,6 +14,10 @@ pub struct Bounds {
     pub own: Vec<Option<Sphere>>,
     /// Per node: the sphere around every shape of its subtree.
     pub subtree: Vec<Option<Sphere>>,
+    /// Per node: `subtree` is `own` (no descendant adds a shape: a leaf, in most scenes), so
+    /// culling reads one sphere, not two (at 100,000 nodes the build is bound by memory
+    /// traffic, of which `own` was 40 bytes a node).
+    pub own_is_subtree: Vec<bool>,
     /// Per node: one past the last index of its subtree where the subtree is the run of
     /// indices after it (nodes in depth-first order), else the next index: a culled subtree
     /// is passed over in one step, its nodes not even read.
@@ -55,7 +59,8 @@ impl Bounds {
                 (end[i], shapes[i]) = (i + 1, own[i].is_some() as u32);
             }
         }
-        Self { own, subtree, subtree_end: end, subtree_shapes: shapes, stale: false }
+        let own_is_subtree = own.iter().zip(&subtree).map(|(o, s)| o == s).collect();
+        Self { own, subtree, own_is_subtree, subtree_end: end, subtree_shapes: shapes, stale: false }
     }
 }
 
