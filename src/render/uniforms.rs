@@ -112,10 +112,6 @@ impl NodeUniform {
         }
     }
 
-    pub fn material(&self) -> u32 {
-        self.bits & crate::shader_interface::NODE_MATERIAL_MASK
-    }
-
     pub fn set_material(&mut self, material: u32) {
         let mask = crate::shader_interface::NODE_MATERIAL_MASK;
         self.bits = (self.bits & !mask) | (material & mask);
