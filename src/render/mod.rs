@@ -1,6 +1,7 @@
 //! Rendering: the G-buffer pass (geometry + shading subpasses) and the post-process pass.
 //!
 //! - `settings`: what the user chooses; `frame_data`: scene + settings → uniforms and draws;
+//!   `draw_sink`: where the build writes its node blocks and sort keys (the batches);
 //!   `cull`: which faces a draw may skip; `visibility`: which nodes the frusta see;
 //!   `uniforms`: the std140 blocks.
 //! - `renderer`: owns the passes and turns frame data into a submitted frame; `record`: the
@@ -14,6 +15,7 @@
 pub mod background;
 pub mod bindings;
 pub mod cull;
+mod draw_sink;
 pub mod frame_data;
 pub mod headless;
 pub mod meshes;
