@@ -99,6 +99,8 @@ pub const SPEC_DISCRETE: u32 = 1;
 /// A node block's `bits` (node.glsl, `NodeUniform`): the material index in the low 16 bits,
 /// then flags.
 pub const NODE_MATERIAL_MASK: u32 = 0xFFFF;
+// Every material index fits the mask.
+const _: () = assert!(MAX_MATERIALS as u32 <= NODE_MATERIAL_MASK + 1);
 /// det(model) < 0: the mesh's winding and normals are mirrored.
 pub const NODE_DET_NEGATIVE: u32 = 1 << 16;
 /// A cube whose corners are all in front of the eye (its outline is anti-aliased).
