@@ -197,9 +197,6 @@ impl ParticleSystem {
     /// pipelines' creation, on a thread of its own (on a CPU driver pipeline creation is most
     /// of the first frame's time).
     pub fn ensure_pipelines(&mut self, frame: &ParticleFrame, cache: vk::PipelineCache) -> GpuResult<()> {
-        if self.has_pipelines(frame) {
-            return Ok(());
-        }
         let key = (frame.integrator, frame.collisions);
         if !self.pipelines.contains_key(&key) {
             let name = format!("particles {} {:?}", frame.integrator.name(), frame.collisions);
