@@ -91,6 +91,14 @@ fn quick_bench_writes_csv_and_charts() {
         .find(|l| l.starts_with("process start to first frame written, particles at 2 s"))
         .unwrap_or_else(|| panic!("no start-up line: {report}"));
     assert!(startup.contains("; of it setup ") && !startup.contains("NaN"), "{startup}");
+    // The cold run starts with an empty driver shader cache, so it compiles what the warm runs
+    // find cached (on lavapipe, Mesa's cache: ~1.5 s against ~0.4).
+    let ms_before = |key: &str| -> f64 {
+        let head = &startup[..startup.find(key).unwrap_or_else(|| panic!("no {key:?}: {startup}"))];
+        head.rsplit(' ').next().and_then(|n| n.parse().ok()).unwrap_or_else(|| panic!("no number before {key:?}"))
+    };
+    let (cold, warm) = (ms_before(" ms cold ("), ms_before(" ms warm ("));
+    assert!(cold > 1.5 * warm, "cold {cold} ms against warm {warm} ms: {startup}");
     // Under xvfb-run (CI) there is a display: the windowed frame is measured.
     if std::env::var_os("DISPLAY").is_some() {
         assert!(report.contains("demo in a real window (mailbox"), "the windowed row: {report}");

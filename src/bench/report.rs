@@ -22,8 +22,7 @@ pub struct Measured<'a> {
     /// Attachment bytes per pixel: (a direct frame, a frame with the post pass, MSAA 4×'s
     /// direct frame).
     pub bytes_per_pixel: (u64, u64, u64),
-    /// Process start to first frame: (cold, warm pipeline cache).
-    /// Start to first frame per particle time (s): (cold, warm) ms.
+    /// Process start to first frame per particle time (s), cold to warm.
     pub startup_ms: Vec<(f64, super::Startup)>,
     /// FLIP heat maps written: (variant, path).
     pub heat_maps: &'a [(String, std::path::PathBuf)],
@@ -232,8 +231,16 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
     for (time, s) in startup_ms {
         let _ = writeln!(
             text,
-            "process start to first frame written, particles at {time} s: {:.0} ms cold (no pipeline cache file), {:.0} ms warm (best of 2; of it setup {:.0} ms, the first frame's pipelines {:.0} ms, its GPU time {:.0} ms)",
-            s.cold_ms, s.warm_ms, s.warm_setup_ms, s.warm_pipelines_ms, s.warm_gpu_ms
+            "process start to first frame written, particles at {time} s: {:.0} ms cold (no pipeline cache file, an empty driver shader cache; the first frame's pipelines {:.0} ms, its GPU time {:.0} ms), {:.0} ms with the driver's shader cache only, {:.0} ms warm (both caches, best of 2; of it setup {:.0} ms, the first frame's pipelines {:.0} ms, its GPU time {:.0} ms); the driver's pipeline cache data: {:.0} bytes",
+            s.cold_ms,
+            s.cold_pipelines_ms,
+            s.cold_gpu_ms,
+            s.driver_cache_ms,
+            s.warm_ms,
+            s.warm_setup_ms,
+            s.warm_pipelines_ms,
+            s.warm_gpu_ms,
+            s.pipeline_cache_bytes
         );
     }
     let _ = writeln!(

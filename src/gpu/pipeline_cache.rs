@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 const MAGIC: &[u8; 8] = b"ILLUMPC1";
-/// Magic, key, payload length, payload checksum.
-const HEADER: usize = 32;
+/// Bytes of a cache file before the driver's data: magic, key, payload length, payload checksum.
+pub const HEADER: usize = 32;
 /// A larger file is not a pipeline cache of ours.
 const LIMIT: u64 = 256 << 20;
 
