@@ -92,7 +92,7 @@ fn quick_bench_writes_csv_and_charts() {
         .unwrap_or_else(|| panic!("no start-up line: {report}"));
     assert!(startup.contains("; of it setup ") && !startup.contains("NaN"), "{startup}");
     // The cold run starts with an empty driver shader cache, so it compiles what the warm runs
-    // find cached (on lavapipe, Mesa's cache: ~1.5 s against ~0.4).
+    // find cached (on lavapipe, Mesa's: 3.1–3.7 s against 0.35–0.40 s in the full bench).
     let ms_before = |key: &str| -> f64 {
         let head = &startup[..startup.find(key).unwrap_or_else(|| panic!("no {key:?}: {startup}"))];
         head.rsplit(' ').next().and_then(|n| n.parse().ok()).unwrap_or_else(|| panic!("no number before {key:?}"))
