@@ -389,9 +389,10 @@ pub struct Startup {
 
 /// A number printed right after `key` in `text`, NaN where there is none.
 fn number_after(text: &str, key: &str) -> f64 {
-    let number = text.find(key).map(|at| &text[at + key.len()..]).and_then(|rest| {
-        rest.split(|c: char| !(c.is_ascii_digit() || c == '.')).next().and_then(|n| n.parse().ok())
-    });
+    let number = text
+        .find(key)
+        .map(|at| &text[at + key.len()..])
+        .and_then(|rest| rest.split(|c: char| !(c.is_ascii_digit() || c == '.')).next().and_then(|n| n.parse().ok()));
     number.unwrap_or(f64::NAN)
 }
 
