@@ -4,12 +4,12 @@
 //! pixel-integrated truth (mean, percentiles, edge pixels, FLIP). Shared by the tests and
 //! `illum bench`; it lives outside `reference/`, which stays free of the GPU renderer.
 
+use crate::common::settings::RenderSettings;
 use crate::gpu::GpuResult;
 use crate::image::{contour_f1, error_stats, ErrorStats, RgbaImage};
 use crate::reference::integrated::{self, IntegratedImage};
 use crate::reference::raycast::{self, ReferenceImage};
 use crate::render::headless::Headless;
-use crate::render::settings::RenderSettings;
 use crate::scene::graph::Scene;
 use ash::vk;
 
@@ -127,7 +127,7 @@ pub fn compare(
     settings: &RenderSettings,
 ) -> Accuracy {
     let (w, h) = (gpu.width, gpu.height);
-    let line = crate::reference::shading::to_srgb8(glam::DVec3::from(settings.contour.color));
+    let line = crate::common::color::to_srgb8(glam::DVec3::from(settings.contour.color));
     let gpu_contour = match gpu_off {
         Some(off) => contour_pixels(gpu, off, [line[0], line[1], line[2]]),
         None => vec![false; (w * h) as usize],

@@ -2,7 +2,7 @@
 
 mod common;
 
-use illum::render::settings::RenderSettings;
+use illum::common::settings::RenderSettings;
 use illum::scene::demo;
 
 #[test]
@@ -30,7 +30,7 @@ fn renders_frames_and_tears_down_with_zero_validation_messages() {
     }
     // Every anti-aliasing method in turn (targets of another size or sample count each) with
     // the demo's particles, splatted and as impostors, lines on and off, one side by side.
-    use illum::render::settings::Antialiasing;
+    use illum::common::settings::Antialiasing;
     for (i, aa) in Antialiasing::ALL.into_iter().enumerate() {
         for splat in [true, false] {
             let settings = RenderSettings {
@@ -57,7 +57,7 @@ fn renders_frames_and_tears_down_with_zero_validation_messages() {
 /// rows offset), two sizes.
 #[test]
 fn copied_and_drawn_backgrounds_give_the_same_image() {
-    use illum::render::settings::{Antialiasing, Model, Tile};
+    use illum::common::settings::{Antialiasing, Model, Tile};
     let mut scene = demo::demo().expect("demo scene");
     let tile = Tile { x: 80, y: 60, width: 320, height: 180 };
     let gooch = RenderSettings { model: Model::Gooch, ..RenderSettings::default() };

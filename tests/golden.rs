@@ -8,8 +8,8 @@
 
 mod common;
 
+use illum::common::settings::{Model, RenderSettings};
 use illum::image::RgbaImage;
-use illum::render::settings::{Model, RenderSettings};
 use illum::scene::demo;
 use std::path::PathBuf;
 
@@ -89,7 +89,7 @@ fn scene_files_match_goldens() {
         ("tests/models/fandisk.obj", "model-fandisk"),
         ("tests/models/cow.obj", "model-cow"),
     ] {
-        let mut scene = illum::app::scene_arg::load(Some(&root.join(file))).expect("scene loads");
+        let mut scene = illum::scene::staging::load(Some(&root.join(file))).expect("scene loads");
         let cases: Vec<(String, RenderSettings)> = Model::ALL
             .iter()
             .map(|&model| (format!("{name}-{}", model.name()), RenderSettings { model, ..RenderSettings::default() }))

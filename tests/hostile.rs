@@ -20,7 +20,7 @@ fn every_hostile_file_gives_its_clear_error() {
     for line in manifest.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()) {
         let (name, expected) = line.split_once('\t').expect("file<TAB>fragment");
         let path = corpus().join(name);
-        let result = catch_unwind(AssertUnwindSafe(|| illum::app::scene_arg::load(Some(&path))));
+        let result = catch_unwind(AssertUnwindSafe(|| illum::scene::staging::load(Some(&path))));
         count += 1;
         match result {
             Err(_) => failures.push(format!("{name}: PANICKED")),

@@ -8,9 +8,9 @@ mod common;
 
 use ash::vk;
 use illum::accuracy::{image_error, measure};
+use illum::common::color::srgb_encode;
+use illum::common::settings::{Antialiasing, Model, RenderSettings};
 use illum::reference::integrated::{self, SAMPLES_PER_AXIS};
-use illum::reference::shading::srgb_encode;
-use illum::render::settings::{Antialiasing, Model, RenderSettings};
 use illum::scene::demo;
 use std::time::Instant;
 
@@ -261,8 +261,10 @@ fn band_limited_wood_keeps_what_the_pixel_resolves() {
     for (w, h) in [(128u32, 72u32), (768, 432)] {
         let mut scene = demo::analytic_auto();
         let Some(mut gpu) = common::headless(w, h) else { return };
-        let truth = RenderSettings { octaves_override: Some(8), band_limited_wood: false, ..RenderSettings::default() };
-        let fixed3 = RenderSettings { octaves_override: Some(3), ..truth.clone() };
+        let eight = illum::common::settings::BenchOverrides { octaves: Some(8), ..Default::default() };
+        let truth = RenderSettings { bench: eight, band_limited_wood: false, ..RenderSettings::default() };
+        let three = illum::common::settings::BenchOverrides { octaves: Some(3), ..Default::default() };
+        let fixed3 = RenderSettings { bench: three, ..truth.clone() };
         let band = RenderSettings { band_limited_wood: true, ..truth.clone() };
         let (full, full_img, _, integrated) =
             measure(&mut gpu, &mut scene, &truth, &truth, Some(SAMPLES_PER_AXIS)).expect("render");

@@ -7,7 +7,7 @@
 mod common;
 
 use glam::DVec3;
-use illum::render::settings::RenderSettings;
+use illum::common::settings::RenderSettings;
 use illum::scene::camera::Camera;
 use illum::scene::graph::{Scene, Shape, Tessellation, Transform};
 use illum::scene::light::Light;

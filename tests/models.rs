@@ -6,7 +6,7 @@
 mod common;
 
 use illum::accuracy::contour_pixels;
-use illum::render::settings::{Model, RenderSettings};
+use illum::common::settings::{Model, RenderSettings};
 use std::path::PathBuf;
 
 #[test]
@@ -51,7 +51,7 @@ fn bare_models_are_framed() {
     let settings = RenderSettings::default();
     let mut failures = Vec::new();
     for name in ["teapot.obj", "fandisk.obj", "cow.obj"] {
-        let mut scene = illum::app::scene_arg::load(Some(&dir.join(name))).expect("model loads");
+        let mut scene = illum::scene::staging::load(Some(&dir.join(name))).expect("model loads");
         let (with, _) = gpu.capture(&mut scene, &settings, 1).expect("capture");
         let model = scene.nodes.iter().position(|n| n.name == "model").expect("model node");
         scene.nodes[model].visible = false;
@@ -92,7 +92,7 @@ fn real_models_match_the_reference() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/models");
     let mut failures = Vec::new();
     for name in ["teapot", "cow", "fandisk"] {
-        let mut scene = illum::app::scene_arg::load(Some(&dir.join(format!("{name}.obj")))).expect("model loads");
+        let mut scene = illum::scene::staging::load(Some(&dir.join(format!("{name}.obj")))).expect("model loads");
         // The floor hidden: every interior pixel measured is the model's.
         for node in scene.nodes.iter_mut().filter(|n| matches!(n.shape, Some(illum::scene::Shape::Plane { .. }))) {
             node.visible = false;
@@ -127,7 +127,7 @@ fn real_models_match_the_reference() {
 fn mtl_colours_are_used() {
     let Some(mut h) = common::headless(320, 180) else { return };
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/wild/mtl/boxes.obj");
-    let mut scene = illum::app::scene_arg::load(Some(&path)).expect("boxes load");
+    let mut scene = illum::scene::staging::load(Some(&path)).expect("boxes load");
     let mesh = &scene.meshes[0];
     assert_eq!(mesh.parts.len(), 2, "two material groups");
     let names: Vec<_> =
@@ -175,7 +175,7 @@ fn feature_lines_match_the_exact_feature_curves() {
     for file in
         ["tests/models/fandisk.obj", "tests/wild/mtl/boxes.obj", "tests/models/cow.obj", "tests/models/teapot.obj"]
     {
-        let mut scene = illum::app::scene_arg::load(Some(&root.join(file))).expect("model loads");
+        let mut scene = illum::scene::staging::load(Some(&root.join(file))).expect("model loads");
         for node in scene.nodes.iter_mut().filter(|n| matches!(n.shape, Some(illum::scene::Shape::Plane { .. }))) {
             node.visible = false;
         }
@@ -210,7 +210,7 @@ fn feature_lines_match_the_exact_feature_curves() {
 fn mtl_textures_are_sampled_as_the_reference_samples_them() {
     let Some(mut h) = common::headless(384, 216) else { return };
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/wild/textured/textured.obj");
-    let mut scene = illum::app::scene_arg::load(Some(&path)).expect("textured.obj loads");
+    let mut scene = illum::scene::staging::load(Some(&path)).expect("textured.obj loads");
     assert_eq!(scene.textures.len(), 1, "one texture");
     assert_eq!((scene.textures[0].image.width, scene.textures[0].image.height), (64, 64));
     let mesh = &scene.meshes[0];

@@ -6,9 +6,9 @@ mod common;
 
 use glam::DVec3;
 use illum::accuracy::evaluate;
+use illum::common::settings::{Model, RenderSettings};
 use illum::reference::particles::{ParticleSim, NONE};
 use illum::render::particle_data::ParticleSlot;
-use illum::render::settings::{Model, RenderSettings};
 use illum::scene::demo;
 use illum::scene::emitter::{CollisionTest, Emitter, EmitterShape, Integrator};
 use illum::scene::graph::{Scene, Shape, Transform};
@@ -250,7 +250,7 @@ fn the_splat_and_the_impostors_draw_the_same_particles() {
     scene.emitters.push(large);
     let settings = RenderSettings {
         compare: true,
-        aa: illum::render::settings::Antialiasing::Ssaa,
+        aa: illum::common::settings::Antialiasing::Ssaa,
         particle_time: Some(0.6),
         ..RenderSettings::default()
     };

@@ -6,8 +6,8 @@
 
 mod common;
 
+use illum::common::settings::RenderSettings;
 use illum::reference::raycast;
-use illum::render::settings::RenderSettings;
 use illum::scene::demo;
 use illum::scene::graph::Scene;
 use std::path::Path;
@@ -68,7 +68,7 @@ fn a_click_picks_the_node_the_reference_ray_hits() {
 fn a_click_picks_a_mesh_drawn_in_material_ranges() {
     let Some(mut gpu) = common::headless(W, H) else { return };
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/wild/mtl/boxes.obj");
-    let mut scene = illum::app::scene_arg::load(Some(&path)).expect("boxes.obj loads");
+    let mut scene = illum::scene::staging::load(Some(&path)).expect("boxes.obj loads");
     let settings = RenderSettings::default();
     let (n, wrong, nodes) = compare(&mut gpu, &mut scene, &settings, 6);
     eprintln!("boxes.obj: {n} pixels picked, {} wrong, {nodes} nodes", wrong.len());

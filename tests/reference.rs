@@ -8,7 +8,7 @@
 mod common;
 
 use illum::accuracy::evaluate;
-use illum::render::settings::{Model, RenderSettings};
+use illum::common::settings::{Model, RenderSettings};
 use illum::scene::demo;
 
 const W: u32 = 384;

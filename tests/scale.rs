@@ -5,7 +5,7 @@
 mod common;
 
 use glam::{DVec3, DVec4};
-use illum::render::settings::RenderSettings;
+use illum::common::settings::RenderSettings;
 
 #[test]
 fn ten_thousand_nodes_render_where_they_should() {
@@ -24,7 +24,7 @@ fn ten_thousand_nodes_render_where_they_should() {
     let aspect = w as f64 / h as f64;
     let camera = scene.camera.sanitized();
     let view_proj = camera.projection(aspect, true) * camera.view();
-    let background = illum::reference::shading::to_srgb8(DVec3::from(settings.background_top));
+    let background = illum::common::color::to_srgb8(DVec3::from(settings.background_top));
     let mut checked = 0;
     for node in scene.nodes.iter().filter(|n| n.shape.is_some()) {
         let c = node.world().w_axis;

@@ -8,7 +8,7 @@ mod common;
 
 use glam::{DQuat, DVec3};
 use illum::accuracy::{evaluate, Accuracy};
-use illum::render::settings::{ContourDetector, Model, RenderSettings};
+use illum::common::settings::{ContourDetector, Model, RenderSettings};
 use illum::scene::demo;
 use illum::scene::graph::{Scene, Shape, Transform};
 use illum::scene::light::{Light, LightKind};

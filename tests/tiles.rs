@@ -5,8 +5,8 @@
 
 mod common;
 
+use illum::common::settings::{Model, RenderSettings};
 use illum::image::RgbaImage;
-use illum::render::settings::{Model, RenderSettings};
 use illum::render::tiled;
 use illum::scene::demo;
 use std::path::PathBuf;

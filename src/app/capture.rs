@@ -1,9 +1,9 @@
 //! `illum capture`: headless render to PNG, with timings and the validation count.
 
 use super::cli::CaptureArgs;
+use crate::common::settings::RenderSettings;
 use crate::render::frame_data::{FrameData, MeshKey};
 use crate::render::headless::Headless;
-use crate::render::settings::RenderSettings;
 use crate::render::tiled;
 use crate::scene::Scene;
 use crate::stats::Summary;
@@ -15,7 +15,7 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     let start = Instant::now();
     // The output is checked before anything renders: a bad path fails in milliseconds.
     crate::files::check_output(&args.out, "png").map_err(anyhow::Error::msg)?;
-    let mut scene = super::scene_arg::load_with(args.scene.as_deref(), args.settings.crease_angle)?;
+    let mut scene = crate::scene::staging::load_with(args.scene.as_deref(), args.settings.crease_angle)?;
     let mut settings = RenderSettings::default();
     args.settings.apply(&mut settings);
     if let (Some(t), Some(_)) = (args.time, settings.particle_time) {
@@ -80,7 +80,7 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     );
     let times: Vec<_> = reports.iter().filter_map(|r| r.gpu).collect();
     if !times.is_empty() {
-        let of = |f: fn(&crate::gpu::query::GpuTimes) -> f64| Summary::of(&times.iter().map(f).collect::<Vec<_>>());
+        let of = |f: fn(&crate::render::GpuTimes) -> f64| Summary::of(&times.iter().map(f).collect::<Vec<_>>());
         let total = of(|g| g.total_ms);
         eprintln!(
             "GPU median over {} frames: {:.2} ms (geometry {:.2} ms, shading {:.2} ms, post {:.2} ms); min {:.2} ms",

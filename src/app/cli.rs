@@ -1,6 +1,6 @@
 //! The command line: `illum [view|capture|devices] ...`.
 
-use crate::render::settings::{Antialiasing, Model, RenderSettings};
+use crate::common::settings::{Antialiasing, Model, RenderSettings};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
@@ -136,6 +136,9 @@ pub struct ViewSettingsArgs {
     /// Band-limited wood: only the turbulence octaves each pixel resolves (default on).
     #[arg(long, value_enum)]
     pub band_limit: Option<OnOff>,
+    /// Energy-normalized Blinn-Phong specular, (s + 8) / (8π) (default off).
+    #[arg(long)]
+    pub energy_normalized: bool,
     /// Particles of the scene's emitters: simulated and drawn (on, the default) or neither.
     #[arg(long, value_enum)]
     pub particles: Option<OnOff>,
@@ -224,6 +227,7 @@ impl ViewSettingsArgs {
         if let Some(b) = self.band_limit {
             s.band_limited_wood = b.on();
         }
+        s.energy_normalized |= self.energy_normalized;
         if self.particles == Some(OnOff::Off) {
             s.particle_time = None;
         }

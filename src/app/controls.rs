@@ -4,7 +4,7 @@ use super::input::Action;
 use super::particle_clock::ParticleClock;
 use super::rig::CameraRig;
 use super::state::ViewState;
-use crate::render::settings::{Model, RenderSettings};
+use crate::common::settings::{Model, RenderSettings};
 
 /// Side effects an action asks the viewer for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

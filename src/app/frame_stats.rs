@@ -1,7 +1,7 @@
 //! The viewer's frame statistics: frame and GPU times of the recent frames in fixed-size
 //! windows (memory does not grow with the session), for the title and the closing report.
 
-use crate::gpu::query::GpuTimes;
+use crate::render::GpuTimes;
 use crate::stats::Summary;
 use std::time::Instant;
 

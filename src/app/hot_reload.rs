@@ -114,7 +114,7 @@ impl Reloader {
         if !self.watch.as_ref().is_some_and(|w| w.changed()) {
             return Reload::None;
         }
-        match super::scene_arg::load_with(Some(&self.path), self.crease) {
+        match crate::scene::staging::load_with(Some(&self.path), self.crease) {
             Ok(mut fresh) => {
                 fresh.camera = scene.camera;
                 *scene = fresh;

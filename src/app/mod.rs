@@ -21,7 +21,6 @@ pub mod panel;
 pub mod particle_clock;
 pub mod presenter;
 pub mod rig;
-pub mod scene_arg;
 pub mod script;
 pub mod selection;
 pub mod state;

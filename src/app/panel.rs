@@ -3,7 +3,7 @@
 //! graph and the key map. Edits change the scene and settings the next frame is built from.
 
 use super::state::ViewState;
-use crate::render::settings::{Antialiasing, Model, RenderSettings};
+use crate::common::settings::{Antialiasing, Model, RenderSettings};
 use crate::scene::graph::Scene;
 use glam::DVec3;
 

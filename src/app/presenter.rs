@@ -3,11 +3,11 @@
 //! of a presented image to the host, written as PNG).
 
 use crate::gpu::frame::FRAMES_IN_FLIGHT;
+use crate::gpu::render_pass::Framebuffer;
 use crate::gpu::swapchain::{Acquired, Presented, Semaphore, Surface, Swapchain, SwapchainDesc};
 use crate::gpu::{Buffer, BufferDesc, Device};
 use crate::image::RgbaImage;
-use crate::render::record::Readback;
-use crate::render::renderpass::Framebuffer;
+use crate::render::passes::readback::Readback;
 use crate::render::Renderer;
 use anyhow::{anyhow, bail, Result};
 use ash::vk;

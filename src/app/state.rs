@@ -4,8 +4,8 @@
 //! silently overwritten; a missing file is the first run.
 
 use super::rig::CameraRig;
+use crate::common::settings::{Antialiasing, Model};
 use crate::files::{self, LoadError, LoadErrorKind};
-use crate::render::settings::{Antialiasing, Model};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -29,7 +29,7 @@ fn no_aa() -> Antialiasing {
 
 impl Default for ViewState {
     fn default() -> Self {
-        let aa = crate::render::settings::RenderSettings::default().aa;
+        let aa = crate::common::settings::RenderSettings::default().aa;
         Self { model: Model::BlinnPhong, contours: false, texture: true, compare: false, aa }
     }
 }

@@ -14,7 +14,7 @@ use super::selection::Selection;
 use super::state::{self, SavedState, STATE_VERSION};
 use super::window_gpu::WindowGpu;
 use super::window_state::{Pointer, WindowSize};
-use crate::render::{frame_data, FrameOutput, RenderSettings};
+use crate::render::RenderSettings;
 use crate::scene::graph::Scene;
 use anyhow::{anyhow, bail, Context, Result};
 use ash::vk;
@@ -29,6 +29,8 @@ use winit::keyboard::PhysicalKey;
 use winit::window::{Window, WindowId};
 
 /// What the command line fixed for the session.
+mod frame;
+
 struct Options {
     /// Where the window opens (the saved position, if any).
     position: Option<[i32; 2]>,
@@ -78,7 +80,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         None => Script::default(),
         Some(path) => Script::load(path)?,
     };
-    let mut scene = super::scene_arg::load_with(args.scene.as_deref(), args.settings.crease_angle)?;
+    let mut scene = crate::scene::staging::load_with(args.scene.as_deref(), args.settings.crease_angle)?;
     // Open the display before touching the saved state: a run that cannot show a window
     // leaves the user's files exactly as they were.
     let event_loop = EventLoop::new().context("cannot open a window (no display?); use `illum capture` headless")?;
@@ -158,101 +160,6 @@ impl Viewer {
             self.error = Some(e);
         }
         event_loop.exit();
-    }
-
-    fn redraw(&mut self) -> Result<()> {
-        let ws = &self.window_size;
-        if ws.minimized || ws.size.width == 0 || ws.size.height == 0 {
-            return Ok(());
-        }
-        let Some(gpu) = self.gpu.as_mut() else { return Ok(()) };
-        if self.window_size.recreate {
-            let extent = vk::Extent2D { width: self.window_size.size.width, height: self.window_size.size.height };
-            gpu.presenter.recreate(extent, &mut gpu.renderer)?;
-            self.window_size.recreate = false;
-        }
-        // The panel's UI first: its edits apply to this frame.
-        self.run_panel()?;
-        let Some(gpu) = self.gpu.as_mut() else { return Ok(()) };
-        let now = Instant::now();
-        let elapsed = self.stats.since_last(now);
-        self.controls.tick(elapsed);
-        let time_step = self.scene.simulation.time_step;
-        let running = self.base.particle_time.is_some() && !self.scene.emitters.is_empty();
-        let slot = gpu.renderer.frames.current;
-        let times = gpu.renderer.begin_frame()?;
-        // The slot's last frame: what its steps cost (the clock's budget).
-        if let Some(t) = times {
-            self.controls.particles.measured(t.simulation_ms, self.steps_in_slot[slot]);
-        }
-        // Paused: advance() adds nothing.
-        let steps = if running { self.controls.particles.advance(elapsed, time_step) } else { 0 };
-        self.steps_in_slot[slot] = steps;
-        self.scene.camera = self.controls.rig.camera();
-        let settings = self.controls.settings(&self.base, time_step);
-        let Some((index, suboptimal)) = gpu.presenter.acquire(slot)? else {
-            gpu.renderer.frames.abandon()?;
-            self.window_size.recreate = true;
-            return Ok(());
-        };
-        self.window_size.recreate |= suboptimal;
-        let shot = std::mem::take(&mut self.screenshot_requested);
-        if shot && !gpu.presenter.can_screenshot() {
-            eprintln!("illum: this swapchain's images cannot be copied (no TRANSFER_SRC usage): no screenshot");
-        }
-        let shot = shot && gpu.presenter.can_screenshot();
-        self.scene.update_world();
-        let extent = gpu.renderer.extent();
-        let blocks = gpu.renderer.node_blocks(self.scene.nodes.len())?;
-        let data = frame_data::build_into(&self.scene, &settings, extent, blocks);
-        // The image is first written by the copy of the background (transfer) or the colour
-        // attachment writes: the acquire's wait holds both.
-        let stages = vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT | vk::PipelineStageFlags::TRANSFER;
-        let wait = [(gpu.presenter.image_available(slot), stages)];
-        let signal = [gpu.presenter.render_finished(index)];
-        if shot {
-            gpu.presenter.prepare_screenshot()?;
-        }
-        let presenter = &gpu.presenter;
-        let readback = if shot { presenter.screenshot_copy(index) } else { None };
-        let mut draw_panel = |cmd| match self.overlay.as_mut() {
-            // SAFETY: called by the renderer while recording, after the post pass.
-            Some(o) => unsafe { o.record(cmd, index) },
-            None => Ok(()),
-        };
-        let overlay: Option<&mut dyn FnMut(vk::CommandBuffer) -> crate::gpu::GpuResult<()>> = Some(&mut draw_panel);
-        let pick = self.selection.pending.take();
-        let framebuffer = presenter.framebuffer(index);
-        let image = presenter.image(index);
-        let output = FrameOutput { framebuffer, image, readback, wait: &wait, signal: &signal, overlay, pick };
-        gpu.renderer.render(&data, &self.scene.meshes, output)?;
-        self.window_size.recreate |= gpu.presenter.present(index)?;
-        if pick.is_some() {
-            // A click is rare: waiting for this frame to read its answer costs one frame.
-            let node = gpu.renderer.picked()?;
-            if let Some(material) = self.selection.picked(&self.scene, node) {
-                self.panel_material = material;
-            }
-        }
-        if shot {
-            gpu.renderer.wait_idle()?;
-            println!("saved {}", gpu.presenter.save_screenshot()?.display());
-        }
-        self.stats.frame(now, times);
-        // A pick's answer came after this frame's panel: one more frame shows it there.
-        self.dirty = pick.is_some();
-        if self.title_at.elapsed().as_secs_f64() > 0.5 {
-            if let Some(w) = &self.window {
-                let title = self.controls.title(self.stats.title_ms(), self.stats.last_gpu_ms());
-                let particles =
-                    self.base.particle_time.map(|_| self.controls.particles.title(&self.scene.emitters, time_step));
-                let reload = self.reloader.as_ref().and_then(|r| r.error.as_ref());
-                let reload = reload.map(|e| format!(" | reload failed: {}", crate::files::quote(e)));
-                w.set_title(&(title + &particles.unwrap_or_default() + &reload.unwrap_or_default()));
-            }
-            self.title_at = Instant::now();
-        }
-        Ok(())
     }
 
     /// Whether frames must follow each other without input: a frame count to reach, a
@@ -351,7 +258,7 @@ impl Viewer {
             base: &mut self.base,
             selected: &mut self.panel_material,
             selection: &mut self.selection.node,
-            save_to: self.reloader.as_ref().map(Reloader::path).filter(|p| !super::scene_arg::is_obj(p)),
+            save_to: self.reloader.as_ref().map(Reloader::path).filter(|p| !crate::scene::staging::is_obj(p)),
             saved: &mut self.panel_saved,
             save_as: &mut self.panel_save_as,
             saved_as: &mut self.panel_saved_as,

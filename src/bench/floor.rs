@@ -4,8 +4,8 @@
 
 use crate::gpu::command::CommandPool;
 use crate::gpu::query::TimestampPool;
-use crate::gpu::{Buffer, BufferDesc, Device, GpuError, GpuResult, Image, ImageDesc, VkContext};
-use crate::render::renderpass::{Framebuffer, RenderPass};
+use crate::gpu::render_pass::{attachment, single_subpass, Framebuffer, RenderPass};
+use crate::gpu::{Buffer, BufferDesc, Device, GpuError, GpuResult, Image, ImageDesc};
 use crate::render::targets::OUTPUT_FORMAT;
 use crate::stats::Summary;
 use ash::vk;
@@ -37,7 +37,7 @@ pub fn measure(device: &Arc<Device>, extent: vk::Extent2D, frames: usize) -> Gpu
     let framebuffer = Framebuffer::new(device, &pass, &[image.view], extent, "floor framebuffer")?;
     let pool = CommandPool::new(device, "floor commands")?;
     let stamps =
-        TimestampPool::new(device, 1)?.ok_or_else(|| GpuError::Setup("no GPU timestamps on this device".into()))?;
+        TimestampPool::new(device, 1, 2)?.ok_or_else(|| GpuError::Setup("no GPU timestamps on this device".into()))?;
     let clear = [vk::ClearValue { color: vk::ClearColorValue { float32: [0.1, 0.1, 0.1, 1.0] } }];
     let mut times = Vec::with_capacity(frames);
     for _ in 0..frames {
@@ -48,10 +48,6 @@ pub fn measure(device: &Arc<Device>, extent: vk::Extent2D, frames: usize) -> Gpu
             unsafe {
                 stamps.reset(cmd, 0);
                 stamps.stamp(cmd, 0, 0, vk::PipelineStageFlags::TOP_OF_PIPE);
-                // No particles, no nodes: the simulation, splat and node stamps right after it.
-                for index in [4, 6, 5] {
-                    stamps.stamp(cmd, 0, index, vk::PipelineStageFlags::TOP_OF_PIPE);
-                }
                 let begin = vk::RenderPassBeginInfo::default()
                     .render_pass(pass.raw)
                     .framebuffer(framebuffer.raw)
@@ -59,9 +55,6 @@ pub fn measure(device: &Arc<Device>, extent: vk::Extent2D, frames: usize) -> Gpu
                     .clear_values(&clear);
                 d.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
                 d.cmd_end_render_pass(cmd);
-                // The frame's stamps: begin, [geometry, shading] = the clear, post = the copy.
-                stamps.stamp(cmd, 0, 1, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
-                stamps.stamp(cmd, 0, 2, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
                 let region = vk::BufferImageCopy::default()
                     .image_subresource(
                         vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1),
@@ -74,28 +67,19 @@ pub fn measure(device: &Arc<Device>, extent: vk::Extent2D, frames: usize) -> Gpu
                     buffer.raw,
                     &[region],
                 );
-                stamps.stamp(cmd, 0, 3, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
+                stamps.stamp(cmd, 0, 1, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
             }
         })?;
-        times.push(stamps.read(0)?.total_ms);
+        // The clear and the copy, begin to end.
+        times.push(stamps.read_ms(0)?[1]);
     }
     Ok(Summary::of(&times))
 }
 
 fn clear_pass(device: &Arc<Device>) -> GpuResult<RenderPass> {
-    let attachments = [vk::AttachmentDescription::default()
-        .format(OUTPUT_FORMAT)
-        .samples(vk::SampleCountFlags::TYPE_1)
-        .load_op(vk::AttachmentLoadOp::CLEAR)
-        .store_op(vk::AttachmentStoreOp::STORE)
-        .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
-        .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
-        .initial_layout(vk::ImageLayout::UNDEFINED)
-        .final_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)];
+    use vk::{AttachmentLoadOp as Load, AttachmentStoreOp as Store};
+    let attachments = [attachment(OUTPUT_FORMAT, Load::CLEAR, Store::STORE, vk::ImageLayout::TRANSFER_SRC_OPTIMAL)];
     let colors = [vk::AttachmentReference { attachment: 0, layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL }];
-    let subpasses = [vk::SubpassDescription::default()
-        .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
-        .color_attachments(&colors)];
     let dependencies = [
         // Orders the previous iteration's copy (transfer read) before this clear.
         vk::SubpassDependency::default()
@@ -113,10 +97,5 @@ fn clear_pass(device: &Arc<Device>) -> GpuResult<RenderPass> {
             .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
             .dst_access_mask(vk::AccessFlags::TRANSFER_READ),
     ];
-    let info =
-        vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses).dependencies(&dependencies);
-    // SAFETY: the create info points at locals that outlive the call.
-    let raw = unsafe { device.raw.create_render_pass(&info, None) }.ctx("vkCreateRenderPass (floor)")?;
-    // SAFETY: `raw` was just created on `device`; the RenderPass is its only owner.
-    Ok(unsafe { RenderPass::from_raw(device, raw) })
+    single_subpass(device, &attachments, &colors, None, &dependencies, "floor clear pass")
 }

@@ -3,8 +3,8 @@
 //! user's file is, and drawn: where the time goes (read, parse, crease normals, GPU upload
 //! with the first frame).
 
+use crate::common::settings::RenderSettings;
 use crate::render::headless::Headless;
-use crate::render::settings::RenderSettings;
 use crate::scene::obj;
 use anyhow::{Context, Result};
 use std::fmt::Write as _;
@@ -49,7 +49,7 @@ pub fn measure(h: &mut Headless, quick: bool) -> Result<String> {
     let triangles = mesh.triangle_count();
     let data = mesh.vertices.len() * 24 + mesh.indices.len() * 4;
     // The timed mesh on the default stage (as `illum view torus.obj` shows it), not a second load.
-    let mut scene = crate::app::scene_arg::stage(mesh, &path).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut scene = crate::scene::staging::stage(mesh, &path).map_err(|e| anyhow::anyhow!("{e}"))?;
     let (_, reports) =
         h.capture(&mut scene, &RenderSettings { particle_time: None, ..RenderSettings::default() }, 3)?;
     let _ = std::fs::remove_dir_all(&dir);

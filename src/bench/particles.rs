@@ -3,9 +3,9 @@
 //! time), where methods fail (stiff drag, tunnelling), and cost against particle count.
 
 use super::chart;
+use crate::common::settings::RenderSettings;
 use crate::reference::particles::{ParticleSim, NONE};
 use crate::render::headless::Headless;
-use crate::render::settings::RenderSettings;
 use crate::scene::demo;
 use crate::scene::emitter::{CollisionTest, Emitter, EmitterShape, Integrator};
 use crate::scene::graph::{Scene, Shape, Transform};

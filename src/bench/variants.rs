@@ -1,6 +1,6 @@
 //! The method variants the bench sweeps, each a change to the default settings.
 
-use crate::render::settings::{Antialiasing, ContourDetector, RenderSettings};
+use crate::common::settings::{Antialiasing, BenchOverrides, ContourDetector, RenderSettings};
 
 #[derive(Clone, Debug)]
 pub struct Variant {
@@ -28,15 +28,18 @@ pub fn default_settings() -> RenderSettings {
 pub fn truth(settings: &RenderSettings) -> RenderSettings {
     let program = RenderSettings::default();
     RenderSettings {
-        octaves_override: Some(8),
+        bench: BenchOverrides { octaves: Some(8), ..Default::default() },
         contour: Default::default(),
-        sphere_override: None,
-        per_vertex: false,
         reversed_z: program.reversed_z,
         aa: Antialiasing::Off,
         band_limited_wood: false,
         ..settings.clone()
     }
+}
+
+/// The overrides of a variant with `n` turbulence octaves everywhere.
+fn with_octaves(n: u32) -> BenchOverrides {
+    BenchOverrides { octaves: Some(n), ..Default::default() }
 }
 
 pub fn all(quick: bool) -> Vec<Variant> {
@@ -49,13 +52,20 @@ pub fn all(quick: bool) -> Vec<Variant> {
         fixed_slices: None,
     };
     let mut out = vec![v("default (auto-LOD)".into(), "default", base.clone())];
-    out.push(v("per-vertex (Gouraud)".into(), "shading", RenderSettings { per_vertex: true, ..base.clone() }));
+    out.push(v(
+        "per-vertex (Gouraud)".into(),
+        "shading",
+        RenderSettings { bench: BenchOverrides { per_vertex: true, ..Default::default() }, ..base.clone() },
+    ));
     let tessellations: &[u32] = if quick { &[8, 64, 256] } else { &[8, 16, 32, 64, 128, 256] };
     for &n in tessellations {
         let mut variant = v(
             format!("sphere {n}x{}", n / 2),
             "tessellation",
-            RenderSettings { sphere_override: Some((n, n / 2)), ..base.clone() },
+            RenderSettings {
+                bench: BenchOverrides { spheres: Some((n, n / 2)), ..Default::default() },
+                ..base.clone()
+            },
         );
         variant.fixed_slices = Some(n);
         out.push(variant);
@@ -65,14 +75,14 @@ pub fn all(quick: bool) -> Vec<Variant> {
         out.push(v(
             format!("wood {o} octaves"),
             "octaves",
-            RenderSettings { octaves_override: Some(o), band_limited_wood: false, ..base.clone() },
+            RenderSettings { bench: with_octaves(o), band_limited_wood: false, ..base.clone() },
         ));
     }
     // Band-limited turbulence (the default, up to the material's octaves) up to 8 octaves.
     out.push(v(
         "wood band-limited, 8 max".into(),
         "octaves",
-        RenderSettings { octaves_override: Some(8), band_limited_wood: true, ..base.clone() },
+        RenderSettings { bench: with_octaves(8), band_limited_wood: true, ..base.clone() },
     ));
     out.push(v("standard Z".into(), "depth", RenderSettings { reversed_z: false, ..base.clone() }));
     // The contour detectors, drawn over the default (contours cost a post-pass variant).

@@ -101,11 +101,11 @@ unsafe extern "system" fn callback(
         // messenger and the instance (it is freed after vkDestroyInstance); `data` is valid
         // for the duration of the callback by the Vulkan spec.
         let (canary, data) = unsafe { (&*(user as *const ValidationCanary), &*data) };
-        // SAFETY: the strings, when non-null, are NUL-terminated and live for the callback.
         let text = |p: *const std::ffi::c_char| {
             if p.is_null() {
                 String::new()
             } else {
+                // SAFETY: the strings, when non-null, are NUL-terminated and live for the callback.
                 unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
             }
         };

@@ -1,6 +1,7 @@
 //! The Vulkan layer: one file per concept. Each resource owns its handle (`raw`) and its
 //! memory and frees both in `Drop`; creation parameters are `*Desc` structs.
 
+pub mod barrier;
 pub mod buffer;
 pub mod command;
 pub mod debug;
@@ -13,6 +14,7 @@ pub mod instance;
 pub mod pipeline;
 pub mod pipeline_cache;
 pub mod query;
+pub mod render_pass;
 pub mod sampler;
 pub mod shaders;
 pub mod swapchain;

@@ -1,7 +1,7 @@
 //! The contour detector of shaders-glsl/post.frag, in f64 on exact depth and normals.
 
-use crate::render::settings::{ContourDetector, ContourParams};
-use ash::vk;
+use crate::common::settings::{ContourDetector, ContourParams};
+use crate::common::view::Rect;
 use glam::DVec3;
 
 #[derive(Clone, Copy, Debug, Default)]
@@ -15,14 +15,7 @@ pub struct GBufferSample {
 
 /// Whether pixel (x, y) of viewport `rect` lies on a contour, sampling neighbours `width`
 /// pixels away (clamped to the viewport) along x and y.
-pub fn detect(
-    samples: &[GBufferSample],
-    stride: usize,
-    rect: vk::Rect2D,
-    x: usize,
-    y: usize,
-    p: &ContourParams,
-) -> bool {
+pub fn detect(samples: &[GBufferSample], stride: usize, rect: Rect, x: usize, y: usize, p: &ContourParams) -> bool {
     let w = p.width.clamp(1, 8) as i64;
     let (lo_x, lo_y) = (rect.offset.x as i64, rect.offset.y as i64);
     let (hi_x, hi_y) = (lo_x + rect.extent.width as i64 - 1, lo_y + rect.extent.height as i64 - 1);

@@ -5,16 +5,21 @@
 //! the contour pass is compared with on meshes (F1 at 1 px).
 
 use super::bvh::MeshBvh;
-use crate::render::frame_data::view_setups;
-use crate::render::settings::RenderSettings;
+use crate::common::settings::RenderSettings;
+use crate::common::view::{view_setups, Extent};
 use crate::scene::graph::{Scene, Shape};
-use ash::vk;
 use glam::{DVec3, DVec4};
 use std::collections::HashMap;
 
 /// Pixels the visible feature curves of `scene`'s mesh nodes cross (row-major, `extent`),
 /// with creases sharper than `crease_deg`. `update_world` must have run.
-pub fn feature_pixels(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D, crease_deg: f64) -> Vec<bool> {
+pub fn feature_pixels(
+    scene: &Scene,
+    settings: &RenderSettings,
+    extent: impl Into<Extent>,
+    crease_deg: f64,
+) -> Vec<bool> {
+    let extent = extent.into();
     let (w, h) = (extent.width as usize, extent.height as usize);
     let mut mask = vec![false; w * h];
     let views = view_setups(scene, settings, extent);
@@ -68,7 +73,7 @@ fn mark_edge(
     mask: &mut [bool],
     w: usize,
     h: usize,
-    view: &crate::render::frame_data::ViewSetup,
+    view: &crate::common::view::ViewSetup,
     model: &glam::DMat4,
     bvh: &MeshBvh,
     eye_object: DVec3,

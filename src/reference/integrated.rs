@@ -7,11 +7,11 @@
 
 use super::contour::{edge_at, GBufferSample};
 use super::raycast::{Caster, RaySample};
-use super::shading::to_srgb8;
+use crate::common::color::to_srgb8;
+use crate::common::settings::RenderSettings;
+use crate::common::view::Extent;
 use crate::image::RgbaImage;
-use crate::render::settings::RenderSettings;
 use crate::scene::graph::Scene;
-use ash::vk;
 use glam::DVec3;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -60,7 +60,8 @@ const STRIP_ROWS: usize = 8;
 
 /// Renders the integrated truth of `scene` at `extent` with `n`×`n` samples per pixel, on
 /// every core. `update_world` must have run.
-pub fn render(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D, n: u32) -> IntegratedImage {
+pub fn render(scene: &Scene, settings: &RenderSettings, extent: impl Into<Extent>, n: u32) -> IntegratedImage {
+    let extent = extent.into();
     let n = n.max(1) as usize;
     let caster = Caster::new(scene, settings, extent);
     let (w, h) = (extent.width as usize, extent.height as usize);
@@ -185,7 +186,7 @@ mod tests {
         let mut scene = crate::scene::demo::analytic();
         scene.update_world();
         let settings = RenderSettings { contours: Some(false), ..RenderSettings::default() };
-        let extent = vk::Extent2D { width: 48, height: 27 };
+        let extent = Extent { width: 48, height: 27 };
         let centre = super::super::raycast::render(&scene, &settings, extent);
         let integrated = render(&scene, &settings, extent, 1);
         assert_eq!(centre.image.data, integrated.image.data);

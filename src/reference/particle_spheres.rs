@@ -3,8 +3,8 @@
 //! ray tests only the few spheres near it.
 
 use super::particles::ParticleSim;
-use crate::render::frame_data::ViewSetup;
-use crate::render::settings::RenderSettings;
+use crate::common::settings::RenderSettings;
+use crate::common::view::ViewSetup;
 use crate::scene::graph::Scene;
 use glam::{DVec3, DVec4};
 

@@ -5,13 +5,13 @@
 use super::bvh::MeshBvh;
 use super::contour::{detect, GBufferSample};
 use super::particle_spheres::{grain_offset, ParticleSpheres};
-use super::shading::{blinn_phong, gooch, to_srgb8};
+use super::shading::{blinn_phong, gooch};
 use super::wood::wood_color;
+use crate::common::color::to_srgb8;
+use crate::common::settings::{Model, RenderSettings};
+use crate::common::view::{view_setups, Extent, ViewSetup};
 use crate::image::RgbaImage;
-use crate::render::frame_data::{view_setups, ViewSetup};
-use crate::render::settings::{Model, RenderSettings};
 use crate::scene::graph::{cofactor, Scene, Shape};
-use ash::vk;
 use glam::{DMat3, DMat4, DVec2, DVec3, DVec4};
 
 /// What the reference produced: the image and, per pixel, coverage and contour flags.
@@ -175,7 +175,8 @@ pub struct Caster<'a> {
 }
 
 impl<'a> Caster<'a> {
-    pub fn new(scene: &'a Scene, settings: &'a RenderSettings, extent: vk::Extent2D) -> Self {
+    pub fn new(scene: &'a Scene, settings: &'a RenderSettings, extent: impl Into<Extent>) -> Self {
+        let extent = extent.into();
         let camera = scene.camera.sanitized();
         let views = view_setups(scene, settings, extent);
         let particles = ParticleSpheres::new(scene, settings, &views, extent.width, extent.height);
@@ -239,7 +240,7 @@ impl<'a> Caster<'a> {
             Some(m) => scene.materials.get(m).cloned().unwrap_or_default(),
             None => scene.material(&scene.nodes[hit.node]),
         };
-        if let Some(octaves) = settings.octaves_override {
+        if let Some(octaves) = settings.bench.octaves {
             material.octaves = octaves.clamp(1, 8);
         }
         let v = -dir;
@@ -270,7 +271,8 @@ impl<'a> Caster<'a> {
 
 /// Renders `scene` (spheres and planes) with `settings` at `extent`, one ray per pixel
 /// centre. `update_world` must have run.
-pub fn render(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> ReferenceImage {
+pub fn render(scene: &Scene, settings: &RenderSettings, extent: impl Into<Extent>) -> ReferenceImage {
+    let extent = extent.into();
     let caster = Caster::new(scene, settings, extent);
     let (w, h) = (extent.width as usize, extent.height as usize);
     let mut samples = vec![GBufferSample::default(); w * h];

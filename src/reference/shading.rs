@@ -1,6 +1,6 @@
 //! Blinn-Phong and Gooch in f64: the formulas of shaders-glsl/include/lighting.glsl.
 
-use crate::render::settings::GoochParams;
+use crate::common::settings::GoochParams;
 use crate::scene::light::Light;
 use crate::scene::material::Material;
 use glam::DVec3;
@@ -61,25 +61,10 @@ pub fn gooch(n: DVec3, v: DVec3, pos: DVec3, kd: DVec3, lights: &[Light], g: &Go
     color.lerp(DVec3::from(g.highlight_color), s)
 }
 
-/// The sRGB transfer function (IEC 61966-2-1) of a linear value in [0, 1].
-pub fn srgb_encode(linear: f64) -> f64 {
-    let c = linear.clamp(0.0, 1.0);
-    if c <= 0.0031308 {
-        12.92 * c
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    }
-}
-
-/// A linear colour to the 8-bit sRGB value an sRGB attachment stores.
-pub fn to_srgb8(c: DVec3) -> [u8; 4] {
-    let q = |x: f64| (srgb_encode(x) * 255.0).round() as u8;
-    [q(c.x), q(c.y), q(c.z), 255]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::common::color::to_srgb8;
     use crate::scene::light::LightKind;
 
     fn light(dir: DVec3) -> Light {

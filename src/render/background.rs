@@ -12,6 +12,7 @@
 //! draw it (`Passes::copied_background`).
 
 use super::uniforms::FrameUniform;
+use crate::gpu::barrier::{self, Layout, Use};
 use crate::gpu::frame::FRAMES_IN_FLIGHT;
 use crate::gpu::{Buffer, BufferDesc, Device, GpuResult};
 use ash::vk;
@@ -107,13 +108,8 @@ impl BackgroundCopy {
         let Some(Some((buffer, key))) = self.slots.get(slot) else { return };
         let extent = vk::Extent2D { width: key.extent.0, height: key.extent.1 };
         let range = crate::gpu::image::color_range(vk::ImageAspectFlags::COLOR);
-        let to_transfer = vk::ImageMemoryBarrier::default()
-            .old_layout(vk::ImageLayout::UNDEFINED)
-            .new_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
-            .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
-            .dst_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-            .image(image)
-            .subresource_range(range);
+        let to_transfer =
+            Layout { image, range, old: vk::ImageLayout::UNDEFINED, new: vk::ImageLayout::TRANSFER_DST_OPTIMAL };
         let layers = vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1);
         let region = vk::BufferImageCopy::default().image_subresource(layers).image_extent(vk::Extent3D {
             width: extent.width,
@@ -127,8 +123,8 @@ impl BackgroundCopy {
             // the host (transfer), or for a swapchain image the acquire semaphore's wait,
             // which the viewer places at both stages — before the transition and the copy.
             // Its old contents are discarded (UNDEFINED): every pixel is written here.
-            let src = S::COLOR_ATTACHMENT_OUTPUT | S::TRANSFER;
-            d.cmd_pipeline_barrier(cmd, src, S::TRANSFER, vk::DependencyFlags::empty(), &[], &[], &[to_transfer]);
+            let last_use = Use::new(S::COLOR_ATTACHMENT_OUTPUT | S::TRANSFER, vk::AccessFlags::COLOR_ATTACHMENT_WRITE);
+            barrier::image(d, cmd, last_use, Use::TRANSFER_WRITE, to_transfer);
             d.cmd_copy_buffer_to_image(cmd, buffer.raw, image, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &[region]);
         }
     }
@@ -141,7 +137,7 @@ fn texel(key: &Key, format: vk::Format, y: usize) -> [u8; 4] {
     let t = ((y as f32 + 0.5) * key.supersample as f32 + key.first_row) * key.inverse_height;
     let linear = |i: usize| (key.top[i] * (1.0 - t) + key.bottom[i] * t) as f64;
     // The reference's encoding (clamped, rounded to the nearest level).
-    let [r, g, b, _] = crate::reference::shading::to_srgb8(glam::DVec3::new(linear(0), linear(1), linear(2)));
+    let [r, g, b, _] = crate::common::color::to_srgb8(glam::DVec3::new(linear(0), linear(1), linear(2)));
     match format {
         vk::Format::B8G8R8A8_SRGB => [b, g, r, 255],
         _ => [r, g, b, 255],

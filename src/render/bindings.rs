@@ -308,7 +308,7 @@ fn node_buffer(device: &Arc<Device>, slot: usize, capacity: usize) -> GpuResult<
 /// Perlin's permutation as adjacent pairs in std140 `uvec4[64]` (include/noise.glsl): entry i
 /// holds p[i] | p[i + 1] << 16, so the noise reads p[A] and p[A + 1] with one lookup.
 pub fn noise_table(device: &Arc<Device>) -> GpuResult<Buffer> {
-    let p = &crate::reference::noise::PERMUTATION;
+    let p = &crate::common::noise_table::PERMUTATION;
     let mut table = [[0u32; 4]; 64];
     for i in 0..256 {
         table[i / 4][i % 4] = p[i] as u32 | (p[(i + 1) % 256] as u32) << 16;

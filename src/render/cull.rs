@@ -50,8 +50,8 @@ pub fn closed_cull(relative: &DMat4, radius: f64, outside: bool, forward: DVec3,
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::common::settings::RenderSettings;
     use crate::render::frame_data::build;
-    use crate::render::settings::RenderSettings;
     use crate::scene::camera::Camera;
     use crate::scene::graph::{Scene, Shape, Tessellation, Transform};
 

@@ -174,7 +174,7 @@ impl KeyRuns {
 mod tests {
     use super::*;
     use crate::render::cull::Cull;
-    use crate::render::frame_data::MeshKey;
+    use crate::render::draws::{MeshKey, Outline};
 
     /// The runs noted while pushing give what a stable sort of per-draw keys gives: the same
     /// order of draws and blocks and, as batches, the maximal runs of equal keys — for keys
@@ -191,7 +191,16 @@ mod tests {
             let mut keys: Vec<DrawKey> = (0..len)
                 .map(|_| {
                     let class = random(3);
-                    ((class == 1, false, Cull::None, false, (class == 2) as u32), random(3))
+                    (
+                        DrawClass {
+                            wood: class == 1,
+                            sphere: false,
+                            cull: Cull::None,
+                            textured: false,
+                            outline: if class == 2 { Outline::Plane } else { Outline::None },
+                        },
+                        random(3),
+                    )
                 })
                 .collect();
             if case % 3 == 0 {
@@ -203,7 +212,7 @@ mod tests {
                 wood: false,
                 sphere: false,
                 cull: Cull::None,
-                outline: 0,
+                outline: Outline::None,
                 range: None,
                 textured: false,
             };

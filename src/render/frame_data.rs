@@ -5,70 +5,18 @@
 use super::cull::{closed_cull, Cull};
 pub use super::draw_sink::NodeBlocks;
 use super::draw_sink::{KeyRuns, NodeSink};
-use super::settings::{Antialiasing, Model, RenderSettings};
-use super::uniforms::{FrameUniform, Mat4, MaterialUniform, MaterialsUniform, NodeUniform, Vec4};
+pub use super::draws::{Draw, DrawClass, MeshKey, Outline};
+use super::frame_uniforms::frame_uniforms;
+use super::uniforms::{FrameUniform, MaterialsUniform, NodeUniform};
+use crate::common::settings::{Antialiasing, RenderSettings};
+pub use crate::common::view::{full_extent, view_setups, ViewSetup};
+use crate::common::view::{Extent, Rect};
 use crate::scene::camera::Camera;
-use crate::scene::graph::{cofactor, NodeId, Scene, Shape, Tessellation};
+use crate::scene::graph::{cofactor, Scene, Shape, Tessellation};
 use crate::scene::lod;
-use crate::shader_interface::{
-    COVERAGE_CUBE, COVERAGE_NONE, COVERAGE_PLANE, COVERAGE_SPHERE, MAX_LIGHTS, MAX_MATERIALS, MAX_TEXTURES,
-    NODE_CUBE_IN_FRONT, NODE_DET_NEGATIVE, NODE_EYE_OUTSIDE,
-};
+use crate::shader_interface::{MAX_MATERIALS, MAX_TEXTURES, NODE_CUBE_IN_FRONT, NODE_DET_NEGATIVE, NODE_EYE_OUTSIDE};
 use ash::vk;
 use glam::{DMat4, DVec3};
-
-/// Which GPU mesh a draw uses. Generated shapes are unit-sized and scaled by the node matrix.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum MeshKey {
-    Sphere {
-        slices: u32,
-        stacks: u32,
-    },
-    Plane,
-    Cube,
-    /// A scene mesh, by its `MeshData::id` (not its index: indices repeat across scenes).
-    Loaded(u64),
-}
-
-#[derive(Clone, Copy, Debug)]
-pub struct Draw {
-    /// The scene node this draw shows.
-    pub node_id: NodeId,
-    pub mesh: MeshKey,
-    /// Drawn with the procedural-wood pipeline variant.
-    pub wood: bool,
-    /// A generated sphere shaded as the exact analytic sphere (ray per pixel).
-    pub sphere: bool,
-    /// Which faces the rasterizer may skip.
-    pub cull: Cull,
-    /// The analytic shape whose exact outline the analytic anti-aliasing follows
-    /// (`shader_interface::COVERAGE_*`): an analytic sphere's, a plane's, a cube's, or none.
-    pub outline: u32,
-    /// Indices drawn (first, count); `None`: the whole mesh.
-    pub range: Option<(u32, u32)>,
-    /// The mesh's texture coordinates are bound and its material's image texture sampled.
-    pub textured: bool,
-}
-
-/// What selects a draw's geometry pipeline: wood, analytic sphere, culling, image texture,
-/// analytic outline.
-pub type DrawClass = (bool, bool, Cull, bool, u32);
-
-impl Draw {
-    pub fn class(&self) -> DrawClass {
-        (self.wood, self.sphere, self.cull, self.textured, self.outline)
-    }
-}
-
-/// One viewport: its pixel rectangle and exact (f64) matrices, shared with the reference.
-#[derive(Clone, Copy, Debug)]
-pub struct ViewSetup {
-    pub rect: vk::Rect2D,
-    pub view_proj: DMat4,
-    pub eye: DVec3,
-    pub model: Model,
-    pub contours: bool,
-}
 
 pub struct FrameData {
     pub frame: FrameUniform,
@@ -99,7 +47,7 @@ pub struct FrameData {
     /// contour lines, no anti-aliasing in it: analytic coverage blends its fringes in the
     /// shading subpass): the shading subpass writes the output image itself over the
     /// background (copied in before the pass, or drawn: `render::background`), and the post
-    /// pass is skipped (`renderpass::gbuffer_direct`).
+    /// pass is skipped (`passes::gbuffer::gbuffer_direct`).
     pub direct: bool,
 }
 
@@ -107,7 +55,7 @@ impl FrameData {
     /// Whether `view` is anti-aliased by analytic coverage: the setting, where no contour
     /// lines are drawn over the silhouettes and lighting is per pixel.
     pub fn analytic_aa(&self, view: &ViewSetup) -> bool {
-        self.settings.aa == Antialiasing::Analytic && !view.contours && !self.settings.per_vertex
+        self.settings.aa == Antialiasing::Analytic && !view.contours && !self.settings.bench.per_vertex
     }
 
     /// Runs of `draws` that share a geometry pipeline (`draws` is sorted by class).
@@ -122,71 +70,19 @@ impl FrameData {
     }
 }
 
-fn v4(v: [f64; 3], w: f64) -> Vec4 {
-    [v[0] as f32, v[1] as f32, v[2] as f32, w as f32]
-}
-
-fn m4(m: &DMat4) -> Mat4 {
-    m.as_mat4().to_cols_array_2d()
-}
-
-/// The full image a frame belongs to: the target itself, or the image a tile is part of.
-pub fn full_extent(settings: &RenderSettings, extent: vk::Extent2D) -> vk::Extent2D {
-    settings.tile.map_or(extent, |t| vk::Extent2D { width: t.width, height: t.height })
-}
-
-/// Splits the image into one viewport per model, left to right. For a tile, each viewport is
-/// cut to the tile (in the tile's pixels) and its projection cropped to match, so the tile
-/// shows exactly those pixels of the full image; a viewport outside the tile is left out.
-pub fn view_setups(scene: &Scene, settings: &RenderSettings, extent: vk::Extent2D) -> Vec<ViewSetup> {
-    let camera = scene.camera.sanitized();
-    let full = full_extent(settings, extent);
-    let (ox, oy) = settings.tile.map_or((0, 0), |t| (t.x as i64, t.y as i64));
-    let models = settings.viewport_models();
-    let count = models.len() as u32;
-    let mut x = 0;
-    let mut views = Vec::new();
-    for (i, &model) in models.iter().enumerate() {
-        let width = if i as u32 == count - 1 { full.width - x } else { full.width / count };
-        let (vx, vw, vh) = (x as i64, width as i64, full.height as i64);
-        x += width;
-        // The view's pixels that fall in the target, in the target's coordinates.
-        let (x0, x1) = ((vx - ox).max(0), (vx + vw - ox).min(extent.width as i64));
-        let (y0, y1) = ((-oy).max(0), (vh - oy).min(extent.height as i64));
-        if x0 >= x1 || y0 >= y1 {
-            continue;
-        }
-        let rect = vk::Rect2D {
-            offset: vk::Offset2D { x: x0 as i32, y: y0 as i32 },
-            extent: vk::Extent2D { width: (x1 - x0) as u32, height: (y1 - y0) as u32 },
-        };
-        let aspect = width.max(1) as f64 / full.height.max(1) as f64;
-        let projection = camera.projection(aspect, settings.reversed_z);
-        // Crop: NDC of the whole view → NDC of its part in this target (identity untiled).
-        let crop = |start: i64, size: i64, part_start: i64, part_size: i64| {
-            let scale = size as f64 / part_size as f64;
-            (scale, (2 * (start - part_start) + size - part_size) as f64 / part_size as f64)
-        };
-        let (ax, bx) = crop(vx - ox, vw, x0, x1 - x0);
-        let (ay, by) = crop(-oy, vh, y0, y1 - y0);
-        let cropped = DMat4::from_cols(
-            glam::DVec4::new(ax, 0.0, 0.0, 0.0),
-            glam::DVec4::new(0.0, ay, 0.0, 0.0),
-            glam::DVec4::Z,
-            glam::DVec4::new(bx, by, 0.0, 1.0),
-        );
-        let view_proj = cropped * projection * camera.view();
-        views.push(ViewSetup { rect, view_proj, eye: camera.eye, model, contours: settings.contours_on(model) });
+impl From<vk::Extent2D> for Extent {
+    fn from(e: vk::Extent2D) -> Self {
+        Extent { width: e.width, height: e.height }
     }
-    views
 }
 
-/// `rect` in a grid `factor` times finer (the G-buffer's pixels under supersampling).
-pub fn scaled(rect: vk::Rect2D, factor: u32) -> vk::Rect2D {
-    let f = factor as i32;
+/// `rect` in a grid `factor` times finer (the G-buffer's pixels under supersampling), as the
+/// viewport Vulkan takes.
+pub fn scaled(rect: Rect, factor: u32) -> vk::Rect2D {
+    let r = rect.scaled(factor);
     vk::Rect2D {
-        offset: vk::Offset2D { x: rect.offset.x * f, y: rect.offset.y * f },
-        extent: vk::Extent2D { width: rect.extent.width * factor, height: rect.extent.height * factor },
+        offset: vk::Offset2D { x: r.offset.x, y: r.offset.y },
+        extent: vk::Extent2D { width: r.extent.width, height: r.extent.height },
     }
 }
 
@@ -200,7 +96,7 @@ pub fn sphere_key(
     camera: &Camera,
     height_px: f64,
 ) -> MeshKey {
-    if let Some((slices, stacks)) = settings.sphere_override {
+    if let Some((slices, stacks)) = settings.bench.spheres {
         return MeshKey::Sphere { slices, stacks };
     }
     match tessellation {
@@ -266,55 +162,9 @@ pub fn build_into(
     let views = view_setups(scene, settings, extent);
     // The G-buffer's pixels: the output's, `supersample` times along each axis.
     let supersample = settings.aa.supersample();
-    let ss = supersample as f32;
     let origin = camera.eye;
-    let from_origin = DMat4::from_translation(origin);
-    let mut frame = FrameUniform::default();
-    for (slot, v) in frame.views.iter_mut().zip(&views) {
-        let relative = v.view_proj * from_origin;
-        slot.view_proj = m4(&relative);
-        slot.inv_view_proj = m4(&relative.inverse());
-        slot.eye = v4((v.eye - origin).to_array(), 1.0);
-        let r = scaled(v.rect, supersample);
-        slot.viewport = [r.offset.x as f32, r.offset.y as f32, r.extent.width as f32, r.extent.height as f32];
-        slot.depth = [camera.near as f32, camera.far as f32, if settings.reversed_z { 1.0 } else { 0.0 }, 0.0];
-    }
-    let lights = scene.lights.iter().take(MAX_LIGHTS);
-    for (slot, l) in frame.lights.iter_mut().zip(lights) {
-        let (vector, w) = match l.kind {
-            crate::scene::light::LightKind::Directional => (l.vector, 0.0),
-            crate::scene::light::LightKind::Point => (l.vector - origin, 1.0),
-        };
-        slot.position = v4(vector.to_array(), w);
-        slot.color = v4(l.radiance().to_array(), 1.0);
-    }
-    let light_count = scene.lights.len().min(MAX_LIGHTS) as u32;
-    frame.ambient = v4([1.0, 1.0, 1.0], 0.0);
-    let g = &settings.gooch;
-    frame.gooch = [g.b as f32, g.y as f32, g.alpha as f32, g.beta as f32];
-    frame.highlight = v4(g.highlight_color, if g.highlight { 1.0 } else { 0.0 });
-    let c = &settings.contour;
-    frame.contour =
-        [c.depth_threshold as f32, c.crease_angle_deg.to_radians().cos() as f32, c.width.clamp(1, 8) as f32, 0.0];
-    frame.contour_color = v4(c.color, 1.0);
-    frame.background_top = v4(settings.background_top, 1.0);
-    frame.background_bottom = v4(settings.background_bottom, 1.0);
-    // The background gradient spans the full image; a tile says where its rows start.
-    let full = full_extent(settings, extent);
-    let (full_w, full_h) = (full.width as f32 * ss, full.height as f32 * ss);
-    frame.extent = [full_w, full_h, 1.0 / full_w, 1.0 / full_h];
-    let tile_y = settings.tile.map_or(0.0, |t| t.y as f32) * ss;
-    frame.options = [if settings.energy_normalized { 1.0 } else { 0.0 }, tile_y, c.absolute_threshold as f32, 0.0];
-
-    let mut materials = Box::<MaterialsUniform>::default();
-    for (slot, m) in materials.materials.iter_mut().zip(&scene.materials) {
-        let mut u = MaterialUniform::from(m);
-        if let Some(octaves) = settings.octaves_override {
-            u.wood_params[1] = octaves.clamp(1, 8) as f32;
-        }
-        *slot = u;
-    }
-
+    let (frame, materials, light_count) = frame_uniforms(scene, settings, &camera, &views, extent);
+    let full = full_extent(settings, extent.into());
     let forward = (camera.target - camera.eye).normalize_or_zero();
     // Auto-LOD's 0.5 px silhouette bound holds at the spacing of the frame's samples: a
     // G-buffer pixel of supersampling (half an output pixel), half a pixel under MSAA 4× (its
@@ -397,7 +247,7 @@ pub fn build_into(
                     _ => (eye_object.abs().max_element() > 0.5, 0.75f64.sqrt()),
                 };
                 cull = closed_cull(&relative, radius, outside, forward, camera.near, det);
-                if !settings.per_vertex {
+                if !settings.bench.per_vertex {
                     node_u.eye_object = eye_object.as_vec3().to_array();
                     node_u.set_flag(NODE_EYE_OUTSIDE, outside);
                     sphere = matches!(shape, Shape::Sphere { .. });
@@ -414,11 +264,11 @@ pub fn build_into(
             }
         }
         let outline = match shape {
-            _ if settings.per_vertex || det.abs() <= 1e-300 => COVERAGE_NONE,
-            Shape::Sphere { .. } if sphere => COVERAGE_SPHERE,
-            Shape::Plane { .. } => COVERAGE_PLANE,
-            Shape::Cube { .. } if node_u.flag(NODE_EYE_OUTSIDE) => COVERAGE_CUBE,
-            _ => COVERAGE_NONE,
+            _ if settings.bench.per_vertex || det.abs() <= 1e-300 => Outline::None,
+            Shape::Sphere { .. } if sphere => Outline::Sphere,
+            Shape::Plane { .. } => Outline::Plane,
+            Shape::Cube { .. } if node_u.flag(NODE_EYE_OUTSIDE) => Outline::Cube,
+            _ => Outline::None,
         };
         let mesh = match shape {
             Shape::Mesh(i) => scene.meshes.get(*i),
@@ -453,7 +303,7 @@ pub fn build_into(
     }
     let batches = keys.into_batches(&mut draws, &mut nodes);
     // The focal length in G-buffer pixels (a tile's pixels are the full image's).
-    let focal_px = full.height as f64 * ss as f64 / (2.0 * (camera.fov_y_deg.to_radians() / 2.0).tan());
+    let focal_px = full.height as f64 * supersample as f64 / (2.0 * (camera.fov_y_deg.to_radians() / 2.0).tan());
     let particles = super::particle_data::build(scene, settings, origin, focal_px);
     // Decided for the whole image, not a tile's views: every tile renders the same way.
     let direct = matches!(settings.aa, Antialiasing::Off | Antialiasing::Analytic | Antialiasing::Msaa)

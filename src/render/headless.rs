@@ -1,12 +1,12 @@
 //! Headless rendering: an offscreen sRGB output image, its framebuffer and a host-visible
 //! readback buffer; renders N frames and reads the last one back.
 
-use super::frame_data::{self, FrameData};
-use super::record::Readback;
+use super::frame_data::FrameData;
+use super::passes::readback::Readback;
 use super::renderer::{FrameOutput, FrameReport, Renderer, RendererDesc};
-use super::renderpass::Framebuffer;
-use super::settings::RenderSettings;
 use super::targets::OUTPUT_FORMAT;
+use crate::common::settings::RenderSettings;
+use crate::gpu::render_pass::Framebuffer;
 use crate::gpu::{
     Buffer, BufferDesc, Device, DeviceDesc, GpuError, GpuResult, Image, ImageDesc, Instance, InstanceDesc,
 };
@@ -15,7 +15,6 @@ use crate::scene::graph::Scene;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
-use std::time::Instant;
 
 pub struct Offscreen {
     // Drop order: framebuffer before the image it views.
@@ -142,59 +141,35 @@ impl Headless {
         let frames = frames.max(1);
         let extent = self.offscreen.image.extent;
         let mut reports: Vec<FrameReport> = Vec::new();
-        let mut slots: Vec<usize> = Vec::new();
         let mut last = None;
         for i in 0..frames {
-            let slot = self.renderer.frames.current;
-            let gpu = self.renderer.begin_frame()?;
-            // The times read now belong to the last frame rendered in this slot.
-            if let Some(prev) = slots.iter().rposition(|&s| s == slot) {
-                reports[prev].gpu = gpu;
-            }
-            let (started, started_cpu) = (Instant::now(), crate::stats::thread_cpu_ms());
-            scene.update_world();
             let before_last = (frames - 1 - i) as f64 / 60.0;
             let frame_settings = RenderSettings {
                 particle_time: settings.particle_time.map(|t| (t - before_last).max(0.0)),
                 ..settings.clone()
             };
-            let extent = self.renderer.extent();
-            let blocks = self.renderer.node_blocks(scene.nodes.len())?;
-            let data = frame_data::build_into(scene, &frame_settings, extent, blocks);
-            let cpu_build_ms = started.elapsed().as_secs_f64() * 1e3;
-            let cpu_build_thread_ms = crate::stats::thread_cpu_ms() - started_cpu;
-            let readback = (i == frames - 1).then_some(Readback {
-                image: self.offscreen.image.raw,
-                extent,
-                layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                buffer: &self.offscreen.readback,
-            });
-            let output = FrameOutput {
-                framebuffer: &self.offscreen.framebuffer,
-                image: self.offscreen.image.raw,
-                readback,
-                wait: &[],
-                signal: &[],
-                overlay: match overlay.as_deref_mut() {
-                    Some(draw) if i == frames - 1 => Some(draw as &mut dyn FnMut(vk::CommandBuffer) -> GpuResult<()>),
-                    _ => None,
-                },
-                pick: if i == frames - 1 { self.pick } else { None },
+            let is_last = i == frames - 1;
+            let offscreen = &self.offscreen;
+            let overlay = match overlay.as_deref_mut() {
+                Some(draw) if is_last => Some(draw as &mut dyn FnMut(vk::CommandBuffer) -> GpuResult<()>),
+                _ => None,
             };
-            let report = self.renderer.render(&data, &scene.meshes, output)?;
-            reports.push(FrameReport { cpu_build_ms, cpu_build_thread_ms, ..report });
-            slots.push(slot);
-            last = Some(data);
+            let pick = if is_last { self.pick } else { None };
+            let step = self.renderer.frame(scene, &frame_settings, |_| {
+                let readback = is_last.then_some(Readback {
+                    image: offscreen.image.raw,
+                    extent,
+                    layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    buffer: &offscreen.readback,
+                });
+                let framebuffer = &offscreen.framebuffer;
+                let image = offscreen.image.raw;
+                Ok(Some(FrameOutput { framebuffer, image, readback, wait: None, signal: None, overlay, pick }))
+            })?;
+            reports.extend(step.finished);
+            last = step.data;
         }
-        self.renderer.wait_idle()?;
-        // Collect the outstanding timestamps (every slot's fence has signalled now).
-        for slot in 0..crate::gpu::frame::FRAMES_IN_FLIGHT {
-            if let Some(prev) = slots.iter().rposition(|&s| s == slot) {
-                if reports[prev].gpu.is_none() {
-                    reports[prev].gpu = self.renderer.slot_times(slot)?;
-                }
-            }
-        }
+        reports.extend(self.renderer.finish_frames()?);
         let bytes = self.offscreen.readback.mapped()?;
         let data = bytes[..(extent.width * extent.height * 4) as usize].to_vec();
         let image = RgbaImage { width: extent.width, height: extent.height, data };

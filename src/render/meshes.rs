@@ -2,6 +2,7 @@
 //! staging buffer and cached by [`MeshKey`].
 
 use super::frame_data::MeshKey;
+use crate::gpu::barrier::{self, Use};
 use crate::gpu::command::CommandPool;
 use crate::gpu::{Buffer, BufferDesc, Device, GpuError, GpuResult};
 use crate::scene::mesh::{self, MeshData};
@@ -101,18 +102,9 @@ pub fn upload(device: &Arc<Device>, pool: &CommandPool, data: &MeshData, name: &
                 device.raw.cmd_copy_buffer(cmd, staging.raw, uvs.raw, &[region]);
             }
             // Orders the copies before every later vertex and index fetch from these buffers.
-            let barrier = vk::MemoryBarrier::default()
-                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-                .dst_access_mask(vk::AccessFlags::VERTEX_ATTRIBUTE_READ | vk::AccessFlags::INDEX_READ);
-            device.raw.cmd_pipeline_barrier(
-                cmd,
-                vk::PipelineStageFlags::TRANSFER,
-                vk::PipelineStageFlags::VERTEX_INPUT,
-                vk::DependencyFlags::empty(),
-                &[barrier],
-                &[],
-                &[],
-            );
+            let fetch = vk::AccessFlags::VERTEX_ATTRIBUTE_READ | vk::AccessFlags::INDEX_READ;
+            let vertex_input = Use::new(vk::PipelineStageFlags::VERTEX_INPUT, fetch);
+            barrier::memory(&device.raw, cmd, Use::TRANSFER_WRITE, vertex_input);
         }
     })?;
     Ok(GpuMesh { vertices, indices, index_count: data.indices.len() as u32, uvs })

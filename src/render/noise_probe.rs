@@ -2,6 +2,7 @@
 //! points with a compute shader, so tests and the bench can compare it with the f64 reference.
 
 use super::bindings::noise_table;
+use crate::gpu::barrier::{self, Use};
 use crate::gpu::command::CommandPool;
 use crate::gpu::descriptor::{self, DescriptorPool, DescriptorSetLayout};
 use crate::gpu::pipeline::{Pipeline, PipelineLayout, ShaderModule};
@@ -77,18 +78,7 @@ pub fn evaluate(device: &Arc<Device>, points: &[[f32; 3]], octaves: u32) -> GpuR
             );
             d.cmd_dispatch(cmd, (points.len() as u32).div_ceil(64), 1, 1);
             // Orders the shader's writes before the host reads the results.
-            let barrier = vk::MemoryBarrier::default()
-                .src_access_mask(vk::AccessFlags::SHADER_WRITE)
-                .dst_access_mask(vk::AccessFlags::HOST_READ);
-            d.cmd_pipeline_barrier(
-                cmd,
-                vk::PipelineStageFlags::COMPUTE_SHADER,
-                vk::PipelineStageFlags::HOST,
-                vk::DependencyFlags::empty(),
-                &[barrier],
-                &[],
-                &[],
-            );
+            barrier::memory(d, cmd, Use::COMPUTE_WRITE, Use::HOST_READ);
         }
     })?;
     let bytes = output.mapped()?;

@@ -3,9 +3,9 @@
 //! (std140), byte for byte as shaders-glsl/include/particle_motion.glsl and particle_draw.glsl
 //! declare them, plus the step the frame simulates to.
 
-use super::settings::RenderSettings;
 use super::uniforms::{Mat4, Vec4};
-use crate::reference::particles::emitter_seed;
+use crate::common::random::emitter_seed;
+use crate::common::settings::RenderSettings;
 use crate::scene::collider::colliders;
 use crate::scene::emitter::{CollisionTest, Emitter, Integrator};
 use crate::scene::graph::Scene;

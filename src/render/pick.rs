@@ -7,11 +7,12 @@ use super::bindings::Bindings;
 use super::cull::Cull;
 use super::frame_data::FrameData;
 use super::meshes::MeshCache;
-use super::renderpass::{Framebuffer, RenderPass};
 use super::targets::DEPTH_FORMAT;
+use crate::gpu::barrier::{self, Use};
 use crate::gpu::buffer::BufferDesc;
 use crate::gpu::pipeline::{GraphicsPipelineDesc, MeshInput, Pipeline, ShaderModule};
-use crate::gpu::{shaders, Buffer, Device, GpuError, GpuResult, Image, ImageDesc, VkContext};
+use crate::gpu::render_pass::{attachment, single_subpass, Framebuffer, RenderPass};
+use crate::gpu::{shaders, Buffer, Device, GpuError, GpuResult, Image, ImageDesc};
 use crate::scene::graph::NodeId;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
@@ -148,12 +149,6 @@ impl Picker {
             .render_area(one)
             .clear_values(&clears);
         let (px, py) = (pixel.0 as i32, pixel.1 as i32);
-        let inside = |r: &vk::Rect2D| {
-            px >= r.offset.x
-                && py >= r.offset.y
-                && px < r.offset.x + r.extent.width as i32
-                && py < r.offset.y + r.extent.height as i32
-        };
         let layout = bindings.layouts.geometry.raw;
         // SAFETY: guaranteed by the caller; every handle bound is owned by the renderer or by
         // this picker and outlives the submission (the caller waits before replacing them).
@@ -161,7 +156,8 @@ impl Picker {
             d.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
             let sets = [bindings.globals_set(slot), bindings.node_set(slot)];
             d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &sets, &[]);
-            if let Some((vi, view)) = data.views.iter().enumerate().find(|(_, v)| inside(&v.rect)) {
+            if let Some((vi, view)) = data.views.iter().enumerate().find(|(_, v)| v.rect.contains(px as i64, py as i64))
+            {
                 // The view's viewport moved so that the cursor's pixel is the target's only one.
                 let viewport = vk::Viewport {
                     x: (view.rect.offset.x - px) as f32,
@@ -212,11 +208,7 @@ impl Picker {
                 &[region],
             );
             // Orders the copy's write before the host reads the id after the frame's fence.
-            let barrier = vk::MemoryBarrier::default()
-                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-                .dst_access_mask(vk::AccessFlags::HOST_READ);
-            use vk::PipelineStageFlags as S;
-            d.cmd_pipeline_barrier(cmd, S::TRANSFER, S::HOST, vk::DependencyFlags::empty(), &[barrier], &[], &[]);
+            barrier::memory(d, cmd, Use::TRANSFER_WRITE, Use::HOST_READ);
         }
         Ok(())
     }
@@ -235,27 +227,17 @@ fn pick_pass(device: &Arc<Device>) -> GpuResult<RenderPass> {
     use vk::AccessFlags as A;
     use vk::ImageLayout as L;
     use vk::PipelineStageFlags as S;
-    let attachment = |format, store, final_layout| {
-        vk::AttachmentDescription::default()
-            .format(format)
-            .samples(vk::SampleCountFlags::TYPE_1)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(store)
-            .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
-            .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
-            .initial_layout(L::UNDEFINED)
-            .final_layout(final_layout)
-    };
     let attachments = [
-        attachment(ID_FORMAT, vk::AttachmentStoreOp::STORE, L::TRANSFER_SRC_OPTIMAL),
-        attachment(DEPTH_FORMAT, vk::AttachmentStoreOp::DONT_CARE, L::DEPTH_STENCIL_ATTACHMENT_OPTIMAL),
+        attachment(ID_FORMAT, vk::AttachmentLoadOp::CLEAR, vk::AttachmentStoreOp::STORE, L::TRANSFER_SRC_OPTIMAL),
+        attachment(
+            DEPTH_FORMAT,
+            vk::AttachmentLoadOp::CLEAR,
+            vk::AttachmentStoreOp::DONT_CARE,
+            L::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+        ),
     ];
     let colors = [vk::AttachmentReference { attachment: 0, layout: L::COLOR_ATTACHMENT_OPTIMAL }];
     let depth = vk::AttachmentReference { attachment: 1, layout: L::DEPTH_STENCIL_ATTACHMENT_OPTIMAL };
-    let subpasses = [vk::SubpassDescription::default()
-        .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
-        .color_attachments(&colors)
-        .depth_stencil_attachment(&depth)];
     let dependencies = [
         // Orders the previous pick's copy out of the id image (and its depth tests) before this
         // pass's layout transitions, clears and writes (write-after-read).
@@ -277,11 +259,5 @@ fn pick_pass(device: &Arc<Device>) -> GpuResult<RenderPass> {
             .src_access_mask(A::COLOR_ATTACHMENT_WRITE)
             .dst_access_mask(A::TRANSFER_READ),
     ];
-    let info =
-        vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses).dependencies(&dependencies);
-    // SAFETY: the create info points at locals that outlive the call.
-    let raw = unsafe { device.raw.create_render_pass(&info, None) }.ctx("vkCreateRenderPass (pick)")?;
-    device.set_name(raw, "pick pass");
-    // SAFETY: made on `device` just above; the RenderPass is its only owner.
-    Ok(unsafe { RenderPass::from_raw(device, raw) })
+    single_subpass(device, &attachments, &colors, Some(&depth), &dependencies, "pick pass")
 }

@@ -11,21 +11,29 @@ use super::frame_data::FrameData;
 use super::meshes::MeshCache;
 use super::particle_data::ParticleSlot;
 use super::particles::ParticleSystem;
+use super::passes::gbuffer::Passes;
+use super::passes::readback::Readback;
 use super::pick::Picker;
-use super::pipelines::{PipelineKey, Pipelines};
-use super::record::{Readback, Recorder};
-use super::renderpass::{Framebuffer, Passes, RenderPass};
+use super::pipelines::Pipelines;
+use super::plan::{Capabilities, Extras, FramePlan, Stamp};
+use super::record::{Effects, Recording};
 use super::targets::Targets;
 use super::textures::Textures;
+use super::timing::GpuTimes;
 use super::uniforms::NodeUniform;
 use crate::gpu::frame::{Frames, FRAMES_IN_FLIGHT};
 use crate::gpu::pipeline_cache::PipelineCache;
-use crate::gpu::query::{GpuTimes, TimestampPool};
-use crate::gpu::{Device, GpuResult, Image};
+use crate::gpu::query::TimestampPool;
+use crate::gpu::render_pass::Framebuffer;
+use crate::gpu::{Device, GpuResult};
 use crate::scene::mesh::MeshData;
 use ash::vk;
 use std::sync::Arc;
 use std::time::Instant;
+
+mod frame_loop;
+mod targets;
+pub use frame_loop::FrameStep;
 
 /// Creation parameters of a [`Renderer`].
 pub struct RendererDesc {
@@ -47,8 +55,8 @@ pub struct RendererDesc {
 pub struct FrameOutput<'a> {
     pub framebuffer: &'a Framebuffer,
     pub readback: Option<Readback<'a>>,
-    pub wait: &'a [(vk::Semaphore, vk::PipelineStageFlags)],
-    pub signal: &'a [vk::Semaphore],
+    pub wait: Option<(vk::Semaphore, vk::PipelineStageFlags)>,
+    pub signal: Option<vk::Semaphore>,
     /// The output image the framebuffer's attachment views (the background's copy target).
     pub image: vk::Image,
     /// Recorded after the post pass, before the readback: the viewer's panel.
@@ -77,9 +85,10 @@ pub struct FrameReport {
     pub draw_calls: usize,
     /// Shapes left out because no view's frustum reaches them (`render::visibility`).
     pub culled: usize,
-    /// This frame's GPU times: `None` from [`Renderer::render`]; the caller fills them in
-    /// from [`Renderer::begin_frame`] of the same slot, after this frame's fence.
+    /// This frame's GPU times (`None` where the queue has no timestamps).
     pub gpu: Option<GpuTimes>,
+    /// The frame's number, from 1, in the order the renderer began them.
+    pub frame: u64,
 }
 
 pub struct Renderer {
@@ -109,6 +118,9 @@ pub struct Renderer {
     passes: Passes,
     /// The frames' background, where it is copied in (`Passes::copied_background`).
     background: Option<BackgroundCopy>,
+    /// The report of the frame each slot holds, until its fence (`frame_loop`).
+    in_flight: [Option<FrameReport>; FRAMES_IN_FLIGHT],
+    frames_begun: u64,
     /// The slot whose fence `begin_frame` waited for, until the frame recorded in it is
     /// submitted: its buffers may be written (`node_blocks`).
     waited: Option<usize>,
@@ -143,9 +155,11 @@ impl Renderer {
             supersample: 1,
             meshes: MeshCache::default(),
             pipelines: Pipelines::new(device, cache)?,
-            timestamps: TimestampPool::new(device, FRAMES_IN_FLIGHT as u32)?,
+            timestamps: TimestampPool::new(device, FRAMES_IN_FLIGHT as u32, Stamp::ALL.len() as u32)?,
             passes,
             waited: None,
+            in_flight: Default::default(),
+            frames_begun: 0,
             background,
             device: device.clone(),
         })
@@ -161,53 +175,9 @@ impl Renderer {
         self.timestamps.is_some()
     }
 
-    /// Recreates the size-dependent targets for a new output size; waits for every frame in
-    /// flight first.
-    pub fn resize(&mut self, extent: vk::Extent2D) -> GpuResult<()> {
-        // The output images may be new (a swapchain recreate calls this): the direct
-        // framebuffers around the old ones go (every frame waited for by the caller).
-        self.frames.wait_all()?;
-        self.direct_fbs.clear();
-        if extent.width == 0 || extent.height == 0 {
-            return Ok(());
-        }
-        self.output_extent = extent;
-        let hdr = self.targets.hdr.is_some();
-        self.fit_targets(self.supersample, self.targets.samples, hdr)
-    }
-
-    /// Makes the G-buffer targets the output's size times `supersample`, with `samples` per
-    /// pixel and an HDR target if `hdr` (kept once made: a view switching contours on and off
-    /// does not reallocate).
-    fn fit_targets(&mut self, supersample: u32, samples: u32, hdr: bool) -> GpuResult<()> {
-        let o = self.output_extent;
-        let extent = vk::Extent2D { width: o.width * supersample, height: o.height * supersample };
-        self.supersample = supersample;
-        let hdr = hdr || self.targets.hdr.is_some();
-        if extent == self.targets.extent && hdr == self.targets.hdr.is_some() && samples == self.targets.samples {
-            return Ok(());
-        }
-        self.frames.wait_all()?;
-        self.gbuffer_fb = None;
-        self.direct_fbs.clear();
-        self.targets = Targets::new(&self.device, extent, hdr, samples)?;
-        let pass = self.passes.gbuffer_for(false, samples > 1);
-        if let Some(hdr) = &self.targets.hdr {
-            self.gbuffer_fb = Some(gbuffer_framebuffer(&self.device, pass, &self.targets, hdr)?);
-        }
-        // SAFETY: every frame finished (waited above), so no pending frame uses the sets.
-        unsafe { self.bindings.write_targets(&self.targets) };
-        Ok(())
-    }
-
-    /// A framebuffer for the post-process pass around an output image view.
-    pub fn output_framebuffer(&self, view: vk::ImageView, extent: vk::Extent2D, name: &str) -> GpuResult<Framebuffer> {
-        Framebuffer::new(&self.device, &self.passes.post, &[view], extent, name)
-    }
-
     /// Waits for the next frame slot's fence and begins its command buffer.
     /// Returns the GPU times of the frame this slot ran last.
-    pub fn begin_frame(&mut self) -> GpuResult<Option<GpuTimes>> {
+    fn begin_frame(&mut self) -> GpuResult<Option<GpuTimes>> {
         let slot = self.frames.begin()?;
         self.waited = Some(slot);
         self.slot_times(slot)
@@ -217,7 +187,7 @@ impl Renderer {
     /// at least `count` blocks, for the frame's build to write into
     /// (`frame_data::build_into`: no copy at upload); `None` outside a begun frame or where
     /// the mapping does not fit the blocks' alignment (the build then keeps its own).
-    pub fn node_blocks(&mut self, count: usize) -> GpuResult<Option<(usize, &mut [NodeUniform])>> {
+    fn node_blocks(&mut self, count: usize) -> GpuResult<Option<(usize, &mut [NodeUniform])>> {
         let slot = self.frames.current;
         if self.waited != Some(slot) {
             return Ok(None);
@@ -231,67 +201,21 @@ impl Renderer {
     /// [`wait_idle`](Self::wait_idle)). `None` without timestamps or before its first frame.
     pub fn slot_times(&self, slot: usize) -> GpuResult<Option<GpuTimes>> {
         match (&self.timestamps, self.frames.frames[slot].submitted) {
-            (Some(ts), true) => Ok(Some(ts.read(slot)?)),
+            (Some(ts), true) => Ok(Some(GpuTimes::from_stamps(&ts.read_ms(slot)?))),
             _ => Ok(None),
         }
     }
 
     /// Uploads what `data` needs (meshes from `meshes`, pipelines, uniforms), records the
     /// frame into the command buffer begun by [`begin_frame`](Self::begin_frame) and submits it.
-    pub fn render(
-        &mut self,
-        data: &FrameData,
-        meshes: &[MeshData],
-        mut output: FrameOutput<'_>,
-    ) -> GpuResult<FrameReport> {
+    fn render(&mut self, data: &FrameData, meshes: &[MeshData], mut output: FrameOutput<'_>) -> GpuResult<FrameReport> {
         let (started, started_cpu) = (Instant::now(), crate::stats::thread_cpu_ms());
-        // Anti-aliasing switched (a G-buffer of another size), or the first frame that needs the
-        // post pass (an HDR target): new targets, after the frames in flight.
-        self.fit_targets(data.supersample, data.settings.aa.samples(), !data.direct)?;
-        // Draws come sorted by mesh within a class: a lookup per run of one mesh, not per node.
-        let mut last = None;
-        for (_, batch) in &data.batches {
-            let mesh = data.draws[batch.start].mesh;
-            if last != Some(mesh) {
-                self.meshes.ensure(&self.device, &self.frames.pool, mesh, meshes)?;
-                last = Some(mesh);
-            }
-        }
-        // New textures wait for the frames in flight (the set is shared by both slots).
-        self.textures.ensure(&data.textures, &mut self.frames)?;
+        self.prepare_resources(data, meshes)?;
         let slot = self.frames.current;
-        if let Some(frame) = &data.particles {
-            if self.particles.as_ref().is_none_or(|p| p.slots < frame.slots()) {
-                // The old system's buffers may be in use by frames in flight.
-                self.frames.wait_all()?;
-                self.particles = None;
-                self.particles = Some(ParticleSystem::new(
-                    &self.device,
-                    &self.bindings.layouts,
-                    &self.bindings.noise,
-                    frame.slots(),
-                )?);
-            }
-        }
-        let layouts = self.bindings.layouts.pipeline_layouts();
-        let drawn_background = !self.passes.copied_background;
-        let keys = PipelineKey::for_frame(data, drawn_background);
-        let cache = self.pipelines.cache.raw;
-        let pipelines_started = Instant::now();
-        let (pipelines, passes) = (&mut self.pipelines, &self.passes);
-        // The particles' compute pipelines on a thread beside the graphics pipelines' (which
-        // `ensure_all` spreads over the cores): on the first frame they were a serial ~40 ms
-        // after them on lavapipe.
-        let compute = self.particles.as_mut().zip(data.particles.as_ref()).filter(|(s, f)| !s.has_pipelines(f));
-        std::thread::scope(|scope| {
-            let compute = compute.map(|(system, frame)| scope.spawn(move || system.ensure_pipelines(frame, cache)));
-            let graphics = pipelines.ensure_all(keys, &layouts, passes);
-            let compute = compute.map(|h| {
-                h.join().unwrap_or_else(|_| Err(crate::gpu::GpuError::Setup("compute pipeline thread panicked".into())))
-            });
-            graphics.and(compute.unwrap_or(Ok(())))
-        })?;
-        let cpu_pipelines_ms = pipelines_started.elapsed().as_secs_f64() * 1e3;
+        let extras =
+            Extras { overlay: output.overlay.is_some(), readback: output.readback.is_some(), pick: output.pick };
+        let plan = FramePlan::build(data, self.capabilities(), extras);
+        let cpu_pipelines_ms = self.ensure_pipelines(&plan, data)?;
         if let Some(frame) = &data.particles {
             if let Some(system) = self.particles.as_mut() {
                 // SAFETY: begin_frame waited for this slot's fence.
@@ -300,6 +224,17 @@ impl Renderer {
         }
         // SAFETY: begin_frame waited for this slot's fence.
         unsafe { self.bindings.upload(slot, data)? };
+        let output_view = output.framebuffer.views.first().copied().unwrap_or_default();
+        self.ensure_direct_framebuffer(data, output_view)?;
+        if output.pick.is_some() {
+            let picker = match &mut self.picker {
+                Some(picker) => picker,
+                None => self.picker.insert(Picker::new(&self.device)?),
+            };
+            picker.ensure(data, self.bindings.layouts.geometry.raw, self.pipelines.cache.raw)?;
+        }
+        let gbuffer_fb =
+            targets::gbuffer_framebuffer_for(&self.direct_fbs, self.gbuffer_fb.as_ref(), data, output_view)?;
         let background = match &mut self.background {
             Some(background) => {
                 // SAFETY: as above.
@@ -308,55 +243,34 @@ impl Renderer {
             }
             None => None,
         };
-        // No post pass: the G-buffer pass writes the output image, through a framebuffer of
-        // the targets and that image (direct frames are never supersampled: that needs post).
-        let output_view = output.framebuffer.views.first().copied().unwrap_or_default();
-        let gbuffer_pass = self.passes.gbuffer_for(data.direct, self.targets.samples > 1);
-        if data.direct && !self.direct_fbs.contains_key(&output_view) {
-            let views = gbuffer_views(&self.targets, output_view);
-            let t = &self.targets;
-            let fb = Framebuffer::new(&self.device, gbuffer_pass, &views, t.extent, "direct G-buffer framebuffer")?;
-            self.direct_fbs.insert(output_view, fb);
-        }
-        let gbuffer_fb = match data.direct {
-            true => &self.direct_fbs[&output_view],
-            false => self.gbuffer_fb.as_ref().ok_or_else(|| crate::gpu::GpuError::Setup("no HDR target".into()))?,
-        };
-        let recorder = Recorder {
+        let recording = Recording {
             device: &self.device,
             cmd: self.frames.current().cmd,
             slot,
+            data,
             bindings: &self.bindings,
             pipelines: &self.pipelines,
             meshes: &self.meshes,
             timestamps: self.timestamps.as_ref(),
-            gbuffer_pass,
+            passes: &self.passes,
             gbuffer_fb,
-            post_pass: &self.passes.post,
+            output: output.framebuffer,
             background,
             textures: self.textures.set(),
         };
+        let effects = Effects {
+            particles: if data.particles.is_some() { self.particles.as_mut() } else { None },
+            overlay: output.overlay.take(),
+            readback: output.readback.as_ref(),
+            picker: self.picker.as_mut(),
+        };
         // SAFETY: the slot's command buffer is recording (begin_frame); the pipelines and
         // meshes were made above and its uniforms hold `data`.
-        let particles = if data.particles.is_some() { self.particles.as_mut() } else { None };
-        let overlay = output.overlay.take();
-        unsafe { recorder.record(data, output.framebuffer, output.readback.as_ref(), particles, overlay)? };
-        if let Some(pixel) = output.pick {
-            if self.picker.is_none() {
-                self.picker = Some(Picker::new(&self.device)?);
-            }
-            if let Some(picker) = self.picker.as_mut() {
-                picker.ensure(data, self.bindings.layouts.geometry.raw, self.pipelines.cache.raw)?;
-                let cmd = self.frames.current().cmd;
-                // SAFETY: recording outside a render pass in this slot, whose uniforms hold
-                // `data`; an earlier pick was read by `picked`, which waited for its frame.
-                unsafe { picker.record(cmd, slot, data, &self.bindings, &self.meshes, pixel)? };
-            }
-        }
+        unsafe { recording.record(&plan, effects)? };
         let cpu_record_ms = started.elapsed().as_secs_f64() * 1e3;
         let cpu_record_thread_ms = crate::stats::thread_cpu_ms() - started_cpu;
         self.waited = None;
-        self.frames.submit(output.wait, output.signal)?;
+        self.frames.submit(output.wait.as_slice(), output.signal.as_slice())?;
         let calls = data.batches.len();
         let draw_calls = calls * data.views.len();
         Ok(FrameReport {
@@ -369,7 +283,36 @@ impl Renderer {
             draw_calls,
             culled: data.culled,
             gpu: None,
+            frame: 0,
         })
+    }
+
+    /// What this renderer's device and output can do, for the frame plan.
+    fn capabilities(&self) -> Capabilities {
+        Capabilities {
+            copied_background: self.passes.copied_background,
+            splat: super::particles::can_splat(&self.device),
+        }
+    }
+
+    /// Creates the pipelines `plan` binds and does not have yet; returns the milliseconds it
+    /// took. The particles' compute pipelines are made on a thread beside the graphics
+    /// pipelines' (which `ensure_all` spreads over the cores).
+    fn ensure_pipelines(&mut self, plan: &FramePlan, data: &FrameData) -> GpuResult<f64> {
+        let layouts = self.bindings.layouts.pipeline_layouts();
+        let cache = self.pipelines.cache.raw;
+        let started = Instant::now();
+        let (pipelines, passes) = (&mut self.pipelines, &self.passes);
+        let compute = self.particles.as_mut().zip(data.particles.as_ref()).filter(|(s, f)| !s.has_pipelines(f));
+        std::thread::scope(|scope| {
+            let compute = compute.map(|(system, frame)| scope.spawn(move || system.ensure_pipelines(frame, cache)));
+            let graphics = pipelines.ensure_all(plan.keys(), &layouts, passes);
+            let compute = compute.map(|h| {
+                h.join().unwrap_or_else(|_| Err(crate::gpu::GpuError::Setup("compute pipeline thread panicked".into())))
+            });
+            graphics.and(compute.unwrap_or(Ok(())))
+        })?;
+        Ok(started.elapsed().as_secs_f64() * 1e3)
     }
 
     /// The particle slots as the GPU left them (waits for every frame in flight); empty
@@ -407,19 +350,5 @@ impl Drop for Renderer {
     fn drop(&mut self) {
         // Nothing may be freed while a frame still runs.
         let _ = self.frames.wait_all();
-    }
-}
-
-fn gbuffer_framebuffer(device: &Arc<Device>, pass: &RenderPass, t: &Targets, hdr: &Image) -> GpuResult<Framebuffer> {
-    Framebuffer::new(device, pass, &gbuffer_views(t, hdr.view), t.extent, "G-buffer framebuffer")
-}
-
-/// The attachments of a G-buffer pass whose attachment 3 is `colour` (HDR or the output):
-/// MSAA's (renderpass::gbuffer_ms) put the 4-sample surface at 1, the single one and the edge
-/// mask last.
-fn gbuffer_views(t: &Targets, colour: vk::ImageView) -> Vec<vk::ImageView> {
-    match (&t.surface_ms, &t.mask) {
-        (Some(ms), Some(mask)) => vec![t.albedo.view, ms.view, t.depth.view, colour, t.surface.view, mask.view],
-        _ => vec![t.albedo.view, t.surface.view, t.depth.view, colour],
     }
 }

@@ -3,6 +3,7 @@
 //! geometry pipelines sample them through (set 2: an array of `MAX_TEXTURES`, unused entries a
 //! white texel).
 
+use crate::gpu::barrier::{self, Layout};
 use crate::gpu::command::CommandPool;
 use crate::gpu::descriptor::{self, DescriptorPool, DescriptorSetLayout};
 use crate::gpu::frame::Frames;
@@ -152,25 +153,17 @@ fn upload(device: &Arc<Device>, uploads: &CommandPool, image: &RgbaImage, name: 
     let layers = |level: u32| {
         vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).mip_level(level).layer_count(1)
     };
-    let barrier = |level, count, old, new, src, dst| {
-        vk::ImageMemoryBarrier::default()
-            .old_layout(old)
-            .new_layout(new)
-            .src_access_mask(src)
-            .dst_access_mask(dst)
-            .image(gpu.raw)
-            .subresource_range(range(level, count))
-    };
+    let change =
+        |level, count, old, new, src, dst| (Layout { image: gpu.raw, range: range(level, count), old, new }, src, dst);
     use vk::AccessFlags as A;
     use vk::ImageLayout as L;
     use vk::PipelineStageFlags as S;
-    let none = vk::DependencyFlags::empty();
     uploads.run_once(|cmd| {
         // SAFETY: `cmd` is recording; image and staging buffer are live and sized for this.
         unsafe {
             // Every level from UNDEFINED to TRANSFER_DST before the copy and the blits write it.
-            let all = barrier(0, levels, L::UNDEFINED, L::TRANSFER_DST_OPTIMAL, A::empty(), A::TRANSFER_WRITE);
-            d.cmd_pipeline_barrier(cmd, S::TOP_OF_PIPE, S::TRANSFER, none, &[], &[], &[all]);
+            let all = change(0, levels, L::UNDEFINED, L::TRANSFER_DST_OPTIMAL, A::empty(), A::TRANSFER_WRITE);
+            barrier::images(d, cmd, S::TOP_OF_PIPE, S::TRANSFER, &[all]);
             let region = vk::BufferImageCopy::default().image_subresource(layers(0)).image_extent(vk::Extent3D {
                 width: image.width,
                 height: image.height,
@@ -183,7 +176,7 @@ fn upload(device: &Arc<Device>, uploads: &CommandPool, image: &RgbaImage, name: 
             };
             for level in 1..levels {
                 // Orders the write of the level above (copy or blit) before the blit reads it.
-                let above = barrier(
+                let above = change(
                     level - 1,
                     1,
                     L::TRANSFER_DST_OPTIMAL,
@@ -191,7 +184,7 @@ fn upload(device: &Arc<Device>, uploads: &CommandPool, image: &RgbaImage, name: 
                     A::TRANSFER_WRITE,
                     A::TRANSFER_READ,
                 );
-                d.cmd_pipeline_barrier(cmd, S::TRANSFER, S::TRANSFER, none, &[], &[], &[above]);
+                barrier::images(d, cmd, S::TRANSFER, S::TRANSFER, &[above]);
                 let blit = vk::ImageBlit::default()
                     .src_subresource(layers(level - 1))
                     .src_offsets(size(level - 1))
@@ -210,11 +203,11 @@ fn upload(device: &Arc<Device>, uploads: &CommandPool, image: &RgbaImage, name: 
             // Orders the last writes and reads before every later fragment shader sample.
             let read = L::SHADER_READ_ONLY_OPTIMAL;
             let mut done =
-                vec![barrier(levels - 1, 1, L::TRANSFER_DST_OPTIMAL, read, A::TRANSFER_WRITE, A::SHADER_READ)];
+                vec![change(levels - 1, 1, L::TRANSFER_DST_OPTIMAL, read, A::TRANSFER_WRITE, A::SHADER_READ)];
             if levels > 1 {
-                done.push(barrier(0, levels - 1, L::TRANSFER_SRC_OPTIMAL, read, A::empty(), A::SHADER_READ));
+                done.push(change(0, levels - 1, L::TRANSFER_SRC_OPTIMAL, read, A::empty(), A::SHADER_READ));
             }
-            d.cmd_pipeline_barrier(cmd, S::TRANSFER, S::FRAGMENT_SHADER, none, &[], &[], &done);
+            barrier::images(d, cmd, S::TRANSFER, S::FRAGMENT_SHADER, &done);
         }
     })?;
     Ok(gpu)

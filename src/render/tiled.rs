@@ -5,7 +5,7 @@
 //! sees: no seams at tile borders.
 
 use super::headless::Headless;
-use super::settings::{RenderSettings, Tile};
+use crate::common::settings::{RenderSettings, Tile};
 use crate::image::PngRows;
 use crate::scene::graph::Scene;
 use anyhow::{Context, Result};

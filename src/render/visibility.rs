@@ -141,8 +141,8 @@ impl<'a> Culler<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::common::settings::RenderSettings;
     use crate::render::frame_data::view_setups;
-    use crate::render::settings::RenderSettings;
     use crate::scene::camera::Camera;
     use crate::scene::graph::{Shape, Tessellation, Transform};
     use ash::vk;

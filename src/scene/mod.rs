@@ -21,6 +21,7 @@ pub mod material;
 pub mod mesh;
 pub mod obj;
 pub mod save;
+pub mod staging;
 pub mod texture;
 
 pub use crate::files::{LoadError, LoadErrorKind};

@@ -106,7 +106,7 @@ impl Antialiasing {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ContourDetector {
     /// Relative second difference of 1/z plus normal angle (default).
@@ -173,6 +173,17 @@ pub struct Tile {
     pub y: u32,
 }
 
+/// The method variants the bench compares that no user setting chooses.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BenchOverrides {
+    /// Fixed sphere tessellation (slices, stacks); `None` chooses it from screen-space error.
+    pub spheres: Option<(u32, u32)>,
+    /// Turbulence octaves for every wood material; `None` keeps each material's.
+    pub octaves: Option<u32>,
+    /// Per-vertex (Gouraud) lighting instead of per-pixel: the weaker baseline.
+    pub per_vertex: bool,
+}
+
 /// The time a capture shows the particles at (seconds after the emitters start).
 pub const DEFAULT_PARTICLE_TIME: f64 = 2.0;
 
@@ -185,18 +196,17 @@ pub struct RenderSettings {
     pub texture: bool,
     /// Side by side: one viewport per illumination model.
     pub compare: bool,
+    /// Reversed Z (depth 1 at the near plane, compare GREATER): the default; off: standard Z.
     pub reversed_z: bool,
+    /// Blinn-Phong's specular scaled by (s + 8) / (8π), the normalization that keeps its
+    /// reflected energy constant across exponents (Giesen 2009's approximation).
     pub energy_normalized: bool,
     pub contour: ContourParams,
     pub gooch: GoochParams,
     pub background_top: [f64; 3],
     pub background_bottom: [f64; 3],
-    /// Fixed sphere tessellation (tests, bench); `None` chooses it from screen-space error.
-    pub sphere_override: Option<(u32, u32)>,
-    /// Turbulence octaves for every wood material (bench); `None` keeps each material's.
-    pub octaves_override: Option<u32>,
-    /// Per-vertex (Gouraud) lighting instead of per-pixel: the bench's weaker variant.
-    pub per_vertex: bool,
+    /// What only the bench and tests vary.
+    pub bench: BenchOverrides,
     /// Render one tile of a larger image (tiled captures); `None`: the whole target.
     pub tile: Option<Tile>,
     pub aa: Antialiasing,
@@ -230,9 +240,7 @@ impl Default for RenderSettings {
             gooch: GoochParams::default(),
             background_top: [0.10, 0.11, 0.14],
             background_bottom: [0.02, 0.02, 0.03],
-            sphere_override: None,
-            octaves_override: None,
-            per_vertex: false,
+            bench: BenchOverrides::default(),
             tile: None,
             aa: Antialiasing::Analytic,
             band_limited_wood: true,

@@ -1,32 +1,17 @@
-//! The render passes (the G-buffer pass and its direct and MSAA twins, the post pass) and their
-//! framebuffers. Every subpass dependency says what it orders.
+//! The G-buffer pass and its twins — MSAA 4×, and both writing the output image directly for
+//! frames the post pass has nothing to do for — with the clear values a frame begins them
+//! with; and [`Passes`], every render pass a renderer records into. Every subpass dependency
+//! says what it orders.
 
-use super::targets::{sample_flags, ALBEDO_FORMAT, DEPTH_FORMAT, HDR_FORMAT, SURFACE_FORMAT, SURFACE_MS_FORMAT};
-use crate::gpu::{Device, GpuResult, VkContext};
+use super::PassId;
+use crate::gpu::render_pass::{attachment, RenderPass};
+use crate::gpu::{Device, GpuResult};
+use crate::render::targets::{
+    sample_flags, ALBEDO_FORMAT, DEPTH_FORMAT, HDR_FORMAT, SURFACE_FORMAT, SURFACE_MS_FORMAT,
+};
+use crate::shader_interface as si;
 use ash::vk;
 use std::sync::Arc;
-
-pub struct RenderPass {
-    pub raw: vk::RenderPass,
-    device: Arc<Device>,
-}
-
-impl RenderPass {
-    /// Takes ownership of a render pass created elsewhere (e.g. the bench's floor pass).
-    ///
-    /// # Safety
-    /// `raw` must be a render pass created on `device` that nothing else destroys.
-    pub unsafe fn from_raw(device: &Arc<Device>, raw: vk::RenderPass) -> Self {
-        Self { raw, device: device.clone() }
-    }
-}
-
-impl Drop for RenderPass {
-    fn drop(&mut self) {
-        // SAFETY: dropped after the frames and pipelines using it.
-        unsafe { self.device.raw.destroy_render_pass(self.raw, None) };
-    }
-}
 
 /// Every render pass a renderer records into (pipelines are made for them).
 pub struct Passes {
@@ -54,9 +39,17 @@ impl Passes {
             gbuffer_ms: gbuffer_ms(device)?,
             direct: gbuffer_direct(device, direct)?,
             direct_ms: gbuffer_direct_ms(device, direct)?,
-            post: post(device, format, present, copied_background)?,
+            post: super::post::render_pass(device, format, present, copied_background)?,
             copied_background,
         })
+    }
+
+    /// The render pass `pass` names.
+    pub fn of(&self, pass: PassId) -> &RenderPass {
+        match pass {
+            PassId::GBuffer { direct, msaa } => self.gbuffer_for(direct, msaa),
+            PassId::Post => &self.post,
+        }
     }
 
     /// The G-buffer pass writing the output image (`direct`) or HDR for the post pass, with
@@ -85,23 +78,6 @@ pub const MASK: u32 = 5;
 use vk::AccessFlags as A;
 use vk::ImageLayout as L;
 use vk::PipelineStageFlags as S;
-
-fn attachment(
-    format: vk::Format,
-    load: vk::AttachmentLoadOp,
-    store: vk::AttachmentStoreOp,
-    final_layout: L,
-) -> vk::AttachmentDescription {
-    vk::AttachmentDescription::default()
-        .format(format)
-        .samples(vk::SampleCountFlags::TYPE_1)
-        .load_op(load)
-        .store_op(store)
-        .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
-        .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
-        .initial_layout(L::UNDEFINED)
-        .final_layout(final_layout)
-}
 
 /// The G-buffer pass: subpass 0 rasterizes geometry into base colour, surface (normal and
 /// 1/z) and depth;
@@ -290,103 +266,26 @@ fn gbuffer_into(device: &Arc<Device>, direct: Option<Direct>, samples: u32) -> G
     ];
     let info =
         vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses).dependencies(&dependencies);
-    // SAFETY: the create info points at locals that outlive the call.
-    let raw = unsafe { device.raw.create_render_pass(&info, None) }.ctx("vkCreateRenderPass (G-buffer)")?;
     let name = match (direct.is_some(), samples > 1) {
         (true, true) => "G-buffer pass (MSAA 4x, direct output)",
         (true, false) => "G-buffer pass (direct output)",
         (false, true) => "G-buffer pass (MSAA 4x)",
         (false, false) => "G-buffer pass",
     };
-    device.set_name(raw, name);
-    Ok(RenderPass { raw, device: device.clone() })
+    RenderPass::new(device, &info, name)
 }
 
-/// The post-process pass: one subpass writing the final sRGB image. `present` selects the
-/// swapchain's final layout; otherwise the image is left ready for a copy to the host.
-///
-/// `loaded`: the pass loads the background the frame copied into the image (in
-/// TRANSFER_DST_OPTIMAL at its start), and post.frag leaves the pixels that show only
-/// background as they are (`SPEC_BACKGROUND_LOADED`); else it writes every pixel.
-pub fn post(device: &Arc<Device>, format: vk::Format, present: bool, loaded: bool) -> GpuResult<RenderPass> {
-    let final_layout = if present { L::PRESENT_SRC_KHR } else { L::TRANSFER_SRC_OPTIMAL };
-    let output = match loaded {
-        true => attachment(format, vk::AttachmentLoadOp::LOAD, vk::AttachmentStoreOp::STORE, final_layout)
-            .initial_layout(L::TRANSFER_DST_OPTIMAL),
-        false => attachment(format, vk::AttachmentLoadOp::DONT_CARE, vk::AttachmentStoreOp::STORE, final_layout),
-    };
-    let attachments = [output];
-    let colors = [vk::AttachmentReference { attachment: 0, layout: L::COLOR_ATTACHMENT_OPTIMAL }];
-    let subpasses = [vk::SubpassDescription::default()
-        .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
-        .color_attachments(&colors)];
-    let (after_stage, after_access) = if present {
-        // Presentation waits on a semaphore, which orders everything before it.
-        (S::COLOR_ATTACHMENT_OUTPUT, A::empty())
-    } else {
-        (S::TRANSFER, A::TRANSFER_READ)
-    };
-    let dependencies = [
-        // Orders the last use of the output image (the previous frame's copy to the host, or
-        // the acquire semaphore's wait at COLOR_ATTACHMENT_OUTPUT) before this pass's layout
-        // transition and colour writes; loaded: the copy of the background into it (transfer
-        // writes) before its load (colour attachment reads) and the writes over it.
-        vk::SubpassDependency::default()
-            .src_subpass(vk::SUBPASS_EXTERNAL)
-            .dst_subpass(0)
-            .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT | S::TRANSFER)
-            .dst_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
-            .src_access_mask(if loaded { A::TRANSFER_WRITE } else { A::empty() })
-            .dst_access_mask(A::COLOR_ATTACHMENT_WRITE | if loaded { A::COLOR_ATTACHMENT_READ } else { A::empty() }),
-        // Orders the colour writes before the copy to the host (headless) or the present.
-        vk::SubpassDependency::default()
-            .src_subpass(0)
-            .dst_subpass(vk::SUBPASS_EXTERNAL)
-            .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
-            .dst_stage_mask(after_stage)
-            .src_access_mask(A::COLOR_ATTACHMENT_WRITE)
-            .dst_access_mask(after_access),
+/// The clear values of a G-buffer pass with `attachments` attachments (4, or MSAA's 6).
+pub fn clears(reversed_z: bool, attachments: usize) -> Vec<vk::ClearValue> {
+    let depth = if reversed_z { 0.0 } else { 1.0 };
+    let clears = [
+        vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } }, // not loaded
+        vk::ClearValue { color: vk::ClearColorValue { uint32: [0; 4] } },
+        vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth, stencil: 0 } },
+        vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } },
+        // MSAA: the single-sample surface (SURFACE_SINGLE) and the edge mask.
+        vk::ClearValue { color: vk::ClearColorValue { uint32: [0; 4] } },
+        vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: si::MSAA_MASK_CLEAR, stencil: 0 } },
     ];
-    let info =
-        vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses).dependencies(&dependencies);
-    // SAFETY: as above.
-    let raw = unsafe { device.raw.create_render_pass(&info, None) }.ctx("vkCreateRenderPass (post)")?;
-    device.set_name(raw, "post-process pass");
-    Ok(RenderPass { raw, device: device.clone() })
-}
-
-pub struct Framebuffer {
-    pub raw: vk::Framebuffer,
-    pub extent: vk::Extent2D,
-    /// Its attachments' views, in the pass's order.
-    pub views: Vec<vk::ImageView>,
-    device: Arc<Device>,
-}
-
-impl Framebuffer {
-    pub fn new(
-        device: &Arc<Device>,
-        pass: &RenderPass,
-        views: &[vk::ImageView],
-        extent: vk::Extent2D,
-        name: &str,
-    ) -> GpuResult<Self> {
-        let info = vk::FramebufferCreateInfo::default()
-            .render_pass(pass.raw)
-            .attachments(views)
-            .width(extent.width)
-            .height(extent.height)
-            .layers(1);
-        // SAFETY: the views are live and match the pass's attachments.
-        let raw = unsafe { device.raw.create_framebuffer(&info, None) }.ctx("vkCreateFramebuffer")?;
-        device.set_name(raw, name);
-        Ok(Self { raw, extent, views: views.to_vec(), device: device.clone() })
-    }
-}
-
-impl Drop for Framebuffer {
-    fn drop(&mut self) {
-        // SAFETY: owners drop a framebuffer only after waiting for every frame that used it.
-        unsafe { self.device.raw.destroy_framebuffer(self.raw, None) };
-    }
+    clears[..attachments.min(clears.len())].to_vec()
 }

@@ -1,0 +1,19 @@
+//! sRGB encoding (IEC 61966-2-1): what an sRGB attachment stores for a linear colour.
+
+use glam::DVec3;
+
+/// The sRGB transfer function (IEC 61966-2-1) of a linear value in [0, 1].
+pub fn srgb_encode(linear: f64) -> f64 {
+    let c = linear.clamp(0.0, 1.0);
+    if c <= 0.0031308 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// A linear colour to the 8-bit sRGB value an sRGB attachment stores.
+pub fn to_srgb8(c: DVec3) -> [u8; 4] {
+    let q = |x: f64| (srgb_encode(x) * 255.0).round() as u8;
+    [q(c.x), q(c.y), q(c.z), 255]
+}

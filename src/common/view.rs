@@ -1,0 +1,106 @@
+//! The views of a frame: the pixel rectangle and exact (f64) matrices of each viewport, which
+//! the renderer draws and the reference ray-casts, so both see the same camera.
+
+use super::settings::{Model, RenderSettings};
+use crate::scene::graph::Scene;
+use glam::{DMat4, DVec3};
+
+/// A size in pixels.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Extent {
+    pub width: u32,
+    pub height: u32,
+}
+
+/// A pixel position.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Offset {
+    pub x: i32,
+    pub y: i32,
+}
+
+/// A rectangle of pixels.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Rect {
+    pub offset: Offset,
+    pub extent: Extent,
+}
+
+impl Rect {
+    /// The rectangle in a grid `factor` times finer.
+    pub fn scaled(self, factor: u32) -> Rect {
+        let f = factor as i32;
+        Rect {
+            offset: Offset { x: self.offset.x * f, y: self.offset.y * f },
+            extent: Extent { width: self.extent.width * factor, height: self.extent.height * factor },
+        }
+    }
+
+    /// Whether pixel (`x`, `y`) lies inside.
+    pub fn contains(&self, x: i64, y: i64) -> bool {
+        let (x0, y0) = (self.offset.x as i64, self.offset.y as i64);
+        x >= x0 && y >= y0 && x < x0 + self.extent.width as i64 && y < y0 + self.extent.height as i64
+    }
+}
+
+/// One viewport: its pixel rectangle and exact (f64) matrices, shared with the reference.
+#[derive(Clone, Copy, Debug)]
+pub struct ViewSetup {
+    pub rect: Rect,
+    pub view_proj: DMat4,
+    pub eye: DVec3,
+    pub model: Model,
+    pub contours: bool,
+}
+
+/// The full image a frame belongs to: the target itself, or the image a tile is part of.
+pub fn full_extent(settings: &RenderSettings, extent: Extent) -> Extent {
+    settings.tile.map_or(extent, |t| Extent { width: t.width, height: t.height })
+}
+
+/// Splits the image into one viewport per model, left to right. For a tile, each viewport is
+/// cut to the tile (in the tile's pixels) and its projection cropped to match, so the tile
+/// shows exactly those pixels of the full image; a viewport outside the tile is left out.
+pub fn view_setups(scene: &Scene, settings: &RenderSettings, extent: impl Into<Extent>) -> Vec<ViewSetup> {
+    let extent = extent.into();
+    let camera = scene.camera.sanitized();
+    let full = full_extent(settings, extent);
+    let (ox, oy) = settings.tile.map_or((0, 0), |t| (t.x as i64, t.y as i64));
+    let models = settings.viewport_models();
+    let count = models.len() as u32;
+    let mut x = 0;
+    let mut views = Vec::new();
+    for (i, &model) in models.iter().enumerate() {
+        let width = if i as u32 == count - 1 { full.width - x } else { full.width / count };
+        let (vx, vw, vh) = (x as i64, width as i64, full.height as i64);
+        x += width;
+        // The view's pixels that fall in the target, in the target's coordinates.
+        let (x0, x1) = ((vx - ox).max(0), (vx + vw - ox).min(extent.width as i64));
+        let (y0, y1) = ((-oy).max(0), (vh - oy).min(extent.height as i64));
+        if x0 >= x1 || y0 >= y1 {
+            continue;
+        }
+        let rect = Rect {
+            offset: Offset { x: x0 as i32, y: y0 as i32 },
+            extent: Extent { width: (x1 - x0) as u32, height: (y1 - y0) as u32 },
+        };
+        let aspect = width.max(1) as f64 / full.height.max(1) as f64;
+        let projection = camera.projection(aspect, settings.reversed_z);
+        // Crop: NDC of the whole view → NDC of its part in this target (identity untiled).
+        let crop = |start: i64, size: i64, part_start: i64, part_size: i64| {
+            let scale = size as f64 / part_size as f64;
+            (scale, (2 * (start - part_start) + size - part_size) as f64 / part_size as f64)
+        };
+        let (ax, bx) = crop(vx - ox, vw, x0, x1 - x0);
+        let (ay, by) = crop(-oy, vh, y0, y1 - y0);
+        let cropped = DMat4::from_cols(
+            glam::DVec4::new(ax, 0.0, 0.0, 0.0),
+            glam::DVec4::new(0.0, ay, 0.0, 0.0),
+            glam::DVec4::Z,
+            glam::DVec4::new(bx, by, 0.0, 1.0),
+        );
+        let view_proj = cropped * projection * camera.view();
+        views.push(ViewSetup { rect, view_proj, eye: camera.eye, model, contours: settings.contours_on(model) });
+    }
+    views
+}

@@ -1,0 +1,82 @@
+//! The frame's uniform blocks, built from the scene and settings: views, lights, the models'
+//! parameters, contours, background, and the materials.
+
+use super::frame_data::{scaled, ViewSetup};
+use super::uniforms::{FrameUniform, Mat4, MaterialUniform, MaterialsUniform, Vec4};
+use crate::common::settings::RenderSettings;
+use crate::common::view::full_extent;
+use crate::scene::camera::Camera;
+use crate::scene::graph::Scene;
+use crate::shader_interface::MAX_LIGHTS;
+use ash::vk;
+use glam::DMat4;
+
+fn v4(v: [f64; 3], w: f64) -> Vec4 {
+    [v[0] as f32, v[1] as f32, v[2] as f32, w as f32]
+}
+
+fn m4(m: &DMat4) -> Mat4 {
+    m.as_mat4().to_cols_array_2d()
+}
+
+/// The frame block, the materials block and the light count, camera-relative (every position
+/// relative to the eye).
+pub fn frame_uniforms(
+    scene: &Scene,
+    settings: &RenderSettings,
+    camera: &Camera,
+    views: &[ViewSetup],
+    extent: vk::Extent2D,
+) -> (FrameUniform, Box<MaterialsUniform>, u32) {
+    let supersample = settings.aa.supersample();
+    let ss = supersample as f32;
+    let origin = camera.eye;
+    let from_origin = DMat4::from_translation(origin);
+    let mut frame = FrameUniform::default();
+    for (slot, v) in frame.views.iter_mut().zip(views) {
+        let relative = v.view_proj * from_origin;
+        slot.view_proj = m4(&relative);
+        slot.inv_view_proj = m4(&relative.inverse());
+        slot.eye = v4((v.eye - origin).to_array(), 1.0);
+        let r = scaled(v.rect, supersample);
+        slot.viewport = [r.offset.x as f32, r.offset.y as f32, r.extent.width as f32, r.extent.height as f32];
+        slot.depth = [camera.near as f32, camera.far as f32, if settings.reversed_z { 1.0 } else { 0.0 }, 0.0];
+    }
+    let lights = scene.lights.iter().take(MAX_LIGHTS);
+    for (slot, l) in frame.lights.iter_mut().zip(lights) {
+        let (vector, w) = match l.kind {
+            crate::scene::light::LightKind::Directional => (l.vector, 0.0),
+            crate::scene::light::LightKind::Point => (l.vector - origin, 1.0),
+        };
+        slot.position = v4(vector.to_array(), w);
+        slot.color = v4(l.radiance().to_array(), 1.0);
+    }
+    let light_count = scene.lights.len().min(MAX_LIGHTS) as u32;
+    frame.ambient = v4([1.0, 1.0, 1.0], 0.0);
+    let g = &settings.gooch;
+    frame.gooch = [g.b as f32, g.y as f32, g.alpha as f32, g.beta as f32];
+    frame.highlight = v4(g.highlight_color, if g.highlight { 1.0 } else { 0.0 });
+    let c = &settings.contour;
+    frame.contour =
+        [c.depth_threshold as f32, c.crease_angle_deg.to_radians().cos() as f32, c.width.clamp(1, 8) as f32, 0.0];
+    frame.contour_color = v4(c.color, 1.0);
+    frame.background_top = v4(settings.background_top, 1.0);
+    frame.background_bottom = v4(settings.background_bottom, 1.0);
+    // The background gradient spans the full image; a tile says where its rows start.
+    let full = full_extent(settings, extent.into());
+    let (full_w, full_h) = (full.width as f32 * ss, full.height as f32 * ss);
+    frame.extent = [full_w, full_h, 1.0 / full_w, 1.0 / full_h];
+    let tile_y = settings.tile.map_or(0.0, |t| t.y as f32) * ss;
+    frame.options = [if settings.energy_normalized { 1.0 } else { 0.0 }, tile_y, c.absolute_threshold as f32, 0.0];
+
+    let mut materials = Box::<MaterialsUniform>::default();
+    for (slot, m) in materials.materials.iter_mut().zip(&scene.materials) {
+        let mut u = MaterialUniform::from(m);
+        if let Some(octaves) = settings.bench.octaves {
+            u.wood_params[1] = octaves.clamp(1, 8) as f32;
+        }
+        *slot = u;
+    }
+
+    (frame, materials, light_count)
+}

@@ -1,0 +1,116 @@
+//! The frame's passes, one module each: its pipeline key and description, the steps it adds to
+//! the frame plan (`render::plan`), and what it records. A new pass or method is a module here,
+//! a variant of [`PipelineKey`] and a line in `FramePlan::build`.
+//!
+//! - `gbuffer`: the G-buffer render passes (plain, MSAA, direct) and their clears.
+//! - `geometry`: subpass 0, the draws' surfaces. `particles`: the particle impostors and the
+//!   splat's resolve in subpass 0, and the compute steps before the pass.
+//! - `shading`: subpass 1, lighting per pixel (MSAA's edge mask and per-sample shading) and a
+//!   direct frame's background. `fringe`: analytic anti-aliasing's blended outline bands.
+//! - `post`: the post-process pass (contours, supersampling's filter, FXAA).
+//! - `readback`: the output image's copy to the host.
+
+pub mod fringe;
+pub mod gbuffer;
+pub mod geometry;
+pub mod particles;
+pub mod post;
+pub mod readback;
+pub mod shading;
+
+use super::pipelines::DescContext;
+pub use super::plan::{Draw, DrawStep, PassId, Plan, Stamp, Step, Target};
+use crate::gpu::pipeline::GraphicsPipelineDesc;
+use ash::vk;
+
+/// A graphics pipeline of the frame: the pass module's key.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PipelineKey {
+    Geometry(geometry::GeometryKey),
+    Particles(particles::ParticleKey),
+    Shade(shading::ShadeKey),
+    Background(shading::BackgroundKey),
+    Fringe(fringe::FringeKey),
+    Post(post::PostKey),
+}
+
+/// The descriptor sets a pipeline's layout takes (set 0, the globals, is every layout's).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sets {
+    /// The node blocks and image textures.
+    Geometry,
+    /// The G-buffer's input attachments.
+    Shade,
+    /// The particle slots and splat buffers.
+    Particles,
+    /// The post pass's samplers.
+    Post,
+}
+
+impl PipelineKey {
+    /// The pass and subpass the pipeline is made for.
+    pub fn target(&self) -> Target {
+        match self {
+            PipelineKey::Geometry(k) => k.target(),
+            PipelineKey::Particles(k) => k.target(),
+            PipelineKey::Shade(k) => k.target(),
+            PipelineKey::Background(k) => k.target(),
+            PipelineKey::Fringe(k) => k.target(),
+            PipelineKey::Post(k) => k.target(),
+        }
+    }
+
+    pub fn sets(&self) -> Sets {
+        match self {
+            PipelineKey::Geometry(_) | PipelineKey::Fringe(_) => Sets::Geometry,
+            PipelineKey::Particles(_) => Sets::Particles,
+            PipelineKey::Shade(_) | PipelineKey::Background(_) => Sets::Shade,
+            PipelineKey::Post(_) => Sets::Post,
+        }
+    }
+
+    /// Whether the pipeline can make `draw` (a mesh pipeline draws nodes, a full-screen one a
+    /// triangle, …).
+    pub fn check_draw(&self, draw: &Draw) -> Result<(), String> {
+        let fits = match (self, draw) {
+            (PipelineKey::Geometry(_), Draw::Nodes(run)) => !run.is_empty(),
+            (PipelineKey::Fringe(k), Draw::Instanced { instances, .. }) => {
+                k.coverage != crate::render::draws::Outline::None && !instances.is_empty()
+            }
+            (PipelineKey::Particles(k), Draw::Impostors { .. }) => !k.resolve,
+            (PipelineKey::Particles(k), Draw::Resolve) => k.resolve,
+            (PipelineKey::Shade(_) | PipelineKey::Background(_) | PipelineKey::Post(_), Draw::FullScreen) => true,
+            _ => false,
+        };
+        match fits {
+            true => Ok(()),
+            false => Err(format!("pipeline {self:?} cannot draw {draw:?}")),
+        }
+    }
+
+    /// Creation parameters of the pipeline.
+    pub fn desc<'a>(&self, name: &'a str, c: &DescContext<'a>) -> GraphicsPipelineDesc<'a> {
+        match self {
+            PipelineKey::Geometry(k) => k.desc(name, c),
+            PipelineKey::Particles(k) => k.desc(name, c),
+            PipelineKey::Shade(k) => k.desc(name, c),
+            PipelineKey::Background(k) => k.desc(name, c),
+            PipelineKey::Fringe(k) => k.desc(name, c),
+            PipelineKey::Post(k) => k.desc(name, c),
+        }
+    }
+}
+
+/// The depth test of the drawing pipelines: nearer passes (reversed Z: greater is nearer).
+fn depth_compare(reversed_z: bool) -> vk::CompareOp {
+    if reversed_z {
+        vk::CompareOp::GREATER
+    } else {
+        vk::CompareOp::LESS
+    }
+}
+
+/// Rasterization samples of a pipeline in an MSAA 4× pass or a single-sample one.
+fn samples(msaa: bool) -> vk::SampleCountFlags {
+    crate::render::targets::sample_flags(if msaa { 4 } else { 1 })
+}
