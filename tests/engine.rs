@@ -20,7 +20,7 @@ fn renders_frames_and_tears_down_with_zero_validation_messages() {
     // Every model, toggles, both depth conventions and the comparison view, frame after frame.
     for i in 0..6 {
         settings.model = if i % 2 == 0 { illum::render::Model::BlinnPhong } else { illum::render::Model::Gooch };
-        settings.texture = i % 3 != 0;
+        settings.wood = i % 3 != 0;
         settings.contours = Some(i % 2 == 1);
         settings.compare = i == 4;
         settings.reversed_z = i != 5;

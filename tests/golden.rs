@@ -116,7 +116,7 @@ fn demo_scene_matches_goldens() {
                 );
                 cases.push((
                     name,
-                    RenderSettings { model, texture, contours: Some(contours), ..RenderSettings::default() },
+                    RenderSettings { model, wood: texture, contours: Some(contours), ..RenderSettings::default() },
                 ));
             }
         }

@@ -98,7 +98,7 @@ fn real_models_match_the_reference() {
             node.visible = false;
         }
         for (model, texture) in [(Model::BlinnPhong, true), (Model::BlinnPhong, false), (Model::Gooch, false)] {
-            let settings = RenderSettings { model, texture, contours: Some(false), ..RenderSettings::default() };
+            let settings = RenderSettings { model, wood: texture, contours: Some(false), ..RenderSettings::default() };
             let (acc, gpu, reference) = illum::accuracy::evaluate(&mut h, &mut scene, &settings).expect("render");
             let s = acc.colour;
             let label = format!("mesh-{name}-{}-{}", model.name(), if texture { "wood" } else { "plain" });

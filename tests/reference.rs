@@ -22,7 +22,8 @@ fn gpu_matches_reference_for_every_combination() {
     for model in Model::ALL {
         for texture in [false, true] {
             for contours in [false, true] {
-                let settings = RenderSettings { model, texture, contours: Some(contours), ..RenderSettings::default() };
+                let settings =
+                    RenderSettings { model, wood: texture, contours: Some(contours), ..RenderSettings::default() };
                 let (acc, gpu, reference) = evaluate(&mut h, &mut scene, &settings).expect("render");
                 let s = acc.colour;
                 let name = format!(
@@ -86,7 +87,7 @@ fn auto_lod_spheres_under_point_lights_match_reference() {
     scene.lights[0].intensity = 0.9;
     let mut failures = Vec::new();
     for model in Model::ALL {
-        let settings = RenderSettings { model, texture: false, contours: Some(false), ..RenderSettings::default() };
+        let settings = RenderSettings { model, wood: false, contours: Some(false), ..RenderSettings::default() };
         let (acc, gpu, reference) = evaluate(&mut h, &mut scene, &settings).expect("render");
         let s = acc.colour;
         let name = format!("reference-point-lights-{}", model.name());

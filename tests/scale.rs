@@ -12,7 +12,7 @@ fn ten_thousand_nodes_render_where_they_should() {
     let (w, h) = (1280u32, 720u32);
     let Some(mut headless) = common::headless(w, h) else { return };
     let mut scene = illum::scene::demo::grid(10_000);
-    let settings = RenderSettings { texture: false, ..RenderSettings::default() };
+    let settings = RenderSettings { wood: false, ..RenderSettings::default() };
     let (image, reports) = headless.capture(&mut scene, &settings, 2).expect("capture");
     let last = reports.last().unwrap();
     assert_eq!(last.draws + last.culled, 10_000);

@@ -120,7 +120,7 @@ fn hotkeys_change_the_view_and_quit_saves_it() {
     let s = state(&dir);
     assert_eq!(s["view"]["model"], "gooch");
     assert_eq!(s["view"]["contours"], false, "M turns Gooch's contours on, C turns them off");
-    assert_eq!(s["view"]["texture"], false);
+    assert_eq!(s["view"]["wood"], false);
     assert_eq!(s["view"]["compare"], true);
     // Analytic → MSAA (4-sample targets, the screenshot taken with them) → SSAA (the G-buffer
     // grows), under validation.

@@ -70,7 +70,7 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
         extent.width,
         extent.height,
         settings.model.name(),
-        if settings.texture { "texture" } else { "no texture" },
+        if settings.wood { "wood" } else { "no wood" },
         if settings.contours_on(settings.model) { ", contours" } else { "" },
         if settings.compare { ", compare" } else { "" },
         reports.len(),

@@ -197,7 +197,7 @@ impl ViewSettingsArgs {
             view.contours = view.model == Model::Gooch;
         }
         if let Some(t) = self.texture {
-            view.texture = t.on();
+            view.wood = t.on();
         }
         if let Some(c) = self.contours {
             view.contours = c.on();
@@ -213,7 +213,7 @@ impl ViewSettingsArgs {
             s.model = m.into();
         }
         if let Some(t) = self.texture {
-            s.texture = t.on();
+            s.wood = t.on();
         }
         if let Some(c) = self.contours {
             s.contours = Some(c.on());

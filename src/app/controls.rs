@@ -39,7 +39,7 @@ impl Controls {
                 self.view.contours = self.view.model == Model::Gooch;
             }
             Action::ToggleContours => self.view.contours = !self.view.contours,
-            Action::ToggleTexture => self.view.texture = !self.view.texture,
+            Action::ToggleWood => self.view.wood = !self.view.wood,
             Action::ToggleCompare => self.view.compare = !self.view.compare,
             Action::NextAntialiasing => self.view.aa = self.view.aa.next(),
             Action::ToggleParticles => self.particles.hidden = !self.particles.hidden,
@@ -89,7 +89,7 @@ impl Controls {
             particles_visible: !self.particles.hidden,
             model: self.view.model,
             contours: Some(self.view.contours),
-            texture: self.view.texture,
+            wood: self.view.wood,
             compare: self.view.compare,
             aa: self.view.aa,
             ..base.clone()
@@ -107,7 +107,7 @@ impl Controls {
         format!(
             "illum — {models} | contours {} | wood {} | AA {} | {frame_ms:.1} ms{gpu}",
             if self.view.contours { "on" } else { "off" },
-            if self.view.texture { "on" } else { "off" },
+            if self.view.wood { "on" } else { "off" },
             self.view.aa.name()
         )
     }
@@ -134,8 +134,8 @@ mod tests {
         assert!(c.view.contours);
         c.press(Action::ToggleContours);
         assert!(!c.view.contours);
-        c.press(Action::ToggleTexture);
-        assert!(!c.view.texture);
+        c.press(Action::ToggleWood);
+        assert!(!c.view.wood);
         c.press(Action::ToggleCompare);
         assert!(c.view.compare);
         assert!(c.title(10.0, None).contains("side by side"));

@@ -6,7 +6,7 @@ use winit::keyboard::KeyCode;
 pub enum Action {
     NextModel,
     ToggleContours,
-    ToggleTexture,
+    ToggleWood,
     ToggleCompare,
     NextAntialiasing,
     ToggleParticles,
@@ -40,7 +40,7 @@ const fn bind(key: KeyCode, name: &'static str, action: Action, help: &'static s
 pub const KEYMAP: &[Binding] = &[
     bind(KeyCode::KeyM, "M", Action::NextModel, "M        switch illumination model (Blinn-Phong / Gooch)"),
     bind(KeyCode::KeyC, "C", Action::ToggleContours, "C        contour lines on/off"),
-    bind(KeyCode::KeyT, "T", Action::ToggleTexture, "T        procedural wood texture on/off"),
+    bind(KeyCode::KeyT, "T", Action::ToggleWood, "T        procedural wood texture on/off"),
     bind(KeyCode::KeyV, "V", Action::ToggleCompare, "V        side-by-side comparison (one viewport per model)"),
     bind(
         KeyCode::KeyX,
@@ -94,7 +94,7 @@ mod tests {
         for a in [
             Action::NextModel,
             Action::ToggleContours,
-            Action::ToggleTexture,
+            Action::ToggleWood,
             Action::ToggleCompare,
             Action::ToggleParticles,
             Action::PauseParticles,

@@ -5,6 +5,7 @@
 //! gpu-allocator 0.28, egui-winit 0.36 uses winit 0.30.
 
 use crate::gpu::command::CommandPool;
+use crate::gpu::render_pass::{attachment, single_subpass, RenderPass};
 use crate::gpu::{Device, GpuError, GpuResult, VkContext};
 use ash::vk;
 use egui_ash_renderer::{Options, RenderMode, Renderer};
@@ -20,7 +21,7 @@ pub struct Overlay {
     _allocator: Arc<Mutex<gpu_allocator::vulkan::Allocator>>,
     framebuffers: Vec<vk::Framebuffer>,
     framebuffer_extent: vk::Extent2D,
-    render_pass: vk::RenderPass,
+    render_pass: RenderPass,
     uploads: CommandPool,
     /// What the last `run` produced, drawn by `record`.
     primitives: Vec<egui::ClippedPrimitive>,
@@ -69,7 +70,7 @@ impl Overlay {
         let renderer = Renderer::with_gpu_allocator(
             allocator.clone(),
             device.raw.clone(),
-            RenderMode::RenderPass(render_pass),
+            RenderMode::RenderPass(render_pass.raw),
             options,
         )
         .map_err(err("the overlay renderer"))?;
@@ -167,7 +168,7 @@ impl Overlay {
         for &view in views {
             let attachments = [view];
             let info = vk::FramebufferCreateInfo::default()
-                .render_pass(self.render_pass)
+                .render_pass(self.render_pass.raw)
                 .attachments(&attachments)
                 .width(extent.width)
                 .height(extent.height)
@@ -199,8 +200,10 @@ impl Overlay {
         }
         let Some(&framebuffer) = self.framebuffers.get(index as usize) else { return Ok(()) };
         let area = vk::Rect2D { offset: vk::Offset2D::default(), extent: self.framebuffer_extent };
-        let begin =
-            vk::RenderPassBeginInfo::default().render_pass(self.render_pass).framebuffer(framebuffer).render_area(area);
+        let begin = vk::RenderPassBeginInfo::default()
+            .render_pass(self.render_pass.raw)
+            .framebuffer(framebuffer)
+            .render_area(area);
         // SAFETY: guaranteed by the caller; pass and framebuffer are live.
         unsafe { self.device.raw.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE) };
         let drawn = self.renderer.cmd_draw(cmd, self.framebuffer_extent, self.pixels_per_point, &self.primitives);
@@ -214,9 +217,8 @@ impl Drop for Overlay {
     fn drop(&mut self) {
         let _ = self.device.wait_idle();
         self.destroy_framebuffers();
-        // SAFETY: the device is idle; the renderer's pipelines made with the pass are dropped
-        // with it after this (they do not need the pass to exist to be destroyed).
-        unsafe { self.device.raw.destroy_render_pass(self.render_pass, None) };
+        // The pass goes with its field (the renderer's pipelines made with it do not need it to
+        // exist to be destroyed).
     }
 }
 
@@ -226,20 +228,10 @@ fn is_srgb(format: vk::Format) -> bool {
 
 /// One subpass over the output image, keeping what the post pass wrote and leaving the image
 /// in `layout`, as the post pass left it.
-fn overlay_pass(device: &Device, format: vk::Format, layout: vk::ImageLayout) -> GpuResult<vk::RenderPass> {
-    let attachments = [vk::AttachmentDescription::default()
-        .format(format)
-        .samples(vk::SampleCountFlags::TYPE_1)
-        .load_op(vk::AttachmentLoadOp::LOAD)
-        .store_op(vk::AttachmentStoreOp::STORE)
-        .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
-        .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
-        .initial_layout(layout)
-        .final_layout(layout)];
+fn overlay_pass(device: &Arc<Device>, format: vk::Format, layout: vk::ImageLayout) -> GpuResult<RenderPass> {
+    use vk::{AttachmentLoadOp as Load, AttachmentStoreOp as Store};
+    let attachments = [attachment(format, Load::LOAD, Store::STORE, layout).initial_layout(layout)];
     let color = [vk::AttachmentReference { attachment: 0, layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL }];
-    let subpasses = [vk::SubpassDescription::default()
-        .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
-        .color_attachments(&color)];
     use vk::AccessFlags as A;
     use vk::PipelineStageFlags as S;
     let dependencies = [
@@ -261,10 +253,7 @@ fn overlay_pass(device: &Device, format: vk::Format, layout: vk::ImageLayout) ->
             .src_access_mask(A::COLOR_ATTACHMENT_WRITE)
             .dst_access_mask(A::TRANSFER_READ),
     ];
-    let info =
-        vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses).dependencies(&dependencies);
-    // SAFETY: valid create info; destroyed in Overlay's Drop.
-    unsafe { device.raw.create_render_pass(&info, None) }.ctx("vkCreateRenderPass")
+    single_subpass(device, &attachments, &color, None, &dependencies, "panel pass")
 }
 
 /// Shows or hides the panel, making it on first use (a message, no panel, if that fails).
@@ -328,7 +317,7 @@ pub fn for_capture(
     let mut view_state = super::state::ViewState {
         model: settings.model,
         contours: settings.contours_on(settings.model),
-        texture: settings.texture,
+        wood: settings.wood,
         compare: settings.compare,
         aa: settings.aa,
     };

@@ -140,7 +140,7 @@ fn view_section(ui: &mut egui::Ui, view: &mut ViewState) {
     });
     ui.horizontal(|ui| {
         ui.checkbox(&mut view.contours, "contours");
-        ui.checkbox(&mut view.texture, "wood");
+        ui.checkbox(&mut view.wood, "wood");
         ui.checkbox(&mut view.compare, "side by side");
     });
     egui::ComboBox::from_label("anti-aliasing").selected_text(view.aa.name()).show_ui(ui, |ui| {

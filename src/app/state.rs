@@ -16,7 +16,9 @@ pub const STATE_VERSION: u32 = 1;
 pub struct ViewState {
     pub model: Model,
     pub contours: bool,
-    pub texture: bool,
+    /// Procedural wood (written `texture` before it had its own name).
+    #[serde(alias = "texture")]
+    pub wood: bool,
     pub compare: bool,
     /// Absent in files written before anti-aliasing existed: off.
     #[serde(default = "no_aa")]
@@ -30,7 +32,7 @@ fn no_aa() -> Antialiasing {
 impl Default for ViewState {
     fn default() -> Self {
         let aa = crate::common::settings::RenderSettings::default().aa;
-        Self { model: Model::BlinnPhong, contours: false, texture: true, compare: false, aa }
+        Self { model: Model::BlinnPhong, contours: false, wood: true, compare: false, aa }
     }
 }
 

@@ -193,7 +193,7 @@ pub struct RenderSettings {
     /// Contour lines; `None` means the model's default (on with Gooch, off with Blinn-Phong).
     pub contours: Option<bool>,
     /// Procedural wood on the materials that ask for it.
-    pub texture: bool,
+    pub wood: bool,
     /// Side by side: one viewport per illumination model.
     pub compare: bool,
     /// Reversed Z (depth 1 at the near plane, compare GREATER): the default; off: standard Z.
@@ -232,7 +232,7 @@ impl Default for RenderSettings {
         Self {
             model: Model::BlinnPhong,
             contours: None,
-            texture: true,
+            wood: true,
             compare: false,
             reversed_z: true,
             energy_normalized: false,

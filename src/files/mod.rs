@@ -57,9 +57,27 @@ pub fn text<'a>(bytes: &'a [u8], origin: &str) -> Result<&'a str, LoadError> {
         let message = format!("UTF-16 text ({order} byte-order mark); save it as UTF-8");
         return Err(LoadError::new(origin, LoadErrorKind::Encoding(message)));
     }
+    if let Some(message) = nul_bytes(bytes) {
+        return Err(LoadError::new(origin, LoadErrorKind::Encoding(message)));
+    }
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     std::str::from_utf8(bytes)
         .map_err(|e| LoadError::new(origin, LoadErrorKind::Encoding(format!("not UTF-8 text ({e})"))))
+}
+
+/// What NUL bytes near the start say about a file no text format here allows them in: UTF-16
+/// without a byte-order mark (every other byte NUL: ASCII characters in two bytes), or not text.
+fn nul_bytes(bytes: &[u8]) -> Option<String> {
+    let head = &bytes[..bytes.len().min(4096)];
+    let zeros = |parity: usize| head.iter().skip(parity).step_by(2).filter(|&&b| b == 0).count();
+    let (even, odd) = (zeros(0), zeros(1));
+    let pairs = head.len() / 2;
+    match (even, odd) {
+        (0, 0) => None,
+        (0, n) if n * 2 >= pairs => Some("UTF-16 text (little-endian, no byte-order mark); save it as UTF-8".into()),
+        (n, 0) if n * 2 >= pairs => Some("UTF-16 text (big-endian, no byte-order mark); save it as UTF-8".into()),
+        _ => Some("not text: it holds NUL bytes".into()),
+    }
 }
 
 /// `text` with a leading UTF-8 byte-order mark removed (for text that arrives as a string).

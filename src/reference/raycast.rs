@@ -248,7 +248,7 @@ impl<'a> Caster<'a> {
         // triangle, the side its geometric normal shows, as the rasterizer decides it).
         let seen_from_behind = hit.facing.map_or(hit.normal.dot(v) < 0.0, |f| f.dot(v) < 0.0);
         let n = if seen_from_behind { -hit.normal } else { hit.normal };
-        let kd = if material.wood && settings.texture {
+        let kd = if material.wood && settings.wood {
             wood_color(hit.object_pos, &material)
         } else {
             // An image texture multiplies k_d where the mesh has coordinates (as on the GPU).

@@ -232,7 +232,7 @@ pub fn build_into(
         let det = model.x_axis.truncate().dot(cofactors.x_axis);
         let mut node_u = NodeUniform::new(&relative, node.material.min(MAX_MATERIALS - 1) as u32);
         node_u.set_flag(NODE_DET_NEGATIVE, det < 0.0);
-        let wood = settings.texture && scene.materials.get(node.material).is_some_and(|m| m.wood);
+        let wood = settings.wood && scene.materials.get(node.material).is_some_and(|m| m.wood);
         let mut sphere = false;
         let mut cull = Cull::None;
         let closed = matches!(shape, Shape::Sphere { .. } | Shape::Cube { .. });
@@ -292,7 +292,7 @@ pub fn build_into(
             let material = part.material.unwrap_or(node.material).min(MAX_MATERIALS - 1);
             let mut node_u = node_u;
             node_u.set_material(material as u32);
-            let wood = settings.texture && scene.materials.get(material).is_some_and(|m| m.wood);
+            let wood = settings.wood && scene.materials.get(material).is_some_and(|m| m.wood);
             let range = Some((part.first_index, part.index_count));
             let textured = textured(material, wood);
             let draw = Draw { node_id, mesh: key, wood, sphere, cull, outline, range, textured };

@@ -161,7 +161,7 @@ pub fn build(scene: &Scene, settings: &RenderSettings, eye: DVec3, focal_px: f64
             info: [base, e.max_count, emitter_seed(sim.seed, i), e.life_steps(dt) as u32],
         };
         let material = e.material.min(MAX_MATERIALS - 1);
-        let wood = settings.texture && scene.materials.get(e.material).is_some_and(|m| m.wood);
+        let wood = settings.wood && scene.materials.get(e.material).is_some_and(|m| m.wood);
         let info = [material as u32, base, e.max_count, wood as u32];
         draw.draws[i] = EmitterDrawGpu { offset_radius: v4(offset, e.radius), info };
         runs.push(EmitterRun { emitter: e.clone(), base, wood });

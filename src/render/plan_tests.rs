@@ -29,10 +29,10 @@ fn settings() -> Vec<RenderSettings> {
     for aa in Antialiasing::ALL {
         for model in Model::ALL {
             for contours in [None, Some(true), Some(false)] {
-                for (texture, compare, per_vertex, reversed_z) in bools4() {
+                for (wood, compare, per_vertex, reversed_z) in bools4() {
                     for (particles, visible, splat, wide) in bools4() {
                         let mut s =
-                            RenderSettings { aa, model, contours, texture, compare, reversed_z, ..Default::default() };
+                            RenderSettings { aa, model, contours, wood, compare, reversed_z, ..Default::default() };
                         s.bench.per_vertex = per_vertex;
                         s.particle_time = particles.then_some(2.0);
                         s.particles_visible = visible;

@@ -3,6 +3,10 @@
 //! numbers, material files outside the asset folder), naming the file and line.
 
 use super::MAX_VERTICES;
+
+/// The largest vertex coordinate: squared, still inside f32's range (about 3.4e38), so the
+/// lengths and areas the renderer computes from positions stay finite.
+const MAX_COORDINATE: f64 = 1e18;
 use crate::files::{self, LoadError};
 use std::path::Path;
 
@@ -94,6 +98,14 @@ pub(super) fn precheck(text: &str, origin: &str, base: &Path, asset_root: &Path)
                     }
                     if !(x as f32).is_finite() {
                         let message = format!("value {} is beyond the f32 range the GPU uses", files::quote(w));
+                        return Err(LoadError::value(origin, message).at_line(n));
+                    }
+                    if tag == "v" && axis < 3 && x.abs() > MAX_COORDINATE {
+                        let message = format!(
+                            "coordinate {} is beyond ±{MAX_COORDINATE:e}: the GPU's f32 lengths and areas of its \
+                             triangles overflow there; scale the model down",
+                            files::quote(w)
+                        );
                         return Err(LoadError::value(origin, message).at_line(n));
                     }
                     if tag == "v" && axis < 3 {
