@@ -64,7 +64,7 @@ vec3 shade(View view, vec3 ray, SURFACE_T surface, vec4 albedo) {
     vec3 n = surface_normal(surface);
     vec3 kd = albedo.rgb;
     Material m = materials[min(albedo_material(albedo), uint(MAX_MATERIALS - 1))];
-    return MODEL == SHADE_PASSTHROUGH ? kd : (MODEL == MODEL_GOOCH ? gooch(n, v, pos, kd) : blinn_phong(n, v, pos, kd, m));
+    return MODEL == SHADE_PASSTHROUGH ? kd : (MODEL == MODEL_GOOCH ? gooch(n, v, pos, kd, m) : blinn_phong(n, v, pos, kd, m));
 }
 
 #ifdef MSAA

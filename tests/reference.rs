@@ -103,3 +103,32 @@ fn auto_lod_spheres_under_point_lights_match_reference() {
     assert!(failures.is_empty(), "{failures:#?}");
     common::finish(h);
 }
+
+/// Gooch's highlight means what the material's specular says: with every material at specular
+/// 0 the GPU frame matches the reference (which then has no highlight) and no pixel differs by
+/// more than 1/255 from the same frame with highlights switched off.
+#[test]
+fn gooch_with_specular_zero_has_no_highlight() {
+    let Some(mut h) = common::headless(W, H) else { return };
+    let mut scene = demo::analytic();
+    for m in &mut scene.materials {
+        m.specular = 0.0;
+    }
+    let settings =
+        RenderSettings { model: Model::Gooch, wood: false, contours: Some(false), ..RenderSettings::default() };
+    let (acc, gpu, reference) = evaluate(&mut h, &mut scene, &settings).expect("render");
+    let mut off = settings.clone();
+    off.gooch.highlight = false;
+    let (_, gpu_off, _) = evaluate(&mut h, &mut scene, &off).expect("render");
+    let brighter = gpu.data.iter().zip(&gpu_off.data).filter(|(a, b)| a.abs_diff(**b) > 1).count();
+    let s = acc.colour;
+    eprintln!(
+        "specular 0: mean {:.3}/255, p99 {:.0}/255 against the reference; {brighter} channels differ from no highlight",
+        s.mean, s.p99
+    );
+    if s.mean > 1.0 || s.p99 > 4.0 || brighter > 0 {
+        let at = common::write_failure("reference-gooch-specular-0", &gpu, &reference.image);
+        panic!("mean {:.3}, p99 {}, {brighter} channels with a highlight (images at {at}-*.png)", s.mean, s.p99);
+    }
+    common::finish(h);
+}

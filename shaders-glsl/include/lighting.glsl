@@ -36,11 +36,12 @@ vec3 blinn_phong(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m) {
 // Gooch et al. 1998 define the tone for one key light: t = (1 + n.l) / 2 blends cool to
 // warm. With several lights the tone is the mean of each light's t weighted by its luminance
 // (exactly the paper's with one light, and never outside [cool, warm], the paper's point);
-// each light adds its highlight, scaled by its luminance relative to the brightest light.
+// each light adds its highlight, scaled by its luminance relative to the brightest light and by
+// the material's specular strength (a matte material, specular 0, has none).
 // No light with any luminance: the cool tone.
 float luminance(vec3 c) { return dot(c, vec3(0.2126, 0.7152, 0.0722)); }
 
-vec3 gooch(vec3 n, vec3 v, vec3 pos, vec3 kd) {
+vec3 gooch(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m) {
     float weighted_t = 0.0, weight_sum = 0.0, weight_max = 0.0, highlight = 0.0;
     for (int i = 0; i < LIGHT_COUNT; ++i) {
         vec3 l = light_dir(frame.lights[i], pos);
@@ -57,7 +58,8 @@ vec3 gooch(vec3 n, vec3 v, vec3 pos, vec3 kd) {
     vec3 k_cool = vec3(0.0, 0.0, frame.gooch.x) + frame.gooch.z * kd;
     vec3 k_warm = vec3(frame.gooch.y, frame.gooch.y, 0.0) + frame.gooch.w * kd;
     vec3 color = t * k_warm + (1.0 - t) * k_cool;
-    return mix(color, frame.highlight.rgb, weight_max > 0.0 ? highlight / weight_max : 0.0);
+    float strength = clamp(m.coeffs.y, 0.0, 1.0);
+    return mix(color, frame.highlight.rgb, (weight_max > 0.0 ? highlight / weight_max : 0.0) * strength);
 }
 
 #endif
