@@ -90,7 +90,7 @@ pub fn default_path() -> Option<PathBuf> {
 /// Parses and validates state JSON (errors name the line).
 pub fn parse(text: &str, origin: &str) -> Result<SavedState, LoadError> {
     let text = files::strip_bom(text);
-    let state: SavedState = serde_json::from_str(text).map_err(|e| LoadError::json(origin, e.to_string(), &e))?;
+    let state: SavedState = serde_json::from_str(text).map_err(|e| LoadError::json_in(origin, text, &e))?;
     if state.version != STATE_VERSION {
         return Err(LoadError::value(origin, format!("state version {} is not {STATE_VERSION}", state.version)));
     }

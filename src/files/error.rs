@@ -59,10 +59,11 @@ impl LoadError {
         self
     }
 
-    /// A JSON parse error of `origin`: serde's message, at its line and column.
-    /// serde's message quotes the offending text whole (an unknown name of any length); it
-    /// is cut at 200 characters.
+    /// A JSON parse error of `origin`: serde's message in the file's terms ("a number", "a
+    /// list", not Rust's types), at its line and column. serde's message quotes the offending
+    /// text whole (an unknown name of any length); it is cut at 200 characters.
     pub fn json(origin: impl Into<String>, message: String, e: &serde_json::Error) -> Self {
+        let message = plain_json_words(strip_position(&message));
         let message = match super::truncated(&message, 200) {
             (head, true) => format!("{head}…"),
             (_, false) => message,
@@ -72,6 +73,23 @@ impl LoadError {
             line: Some(e.line()),
             column: Some(e.column()),
             kind: LoadErrorKind::Syntax(message),
+        }
+    }
+
+    /// [`json`](Self::json), naming the key whose value serde could not take: the last
+    /// `"key":` of `text` before the error's position.
+    pub fn json_in(origin: impl Into<String>, text: &str, e: &serde_json::Error) -> Self {
+        let error = Self::json(origin, e.to_string(), e);
+        let at = byte_offset(text, e.line(), e.column());
+        let key = text[..at].rfind("\":").and_then(|end| {
+            let start = text[..end].rfind('"')?;
+            Some(&text[start + 1..end])
+        });
+        match (key, error.kind) {
+            (Some(key), LoadErrorKind::Syntax(message)) if e.is_data() && !key.contains(['\n', '{', '}']) => {
+                Self { kind: LoadErrorKind::Syntax(format!("\"{key}\": {message}")), ..error }
+            }
+            (_, kind) => Self { kind, ..error },
         }
     }
 
@@ -120,6 +138,79 @@ impl fmt::Display for LoadErrorKind {
             | LoadErrorKind::Path(m) => f.write_str(m),
             LoadErrorKind::Node { node, source } => write!(f, "node {}: {source}", super::quote(node)),
         }
+    }
+}
+
+/// serde_json's message without its trailing " at line L column C" (the error carries both).
+fn strip_position(message: &str) -> String {
+    match message.rfind(" at line ") {
+        Some(i) => message[..i].to_string(),
+        None => message.to_string(),
+    }
+}
+
+/// The byte offset of 1-based `line` and `column` in `text`, clamped to its end and to a
+/// character boundary.
+fn byte_offset(text: &str, line: usize, column: usize) -> usize {
+    let start: usize = text.split_inclusive('\n').take(line.saturating_sub(1)).map(str::len).sum();
+    let mut at = (start + column).min(text.len());
+    // On a character boundary (the column may fall inside a multi-byte character).
+    while !text.is_char_boundary(at) {
+        at -= 1;
+    }
+    at
+}
+
+/// serde's "invalid type: string \"0.9\", expected f64" as "expected a number, found text
+/// \"0.9\""; "invalid length 2, expected an array of length 3" as "a list of 2 values where 3
+/// belong"; other messages unchanged.
+fn plain_json_words(message: String) -> String {
+    if let Some((found, expected)) = message.strip_prefix("invalid type: ").and_then(|r| r.split_once(", expected ")) {
+        return format!("expected {}, found {}", expected_words(expected), found_words(found));
+    }
+    if let Some((got, expected)) = message.strip_prefix("invalid length ").and_then(|r| r.split_once(", expected ")) {
+        let wanted = expected.rsplit(' ').next().filter(|n| n.parse::<usize>().is_ok());
+        return match wanted {
+            Some(n) => format!("a list of {got} values where {n} belong"),
+            None => format!("a list of {got} values, expected {}", expected_words(expected)),
+        };
+    }
+    message
+}
+
+/// What serde expected, in JSON's words.
+fn expected_words(expected: &str) -> String {
+    let word = match expected {
+        "f32" | "f64" => "a number",
+        "u8" | "u16" | "u32" | "u64" | "usize" | "i8" | "i16" | "i32" | "i64" | "isize" => "a whole number",
+        "a boolean" => "true or false",
+        "a string" | "a borrowed string" => "text",
+        "a sequence" => "a list",
+        "a map" => "an object",
+        e if e.starts_with("an array") || e.starts_with("a tuple") => "a list",
+        e if e.starts_with("struct ") => "an object",
+        other => return other.to_string(),
+    };
+    word.to_string()
+}
+
+/// What the file held instead, in JSON's words.
+fn found_words(found: &str) -> String {
+    let unquote = |s: &str| s.trim_matches('`').to_string();
+    if let Some(text) = found.strip_prefix("string ") {
+        return format!("text {text}");
+    }
+    if let Some(n) = found.strip_prefix("floating point ").or_else(|| found.strip_prefix("integer ")) {
+        return format!("the number {}", unquote(n));
+    }
+    if let Some(b) = found.strip_prefix("boolean ") {
+        return unquote(b);
+    }
+    match found {
+        "map" => "an object".into(),
+        "sequence" => "a list".into(),
+        "unit value" | "null" => "null".into(),
+        other => other.to_string(),
     }
 }
 

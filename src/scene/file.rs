@@ -244,7 +244,7 @@ fn f32_finite(values: &[f64]) -> bool {
 /// The error of a scene file serde could not read, said in the file's terms where its shape
 /// shows what is wrong: the top level not an object, a node with more than one shape.
 fn explain(text: &str, origin: &str, e: &serde_json::Error) -> LoadError {
-    let fallback = || LoadError::json(origin, strip_position(&e.to_string()), e);
+    let fallback = || LoadError::json_in(origin, text, e);
     let Ok(value) = serde_json::from_str::<serde_json::Value>(text) else { return fallback() };
     if !value.is_object() {
         let message = format!("the top level must be an object ({{\"version\": 1, …}}), not {}", json_kind(&value));
@@ -278,13 +278,6 @@ fn json_kind(value: &serde_json::Value) -> &'static str {
         serde_json::Value::String(_) => "text",
         serde_json::Value::Array(_) => "a list",
         serde_json::Value::Object(_) => "an object",
-    }
-}
-
-fn strip_position(message: &str) -> String {
-    match message.rfind(" at line ") {
-        Some(i) => message[..i].to_string(),
-        None => message.to_string(),
     }
 }
 
