@@ -5,7 +5,7 @@ use illum::app::cli::{Cli, Command};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = illum::app::cli::parse();
     let result = match &cli.command {
         Some(command) => run(command),
         None => default_demo(),

@@ -42,7 +42,8 @@ fn view(dir: &Path, frames: u64, script: Option<&str>, extra: &[&str]) -> (bool,
 
 fn view_once(dir: &Path, frames: u64, script: Option<&str>, extra: &[&str]) -> (bool, String, String) {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_illum"));
-    cmd.current_dir(dir).args(["view", "--validation", "--frames", &frames.to_string()]);
+    // Screenshots (P) go to the XDG pictures folder: here, the test's own folder.
+    cmd.current_dir(dir).env("XDG_PICTURES_DIR", dir).args(["view", "--validation", "--frames", &frames.to_string()]);
     // 320x200 unless the caller gives a size; "--size -" gives none (the saved one applies).
     if !extra.contains(&"--size") {
         cmd.args(["--size", "320x200"]);
@@ -277,6 +278,7 @@ fn spawn_with_window(dir: &Path, args: &[&std::ffi::OsStr]) -> (std::process::Ch
     for attempt in 0..3 {
         let mut child = Command::new(env!("CARGO_BIN_EXE_illum"))
             .current_dir(dir)
+            .env("XDG_PICTURES_DIR", dir)
             .args(args)
             .stdout(std::process::Stdio::piped())
             .stderr(std::process::Stdio::piped())

@@ -11,6 +11,15 @@ pub struct Cli {
     pub command: Option<Command>,
 }
 
+/// The command line of this process; `illum view --help` ends with the viewer's key map (the
+/// one in `input::KEYMAP`). Exits with clap's message on a bad command line.
+pub fn parse() -> Cli {
+    use clap::{CommandFactory, FromArgMatches};
+    let command = Cli::command().mut_subcommand("view", |c| c.after_help(super::input::keymap_text()));
+    let matches = command.get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+}
+
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Render headless (no window, no display) and write a PNG.
@@ -127,10 +136,7 @@ pub struct ViewSettingsArgs {
     /// Side by side: one viewport per illumination model.
     #[arg(long)]
     pub compare: bool,
-    /// Anti-aliasing: analytic (default: exact coverage of spheres' and planes' outlines),
-    /// msaa (MSAA 4x, per-sample shading where a pixel's samples differ), ssaa (supersampling
-    /// 2x2, box-filtered), fxaa (FXAA 3.11) or off; analytic and fxaa in views without contour
-    /// lines.
+    /// Anti-aliasing (default analytic; docs/methods.md explains each).
     #[arg(long, value_enum)]
     pub aa: Option<Antialiasing>,
     /// Band-limited wood: only the turbulence octaves each pixel resolves (default on).
@@ -148,8 +154,7 @@ pub struct ViewSettingsArgs {
     /// Contour line colour as RRGGBB hex (sRGB), e.g. 000000.
     #[arg(long, value_parser = parse_color)]
     pub line_color: Option<[f64; 3]>,
-    /// Crease angle in degrees for the normals of a bare OBJ without them (default 35):
-    /// faces meeting at a sharper angle keep a hard edge.
+    /// Crease angle for a bare OBJ without normals, degrees (default 35).
     #[arg(long, value_parser = parse_angle)]
     pub crease_angle: Option<f64>,
 }
@@ -254,12 +259,10 @@ pub struct CaptureArgs {
     /// Frames to render (the last is written; the others warm up and time).
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=10000))]
     pub frames: u32,
-    /// Render in tiles of at most N x N pixels, streamed to the PNG (default: only images
-    /// over 1 GiB of attachments, about 5500 x 5500, are tiled, in 2048-pixel tiles).
+    /// Render in tiles of at most N x N pixels (default: only images over 1 GiB, in 2048-px tiles).
     #[arg(long, value_parser = clap::value_parser!(u32).range(64..=8192))]
     pub tile: Option<u32>,
-    /// The particles as they are this many seconds after the emitters start (default 2);
-    /// earlier frames of `--frames` are 1/60 s apart before it.
+    /// Show the particles this many seconds after the emitters start (default 2).
     #[arg(long, value_parser = parse_seconds)]
     pub time: Option<f64>,
     /// Draw the viewer's panel (F1) over the image, as the viewer shows it (untiled captures).
@@ -281,6 +284,9 @@ pub struct ViewArgs {
     /// Where the camera and view settings persist (default: the XDG config folder).
     #[arg(long)]
     pub state: Option<PathBuf>,
+    /// The folder screenshots (P) go to (default: the XDG pictures folder, ~/Pictures).
+    #[arg(long)]
+    pub screenshots: Option<PathBuf>,
     /// Initial window size, WIDTHxHEIGHT (default: the size saved with the view state, else
     /// 1280x720).
     #[arg(long, value_parser = parse_size)]

@@ -203,9 +203,9 @@ impl Presenter {
         })
     }
 
-    /// Writes the screenshot buffer as `illum-screenshot-<ms>.png` in the current folder.
-    /// The frame that filled it must have finished (its fence).
-    pub fn save_screenshot(&self) -> Result<PathBuf> {
+    /// Writes the screenshot buffer as `illum-screenshot-<ms>.png` in `folder` (made if
+    /// missing). The frame that filled it must have finished (its fence).
+    pub fn save_screenshot(&self, folder: &std::path::Path) -> Result<PathBuf> {
         let buffer = self.screenshot.as_ref().ok_or_else(|| anyhow!("no screenshot was taken"))?;
         let e = self.swapchain.extent;
         let bytes = buffer.mapped()?;
@@ -216,7 +216,8 @@ impl Presenter {
         }
         let stamp =
             std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_millis()).unwrap_or(0);
-        let path = PathBuf::from(format!("illum-screenshot-{stamp}.png"));
+        std::fs::create_dir_all(folder).map_err(|e| anyhow!("screenshot folder {}: {e}", folder.display()))?;
+        let path = folder.join(format!("illum-screenshot-{stamp}.png"));
         image.write_png(&path).map_err(|e| anyhow!(e))?;
         Ok(path)
     }

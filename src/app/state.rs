@@ -87,6 +87,28 @@ pub fn default_path() -> Option<PathBuf> {
     Some(base.join("illum").join("state.json"))
 }
 
+/// Where screenshots go: `$XDG_PICTURES_DIR`, else the pictures folder `user-dirs.dirs`
+/// names (xdg-user-dirs), else `$HOME/Pictures`; `None` without a home.
+pub fn pictures_folder() -> Option<PathBuf> {
+    let absolute = |v: std::ffi::OsString| Some(PathBuf::from(v)).filter(|p| p.is_absolute());
+    if let Some(dir) = std::env::var_os("XDG_PICTURES_DIR").and_then(absolute) {
+        return Some(dir);
+    }
+    let home = std::env::var_os("HOME").filter(|v| !v.is_empty()).map(PathBuf::from)?;
+    let config = std::env::var_os("XDG_CONFIG_HOME").and_then(absolute).unwrap_or_else(|| home.join(".config"));
+    // Lines like XDG_PICTURES_DIR="$HOME/Pictures" (the file's own format).
+    let named = std::fs::read_to_string(config.join("user-dirs.dirs")).ok().and_then(|text| {
+        let line = text.lines().find_map(|l| l.trim().strip_prefix("XDG_PICTURES_DIR="))?;
+        let value = line.trim_matches('"');
+        let path = match value.strip_prefix("$HOME") {
+            Some(rest) => home.join(rest.trim_start_matches('/')),
+            None => PathBuf::from(value),
+        };
+        Some(path).filter(|p| p.is_absolute())
+    });
+    Some(named.unwrap_or_else(|| home.join("Pictures")))
+}
+
 /// Parses and validates state JSON (errors name the line).
 pub fn parse(text: &str, origin: &str) -> Result<SavedState, LoadError> {
     let text = files::strip_bom(text);

@@ -49,6 +49,8 @@ struct Viewer {
     controls: Controls,
     options: Options,
     state_path: Option<PathBuf>,
+    /// Where P's screenshots go.
+    screenshots: PathBuf,
     error: Option<anyhow::Error>,
     validation_messages: Option<u64>,
     window_size: WindowSize,
@@ -119,6 +121,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
             position: placement.and_then(|p| p.position),
         },
         state_path,
+        screenshots: args.screenshots.clone().or_else(state::pictures_folder).unwrap_or_else(|| PathBuf::from(".")),
         error: None,
         validation_messages: None,
         window_size: WindowSize::default(),

@@ -41,26 +41,31 @@ impl Model {
 #[serde(rename_all = "kebab-case")]
 pub enum Antialiasing {
     /// One sample per pixel, at its centre.
+    #[value(help = "one sample per pixel")]
     Off,
     /// Supersampling 2×2: the G-buffer and shading at twice the width and height, contours
     /// detected on every sample at twice the distance (the same width in output pixels), the
     /// four samples box-filtered in linear light by the post pass.
+    #[value(help = "supersampling 2x2, box-filtered")]
     Ssaa,
     /// MSAA 4×: the G-buffer has 4 samples per pixel (coverage and depth at the standard
     /// sample locations, one fragment shading per pixel and triangle); the shading subpass
     /// shades a pixel once where its samples agree and each sample where they differ (the
     /// deferred-MSAA edge mask) and resolves them in linear light. Contour lines are detected
     /// on the surface most of a pixel's samples hold.
+    #[value(help = "MSAA 4x with per-sample shading at edges")]
     Msaa,
     /// FXAA 3.11 (Lottes 2011, the "quality" algorithm) in the post pass on the shaded image,
     /// before contour lines are drawn over it: one sample per pixel, edges found from luma
     /// and blended across.
+    #[value(help = "FXAA 3.11 on the shaded image")]
     Fxaa,
     /// Exact coverage of the analytic shapes' outlines (generated spheres' silhouettes,
     /// planes' edges): the G-buffer keeps the pixels an outline covers wholly, and a band along
     /// each outline blends the shape, shaded at the covered part's centre, over what lies
     /// behind by the covered fraction. Meshes keep one sample; views with contour lines too
     /// (the lines are drawn over the silhouettes).
+    #[value(help = "exact coverage of analytic outlines (spheres, planes, cubes)")]
     Analytic,
 }
 

@@ -91,7 +91,7 @@ impl Viewer {
         }
         if shot {
             gpu.renderer.wait_idle()?;
-            println!("saved {}", gpu.presenter.save_screenshot()?.display());
+            println!("saved {}", gpu.presenter.save_screenshot(&self.screenshots)?.display());
         }
         self.stats.frame(now, times);
         // A pick's answer came after this frame's panel: one more frame shows it there.
