@@ -4,8 +4,8 @@
 #include "frame.glsl"
 
 // The scene's light count (<= MAX_LIGHTS), a pipeline constant: a loop of known length is
-// unrolled, where a count read from the uniform buffer kept lavapipe's loop (about 6 ms of
-// a 1280x720 frame on the demo scene).
+// unrolled, where a count read from the uniform buffer kept lavapipe's loop (a measurable
+// share of the demo frame).
 layout(constant_id = SPEC_LIGHT_COUNT) const int LIGHT_COUNT = 1;
 
 // Normalizes without NaN for a zero vector (returns ~0 instead).

@@ -146,7 +146,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     let mut images: Vec<(RgbaImage, usize)> = Vec::new();
     // Speed first, in interleaved rounds: each round times every variant for a share of the
     // frames (after a warm-up: pipelines, targets of another size), so the VM's drift over
-    // the run (20-40 %) spreads over all variants instead of favouring whichever ran in a calm
+    // the run spreads over all variants instead of favouring whichever ran in a calm
     // minute; a variant's numbers are over all its rounds.
     let mut scaled_headless: Vec<Option<Headless>> = Vec::new();
     for variant in &all {

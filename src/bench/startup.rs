@@ -76,7 +76,7 @@ pub(super) fn startup_time(width: u32, height: u32, time: f64) -> Option<Startup
     let _ = std::fs::remove_dir_all(&tmp);
     let (cold, driver_only, [w1, w2]) = (cold?, driver_only?, warm?);
     let warm = if w1.0 <= w2.0 { w1 } else { w2 };
-    // "… setup 36 ms, wall …", "first frame: pipelines created in 95 ms … GPU 120 ms".
+    // "… setup N ms, wall …", "first frame: pipelines created in N ms … GPU N ms".
     Some(Startup {
         cold_ms: cold.0,
         driver_cache_ms: driver_only.0,

@@ -3,9 +3,9 @@
 //! output image before the frame's passes. The pass that writes the output loads it: a direct
 //! frame's shading subpass writes the covered pixels over it, the post pass leaves the pixels
 //! that show only background (post.frag's `BACKGROUND_LOADED`). Drawn instead, as a
-//! full-screen triangle behind a depth test that passes the uncovered pixels, it cost lavapipe
-//! about 36 M of the demo frame's ~505 M instructions and 77 M of an empty frame's 96 M at
-//! 1280×720 (the test itself, the gradient's sRGB encoding per pixel); the copy is a memcpy,
+//! full-screen triangle behind a depth test that passes the uncovered pixels, it costs a CPU
+//! rasterizer the test and the gradient's sRGB encoding at every pixel (most of an empty
+//! frame's work; docs/methods.md has the measurement); the copy is a memcpy,
 //! and its bytes are exactly encoded (lavapipe's encoder is a level off on some rows, which
 //! FLIP sees on a smooth gradient). Where the output images take no copies (no TRANSFER_DST
 //! usage) or have a format this does not encode, the background pipeline and the post pass

@@ -73,8 +73,7 @@ impl<'a> NodeSink<'a> {
 /// Writes `block` to `dst` with non-temporal (streaming) stores where `dst` is 16-byte
 /// aligned. The build writes each node block once and never reads it back, so a plain store's
 /// read for ownership (fetching the lines it overwrites) only spends memory bandwidth — the
-/// build's bound at 100,000 nodes (with 96-byte blocks, measured in an isolated build of that
-/// grid, alternating in one process: 5–8 % faster).
+/// build's bound at large node counts.
 /// On mapped write-combined memory, streaming stores are also the way to fill whole lines.
 /// [`store_fence`] orders them before anything reads the blocks.
 #[inline(always)]

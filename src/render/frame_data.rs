@@ -123,7 +123,7 @@ const PREFETCH_AHEAD: usize = 6;
 /// Asks the CPU to fetch what the build reads of `node` (its first three cache lines:
 /// `graph::Node`'s layout) before it is needed. At 100,000 nodes the walk waited on each
 /// node's lines in turn (the stride, 320 bytes of which it reads 192, defeats the hardware
-/// prefetcher); measured in an isolated build of that grid: 10.0 → 7.6 ms.
+/// prefetcher).
 #[inline(always)]
 fn prefetch_node(node: &crate::scene::graph::Node) {
     #[cfg(target_arch = "x86_64")]

@@ -13,7 +13,7 @@ use glam::Vec3;
 use std::path::Path;
 
 /// OBJ files larger than this are refused: 1 GiB holds ordinary scans (the Stanford XYZ RGB
-/// dragon, 7.2 million triangles, is about 600 MB as OBJ text) and bounds the memory a file
+/// dragon's 7.2 million triangles fit) and bounds the memory a file
 /// can make illum take; what is not a regular file never gets this far (`crate::files`).
 pub const MAX_FILE_BYTES: u64 = 1 << 30;
 pub const MAX_MTL_BYTES: u64 = 4 << 20;

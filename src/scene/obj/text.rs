@@ -17,7 +17,7 @@ use std::path::Path;
 /// (parameter-space vertices), `l` (polylines) and `p` (points) are dropped with a note.
 pub(super) fn normalize(text: &str) -> (std::borrow::Cow<'_, str>, Vec<String>) {
     if !needs_normalizing(text) {
-        // Most files: nothing to change, no copy (a 76 MB scan costs ~30 ms, the copy ~280 ms).
+        // Most files: nothing to change, no copy (the scan is a fraction of what a copy costs).
         return (std::borrow::Cow::Borrowed(text), Vec::new());
     }
     let (out, notes) = normalize_copy(text);
