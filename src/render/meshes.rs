@@ -1,5 +1,6 @@
 //! GPU meshes: vertex and index buffers in device-local memory, uploaded once through a
-//! staging buffer and cached by [`MeshKey`].
+//! staging buffer and cached by [`MeshKey`]. A loaded mesh no frame has drawn for a whole
+//! round of frames in flight is freed (a hot reload's old versions).
 
 use super::frame_data::MeshKey;
 use crate::gpu::barrier::{self, Use};
@@ -21,12 +22,34 @@ pub struct GpuMesh {
 
 #[derive(Default)]
 pub struct MeshCache {
-    meshes: HashMap<MeshKey, GpuMesh>,
+    /// Each mesh with the last frame that drew it.
+    meshes: HashMap<MeshKey, (GpuMesh, u64)>,
+    /// The frame being prepared (`begin_frame`).
+    frame: u64,
 }
 
 impl MeshCache {
     pub fn get(&self, key: &MeshKey) -> Option<&GpuMesh> {
-        self.meshes.get(key)
+        self.meshes.get(key).map(|(mesh, _)| mesh)
+    }
+
+    /// Starts frame `frame` (numbered from 1), whose begin waited for every frame up to
+    /// `frame - FRAMES_IN_FLIGHT`: loaded meshes last drawn by one of those are freed (a
+    /// scene replaced by a hot reload no longer names them). Generated shapes stay: their
+    /// keys are few, and the level of detail returns to them.
+    pub fn begin_frame(&mut self, frame: u64) {
+        self.frame = frame;
+        let done = frame.saturating_sub(crate::gpu::frame::FRAMES_IN_FLIGHT as u64);
+        self.meshes.retain(|key, (_, last)| !matches!(key, MeshKey::Loaded(_)) || *last > done);
+    }
+
+    /// Meshes resident on the GPU.
+    pub fn len(&self) -> usize {
+        self.meshes.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.meshes.is_empty()
     }
 
     /// Makes sure `key` is resident, generating and uploading it when missing.
@@ -37,7 +60,8 @@ impl MeshCache {
         key: MeshKey,
         loaded: &[MeshData],
     ) -> GpuResult<()> {
-        if self.meshes.contains_key(&key) {
+        if let Some((_, last)) = self.meshes.get_mut(&key) {
+            *last = self.frame;
             return Ok(());
         }
         let data = match key {
@@ -48,7 +72,7 @@ impl MeshCache {
                 .ok_or_else(|| GpuError::Setup(format!("mesh {id} is not in the scene")))?,
         };
         let gpu = upload(device, pool, &data, &format!("{key:?}"))?;
-        self.meshes.insert(key, gpu);
+        self.meshes.insert(key, (gpu, self.frame));
         Ok(())
     }
 }

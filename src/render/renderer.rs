@@ -340,6 +340,11 @@ impl Renderer {
         }
     }
 
+    /// Meshes resident on the GPU (generated shapes and the loaded meshes frames drew lately).
+    pub fn resident_meshes(&self) -> usize {
+        self.meshes.len()
+    }
+
     /// Waits for the GPU to finish every frame in flight.
     pub fn wait_idle(&mut self) -> GpuResult<()> {
         self.frames.wait_all()

@@ -61,6 +61,8 @@ impl Renderer {
         // Anti-aliasing switched (a G-buffer of another size), or the first frame that needs the
         // post pass (an HDR target): new targets, after the frames in flight.
         self.fit_targets(data.supersample, data.settings.aa.samples(), !data.direct)?;
+        // The frame this is (`frame` numbers them from 1 after it renders).
+        self.meshes.begin_frame(self.frames_begun + 1);
         // Draws come sorted by mesh within a class: a lookup per run of one mesh, not per node.
         let mut last = None;
         for (_, batch) in &data.batches {
