@@ -276,3 +276,45 @@ fn bad_textures_are_named_and_outside_ones_refused() {
     assert!(e.to_string().contains("inside the asset folder"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A model saved z-up (a box 0.2 × 0.2 × 1 along z, as scans and CAD exports are) stands
+/// upright on the stage with `--up z`, and lies on its side without: the pixels the model
+/// covers (the frame against the same stage with the model hidden) are taller than wide only
+/// when turned.
+#[test]
+fn a_z_up_model_stands_upright_with_up_z() {
+    let Some(mut h) = common::headless(320, 180) else { return };
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("up-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    let path = dir.join("tall-z.obj");
+    let mut obj = String::new();
+    for k in 0..8 {
+        let (x, y, z) = ((k & 1) as f64 * 0.2, ((k >> 1) & 1) as f64 * 0.2, ((k >> 2) & 1) as f64);
+        obj.push_str(&format!("v {x} {y} {z}\n"));
+    }
+    obj.push_str("f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n");
+    std::fs::write(&path, obj).expect("write the OBJ");
+    let settings = RenderSettings { particle_time: None, wood: false, ..RenderSettings::default() };
+    let mut aspect = |up| {
+        let options = illum::scene::staging::ObjOptions { up, ..Default::default() };
+        let mut scene = illum::scene::staging::load_with(Some(&path), options).expect("load");
+        let (with, _) = h.capture(&mut scene, &settings, 1).expect("render");
+        let model = scene.nodes.iter().position(|n| n.name == "model").expect("the model node");
+        scene.nodes[model].visible = false;
+        let (without, _) = h.capture(&mut scene, &settings, 1).expect("render");
+        let (mut x0, mut x1, mut y0, mut y1) = (u32::MAX, 0, u32::MAX, 0);
+        for (i, (a, b)) in with.data.chunks_exact(4).zip(without.data.chunks_exact(4)).enumerate() {
+            if a != b {
+                let (x, y) = (i as u32 % with.width, i as u32 / with.width);
+                (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+            }
+        }
+        assert!(x1 > x0 && y1 > y0, "the model covers no pixels");
+        (y1 - y0 + 1) as f64 / (x1 - x0 + 1) as f64
+    };
+    let (upright, lying) = (aspect(illum::scene::mesh::Up::Z), aspect(illum::scene::mesh::Up::Y));
+    eprintln!("height / width of the model's pixels: --up z {upright:.2}, default {lying:.2}");
+    assert!(upright > 2.0, "with --up z the box stands: {upright:.2}");
+    assert!(lying < 1.0, "without, it lies on its side: {lying:.2}");
+    common::finish(h);
+}

@@ -15,7 +15,7 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     let start = Instant::now();
     // The output is checked before anything renders: a bad path fails in milliseconds.
     crate::files::check_output(&args.out, "png").map_err(anyhow::Error::msg)?;
-    let mut scene = crate::scene::staging::load_with(args.scene.as_deref(), args.settings.crease_angle)?;
+    let mut scene = crate::scene::staging::load_with(args.scene.as_deref(), args.settings.obj_options())?;
     let mut settings = RenderSettings::default();
     args.settings.apply(&mut settings);
     if let (Some(t), Some(_)) = (args.time, settings.particle_time) {

@@ -1,6 +1,7 @@
 //! The command line: `illum [view|capture|devices] ...`.
 
 use crate::common::settings::{Antialiasing, Model, RenderSettings};
+use crate::scene::mesh::Up;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
@@ -154,6 +155,9 @@ pub struct ViewSettingsArgs {
     /// Contour line colour as RRGGBB hex (sRGB), e.g. 000000.
     #[arg(long, value_parser = parse_color)]
     pub line_color: Option<[f64; 3]>,
+    /// A bare OBJ's up axis, turned to +y: x, -x, y (default), -y, z (most scans), -z.
+    #[arg(long, value_parser = Up::parse, allow_hyphen_values = true)]
+    pub up: Option<Up>,
     /// Crease angle for a bare OBJ without normals, degrees (default 35).
     #[arg(long, value_parser = parse_angle)]
     pub crease_angle: Option<f64>,
@@ -194,6 +198,11 @@ pub fn parse_color(s: &str) -> Result<[f64; 3], String> {
 }
 
 impl ViewSettingsArgs {
+    /// How a bare OBJ given on the command line is read.
+    pub fn obj_options(&self) -> crate::scene::staging::ObjOptions {
+        crate::scene::staging::ObjOptions { crease_deg: self.crease_angle, up: self.up.unwrap_or_default() }
+    }
+
     /// The command line overrides the saved view: a model brings its default contours (on
     /// with Gooch), which `--contours` overrides in turn.
     pub fn apply_to_view(&self, view: &mut super::state::ViewState) {

@@ -82,7 +82,7 @@ pub enum Reload {
 /// The viewer's scene file, watched; reloads it when it or a file it loaded changes.
 pub struct Reloader {
     path: PathBuf,
-    crease: Option<f64>,
+    options: crate::scene::staging::ObjOptions,
     watch: Option<SceneWatch>,
     /// The last reload's error (file:line: …) until a good edit.
     pub error: Option<String>,
@@ -90,13 +90,13 @@ pub struct Reloader {
 
 impl Reloader {
     /// Watches the files `scene` was loaded from `path` with.
-    pub fn new(scene: &crate::scene::Scene, path: &Path, crease: Option<f64>) -> Self {
-        Self { path: path.to_path_buf(), crease, watch: watch(scene, path), error: None }
+    pub fn new(scene: &crate::scene::Scene, path: &Path, options: crate::scene::staging::ObjOptions) -> Self {
+        Self { path: path.to_path_buf(), options, watch: watch(scene, path), error: None }
     }
 
     /// Watches the scene at its new file `path` instead ("Save as").
     pub fn follow(&mut self, scene: &crate::scene::Scene, path: &Path) {
-        *self = Self::new(scene, path, self.crease);
+        *self = Self::new(scene, path, self.options);
     }
 
     /// The scene file (or bare OBJ) it reloads.
@@ -114,7 +114,7 @@ impl Reloader {
         if !self.watch.as_ref().is_some_and(|w| w.changed()) {
             return Reload::None;
         }
-        match crate::scene::staging::load_with(Some(&self.path), self.crease) {
+        match crate::scene::staging::load_with(Some(&self.path), self.options) {
             Ok(mut fresh) => {
                 fresh.camera = scene.camera;
                 *scene = fresh;

@@ -82,7 +82,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         None => Script::default(),
         Some(path) => Script::load(path)?,
     };
-    let mut scene = crate::scene::staging::load_with(args.scene.as_deref(), args.settings.crease_angle)?;
+    let mut scene = crate::scene::staging::load_with(args.scene.as_deref(), args.settings.obj_options())?;
     // Open the display before touching the saved state: a run that cannot show a window
     // leaves the user's files exactly as they were.
     let event_loop = EventLoop::new().context("cannot open a window (no display?); use `illum capture` headless")?;
@@ -100,7 +100,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     };
     print!("{}", input::keymap_text());
     event_loop.set_control_flow(ControlFlow::Poll);
-    let reloader = args.scene.as_deref().map(|p| Reloader::new(&scene, p, args.settings.crease_angle));
+    let reloader = args.scene.as_deref().map(|p| Reloader::new(&scene, p, args.settings.obj_options()));
     let mut viewer = Viewer {
         gpu: None,
         window: None,

@@ -64,6 +64,9 @@ pub enum ShapeFile {
         path: String,
         #[serde(default)]
         crease_angle_deg: Option<f64>,
+        /// The model's up axis (`"z"` for most scans), turned to +y; default `"y"`.
+        #[serde(default)]
+        up: super::mesh::Up,
     },
 }
 
@@ -335,7 +338,7 @@ fn add_node(
             positive(*size, origin, &name, "size")?;
             Some(Shape::Cube { size: *size })
         }
-        Some(ShapeFile::Obj { path, crease_angle_deg }) => {
+        Some(ShapeFile::Obj { path, crease_angle_deg, up }) => {
             let crease = crease_angle_deg.unwrap_or(super::mesh::DEFAULT_CREASE_DEG);
             if !(0.0..=180.0).contains(&crease) {
                 let message = format!("node {}: crease_angle_deg {crease} must be in 0..=180", files::quote(&name));
@@ -355,6 +358,7 @@ fn add_node(
             let mut mesh = super::obj::load_with(&full, &root, crease).map_err(|source| {
                 LoadError::new(origin, LoadErrorKind::Node { node: name.clone(), source: Box::new(source) })
             })?;
+            mesh.turn_up(*up);
             // The MTL's materials, unless the node names its own.
             mesh.adopt_materials(&mut scene.materials, &mut scene.textures, MAX_MATERIALS, node.material.is_some())
                 .map_err(|e| LoadError::limit(origin, format!("node {}: {e}", files::quote(&name))))?;

@@ -2,6 +2,53 @@
 
 use glam::Vec3;
 
+/// Which of a model's axes points up. illum's world is y-up with the front toward +z (as in
+/// glTF); a model saved z-up (most scans and CAD exports) is turned so that its +z points up
+/// and its −y faces the camera.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Up {
+    #[serde(rename = "x", alias = "+x")]
+    X,
+    #[serde(rename = "-x")]
+    NegX,
+    #[default]
+    #[serde(rename = "y", alias = "+y")]
+    Y,
+    #[serde(rename = "-y")]
+    NegY,
+    #[serde(rename = "z", alias = "+z")]
+    Z,
+    #[serde(rename = "-z")]
+    NegZ,
+}
+
+impl Up {
+    /// `x`, `+x`, `-x`, … as the command line and scene files write it.
+    pub fn parse(text: &str) -> Result<Up, String> {
+        match text.trim() {
+            "x" | "+x" => Ok(Up::X),
+            "-x" => Ok(Up::NegX),
+            "y" | "+y" => Ok(Up::Y),
+            "-y" => Ok(Up::NegY),
+            "z" | "+z" => Ok(Up::Z),
+            "-z" => Ok(Up::NegZ),
+            other => Err(format!("{other:?} is not an axis: x, -x, y, -y, z or -z")),
+        }
+    }
+
+    /// `v` turned so this axis becomes +y (a quarter or half turn; lengths and handedness kept).
+    pub fn turn(self, [x, y, z]: [f32; 3]) -> [f32; 3] {
+        match self {
+            Up::Y => [x, y, z],
+            Up::NegY => [x, -y, -z],
+            Up::X => [-y, x, z],
+            Up::NegX => [y, -x, z],
+            Up::Z => [x, z, -y],
+            Up::NegZ => [x, -z, y],
+        }
+    }
+}
+
 /// Interleaved position + normal vertices (the layout of `gpu::pipeline::MESH_VERTEX_STRIDE`).
 #[derive(Clone, Debug)]
 pub struct MeshData {
@@ -125,6 +172,19 @@ impl MeshData {
             let r = self.vertices.iter().map(|v| Vec3::new(v[0], v[1], v[2]).distance(c)).fold(0.0, f32::max);
             (c, r)
         })
+    }
+
+    /// Turns positions and normals so `up` points up (before the mesh is first drawn or bounded).
+    pub fn turn_up(&mut self, up: Up) {
+        if up == Up::Y {
+            return;
+        }
+        for v in &mut self.vertices {
+            let [px, py, pz] = up.turn([v[0], v[1], v[2]]);
+            let [nx, ny, nz] = up.turn([v[3], v[4], v[5]]);
+            *v = [px, py, pz, nx, ny, nz];
+        }
+        self.sphere = Default::default();
     }
 
     pub fn id(&self) -> u64 {

@@ -3,7 +3,7 @@
 
 use crate::scene::camera::Camera;
 use crate::scene::graph::{Scene, Shape, Transform};
-use crate::scene::mesh::MeshData;
+use crate::scene::mesh::{MeshData, Up};
 use crate::scene::{demo, file, obj, LoadError};
 use glam::DVec3;
 use std::path::Path;
@@ -14,16 +14,24 @@ pub fn is_obj(path: &Path) -> bool {
 }
 
 pub fn load(path: Option<&Path>) -> Result<Scene, LoadError> {
-    load_with(path, None)
+    load_with(path, ObjOptions::default())
 }
 
-/// [`load`]; `crease_deg` is the crease angle for a bare OBJ without normals (default 35°;
-/// scene files give it per OBJ node).
-pub fn load_with(path: Option<&Path>, crease_deg: Option<f64>) -> Result<Scene, LoadError> {
-    let crease = crease_deg.unwrap_or(crate::scene::mesh::DEFAULT_CREASE_DEG);
+/// How a bare OBJ is read (scene files give both per OBJ node).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ObjOptions {
+    /// The crease angle for normals the file lacks (default 35°).
+    pub crease_deg: Option<f64>,
+    /// The model's up axis, turned to +y.
+    pub up: Up,
+}
+
+/// [`load`] with `options` for a bare OBJ.
+pub fn load_with(path: Option<&Path>, options: ObjOptions) -> Result<Scene, LoadError> {
+    let crease = options.crease_deg.unwrap_or(crate::scene::mesh::DEFAULT_CREASE_DEG);
     let scene = match path {
         None => demo::demo(),
-        Some(p) if is_obj(p) => load_obj(p, crease),
+        Some(p) if is_obj(p) => load_obj(p, crease, options.up),
         Some(p) => file::load(p),
     }?;
     let origin = path.map_or_else(|| "the demo scene".to_string(), |p| p.display().to_string());
@@ -36,9 +44,11 @@ pub fn load_with(path: Option<&Path>, crease_deg: Option<f64>) -> Result<Scene, 
 /// A bare OBJ on the default stage: the demo's lights, a floor under it, the model scaled to
 /// a bounding radius of 1 and standing on the floor, its wood rings sized to the model, and
 /// the camera framing it (see [`frame`]).
-fn load_obj(path: &Path, crease_deg: f64) -> Result<Scene, LoadError> {
+fn load_obj(path: &Path, crease_deg: f64, up: Up) -> Result<Scene, LoadError> {
     let folder = path.parent().unwrap_or(Path::new("."));
-    stage(obj::load_with(path, folder, crease_deg)?, path)
+    let mut mesh = obj::load_with(path, folder, crease_deg)?;
+    mesh.turn_up(up);
+    stage(mesh, path)
 }
 
 /// The default stage around `mesh`, loaded from `path` (named in errors); see [`load_obj`].
