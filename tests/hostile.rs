@@ -252,12 +252,12 @@ fn state_paths_that_are_not_regular_files_are_left_alone() {
         });
         let loaded = rx.recv_timeout(std::time::Duration::from_secs(5)).expect("state::load returns within 5 s");
         assert!(matches!(loaded, Loaded::NotAFile { .. }), "{}: {loaded:?}", path.display());
-        let saved = state::SavedState {
-            version: state::STATE_VERSION,
-            camera: illum::app::rig::CameraRig::from_camera(&illum::scene::camera::Camera::default()),
-            view: state::ViewState::default(),
-            window: None,
-        };
+        let saved = state::SavedState::default().with_view(
+            &state::SceneKey::of(None),
+            illum::app::rig::CameraRig::from_camera(&illum::scene::camera::Camera::default()),
+            state::ViewState::default(),
+            None,
+        );
         let refused = state::save(&path, &saved).unwrap_err();
         assert!(refused.contains("not a regular file"), "{refused}");
     }

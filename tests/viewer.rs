@@ -119,13 +119,14 @@ fn hotkeys_change_the_view_and_quit_saves_it() {
     assert!(ok, "{stdout}\n{stderr}");
     assert!(stdout.contains("0 validation messages"), "{stdout}\n{stderr}");
     let s = state(&dir);
-    assert_eq!(s["view"]["model"], "gooch");
-    assert_eq!(s["view"]["contours"], false, "M turns Gooch's contours on, C turns them off");
-    assert_eq!(s["view"]["wood"], false);
-    assert_eq!(s["view"]["compare"], true);
+    let look = &s["scenes"]["demo"]["look"];
+    assert_eq!(look["model"], "gooch");
+    assert_eq!(look["contours"], false, "M turns Gooch's contours on, C turns them off");
+    assert_eq!(look["wood"], false);
+    assert_eq!(look["compare"], true);
     // Analytic → MSAA (4-sample targets, the screenshot taken with them) → SSAA (the G-buffer
     // grows), under validation.
-    assert_eq!(s["view"]["aa"], "ssaa", "X switches anti-aliasing twice");
+    assert_eq!(s["aa"], "ssaa", "X switches anti-aliasing twice (one setting for every scene)");
     let shots: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .filter_map(|e| e.ok())
@@ -148,7 +149,7 @@ fn camera_survives_a_restart_bit_for_bit() {
     assert!(ok, "{out}\n{err}");
     let first = std::fs::read(dir.join("state.json")).expect("state");
     let before = state(&dir);
-    assert_ne!(before["camera"]["yaw"], 0.0, "the orbit moved the camera");
+    assert_ne!(before["scenes"]["demo"]["camera"]["yaw"], 0.0, "the orbit moved the camera");
     // A second session with no input restores and saves the same camera, byte for byte.
     let (ok, out, err) = view(&dir, 3, None, &[]);
     assert!(ok, "{out}\n{err}");
@@ -199,7 +200,7 @@ fn corrupt_state_files_are_kept_aside_and_defaults_used() {
             .collect();
         assert_eq!(kept.len(), 1, "{name}: the bad file is kept aside");
         assert_eq!(std::fs::read_to_string(kept[0].path()).unwrap(), text, "{name}: kept unchanged");
-        assert_eq!(state(&dir)["version"], 1, "{name}: a fresh valid state is written on quit");
+        assert_eq!(state(&dir)["version"], 2, "{name}: a fresh valid state is written on quit");
     }
 }
 
@@ -610,4 +611,70 @@ fn a_click_selects_the_node_under_the_cursor_and_save_as_writes_a_new_file() {
         |x0: u32, x1: u32| (0..before.height).any(|y| (x0..x1).any(|x| before.pixel(x, y) != after.pixel(x, y)));
     assert!(differ(0, 300), "the panel shows the selection");
     assert!(!differ(300, before.width), "a click does not move the camera");
+}
+
+/// Each scene keeps its own view: a scene file orbited with a real mouse drag (XTEST) and
+/// switched to Gooch, then a bare OBJ opened with no input, then the scene file again. The
+/// state holds both, the scene file's camera and model come back as they were left, and the
+/// OBJ has its own framing and the default model.
+#[test]
+fn two_scenes_keep_their_own_views() {
+    if !display_available() || !xdotool_available() {
+        return;
+    }
+    let _one = X_SERVER.lock().unwrap_or_else(|p| p.into_inner());
+    let dir = scratch("two-scenes");
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    std::fs::create_dir_all(dir.join("scenes")).expect("scenes");
+    std::fs::create_dir_all(dir.join("models")).expect("models");
+    let scene = dir.join("scenes/hierarchy.json");
+    std::fs::copy(root.join("assets/scenes/hierarchy.json"), &scene).expect("scene");
+    for m in ["torus.obj", "gem.obj"] {
+        std::fs::copy(root.join("assets/models").join(m), dir.join("models").join(m)).expect("model");
+    }
+    let obj = dir.join("models/torus.obj");
+    let state_file = dir.join("state.json");
+    let pause = |ms| std::thread::sleep(std::time::Duration::from_millis(ms));
+    let args = ["view", "--validation", "--size", "320x200", "--particles", "off", "--state"].map(std::ffi::OsStr::new);
+    let open_with = |state_file: &Path, path: &Path, input: &dyn Fn(&str)| {
+        let (child, window) =
+            spawn_with_window(&dir, &[&args[..], &[state_file.as_os_str(), path.as_os_str()]].concat());
+        pause(1500);
+        xdotool(&["windowfocus", "--sync", &window]);
+        input(&window);
+        xdotool(&["key", "Escape"]);
+        finish_clean(child);
+    };
+    let open = |path: &Path, input: &dyn Fn(&str)| open_with(&state_file, path, input);
+    open(&scene, &|window| {
+        // A left drag orbits: press, move 80 px, release (real motion events).
+        xdotool(&["mousemove", "--window", window, "100", "100"]);
+        xdotool(&["mousedown", "1"]);
+        for _ in 0..8 {
+            xdotool(&["mousemove_relative", "--", "10", "3"]);
+            pause(30);
+        }
+        xdotool(&["mouseup", "1"]);
+        pause(300);
+        xdotool(&["key", "m"]);
+        pause(300);
+    });
+    let key_of = |p: &Path| std::fs::canonicalize(p).expect("canonical").display().to_string();
+    let (scene_key, obj_key) = (key_of(&scene), key_of(&obj));
+    let first = state(&dir)["scenes"][&scene_key].clone();
+    assert_eq!(first["look"]["model"], "gooch", "M switched the scene file's model: {first}");
+    open(&obj, &|_| pause(300));
+    open(&scene, &|_| pause(300));
+    let s = state(&dir);
+    let (again, torus) = (&s["scenes"][&scene_key], &s["scenes"][&obj_key]);
+    eprintln!("scene file: {again}\nbare OBJ: {torus}");
+    assert_eq!(*again, first, "the scene file's camera and view come back as they were left");
+    assert_eq!(torus["look"]["model"], "blinn-phong", "the OBJ does not take the other scene's model");
+    assert_ne!(torus["camera"], first["camera"], "the OBJ has its own camera");
+    // The scene's own camera, as a first session with no input saves it.
+    let fresh = dir.join("fresh-state.json");
+    open_with(&fresh, &scene, &|_| pause(300));
+    let text = std::fs::read_to_string(&fresh).expect("fresh state");
+    let home: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+    assert_ne!(home["scenes"][&scene_key]["camera"], first["camera"], "the drag orbited the scene file's camera");
 }

@@ -1,5 +1,7 @@
-//! The viewer's persisted state: camera and view settings as versioned JSON in the user's
-//! config folder. Written atomically (temp file in the same folder, fsync, rename), never
+//! The viewer's persisted state as versioned JSON in the user's config folder: per scene (the
+//! demo, each scene file, each bare OBJ) its camera and view — model, contours, wood, side by
+//! side; for every scene the anti-aliasing and the window's placement. Written atomically
+//! (temp file in the same folder, fsync, rename), never
 //! with non-finite values; a corrupt or invalid file is kept aside and reported, never
 //! silently overwritten; a missing file is the first run.
 
@@ -9,7 +11,10 @@ use crate::files::{self, LoadError, LoadErrorKind};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-pub const STATE_VERSION: u32 = 1;
+pub const STATE_VERSION: u32 = 2;
+
+/// The key of the built-in demo scene.
+pub const DEMO_KEY: &str = "demo";
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -46,15 +51,96 @@ pub struct WindowPlacement {
     pub position: Option<[i32; 2]>,
 }
 
+/// What one scene keeps of its view.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneLook {
+    pub model: Model,
+    pub contours: bool,
+    pub wood: bool,
+    pub compare: bool,
+}
+
+/// A scene's saved view, and what finds it again when its file moves.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneView {
+    pub camera: CameraRig,
+    pub look: SceneLook,
+    /// The scene's file: its name and a hash of its bytes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<FileMark>,
+}
+
+/// A file's name and the FNV-1a hash of its bytes: the same file under another path.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FileMark {
+    pub name: String,
+    pub hash: String,
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SavedState {
     pub version: u32,
-    pub camera: CameraRig,
-    pub view: ViewState,
-    /// Absent in files written before it existed: the window opens at its default size.
+    /// Anti-aliasing: a method choice, the same for every scene.
+    pub aa: Antialiasing,
+    /// Each scene's view, by [`SceneKey::key`].
+    pub scenes: std::collections::BTreeMap<String, SceneView>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub window: Option<WindowPlacement>,
+}
+
+impl Default for SavedState {
+    fn default() -> Self {
+        Self { version: STATE_VERSION, aa: ViewState::default().aa, scenes: Default::default(), window: None }
+    }
+}
+
+/// Version 1: one camera and view for every scene (read, turned into the demo's).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SavedStateV1 {
+    #[allow(dead_code)] // checked by `parse` before this is read
+    version: u32,
+    camera: CameraRig,
+    view: ViewState,
+    #[serde(default)]
+    window: Option<WindowPlacement>,
+}
+
+/// Which scene a view belongs to: the demo, or a file by its absolute path and its mark.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneKey {
+    pub key: String,
+    pub file: Option<FileMark>,
+}
+
+impl SceneKey {
+    /// The key of the scene loaded from `path` (`None`: the demo).
+    pub fn of(path: Option<&Path>) -> SceneKey {
+        let Some(path) = path else { return SceneKey { key: DEMO_KEY.into(), file: None } };
+        let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf()).display().to_string();
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let bytes = files::read_bytes(path, 1 << 30).unwrap_or_default();
+        let hash = bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3));
+        SceneKey { key, file: Some(FileMark { name, hash: format!("{hash:016x}") }) }
+    }
+}
+
+impl SavedState {
+    /// The view saved for `scene`: under its key, else (a moved file) under the one key whose
+    /// file has the same name and bytes, said on stderr.
+    pub fn view_of(&self, scene: &SceneKey) -> Option<&SceneView> {
+        if let Some(view) = self.scenes.get(&scene.key) {
+            return Some(view);
+        }
+        let mark = scene.file.as_ref()?;
+        let (old, view) = self.scenes.iter().find(|(_, v)| v.file.as_ref() == Some(mark))?;
+        eprintln!("illum: {} has no saved view; using that of {old}, the same file (moved?)", scene.key);
+        Some(view)
+    }
 }
 
 /// What loading found.
@@ -112,11 +198,24 @@ pub fn pictures_folder() -> Option<PathBuf> {
 /// Parses and validates state JSON (errors name the line).
 pub fn parse(text: &str, origin: &str) -> Result<SavedState, LoadError> {
     let text = files::strip_bom(text);
-    let state: SavedState = serde_json::from_str(text).map_err(|e| LoadError::json_in(origin, text, &e))?;
-    if state.version != STATE_VERSION {
-        return Err(LoadError::value(origin, format!("state version {} is not {STATE_VERSION}", state.version)));
+    let json = |e: serde_json::Error| LoadError::json_in(origin, text, &e);
+    let version =
+        serde_json::from_str::<serde_json::Value>(text).map_err(json)?.get("version").and_then(|v| v.as_u64());
+    let state = match version {
+        Some(1) => {
+            let old: SavedStateV1 = serde_json::from_str(text).map_err(json)?;
+            let look = SceneLook::from(old.view);
+            let demo = SceneView { camera: old.camera, look, file: None };
+            let scenes = [(DEMO_KEY.to_string(), demo)].into();
+            SavedState { version: STATE_VERSION, aa: old.view.aa, scenes, window: old.window }
+        }
+        Some(v) if v == STATE_VERSION as u64 => serde_json::from_str::<SavedState>(text).map_err(json)?,
+        Some(v) => return Err(LoadError::value(origin, format!("state version {v} is not 1 or {STATE_VERSION}"))),
+        None => return Err(LoadError::value(origin, "no \"version\" number")),
+    };
+    for (key, view) in &state.scenes {
+        view.camera.validate().map_err(|e| LoadError::value(origin, format!("scene {}: {e}", files::quote(key))))?;
     }
-    state.camera.validate().map_err(|e| LoadError::value(origin, e))?;
     if let Some(w) = state.window {
         if !w.size.iter().all(|v| (1..=16384).contains(v)) {
             return Err(LoadError::value(origin, format!("window size {:?} is outside 1..=16384", w.size)));
@@ -170,30 +269,65 @@ fn keep_aside(path: &Path, error: LoadError) -> Loaded {
 /// Writes the state atomically. Refuses non-finite values rather than writing `null`, and
 /// anything at the path that is not a regular file (the rename would replace a device node).
 pub fn save(path: &Path, state: &SavedState) -> Result<(), String> {
-    state.camera.validate().map_err(|e| format!("not saving {}: {e}", path.display()))?;
+    for view in state.scenes.values() {
+        view.camera.validate().map_err(|e| format!("not saving {}: {e}", path.display()))?;
+    }
     files::replaceable(path).map_err(|e| format!("not saving over it: {e}"))?;
     let mut json = serde_json::to_string_pretty(state).map_err(|e| e.to_string())?;
     json.push('\n');
     files::write_atomic(path, json.as_bytes())
 }
 
-/// The camera, view and window placement to start from: the saved ones, or `home` and the
-/// defaults (with a one-line message) when there are none or they are unusable.
-pub fn restore(path: Option<&Path>, home: CameraRig) -> (CameraRig, ViewState, Option<WindowPlacement>) {
-    match path.map(load) {
-        None | Some(Loaded::FirstRun) => (home, ViewState::default(), None),
-        Some(Loaded::Restored(s)) => (s.camera, s.view, s.window),
+/// What the viewer starts from: the saved state (the other scenes' views, kept when it
+/// saves), this scene's camera and view, and the window's placement. A scene with no saved
+/// view starts from `home` (its own camera) and the default view; an unusable file gives the
+/// defaults with a one-line message.
+pub fn restore(path: Option<&Path>, scene: &SceneKey, home: CameraRig) -> (SavedState, CameraRig, ViewState) {
+    let saved = match path.map(load) {
+        None | Some(Loaded::FirstRun) => SavedState::default(),
+        Some(Loaded::Restored(s)) => s,
         Some(Loaded::NotAFile { reason }) => {
             eprintln!("illum: the saved state was unusable ({reason}); left it as it is and started from defaults");
-            (home, ViewState::default(), None)
+            SavedState::default()
         }
         Some(Loaded::Corrupt { reason, kept }) => {
             eprintln!(
                 "illum: the saved state was unusable ({reason}); kept it as {} and started from defaults",
                 kept.display()
             );
-            (home, ViewState::default(), None)
+            SavedState::default()
         }
+    };
+    let (rig, look) = match saved.view_of(scene) {
+        Some(v) => (v.camera, v.look),
+        None => (home, SceneLook::from(ViewState::default())),
+    };
+    let view =
+        ViewState { model: look.model, contours: look.contours, wood: look.wood, compare: look.compare, aa: saved.aa };
+    (saved, rig, view)
+}
+
+impl From<ViewState> for SceneLook {
+    fn from(v: ViewState) -> Self {
+        SceneLook { model: v.model, contours: v.contours, wood: v.wood, compare: v.compare }
+    }
+}
+
+impl SavedState {
+    /// The state with `scene`'s camera and view (and the global anti-aliasing) set.
+    pub fn with_view(
+        &self,
+        scene: &SceneKey,
+        camera: CameraRig,
+        view: ViewState,
+        window: Option<WindowPlacement>,
+    ) -> Self {
+        let mut state = self.clone();
+        let entry = SceneView { camera, look: SceneLook::from(view), file: scene.file.clone() };
+        state.scenes.insert(scene.key.clone(), entry);
+        state.aa = view.aa;
+        state.window = window.or(self.window);
+        state
     }
 }
 

@@ -11,7 +11,7 @@ use super::overlay::Overlay;
 use super::rig::CameraRig;
 use super::script::{Script, Step};
 use super::selection::Selection;
-use super::state::{self, SavedState, STATE_VERSION};
+use super::state::{self, SavedState, SceneKey};
 use super::window_gpu::WindowGpu;
 use super::window_state::{Pointer, WindowSize};
 use crate::render::RenderSettings;
@@ -49,6 +49,10 @@ struct Viewer {
     controls: Controls,
     options: Options,
     state_path: Option<PathBuf>,
+    /// The saved state as loaded (the other scenes' views, kept when this one is saved), and
+    /// which scene this is in it.
+    saved: SavedState,
+    scene_key: SceneKey,
     /// Where P's screenshots go.
     screenshots: PathBuf,
     error: Option<anyhow::Error>,
@@ -88,7 +92,9 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     let event_loop = EventLoop::new().context("cannot open a window (no display?); use `illum capture` headless")?;
     let home = CameraRig::from_camera(&scene.camera);
     let state_path = args.state.clone().or_else(state::default_path);
-    let (rig, mut view, placement) = state::restore(state_path.as_deref(), home);
+    let scene_key = SceneKey::of(args.scene.as_deref());
+    let (saved, rig, mut view) = state::restore(state_path.as_deref(), &scene_key, home);
+    let placement = saved.window;
     let mut base = RenderSettings::default();
     args.settings.apply(&mut base);
     args.settings.apply_to_view(&mut view);
@@ -121,6 +127,8 @@ pub fn run(args: &ViewArgs) -> Result<()> {
             position: placement.and_then(|p| p.position),
         },
         state_path,
+        saved,
+        scene_key,
         screenshots: args.screenshots.clone().or_else(state::pictures_folder).unwrap_or_else(|| PathBuf::from(".")),
         error: None,
         validation_messages: None,
@@ -186,12 +194,9 @@ impl Viewer {
             let position = w.outer_position().ok().map(|p| [p.x, p.y]);
             state::WindowPlacement { size: [size.width, size.height], position }
         });
-        // A minimized window reports 0x0: keep nothing rather than a size no window can take.
+        // A minimized window reports 0x0: keep the last size rather than one no window can take.
         let window = window.filter(|w| w.size[0] > 0 && w.size[1] > 0);
-        state::save_or_say(
-            path,
-            &SavedState { version: STATE_VERSION, camera: self.controls.rig, view: self.controls.view, window },
-        );
+        state::save_or_say(path, &self.saved.with_view(&self.scene_key, self.controls.rig, self.controls.view, window));
     }
 
     fn act(&mut self, event_loop: &ActiveEventLoop, action: Action) {
