@@ -107,3 +107,42 @@ fn quick_bench_writes_csv_and_charts() {
     let svg = std::fs::read_to_string(out.join("particles.svg")).expect("particles.svg");
     assert!(svg.contains("<circle"), "particles.svg has no points");
 }
+
+/// The chart of the committed bench run (assets/bench/bench.csv, real measurements): every
+/// variant is named, both axes carry tick labels, and no two labels overlap.
+#[test]
+fn the_committed_runs_chart_reads_at_a_glance() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let csv = std::fs::read_to_string(root.join("assets/bench/bench.csv")).expect("bench.csv");
+    let header: Vec<&str> = csv.lines().next().expect("header").split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).expect(name);
+    let (gpu, edge, image, family) =
+        (column("gpu_ms_median"), column("edge_mean_255"), column("image_mean_255"), column("family"));
+    let points: Vec<illum::bench::chart::Point> = csv
+        .lines()
+        .skip(1)
+        .map(|line| line.split(',').collect::<Vec<_>>())
+        // A name with a comma in it shifted its row in runs before names were made comma-free.
+        .filter(|f| f.len() == header.len())
+        .filter(|f| f[edge].parse::<f64>().is_ok() || f[image].parse::<f64>().is_ok())
+        .map(|f| illum::bench::chart::Point {
+            label: f[0].to_string(),
+            ms: f[gpu].parse().unwrap_or(0.0),
+            error: f[edge].parse().unwrap_or(0.0),
+            highlight: f[family] == "default",
+        })
+        .collect();
+    assert!(points.len() > 20, "{} rows with an error", points.len());
+    let out = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("committed-speed-vs-accuracy.svg");
+    illum::bench::chart::speed_vs_accuracy(&out, "the committed bench run", &points).expect("chart");
+    let svg = std::fs::read_to_string(&out).expect("svg");
+    let boxes = illum::bench::chart::text_boxes(&svg);
+    for p in &points {
+        assert!(boxes.iter().any(|b| b.4.starts_with(&p.label)), "{} has no label", p.label);
+    }
+    let numbers = boxes.iter().filter(|b| b.4.parse::<f64>().is_ok());
+    let (left, bottom) = numbers.fold((0, 0), |(l, b), t| (l + (t.2 < 100.0) as usize, b + (t.1 > 560.0) as usize));
+    assert!(left >= 3 && bottom >= 3, "tick labels: {left} on the error axis, {bottom} on the time axis");
+    let overlaps = illum::bench::chart::overlapping(&boxes);
+    assert!(overlaps.is_empty(), "overlapping labels: {overlaps:?}");
+}

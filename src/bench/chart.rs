@@ -29,11 +29,42 @@ fn err(e: impl std::fmt::Display) -> String {
 }
 
 pub fn speed_vs_accuracy(path: &Path, title: &str, points: &[Point]) -> Result<(), String> {
-    let y = "mean |error|, every pixel, vs the pixel-integrated f64 truth (1/255, log)";
-    speed_vs_accuracy_axes(path, title, points, "GPU time per frame, median (ms)", y)
+    // Edge pixels, not the whole image: aliasing lives at silhouettes and occlusion edges, where
+    // a viewer sees it; the interior, where every method agrees, would rank them by noise.
+    let y = "mean |error| at edge pixels vs the pixel-integrated f64 truth (1/255, log)";
+    speed_vs_accuracy_axes(path, title, points, "GPU time per frame, median (ms, log)", y)
 }
 
-/// As [`speed_vs_accuracy`], with the axes named.
+/// A tick label with the digits its size needs (log axes span decades).
+fn tick(v: f64) -> String {
+    match v.abs() {
+        a if a >= 100.0 => format!("{v:.0}"),
+        a if a >= 10.0 => format!("{v:.0}"),
+        a if a >= 1.0 => format!("{v:.1}"),
+        a if a >= 0.1 => format!("{v:.2}"),
+        a if a >= 0.01 => format!("{v:.3}"),
+        _ => format!("{v:.1e}"),
+    }
+}
+
+/// The 1, 2, 5 × 10ⁿ values within `lo..=hi`: a log axis's ticks, labelled, several per
+/// decade (plotters' own log axis labels only the decades).
+fn one_two_five(lo: f64, hi: f64) -> Vec<f64> {
+    let first = lo.log10().floor() as i32;
+    let last = hi.log10().ceil() as i32;
+    (first..=last).flat_map(|e| [1.0, 2.0, 5.0].map(|m| m * 10f64.powi(e))).filter(|v| (lo..=hi).contains(v)).collect()
+}
+
+/// Pixels a label of `chars` characters takes at `font` px (sans-serif: about 0.6 em each).
+fn label_width(chars: usize, font: i32) -> i32 {
+    (chars as i32 * font * 6 + 9) / 10
+}
+
+const LABEL_FONT: i32 = 11;
+
+/// As [`speed_vs_accuracy`], with the axes named. Both axes are logarithmic, so one slow or
+/// inaccurate variant does not squeeze the rest into a strip; a point at or below zero error
+/// sits on the axis floor with "(≈ 0)" after its name.
 pub fn speed_vs_accuracy_axes(
     path: &Path,
     title: &str,
@@ -43,72 +74,104 @@ pub fn speed_vs_accuracy_axes(
 ) -> Result<(), String> {
     let root = SVGBackend::new(path, (1000, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
-    let max_ms = points.iter().map(|p| p.ms).fold(1.0, f64::max) * 1.15;
-    let min_err = points.iter().map(|p| p.error).fold(f64::INFINITY, f64::min).max(1e-3);
-    let max_err = points.iter().map(|p| p.error).fold(0.0, f64::max).max(min_err * 10.0) * 1.5;
+    let positive = |v: f64| v.is_finite() && v > 0.0;
+    let ms: Vec<f64> = points.iter().map(|p| p.ms).filter(|&v| positive(v)).collect();
+    let (min_ms, max_ms) = (ms.iter().copied().fold(f64::INFINITY, f64::min), ms.iter().copied().fold(0.0, f64::max));
+    let (min_ms, max_ms) = if min_ms <= max_ms { (min_ms * 0.7, max_ms * 1.5) } else { (0.1, 10.0) };
+    let errors: Vec<f64> = points.iter().map(|p| p.error).filter(|&v| positive(v)).collect();
+    let min_err = errors.iter().copied().fold(f64::INFINITY, f64::min);
+    let max_err = errors.iter().copied().fold(0.0, f64::max);
+    let (floor, max_err) =
+        if min_err <= max_err { (min_err * 0.5, max_err.max(min_err * 4.0) * 1.5) } else { (1e-3, 1.0) };
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 20))
         .margin(20)
         .x_label_area_size(45)
         .y_label_area_size(70)
-        .build_cartesian_2d(0.0..max_ms, (min_err * 0.7..max_err).log_scale())
+        .build_cartesian_2d(
+            (min_ms..max_ms).log_scale().with_key_points(one_two_five(min_ms, max_ms)),
+            (floor..max_err).log_scale().with_key_points(one_two_five(floor, max_err)),
+        )
         .map_err(err)?;
     chart
         .configure_mesh()
         .light_line_style(TRANSPARENT)
         .x_desc(x_desc)
         .y_desc(y_desc)
-        .y_label_formatter(&|v| if *v < 0.01 { format!("{v:.1e}") } else { format!("{v:.2}") })
-        .x_label_formatter(&|v| format!("{v:.1}"))
+        .y_label_formatter(&|v| tick(*v))
+        .x_label_formatter(&|v| tick(*v))
         .draw()
         .map_err(err)?;
-    let coords: Vec<(f64, f64)> = points.iter().map(|p| (p.ms, p.error)).collect();
+    let at = |p: &Point| (p.ms.clamp(min_ms, max_ms), if positive(p.error) { p.error.max(floor) } else { floor });
+    let coords: Vec<(f64, f64)> = points.iter().map(at).collect();
     let front = pareto_front(&coords);
     chart
         .draw_series(LineSeries::new(front.iter().map(|&i| coords[i]), ShapeStyle::from(&BLUE).stroke_width(2)))
         .map_err(err)?
         .label("Pareto front")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
-    let pixels: Vec<(i32, i32)> = points.iter().map(|p| chart.backend_coord(&(p.ms, p.error))).collect();
-    let offsets = label_offsets(points, &pixels);
-    for (p, &(dx, dy)) in points.iter().zip(&offsets) {
+    let labels: Vec<String> =
+        points.iter().map(|p| if positive(p.error) { p.label.clone() } else { format!("{} (≈ 0)", p.label) }).collect();
+    let pixels: Vec<(i32, i32)> = coords.iter().map(|c| chart.backend_coord(c)).collect();
+    let area = chart.plotting_area().get_pixel_range();
+    let bounds = (area.0.start, area.1.start, area.0.end, area.1.end);
+    let offsets = label_offsets(&labels, &pixels, bounds);
+    for (((p, c), label), &(dx, dy)) in points.iter().zip(&coords).zip(&labels).zip(&offsets) {
         let color = if p.highlight { RED } else { BLACK };
         let size = if p.highlight { 7 } else { 4 };
-        let leader = PathElement::new(vec![(0, 0), (dx - 2, dy + 5)], color.mix(0.4));
+        let near =
+            if dx >= 0 { (dx - 2, dy + 5) } else { (dx + label_width(label.chars().count(), LABEL_FONT) + 2, dy + 5) };
+        let leader = PathElement::new(vec![(0, 0), near], color.mix(0.4));
+        let font = ("sans-serif", LABEL_FONT).into_font().color(&color);
         chart
             .draw_series(std::iter::once(
-                EmptyElement::at((p.ms, p.error))
+                EmptyElement::at(*c)
                     + Circle::new((0, 0), size, color.filled())
                     + leader
-                    + Text::new(p.label.clone(), (dx, dy), ("sans-serif", 11).into_font().color(&color)),
+                    + Text::new(label.clone(), (dx, dy), font),
             ))
             .map_err(err)?;
     }
-    chart.configure_series_labels().border_style(BLACK).background_style(WHITE).draw().map_err(err)?;
+    // Which way is better, in the corner slow and inaccurate variants leave empty.
+    let note = "lower left is better: faster and more accurate";
+    let note_at = (bounds.2 - label_width(note.chars().count(), 13) - 10, bounds.1 + 8);
+    root.draw(&Text::new(note, note_at, ("sans-serif", 13).into_font().color(&BLACK.mix(0.7)))).map_err(err)?;
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .border_style(BLACK)
+        .background_style(WHITE)
+        .draw()
+        .map_err(err)?;
     root.present().map_err(err)
 }
 
-/// Label offsets (pixels from each point) that keep labels from overlapping one another:
-/// each label, top to bottom, takes the nearest free slot beside its point, stepping down or
-/// up a line at a time (a leader line joins a moved label to its point).
-fn label_offsets(points: &[Point], pixels: &[(i32, i32)]) -> Vec<(i32, i32)> {
-    const LINE: i32 = 13;
-    let width = |p: &Point| 6 * p.label.chars().count() as i32;
-    let mut order: Vec<usize> = (0..points.len()).collect();
+/// Label offsets (pixels from each point) that keep labels clear of one another and of every
+/// point: each label, top to bottom, takes the nearest free place beside its point — right,
+/// then left, a line up or down at a time — inside `bounds` (x0, y0, x1, y1); a leader line
+/// joins a moved label to its point.
+fn label_offsets(labels: &[String], pixels: &[(i32, i32)], bounds: (i32, i32, i32, i32)) -> Vec<(i32, i32)> {
+    const LINE: i32 = LABEL_FONT + 3;
+    let mut order: Vec<usize> = (0..labels.len()).collect();
     order.sort_by_key(|&i| (pixels[i].1, pixels[i].0));
-    let mut placed: Vec<(i32, i32, i32, i32)> = Vec::new(); // x0, y0, x1, y1 of each label
-    let mut offsets = vec![(8, -6); points.len()];
+    // Every point's dot, then each label as it is placed: (x0, y0, x1, y1).
+    let mut taken: Vec<(i32, i32, i32, i32)> = pixels.iter().map(|&(x, y)| (x - 5, y - 5, x + 5, y + 5)).collect();
+    let mut offsets = vec![(8, -6); labels.len()];
     for i in order {
         let (x, y) = pixels[i];
-        let w = width(&points[i]);
-        let free = |dy: i32| {
-            let (x0, y0, x1, y1) = (x + 8, y + dy, x + 8 + w, y + dy + LINE - 2);
-            !placed.iter().any(|&(a0, b0, a1, b1)| x0 < a1 && a0 < x1 && y0 < b1 && b0 < y1)
+        let w = label_width(labels[i].chars().count(), LABEL_FONT);
+        let rect = |dx: i32, dy: i32| (x + dx, y + dy, x + dx + w, y + dy + LABEL_FONT);
+        let free = |r: (i32, i32, i32, i32)| {
+            let inside = r.0 >= bounds.0 && r.1 >= bounds.1 && r.2 <= bounds.2 && r.3 <= bounds.3;
+            inside && !taken.iter().any(|&(a0, b0, a1, b1)| r.0 < a1 && a0 < r.2 && r.1 < b1 && b0 < r.3)
         };
-        let dy = (0..40).map(|k| -6 + if k % 2 == 0 { k / 2 } else { -(k + 1) / 2 } * LINE).find(|&dy| free(dy));
-        let dy = dy.unwrap_or(-6);
-        placed.push((x + 8, y + dy, x + 8 + w, y + dy + LINE - 2));
-        offsets[i] = (8, dy);
+        let candidates = (0..120).flat_map(|k| {
+            let dy = -6 + if k % 2 == 0 { k / 2 } else { -(k + 1) / 2 } * LINE;
+            [(8, dy), (-8 - w, dy)]
+        });
+        let (dx, dy) = candidates.clone().find(|&(dx, dy)| free(rect(dx, dy))).unwrap_or((8, -6));
+        taken.push(rect(dx, dy));
+        offsets[i] = (dx, dy);
     }
     offsets
 }
@@ -158,8 +221,59 @@ pub fn cost_vs_nodes(path: &Path, rows: &[(usize, f64, f64, f64)]) -> Result<(),
         .map_err(err)?
         .label("0.1 µs per node")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
-    chart.configure_series_labels().border_style(BLACK).background_style(WHITE).draw().map_err(err)?;
+    // Upper left: cost grows with the node count, so no point lies there.
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .border_style(BLACK)
+        .background_style(WHITE)
+        .draw()
+        .map_err(err)?;
     root.present().map_err(err)
+}
+
+/// The text boxes of an SVG's `<text>` elements: (x0, y0, x1, y1, text), with plotters'
+/// anchors (start, middle, end) and its 0.76em baseline shift, 0.6 em per character.
+pub fn text_boxes(svg: &str) -> Vec<(f64, f64, f64, f64, String)> {
+    let attr = |tag: &str, name: &str| -> Option<String> {
+        let at = tag.find(&format!(" {name}=\""))? + name.len() + 3;
+        Some(tag[at..at + tag[at..].find('"')?].to_string())
+    };
+    let mut boxes = Vec::new();
+    for part in svg.split("<text").skip(1) {
+        let (tag, rest) = part.split_once('>').expect("a text tag");
+        let text = rest.split("</text>").next().unwrap_or("").trim().to_string();
+        let num = |name: &str| attr(tag, name).and_then(|v| v.trim_end_matches("px").parse::<f64>().ok());
+        let (x, y, size) = (num("x").unwrap_or(0.0), num("y").unwrap_or(0.0), num("font-size").unwrap_or(11.0));
+        let w = text.chars().count() as f64 * size * 0.6;
+        let x0 = match attr(tag, "text-anchor").as_deref() {
+            Some("middle") => x - w / 2.0,
+            Some("end") => x - w,
+            _ => x,
+        };
+        let y0 = if tag.contains("dy=\"0.76em\"") {
+            y
+        } else if tag.contains("dy=\"0.5ex\"") {
+            y - size / 2.0
+        } else {
+            y - size
+        };
+        boxes.push((x0, y0, x0 + w, y0 + size, text));
+    }
+    boxes
+}
+
+/// Pairs of the boxes of [`text_boxes`] that overlap.
+pub fn overlapping(boxes: &[(f64, f64, f64, f64, String)]) -> Vec<(String, String)> {
+    let mut pairs = Vec::new();
+    for (i, a) in boxes.iter().enumerate() {
+        for b in &boxes[i + 1..] {
+            if a.0 < b.2 && b.0 < a.2 && a.1 < b.3 && b.1 < a.3 {
+                pairs.push((a.4.clone(), b.4.clone()));
+            }
+        }
+    }
+    pairs
 }
 
 #[cfg(test)]
@@ -170,18 +284,41 @@ mod tests {
         assert_eq!(super::pareto_front(&pts), vec![0, 1, 3]);
     }
 
+    /// A crowded chart: 36 variants, eight of them within a pixel of the default, one far
+    /// outlier in time and one with zero error. Both axes carry tick labels, no two labels
+    /// (point labels, ticks, captions, the note) overlap, and every point is named.
     #[test]
-    fn crowded_labels_do_not_overlap() {
-        let point = |label: &str| super::Point { label: label.into(), ms: 0.0, error: 0.0, highlight: false };
-        let points = [point("wood 3 octaves"), point("default (auto-LOD)"), point("sphere 64x32"), point("far")];
-        let pixels = [(100, 100), (102, 101), (99, 100), (400, 100)];
-        let offsets = super::label_offsets(&points, &pixels);
-        let boxes: Vec<_> = (0..3).map(|i| (pixels[i].1 + offsets[i].1, pixels[i].1 + offsets[i].1 + 11)).collect();
-        for a in 0..3 {
-            for b in a + 1..3 {
-                assert!(boxes[a].1 <= boxes[b].0 || boxes[b].1 <= boxes[a].0, "{boxes:?}");
-            }
+    fn a_crowded_chart_has_ticks_and_no_overlapping_labels() {
+        let mut points = Vec::new();
+        for i in 0..36 {
+            let (ms, error) = match i {
+                0..=8 => (33.0 + i as f64 * 0.05, 0.14 + i as f64 * 0.0005),
+                9 => (2000.0, 0.2),
+                10 => (20.0, 0.0),
+                _ => (10.0 + i as f64 * 3.1, 0.1 + (i % 7) as f64 * 0.3),
+            };
+            points.push(super::Point { label: format!("variant number {i}"), ms, error, highlight: i == 0 });
         }
-        assert_eq!(offsets[3], (8, -6), "a label with room stays beside its point");
+        let path = std::env::temp_dir().join(format!("illum-chart-{}.svg", std::process::id()));
+        super::speed_vs_accuracy(&path, "a crowded chart", &points).expect("chart");
+        let svg = std::fs::read_to_string(&path).expect("svg");
+        let _ = std::fs::remove_file(&path);
+        if let Some(keep) = std::env::var_os("ILLUM_KEEP_CHART") {
+            let _ = std::fs::write(keep, &svg);
+        }
+        let boxes = super::text_boxes(&svg);
+        for i in 0..36 {
+            assert!(boxes.iter().any(|b| b.4.starts_with(&format!("variant number {i}"))), "point {i} has no label");
+        }
+        assert!(boxes.iter().any(|b| b.4 == "variant number 10 (≈ 0)"), "the zero-error point says so");
+        let numbers: Vec<_> = boxes.iter().filter(|b| b.4.trim().parse::<f64>().is_ok()).collect();
+        let left = numbers.iter().filter(|b| b.2 < 100.0).count();
+        let bottom = numbers.iter().filter(|b| b.1 > 560.0).count();
+        assert!(
+            left >= 3 && bottom >= 3,
+            "{numbers:?} tick labels: {left} on the error axis, {bottom} on the time axis"
+        );
+        let overlaps = super::overlapping(&boxes);
+        assert!(overlaps.is_empty(), "overlapping labels: {overlaps:?}");
     }
 }

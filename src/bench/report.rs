@@ -38,7 +38,8 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
         let _ = writeln!(
             csv,
             "{},{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.4},{:.0},{:.0},{},{},{},{}",
-            r.variant.name,
+            // One field: a comma in a name would shift the row's columns.
+            r.variant.name.replace(',', ";"),
             r.variant.family,
             r.gpu.median,
             r.gpu.p10,
@@ -98,7 +99,8 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
         .map(|r| chart::Point {
             label: r.variant.name.clone(),
             ms: r.gpu.median,
-            error: r.accuracy.image.map_or(r.accuracy.colour.mean, |e| e.all.mean),
+            // Edge pixels: where the methods differ and a viewer sees it (chart.rs says why).
+            error: r.accuracy.image.map_or(r.accuracy.colour.mean, |e| e.edge.mean),
             highlight: r.variant.family == "default",
         })
         .collect();

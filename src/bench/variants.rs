@@ -80,7 +80,7 @@ pub fn all(quick: bool) -> Vec<Variant> {
     }
     // Band-limited turbulence (the default, up to the material's octaves) up to 8 octaves.
     out.push(v(
-        "wood band-limited, 8 max".into(),
+        "wood band-limited (8 max)".into(),
         "octaves",
         RenderSettings { bench: with_octaves(8), band_limited_wood: true, ..base.clone() },
     ));
