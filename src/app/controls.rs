@@ -97,15 +97,17 @@ impl Controls {
     }
 
     /// "illum — Gooch | contours on | wood on | 12.3 ms"
-    pub fn title(&self, frame_ms: f64, gpu_ms: Option<f64>) -> String {
+    /// `frame_ms`: the recent frames' interval, `None` for a still scene drawn on demand.
+    pub fn title(&self, frame_ms: Option<f64>, gpu_ms: Option<f64>) -> String {
         let models = if self.view.compare {
             "Blinn-Phong | Gooch (side by side)".to_string()
         } else {
             label(self.view.model).to_string()
         };
         let gpu = gpu_ms.map(|g| format!(", GPU {g:.1} ms")).unwrap_or_default();
+        let frames = frame_ms.map_or("drawn on change".to_string(), |ms| format!("{ms:.1} ms"));
         format!(
-            "illum — {models} | contours {} | wood {} | AA {} | {frame_ms:.1} ms{gpu}",
+            "illum — {models} | contours {} | wood {} | AA {} | {frames}{gpu}",
             if self.view.contours { "on" } else { "off" },
             if self.view.wood { "on" } else { "off" },
             self.view.aa.name()
@@ -138,7 +140,8 @@ mod tests {
         assert!(!c.view.wood);
         c.press(Action::ToggleCompare);
         assert!(c.view.compare);
-        assert!(c.title(10.0, None).contains("side by side"));
+        assert!(c.title(Some(10.0), None).contains("side by side"));
+        assert!(c.title(None, Some(3.0)).contains("drawn on change, GPU 3.0 ms"), "a still scene: no interval");
         c.press(Action::Move(1, 0, 0));
         c.tick(0.05);
         assert_ne!(c.rig.eye, rig.eye);

@@ -109,8 +109,10 @@ impl FrameStats {
     }
 
     /// Mean frame time over the last 30 frames, for the title.
-    pub fn title_ms(&self) -> f64 {
-        self.frame_ms.recent_mean(30)
+    /// The recent frames' mean interval; `None` while frames come only on demand (a still
+    /// scene draws one frame per change: there is no interval to show).
+    pub fn title_ms(&self) -> Option<f64> {
+        (!self.frame_ms.values.is_empty()).then(|| self.frame_ms.recent_mean(30))
     }
 
     pub fn last_gpu_ms(&self) -> Option<f64> {
@@ -154,7 +156,7 @@ mod tests {
         assert!(passes.iter().all(|(_, v)| v.len() == 4) && stats.passes.iter().all(|w| w.values.len() == WINDOW));
         let post = &passes.iter().find(|(n, _)| *n == "post").expect("post").1;
         assert_eq!(post.last().copied(), Some(0.5 * (3 * WINDOW - 1) as f64), "the latest last");
-        assert!((stats.title_ms() - 10.0).abs() < 1e-6);
+        assert!((stats.title_ms().expect("intervals") - 10.0).abs() < 1e-6);
         let report = stats.report().expect("frames were timed");
         assert!(
             report.starts_with(&format!("{} frames: median frame time 10.00 ms (last {WINDOW})", 3 * WINDOW)),

@@ -36,8 +36,12 @@ pub struct Edits<'a> {
 }
 
 /// Draws the panel into the frame's root `ui`; edits in place.
+/// The panel's width in points.
+pub const PANEL_WIDTH: f32 = 280.0;
+
 pub fn show(root: &mut egui::Ui, edits: &mut Edits<'_>, info: &PanelInfo<'_>) {
-    egui::Panel::left("illum-panel").default_size(280.0).show(root, |ui| {
+    // A fixed width: opening a section must not move what is under the cursor.
+    egui::Panel::left("illum-panel").exact_size(PANEL_WIDTH).resizable(false).show(root, |ui| {
         egui::ScrollArea::vertical().show(ui, |ui| {
             ui.heading("illum");
             if let Some(e) = info.reload_error {
