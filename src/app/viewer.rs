@@ -30,6 +30,7 @@ use winit::window::{Window, WindowId};
 
 /// What the command line fixed for the session.
 mod frame;
+mod panel;
 
 struct Options {
     /// Where the window opens (the saved position, if any).
@@ -245,41 +246,6 @@ impl Viewer {
         if let Some([dx, dy]) = step.orbit {
             self.controls.rig.orbit(dx, dy);
         }
-    }
-
-    /// Shows or hides the panel, making it on first use.
-    fn toggle_panel(&mut self) {
-        if let (Some(gpu), Some(window)) = (self.gpu.as_ref(), self.window.as_ref()) {
-            super::overlay::toggle(&mut self.overlay, gpu, window);
-        }
-    }
-
-    /// Runs the panel's UI for this frame (its edits apply to this frame).
-    fn run_panel(&mut self) -> Result<()> {
-        let (Some(overlay), Some(window), Some(gpu)) = (self.overlay.as_mut(), self.window.as_ref(), self.gpu.as_ref())
-        else {
-            return Ok(());
-        };
-        let edits = super::panel::Edits {
-            scene: &mut self.scene,
-            view: &mut self.controls.view,
-            base: &mut self.base,
-            selected: &mut self.panel_material,
-            selection: &mut self.selection.node,
-            save_to: self.reloader.as_ref().map(Reloader::path).filter(|p| !crate::scene::staging::is_obj(p)),
-            saved: &mut self.panel_saved,
-            save_as: &mut self.panel_save_as,
-            saved_as: &mut self.panel_saved_as,
-        };
-        let reload_error = self.reloader.as_ref().and_then(|r| r.error.as_deref());
-        super::overlay::run_frame(overlay, window, gpu, &self.stats, reload_error, edits)?;
-        if let Some(path) = self.panel_saved_as.take() {
-            // The new file is the scene from now on: watched, and what "Save" writes.
-            if let Some(r) = self.reloader.as_mut() {
-                r.follow(&self.scene, &path);
-            }
-        }
-        Ok(())
     }
 
     fn shutdown(&mut self) {

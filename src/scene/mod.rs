@@ -11,6 +11,7 @@
 pub mod bounds;
 pub mod camera;
 pub mod collider;
+pub mod crease;
 pub mod demo;
 pub mod emitter;
 pub mod file;
@@ -23,6 +24,7 @@ pub mod obj;
 pub mod save;
 pub mod staging;
 pub mod texture;
+pub mod up;
 
 pub use crate::files::{LoadError, LoadErrorKind};
 /// The scene's limits: the shaders' uniform arrays hold this many lights and materials.

@@ -12,6 +12,9 @@ use glam::{DQuat, DVec3};
 use serde::Deserialize;
 use std::path::Path;
 
+mod errors;
+use errors::explain;
+
 pub const SCENE_VERSION: u32 = 1;
 
 /// Scene files larger than this are refused (the demo is 3 kB; 100,000 nodes fit in 16 MB).
@@ -244,46 +247,6 @@ fn f32_finite(values: &[f64]) -> bool {
 }
 
 /// serde_json appends " at line L column C"; we print the position first instead.
-/// The error of a scene file serde could not read, said in the file's terms where its shape
-/// shows what is wrong: the top level not an object, a node with more than one shape.
-fn explain(text: &str, origin: &str, e: &serde_json::Error) -> LoadError {
-    let fallback = || LoadError::json_in(origin, text, e);
-    let Ok(value) = serde_json::from_str::<serde_json::Value>(text) else { return fallback() };
-    if !value.is_object() {
-        let message = format!("the top level must be an object ({{\"version\": 1, …}}), not {}", json_kind(&value));
-        return LoadError::value(origin, message).at_line(1);
-    }
-    let mut nodes: Vec<&serde_json::Value> =
-        value.get("nodes").and_then(|n| n.as_array()).into_iter().flatten().collect();
-    while let Some(node) = nodes.pop() {
-        if let Some(shape) = node.get("shape").and_then(|s| s.as_object()).filter(|s| s.len() > 1) {
-            let name = node.get("name").and_then(|n| n.as_str()).unwrap_or("");
-            let keys: Vec<&str> = shape.keys().map(String::as_str).collect();
-            let message = format!(
-                "node {} has {} shapes ({}): a node has one shape; give the others nodes of their own",
-                files::quote(name),
-                keys.len(),
-                keys.join(", ")
-            );
-            return LoadError::value(origin, message).at_line(e.line());
-        }
-        nodes.extend(node.get("children").and_then(|c| c.as_array()).into_iter().flatten());
-    }
-    fallback()
-}
-
-/// What a JSON value is, in the words of someone writing the file.
-fn json_kind(value: &serde_json::Value) -> &'static str {
-    match value {
-        serde_json::Value::Null => "null",
-        serde_json::Value::Bool(_) => "true or false",
-        serde_json::Value::Number(_) => "a number",
-        serde_json::Value::String(_) => "text",
-        serde_json::Value::Array(_) => "a list",
-        serde_json::Value::Object(_) => "an object",
-    }
-}
-
 fn add_node(
     scene: &mut Scene,
     parent: Option<NodeId>,

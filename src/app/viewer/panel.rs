@@ -1,0 +1,46 @@
+//! The viewer's panel (F1): shown or hidden, and run each frame with the scene, the view and
+//! the timings it shows and edits.
+
+use super::Viewer;
+use anyhow::Result;
+
+impl Viewer {
+    /// Shows or hides the panel, making it on first use.
+    pub(super) fn toggle_panel(&mut self) {
+        if let (Some(gpu), Some(window)) = (self.gpu.as_ref(), self.window.as_ref()) {
+            crate::app::overlay::toggle(&mut self.overlay, gpu, window);
+        }
+    }
+
+    /// Runs the panel's UI for this frame (its edits apply to this frame).
+    pub(super) fn run_panel(&mut self) -> Result<()> {
+        let (Some(overlay), Some(window), Some(gpu)) = (self.overlay.as_mut(), self.window.as_ref(), self.gpu.as_ref())
+        else {
+            return Ok(());
+        };
+        let edits = crate::app::panel::Edits {
+            scene: &mut self.scene,
+            view: &mut self.controls.view,
+            base: &mut self.base,
+            selected: &mut self.panel_material,
+            selection: &mut self.selection.node,
+            save_to: self
+                .reloader
+                .as_ref()
+                .map(crate::app::hot_reload::Reloader::path)
+                .filter(|p| !crate::scene::staging::is_obj(p)),
+            saved: &mut self.panel_saved,
+            save_as: &mut self.panel_save_as,
+            saved_as: &mut self.panel_saved_as,
+        };
+        let reload_error = self.reloader.as_ref().and_then(|r| r.error.as_deref());
+        crate::app::overlay::run_frame(overlay, window, gpu, &self.stats, reload_error, edits)?;
+        if let Some(path) = self.panel_saved_as.take() {
+            // The new file is the scene from now on: watched, and what "Save" writes.
+            if let Some(r) = self.reloader.as_mut() {
+                r.follow(&self.scene, &path);
+            }
+        }
+        Ok(())
+    }
+}
