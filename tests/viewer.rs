@@ -327,6 +327,20 @@ fn screenshots(dir: &Path) -> Vec<PathBuf> {
     shots
 }
 
+/// assets/scenes/hierarchy.json and the models it loads, copied into `dir` (scenes/, models/):
+/// a scene file a test may edit. Returns the scene file's path.
+fn copy_hierarchy(dir: &Path) -> PathBuf {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    std::fs::create_dir_all(dir.join("scenes")).expect("scenes");
+    std::fs::create_dir_all(dir.join("models")).expect("models");
+    let scene = dir.join("scenes/hierarchy.json");
+    std::fs::copy(root.join("assets/scenes/hierarchy.json"), &scene).expect("scene");
+    for m in ["torus.obj", "gem.obj"] {
+        std::fs::copy(root.join("assets/models").join(m), dir.join("models").join(m)).expect("model");
+    }
+    scene
+}
+
 fn xdotool_available() -> bool {
     // Found on PATH (`xdotool version` would need the display, which a loaded Xvfb can refuse
     // for a moment).
@@ -388,14 +402,8 @@ fn scene_edits_reload_and_broken_ones_keep_the_last_good_scene() {
     let _one = X_SERVER.lock().unwrap_or_else(|p| p.into_inner());
     let dir = scratch("reload");
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    std::fs::create_dir_all(dir.join("scenes")).expect("scenes");
-    std::fs::create_dir_all(dir.join("models")).expect("models");
-    let scene_text = std::fs::read_to_string(root.join("assets/scenes/hierarchy.json")).expect("hierarchy.json");
-    let scene = dir.join("scenes/hierarchy.json");
-    std::fs::write(&scene, &scene_text).expect("scene");
-    for m in ["torus.obj", "gem.obj"] {
-        std::fs::copy(root.join("assets/models").join(m), dir.join("models").join(m)).expect("model");
-    }
+    let scene = copy_hierarchy(&dir);
+    let scene_text = std::fs::read_to_string(&scene).expect("hierarchy.json");
     let state = dir.join("state.json");
     let args = ["view", "--validation", "--size", "320x200", "--particles", "off", "--state"].map(std::ffi::OsStr::new);
     let (child, window) = spawn_with_window(&dir, &[&args[..], &[state.as_os_str(), scene.as_os_str()]].concat());
@@ -624,14 +632,7 @@ fn two_scenes_keep_their_own_views() {
     }
     let _one = X_SERVER.lock().unwrap_or_else(|p| p.into_inner());
     let dir = scratch("two-scenes");
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    std::fs::create_dir_all(dir.join("scenes")).expect("scenes");
-    std::fs::create_dir_all(dir.join("models")).expect("models");
-    let scene = dir.join("scenes/hierarchy.json");
-    std::fs::copy(root.join("assets/scenes/hierarchy.json"), &scene).expect("scene");
-    for m in ["torus.obj", "gem.obj"] {
-        std::fs::copy(root.join("assets/models").join(m), dir.join("models").join(m)).expect("model");
-    }
+    let scene = copy_hierarchy(&dir);
     let obj = dir.join("models/torus.obj");
     let state_file = dir.join("state.json");
     let pause = |ms| std::thread::sleep(std::time::Duration::from_millis(ms));

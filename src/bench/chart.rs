@@ -136,14 +136,22 @@ pub fn speed_vs_accuracy_axes(
     let note = "lower left is better: faster and more accurate";
     let note_at = (bounds.2 - label_width(note.chars().count(), 13) - 10, bounds.1 + 8);
     root.draw(&Text::new(note, note_at, ("sans-serif", 13).into_font().color(&BLACK.mix(0.7)))).map_err(err)?;
+    draw_legend(&mut chart)?;
+    root.present().map_err(err)
+}
+
+/// The legend, top left: no point of either chart lies there (a fast, accurate variant sits
+/// bottom left; cost grows with the node count).
+fn draw_legend<'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, SVGBackend<'a>, CT>,
+) -> Result<(), String> {
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperLeft)
         .border_style(BLACK)
         .background_style(WHITE)
         .draw()
-        .map_err(err)?;
-    root.present().map_err(err)
+        .map_err(err)
 }
 
 /// Label offsets (pixels from each point) that keep labels clear of one another and of every
@@ -221,14 +229,7 @@ pub fn cost_vs_nodes(path: &Path, rows: &[(usize, f64, f64, f64)]) -> Result<(),
         .map_err(err)?
         .label("0.1 µs per node")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
-    // Upper left: cost grows with the node count, so no point lies there.
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .border_style(BLACK)
-        .background_style(WHITE)
-        .draw()
-        .map_err(err)?;
+    draw_legend(&mut chart)?;
     root.present().map_err(err)
 }
 
