@@ -133,17 +133,35 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     headless_report(headless, args.gpu.validation)
 }
 
-/// The tessellation each generated sphere got in `frame` ("red ball 28x14, ...").
+/// Spheres a capture names with their tessellation; the rest are counted.
+const LOD_NAMED: usize = 8;
+
+/// The tessellation each generated sphere got in `frame` ("red ball 28x14, ..."): the first
+/// [`LOD_NAMED`], then how many more and how many tessellations they share (a 100,000-node
+/// scene would otherwise print a line of megabytes).
 fn lod_summary(scene: &Scene, frame: &FrameData) -> String {
-    (frame.draws.iter())
+    let spheres: Vec<(usize, (u32, u32))> = (frame.draws.iter())
         .filter_map(|draw| match draw.mesh {
-            MeshKey::Sphere { slices, stacks } => {
-                Some(format!("{} {slices}x{stacks}", crate::files::cut(&scene.nodes[draw.node_id].name)))
-            }
+            MeshKey::Sphere { slices, stacks } => Some((draw.node_id, (slices, stacks))),
             _ => None,
         })
-        .collect::<Vec<_>>()
-        .join(", ")
+        .collect();
+    let named = spheres
+        .iter()
+        .take(LOD_NAMED)
+        .map(|(node, (slices, stacks))| format!("{} {slices}x{stacks}", crate::files::cut(&scene.nodes[*node].name)));
+    let mut text = named.collect::<Vec<_>>().join(", ");
+    if spheres.len() > LOD_NAMED {
+        let kinds: std::collections::BTreeSet<(u32, u32)> = spheres.iter().map(|s| s.1).collect();
+        let range = |pick: fn(&(u32, u32)) -> u32| {
+            let v: Vec<u32> = kinds.iter().map(pick).collect();
+            (v.iter().copied().min().unwrap_or(0), v.iter().copied().max().unwrap_or(0))
+        };
+        let ((s0, s1), (t0, t1)) = (range(|k| k.0), range(|k| k.1));
+        let more = spheres.len() - LOD_NAMED;
+        text.push_str(&format!(", and {more} more ({} tessellations in all, {s0}x{t0} to {s1}x{t1})", kinds.len()));
+    }
+    text
 }
 
 /// Tears down (so leak reports count) and reports the validation messages.
@@ -186,4 +204,21 @@ fn capture_tiled(args: &CaptureArgs, scene: &mut Scene, settings: &RenderSetting
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    /// 10,000 spheres: the line names eight and counts the rest, in well under a kilobyte.
+    #[test]
+    fn the_tessellation_line_stays_short() {
+        let mut scene = crate::scene::demo::grid(10_000);
+        scene.update_world();
+        let extent = ash::vk::Extent2D { width: 320, height: 180 };
+        let frame = crate::render::frame_data::build(&scene, &crate::render::RenderSettings::default(), extent);
+        let line = super::lod_summary(&scene, &frame);
+        let drawn = frame.draws.len();
+        assert!(drawn > 1_000, "{drawn} spheres drawn");
+        assert!(line.len() < 600, "{} bytes: {line}", line.len());
+        assert!(line.contains(&format!("and {} more", drawn - super::LOD_NAMED)), "{line}");
+    }
 }
