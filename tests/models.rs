@@ -318,3 +318,27 @@ fn a_z_up_model_stands_upright_with_up_z() {
     assert!(lying < 1.0, "without, it lies on its side: {lying:.2}");
     common::finish(h);
 }
+
+/// A bare OBJ is captured in its neutral material unless wood is asked for (`--texture on`).
+#[test]
+fn a_bare_obj_is_neutral_unless_wood_is_asked_for() {
+    if common::headless(16, 16).is_none() {
+        return;
+    }
+    let torus = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/torus.obj");
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("neutral-{}.png", std::process::id()));
+    let said = |extra: &[&str]| {
+        let run = std::process::Command::new(env!("CARGO_BIN_EXE_illum"))
+            .args(["capture", "--size", "64x36", "--frames", "1", "--scene"])
+            .arg(&torus)
+            .arg("--out")
+            .arg(&out)
+            .args(extra)
+            .output()
+            .expect("run capture");
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        String::from_utf8_lossy(&run.stderr).into_owned()
+    };
+    assert!(said(&[]).contains("(no wood"), "a bare OBJ starts without wood");
+    assert!(said(&["--texture", "on"]).contains("(wood"), "--texture on gives it its wood");
+}

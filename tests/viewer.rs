@@ -671,6 +671,7 @@ fn two_scenes_keep_their_own_views() {
     eprintln!("scene file: {again}\nbare OBJ: {torus}");
     assert_eq!(*again, first, "the scene file's camera and view come back as they were left");
     assert_eq!(torus["look"]["model"], "blinn-phong", "the OBJ does not take the other scene's model");
+    assert_eq!(torus["look"]["wood"], false, "a bare OBJ starts in its neutral material");
     assert_ne!(torus["camera"], first["camera"], "the OBJ has its own camera");
     // The scene's own camera, as a first session with no input saves it.
     let fresh = dir.join("fresh-state.json");

@@ -129,6 +129,15 @@ impl SceneKey {
     }
 }
 
+impl SceneKey {
+    /// How a scene looks the first time: the default view, but a bare OBJ in its neutral
+    /// material (its wood, sized to it, when T or `--texture on` asks).
+    pub fn first_look(&self) -> SceneLook {
+        let obj = self.file.as_ref().is_some_and(|f| crate::scene::staging::is_obj(Path::new(&f.name)));
+        SceneLook { wood: !obj, ..SceneLook::from(ViewState::default()) }
+    }
+}
+
 impl SavedState {
     /// The view saved for `scene`: under its key, else (a moved file) under the one key whose
     /// file has the same name and bytes, said on stderr.
@@ -300,7 +309,7 @@ pub fn restore(path: Option<&Path>, scene: &SceneKey, home: CameraRig) -> (Saved
     };
     let (rig, look) = match saved.view_of(scene) {
         Some(v) => (v.camera, v.look),
-        None => (home, SceneLook::from(ViewState::default())),
+        None => (home, scene.first_look()),
     };
     let view =
         ViewState { model: look.model, contours: look.contours, wood: look.wood, compare: look.compare, aa: saved.aa };
