@@ -85,7 +85,11 @@ pub fn view_setups(scene: &Scene, settings: &RenderSettings, extent: impl Into<E
             extent: Extent { width: (x1 - x0) as u32, height: (y1 - y0) as u32 },
         };
         let aspect = width.max(1) as f64 / full.height.max(1) as f64;
-        let projection = camera.projection(aspect, settings.reversed_z);
+        // Side by side, each view is framed for its own aspect: as wide a field as the whole
+        // image's (the vertical field opened by the view count), so no view crops the scene.
+        let widened = 2.0 * ((camera.fov_y_deg.to_radians() / 2.0).tan() * count as f64).atan();
+        let framed = crate::scene::camera::Camera { fov_y_deg: widened.to_degrees().min(170.0), ..camera };
+        let projection = framed.projection(aspect, settings.reversed_z);
         // Crop: NDC of the whole view → NDC of its part in this target (identity untiled).
         let crop = |start: i64, size: i64, part_start: i64, part_size: i64| {
             let scale = size as f64 / part_size as f64;
