@@ -529,8 +529,16 @@ fn the_panel_saves_into_the_scene_file() {
 
 /// The node a click selects, as the exact ray caster sees the pixel (`None`: background),
 /// when the 5×5 block around it is one node; `None` (not usable) at a silhouette.
-fn node_at(scene: &illum::scene::graph::Scene, size: (u32, u32), x: u32, y: u32) -> Option<Option<String>> {
-    let settings = illum::render::RenderSettings::default();
+/// `panel`: whether the panel is shown (the views then lie beside it).
+fn node_at(
+    scene: &illum::scene::graph::Scene,
+    size: (u32, u32),
+    x: u32,
+    y: u32,
+    panel: bool,
+) -> Option<Option<String>> {
+    let panel_width = if panel { illum::app::panel::PANEL_WIDTH as u32 } else { 0 };
+    let settings = illum::render::RenderSettings { panel_width, ..Default::default() };
     let caster =
         illum::reference::raycast::Caster::new(scene, &settings, ash::vk::Extent2D { width: size.0, height: size.1 });
     let hit = |dx: i32, dy: i32| caster.sample(0, (x as i32 + dx) as f64 + 0.5, (y as i32 + dy) as f64 + 0.5).node;
@@ -561,11 +569,13 @@ fn a_click_selects_the_node_under_the_cursor_and_save_as_writes_a_new_file() {
     scene.camera = rig.camera();
     scene.update_world();
     let size = (800, 450);
-    // Pixels away from silhouettes: two nodes and the background; the last right of the panel.
+    // Pixels away from silhouettes: two nodes and the background; the last with the panel
+    // shown, in the view beside it.
     let clicks = [(400, 225), (30, 30), (600, 300)];
-    let expected: Vec<Option<String>> = clicks
-        .iter()
-        .map(|&(x, y)| node_at(&scene, size, x, y).unwrap_or_else(|| panic!("({x}, {y}) is at a silhouette")))
+    let expected: Vec<Option<String>> = (clicks.iter().enumerate())
+        .map(|(i, &(x, y))| {
+            node_at(&scene, size, x, y, i == 2).unwrap_or_else(|| panic!("({x}, {y}) is at a silhouette"))
+        })
         .collect();
     assert!(expected.iter().flatten().count() >= 2 && expected.contains(&None), "{expected:?}");
     let state = dir.join("state.json");

@@ -52,6 +52,10 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
         }
         false => None,
     };
+    if let Some(panel) = &overlay {
+        settings.panel_width = panel.covered_left();
+        eprintln!("overlay: the panel covers {} px at the left; the views are beside it", settings.panel_width);
+    }
     let capture = match overlay.as_mut() {
         Some(panel) => {
             // SAFETY: called by the renderer while recording the last frame, after its post

@@ -26,10 +26,24 @@ pub struct Overlay {
     /// What the last `run` produced, drawn by `record`.
     primitives: Vec<egui::ClippedPrimitive>,
     pixels_per_point: f32,
+    /// The panel's right edge in points, as the last `run` laid it out.
+    pub panel_right: f32,
     /// Textures egui asked to free, freed once the frames that used them are done.
     to_free: Vec<egui::TextureId>,
     pub visible: bool,
     device: Arc<Device>,
+}
+
+impl Overlay {
+    /// The output pixels the panel covers at the image's left (0 while hidden): the views are
+    /// laid out beside them (`RenderSettings::panel_width`).
+    pub fn covered_left(&self) -> u32 {
+        if self.visible {
+            (self.panel_right * self.pixels_per_point).ceil() as u32
+        } else {
+            0
+        }
+    }
 }
 
 fn err(context: &'static str) -> impl Fn(egui_ash_renderer::RendererError) -> GpuError {
@@ -98,6 +112,7 @@ impl Overlay {
             uploads: CommandPool::new(device, "overlay uploads")?,
             primitives: Vec::new(),
             pixels_per_point: 1.0,
+            panel_right: 0.0,
             to_free: Vec::new(),
             visible: false,
             device: device.clone(),
@@ -295,7 +310,10 @@ pub fn run_frame(
         reload_error,
     };
     let mut edits = edits;
-    overlay.run(Some(window), |ui| super::panel::show(ui, &mut edits, &info))
+    let mut right = 0.0;
+    overlay.run(Some(window), |ui| right = super::panel::show(ui, &mut edits, &info))?;
+    overlay.panel_right = right;
+    Ok(())
 }
 
 /// The panel as the viewer shows it (F1), made to draw over a headless capture of
@@ -338,7 +356,9 @@ pub fn for_capture(
             save_as: &mut save_as,
             saved_as: &mut saved_as,
         };
-        overlay.run(None, |ui| super::panel::show(ui, &mut edits, &info))?;
+        let mut right = 0.0;
+        overlay.run(None, |ui| right = super::panel::show(ui, &mut edits, &info))?;
+        overlay.panel_right = right;
     }
     Ok(overlay)
 }

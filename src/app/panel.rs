@@ -39,9 +39,10 @@ pub struct Edits<'a> {
 /// The panel's width in points.
 pub const PANEL_WIDTH: f32 = 280.0;
 
-pub fn show(root: &mut egui::Ui, edits: &mut Edits<'_>, info: &PanelInfo<'_>) {
+/// Shows the panel at the left; returns its right edge in points (the views go beside it).
+pub fn show(root: &mut egui::Ui, edits: &mut Edits<'_>, info: &PanelInfo<'_>) -> f32 {
     // A fixed width: opening a section must not move what is under the cursor.
-    egui::Panel::left("illum-panel").exact_size(PANEL_WIDTH).resizable(false).show(root, |ui| {
+    let panel = egui::Panel::left("illum-panel").exact_size(PANEL_WIDTH).resizable(false).show(root, |ui| {
         egui::ScrollArea::vertical().show(ui, |ui| {
             ui.heading("illum");
             if let Some(e) = info.reload_error {
@@ -72,6 +73,7 @@ pub fn show(root: &mut egui::Ui, edits: &mut Edits<'_>, info: &PanelInfo<'_>) {
             });
         });
     });
+    panel.response.rect.right()
 }
 
 /// "Save" into the scene file, "Save as" a new file next to it.

@@ -214,6 +214,9 @@ pub struct RenderSettings {
     pub bench: BenchOverrides,
     /// Render one tile of a larger image (tiled captures); `None`: the whole target.
     pub tile: Option<Tile>,
+    /// Pixels at the image's left edge the views leave to the viewer's panel (0: none): the
+    /// views are laid out beside it, never under it.
+    pub panel_width: u32,
     pub aa: Antialiasing,
     /// Wood turbulence keeps only the octaves each pixel resolves (the rest at their mean);
     /// off: every octave of the material everywhere.
@@ -247,6 +250,7 @@ impl Default for RenderSettings {
             background_bottom: [0.02, 0.02, 0.03],
             bench: BenchOverrides::default(),
             tile: None,
+            panel_width: 0,
             aa: Antialiasing::Analytic,
             band_limited_wood: true,
             particle_time: Some(DEFAULT_PARTICLE_TIME),

@@ -68,10 +68,12 @@ pub fn view_setups(scene: &Scene, settings: &RenderSettings, extent: impl Into<E
     let (ox, oy) = settings.tile.map_or((0, 0), |t| (t.x as i64, t.y as i64));
     let models = settings.viewport_models();
     let count = models.len() as u32;
-    let mut x = 0;
+    // The views share what the panel leaves of the width (at least a pixel each).
+    let inset = settings.panel_width.min(full.width.saturating_sub(count));
+    let mut x = inset;
     let mut views = Vec::new();
     for (i, &model) in models.iter().enumerate() {
-        let width = if i as u32 == count - 1 { full.width - x } else { full.width / count };
+        let width = if i as u32 == count - 1 { full.width - x } else { (full.width - inset) / count };
         let (vx, vw, vh) = (x as i64, width as i64, full.height as i64);
         x += width;
         // The view's pixels that fall in the target, in the target's coordinates.
@@ -85,9 +87,11 @@ pub fn view_setups(scene: &Scene, settings: &RenderSettings, extent: impl Into<E
             extent: Extent { width: (x1 - x0) as u32, height: (y1 - y0) as u32 },
         };
         let aspect = width.max(1) as f64 / full.height.max(1) as f64;
-        // Side by side, each view is framed for its own aspect: as wide a field as the whole
-        // image's (the vertical field opened by the view count), so no view crops the scene.
-        let widened = 2.0 * ((camera.fov_y_deg.to_radians() / 2.0).tan() * count as f64).atan();
+        // Each view is framed for its own aspect: as wide a field as the whole image's (its
+        // vertical field opened by the image's width over the view's), so neither side by side
+        // nor the panel beside the views crops the scene.
+        let opened = full.width.max(1) as f64 / width.max(1) as f64;
+        let widened = 2.0 * ((camera.fov_y_deg.to_radians() / 2.0).tan() * opened).atan();
         let framed = crate::scene::camera::Camera { fov_y_deg: widened.to_degrees().min(170.0), ..camera };
         let projection = framed.projection(aspect, settings.reversed_z);
         // Crop: NDC of the whole view → NDC of its part in this target (identity untiled).

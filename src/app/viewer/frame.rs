@@ -33,7 +33,9 @@ impl Viewer {
         // Paused: advance() adds nothing.
         let steps = if running { self.controls.particles.advance(elapsed, time_step) } else { 0 };
         self.scene.camera = self.controls.rig.camera();
-        let settings = self.controls.settings(&self.base, time_step);
+        let mut settings = self.controls.settings(&self.base, time_step);
+        // The views beside the panel, never under it.
+        settings.panel_width = self.overlay.as_ref().map_or(0, crate::app::overlay::Overlay::covered_left);
         let shot = std::mem::take(&mut self.screenshot_requested);
         if shot && !gpu.presenter.can_screenshot() {
             eprintln!("illum: this swapchain's images cannot be copied (no TRANSFER_SRC usage): no screenshot");
