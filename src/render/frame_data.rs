@@ -79,7 +79,11 @@ impl From<vk::Extent2D> for Extent {
 /// `rect` in a grid `factor` times finer (the G-buffer's pixels under supersampling), as the
 /// viewport Vulkan takes.
 pub fn scaled(rect: Rect, factor: u32) -> vk::Rect2D {
-    let r = rect.scaled(factor);
+    vk_rect(rect.scaled(factor))
+}
+
+/// `rect` as the viewport Vulkan takes.
+pub fn vk_rect(r: Rect) -> vk::Rect2D {
     vk::Rect2D {
         offset: vk::Offset2D { x: r.offset.x, y: r.offset.y },
         extent: vk::Extent2D { width: r.extent.width, height: r.extent.height },

@@ -153,9 +153,6 @@ pub struct FramePlan {
     pub steps: Vec<Step>,
 }
 
-/// What the pass modules push their steps into.
-pub type Plan = FramePlan;
-
 impl FramePlan {
     /// The frame `data` as steps, for a renderer that can do `caps`, with `extras`.
     pub fn build(data: &FrameData, caps: Capabilities, extras: Extras) -> Self {

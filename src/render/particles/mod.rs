@@ -279,11 +279,6 @@ impl ParticleSystem {
         (asked && can_splat(&self.device)) as usize
     }
 
-    /// Whether this frame's particles are splatted (then the resolve draws them).
-    pub fn splats(&self, frame: &ParticleFrame) -> bool {
-        self.splat_variant(frame.splat) == 1
-    }
-
     /// The indirect draws of slot `slot` (prepared).
     pub fn draw_buffer(&self, slot: usize) -> GpuResult<(vk::Buffer, SplatLayout)> {
         let b = self.splat[slot].as_ref().ok_or_else(|| GpuError::Setup("particle splat not prepared".into()))?;

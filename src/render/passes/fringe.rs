@@ -2,7 +2,7 @@
 //! every analytic outline — a sphere's silhouette, a plane's or a cube's edges — shaded forward
 //! at the covered part's centre and blended over what lies behind by the covered fraction.
 
-use super::{Draw, DrawStep, PassId, PipelineKey, Plan, Target};
+use super::{Draw, DrawStep, FramePlan, PassId, PipelineKey, Target};
 use crate::common::settings::Model;
 use crate::gpu::pipeline::{GraphicsPipelineDesc, MeshInput};
 use crate::render::draws::{DrawClass, Outline};
@@ -84,7 +84,7 @@ fn vertices(outline: Outline) -> Option<u32> {
 
 /// One fringe draw per class run with an outline, in the views analytic coverage applies to
 /// (the fringe reads only node blocks: one instanced draw covers a run's meshes).
-pub fn plan(data: &FrameData, plan: &mut Plan) {
+pub fn plan(data: &FrameData, plan: &mut FramePlan) {
     for (vi, view) in data.views.iter().enumerate().filter(|(_, v)| data.analytic_aa(v)) {
         for run in data.class_runs() {
             let class = data.draws[run.start].class();

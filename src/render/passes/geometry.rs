@@ -2,7 +2,7 @@
 //! normal and 1/z, depth — one pipeline per run of draws of one class, plain before wooden so
 //! early depth tests spare the wood noise the pixels plain objects cover.
 
-use super::{Draw, DrawStep, PassId, PipelineKey, Plan, Target};
+use super::{Draw, DrawStep, FramePlan, PassId, PipelineKey, Target};
 use crate::common::settings::Model;
 use crate::gpu::pipeline::{GraphicsPipelineDesc, MeshInput};
 use crate::gpu::{GpuError, GpuResult};
@@ -94,7 +94,7 @@ impl GeometryKey {
 }
 
 /// The geometry steps of every view: one per run of draws of one class.
-pub fn plan(data: &FrameData, plan: &mut Plan) {
+pub fn plan(data: &FrameData, plan: &mut FramePlan) {
     for (vi, view) in data.views.iter().enumerate() {
         for run in data.class_runs() {
             let key = GeometryKey::new(data, data.draws[run.start].class(), view);

@@ -19,7 +19,7 @@ pub mod readback;
 pub mod shading;
 
 use super::pipelines::DescContext;
-pub use super::plan::{Draw, DrawStep, PassId, Plan, Stamp, Step, Target};
+pub use super::plan::{Draw, DrawStep, FramePlan, PassId, Stamp, Step, Target};
 use crate::gpu::pipeline::GraphicsPipelineDesc;
 use ash::vk;
 

@@ -3,7 +3,7 @@
 //! impostors (the slots the splat left to the rasterizer, an indirect count) and the splat's
 //! resolve over its tiles.
 
-use super::{Draw, DrawStep, PassId, PipelineKey, Plan, Stamp, Step, Target};
+use super::{Draw, DrawStep, FramePlan, PassId, PipelineKey, Stamp, Step, Target};
 use crate::gpu::pipeline::{GraphicsPipelineDesc, MeshInput};
 use crate::gpu::GpuResult;
 use crate::render::frame_data::{scaled, FrameData};
@@ -66,7 +66,7 @@ impl ParticleKey {
 }
 
 /// The compute work before the G-buffer pass: the simulation's steps, then (drawn) the splat.
-pub fn plan_compute(data: &FrameData, plan: &mut Plan) {
+pub fn plan_compute(data: &FrameData, plan: &mut FramePlan) {
     let particles = data.particles.as_ref();
     if particles.is_some() {
         plan.push(Step::Simulate);
@@ -80,7 +80,7 @@ pub fn plan_compute(data: &FrameData, plan: &mut Plan) {
 
 /// The draws in the geometry subpass, after the nodes': every view's impostors per emitter,
 /// then the resolve where the frame splats and the device can (`can_splat`).
-pub fn plan_draws(data: &FrameData, can_splat: bool, plan: &mut Plan) {
+pub fn plan_draws(data: &FrameData, can_splat: bool, plan: &mut FramePlan) {
     let Some(frame) = data.particles.as_ref().filter(|p| p.visible) else { return };
     let resolve_wood = frame.emitters.iter().any(|e| e.wood);
     for (vi, view) in data.views.iter().enumerate() {

@@ -2,12 +2,12 @@
 //! surface texels (1/z and normal), the box filter of supersampled pixels, FXAA, sRGB output.
 //! Skipped by direct frames, whose shading subpass writes the output itself.
 
-use super::{Draw, DrawStep, PassId, PipelineKey, Plan, Step, Target};
+use super::{Draw, DrawStep, FramePlan, PassId, PipelineKey, Step, Target};
 use crate::common::settings::{Antialiasing, ContourDetector, RenderSettings};
 use crate::gpu::pipeline::GraphicsPipelineDesc;
 use crate::gpu::render_pass::{attachment, single_subpass, RenderPass};
 use crate::gpu::{Device, GpuResult};
-use crate::render::frame_data::{scaled, FrameData};
+use crate::render::frame_data::{vk_rect, FrameData};
 use crate::render::pipelines::DescContext;
 use crate::shader_interface as si;
 use ash::vk;
@@ -60,14 +60,14 @@ impl PostKey {
 }
 
 /// The post pass of a frame that is not direct: one draw per view, at the output's size.
-pub fn plan(data: &FrameData, plan: &mut Plan) {
+pub fn plan(data: &FrameData, plan: &mut FramePlan) {
     if data.direct {
         return;
     }
     plan.push(Step::Begin(PassId::Post));
     for (vi, view) in data.views.iter().enumerate() {
         let key = PipelineKey::Post(PostKey::new(&data.settings, view.contours));
-        plan.draw(DrawStep::new(key, vi, scaled(view.rect, 1), Draw::FullScreen));
+        plan.draw(DrawStep::new(key, vi, vk_rect(view.rect), Draw::FullScreen));
     }
     plan.push(Step::End);
 }

@@ -3,7 +3,7 @@
 //! first, then the pixels shaded once and those shaded per sample (Lauritzen 2010) — and, in a
 //! direct frame that draws its background, the background where nothing was drawn.
 
-use super::{Draw, DrawStep, PassId, PipelineKey, Plan, Target};
+use super::{Draw, DrawStep, FramePlan, PassId, PipelineKey, Target};
 use crate::common::settings::Model;
 use crate::gpu::pipeline::{GraphicsPipelineDesc, MeshInput};
 use crate::render::frame_data::{scaled, FrameData, ViewSetup};
@@ -186,7 +186,7 @@ pub(super) fn full_screen<'a>(
 }
 
 /// The shading draws of every view (and a direct frame's drawn background).
-pub fn plan(data: &FrameData, drawn_background: bool, plan: &mut Plan) {
+pub fn plan(data: &FrameData, drawn_background: bool, plan: &mut FramePlan) {
     let msaa = data.settings.aa.msaa();
     let clear = if data.settings.reversed_z { 0.0 } else { 1.0 };
     for (vi, view) in data.views.iter().enumerate() {
