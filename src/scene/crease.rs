@@ -62,6 +62,13 @@ pub fn crease_normals_with_uvs(positions: &[Vec3], uvs: &[[f32; 2]], indices: &[
             fill[w] += 1;
         }
     }
+    // A position with many corners (a big polygon's fan) has its faces' distinct normals
+    // summed once, so each corner visits those instead of every corner: linear, not
+    // quadratic, in the fan's size.
+    let distinct: std::collections::HashMap<usize, Vec<(Vec3, f32)>> = (0..welds)
+        .filter(|&w| start[w + 1] - start[w] > MANY_CORNERS)
+        .map(|w| (w, distinct_normals(&around[start[w] as usize..start[w + 1] as usize], &per_face)))
+        .collect();
     // Each corner's normal: its smooth neighbours' face normals, angle-weighted.
     let corners: Vec<usize> = (0..tris.len() * 3).collect();
     let normals: Vec<Vec3> = parallel_map(&corners, |&c| {
@@ -69,10 +76,18 @@ pub fn crease_normals_with_uvs(positions: &[Vec3], uvs: &[[f32; 2]], indices: &[
         let own = per_face[f].0;
         let w = welded[tris[f][k]] as usize;
         let mut sum = Vec3::ZERO;
-        for &(g, corner) in &around[start[w] as usize..start[w + 1] as usize] {
-            let (normal, angles) = &per_face[g as usize];
-            if own.dot(*normal) >= cos_crease {
-                sum += *normal * angles[corner as usize];
+        if let Some(normals) = distinct.get(&w) {
+            for &(normal, angle) in normals {
+                if own.dot(normal) >= cos_crease {
+                    sum += normal * angle;
+                }
+            }
+        } else {
+            for &(g, corner) in &around[start[w] as usize..start[w + 1] as usize] {
+                let (normal, angles) = &per_face[g as usize];
+                if own.dot(*normal) >= cos_crease {
+                    sum += *normal * angles[corner as usize];
+                }
             }
         }
         sum.try_normalize().unwrap_or(if own == Vec3::ZERO { Vec3::Y } else { own })
@@ -109,6 +124,21 @@ pub fn crease_normals_with_uvs(positions: &[Vec3], uvs: &[[f32; 2]], indices: &[
         mesh.indices.push(at);
     }
     mesh
+}
+
+/// Corners around one position above which its faces' normals are summed per distinct normal.
+const MANY_CORNERS: u32 = 64;
+
+/// The distinct face normals (by bits) of the corners `around` a position, each with the sum
+/// of its corners' angles.
+fn distinct_normals(around: &[(u32, u8)], per_face: &[(Vec3, [f32; 3])]) -> Vec<(Vec3, f32)> {
+    let mut sums: std::collections::HashMap<[u32; 3], (Vec3, f32)> = Default::default();
+    for &(g, corner) in around {
+        let (normal, angles) = &per_face[g as usize];
+        let entry = sums.entry(normal.to_array().map(f32::to_bits)).or_insert((*normal, 0.0));
+        entry.1 += angles[corner as usize];
+    }
+    sums.into_values().collect()
 }
 
 /// `f` over `items` on every core, in order.

@@ -20,6 +20,7 @@ pub const MAX_MTL_BYTES: u64 = 4 << 20;
 pub const MAX_VERTICES: usize = 16_000_000;
 
 /// Files above this size print their load stages on stderr.
+mod polygon;
 mod text;
 use text::{normalize, precheck};
 
@@ -107,7 +108,7 @@ fn parse_timed(
     let libraries = std::sync::Mutex::new(Vec::new());
     let parse = || {
         let options =
-            tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
+            tobj::LoadOptions { triangulate: false, single_index: true, ignore_points: true, ignore_lines: true };
         let mut reader = std::io::BufReader::new(text.as_bytes());
         tobj::load_obj_buf(&mut reader, &options, |mtl| {
             // Libraries outside the asset folder are refused (the precheck says so, with the
@@ -241,8 +242,10 @@ fn append(out: &mut MeshData, mesh: &tobj::Mesh, origin: &str, crease_deg: f64, 
     if positions.iter().any(|p| !p.is_finite()) {
         return Err(LoadError::value(origin, "non-finite position"));
     }
-    let mut indices = Vec::with_capacity(mesh.indices.len());
-    for tri in mesh.indices.chunks_exact(3) {
+    // Polygons triangulated here, not by tobj's fan: a concave face keeps its shape.
+    let triangles = polygon::triangulate(&positions, &mesh.indices, &mesh.face_arities);
+    let mut indices = Vec::with_capacity(triangles.len());
+    for tri in triangles.chunks_exact(3) {
         if tri.iter().any(|&i| i as usize >= positions.len()) {
             return Err(LoadError::value(origin, "face index out of range"));
         }
