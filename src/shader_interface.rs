@@ -108,7 +108,22 @@ pub const NODE_CUBE_IN_FRONT: u32 = 1 << 17;
 /// The eye is outside the closed shape (its `eye_object` is set).
 pub const NODE_EYE_OUTSIDE: u32 = 1 << 18;
 
+/// A mesh edge's kind (`scene::edges`, mesh_edges.vert): between smoothly shaded faces (drawn
+/// where it is a silhouette), a crease (shading breaks across it: drawn where its faces are
+/// seen), a boundary (one face, or more than two: always drawn).
+pub const EDGE_SMOOTH: u32 = 0;
+pub const EDGE_CREASE: u32 = 1;
+pub const EDGE_BOUNDARY: u32 = 2;
+
+/// mesh_edges.frag's source: the output's copy (1: final colours) or the post pass's HDR
+/// input (0: the background still to add).
+pub const SPEC_EDGE_SOURCE_FINAL: u32 = 0;
+
 pub const GLSL_DEFINES: &[(&str, u32)] = &[
+    ("SPEC_EDGE_SOURCE_FINAL", SPEC_EDGE_SOURCE_FINAL),
+    ("EDGE_SMOOTH", EDGE_SMOOTH),
+    ("EDGE_CREASE", EDGE_CREASE),
+    ("EDGE_BOUNDARY", EDGE_BOUNDARY),
     ("NODE_MATERIAL_MASK", NODE_MATERIAL_MASK),
     ("NODE_DET_NEGATIVE", NODE_DET_NEGATIVE),
     ("NODE_CUBE_IN_FRONT", NODE_CUBE_IN_FRONT),

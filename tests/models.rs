@@ -84,8 +84,8 @@ fn bare_models_are_framed() {
 
 /// The reference on triangle meshes: each shared model on the bare-OBJ stage (the demo's
 /// lights, the model framed; the floor hidden) against the f64 ray-caster, which traces the same
-/// vertices and normals through a BVH — inside silhouettes, both models, wood on and off:
-/// mean <= 1/255 and p99 <= 4/255, the bounds of the analytic scene.
+/// vertices and normals through a BVH — inside silhouettes, at one sample, both models, wood on
+/// and off: mean <= 1/255 and p99 <= 4/255, the bounds of the analytic scene.
 #[test]
 fn real_models_match_the_reference() {
     let Some(mut h) = common::headless(384, 216) else { return };
@@ -98,7 +98,11 @@ fn real_models_match_the_reference() {
             node.visible = false;
         }
         for (model, texture) in [(Model::BlinnPhong, true), (Model::BlinnPhong, false), (Model::Gooch, false)] {
-            let settings = RenderSettings { model, wood: texture, contours: Some(false), ..RenderSettings::default() };
+            // One sample per pixel, as the reference takes: mesh anti-aliasing blends the
+            // pixels along creases, which tests/mesh_aa.rs measures against the integrated truth.
+            let aa = illum::common::settings::Antialiasing::Off;
+            let settings =
+                RenderSettings { model, wood: texture, contours: Some(false), aa, ..RenderSettings::default() };
             let (acc, gpu, reference) = illum::accuracy::evaluate(&mut h, &mut scene, &settings).expect("render");
             let s = acc.colour;
             let label = format!("mesh-{name}-{}-{}", model.name(), if texture { "wood" } else { "plain" });
@@ -341,4 +345,37 @@ fn a_bare_obj_is_neutral_unless_wood_is_asked_for() {
     };
     assert!(said(&[]).contains("(no wood"), "a bare OBJ starts without wood");
     assert!(said(&["--texture", "on"]).contains("(wood"), "--texture on gives it its wood");
+}
+
+/// Big and concave OBJ faces: a 100,000-corner circle loads as its fan triangles (a
+/// linear check and fan, not quadratic work; the time is printed, the bench's to judge), and an
+/// L-shaped face keeps its area (ear clipping, not a fan that would cover the notch).
+#[test]
+fn big_and_concave_faces_keep_their_shape() {
+    let area = |m: &illum::scene::mesh::MeshData| -> f32 {
+        let p = |i: u32| glam::Vec3::from_slice(&m.vertices[i as usize][..3]);
+        m.indices.chunks_exact(3).map(|t| 0.5 * (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0])).z).sum()
+    };
+    let n = 100_000;
+    let mut text = String::new();
+    for i in 0..n {
+        let a = std::f64::consts::TAU * i as f64 / n as f64;
+        text += &format!("v {:.7} {:.7} 0\n", a.cos(), a.sin());
+    }
+    text += "f";
+    for i in 1..=n {
+        text += &format!(" {i}");
+    }
+    text += "\n";
+    let dir = std::env::temp_dir();
+    let started = std::time::Instant::now();
+    let circle = illum::scene::obj::parse(text.as_bytes(), "circle.obj", &dir, &dir).expect("loads");
+    eprintln!("a {n}-corner face: {:.3} s, {} triangles", started.elapsed().as_secs_f64(), circle.indices.len() / 3);
+    // A fan's thinnest slivers (a few, beside its apex) fall under the loader's zero-area test.
+    assert!((n - 2 - 16..=n - 2).contains(&(circle.indices.len() / 3)), "{} triangles", circle.indices.len() / 3);
+    assert!((area(&circle) - std::f32::consts::PI).abs() < 1e-3, "area {}", area(&circle));
+    let l = "v 0 0 0\nv 2 0 0\nv 2 1 0\nv 1 1 0\nv 1 2 0\nv 0 2 0\nf 1 2 3 4 5 6\n";
+    let l = illum::scene::obj::parse(l.as_bytes(), "l.obj", &dir, &dir).expect("loads");
+    assert_eq!(l.indices.len(), 12);
+    assert!((area(&l) - 3.0).abs() < 1e-5, "the L's area, not a fan's: {}", area(&l));
 }

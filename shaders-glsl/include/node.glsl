@@ -14,7 +14,11 @@ struct Node {
                            // NODE_CUBE_IN_FRONT, NODE_EYE_OUTSIDE (src/shader_interface.rs)
 };
 
-layout(set = 1, binding = 0, std430) readonly buffer NodeBlock {
+// Set 1 of the geometry layout; a layout that has it elsewhere defines NODE_SET first.
+#ifndef NODE_SET
+#define NODE_SET 1
+#endif
+layout(set = NODE_SET, binding = 0, std430) readonly buffer NodeBlock {
     Node nodes[];
 };
 

@@ -139,6 +139,11 @@ impl Presenter {
         self.swapchain.transfer_dst
     }
 
+    /// Whether the swapchain's images can be copied from (mesh anti-aliasing reads a copy).
+    pub fn gives_copies(&self) -> bool {
+        self.swapchain.transfer_src
+    }
+
     /// Swapchain image `index`.
     pub fn image(&self, index: u32) -> vk::Image {
         self.swapchain.images[index as usize]

@@ -50,6 +50,7 @@ impl WindowGpu {
             present: true,
             pipeline_cache: crate::gpu::pipeline_cache::default_path(),
             output_copies: presenter.takes_copies(),
+            output_copy_source: presenter.gives_copies(),
         };
         let renderer = Renderer::new(&device, &desc)?;
         presenter.attach(&renderer)?;

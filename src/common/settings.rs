@@ -65,7 +65,7 @@ pub enum Antialiasing {
     /// each outline blends the shape, shaded at the covered part's centre, over what lies
     /// behind by the covered fraction. Meshes keep one sample; views with contour lines too
     /// (the lines are drawn over the silhouettes).
-    #[value(help = "exact coverage of analytic outlines (spheres, planes, cubes)")]
+    #[value(help = "exact coverage of analytic outlines (spheres, planes, cubes), edge AA for meshes")]
     Analytic,
 }
 

@@ -31,10 +31,15 @@ pub struct Layouts {
     pub particle_set: DescriptorSetLayout,
     /// Set 2 of the geometry pipelines: the image textures (`render/textures.rs`).
     pub textures: DescriptorSetLayout,
+    /// Set 3 of the mesh edge pipelines: the frame's kept edges (`render/edge_stream.rs`).
+    pub edges: DescriptorSetLayout,
     pub geometry: PipelineLayout,
     pub shade: PipelineLayout,
     pub post_pipeline: PipelineLayout,
     pub particles: PipelineLayout,
+    /// Mesh anti-aliasing's edges: the post samplers, the node blocks (set 2), a mesh's edges
+    /// (set 3).
+    pub mesh_edges: PipelineLayout,
 }
 
 impl Layouts {
@@ -74,7 +79,23 @@ impl Layouts {
             PipelineLayout::new(device, "particle impostor layout", &[globals.raw, particle_set.raw], PUSH_BYTES)?;
         let shade = PipelineLayout::new(device, "shading layout", &[globals.raw, inputs.raw], PUSH_BYTES)?;
         let post_pipeline = PipelineLayout::new(device, "post layout", &[globals.raw, post.raw], PUSH_BYTES)?;
-        Ok(Self { globals, node, inputs, post, particle_set, textures, geometry, shade, post_pipeline, particles })
+        let edges = DescriptorSetLayout::new(device, "mesh edges", &[(T::STORAGE_BUFFER, St::VERTEX)])?;
+        let sets = [globals.raw, post.raw, node.raw, edges.raw];
+        let mesh_edges = PipelineLayout::new(device, "mesh edge layout", &sets, PUSH_BYTES)?;
+        Ok(Self {
+            globals,
+            node,
+            inputs,
+            post,
+            particle_set,
+            textures,
+            edges,
+            geometry,
+            shade,
+            post_pipeline,
+            particles,
+            mesh_edges,
+        })
     }
 
     pub fn pipeline_layouts(&self) -> pipelines::Layouts {
@@ -83,6 +104,7 @@ impl Layouts {
             shade: self.shade.raw,
             post: self.post_pipeline.raw,
             particles: self.particles.raw,
+            mesh_edges: self.mesh_edges.raw,
         }
     }
 }
@@ -104,8 +126,12 @@ pub struct Bindings {
     pub input_set: vk::DescriptorSet,
     /// Samplers of the post pass (HDR, surface).
     pub post_set: vk::DescriptorSet,
+    /// The same layout for the edge pass after a direct frame (the output's copy, surface).
+    pub edge_set: vk::DescriptorSet,
     /// Perlin's permutation; constant, so one buffer serves every slot.
     pub noise: Buffer,
+    /// Each slot's kept mesh edges.
+    pub edge_stream: super::edge_stream::EdgeStream,
     sampler: Sampler,
     _pool: DescriptorPool,
     pub layouts: Layouts,
@@ -121,9 +147,9 @@ impl Bindings {
             size(vk::DescriptorType::UNIFORM_BUFFER, 3 * slots_n),
             size(vk::DescriptorType::STORAGE_BUFFER, slots_n),
             size(vk::DescriptorType::INPUT_ATTACHMENT, 2),
-            size(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 2),
+            size(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 4),
         ];
-        let pool = DescriptorPool::new(device, "renderer descriptors", 2 * slots_n + 2, &sizes)?;
+        let pool = DescriptorPool::new(device, "renderer descriptors", 2 * slots_n + 3, &sizes)?;
         let noise = noise_table(device)?;
         let slots = (0..FRAMES_IN_FLIGHT)
             .map(|i| SlotUniforms::new(device, &pool, &layouts, &noise, i))
@@ -131,8 +157,20 @@ impl Bindings {
         let sampler = Sampler::nearest(device, "post-process nearest sampler")?;
         let input_set = pool.allocate(&layouts.inputs)?;
         let post_set = pool.allocate(&layouts.post)?;
-        let bindings =
-            Self { slots, input_set, post_set, noise, sampler, _pool: pool, layouts, device: device.clone() };
+        let edge_set = pool.allocate(&layouts.post)?;
+        let edge_stream = super::edge_stream::EdgeStream::new(device, &layouts.edges)?;
+        let bindings = Self {
+            slots,
+            input_set,
+            post_set,
+            edge_set,
+            noise,
+            edge_stream,
+            sampler,
+            _pool: pool,
+            layouts,
+            device: device.clone(),
+        };
         // SAFETY: the sets were just allocated; no command buffer has used them.
         unsafe { bindings.write_targets(targets) };
         Ok(bindings)
@@ -172,19 +210,23 @@ impl Bindings {
                     vk::Sampler::null(),
                 );
             }
-            // Without an HDR target no frame binds the post set: it stays as it was.
+            // Without an HDR target (an output copy) no frame binds the post set (the edge
+            // set): it stays as it was.
             let hdr = targets.hdr.as_ref().map(|h| h.view);
-            for (i, view) in hdr.into_iter().flat_map(|h| [h, surface]).enumerate() {
-                let sampler = self.sampler.raw;
-                descriptor::write_image(
-                    &self.device,
-                    self.post_set,
-                    i as u32,
-                    T::COMBINED_IMAGE_SAMPLER,
-                    view,
-                    read,
-                    sampler,
-                );
+            let copy = targets.edge_source.as_ref().map(|c| c.view);
+            for (set, source) in [(self.post_set, hdr), (self.edge_set, copy)] {
+                for (i, view) in source.into_iter().flat_map(|h| [h, surface]).enumerate() {
+                    let sampler = self.sampler.raw;
+                    descriptor::write_image(
+                        &self.device,
+                        set,
+                        i as u32,
+                        T::COMBINED_IMAGE_SAMPLER,
+                        view,
+                        read,
+                        sampler,
+                    );
+                }
             }
         }
     }
@@ -201,6 +243,8 @@ impl Bindings {
             unsafe { res.grow_nodes(&self.device, slot, data.draws.len())? };
         }
         res.frame.write(0, bytemuck::bytes_of(&data.frame))?;
+        // SAFETY: guaranteed by the caller.
+        unsafe { self.edge_stream.upload(slot, &data.edges.records)? };
         res.materials.write(0, bytemuck::bytes_of(&*data.materials))?;
         // Draw i's block is element i of the array (its instance index), packed.
         match &data.nodes {

@@ -49,6 +49,8 @@ pub struct FrameData {
     /// background (copied in before the pass, or drawn: `render::background`), and the post
     /// pass is skipped (`passes::gbuffer::gbuffer_direct`).
     pub direct: bool,
+    /// The mesh edges analytic anti-aliasing draws (`passes::mesh_edges`).
+    pub edges: super::passes::mesh_edges::EdgeList,
 }
 
 impl FrameData {
@@ -111,6 +113,9 @@ pub fn sphere_key(
         }
     }
 }
+
+/// Spheres with a smaller projected radius (pixels) keep one sample: no fringe.
+pub const MIN_FRINGE_RADIUS_PX: f64 = 0.75;
 
 /// Projected radius in pixels of a sphere node (its largest world scale applied).
 pub fn sphere_radius_px(world: &DMat4, radius: f64, camera: &Camera, height_px: f64) -> f64 {
@@ -240,36 +245,44 @@ pub fn build_into(
         let mut sphere = false;
         let mut cull = Cull::None;
         let closed = matches!(shape, Shape::Sphere { .. } | Shape::Cube { .. });
-        if closed && det.abs() > 1e-300 {
-            // The eye (the origin of camera-relative space) in the shape's object space:
-            // −A⁻¹t for relative = [A | t], with A⁻¹ = cofactorsᵀ / det (no 4×4 inverse).
-            let eye_object = -(cofactors.transpose() * relative.w_axis.truncate()) / det;
-            if eye_object.is_finite() {
-                // The unit sphere (its mesh is inscribed) or the unit cube [-0.5, 0.5]^3.
-                let (outside, radius) = match shape {
-                    Shape::Sphere { .. } => (eye_object.length_squared() > 1.0, 1.0),
-                    _ => (eye_object.abs().max_element() > 0.5, 0.75f64.sqrt()),
+        // The eye (the origin of camera-relative space) in the shape's object space:
+        // −A⁻¹t for relative = [A | t], with A⁻¹ = cofactorsᵀ / det (no 4×4 inverse).
+        let eye_object = -(cofactors.transpose() * relative.w_axis.truncate()) / det;
+        if !closed && det.abs() > 1e-300 && eye_object.is_finite() && !settings.bench.per_vertex {
+            // A mesh's silhouettes from the eye (`passes::mesh_edges`).
+            node_u.eye_object = eye_object.as_vec3().to_array();
+        }
+        if closed && det.abs() > 1e-300 && eye_object.is_finite() {
+            // The unit sphere (its mesh is inscribed) or the unit cube [-0.5, 0.5]^3.
+            let (outside, radius) = match shape {
+                Shape::Sphere { .. } => (eye_object.length_squared() > 1.0, 1.0),
+                _ => (eye_object.abs().max_element() > 0.5, 0.75f64.sqrt()),
+            };
+            cull = closed_cull(&relative, radius, outside, forward, camera.near, det);
+            if !settings.bench.per_vertex {
+                node_u.eye_object = eye_object.as_vec3().to_array();
+                node_u.set_flag(NODE_EYE_OUTSIDE, outside);
+                sphere = matches!(shape, Shape::Sphere { .. });
+            }
+            // A cube's outline is anti-aliased where every corner is in front of the eye
+            // (its fringe rings the hull of the projected corners).
+            if matches!(shape, Shape::Cube { .. }) {
+                let in_front = |k: usize| {
+                    let corner = DVec3::new((k & 1) as f64, ((k >> 1) & 1) as f64, ((k >> 2) & 1) as f64);
+                    relative.transform_point3(corner - 0.5).dot(forward) > camera.near
                 };
-                cull = closed_cull(&relative, radius, outside, forward, camera.near, det);
-                if !settings.bench.per_vertex {
-                    node_u.eye_object = eye_object.as_vec3().to_array();
-                    node_u.set_flag(NODE_EYE_OUTSIDE, outside);
-                    sphere = matches!(shape, Shape::Sphere { .. });
-                }
-                // A cube's outline is anti-aliased where every corner is in front of the eye
-                // (its fringe rings the hull of the projected corners).
-                if matches!(shape, Shape::Cube { .. }) {
-                    let in_front = |k: usize| {
-                        let corner = DVec3::new((k & 1) as f64, ((k >> 1) & 1) as f64, ((k >> 2) & 1) as f64);
-                        relative.transform_point3(corner - 0.5).dot(forward) > camera.near
-                    };
-                    node_u.set_flag(NODE_CUBE_IN_FRONT, (0..8).all(in_front));
-                }
+                node_u.set_flag(NODE_CUBE_IN_FRONT, (0..8).all(in_front));
             }
         }
         let outline = match shape {
             _ if settings.bench.per_vertex || det.abs() <= 1e-300 => Outline::None,
-            Shape::Sphere { .. } if sphere => Outline::Sphere,
+            // A sphere under about a pixel has no outline worth a fringe: its draws cost the
+            // same as a large one's, for no visible edge.
+            Shape::Sphere { radius, .. }
+                if sphere && sphere_radius_px(&world, *radius, &camera, lod_height) >= MIN_FRINGE_RADIUS_PX =>
+            {
+                Outline::Sphere
+            }
             Shape::Plane { .. } => Outline::Plane,
             Shape::Cube { .. } if node_u.flag(NODE_EYE_OUTSIDE) => Outline::Cube,
             _ => Outline::None,
@@ -306,6 +319,12 @@ pub fn build_into(
         }
     }
     let batches = keys.into_batches(&mut draws, &mut nodes);
+    // Only where some view is anti-aliased analytically (`FrameData::analytic_aa`).
+    let analytic = settings.aa == Antialiasing::Analytic && !settings.bench.per_vertex;
+    let edges = match analytic && views.iter().any(|v| !v.contours) {
+        true => super::passes::mesh_edges::select(scene, &draws, &camera, lod_height),
+        false => Default::default(),
+    };
     // The focal length in G-buffer pixels (a tile's pixels are the full image's).
     let focal_px = full.height as f64 * supersample as f64 / (2.0 * (camera.fov_y_deg.to_radians() / 2.0).tan());
     let particles = super::particle_data::build(scene, settings, origin, focal_px);
@@ -326,6 +345,7 @@ pub fn build_into(
         particles,
         textures: scene.textures.iter().take(MAX_TEXTURES).cloned().collect(),
         direct,
+        edges,
     }
 }
 

@@ -104,7 +104,15 @@ impl Headless {
     ) -> GpuResult<Self> {
         let instance = Arc::new(Instance::new(&InstanceDesc { validation, extensions: Vec::new() })?);
         let device = Device::new(instance.clone(), &DeviceDesc { name_contains: device_name, surface: None })?;
-        let desc = RendererDesc { extent, output_format: OUTPUT_FORMAT, present: false, pipeline_cache, output_copies };
+        // The headless output is copied to the host: it can always be copied from.
+        let desc = RendererDesc {
+            extent,
+            output_format: OUTPUT_FORMAT,
+            present: false,
+            pipeline_cache,
+            output_copies,
+            output_copy_source: true,
+        };
         let renderer = Renderer::new(&device, &desc)?;
         let offscreen = Offscreen::new(&renderer, extent)?;
         Ok(Self { renderer, offscreen, device, instance, pick: None })

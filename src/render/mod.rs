@@ -6,6 +6,7 @@ pub mod bindings;
 pub mod cull;
 mod draw_sink;
 pub mod draws;
+pub mod edge_stream;
 pub mod frame_data;
 mod frame_uniforms;
 pub mod headless;

@@ -18,6 +18,7 @@ pub struct Layouts {
     pub shade: vk::PipelineLayout,
     pub post: vk::PipelineLayout,
     pub particles: vk::PipelineLayout,
+    pub mesh_edges: vk::PipelineLayout,
 }
 
 /// What a pass module's pipeline description points at.
@@ -49,6 +50,8 @@ pub struct Shaders {
     pub resolve_frag: ShaderModule,
     pub fringe_vert: ShaderModule,
     pub fringe_frag: ShaderModule,
+    pub mesh_edges_vert: ShaderModule,
+    pub mesh_edges_frag: ShaderModule,
 }
 
 pub struct Pipelines {
@@ -80,6 +83,8 @@ impl Shaders {
             resolve_frag: ShaderModule::new(device, "particle_resolve.frag", shaders::PARTICLE_RESOLVE_FRAG)?,
             fringe_vert: ShaderModule::new(device, "fringe.vert", shaders::FRINGE_VERT)?,
             fringe_frag: ShaderModule::new(device, "fringe.frag", shaders::FRINGE_FRAG)?,
+            mesh_edges_vert: ShaderModule::new(device, "mesh_edges.vert", shaders::MESH_EDGES_VERT)?,
+            mesh_edges_frag: ShaderModule::new(device, "mesh_edges.frag", shaders::MESH_EDGES_FRAG)?,
         })
     }
 }

@@ -17,6 +17,9 @@ pub struct Capabilities {
     pub copied_background: bool,
     /// The device splats particles (64-bit atomics and fragment stores).
     pub splat: bool,
+    /// The output image can be copied from (TRANSFER_SRC): a direct frame's mesh edges read
+    /// a copy of it (`passes::mesh_edges`); else they are not drawn in direct frames.
+    pub copy_output: bool,
 }
 
 /// What the caller asks of the frame beside drawing it.
@@ -79,7 +82,24 @@ pub enum PassId {
         direct: bool,
         msaa: bool,
     },
+    /// The direct single-sample G-buffer pass of a frame mesh anti-aliasing follows: it keeps
+    /// the surface target and leaves the output for a copy. It runs the pipelines of
+    /// `GBuffer { direct: true, msaa: false }` and uses its framebuffers (compatible render
+    /// passes: they differ in load and store operations and layouts only).
+    DirectKeep,
     Post,
+    /// Mesh anti-aliasing after a direct frame: loads the output, blends the edges over it.
+    Edges,
+}
+
+impl PassId {
+    /// The pass whose pipelines this one runs.
+    pub fn pipelines(self) -> PassId {
+        match self {
+            PassId::DirectKeep => PassId::GBuffer { direct: true, msaa: false },
+            pass => pass,
+        }
+    }
 }
 
 /// Where a pipeline draws: its pass and subpass.
@@ -102,6 +122,8 @@ pub enum Draw {
     Impostors { emitter: u32, first_slot: u32 },
     /// The particle splat's resolve over its tiles (indirect).
     Resolve,
+    /// The frame's kept mesh edges (`FrameData::edges`), a call per node.
+    Edges,
 }
 
 /// One draw: its pipeline, the view it belongs to, its viewport and what it draws.
@@ -135,6 +157,8 @@ pub enum Step {
     Splat,
     /// The background copied into the output image (`render::background`).
     CopyBackground,
+    /// The output image copied for the edge pass to read (`passes::mesh_edges`).
+    CopyOutput,
     Begin(PassId),
     NextSubpass,
     End,
@@ -157,7 +181,11 @@ impl FramePlan {
     /// The frame `data` as steps, for a renderer that can do `caps`, with `extras`.
     pub fn build(data: &FrameData, caps: Capabilities, extras: Extras) -> Self {
         let mut plan = FramePlan { steps: Vec::with_capacity(16 + 8 * data.views.len()) };
-        let gbuffer = PassId::GBuffer { direct: data.direct, msaa: data.settings.aa.msaa() };
+        let edges_after = data.direct && caps.copy_output && passes::mesh_edges::wanted(data);
+        let gbuffer = match edges_after {
+            true => PassId::DirectKeep,
+            false => PassId::GBuffer { direct: data.direct, msaa: data.settings.aa.msaa() },
+        };
         plan.push(Step::Stamp(Stamp::Begin));
         passes::particles::plan_compute(data, &mut plan);
         if caps.copied_background {
@@ -173,7 +201,17 @@ impl FramePlan {
         passes::fringe::plan(data, &mut plan);
         plan.push(Step::End);
         plan.push(Step::Stamp(Stamp::GBufferDone));
-        passes::post::plan(data, &mut plan);
+        if !data.direct {
+            plan.push(Step::Begin(PassId::Post));
+            passes::post::plan(data, &mut plan);
+            passes::mesh_edges::plan(data, true, &mut plan);
+            plan.push(Step::End);
+        } else if edges_after {
+            plan.push(Step::CopyOutput);
+            plan.push(Step::Begin(PassId::Edges));
+            passes::mesh_edges::plan(data, false, &mut plan);
+            plan.push(Step::End);
+        }
         plan.push(Step::Stamp(Stamp::PostDone));
         if extras.overlay {
             plan.push(Step::Overlay);
@@ -228,17 +266,17 @@ impl FramePlan {
                     None => open = Some((*pass, 0)),
                 },
                 Step::NextSubpass => match open {
-                    Some((pass @ PassId::GBuffer { .. }, 0)) => open = Some((pass, 1)),
+                    Some((pass, 0)) if matches!(pass.pipelines(), PassId::GBuffer { .. }) => open = Some((pass, 1)),
                     _ => return Err(at("no G-buffer pass in its first subpass to move on from")),
                 },
-                Step::End => match open.take() {
-                    Some((PassId::GBuffer { .. }, 1)) | Some((PassId::Post, 0)) => {}
+                Step::End => match open.take().map(|(pass, subpass)| (pass.pipelines(), subpass)) {
+                    Some((PassId::GBuffer { .. }, 1)) | Some((PassId::Post | PassId::Edges, 0)) => {}
                     _ => return Err(at("ends no pass, or a G-buffer pass before its shading subpass")),
                 },
                 Step::Draw(d) => {
                     let (pass, subpass) = open.ok_or_else(|| at("a draw outside any pass"))?;
                     let target = d.key.target();
-                    if target != (Target { pass, subpass }) {
+                    if target != (Target { pass: pass.pipelines(), subpass }) {
                         return Err(at(&format!("its pipeline is made for {target:?}, drawn in {pass:?} {subpass}")));
                     }
                     d.key.check_draw(&d.draw).map_err(|e| at(&e))?;
@@ -246,6 +284,7 @@ impl FramePlan {
                 Step::Simulate
                 | Step::Splat
                 | Step::CopyBackground
+                | Step::CopyOutput
                 | Step::Overlay
                 | Step::Readback
                 | Step::Pick(_) => {

@@ -2,6 +2,7 @@
 //! scene files can reach, built without a GPU: each must be one a renderer can record
 //! (`FramePlan::check`), and hold no step of a mode that is off.
 
+use super::draws::MeshKey;
 use super::frame_data::{self, FrameData};
 use super::passes::{Draw, PassId, PipelineKey};
 use super::plan::{Capabilities, Extras, FramePlan, Stamp, Step};
@@ -87,6 +88,12 @@ fn check_modes(data: &FrameData, caps: Capabilities, extras: Extras, plan: &Fram
     let analytic = data.views.iter().any(|v| data.analytic_aa(v))
         && data.draws.iter().any(|d| d.class().outline != super::draws::Outline::None);
     expect("fringe", has(&|k| matches!(k, PipelineKey::Fringe(_))), analytic)?;
+    let meshes = data.draws.iter().any(|d| matches!(d.mesh, MeshKey::Loaded(_) | MeshKey::Cube));
+    let analytic_view = data.views.iter().any(|v| data.analytic_aa(v));
+    expect("kept mesh edges", !data.edges.draws.is_empty(), analytic_view && meshes)?;
+    let edges = analytic_view && meshes && (!data.direct || caps.copy_output);
+    expect("mesh edges", has(&|k| matches!(k, PipelineKey::MeshEdges(_))), edges)?;
+    expect("output copy", plan.has(&Step::CopyOutput), edges && data.direct)?;
     expect(
         "FXAA",
         has(&|k| matches!(k, PipelineKey::Post(p) if p.fxaa)),
@@ -112,8 +119,8 @@ fn every_reachable_frame_plans_a_well_formed_frame() {
     for (name, scene) in scenes() {
         for settings in &all {
             let data = frame_data::build(&scene, settings, EXTENT);
-            for i in 0..8u32 {
-                let caps = Capabilities { copied_background: i & 1 != 0, splat: i & 2 != 0 };
+            for i in 0..16u32 {
+                let caps = Capabilities { copied_background: i & 1 != 0, splat: i & 2 != 0, copy_output: i & 8 == 0 };
                 let extras = Extras { overlay: i & 4 != 0, readback: i & 4 == 0, pick: (i & 6 == 6).then_some((3, 4)) };
                 let plan = FramePlan::build(&data, caps, extras);
                 let fail = |e: String| panic!("{name}, {settings:?}, {caps:?}, {extras:?}: {e}\n{plan:#?}");

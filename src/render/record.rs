@@ -37,6 +37,10 @@ pub struct Recording<'a> {
     pub background: Option<(&'a BackgroundCopy, vk::Image)>,
     /// Set 2 of the geometry pipelines: the image textures.
     pub textures: vk::DescriptorSet,
+    /// The output image the post pass's framebuffer views.
+    pub output_image: vk::Image,
+    /// The copy of the output the edge pass reads, where the targets have one.
+    pub edge_source: Option<&'a crate::gpu::Image>,
 }
 
 /// What the steps other than draws act on, owned by the renderer or the caller.
@@ -89,6 +93,10 @@ impl Recording<'_> {
                             system.record_splat(cmd, slot, frame, globals, views)?;
                         }
                     }
+                    Step::CopyOutput => {
+                        let source = self.edge_source.ok_or_else(|| missing("an output copy"))?;
+                        passes::mesh_edges::record_copy(d, cmd, self.output_image, source, self.output.extent);
+                    }
                     Step::CopyBackground => {
                         let (background, image) = self.background.ok_or_else(|| missing("a background copy"))?;
                         background.record(cmd, slot, image);
@@ -122,10 +130,11 @@ impl Recording<'_> {
     /// `cmd` must be recording outside a render pass.
     unsafe fn begin(&self, pass: PassId) {
         let (framebuffer, clears) = match pass {
-            PassId::GBuffer { .. } => {
+            PassId::GBuffer { .. } | PassId::DirectKeep => {
                 (self.gbuffer_fb, gbuffer::clears(self.data.settings.reversed_z, self.gbuffer_fb.views.len()))
             }
-            PassId::Post => (self.output, Vec::new()),
+            // The edge pass's render pass is compatible with the post pass's: its framebuffer.
+            PassId::Post | PassId::Edges => (self.output, Vec::new()),
         };
         let area = vk::Rect2D { offset: vk::Offset2D::default(), extent: framebuffer.extent };
         let begin = vk::RenderPassBeginInfo::default()
@@ -172,6 +181,7 @@ impl Recording<'_> {
                     push_view_index(d, cmd, layout, step.view);
                     d.cmd_draw(cmd, 3, 1, 0, 0);
                 }
+                Draw::Edges => passes::mesh_edges::record(self, step.view)?,
                 Draw::Impostors { .. } | Draw::Resolve => {
                     let system = particles.ok_or_else(|| GpuError::Setup("particle draw without particles".into()))?;
                     passes::particles::record(self, system, step.view, &step.draw)?;
@@ -188,6 +198,7 @@ impl Recording<'_> {
             Sets::Shade => layouts.shade.raw,
             Sets::Particles => layouts.particles.raw,
             Sets::Post => layouts.post_pipeline.raw,
+            Sets::MeshEdges { .. } => layouts.mesh_edges.raw,
         }
     }
 
@@ -198,6 +209,10 @@ impl Recording<'_> {
             Sets::Geometry => vec![globals, b.node_set(slot), self.textures],
             Sets::Shade => vec![globals, b.input_set],
             Sets::Post => vec![globals, b.post_set],
+            Sets::MeshEdges { in_post } => {
+                let samplers = if in_post { b.post_set } else { b.edge_set };
+                vec![globals, samplers, b.node_set(slot), b.edge_stream.set(slot)]
+            }
             Sets::Particles => {
                 let system = particles.ok_or_else(|| GpuError::Setup("particle draw without particles".into()))?;
                 vec![globals, system.draw_set(slot)]

@@ -48,6 +48,9 @@ pub struct RendererDesc {
     /// The output images take copies (TRANSFER_DST usage): direct frames copy their
     /// background in (`render::background`) where the format allows, else draw it.
     pub output_copies: bool,
+    /// The output images can be copied from (TRANSFER_SRC usage): a direct frame's mesh edges
+    /// read such a copy (`passes::mesh_edges`); else direct frames draw none.
+    pub output_copy_source: bool,
 }
 
 /// Where one frame goes: the post pass's framebuffer, an optional copy to the host, and the
@@ -110,6 +113,9 @@ pub struct Renderer {
     targets: Targets,
     /// The size of the image the post pass writes.
     output_extent: vk::Extent2D,
+    output_format: vk::Format,
+    /// The output images can be copied from (`RendererDesc::output_copy_source`).
+    output_copy_source: bool,
     supersample: u32,
     meshes: MeshCache,
     pipelines: Pipelines,
@@ -133,7 +139,7 @@ impl Renderer {
         let passes = Passes::new(device, desc.output_format, desc.present, copied_background)?;
         let background = copied_background.then(|| BackgroundCopy::new(device, desc.output_format));
         // No HDR target until a frame needs the post pass (the default frame does not).
-        let targets = Targets::new(device, desc.extent, false, 1)?;
+        let targets = Targets::new(device, desc.extent, false, 1, None)?;
         let gbuffer_fb = None;
         let cache = match &desc.pipeline_cache {
             Some(path) => PipelineCache::persistent(device, path.clone())?,
@@ -152,6 +158,8 @@ impl Renderer {
             direct_fbs: Default::default(),
             targets,
             output_extent: desc.extent,
+            output_format: desc.output_format,
+            output_copy_source: desc.output_copy_source,
             supersample: 1,
             meshes: MeshCache::default(),
             pipelines: Pipelines::new(device, cache)?,
@@ -210,11 +218,11 @@ impl Renderer {
     /// frame into the command buffer begun by [`begin_frame`](Self::begin_frame) and submits it.
     fn render(&mut self, data: &FrameData, meshes: &[MeshData], mut output: FrameOutput<'_>) -> GpuResult<FrameReport> {
         let (started, started_cpu) = (Instant::now(), crate::stats::thread_cpu_ms());
-        self.prepare_resources(data, meshes)?;
-        let slot = self.frames.current;
         let extras =
             Extras { overlay: output.overlay.is_some(), readback: output.readback.is_some(), pick: output.pick };
         let plan = FramePlan::build(data, self.capabilities(), extras);
+        self.prepare_resources(data, &plan, meshes)?;
+        let slot = self.frames.current;
         let cpu_pipelines_ms = self.ensure_pipelines(&plan, data)?;
         if let Some(frame) = &data.particles {
             if let Some(system) = self.particles.as_mut() {
@@ -257,6 +265,8 @@ impl Renderer {
             output: output.framebuffer,
             background,
             textures: self.textures.set(),
+            output_image: output.image,
+            edge_source: self.targets.edge_source.as_ref(),
         };
         let effects = Effects {
             particles: if data.particles.is_some() { self.particles.as_mut() } else { None },
@@ -292,6 +302,7 @@ impl Renderer {
         Capabilities {
             copied_background: self.passes.copied_background,
             splat: super::particles::can_splat(&self.device),
+            copy_output: self.output_copy_source,
         }
     }
 

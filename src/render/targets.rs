@@ -42,10 +42,20 @@ pub struct Targets {
     /// HDR colour for the post pass; `None` while every frame has gone through the direct
     /// pass (`FrameData::direct`), which writes the output image instead.
     pub hdr: Option<Image>,
+    /// The copy of the output a direct frame's mesh edges read (`passes::mesh_edges`), in the
+    /// output's format; `None` until a frame needs it.
+    pub edge_source: Option<Image>,
 }
 
 impl Targets {
-    pub fn new(device: &Arc<Device>, extent: vk::Extent2D, hdr: bool, samples: u32) -> GpuResult<Self> {
+    /// `edge_source`: the output format, for a target to copy the output into.
+    pub fn new(
+        device: &Arc<Device>,
+        extent: vk::Extent2D,
+        hdr: bool,
+        samples: u32,
+        edge_source: Option<vk::Format>,
+    ) -> GpuResult<Self> {
         let ms = sample_flags(samples);
         let make_ms = |name: &str, format, usage, samples| {
             Image::new(device, &ImageDesc { name, extent, format, usage, samples })
@@ -89,6 +99,12 @@ impl Targets {
             hdr: match hdr {
                 true => Some(make_ms("hdr colour", HDR_FORMAT, U::COLOR_ATTACHMENT | U::SAMPLED, sample_flags(1))?),
                 false => None,
+            },
+            edge_source: match edge_source {
+                Some(format) => {
+                    Some(make_ms("output copy for mesh edges", format, U::TRANSFER_DST | U::SAMPLED, sample_flags(1))?)
+                }
+                None => None,
             },
         })
     }

@@ -15,6 +15,8 @@ pub struct MeshData {
     /// The bounding sphere (centre, radius) of the positions, computed on first use (frustum
     /// culling). Like the GPU copy, it assumes the mesh no longer changes once drawn.
     sphere: std::sync::OnceLock<(Vec3, f32)>,
+    /// Its feature edges (`super::edges`), found on first use (mesh anti-aliasing).
+    edges: std::sync::OnceLock<Vec<super::edges::EdgeRecord>>,
     /// Index ranges drawn with their own material (an OBJ's `usemtl` groups); empty: the
     /// whole mesh with its node's material.
     pub parts: Vec<MeshPart>,
@@ -62,6 +64,7 @@ impl MeshData {
             indices,
             id,
             sphere: std::sync::OnceLock::new(),
+            edges: std::sync::OnceLock::new(),
             parts: Vec::new(),
             materials: Vec::new(),
             sources: Vec::new(),
@@ -127,6 +130,12 @@ impl MeshData {
             let r = self.vertices.iter().map(|v| Vec3::new(v[0], v[1], v[2]).distance(c)).fold(0.0, f32::max);
             (c, r)
         })
+    }
+
+    /// The feature edges (`super::edges::feature_edges`), found on first use. Like the
+    /// bounding sphere, they assume the mesh no longer changes once drawn.
+    pub fn feature_edges(&self) -> &[super::edges::EdgeRecord] {
+        self.edges.get_or_init(|| super::edges::feature_edges(self))
     }
 
     /// Turns positions and normals so `up` points up (before the mesh is first drawn or bounded).

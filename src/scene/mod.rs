@@ -13,6 +13,7 @@ pub mod camera;
 pub mod collider;
 pub mod crease;
 pub mod demo;
+pub mod edges;
 pub mod emitter;
 pub mod file;
 pub mod graph;

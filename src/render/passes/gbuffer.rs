@@ -22,7 +22,11 @@ pub struct Passes {
     /// nothing to do for (`FrameData::direct`), and MSAA's.
     pub direct: RenderPass,
     pub direct_ms: RenderPass,
+    /// The direct pass of frames mesh anti-aliasing follows (`PassId::DirectKeep`).
+    pub direct_keep: RenderPass,
     pub post: RenderPass,
+    /// Mesh anti-aliasing's pass after a direct frame (`passes::mesh_edges`).
+    pub edges: RenderPass,
     /// The direct passes and the post pass load the output image, into which the frame
     /// copied its background (`render::background`), instead of drawing the background.
     pub copied_background: bool,
@@ -33,13 +37,15 @@ impl Passes {
     /// whether frames copy their background into it (it takes copies, and
     /// `background::encodes` its format).
     pub fn new(device: &Arc<Device>, format: vk::Format, present: bool, copied_background: bool) -> GpuResult<Self> {
-        let direct = Direct { format, present, loaded: copied_background };
+        let direct = Direct { format, present, loaded: copied_background, keep: false };
         Ok(Self {
             gbuffer: gbuffer(device)?,
             gbuffer_ms: gbuffer_ms(device)?,
             direct: gbuffer_direct(device, direct)?,
             direct_ms: gbuffer_direct_ms(device, direct)?,
-            post: super::post::render_pass(device, format, present, copied_background)?,
+            direct_keep: gbuffer_direct(device, Direct { keep: true, ..direct })?,
+            post: super::post::render_pass(device, format, present, copied_background, false)?,
+            edges: super::post::render_pass(device, format, present, copied_background, true)?,
             copied_background,
         })
     }
@@ -48,7 +54,9 @@ impl Passes {
     pub fn of(&self, pass: PassId) -> &RenderPass {
         match pass {
             PassId::GBuffer { direct, msaa } => self.gbuffer_for(direct, msaa),
+            PassId::DirectKeep => &self.direct_keep,
             PassId::Post => &self.post,
+            PassId::Edges => &self.edges,
         }
     }
 
@@ -112,6 +120,9 @@ pub struct Direct {
     pub format: vk::Format,
     pub present: bool,
     pub loaded: bool,
+    /// Mesh anti-aliasing follows (`PassId::DirectKeep`): the surface target is cleared and
+    /// kept for it, and the output left for a copy (TRANSFER_SRC_OPTIMAL).
+    pub keep: bool,
 }
 
 /// MSAA 4×'s direct pass: as [`gbuffer_ms`] with the output image as attachment 3 (its shading
@@ -129,8 +140,8 @@ fn gbuffer_into(device: &Arc<Device>, direct: Option<Direct>, samples: u32) -> G
     // the shading writes nothing: its old contents are never needed.
     let colour = match direct {
         None => attachment(HDR_FORMAT, Load::CLEAR, Store::STORE, L::SHADER_READ_ONLY_OPTIMAL),
-        Some(Direct { format, present, loaded }) => {
-            let final_layout = if present { L::PRESENT_SRC_KHR } else { L::TRANSFER_SRC_OPTIMAL };
+        Some(Direct { format, present, loaded, keep }) => {
+            let final_layout = if present && !keep { L::PRESENT_SRC_KHR } else { L::TRANSFER_SRC_OPTIMAL };
             match loaded {
                 true => {
                     attachment(format, Load::LOAD, Store::STORE, final_layout).initial_layout(L::TRANSFER_DST_OPTIMAL)
@@ -145,7 +156,8 @@ fn gbuffer_into(device: &Arc<Device>, direct: Option<Direct>, samples: u32) -> G
     // 4-sample one is cleared for the shading subpass and not stored.
     // Direct: no post pass reads it and the shading subpass reads covered pixels only, so it
     // is neither cleared nor stored.
-    let surface = match (msaa, direct.is_some()) {
+    // Kept for mesh anti-aliasing (`Direct::keep`), as for the post pass.
+    let surface = match (msaa, direct.is_some_and(|d| !d.keep)) {
         (true, _) => {
             attachment(SURFACE_MS_FORMAT, Load::CLEAR, Store::DONT_CARE, L::SHADER_READ_ONLY_OPTIMAL).samples(ms)
         }
@@ -267,6 +279,7 @@ fn gbuffer_into(device: &Arc<Device>, direct: Option<Direct>, samples: u32) -> G
     let info =
         vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses).dependencies(&dependencies);
     let name = match (direct.is_some(), samples > 1) {
+        (true, false) if direct.is_some_and(|d| d.keep) => "G-buffer pass (direct output, surface kept)",
         (true, true) => "G-buffer pass (MSAA 4x, direct output)",
         (true, false) => "G-buffer pass (direct output)",
         (false, true) => "G-buffer pass (MSAA 4x)",

@@ -7,12 +7,14 @@
 //!   splat's resolve in subpass 0, and the compute steps before the pass.
 //! - `shading`: subpass 1, lighting per pixel (MSAA's edge mask and per-sample shading) and a
 //!   direct frame's background. `fringe`: analytic anti-aliasing's blended outline bands.
-//! - `post`: the post-process pass (contours, supersampling's filter, FXAA).
+//! - `post`: the post-process pass (contours, supersampling's filter, FXAA). `mesh_edges`:
+//!   mesh anti-aliasing's edges, blended in it.
 //! - `readback`: the output image's copy to the host.
 
 pub mod fringe;
 pub mod gbuffer;
 pub mod geometry;
+pub mod mesh_edges;
 pub mod particles;
 pub mod post;
 pub mod readback;
@@ -32,6 +34,7 @@ pub enum PipelineKey {
     Background(shading::BackgroundKey),
     Fringe(fringe::FringeKey),
     Post(post::PostKey),
+    MeshEdges(mesh_edges::MeshEdgeKey),
 }
 
 /// The descriptor sets a pipeline's layout takes (set 0, the globals, is every layout's).
@@ -45,6 +48,8 @@ pub enum Sets {
     Particles,
     /// The post pass's samplers.
     Post,
+    /// The post pass's samplers (`in_post`) or the output copy's, and the node blocks.
+    MeshEdges { in_post: bool },
 }
 
 impl PipelineKey {
@@ -57,6 +62,7 @@ impl PipelineKey {
             PipelineKey::Background(k) => k.target(),
             PipelineKey::Fringe(k) => k.target(),
             PipelineKey::Post(k) => k.target(),
+            PipelineKey::MeshEdges(k) => k.target(),
         }
     }
 
@@ -66,6 +72,7 @@ impl PipelineKey {
             PipelineKey::Particles(_) => Sets::Particles,
             PipelineKey::Shade(_) | PipelineKey::Background(_) => Sets::Shade,
             PipelineKey::Post(_) => Sets::Post,
+            PipelineKey::MeshEdges(k) => Sets::MeshEdges { in_post: k.in_post },
         }
     }
 
@@ -77,6 +84,7 @@ impl PipelineKey {
             (PipelineKey::Fringe(k), Draw::Instanced { instances, .. }) => {
                 k.coverage != crate::render::draws::Outline::None && !instances.is_empty()
             }
+            (PipelineKey::MeshEdges(_), Draw::Edges) => true,
             (PipelineKey::Particles(k), Draw::Impostors { .. }) => !k.resolve,
             (PipelineKey::Particles(k), Draw::Resolve) => k.resolve,
             (PipelineKey::Shade(_) | PipelineKey::Background(_) | PipelineKey::Post(_), Draw::FullScreen) => true,
@@ -97,6 +105,7 @@ impl PipelineKey {
             PipelineKey::Background(k) => k.desc(name, c),
             PipelineKey::Fringe(k) => k.desc(name, c),
             PipelineKey::Post(k) => k.desc(name, c),
+            PipelineKey::MeshEdges(k) => k.desc(name, c),
         }
     }
 }

@@ -2,7 +2,7 @@
 //! surface texels (1/z and normal), the box filter of supersampled pixels, FXAA, sRGB output.
 //! Skipped by direct frames, whose shading subpass writes the output itself.
 
-use super::{Draw, DrawStep, FramePlan, PassId, PipelineKey, Step, Target};
+use super::{Draw, DrawStep, FramePlan, PassId, PipelineKey, Target};
 use crate::common::settings::{Antialiasing, ContourDetector, RenderSettings};
 use crate::gpu::pipeline::GraphicsPipelineDesc;
 use crate::gpu::render_pass::{attachment, single_subpass, RenderPass};
@@ -59,17 +59,12 @@ impl PostKey {
     }
 }
 
-/// The post pass of a frame that is not direct: one draw per view, at the output's size.
+/// The post pass's draws (a frame that is not direct): one per view, at the output's size.
 pub fn plan(data: &FrameData, plan: &mut FramePlan) {
-    if data.direct {
-        return;
-    }
-    plan.push(Step::Begin(PassId::Post));
     for (vi, view) in data.views.iter().enumerate() {
         let key = PipelineKey::Post(PostKey::new(&data.settings, view.contours));
         plan.draw(DrawStep::new(key, vi, vk_rect(view.rect), Draw::FullScreen));
     }
-    plan.push(Step::End);
 }
 
 /// The post-process pass: one subpass writing the final sRGB image. `present` selects the
@@ -78,15 +73,28 @@ pub fn plan(data: &FrameData, plan: &mut FramePlan) {
 /// `loaded`: the pass loads the background the frame copied into the image (in
 /// TRANSFER_DST_OPTIMAL at its start), and post.frag leaves the pixels that show only
 /// background as they are (`SPEC_BACKGROUND_LOADED`); else it writes every pixel.
-pub fn render_pass(device: &Arc<Device>, format: vk::Format, present: bool, loaded: bool) -> GpuResult<RenderPass> {
+/// `after_copy`: instead, the mesh edge pass's twin (compatible with this one, so it uses its
+/// framebuffers), which loads the output a direct frame left in TRANSFER_SRC_OPTIMAL for its
+/// copy (`passes::mesh_edges`).
+pub fn render_pass(
+    device: &Arc<Device>,
+    format: vk::Format,
+    present: bool,
+    loaded: bool,
+    after_copy: bool,
+) -> GpuResult<RenderPass> {
     use vk::AccessFlags as A;
     use vk::ImageLayout as L;
     use vk::PipelineStageFlags as S;
     let final_layout = if present { L::PRESENT_SRC_KHR } else { L::TRANSFER_SRC_OPTIMAL };
-    let output = match loaded {
-        true => attachment(format, vk::AttachmentLoadOp::LOAD, vk::AttachmentStoreOp::STORE, final_layout)
+    let output = match (loaded, after_copy) {
+        (_, true) => attachment(format, vk::AttachmentLoadOp::LOAD, vk::AttachmentStoreOp::STORE, final_layout)
+            .initial_layout(L::TRANSFER_SRC_OPTIMAL),
+        (true, false) => attachment(format, vk::AttachmentLoadOp::LOAD, vk::AttachmentStoreOp::STORE, final_layout)
             .initial_layout(L::TRANSFER_DST_OPTIMAL),
-        false => attachment(format, vk::AttachmentLoadOp::DONT_CARE, vk::AttachmentStoreOp::STORE, final_layout),
+        (false, false) => {
+            attachment(format, vk::AttachmentLoadOp::DONT_CARE, vk::AttachmentStoreOp::STORE, final_layout)
+        }
     };
     let attachments = [output];
     let colors = [vk::AttachmentReference { attachment: 0, layout: L::COLOR_ATTACHMENT_OPTIMAL }];
@@ -100,14 +108,17 @@ pub fn render_pass(device: &Arc<Device>, format: vk::Format, present: bool, load
         // Orders the last use of the output image (the previous frame's copy to the host, or
         // the acquire semaphore's wait at COLOR_ATTACHMENT_OUTPUT) before this pass's layout
         // transition and colour writes; loaded: the copy of the background into it (transfer
-        // writes) before its load (colour attachment reads) and the writes over it.
+        // writes) before its load (colour attachment reads) and the writes over it. After a
+        // copy: the copy's reads (transfer) before the transition, load and writes.
         vk::SubpassDependency::default()
             .src_subpass(vk::SUBPASS_EXTERNAL)
             .dst_subpass(0)
             .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT | S::TRANSFER)
             .dst_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
             .src_access_mask(if loaded { A::TRANSFER_WRITE } else { A::empty() })
-            .dst_access_mask(A::COLOR_ATTACHMENT_WRITE | if loaded { A::COLOR_ATTACHMENT_READ } else { A::empty() }),
+            // (The read for the load, which the mesh edge pass always makes: the two passes'
+            // dependencies must be the same to be compatible.)
+            .dst_access_mask(A::COLOR_ATTACHMENT_WRITE | A::COLOR_ATTACHMENT_READ),
         // Orders the colour writes before the copy to the host (headless) or the present.
         vk::SubpassDependency::default()
             .src_subpass(0)
@@ -117,5 +128,6 @@ pub fn render_pass(device: &Arc<Device>, format: vk::Format, present: bool, load
             .src_access_mask(A::COLOR_ATTACHMENT_WRITE)
             .dst_access_mask(after_access),
     ];
-    single_subpass(device, &attachments, &colors, None, &dependencies, "post-process pass")
+    let name = if after_copy { "mesh edge pass" } else { "post-process pass" };
+    single_subpass(device, &attachments, &colors, None, &dependencies, name)
 }

@@ -5,6 +5,7 @@ use super::{FrameData, Renderer};
 use crate::gpu::render_pass::{Framebuffer, RenderPass};
 use crate::gpu::{Device, GpuError, GpuResult, Image};
 use crate::render::particles::ParticleSystem;
+use crate::render::plan::FramePlan;
 use crate::render::targets::Targets;
 use crate::scene::mesh::MeshData;
 use ash::vk;
@@ -22,25 +23,28 @@ impl Renderer {
             return Ok(());
         }
         self.output_extent = extent;
-        let hdr = self.targets.hdr.is_some();
-        self.fit_targets(self.supersample, self.targets.samples, hdr)
+        let (hdr, edges) = (self.targets.hdr.is_some(), self.targets.edge_source.is_some());
+        self.fit_targets(self.supersample, self.targets.samples, hdr, edges)
     }
 
     /// Makes the G-buffer targets the output's size times `supersample`, with `samples` per
-    /// pixel and an HDR target if `hdr` (kept once made: a view switching contours on and off
-    /// does not reallocate).
-    pub(super) fn fit_targets(&mut self, supersample: u32, samples: u32, hdr: bool) -> GpuResult<()> {
+    /// pixel, an HDR target if `hdr` and a copy of the output for mesh edges if `edges` (each
+    /// kept once made: a view switching contours on and off does not reallocate).
+    pub(super) fn fit_targets(&mut self, supersample: u32, samples: u32, hdr: bool, edges: bool) -> GpuResult<()> {
         let o = self.output_extent;
         let extent = vk::Extent2D { width: o.width * supersample, height: o.height * supersample };
         self.supersample = supersample;
         let hdr = hdr || self.targets.hdr.is_some();
-        if extent == self.targets.extent && hdr == self.targets.hdr.is_some() && samples == self.targets.samples {
+        let edges = edges || self.targets.edge_source.is_some();
+        let t = &self.targets;
+        if extent == t.extent && hdr == t.hdr.is_some() && samples == t.samples && edges == t.edge_source.is_some() {
             return Ok(());
         }
         self.frames.wait_all()?;
         self.gbuffer_fb = None;
         self.direct_fbs.clear();
-        self.targets = Targets::new(&self.device, extent, hdr, samples)?;
+        let edge_format = edges.then_some(self.output_format);
+        self.targets = Targets::new(&self.device, extent, hdr, samples, edge_format)?;
         let pass = self.passes.gbuffer_for(false, samples > 1);
         if let Some(hdr) = &self.targets.hdr {
             self.gbuffer_fb = Some(gbuffer_framebuffer(&self.device, pass, &self.targets, hdr)?);
@@ -57,10 +61,17 @@ impl Renderer {
 
     /// Uploads the meshes and textures `data` draws and makes (or grows) the particle system,
     /// with targets fitting its anti-aliasing.
-    pub(super) fn prepare_resources(&mut self, data: &FrameData, meshes: &[MeshData]) -> GpuResult<()> {
+    pub(super) fn prepare_resources(
+        &mut self,
+        data: &FrameData,
+        plan: &FramePlan,
+        meshes: &[MeshData],
+    ) -> GpuResult<()> {
         // Anti-aliasing switched (a G-buffer of another size), or the first frame that needs the
-        // post pass (an HDR target): new targets, after the frames in flight.
-        self.fit_targets(data.supersample, data.settings.aa.samples(), !data.direct)?;
+        // post pass (an HDR target) or a copy of the output: new targets, after the frames in
+        // flight.
+        let edges = plan.has(&crate::render::plan::Step::CopyOutput);
+        self.fit_targets(data.supersample, data.settings.aa.samples(), !data.direct, edges)?;
         // The frame this is (`frame` numbers them from 1 after it renders).
         self.meshes.begin_frame(self.frames_begun + 1);
         // Draws come sorted by mesh within a class: a lookup per run of one mesh, not per node.
