@@ -106,6 +106,50 @@ fn quick_bench_writes_csv_and_charts() {
     }
     let svg = std::fs::read_to_string(out.join("particles.svg")).expect("particles.svg");
     assert!(svg.contains("<circle"), "particles.svg has no points");
+    check_mesh_rows(&out);
+}
+
+/// meshes.csv: every anti-aliasing method for each model of the quick run, the default's edge
+/// error below one sample's and within the mesh bound, every GPU time measured.
+fn check_mesh_rows(out: &std::path::Path) {
+    let csv = std::fs::read_to_string(out.join("meshes.csv")).expect("meshes.csv");
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let edge = |model: &str, aa: &str| -> f64 {
+        let row = rows.iter().find(|r| r[0] == model && r[1] == aa).unwrap_or_else(|| panic!("no {model} {aa}: {csv}"));
+        assert!(row[6].parse::<f64>().unwrap() > 0.0, "{model} {aa}: no GPU time: {csv}");
+        row[3].parse().unwrap()
+    };
+    for model in ["demo", "teapot"] {
+        for aa in ["msaa", "ssaa", "fxaa"] {
+            edge(model, aa);
+        }
+        assert!(edge(model, "analytic") <= 2.0 && edge(model, "analytic") < edge(model, "off"), "{csv}");
+    }
+    let svg = std::fs::read_to_string(out.join("meshes.svg")).expect("meshes.svg");
+    assert_eq!(svg.matches("<circle").count(), rows.len(), "a point per row: {svg}");
+}
+
+/// `--only meshes`: that section alone, its files rewritten, nothing else written.
+#[test]
+fn one_section_runs_alone() {
+    if !common::validation_available() {
+        return;
+    }
+    let out = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("bench-only-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let run = Command::new(env!("CARGO_BIN_EXE_illum"))
+        .args(["bench", "--quick", "--validation", "--only", "meshes", "--out"])
+        .arg(&out)
+        .output()
+        .expect("run bench");
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(run.status.success(), "bench failed:\n{stdout}\n{}", String::from_utf8_lossy(&run.stderr));
+    assert!(stdout.contains("meshes (wood and lines off"), "{stdout}");
+    check_mesh_rows(&out);
+    let mut written: Vec<String> =
+        std::fs::read_dir(&out).expect("out").map(|e| e.expect("entry").file_name().to_string_lossy().into()).collect();
+    written.sort();
+    assert_eq!(written, ["meshes.csv", "meshes.svg"], "only the section's files");
 }
 
 /// The chart of the committed bench run (assets/bench/bench.csv, real measurements): every

@@ -22,7 +22,7 @@ fn meshes_meet_the_edge_bounds_by_default() {
     let Some(mut h) = common::headless(384, 216) else { return };
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/models");
     let mut failures = Vec::new();
-    let scenes = ["demo", "teapot", "cow", "fandisk"];
+    let scenes = ["demo", "teapot", "cow", "fandisk", "stanford-bunny"];
     for name in scenes {
         let mut scene = match name {
             "demo" => illum::scene::demo::demo().expect("demo"),

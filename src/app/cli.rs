@@ -47,6 +47,9 @@ pub struct BenchArgs {
     /// A small, fast sweep (320x180, few frames and variants) for tests.
     #[arg(long)]
     pub quick: bool,
+    /// Run only these sections (comma-separated); without core, bench.txt is left as it is.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub only: Vec<crate::bench::sections::Section>,
     #[command(flatten)]
     pub gpu: DeviceArgs,
 }
@@ -60,6 +63,7 @@ impl BenchArgs {
             height: self.size.height,
             frames: self.frames,
             quick: self.quick,
+            only: self.only.clone(),
             validation: self.gpu.validation,
             device: self.gpu.device.clone(),
         }

@@ -32,7 +32,7 @@ pub fn speed_vs_accuracy(path: &Path, title: &str, points: &[Point]) -> Result<(
     // Edge pixels, not the whole image: aliasing lives at silhouettes and occlusion edges, where
     // a viewer sees it; the interior, where every method agrees, would rank them by noise.
     let y = "mean |error| at edge pixels vs the pixel-integrated f64 truth (1/255, log)";
-    speed_vs_accuracy_axes(path, title, points, "GPU time per frame, median (ms, log)", y)
+    speed_vs_accuracy_axes(path, title, points, ("GPU time per frame, median (ms, log)", y), true)
 }
 
 /// A tick label with the digits its size needs (log axes span decades).
@@ -64,13 +64,14 @@ const LABEL_FONT: i32 = 11;
 
 /// As [`speed_vs_accuracy`], with the axes named. Both axes are logarithmic, so one slow or
 /// inaccurate variant does not squeeze the rest into a strip; a point at or below zero error
-/// sits on the axis floor with "(≈ 0)" after its name.
+/// sits on the axis floor with "(≈ 0)" after its name. `front`: the Pareto front drawn (not
+/// where the points are of different scenes, whose costs do not compete).
 pub fn speed_vs_accuracy_axes(
     path: &Path,
     title: &str,
     points: &[Point],
-    x_desc: &str,
-    y_desc: &str,
+    (x_desc, y_desc): (&str, &str),
+    front: bool,
 ) -> Result<(), String> {
     let root = SVGBackend::new(path, (1000, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
@@ -104,12 +105,14 @@ pub fn speed_vs_accuracy_axes(
         .map_err(err)?;
     let at = |p: &Point| (p.ms.clamp(min_ms, max_ms), if positive(p.error) { p.error.max(floor) } else { floor });
     let coords: Vec<(f64, f64)> = points.iter().map(at).collect();
-    let front = pareto_front(&coords);
-    chart
-        .draw_series(LineSeries::new(front.iter().map(|&i| coords[i]), ShapeStyle::from(&BLUE).stroke_width(2)))
-        .map_err(err)?
-        .label("Pareto front")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+    if front {
+        let front = pareto_front(&coords);
+        chart
+            .draw_series(LineSeries::new(front.iter().map(|&i| coords[i]), ShapeStyle::from(&BLUE).stroke_width(2)))
+            .map_err(err)?
+            .label("Pareto front")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+    }
     let labels: Vec<String> =
         points.iter().map(|p| if positive(p.error) { p.label.clone() } else { format!("{} (≈ 0)", p.label) }).collect();
     let pixels: Vec<(i32, i32)> = coords.iter().map(|c| chart.backend_coord(c)).collect();
@@ -136,7 +139,9 @@ pub fn speed_vs_accuracy_axes(
     let note = "lower left is better: faster and more accurate";
     let note_at = (bounds.2 - label_width(note.chars().count(), 13) - 10, bounds.1 + 8);
     root.draw(&Text::new(note, note_at, ("sans-serif", 13).into_font().color(&BLACK.mix(0.7)))).map_err(err)?;
-    draw_legend(&mut chart)?;
+    if front {
+        draw_legend(&mut chart)?;
+    }
     root.present().map_err(err)
 }
 

@@ -6,8 +6,10 @@
 pub mod chart;
 pub mod floor;
 pub mod large_mesh;
+pub mod meshes;
 pub mod particles;
 pub mod report;
+pub mod sections;
 mod startup;
 pub mod variants;
 pub mod windowed;
@@ -44,6 +46,8 @@ pub struct BenchConfig {
     pub validation: bool,
     /// The first Vulkan device whose name contains this text.
     pub device: Option<String>,
+    /// The sections to run (`sections::Section`); empty: all.
+    pub only: Vec<sections::Section>,
 }
 
 /// One measured variant of the analytic scene.
@@ -121,10 +125,15 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     let frames = if args.quick { 6 } else { args.frames.max(50) as usize };
     let warmup = if args.quick { 2 } else { 5 };
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    if !args.wants(sections::Section::Core) {
+        sections::run_without_core(args, extent, (frames, warmup))?;
+        println!("bench finished in {:.0} s", started.elapsed().as_secs_f64());
+        return Ok(());
+    }
     let all = variants::all(args.quick);
     let node_counts: &[usize] =
         if args.quick { &[1, 100, 1000] } else { &[1, 10, 100, 1000, 3000, 10_000, 30_000, 100_000] };
-    let steps = all.len() as u64 + node_counts.len() as u64 + 8;
+    let steps = all.len() as u64 + node_counts.len() as u64 + 9;
     let bar = indicatif::ProgressBar::new(steps);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} [{elapsed}]")
@@ -250,12 +259,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     }
     let culling = CullRow { nodes: largest, cost: grid_cost(&mut headless, &mut hidden, grid_frames, warmup)? };
     bar.inc(1);
-    bar.set_message("particles");
-    let particle_report = particles::measure(&mut headless, &args.out, args.quick)?;
-    bar.inc(1);
-    bar.set_message("large mesh");
-    let mesh_report = large_mesh::measure(&mut headless, args.quick)?;
-    bar.inc(1);
+    let tail = sections::headless_sections(args, &mut headless, extent, (frames, warmup), &bar)?;
     let heat_maps = write_heat_maps(&args.out, &rows, &images, &truths)?;
     // G-buffer and output image; the HDR target only where the post pass runs.
     let bytes_per_pixel = (
@@ -273,30 +277,8 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     let startup_ms: Vec<_> =
         [2.0, 0.0].into_iter().filter_map(|t| startup_time(width, height, t).map(|ms| (t, ms))).collect();
     bar.set_message("windowed");
-    let headless_default = demo_rows.first().map_or(f64::NAN, |r| r.1.median);
-    let mut window_report = match windowed::measure(width, height, if args.quick { 20 } else { 120 }, None) {
-        Ok((frame, gpu)) => format!(
-            "demo in a real window (mailbox, {width}x{height}): median frame {frame:.2} ms{}; headless GPU {headless_default:.2} ms\n",
-            gpu.map(|g| format!(", GPU {g:.2} ms")).unwrap_or_default()
-        ),
-        Err(why) => format!("demo in a real window: not measured ({why})\n"),
-    };
-    // The same with the emitter at 262,144 particles: the viewer's clock gives the steps a
-    // frame's budget allows (SIM_BUDGET_MS), so this is the frame a user sees.
-    let slots = if args.quick { 4096 } else { 262_144 };
-    let frames = if args.quick { 20 } else { 120 };
-    let particle_window = windowed::particle_demo(&std::env::temp_dir(), slots).and_then(|scene| {
-        let measured = windowed::measure(width, height, frames, Some(&scene));
-        let _ = std::fs::remove_file(&scene);
-        measured
-    });
-    window_report += &match particle_window {
-        Ok((frame, gpu)) => format!(
-            "demo with {slots} particles in a real window: median frame {frame:.2} ms{}\n",
-            gpu.map(|g| format!(", GPU {g:.2} ms")).unwrap_or_default()
-        ),
-        Err(why) => format!("demo with {slots} particles in a real window: not measured ({why})\n"),
-    };
+    let headless_default = demo_rows.first().map(|r| r.1.median);
+    let window_report = sections::windowed_report(args, (width, height), headless_default);
     bar.inc(1);
     bar.finish_and_clear();
 
@@ -314,7 +296,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     };
     let report = report::write(&args.out, &measured)?;
     // The particles' section after the rest (its CSV and chart are their own files).
-    let report = report + &window_report + &mesh_report + &particle_report;
+    let report = report + &window_report + &tail.large_mesh + &tail.meshes + &tail.particles;
     crate::files::write_file(&args.out.join("bench.txt"), report.as_bytes()).map_err(anyhow::Error::msg)?;
     print!("{report}");
     println!("bench finished in {:.0} s", started.elapsed().as_secs_f64());

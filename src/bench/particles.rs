@@ -130,8 +130,8 @@ pub fn measure(h: &mut Headless, out: &Path, quick: bool) -> Result<String> {
         &svg,
         &title,
         &points,
-        "GPU simulation time per frame, median (ms)",
-        "mean |position error| after 1 s vs f64 RK4 (units, log)",
+        ("GPU simulation time per frame, median (ms)", "mean |position error| after 1 s vs f64 RK4 (units, log)"),
+        true,
     )
     .map_err(anyhow::Error::msg)?;
 
