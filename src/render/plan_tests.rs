@@ -180,3 +180,18 @@ fn a_wrong_plan_fails_its_check() {
     });
     assert!(wrong_draw.is_err_and(|e| e.contains("cannot draw")), "a shading pipeline drawing nodes");
 }
+
+/// Spheres under about a pixel get no fringe however many there are (100,000 of 0.45 px
+/// radius), where ones of a few pixels (1,000 of 4 px) do.
+#[test]
+fn only_spheres_of_a_pixel_or_more_get_a_fringe() {
+    let extent = vk::Extent2D { width: 640, height: 360 };
+    let caps = Capabilities { copy_output: true, ..Capabilities::default() };
+    for (n, fringe) in [(100_000, false), (1_000, true)] {
+        let scene = crate::scene::demo::grid_overview(n);
+        let data = frame_data::build(&scene, &RenderSettings::default(), extent);
+        let plan = FramePlan::build(&data, caps, Extras::default());
+        let fringes = plan.draws().filter(|d| matches!(d.key, PipelineKey::Fringe(_))).count();
+        assert_eq!(fringes > 0, fringe, "{n} spheres: {fringes} fringe draws");
+    }
+}
