@@ -66,3 +66,41 @@ fn the_panel_draws_over_a_capture_and_nowhere_else() {
     assert!(!ok && text.contains("--overlay draws the panel on untiled captures only"), "{text}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Side by side, each view is labelled with its model at its top left (the overlay's pass):
+/// a `--compare` capture differs from the same frame without labels only in a box at each
+/// view's corner, and there in enough pixels to be text.
+#[test]
+fn side_by_side_views_are_labelled() {
+    if !common::validation_available() {
+        return;
+    }
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("labels-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    let (ok, text) = capture(&dir, "compare.png", &["--compare"]);
+    assert!(ok && text.contains("0 validation messages"), "{text}");
+    let labelled = RgbaImage::read_png(&dir.join("compare.png")).expect("png");
+    let Some(mut h) = common::headless(640, 360) else { return };
+    let mut scene = illum::scene::staging::load(None).expect("demo");
+    let settings = illum::render::RenderSettings { particle_time: None, compare: true, ..Default::default() };
+    let (plain, _) = h.capture(&mut scene, &settings, 1).expect("the frame without labels");
+    common::finish(h);
+    // A label's box: from the view's corner, under 200 × 40 px.
+    let in_box = |x: u32, y: u32| y < 40 && (x < 200 || (320..520).contains(&x));
+    let (mut inside, mut outside) = ([0usize; 2], 0usize);
+    for y in 0..plain.height {
+        for x in 0..plain.width {
+            if labelled.pixel(x, y).iter().zip(plain.pixel(x, y)).any(|(a, b)| a.abs_diff(b) > 1) {
+                match in_box(x, y) {
+                    true => inside[usize::from(x >= 320)] += 1,
+                    false => outside += 1,
+                }
+            }
+        }
+    }
+    eprintln!("label pixels: {inside:?} in the views' corners, {outside} elsewhere");
+    assert!(inside.iter().all(|&n| n > 300), "each view labelled: {inside:?}");
+    assert_eq!(outside, 0, "labels only in the corners");
+    let _ = std::fs::remove_dir_all(&dir);
+}

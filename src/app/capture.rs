@@ -44,15 +44,18 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
         crate::gpu::device::type_name(headless.device.properties.device_type)
     );
     let setup = start.elapsed();
-    let mut overlay = match args.overlay {
+    // The panel, and side by side the views' labels.
+    let mut overlay = match args.overlay || settings.compare {
         true => {
             let validation = args.gpu.validation.then(|| headless.validation_messages());
-            let view = headless.offscreen.image.view;
-            Some(super::overlay::for_capture(&headless.device, view, extent, &mut scene, &settings, validation)?)
+            let target = (headless.offscreen.image.view, extent);
+            let o =
+                super::overlay::for_capture(&headless.device, target, &mut scene, &settings, args.overlay, validation)?;
+            Some(o)
         }
         false => None,
     };
-    if let Some(panel) = &overlay {
+    if let Some(panel) = overlay.as_ref().filter(|o| o.visible) {
         settings.panel_width = panel.covered_left();
         eprintln!("overlay: the panel covers {} px at the left; the views are beside it", settings.panel_width);
     }

@@ -24,6 +24,7 @@ pub mod rig;
 pub mod script;
 pub mod selection;
 pub mod state;
+pub mod view_labels;
 pub mod viewer;
 pub mod window_gpu;
 pub mod window_state;

@@ -30,7 +30,10 @@ pub struct Overlay {
     pub panel_right: f32,
     /// Textures egui asked to free, freed once the frames that used them are done.
     to_free: Vec<egui::TextureId>,
+    /// The panel is shown (the labels are, whether it is or not).
     pub visible: bool,
+    /// Side by side: each view's label (`app::view_labels`).
+    pub labels: Vec<super::view_labels::ViewLabel>,
     device: Arc<Device>,
 }
 
@@ -115,6 +118,7 @@ impl Overlay {
             panel_right: 0.0,
             to_free: Vec::new(),
             visible: false,
+            labels: Vec::new(),
             device: device.clone(),
         })
     }
@@ -138,7 +142,7 @@ impl Overlay {
                 self.renderer.free_texture(id).map_err(err("freeing overlay textures"))?;
             }
         }
-        if !self.visible {
+        if !self.visible && self.labels.is_empty() {
             return Ok(());
         }
         let input = match (self.state.as_mut(), window) {
@@ -153,7 +157,14 @@ impl Overlay {
                 }
             }
         };
-        let output = self.ctx.run_ui(input, ui);
+        let (visible, labels) = (self.visible, &self.labels);
+        let mut panel = ui;
+        let output = self.ctx.run_ui(input, |root| {
+            if visible {
+                panel(root);
+            }
+            super::view_labels::paint(root.ctx(), labels);
+        });
         if let (Some(state), Some(window)) = (self.state.as_mut(), window) {
             state.handle_platform_output(window, output.platform_output);
         }
@@ -210,7 +221,7 @@ impl Overlay {
     /// # Safety
     /// `cmd` must be recording outside a render pass, after the post pass wrote the image.
     pub unsafe fn record(&mut self, cmd: vk::CommandBuffer, index: u32) -> GpuResult<()> {
-        if !self.visible || self.primitives.is_empty() {
+        if self.primitives.is_empty() {
             return Ok(());
         }
         let Some(&framebuffer) = self.framebuffers.get(index as usize) else { return Ok(()) };
@@ -273,19 +284,25 @@ fn overlay_pass(device: &Arc<Device>, format: vk::Format, layout: vk::ImageLayou
 
 /// Shows or hides the panel, making it on first use (a message, no panel, if that fails).
 pub fn toggle(overlay: &mut Option<Overlay>, gpu: &super::window_gpu::WindowGpu, window: &Window) {
+    if let Some(o) = ensure(overlay, gpu, window) {
+        o.visible = !o.visible;
+    }
+}
+
+/// The overlay, made hidden on first use (a message and none if that fails).
+pub fn ensure<'a>(
+    overlay: &'a mut Option<Overlay>,
+    gpu: &super::window_gpu::WindowGpu,
+    window: &Window,
+) -> Option<&'a mut Overlay> {
     if overlay.is_none() {
         let frames = crate::gpu::frame::FRAMES_IN_FLIGHT;
         match Overlay::new(&gpu.device, OverlayTarget::Window(window), gpu.presenter.format(), frames) {
             Ok(o) => *overlay = Some(o),
-            Err(e) => {
-                eprintln!("illum: the panel is unavailable: {e}");
-                return;
-            }
+            Err(e) => eprintln!("illum: the panel is unavailable: {e}"),
         }
     }
-    if let Some(o) = overlay.as_mut() {
-        o.visible = !o.visible;
-    }
+    overlay.as_mut()
 }
 
 /// One frame of the panel: framebuffers fitted to the swapchain, the UI run with `edits`.
@@ -316,20 +333,21 @@ pub fn run_frame(
     Ok(())
 }
 
-/// The panel as the viewer shows it (F1), made to draw over a headless capture of
-/// `extent` into `view` (`illum capture --overlay`): its UI run with no input, twice, so the
-/// second pass lays out with the sizes the first measured.
+/// The overlay as the viewer shows it, made to draw over a headless capture of `extent` into
+/// `view`: the panel (F1) where `panel` (`illum capture --overlay`), and side by side the
+/// views' labels. Its UI runs with no input, twice, so the second pass lays out with the
+/// sizes the first measured; then once more with the labels of the views beside the panel.
 pub fn for_capture(
     device: &Arc<Device>,
-    view: vk::ImageView,
-    extent: vk::Extent2D,
+    (view, extent): (vk::ImageView, vk::Extent2D),
     scene: &mut crate::scene::Scene,
     settings: &crate::render::RenderSettings,
+    panel: bool,
     validation_messages: Option<u64>,
 ) -> GpuResult<Overlay> {
     let format = crate::render::targets::OUTPUT_FORMAT;
     let mut overlay = Overlay::new(device, OverlayTarget::Headless, format, crate::gpu::frame::FRAMES_IN_FLIGHT)?;
-    overlay.visible = true;
+    overlay.visible = panel;
     // SAFETY: a new overlay: no frame has used a framebuffer of it.
     unsafe { overlay.fit(&[view], extent)? };
     let mut view_state = super::state::ViewState {
@@ -344,7 +362,11 @@ pub fn for_capture(
         (0, None, String::new(), String::new(), None);
     let info =
         super::panel::PanelInfo { frame_ms: &[], gpu_ms: &[], passes: &[], validation_messages, reload_error: None };
-    for _ in 0..2 {
+    for pass in 0..3 {
+        if pass == 2 {
+            let beside = crate::render::RenderSettings { panel_width: overlay.covered_left(), ..settings.clone() };
+            overlay.labels = super::view_labels::of(scene, &beside, extent);
+        }
         let mut edits = super::panel::Edits {
             scene,
             view: &mut view_state,

@@ -36,6 +36,16 @@ impl Viewer {
         let mut settings = self.controls.settings(&self.base, time_step);
         // The views beside the panel, never under it.
         settings.panel_width = self.overlay.as_ref().map_or(0, crate::app::overlay::Overlay::covered_left);
+        // Side by side: the views' labels, which the overlay draws (made for them, hidden,
+        // where F1 never was); a change shows from the next frame on.
+        let labels = crate::app::view_labels::of(&self.scene, &settings, gpu.presenter.extent());
+        if let (false, Some(window)) = (labels.is_empty(), self.window.as_ref()) {
+            crate::app::overlay::ensure(&mut self.overlay, gpu, window);
+        }
+        if let Some(o) = self.overlay.as_mut().filter(|o| o.labels != labels) {
+            o.labels = labels;
+            self.dirty = true;
+        }
         let shot = std::mem::take(&mut self.screenshot_requested);
         if shot && !gpu.presenter.can_screenshot() {
             eprintln!("illum: this swapchain's images cannot be copied (no TRANSFER_SRC usage): no screenshot");
