@@ -83,6 +83,40 @@ pub fn contour_pixels(on: &RgbaImage, off: &RgbaImage, line: [u8; 3]) -> Vec<boo
         .collect()
 }
 
+/// Line pixels (`mask`, `width` wide) and how many of them lie in fragments — 8-connected
+/// components — of fewer than `min` pixels: specks, not lines.
+pub fn speckle(mask: &[bool], width: u32, min: usize) -> (usize, usize) {
+    let (w, h) = (width as i64, (mask.len() / width.max(1) as usize) as i64);
+    let mut seen = vec![false; mask.len()];
+    let (mut lines, mut specks) = (0, 0);
+    let mut stack = Vec::new();
+    for start in 0..mask.len() {
+        if !mask[start] || seen[start] {
+            continue;
+        }
+        seen[start] = true;
+        stack.push(start);
+        let mut size = 0;
+        while let Some(i) = stack.pop() {
+            size += 1;
+            let (x, y) = (i as i64 % w, i as i64 / w);
+            for (dx, dy) in [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)] {
+                let (nx, ny) = (x + dx, y + dy);
+                let j = (ny * w + nx) as usize;
+                if nx >= 0 && ny >= 0 && nx < w && ny < h && mask[j] && !seen[j] {
+                    seen[j] = true;
+                    stack.push(j);
+                }
+            }
+        }
+        lines += size;
+        if size < min {
+            specks += size;
+        }
+    }
+    (lines, specks)
+}
+
 pub fn non_finite_pixels(image: &RgbaImage) -> usize {
     image.data.chunks_exact(4).filter(|p| p[..3] == [255, 0, 255]).count()
 }
