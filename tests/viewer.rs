@@ -690,3 +690,28 @@ fn two_scenes_keep_their_own_views() {
     let home: serde_json::Value = serde_json::from_str(&text).expect("JSON");
     assert_ne!(home["scenes"][&scene_key]["camera"], first["camera"], "the drag orbited the scene file's camera");
 }
+
+/// A bare OBJ's up axis is kept with its view: opened with `--up z`, the scene's saved look
+/// says so; opened again without it, the model is loaded turned the same way (and says so).
+#[test]
+fn a_bare_objs_up_axis_is_saved_with_its_view() {
+    if !display_available() {
+        return;
+    }
+    let dir = scratch("up-axis");
+    let obj = dir.join("torus.obj");
+    std::fs::copy(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/torus.obj"), &obj).expect("copy");
+    let path = obj.to_str().expect("UTF-8 path");
+    let (ok, out, err) = view(&dir, 2, None, &["--up", "z", path]);
+    assert!(ok && (out.clone() + &err).contains("0 validation messages"), "{out}\n{err}");
+    let key = std::fs::canonicalize(&obj).expect("canonical").display().to_string();
+    let look = state(&dir)["scenes"][&key]["look"].clone();
+    assert_eq!(look["up"], "z", "the scene's look keeps the axis: {look}");
+    let (ok, out, err) = view(&dir, 2, None, &[path]);
+    assert!(ok && out.contains("up axis z (saved with its view)"), "{out}\n{err}");
+    assert_eq!(state(&dir)["scenes"][&key]["look"]["up"], "z");
+    let (ok, out, err) = view(&dir, 2, None, &["--up", "y", path]);
+    assert!(ok && !out.contains("up axis"), "{out}\n{err}");
+    assert!(state(&dir)["scenes"][&key]["look"].get("up").is_none(), "y, the default, is not written");
+    let _ = std::fs::remove_dir_all(&dir);
+}

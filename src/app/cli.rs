@@ -224,6 +224,9 @@ impl ViewSettingsArgs {
         if let Some(aa) = self.aa {
             view.aa = aa;
         }
+        if let Some(up) = self.up {
+            view.up = up;
+        }
     }
 
     pub fn apply(&self, s: &mut RenderSettings) {

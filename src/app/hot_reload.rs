@@ -86,12 +86,14 @@ pub struct Reloader {
     watch: Option<SceneWatch>,
     /// The last reload's error (file:line: …) until a good edit.
     pub error: Option<String>,
+    /// Reload at the next poll whether or not a file changed (a bare OBJ's up axis did).
+    pending: bool,
 }
 
 impl Reloader {
     /// Watches the files `scene` was loaded from `path` with.
     pub fn new(scene: &crate::scene::Scene, path: &Path, options: crate::scene::staging::ObjOptions) -> Self {
-        Self { path: path.to_path_buf(), options, watch: watch(scene, path), error: None }
+        Self { path: path.to_path_buf(), options, watch: watch(scene, path), error: None, pending: false }
     }
 
     /// Watches the scene at its new file `path` instead ("Save as").
@@ -108,10 +110,18 @@ impl Reloader {
         self.watch.is_some()
     }
 
+    /// A bare OBJ's up axis: another one reloads the model turned at the next poll.
+    pub fn set_up(&mut self, up: crate::scene::up::Up) {
+        if self.options.up != up && crate::scene::staging::is_obj(&self.path) {
+            self.options.up = up;
+            self.pending = true;
+        }
+    }
+
     /// Reloads into `scene` if a watched file changed; a broken edit keeps `scene` as it is
     /// and says what is wrong on stderr. The camera stays the user's.
     pub fn poll(&mut self, scene: &mut crate::scene::Scene) -> Reload {
-        if !self.watch.as_ref().is_some_and(|w| w.changed()) {
+        if !std::mem::take(&mut self.pending) && !self.watch.as_ref().is_some_and(|w| w.changed()) {
             return Reload::None;
         }
         match crate::scene::staging::load_with(Some(&self.path), self.options) {

@@ -356,6 +356,7 @@ pub fn for_capture(
         wood: settings.wood,
         compare: settings.compare,
         aa: settings.aa,
+        up: Default::default(),
     };
     let mut base = settings.clone();
     let (mut material, mut selection, mut saved, mut save_as, mut saved_as) =
@@ -377,6 +378,7 @@ pub fn for_capture(
             saved: &mut saved,
             save_as: &mut save_as,
             saved_as: &mut saved_as,
+            obj: false,
         };
         let mut right = 0.0;
         overlay.run(None, |ui| right = super::panel::show(ui, &mut edits, &info))?;

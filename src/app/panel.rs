@@ -33,6 +33,8 @@ pub struct Edits<'a> {
     /// "Save as": the name typed, and the file written (the viewer then follows it).
     pub save_as: &'a mut String,
     pub saved_as: &'a mut Option<std::path::PathBuf>,
+    /// The scene is a bare OBJ: its up axis can be chosen.
+    pub obj: bool,
 }
 
 /// Draws the panel into the frame's root `ui`; edits in place.
@@ -53,7 +55,7 @@ pub fn show(root: &mut egui::Ui, edits: &mut Edits<'_>, info: &PanelInfo<'_>) ->
             let Edits { scene, view, base, selected, selection, .. } = edits;
             let (scene, view, base, selected): (&mut Scene, &mut ViewState, &mut RenderSettings, &mut usize) =
                 (scene, view, base, selected);
-            view_section(ui, view);
+            view_section(ui, view, edits.obj);
             selection_section(ui, scene, selection);
             lights_section(ui, scene);
             material_section(ui, scene, selected);
@@ -136,7 +138,7 @@ fn selection_section(ui: &mut egui::Ui, scene: &Scene, selection: &mut Option<us
     }
 }
 
-fn view_section(ui: &mut egui::Ui, view: &mut ViewState) {
+fn view_section(ui: &mut egui::Ui, view: &mut ViewState, obj: bool) {
     ui.horizontal(|ui| {
         for model in Model::ALL {
             if ui.radio_value(&mut view.model, model, super::controls::label(model)).changed() {
@@ -154,6 +156,14 @@ fn view_section(ui: &mut egui::Ui, view: &mut ViewState) {
             ui.selectable_value(&mut view.aa, aa, aa.name());
         }
     });
+    // A bare OBJ turned by quarter turns until its up axis is the world's (saved per scene).
+    if obj {
+        egui::ComboBox::from_label("model's up axis").selected_text(view.up.name()).show_ui(ui, |ui| {
+            for up in crate::scene::up::Up::ALL {
+                ui.selectable_value(&mut view.up, up, up.name());
+            }
+        });
+    }
 }
 
 fn lights_section(ui: &mut egui::Ui, scene: &mut Scene) {

@@ -8,6 +8,7 @@
 use super::rig::CameraRig;
 use crate::common::settings::{Antialiasing, Model};
 use crate::files::{self, LoadError, LoadErrorKind};
+use crate::scene::up::Up;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -28,6 +29,13 @@ pub struct ViewState {
     /// Absent in files written before anti-aliasing existed: off.
     #[serde(default = "no_aa")]
     pub aa: Antialiasing,
+    /// A bare OBJ's up axis (`--up`, the panel's "up axis"): kept per scene.
+    #[serde(default, skip_serializing_if = "is_y")]
+    pub up: Up,
+}
+
+fn is_y(up: &Up) -> bool {
+    *up == Up::Y
 }
 
 fn no_aa() -> Antialiasing {
@@ -37,7 +45,7 @@ fn no_aa() -> Antialiasing {
 impl Default for ViewState {
     fn default() -> Self {
         let aa = crate::common::settings::RenderSettings::default().aa;
-        Self { model: Model::BlinnPhong, contours: false, wood: true, compare: false, aa }
+        Self { model: Model::BlinnPhong, contours: false, wood: true, compare: false, aa, up: Up::Y }
     }
 }
 
@@ -59,6 +67,9 @@ pub struct SceneLook {
     pub contours: bool,
     pub wood: bool,
     pub compare: bool,
+    /// A bare OBJ's up axis, turned to +y (absent: y).
+    #[serde(default, skip_serializing_if = "is_y")]
+    pub up: Up,
 }
 
 /// A scene's saved view, and what finds it again when its file moves.
@@ -325,14 +336,20 @@ pub fn restore(path: Option<&Path>, scene: &SceneKey, home: CameraRig) -> (Saved
         Some(v) => (v.camera, v.look),
         None => (home, scene.first_look()),
     };
-    let view =
-        ViewState { model: look.model, contours: look.contours, wood: look.wood, compare: look.compare, aa: saved.aa };
+    let view = ViewState {
+        model: look.model,
+        contours: look.contours,
+        wood: look.wood,
+        compare: look.compare,
+        aa: saved.aa,
+        up: look.up,
+    };
     (saved, rig, view)
 }
 
 impl From<ViewState> for SceneLook {
     fn from(v: ViewState) -> Self {
-        SceneLook { model: v.model, contours: v.contours, wood: v.wood, compare: v.compare }
+        SceneLook { model: v.model, contours: v.contours, wood: v.wood, compare: v.compare, up: v.up }
     }
 }
 

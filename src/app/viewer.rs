@@ -91,14 +91,27 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     // Open the display before touching the saved state: a run that cannot show a window
     // leaves the user's files exactly as they were.
     let event_loop = EventLoop::new().context("cannot open a window (no display?); use `illum capture` headless")?;
-    let home = CameraRig::from_camera(&scene.camera);
+    let mut home = CameraRig::from_camera(&scene.camera);
     let state_path = args.state.clone().or_else(state::default_path);
     let scene_key = SceneKey::of(args.scene.as_deref());
-    let (saved, rig, mut view) = state::restore(state_path.as_deref(), &scene_key, home);
+    let (saved, mut rig, mut view) = state::restore(state_path.as_deref(), &scene_key, home);
     let placement = saved.window;
     let mut base = RenderSettings::default();
     args.settings.apply(&mut base);
     args.settings.apply_to_view(&mut view);
+    // A bare OBJ saved with another up axis is loaded turned so (a scene's own camera, where
+    // it has none saved, is the turned model's framing).
+    let mut options = args.settings.obj_options();
+    if let Some(path) = args.scene.as_deref().filter(|p| crate::scene::staging::is_obj(p) && view.up != options.up) {
+        options.up = view.up;
+        scene = crate::scene::staging::load_with(Some(path), options)?;
+        println!("{}: up axis {} (saved with its view)", path.display(), view.up.name());
+        let fresh = saved.view_of(&scene_key).is_none();
+        home = CameraRig::from_camera(&scene.camera);
+        if fresh {
+            rig = home;
+        }
+    }
     scene.camera = rig.camera();
     let present_mode = match args.present_mode {
         PresentMode::Fifo => vk::PresentModeKHR::FIFO,
@@ -107,7 +120,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     };
     print!("{}", input::keymap_text());
     event_loop.set_control_flow(ControlFlow::Poll);
-    let reloader = args.scene.as_deref().map(|p| Reloader::new(&scene, p, args.settings.obj_options()));
+    let reloader = args.scene.as_deref().map(|p| Reloader::new(&scene, p, options));
     let mut viewer = Viewer {
         gpu: None,
         window: None,
@@ -341,6 +354,9 @@ impl ApplicationHandler for Viewer {
     }
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        if let Some(r) = self.reloader.as_mut() {
+            r.set_up(self.controls.view.up);
+        }
         let reload = self.reloader.as_mut().map_or(Reload::None, |r| r.poll(&mut self.scene));
         if reload != Reload::None {
             if reload == Reload::Reloaded {

@@ -34,6 +34,20 @@ impl Up {
         }
     }
 
+    pub const ALL: [Up; 6] = [Up::Y, Up::Z, Up::NegZ, Up::X, Up::NegX, Up::NegY];
+
+    /// The axis as the command line and scene files write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Up::X => "x",
+            Up::NegX => "-x",
+            Up::Y => "y",
+            Up::NegY => "-y",
+            Up::Z => "z",
+            Up::NegZ => "-z",
+        }
+    }
+
     /// `v` turned so this axis becomes +y (a quarter or half turn; lengths and handedness kept).
     pub fn turn(self, [x, y, z]: [f32; 3]) -> [f32; 3] {
         match self {

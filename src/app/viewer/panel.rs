@@ -32,6 +32,7 @@ impl Viewer {
             saved: &mut self.panel_saved,
             save_as: &mut self.panel_save_as,
             saved_as: &mut self.panel_saved_as,
+            obj: self.reloader.as_ref().is_some_and(|r| crate::scene::staging::is_obj(r.path())),
         };
         let reload_error = self.reloader.as_ref().and_then(|r| r.error.as_deref());
         crate::app::overlay::run_frame(overlay, window, gpu, &self.stats, reload_error, edits)?;
