@@ -101,3 +101,27 @@ fn gpu_timestamps_are_reported() {
     }
     common::finish(h);
 }
+
+/// Pipelines made ahead of need (as the idle viewer does for what a key reaches): once the
+/// renderer has made the ones `missing_pipelines` names for every anti-aliasing method and
+/// the other model, frames under each of them make no pipeline at all.
+#[test]
+fn pipelines_made_ahead_leave_a_switch_nothing_to_compile() {
+    use illum::common::settings::{Antialiasing, Model};
+    let Some(mut h) = common::headless(320, 180) else { return };
+    let mut scene = illum::scene::demo::demo().expect("demo");
+    let default = RenderSettings { particle_time: None, ..RenderSettings::default() };
+    h.capture(&mut scene, &default, 1).expect("first frame");
+    let mut others: Vec<_> = Antialiasing::ALL.map(|aa| RenderSettings { aa, ..default.clone() }).to_vec();
+    others.push(RenderSettings { model: Model::Gooch, ..default.clone() });
+    let missing = h.renderer.missing_pipelines(&scene, &others);
+    assert!(missing.len() > 3, "MSAA, SSAA, FXAA and Gooch need their own: {missing:?}");
+    h.renderer.create_pipelines(&missing).expect("made ahead");
+    let made = h.renderer.pipeline_count();
+    for settings in &others {
+        h.capture(&mut scene, settings, 1).expect("switched frame");
+        assert_eq!(h.renderer.pipeline_count(), made, "{:?} made a pipeline of its own", settings.aa);
+    }
+    assert!(h.renderer.missing_pipelines(&scene, &others).is_empty());
+    common::finish(h);
+}

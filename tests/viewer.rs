@@ -715,3 +715,36 @@ fn a_bare_objs_up_axis_is_saved_with_its_view() {
     assert!(state(&dir)["scenes"][&key]["look"].get("up").is_none(), "y, the default, is not written");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The idle viewer makes the pipelines of the views a key reaches (every AA method among
+/// them): once it is idle, X (real key events) switches to MSAA with no frame waiting for
+/// pipelines compiled on demand.
+#[test]
+fn the_first_switch_to_msaa_compiles_nothing() {
+    if !display_available() || !xdotool_available() {
+        return;
+    }
+    let _one = X_SERVER.lock().unwrap_or_else(|p| p.into_inner());
+    let dir = scratch("warm");
+    let args = ["view", "--validation", "--size", "320x200", "--particles", "off", "--aa", "analytic", "--state"];
+    let state_file = dir.join("state.json");
+    let args: Vec<&std::ffi::OsStr> = args.iter().map(std::ffi::OsStr::new).chain([state_file.as_os_str()]).collect();
+    let (child, window) = spawn_with_window(&dir, &args);
+    // Idle: the start-up and the pipelines made ahead are done (as in an_idle_viewer_sleeps).
+    for _ in 0..10 {
+        let before = cpu_seconds(child.id());
+        std::thread::sleep(std::time::Duration::from_millis(1500));
+        if (cpu_seconds(child.id()) - before) / 1.5 < 0.02 {
+            break;
+        }
+    }
+    xdotool(&["windowfocus", "--sync", &window]);
+    xdotool(&["key", "x"]);
+    std::thread::sleep(std::time::Duration::from_millis(800));
+    xdotool(&["key", "Escape"]);
+    let (stdout, stderr) = finish_clean(child);
+    assert!(stdout.contains("pipelines ahead for the views a key reaches"), "{stdout}\n{stderr}");
+    assert!(!stdout.contains("compiled on demand"), "the switch waited: {stdout}");
+    assert_eq!(state(&dir)["aa"], "msaa", "X switched to MSAA: {stdout}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

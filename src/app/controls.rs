@@ -4,7 +4,7 @@ use super::input::Action;
 use super::particle_clock::ParticleClock;
 use super::rig::CameraRig;
 use super::state::ViewState;
-use crate::common::settings::{Model, RenderSettings};
+use crate::common::settings::{Antialiasing, Model, RenderSettings};
 
 /// Side effects an action asks the viewer for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -32,16 +32,16 @@ impl Controls {
     }
 
     pub fn press(&mut self, action: Action) -> Effect {
+        if let Some(view) = view_after(self.view, action) {
+            self.view = view;
+            return Effect::None;
+        }
         match action {
-            Action::NextModel => {
-                self.view.model = self.view.model.next();
-                // Each model brings its default contours (on with Gooch); C overrides.
-                self.view.contours = self.view.model == Model::Gooch;
-            }
-            Action::ToggleContours => self.view.contours = !self.view.contours,
-            Action::ToggleWood => self.view.wood = !self.view.wood,
-            Action::ToggleCompare => self.view.compare = !self.view.compare,
-            Action::NextAntialiasing => self.view.aa = self.view.aa.next(),
+            Action::NextModel
+            | Action::ToggleContours
+            | Action::ToggleWood
+            | Action::ToggleCompare
+            | Action::NextAntialiasing => {}
             Action::ToggleParticles => self.particles.hidden = !self.particles.hidden,
             Action::PauseParticles => self.particles.toggle_pause(),
             Action::RestartParticles => self.particles.restart(),
@@ -83,15 +83,20 @@ impl Controls {
     /// The frame's settings: the view's choices over `base`, the particles at the clock's
     /// steps of `time_step` (none where `base` turns them off).
     pub fn settings(&self, base: &RenderSettings, time_step: f64) -> RenderSettings {
+        self.settings_of(self.view, base, time_step)
+    }
+
+    /// [`settings`](Self::settings) with `view` for the controls' own view.
+    pub fn settings_of(&self, view: ViewState, base: &RenderSettings, time_step: f64) -> RenderSettings {
         RenderSettings {
             particle_time: base.particle_time.map(|_| self.particles.steps as f64 * time_step),
             particle_epoch: self.particles.epoch,
             particles_visible: !self.particles.hidden,
-            model: self.view.model,
-            contours: Some(self.view.contours),
-            wood: self.view.wood,
-            compare: self.view.compare,
-            aa: self.view.aa,
+            model: view.model,
+            contours: Some(view.contours),
+            wood: view.wood,
+            compare: view.compare,
+            aa: view.aa,
             ..base.clone()
         }
     }
@@ -113,6 +118,35 @@ impl Controls {
             self.view.aa.name()
         )
     }
+}
+
+impl Controls {
+    /// The views one key (M, C, T, V) away, and the view under every anti-aliasing method
+    /// (X cycles them): what the viewer makes pipelines for while idle.
+    pub fn reachable(&self) -> Vec<ViewState> {
+        let keys = [Action::NextModel, Action::ToggleContours, Action::ToggleWood, Action::ToggleCompare];
+        let mut views: Vec<ViewState> = keys.iter().filter_map(|&a| view_after(self.view, a)).collect();
+        views.extend(Antialiasing::ALL.map(|aa| ViewState { aa, ..self.view }));
+        views
+    }
+}
+
+/// The view after `action`, for the actions that change it.
+fn view_after(view: ViewState, action: Action) -> Option<ViewState> {
+    let mut v = view;
+    match action {
+        Action::NextModel => {
+            v.model = v.model.next();
+            // Each model brings its default contours (on with Gooch); C overrides.
+            v.contours = v.model == Model::Gooch;
+        }
+        Action::ToggleContours => v.contours = !v.contours,
+        Action::ToggleWood => v.wood = !v.wood,
+        Action::ToggleCompare => v.compare = !v.compare,
+        Action::NextAntialiasing => v.aa = v.aa.next(),
+        _ => return None,
+    }
+    Some(v)
 }
 
 pub fn label(model: Model) -> &'static str {

@@ -80,6 +80,8 @@ struct Viewer {
     /// Something changed since the last frame: render one. With nothing changing, the viewer
     /// renders nothing and sleeps in the event loop (render on demand).
     dirty: bool,
+    /// The pipelines still to make while idle (`viewer/frame.rs`, `warm_step`).
+    warm: frame::Warm,
 }
 
 pub fn run(args: &ViewArgs) -> Result<()> {
@@ -161,6 +163,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         panel_save_as: String::new(),
         panel_saved_as: None,
         dirty: true,
+        warm: frame::Warm::default(),
     };
     event_loop.run_app(&mut viewer).context("event loop")?;
     viewer.shutdown();
@@ -372,6 +375,11 @@ impl ApplicationHandler for Viewer {
             if let Some(w) = &self.window {
                 w.request_redraw();
             }
+        } else if self.warm_step() {
+            // Idle, with pipelines to make for what a key could switch to: one batch per
+            // pass through the loop, so input waits for one batch at most.
+            event_loop.set_control_flow(ControlFlow::Poll);
+            self.stats.pause();
         } else {
             // Sleep until the next event (or, watching the scene's files, 0.2 s: a change
             // shows within half a second); the idle gap is no frame time.

@@ -94,6 +94,20 @@ impl Pipelines {
         Ok(Self { map: HashMap::new(), shaders: Shaders::new(device)?, cache, device: device.clone() })
     }
 
+    /// Whether `key`'s pipeline exists.
+    pub fn has(&self, key: PipelineKey) -> bool {
+        self.map.contains_key(&key)
+    }
+
+    /// Pipelines made so far.
+    pub fn len(&self) -> usize {
+        self.map.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.map.is_empty()
+    }
+
     /// The pipeline for `key`; an error if [`ensure`](Self::ensure) has not made it.
     pub fn get(&self, key: PipelineKey) -> GpuResult<vk::Pipeline> {
         self.map.get(&key).map(|p| p.raw).ok_or_else(|| GpuError::Setup(format!("pipeline {key:?} was never created")))

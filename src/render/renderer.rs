@@ -33,6 +33,7 @@ use std::time::Instant;
 
 mod frame_loop;
 mod targets;
+mod warm;
 pub use frame_loop::FrameStep;
 
 /// Creation parameters of a [`Renderer`].

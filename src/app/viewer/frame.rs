@@ -82,6 +82,10 @@ impl Viewer {
                 pick,
             }))
         })?;
+        // Past the first frame, a frame that compiled pipelines stalled the user.
+        if step.pipelines_ms > ON_DEMAND_MS && self.stats.frames > 0 {
+            println!("this frame waited {:.0} ms for pipelines compiled on demand", step.pipelines_ms);
+        }
         let times = step.finished.and_then(|r| r.gpu);
         // The slot's last frame: what its steps cost (the clock's budget).
         if let Some(t) = times {
@@ -126,4 +130,55 @@ impl Viewer {
             self.title_at = Instant::now();
         }
     }
+
+    /// While idle: makes the next batch of the pipelines the views a key reaches from this
+    /// one would bind (every AA method among them), so the first switch does not stall on
+    /// compiling them; says how many it made once done. Returns whether some remain.
+    pub(super) fn warm_step(&mut self) -> bool {
+        let Some(gpu) = self.gpu.as_mut() else { return false };
+        let view = self.controls.view;
+        let warm = &mut self.warm;
+        if warm.view != Some(view) {
+            let time_step = self.scene.simulation.time_step;
+            let reachable = self.controls.reachable();
+            let settings: Vec<_> =
+                reachable.into_iter().map(|v| self.controls.settings_of(v, &self.base, time_step)).collect();
+            *warm = Warm {
+                view: Some(view),
+                queue: gpu.renderer.missing_pipelines(&self.scene, &settings),
+                ..Warm::default()
+            };
+        }
+        if warm.queue.is_empty() {
+            return false;
+        }
+        let started = Instant::now();
+        let batch: Vec<_> = warm.queue.drain(..warm.queue.len().min(WARM_BATCH)).collect();
+        if let Err(e) = gpu.renderer.create_pipelines(&batch) {
+            eprintln!("illum: could not make pipelines ahead of need: {e}");
+            warm.queue.clear();
+            return false;
+        }
+        warm.made += batch.len();
+        warm.ms += started.elapsed().as_secs_f64() * 1e3;
+        if warm.queue.is_empty() {
+            println!("made {} pipelines ahead for the views a key reaches ({:.0} ms while idle)", warm.made, warm.ms);
+        }
+        !warm.queue.is_empty()
+    }
+}
+
+/// Pipeline creation a frame may take unremarked (ms).
+const ON_DEMAND_MS: f64 = 20.0;
+
+/// Pipelines made per idle pass of the event loop: as many as the cores make at once.
+const WARM_BATCH: usize = 2;
+
+/// The pipelines the idle viewer makes ahead of need, for the views a key reaches from `view`.
+#[derive(Default)]
+pub struct Warm {
+    view: Option<crate::app::state::ViewState>,
+    queue: Vec<crate::render::passes::PipelineKey>,
+    made: usize,
+    ms: f64,
 }

@@ -18,6 +18,8 @@ pub struct FrameStep {
     /// This frame's data; `None` when the caller had no output for it (the frame was skipped,
     /// e.g. an out-of-date swapchain).
     pub data: Option<FrameData>,
+    /// Milliseconds this frame spent making pipelines it needed and did not have.
+    pub pipelines_ms: f64,
 }
 
 impl Renderer {
@@ -37,7 +39,7 @@ impl Renderer {
         let Some(output) = output(slot)? else {
             self.frames.abandon()?;
             self.waited = None;
-            return Ok(FrameStep { finished, data: None });
+            return Ok(FrameStep { finished, data: None, pipelines_ms: 0.0 });
         };
         let (started, started_cpu) = (Instant::now(), crate::stats::thread_cpu_ms());
         scene.update_world();
@@ -50,7 +52,7 @@ impl Renderer {
         self.frames_begun += 1;
         let frame = self.frames_begun;
         self.in_flight[slot] = Some(FrameReport { cpu_build_ms, cpu_build_thread_ms, frame, ..report });
-        Ok(FrameStep { finished, data: Some(data) })
+        Ok(FrameStep { finished, data: Some(data), pipelines_ms: report.cpu_pipelines_ms })
     }
 
     /// Waits for every frame in flight and returns their reports, complete, oldest first.
