@@ -86,18 +86,19 @@ fn quick_bench_writes_csv_and_charts() {
     assert!(prow("stiff-drag", "exact")[6].parse::<f64>().unwrap() < 0.2, "{particles}");
     let report = std::fs::read_to_string(out.join("bench.txt")).expect("bench.txt");
     assert!(report.contains("large mesh: 20000 triangles"), "the large-mesh row: {report}");
-    // Start-up, with the warm run's own account of where its time went (read from its stderr).
-    let startup = (report.lines())
-        .find(|l| l.starts_with("process start to first frame written, particles at 2 s"))
-        .unwrap_or_else(|| panic!("no start-up line: {report}"));
-    assert!(startup.contains("; of it setup ") && !startup.contains("NaN"), "{startup}");
+    // bench.json: the same run for programs. Start-up, with the warm run's own account of
+    // where its time went (its `capture --report`).
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("bench.json")).expect("bench.json")).expect("JSON");
+    let names: Vec<&str> =
+        json["variants"].as_array().expect("variants").iter().filter_map(|v| v["name"].as_str()).collect();
+    assert!(names.contains(&"default (auto-LOD)") && names.len() + 4 == rows.len(), "{names:?}");
+    let startup = &json["startup"][0];
+    let ms = |key: &str| startup[key].as_f64().unwrap_or_else(|| panic!("no {key}: {startup}"));
+    assert!(ms("warm_setup_ms") > 0.0 && ms("warm_pipelines_ms") >= 0.0, "{startup}");
     // The cold run starts with an empty driver shader cache, so it compiles what the warm runs
-    // find cached (on lavapipe, Mesa's: 3.1–3.7 s against 0.35–0.40 s in the full bench).
-    let ms_before = |key: &str| -> f64 {
-        let head = &startup[..startup.find(key).unwrap_or_else(|| panic!("no {key:?}: {startup}"))];
-        head.rsplit(' ').next().and_then(|n| n.parse().ok()).unwrap_or_else(|| panic!("no number before {key:?}"))
-    };
-    let (cold, warm) = (ms_before(" ms cold ("), ms_before(" ms warm ("));
+    // find cached (on lavapipe, Mesa's).
+    let (cold, warm) = (ms("cold_ms"), ms("warm_ms"));
     assert!(cold > 1.5 * warm, "cold {cold} ms against warm {warm} ms: {startup}");
     // Under xvfb-run (CI) there is a display: the windowed frame is measured.
     if std::env::var_os("DISPLAY").is_some() {

@@ -134,6 +134,26 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
         first.cpu_record_ms,
         first.gpu.map_or("not timed".into(), |g| format!("{:.0} ms", g.total_ms))
     );
+    if let Some(path) = &args.report {
+        let median = |f: fn(&crate::render::GpuTimes) -> f64| {
+            (!times.is_empty()).then(|| Summary::of(&times.iter().map(f).collect::<Vec<_>>()))
+        };
+        let gpu = median(|g| g.total_ms);
+        let timings = crate::bench::CaptureTimings {
+            frames: reports.len(),
+            setup_ms: setup.as_secs_f64() * 1e3,
+            wall_ms: total.as_secs_f64() * 1e3,
+            first_pipelines_ms: first.cpu_pipelines_ms,
+            first_record_ms: first.cpu_record_ms,
+            first_gpu_ms: first.gpu.map(|g| g.total_ms),
+            gpu_median_ms: gpu.map(|s| s.median),
+            gpu_min_ms: gpu.map(|s| s.min),
+            last_build_ms: last.cpu_build_ms,
+            last_record_ms: last.cpu_record_ms,
+        };
+        let json = serde_json::to_string_pretty(&timings).context("the capture's timings")? + "\n";
+        crate::files::write_file(path, json.as_bytes()).map_err(anyhow::Error::msg)?;
+    }
     let lod = lod_summary(&scene, &capture.frame);
     if !lod.is_empty() {
         eprintln!("sphere tessellation (slices x stacks): {lod}");

@@ -284,6 +284,9 @@ pub struct CaptureArgs {
     /// Draw the viewer's panel (F1) over the image, as the viewer shows it (untiled captures).
     #[arg(long)]
     pub overlay: bool,
+    /// Also write the capture's timings to this JSON file (what the bench reads).
+    #[arg(long)]
+    pub report: Option<PathBuf>,
     #[command(flatten)]
     pub settings: ViewSettingsArgs,
     #[command(flatten)]

@@ -5,6 +5,7 @@
 
 pub mod chart;
 pub mod floor;
+mod json;
 pub mod large_mesh;
 pub mod meshes;
 pub mod particles;
@@ -27,7 +28,7 @@ use crate::stats::Summary;
 use anyhow::{Context, Result};
 use ash::vk;
 use startup::startup_time;
-pub use startup::Startup;
+pub use startup::{CaptureTimings, Startup};
 use std::path::PathBuf;
 use std::time::Instant;
 use variants::Variant;

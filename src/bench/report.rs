@@ -1,4 +1,4 @@
-//! The bench's outputs: `bench.csv` (one row per variant and demo configuration),
+//! The bench's outputs: `bench.json` (`json.rs`), `bench.csv` (one row per variant and demo configuration),
 //! `bench-nodes.csv` (CPU cost against node count), `bench.txt` (the same as a table, with
 //! the auto-LOD summary) and the two SVG charts.
 
@@ -28,8 +28,9 @@ pub struct Measured<'a> {
     pub heat_maps: &'a [(String, std::path::PathBuf)],
 }
 
-/// Writes every output into `out` and returns the text report.
+/// Writes every output into `out` (bench.json too) and returns the text report.
 pub fn write(out: &Path, m: &Measured<'_>) -> Result<String> {
+    super::json::write(out, m).map_err(anyhow::Error::msg)?;
     let (device, extent, floor, rows, demo_rows, scaling) =
         (m.device, m.extent, m.floor, m.rows, m.demo_rows, m.scaling);
     let (bytes_per_pixel, startup_ms) = (m.bytes_per_pixel, m.startup_ms.clone());
@@ -263,9 +264,14 @@ fn image_of(r: &Row, format: impl Fn(&crate::accuracy::ImageError) -> String) ->
 }
 
 /// A row's contour F1, formatted, or `none` where the variant draws no contours.
-fn f1_of(r: &Row, format: impl Fn(f64) -> String, none: &str) -> String {
+/// Whether the variant draws contour lines (its F1 means something).
+pub fn contours_drawn(r: &Row) -> bool {
     let s = &r.variant.settings;
-    if s.viewport_models().iter().any(|&m| s.contours_on(m)) {
+    s.viewport_models().iter().any(|&m| s.contours_on(m))
+}
+
+fn f1_of(r: &Row, format: impl Fn(f64) -> String, none: &str) -> String {
+    if contours_drawn(r) {
         format(r.accuracy.contour_f1)
     } else {
         none.to_string()
