@@ -82,7 +82,7 @@ pub fn write(out: &Path, m: &Measured<'_>) -> Result<(), String> {
                 image_mean_255: r.accuracy.image.map(|e| e.all.mean),
                 image_p99_255: r.accuracy.image.map(|e| e.all.p99),
                 edge_mean_255: r.accuracy.image.map(|e| e.edge.mean),
-                flip_mean: r.accuracy.image.map(|e| e.flip_mean as f64),
+                flip_mean: r.accuracy.image.map(|e| e.flip_mean),
             })
             .collect(),
         demo: (m.demo_rows.iter())
