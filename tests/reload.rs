@@ -47,7 +47,10 @@ fn reloading_a_rewritten_obj_frees_what_it_replaces() {
         let mut scene = illum::scene::staging::load(Some(&path)).expect("load");
         h.capture(&mut scene, &settings, 3).expect("render");
     };
-    // One load of the largest version (148 × 148: 21,904 vertices), then the 40 rewrites.
+    // A first small load (the driver's lazily made state: compiled shaders, its allocator's
+    // first blocks, which a fresh clone's first run measured as growth), one load of the
+    // largest version (148 × 148: 21,904 vertices), then the 40 rewrites.
+    load(&mut h, 50);
     load(&mut h, 148);
     let (first, meshes_first) = (resident(), h.renderer.resident_meshes());
     for version in 0..40 {
