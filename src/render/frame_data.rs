@@ -93,22 +93,15 @@ pub fn vk_rect(r: Rect) -> vk::Rect2D {
 }
 
 /// The tessellation a sphere node gets in this frame.
-/// `camera` is the frame's sanitized camera.
-pub fn sphere_key(
-    world: &DMat4,
-    radius: f64,
-    tessellation: Tessellation,
-    settings: &RenderSettings,
-    camera: &Camera,
-    height_px: f64,
-) -> MeshKey {
+/// `radius_px`: its projected radius ([`sphere_radius_px`]).
+pub fn sphere_key(radius_px: f64, tessellation: Tessellation, settings: &RenderSettings) -> MeshKey {
     if let Some((slices, stacks)) = settings.bench.spheres {
         return MeshKey::Sphere { slices, stacks };
     }
     match tessellation {
         Tessellation::Fixed { slices, stacks } => MeshKey::Sphere { slices, stacks },
         Tessellation::Auto => {
-            let (slices, stacks) = lod::sphere_tessellation(sphere_radius_px(world, radius, camera, height_px));
+            let (slices, stacks) = lod::sphere_tessellation(radius_px);
             MeshKey::Sphere { slices, stacks }
         }
     }
@@ -215,14 +208,16 @@ pub fn build_into(
             continue;
         }
         let world = node.world();
-        let (key, local_scale) = match *shape {
+        // A sphere's projected radius decides both its tessellation and its fringe.
+        let (key, local_scale, radius_px) = match *shape {
             Shape::Sphere { radius, tessellation } => {
-                (sphere_key(&world, radius, tessellation, settings, &camera, lod_height), radius)
+                let px = sphere_radius_px(&world, radius, &camera, lod_height);
+                (sphere_key(px, tessellation, settings), radius, px)
             }
-            Shape::Plane { size } => (MeshKey::Plane, size),
-            Shape::Cube { size } => (MeshKey::Cube, size),
+            Shape::Plane { size } => (MeshKey::Plane, size, 0.0),
+            Shape::Cube { size } => (MeshKey::Cube, size, 0.0),
             Shape::Mesh(i) => match scene.meshes.get(i) {
-                Some(mesh) => (MeshKey::Loaded(mesh.id()), 1.0),
+                Some(mesh) => (MeshKey::Loaded(mesh.id()), 1.0, 0.0),
                 None => continue,
             },
         };
@@ -278,11 +273,7 @@ pub fn build_into(
             _ if settings.bench.per_vertex || det.abs() <= 1e-300 => Outline::None,
             // A sphere under about a pixel has no outline worth a fringe: its draws cost the
             // same as a large one's, for no visible edge.
-            Shape::Sphere { radius, .. }
-                if sphere && sphere_radius_px(&world, *radius, &camera, lod_height) >= MIN_FRINGE_RADIUS_PX =>
-            {
-                Outline::Sphere
-            }
+            Shape::Sphere { .. } if sphere && radius_px >= MIN_FRINGE_RADIUS_PX => Outline::Sphere,
             Shape::Plane { .. } => Outline::Plane,
             Shape::Cube { .. } if node_u.flag(NODE_EYE_OUTSIDE) => Outline::Cube,
             _ => Outline::None,
