@@ -13,12 +13,11 @@ layout(push_constant) uniform Push { uint view_index; uint node_index; uint firs
 #define NODE_SET 2
 #include "node.glsl"
 
-// The frame's kept edges (src/scene/edges.rs, EdgeRecord); a draw's run starts at first_edge.
+// The frame's kept edges (src/render/edge_stream.rs, GpuEdge); a draw's run starts at
+// first_edge.
 struct Edge {
     vec4 a;  // xyz endpoint, w the EDGE_* kind
     vec4 b;
-    vec4 n0; // the faces' normals (object space)
-    vec4 n1;
 };
 layout(set = 3, binding = 0, std430) readonly buffer Edges { Edge edges[]; };
 
@@ -39,7 +38,7 @@ const vec4 NO_BAND = vec4(2.0, 2.0, 0.5, 1.0);
 void main() {
     View view = frame.views[push.view_index];
     Edge edge = edges[push.first_edge + uint(gl_VertexIndex) / 6u];
-    vec4 in_a = edge.a, in_b = edge.b, in_n0 = edge.n0, in_n1 = edge.n1;
+    vec4 in_a = edge.a, in_b = edge.b;
     out_kind = uint(in_a.w);
     out_line = vec4(0.0);
     out_inv_w = vec2(0.0);

@@ -5,7 +5,6 @@
 use crate::gpu::descriptor::{self, DescriptorPool, DescriptorSetLayout};
 use crate::gpu::frame::FRAMES_IN_FLIGHT;
 use crate::gpu::{Buffer, BufferDesc, Device, GpuResult};
-use crate::scene::edges::EdgeRecord;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
@@ -26,8 +25,17 @@ pub struct EdgeStream {
     device: Arc<Device>,
 }
 
-// mesh_edges.vert's `Edge`: four vec4 (std430).
-const _: () = assert!(std::mem::size_of::<EdgeRecord>() == 64);
+/// A kept edge as mesh_edges.vert reads it (its `Edge`, std430): endpoint `a` with the
+/// `EDGE_*` kind in w, endpoint `b` (object space). The faces' normals stay on the CPU, which
+/// chose the edge with them.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GpuEdge {
+    pub a: [f32; 4],
+    pub b: [f32; 4],
+}
+
+const _: () = assert!(std::mem::size_of::<GpuEdge>() == 32);
 
 impl EdgeStream {
     pub fn new(device: &Arc<Device>, layout: &DescriptorSetLayout) -> GpuResult<Self> {
@@ -53,7 +61,7 @@ impl EdgeStream {
     ///
     /// # Safety
     /// Slot `slot`'s fence must have signalled: no pending frame reads its buffer or set.
-    pub unsafe fn upload(&mut self, slot: usize, records: &[EdgeRecord]) -> GpuResult<()> {
+    pub unsafe fn upload(&mut self, slot: usize, records: &[GpuEdge]) -> GpuResult<()> {
         let s = &mut self.slots[slot];
         if records.len() > s.capacity {
             let capacity = records.len().next_power_of_two();
@@ -68,7 +76,7 @@ impl EdgeStream {
 
 fn edge_buffer(device: &Arc<Device>, slot: usize, capacity: usize) -> GpuResult<Buffer> {
     let name = format!("frame {slot} mesh edges");
-    let size = (std::mem::size_of::<EdgeRecord>() * capacity) as u64;
+    let size = (std::mem::size_of::<GpuEdge>() * capacity) as u64;
     let usage = vk::BufferUsageFlags::STORAGE_BUFFER;
     Buffer::new(device, &BufferDesc { name: &name, size, usage, location: MemoryLocation::CpuToGpu })
 }

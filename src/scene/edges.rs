@@ -7,11 +7,10 @@ use super::mesh::MeshData;
 use crate::shader_interface::{EDGE_BOUNDARY, EDGE_CREASE, EDGE_SMOOTH};
 use glam::Vec3;
 
-/// One edge as the GPU reads it (an instance of mesh_edges.vert): endpoint `a` with the kind
-/// (`EDGE_*`) in w, endpoint `b`, the normals of the faces on either side (a boundary's second
-/// normal repeats the first).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+/// One edge: endpoint `a` with the kind (`EDGE_*`) in w, endpoint `b`, the normals of the
+/// faces on either side (a boundary's second normal repeats the first), by which a frame keeps
+/// it or not (`render::passes::mesh_edges::select`).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EdgeRecord {
     pub a: [f32; 4],
     pub b: [f32; 4],

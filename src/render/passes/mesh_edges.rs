@@ -15,6 +15,7 @@ use crate::gpu::barrier::{self, Layout, Use};
 use crate::gpu::pipeline::GraphicsPipelineDesc;
 use crate::gpu::{GpuResult, Image};
 use crate::render::draws::{Draw as NodeDraw, MeshKey, Outline};
+use crate::render::edge_stream::GpuEdge;
 use crate::render::frame_data::{vk_rect, FrameData};
 use crate::render::pipelines::DescContext;
 use crate::render::record::Recording;
@@ -59,7 +60,7 @@ pub fn wanted(data: &FrameData) -> bool {
 /// The edges a frame draws: the kept records of every draw, one run each.
 #[derive(Clone, Debug, Default)]
 pub struct EdgeList {
-    pub records: Vec<EdgeRecord>,
+    pub records: Vec<GpuEdge>,
     pub draws: Vec<EdgeDraw>,
 }
 
@@ -120,7 +121,7 @@ pub fn select(scene: &Scene, draws: &[NodeDraw], camera: &Camera, height_px: f64
         };
         let first = list.records.len();
         let silhouettes = draw.outline == Outline::None;
-        list.records.extend(edges.iter().filter(|e| kept(e, eye, silhouettes)));
+        list.records.extend(edges.iter().filter(|e| kept(e, eye, silhouettes)).map(|e| GpuEdge { a: e.a, b: e.b }));
         let count = list.records.len() - first;
         if count > 0 {
             list.draws.push(EdgeDraw { draw: index as u32, first: first as u32, count: count as u32 });
