@@ -72,13 +72,20 @@ pub fn interior_mask(reference: &ReferenceImage, gpu_contour: &[bool], width: u3
 /// at least half of the way from the frame without them to the line colour (all the way
 /// without anti-aliasing). A pixel already line-coloured without contours is not one.
 pub fn contour_pixels(on: &RgbaImage, off: &RgbaImage, line: [u8; 3]) -> Vec<bool> {
-    let distance = |a: &[u8], b: &[u8]| -> u32 { (0..3).map(|c| a[c].abs_diff(b[c]) as u32).sum() };
+    line_pixels(on, off, line, 0.5)
+}
+
+/// Pixels at least `fraction` covered by the line, as [`contour_pixels`] measures half. A
+/// quarter keeps an anti-aliased line of one pixel connected (of the two pixels it straddles,
+/// one is at least half covered), where a half breaks it wherever it runs along a pixel edge.
+pub fn line_pixels(on: &RgbaImage, off: &RgbaImage, line: [u8; 3], fraction: f64) -> Vec<bool> {
+    let distance = |a: &[u8], b: &[u8]| -> f64 { (0..3).map(|c| a[c].abs_diff(b[c]) as f64).sum() };
     on.data
         .chunks_exact(4)
         .zip(off.data.chunks_exact(4))
         .map(|(a, b)| {
             let full = distance(&line, b);
-            full > 0 && 2 * distance(a, b) >= full && 2 * distance(a, &line) <= full
+            full > 0.0 && distance(a, b) >= fraction * full && distance(a, &line) <= (1.0 - fraction) * full
         })
         .collect()
 }
@@ -226,4 +233,69 @@ pub fn measure(
     let integrated = samples.map(|n| integrated::render(scene, truth, extent, n));
     accuracy.image = integrated.as_ref().map(|t| image_error(&gpu, t));
     Ok((accuracy, gpu, reference, integrated))
+}
+
+/// The contour lines' own truth: the frame rendered `factor` times the size with lines
+/// `factor` times wider, each pixel covered by its centre alone (`BenchOverrides::
+/// one_sample_lines`, anti-aliasing off), box-filtered back in linear light. `line` marks the
+/// pixels a line reaches in it: those where some sub-pixel differs from the same big frame
+/// without lines.
+pub struct LineTruth {
+    pub image: RgbaImage,
+    pub line: Vec<bool>,
+}
+
+/// Renders [`LineTruth`] of `settings` with `big`, a headless renderer `factor` times the
+/// size of the image it judges.
+pub fn line_truth(
+    big: &mut Headless,
+    scene: &mut Scene,
+    settings: &RenderSettings,
+    factor: u32,
+) -> GpuResult<LineTruth> {
+    let mut truth = RenderSettings { aa: crate::common::settings::Antialiasing::Off, ..settings.clone() };
+    truth.contour.width = settings.contour.width * factor;
+    truth.bench.one_sample_lines = true;
+    let (with, _) = big.capture(scene, &truth, 1)?;
+    let (without, _) = big.capture(scene, &RenderSettings { contours: Some(false), ..truth.clone() }, 1)?;
+    let (w, h) = (with.width / factor, with.height / factor);
+    let mut line = vec![false; (w * h) as usize];
+    for (i, (a, b)) in with.data.chunks_exact(4).zip(without.data.chunks_exact(4)).enumerate() {
+        let (x, y) = ((i as u32 % with.width) / factor, (i as u32 / with.width) / factor);
+        if a[..3] != b[..3] && x < w && y < h {
+            line[(y * w + x) as usize] = true;
+        }
+    }
+    Ok(LineTruth { image: box_filter(&with, factor), line })
+}
+
+/// `image` reduced `factor` times along each axis, each pixel the mean of its block in linear
+/// light.
+pub fn box_filter(image: &RgbaImage, factor: u32) -> RgbaImage {
+    use crate::common::color::{srgb_decode, srgb_encode};
+    let decode: Vec<f64> = (0..256).map(|v| srgb_decode(v as f64 / 255.0)).collect();
+    let (w, h) = (image.width / factor, image.height / factor);
+    let mut out = RgbaImage::new(w, h);
+    let n = (factor * factor) as f64;
+    for y in 0..h {
+        for x in 0..w {
+            let mut sum = [0.0f64; 3];
+            for j in 0..factor {
+                for i in 0..factor {
+                    let p = image.pixel(x * factor + i, y * factor + j);
+                    for c in 0..3 {
+                        sum[c] += decode[p[c] as usize];
+                    }
+                }
+            }
+            let q = |v: f64| (srgb_encode(v / n) * 255.0).round() as u8;
+            out.set(x, y, [q(sum[0]), q(sum[1]), q(sum[2]), 255]);
+        }
+    }
+    out
+}
+
+/// `gpu` against the line truth over its line pixels.
+pub fn line_error(gpu: &RgbaImage, truth: &LineTruth) -> ErrorStats {
+    error_stats(gpu, &truth.image, Some(&truth.line))
 }

@@ -118,9 +118,13 @@ pub const EDGE_BOUNDARY: u32 = 2;
 /// mesh_edges.frag's source: the output's copy (1: final colours) or the post pass's HDR
 /// input (0: the background still to add).
 pub const SPEC_EDGE_SOURCE_FINAL: u32 = 0;
+/// lines.frag's `ONE_SAMPLE`: coverage by the pixel centre alone (the lines' own truth); its
+/// supersampling is post.frag's `SPEC_SUPERSAMPLE`.
+pub const SPEC_LINE_ONE_SAMPLE: u32 = 0;
 
 pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("SPEC_EDGE_SOURCE_FINAL", SPEC_EDGE_SOURCE_FINAL),
+    ("SPEC_LINE_ONE_SAMPLE", SPEC_LINE_ONE_SAMPLE),
     ("EDGE_SMOOTH", EDGE_SMOOTH),
     ("EDGE_CREASE", EDGE_CREASE),
     ("EDGE_BOUNDARY", EDGE_BOUNDARY),

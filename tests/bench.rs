@@ -28,7 +28,8 @@ fn quick_bench_writes_csv_and_charts() {
         "sphere 256x128",
         "wood 1 octaves",
         "standard Z",
-        "absolute-depth contours",
+        "lines: absolute depth",
+        "lines: geometry (vs detector truth)",
         "render scale 0.5",
         "clear-and-copy floor",
     ] {

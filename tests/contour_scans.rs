@@ -1,11 +1,12 @@
 //! Contour lines on scanned meshes: the lines of Gooch's default view of two public scans (the
-//! Stanford bunny; Nefertiti's bust, Z-up) and the cow must not break into specks — at most 5 %
-//! of line pixels in 8-connected fragments under 8 pixels — while fandisk keeps its feature
-//! lines (tests/models.rs, F1 ≥ 0.9).
+//! Stanford bunny; Nefertiti's bust, Z-up) and the cow must not break into dashes and dots —
+//! at most 2 % of line pixels (pixels at least a quarter covered by a line) in 8-connected
+//! fragments under 32 pixels — while fandisk keeps its feature lines (tests/models.rs,
+//! F1 ≥ 0.9).
 
 mod common;
 
-use illum::accuracy::{contour_pixels, speckle};
+use illum::accuracy::{line_pixels, speckle};
 use illum::common::settings::{Model, RenderSettings};
 use illum::scene::staging::{load_with, ObjOptions};
 use illum::scene::up::Up;
@@ -24,11 +25,11 @@ fn contour_lines_on_scans_do_not_speckle() {
         let (lined, _) = h.capture(&mut scene, &on, 1).expect("render");
         let (plain, _) = h.capture(&mut scene, &off, 1).expect("render");
         let line = on.contour.color.map(|c| (illum::common::color::srgb_encode(c) * 255.0).round() as u8);
-        let mask = contour_pixels(&lined, &plain, line);
-        let (lines, specks) = speckle(&mask, lined.width, 8);
+        let mask = line_pixels(&lined, &plain, line, 0.25);
+        let (lines, specks) = speckle(&mask, lined.width, 32);
         let share = specks as f64 / lines.max(1) as f64;
-        eprintln!("{name}: {lines} line pixels, {specks} in fragments under 8 px ({:.1} %)", 100.0 * share);
-        if share > 0.05 {
+        eprintln!("{name}: {lines} line pixels, {specks} in fragments under 32 px ({:.1} %)", 100.0 * share);
+        if share > 0.02 {
             let at = common::write_failure(&format!("speckle-{name}"), &lined, &plain);
             failures.push(format!("{name}: {:.1} % of line pixels in specks (images at {at}-*.png)", 100.0 * share));
         }

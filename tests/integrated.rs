@@ -133,8 +133,12 @@ fn in_three_views(aa: Antialiasing, mut check: impl FnMut(&View, &Against) -> bo
     let mut scene = demo::analytic_auto();
     let Some(mut h) = common::headless(384, 216) else { return };
     for (model, contours) in [(Model::BlinnPhong, false), (Model::Gooch, false), (Model::Gooch, true)] {
-        let off =
-            RenderSettings { model, contours: Some(contours), aa: Antialiasing::Off, ..RenderSettings::default() };
+        let off = common::with_detector(RenderSettings {
+            model,
+            contours: Some(contours),
+            aa: Antialiasing::Off,
+            ..RenderSettings::default()
+        });
         let method = RenderSettings { aa, ..off.clone() };
         let r = against_one_sample(&mut h, &mut scene, &off, &method);
         let name = format!("{}{}", model.name(), if contours { " + contours" } else { "" });
@@ -170,7 +174,7 @@ fn supersampling_halves_the_edge_error() {
     let mut scene = demo::analytic_auto();
     let Some(mut h) = common::headless(W, H) else { return };
     for model in Model::ALL {
-        let off = RenderSettings { model, aa: Antialiasing::Off, ..RenderSettings::default() };
+        let off = common::with_detector(RenderSettings { model, aa: Antialiasing::Off, ..RenderSettings::default() });
         let ssaa = RenderSettings { aa: Antialiasing::Ssaa, ..off.clone() };
         let Against { off: a, method: b, image: gpu, truth, e_off: ea, e_method: eb, .. } =
             against_one_sample(&mut h, &mut scene, &off, &ssaa);

@@ -188,7 +188,7 @@ fn feature_lines_match_the_exact_feature_curves() {
         let gpu = contour_pixels(&with, &without, [0, 0, 0]);
         let extent = ash::vk::Extent2D { width: 384, height: 216 };
         let exact = illum::reference::features::feature_pixels(&scene, &on, extent, on.contour.crease_angle_deg);
-        let (f1, precision, recall) = illum::image::contour_f1(&exact, &gpu, 384, 216, 1);
+        let (precision, recall, f1) = illum::image::contour_f1(&exact, &gpu, 384, 216, 1);
         let count = |m: &[bool]| m.iter().filter(|&&b| b).count();
         eprintln!(
             "{file}: F1 {f1:.3} (precision {precision:.3}, recall {recall:.3}); {} GPU line px, {} exact feature px",

@@ -116,7 +116,8 @@ fn a_frame_with_particles_matches_the_reference() {
     scene.emitters.push(e);
     scene.simulation.origin = scene.nodes[stand].world().w_axis.truncate();
     for model in Model::ALL {
-        let settings = RenderSettings { model, particle_time: Some(0.5), ..RenderSettings::default() };
+        let settings =
+            common::with_detector(RenderSettings { model, particle_time: Some(0.5), ..RenderSettings::default() });
         let (acc, gpu, reference) = evaluate(&mut h, &mut scene, &settings).expect("render");
         let s = acc.colour;
         let name = format!("particles-{}", model.name());

@@ -1,7 +1,8 @@
 //! Every model × texture × contour setting on the GPU against the exact CPU reference, on an
 //! analytic scene (spheres and a plane in a hierarchy):
 //! - colour inside silhouettes: mean |error| <= 1/255 and 99th percentile <= 4/255;
-//! - contour pixels as sets with 1 px tolerance: F1 >= 0.95.
+//! - contour pixels as sets with 1 px tolerance: F1 >= 0.95 (the image-space detector, whose
+//!   f64 twin the reference runs: `common::with_detector`).
 //!
 //! Failures write -actual, -expected and -difference PNGs.
 
@@ -22,8 +23,12 @@ fn gpu_matches_reference_for_every_combination() {
     for model in Model::ALL {
         for texture in [false, true] {
             for contours in [false, true] {
-                let settings =
-                    RenderSettings { model, wood: texture, contours: Some(contours), ..RenderSettings::default() };
+                let settings = common::with_detector(RenderSettings {
+                    model,
+                    wood: texture,
+                    contours: Some(contours),
+                    ..RenderSettings::default()
+                });
                 let (acc, gpu, reference) = evaluate(&mut h, &mut scene, &settings).expect("render");
                 let s = acc.colour;
                 let name = format!(
@@ -60,7 +65,7 @@ fn gpu_matches_reference_for_every_combination() {
 fn contour_width_and_colour_match_reference() {
     let Some(mut h) = common::headless(W, H) else { return };
     let mut scene = demo::analytic();
-    let mut thin = RenderSettings { model: Model::Gooch, ..RenderSettings::default() };
+    let mut thin = common::with_detector(RenderSettings { model: Model::Gooch, ..RenderSettings::default() });
     thin.contour.color = [1.0, 0.0, 0.0];
     let mut wide = thin.clone();
     wide.contour.width = 2;

@@ -31,7 +31,8 @@ fn report(name: &str, a: &Accuracy) {
 /// Every model with contours on, on a modified analytic scene.
 fn check_case(h: &mut illum::render::headless::Headless, name: &str, scene: &mut Scene, failures: &mut Vec<String>) {
     for model in Model::ALL {
-        let settings = RenderSettings { model, contours: Some(true), ..RenderSettings::default() };
+        let settings =
+            common::with_detector(RenderSettings { model, contours: Some(true), ..RenderSettings::default() });
         let (acc, gpu, reference) = evaluate(h, scene, &settings).expect("render");
         let label = format!("{name} ({})", model.name());
         report(&label, &acc);
@@ -155,7 +156,8 @@ fn degenerate_triangles_render_no_nan() {
     );
     scene.update_world();
     for model in Model::ALL {
-        let settings = RenderSettings { model, contours: Some(true), ..RenderSettings::default() };
+        let settings =
+            common::with_detector(RenderSettings { model, contours: Some(true), ..RenderSettings::default() });
         let (image, _) = h.capture(&mut scene, &settings, 1).expect("capture");
         assert_eq!(illum::accuracy::non_finite_pixels(&image), 0, "{}", model.name());
     }
@@ -176,7 +178,8 @@ fn standard_z_contours_fail_where_reversed_z_does_not() {
     scene.camera.far = 1e4;
     let mut results = Vec::new();
     for reversed_z in [true, false] {
-        let settings = RenderSettings { model: Model::Gooch, reversed_z, ..RenderSettings::default() };
+        let settings =
+            common::with_detector(RenderSettings { model: Model::Gooch, reversed_z, ..RenderSettings::default() });
         let (acc, _, _) = evaluate(&mut h, &mut scene, &settings).expect("render");
         report(if reversed_z { "far/near 1e7, reversed-Z" } else { "far/near 1e7, standard Z" }, &acc);
         results.push(acc);
@@ -197,7 +200,7 @@ fn absolute_depth_contours_fire_on_grazing_planes() {
     let mut scene = demo::analytic();
     scene.camera.eye = DVec3::new(3.9, 0.15, 0.3);
     scene.camera.target = DVec3::new(-3.0, 0.0, 0.0);
-    let default = RenderSettings { model: Model::Gooch, ..RenderSettings::default() };
+    let default = common::with_detector(RenderSettings { model: Model::Gooch, ..RenderSettings::default() });
     let mut absolute = default.clone();
     absolute.contour.detector = ContourDetector::AbsoluteDepth;
     let (a, _, _) = evaluate(&mut h, &mut scene, &default).expect("render");
@@ -209,29 +212,54 @@ fn absolute_depth_contours_fire_on_grazing_planes() {
     common::finish(h);
 }
 
-/// A camera moved in tiny steps changes the contour pixel count smoothly: no step changes it
-/// by more than 3% + 10 px.
+/// A camera moved in tiny steps changes the lines smoothly: no step changes the image-space
+/// detector's contour pixel count, or the object-space lines' total coverage (their pixels'
+/// fractions of the way to the line colour, in pixels), by more than 3% + 10 px.
 #[test]
 fn contours_are_temporally_stable() {
     let Some(mut h) = common::headless(W, H) else { return };
-    let mut scene = demo::analytic();
-    let settings = RenderSettings { model: Model::Gooch, ..RenderSettings::default() };
-    let off = RenderSettings { contours: Some(false), ..settings.clone() };
     let line = [0u8, 0, 0];
-    let mut counts = Vec::new();
-    for step in 0..24 {
-        let angle = step as f64 * 2e-3;
-        let e = demo::analytic().camera.eye - scene.camera.target;
-        scene.camera.eye = scene.camera.target + DQuat::from_rotation_y(angle) * e;
-        let (on, _) = h.capture(&mut scene, &settings, 1).expect("capture");
-        let (no, _) = h.capture(&mut scene, &off, 1).expect("capture");
-        counts.push(illum::accuracy::contour_pixels(&on, &no, line).iter().filter(|&&c| c).count() as i64);
-    }
-    let worst = counts.windows(2).map(|w| (w[1] - w[0]).abs()).max().unwrap_or(0);
-    eprintln!("contour pixel counts over 24 steps of 2e-3 rad: {counts:?}; largest step change {worst}");
-    for w in counts.windows(2) {
-        let bound = (w[0] as f64 * 0.03 + 10.0) as i64;
-        assert!((w[1] - w[0]).abs() <= bound, "contour count jumped {} -> {} (bound {bound})", w[0], w[1]);
+    let geometry = RenderSettings { model: Model::Gooch, ..RenderSettings::default() };
+    for settings in [common::with_detector(geometry.clone()), geometry] {
+        let mut scene = demo::analytic();
+        let off = RenderSettings { contours: Some(false), ..settings.clone() };
+        let mut counts = Vec::new();
+        for step in 0..24 {
+            let angle = step as f64 * 2e-3;
+            let e = demo::analytic().camera.eye - scene.camera.target;
+            scene.camera.eye = scene.camera.target + DQuat::from_rotation_y(angle) * e;
+            let (on, _) = h.capture(&mut scene, &settings, 1).expect("capture");
+            let (no, _) = h.capture(&mut scene, &off, 1).expect("capture");
+            counts.push(match settings.contour.detector {
+                ContourDetector::Geometry => line_coverage(&on, &no, line).round() as i64,
+                _ => illum::accuracy::contour_pixels(&on, &no, line).iter().filter(|&&c| c).count() as i64,
+            });
+        }
+        let worst = counts.windows(2).map(|w| (w[1] - w[0]).abs()).max().unwrap_or(0);
+        let what = format!("{:?}", settings.contour.detector);
+        eprintln!("{what}: line pixels over 24 steps of 2e-3 rad: {counts:?}; largest step change {worst}");
+        for w in counts.windows(2) {
+            let bound = (w[0] as f64 * 0.03 + 10.0) as i64;
+            assert!((w[1] - w[0]).abs() <= bound, "{what}: lines jumped {} -> {} (bound {bound})", w[0], w[1]);
+        }
     }
     common::finish(h);
+}
+
+/// The lines' coverage summed over the image: each pixel's share of the way from the frame
+/// without lines to the line colour.
+fn line_coverage(on: &illum::image::RgbaImage, off: &illum::image::RgbaImage, line: [u8; 3]) -> f64 {
+    let distance = |a: &[u8], b: &[u8]| -> f64 { (0..3).map(|c| a[c].abs_diff(b[c]) as f64).sum() };
+    on.data
+        .chunks_exact(4)
+        .zip(off.data.chunks_exact(4))
+        .map(|(a, b)| {
+            let full = distance(&line, b);
+            if full > 0.0 {
+                (distance(a, b) / full).min(1.0)
+            } else {
+                0.0
+            }
+        })
+        .sum()
 }

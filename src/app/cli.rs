@@ -1,6 +1,6 @@
 //! The command line: `illum [view|capture|devices] ...`.
 
-use crate::common::settings::{Antialiasing, Model, RenderSettings};
+use crate::common::settings::{Antialiasing, ContourDetector, Model, RenderSettings};
 use crate::scene::mesh::Up;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
@@ -156,6 +156,10 @@ pub struct ViewSettingsArgs {
     /// Contour line width in pixels.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=8))]
     pub line_width: Option<u32>,
+    /// How contour lines are found: geometry (default: object-space, anti-aliased),
+    /// depth-normal (the G-buffer edge detector), absolute-depth (the weak baseline).
+    #[arg(long, value_enum)]
+    pub lines: Option<ContourDetector>,
     /// Contour line colour as RRGGBB hex (sRGB), e.g. 000000.
     #[arg(long, value_parser = parse_color)]
     pub line_color: Option<[f64; 3]>,
@@ -254,6 +258,9 @@ impl ViewSettingsArgs {
         }
         if let Some(w) = self.line_width {
             s.contour.width = w;
+        }
+        if let Some(d) = self.lines {
+            s.contour.detector = d;
         }
         if let Some(c) = self.line_color {
             s.contour.color = c;

@@ -22,14 +22,17 @@ pub fn default_settings() -> RenderSettings {
 
 /// What every variant is measured against: the exact reference of the ideal method — the same
 /// model, texture and contours, with converged turbulence (8 octaves, within 2⁻⁸ of the
-/// infinite sum) and the default contour detector on exact depth and normals. The settings
+/// infinite sum) and the depth-normal contour detector on exact depth and normals. The settings
 /// only a GPU method has (tessellation, depth mapping, lighting rate, anti-aliasing) are
 /// reset, so variants that differ only there share one truth.
 pub fn truth(settings: &RenderSettings) -> RenderSettings {
     let program = RenderSettings::default();
     RenderSettings {
         bench: BenchOverrides { octaves: Some(8), ..Default::default() },
-        contour: Default::default(),
+        contour: crate::common::settings::ContourParams {
+            detector: ContourDetector::DepthNormal,
+            ..Default::default()
+        },
         reversed_z: program.reversed_z,
         aa: Antialiasing::Off,
         band_limited_wood: false,
@@ -85,12 +88,19 @@ pub fn all(quick: bool) -> Vec<Variant> {
         RenderSettings { bench: with_octaves(8), band_limited_wood: true, ..base.clone() },
     ));
     out.push(v("standard Z".into(), "depth", RenderSettings { reversed_z: false, ..base.clone() }));
-    // The contour detectors, drawn over the default (contours cost a post-pass variant).
+    // The contour methods, drawn over the default (contours cost a post-pass variant). Judged
+    // like every variant, against the reference's lines (the depth-normal detector on exact
+    // depth and normals); tests/lines.rs judges each against its own 8× truth.
     let with_contours = RenderSettings { contours: Some(true), ..base.clone() };
-    out.push(v("contours (depth + normal)".into(), "contours", with_contours.clone()));
-    let mut absolute = with_contours;
-    absolute.contour.detector = ContourDetector::AbsoluteDepth;
-    out.push(v("absolute-depth contours".into(), "contours", absolute));
+    out.push(v("lines: geometry (vs detector truth)".into(), "contours", with_contours.clone()));
+    for (name, detector) in [
+        ("lines: depth + normal", ContourDetector::DepthNormal),
+        ("lines: absolute depth", ContourDetector::AbsoluteDepth),
+    ] {
+        let mut variant = with_contours.clone();
+        variant.contour.detector = detector;
+        out.push(v(name.into(), "contours", variant));
+    }
     for aa in Antialiasing::ALL.into_iter().filter(|&a| a != base.aa) {
         out.push(v(format!("aa {}", aa.name()), "anti-aliasing", RenderSettings { aa, ..base.clone() }));
     }

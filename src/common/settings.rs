@@ -111,10 +111,14 @@ impl Antialiasing {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum ContourDetector {
-    /// Relative second difference of 1/z plus normal angle (default).
+    /// Object-space lines (default): the frame's feature edges — meshes' and cubes'
+    /// silhouettes, creases and boundaries, spheres' silhouette circles, planes' edges —
+    /// drawn as quads of the line width with exact box-filtered coverage (`passes::lines`).
+    Geometry,
+    /// Image space: relative second difference of 1/z plus normal angle, on the G-buffer.
     DepthNormal,
     /// Absolute jump in linear depth only: the weak baseline.
     AbsoluteDepth,
@@ -142,7 +146,7 @@ impl Default for ContourParams {
             crease_angle_deg: 40.0,
             width: 1,
             color: [0.0, 0.0, 0.0],
-            detector: ContourDetector::DepthNormal,
+            detector: ContourDetector::Geometry,
             absolute_threshold: 0.1,
         }
     }
@@ -187,6 +191,9 @@ pub struct BenchOverrides {
     pub octaves: Option<u32>,
     /// Per-vertex (Gouraud) lighting instead of per-pixel: the weaker baseline.
     pub per_vertex: bool,
+    /// Object-space lines covered by the pixel centre alone (`passes::lines`): the lines'
+    /// truth, rendered at a multiple of the size with lines as many times wider.
+    pub one_sample_lines: bool,
 }
 
 /// The time a capture shows the particles at (seconds after the emitters start).

@@ -42,7 +42,9 @@ pub fn edge_at(at: &impl Fn(i64, i64) -> GBufferSample, step: i64, p: &ContourPa
             return true;
         }
         let edge = match p.detector {
-            ContourDetector::DepthNormal => {
+            // The reference marks object-space lines' pixels (their truth is their own
+            // rendering: `passes::lines`) by the depth-normal rule on exact depth and normals.
+            ContourDetector::DepthNormal | ContourDetector::Geometry => {
                 (a.inverse_z + b.inverse_z - 2.0 * c.inverse_z).abs() > p.depth_threshold * c.inverse_z
                     || c.normal.dot(a.normal) < cos_crease
                     || c.normal.dot(b.normal) < cos_crease

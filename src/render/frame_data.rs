@@ -8,7 +8,7 @@ use super::draw_sink::{KeyRuns, NodeSink};
 pub use super::draws::{Draw, DrawClass, MeshKey, Outline};
 use super::frame_uniforms::frame_uniforms;
 use super::uniforms::{FrameUniform, MaterialsUniform, NodeUniform};
-use crate::common::settings::{Antialiasing, RenderSettings};
+use crate::common::settings::{Antialiasing, ContourDetector, RenderSettings};
 pub use crate::common::view::{full_extent, view_setups, ViewSetup};
 use crate::common::view::{Extent, Rect};
 use crate::scene::camera::Camera;
@@ -312,10 +312,14 @@ pub fn build_into(
     let batches = keys.into_batches(&mut draws, &mut nodes);
     // Only where some view is anti-aliased analytically (`FrameData::analytic_aa`).
     let analytic = settings.aa == Antialiasing::Analytic && !settings.bench.per_vertex;
-    let edges = match analytic && views.iter().any(|v| !v.contours) {
+    let mut edges = match analytic && views.iter().any(|v| !v.contours) {
         true => super::passes::mesh_edges::select(scene, &draws, &camera, lod_height),
         false => Default::default(),
     };
+    // Object-space contour lines, in output pixels (`passes::lines`).
+    if settings.contour.detector == ContourDetector::Geometry && views.iter().any(|v| v.contours) {
+        super::passes::lines::select(scene, &draws, &camera, settings, full.height as f64, &mut edges);
+    }
     // The focal length in G-buffer pixels (a tile's pixels are the full image's).
     let focal_px = full.height as f64 * supersample as f64 / (2.0 * (camera.fov_y_deg.to_radians() / 2.0).tan());
     let particles = super::particle_data::build(scene, settings, origin, focal_px);

@@ -52,6 +52,8 @@ pub struct Shaders {
     pub fringe_frag: ShaderModule,
     pub mesh_edges_vert: ShaderModule,
     pub mesh_edges_frag: ShaderModule,
+    pub lines_vert: ShaderModule,
+    pub lines_frag: ShaderModule,
 }
 
 pub struct Pipelines {
@@ -85,6 +87,8 @@ impl Shaders {
             fringe_frag: ShaderModule::new(device, "fringe.frag", shaders::FRINGE_FRAG)?,
             mesh_edges_vert: ShaderModule::new(device, "mesh_edges.vert", shaders::MESH_EDGES_VERT)?,
             mesh_edges_frag: ShaderModule::new(device, "mesh_edges.frag", shaders::MESH_EDGES_FRAG)?,
+            lines_vert: ShaderModule::new(device, "lines.vert", shaders::LINES_VERT)?,
+            lines_frag: ShaderModule::new(device, "lines.frag", shaders::LINES_FRAG)?,
         })
     }
 }

@@ -124,6 +124,8 @@ pub enum Draw {
     Resolve,
     /// The frame's kept mesh edges (`FrameData::edges`), a call per node.
     Edges,
+    /// The frame's object-space contour lines (`FrameData::edges.lines`), a call per node.
+    Lines,
 }
 
 /// One draw: its pipeline, the view it belongs to, its viewport and what it draws.
@@ -205,6 +207,7 @@ impl FramePlan {
             plan.push(Step::Begin(PassId::Post));
             passes::post::plan(data, &mut plan);
             passes::mesh_edges::plan(data, true, &mut plan);
+            passes::lines::plan(data, &mut plan);
             plan.push(Step::End);
         } else if edges_after {
             plan.push(Step::CopyOutput);

@@ -40,8 +40,11 @@ fn settings() -> Vec<RenderSettings> {
                         s.particle_splat = splat;
                         s.contour.width = if wide { 3 } else { 1 };
                         s.band_limited_wood = !wide;
-                        s.contour.detector =
-                            if splat { ContourDetector::DepthNormal } else { ContourDetector::AbsoluteDepth };
+                        s.contour.detector = match (splat, wide) {
+                            (true, _) => ContourDetector::Geometry,
+                            (false, true) => ContourDetector::DepthNormal,
+                            (false, false) => ContourDetector::AbsoluteDepth,
+                        };
                         all.push(s);
                     }
                 }
@@ -94,10 +97,19 @@ fn check_modes(data: &FrameData, caps: Capabilities, extras: Extras, plan: &Fram
     let edges = analytic_view && meshes && (!data.direct || caps.copy_output);
     expect("mesh edges", has(&|k| matches!(k, PipelineKey::MeshEdges(_))), edges)?;
     expect("output copy", plan.has(&Step::CopyOutput), edges && data.direct)?;
+    let geometry_lines = s.contour.detector == ContourDetector::Geometry;
+    let line_views = data.views.iter().any(|v| v.contours) && geometry_lines;
+    expect("kept line segments", !data.edges.lines.is_empty(), line_views && !data.draws.is_empty())?;
+    expect("object-space lines", has(&|k| matches!(k, PipelineKey::Lines(_))), line_views && !data.draws.is_empty())?;
+    expect(
+        "image-space detector",
+        has(&|k| matches!(k, PipelineKey::Post(p) if p.detector.is_some())),
+        data.views.iter().any(|v| v.contours) && !geometry_lines,
+    )?;
     expect(
         "FXAA",
         has(&|k| matches!(k, PipelineKey::Post(p) if p.fxaa)),
-        s.aa == Antialiasing::Fxaa && data.views.iter().any(|v| !v.contours),
+        s.aa == Antialiasing::Fxaa && data.views.iter().any(|v| !v.contours || geometry_lines),
     )?;
     expect(
         "supersampling",

@@ -182,6 +182,7 @@ impl Recording<'_> {
                     d.cmd_draw(cmd, 3, 1, 0, 0);
                 }
                 Draw::Edges => passes::mesh_edges::record(self, step.view)?,
+                Draw::Lines => passes::lines::record(self, step.view)?,
                 Draw::Impostors { .. } | Draw::Resolve => {
                     let system = particles.ok_or_else(|| GpuError::Setup("particle draw without particles".into()))?;
                     passes::particles::record(self, system, step.view, &step.draw)?;

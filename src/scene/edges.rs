@@ -126,6 +126,92 @@ pub fn feature_edges(mesh: &MeshData) -> Vec<EdgeRecord> {
 /// the faces on either side (else every seam would be a boundary).
 const WELD_FRACTION: f32 = 1e-5;
 
+/// A mesh as one smooth surface: its positions welded (a vertex the file or the crease
+/// normals split is one), each with the mean of its copies' shading normals, and its
+/// smoothly shaded triangles in those ids (a flat-shaded one, all three corners with one
+/// normal, has no smooth silhouette: its edges are creases; those welding makes degenerate
+/// are dropped too). Its silhouette is one curve across the splits (`render::passes::lines`).
+#[derive(Clone, Debug, Default)]
+pub struct SmoothSurface {
+    pub positions: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    pub triangles: Vec<[u32; 3]>,
+    /// The median dihedral angle (degrees) between the faces of its interior edges under
+    /// [`SMOOTH_EDGE_DEG`]: the noise of its smooth parts (a CAD part's is near 0, a scan's
+    /// several degrees; a box's, all creases and diagonals, 0), by which contour lines raise
+    /// their crease angle (`render::passes::lines`).
+    pub median_dihedral_deg: f32,
+}
+
+/// Corner normals this close are one (a flat-shaded triangle's).
+const FLAT_COS: f32 = 0.999_99;
+
+/// The welded smooth surface of `mesh`'s shading normals.
+pub fn smooth_surface(mesh: &MeshData) -> SmoothSurface {
+    let welded = weld(mesh);
+    let count = welded.iter().map(|&w| w as usize + 1).max().unwrap_or(0);
+    let mut positions = vec![Vec3::ZERO; count];
+    let mut normals = vec![Vec3::ZERO; count];
+    for (v, &w) in mesh.vertices.iter().zip(&welded) {
+        positions[w as usize] = Vec3::new(v[0], v[1], v[2]);
+        normals[w as usize] += Vec3::new(v[3], v[4], v[5]);
+    }
+    for n in &mut normals {
+        *n = n.normalize_or_zero();
+    }
+    let normal = |i: u32| {
+        let v = &mesh.vertices[i as usize];
+        Vec3::new(v[3], v[4], v[5])
+    };
+    let flat = |t: &[u32]| normal(t[0]).dot(normal(t[1])) > FLAT_COS && normal(t[0]).dot(normal(t[2])) > FLAT_COS;
+    let all: Vec<[u32; 3]> = mesh
+        .indices
+        .chunks_exact(3)
+        .map(|t| [welded[t[0] as usize], welded[t[1] as usize], welded[t[2] as usize]])
+        .collect();
+    let median_dihedral_deg = median_dihedral(&positions, &all);
+    let triangles = (mesh.indices.chunks_exact(3).zip(&all))
+        .filter(|(t, w)| !flat(t) && w[0] != w[1] && w[1] != w[2] && w[2] != w[0])
+        .map(|(_, w)| *w)
+        .collect();
+    SmoothSurface { positions, normals, triangles, median_dihedral_deg }
+}
+
+/// Edges whose faces meet at less than this (degrees) belong to a mesh's smooth parts.
+pub const SMOOTH_EDGE_DEG: f32 = 30.0;
+
+/// The median angle (degrees) between the geometric normals of the two faces of each edge
+/// that has two (welded ids), of those under [`SMOOTH_EDGE_DEG`], in O(n log n).
+fn median_dihedral(positions: &[Vec3], triangles: &[[u32; 3]]) -> f32 {
+    let normal = |t: &[u32; 3]| {
+        let [a, b, c] = t.map(|i| positions[i as usize]);
+        (b - a).cross(c - a).normalize_or_zero()
+    };
+    let mut sides: Vec<((u32, u32), u32)> = Vec::with_capacity(triangles.len() * 3);
+    for (f, t) in triangles.iter().enumerate() {
+        for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+            if a != b {
+                sides.push(((a.min(b), a.max(b)), f as u32));
+            }
+        }
+    }
+    sides.sort_unstable();
+    let mut angles: Vec<f32> = sides
+        .chunk_by(|x, y| x.0 == y.0)
+        .filter(|run| run.len() == 2)
+        .map(|run| {
+            let (n0, n1) = (normal(&triangles[run[0].1 as usize]), normal(&triangles[run[1].1 as usize]));
+            n0.dot(n1).clamp(-1.0, 1.0).acos().to_degrees()
+        })
+        .filter(|&angle| angle < SMOOTH_EDGE_DEG)
+        .collect();
+    if angles.is_empty() {
+        return 0.0;
+    }
+    let middle = angles.len() / 2;
+    *angles.select_nth_unstable_by(middle, f32::total_cmp).1
+}
+
 /// One id per distinct vertex position (snapped to a grid of `WELD_FRACTION` of the
 /// diagonal), from a sort.
 fn weld(mesh: &MeshData) -> Vec<u32> {

@@ -17,6 +17,9 @@ pub struct MeshData {
     sphere: std::sync::OnceLock<(Vec3, f32)>,
     /// Its feature edges (`super::edges`), found on first use (mesh anti-aliasing).
     edges: std::sync::OnceLock<Vec<super::edges::EdgeRecord>>,
+    /// Its welded smooth surface (`super::edges::smooth_surface`), found on first use
+    /// (object-space contour lines).
+    smooth: std::sync::OnceLock<super::edges::SmoothSurface>,
     /// Index ranges drawn with their own material (an OBJ's `usemtl` groups); empty: the
     /// whole mesh with its node's material.
     pub parts: Vec<MeshPart>,
@@ -65,6 +68,7 @@ impl MeshData {
             id,
             sphere: std::sync::OnceLock::new(),
             edges: std::sync::OnceLock::new(),
+            smooth: std::sync::OnceLock::new(),
             parts: Vec::new(),
             materials: Vec::new(),
             sources: Vec::new(),
@@ -136,6 +140,12 @@ impl MeshData {
     /// bounding sphere, they assume the mesh no longer changes once drawn.
     pub fn feature_edges(&self) -> &[super::edges::EdgeRecord] {
         self.edges.get_or_init(|| super::edges::feature_edges(self))
+    }
+
+    /// The smooth surface of its shading normals, welded (`super::edges::smooth_surface`),
+    /// found on first use; it too assumes the mesh no longer changes once drawn.
+    pub fn smooth_surface(&self) -> &super::edges::SmoothSurface {
+        self.smooth.get_or_init(|| super::edges::smooth_surface(self))
     }
 
     /// Turns positions and normals so `up` points up (before the mesh is first drawn or bounded).

@@ -83,7 +83,8 @@ pub fn stage(mesh: MeshData, path: &Path) -> Result<Scene, LoadError> {
         scale: DVec3::splat(s),
         ..Transform::default()
     };
-    scene.add(None, "floor", Transform::default(), Some(Shape::Plane { size: 14.0 }), stage);
+    let floor = Transform { translation: DVec3::new(0.0, -FLOOR_GAP, 0.0), ..Transform::default() };
+    scene.add(None, "floor", floor, Some(Shape::Plane { size: 14.0 }), stage);
     scene.add(None, "model", t, Some(Shape::Mesh(0)), wood);
     // The model's vertices where they stand (a subsample of large meshes), for the framing.
     let step = (scene.meshes[0].vertices.len() / 20_000).max(1);
@@ -94,6 +95,12 @@ pub fn stage(mesh: MeshData, path: &Path) -> Result<Scene, LoadError> {
     scene.update_world();
     Ok(scene)
 }
+
+/// How far the stage floor lies below a bare model's lowest point, in the units of its
+/// bounding radius (1): a flat model, or a model's flat base, would otherwise share the
+/// floor's plane and z-fight with it (floor-coloured specks over the model, no contour line
+/// where they meet). Far above depth precision at any framing, far below a visible gap.
+pub const FLOOR_GAP: f64 = 2e-3;
 
 /// Share of the view's height (and of a 16:9 view's width) the model fills.
 pub const FRAME_FILL: f64 = 2.0 / 3.0;

@@ -160,3 +160,12 @@ pub fn mkfifo(path: &Path) {
     // SAFETY: a NUL-terminated path and a mode.
     assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0, "mkfifo {}", path.display());
 }
+
+/// `settings` with the image-space contour detector, the one the f64 reference draws its
+/// lines with (`reference::contour`): what a test that judges lines against the reference
+/// renders. Object-space lines, the default, are judged against their own truth
+/// (tests/lines.rs) and the exact feature curves (tests/models.rs).
+pub fn with_detector(mut settings: illum::common::settings::RenderSettings) -> illum::common::settings::RenderSettings {
+    settings.contour.detector = illum::common::settings::ContourDetector::DepthNormal;
+    settings
+}

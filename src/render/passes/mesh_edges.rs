@@ -57,11 +57,13 @@ pub fn wanted(data: &FrameData) -> bool {
     !data.edges.draws.is_empty() && data.views.iter().any(|v| data.analytic_aa(v))
 }
 
-/// The edges a frame draws: the kept records of every draw, one run each.
+/// The edges a frame draws: the kept records of every draw, one run each — mesh
+/// anti-aliasing's in `draws`, the object-space contour lines' (`passes::lines`) in `lines`.
 #[derive(Clone, Debug, Default)]
 pub struct EdgeList {
     pub records: Vec<GpuEdge>,
     pub draws: Vec<EdgeDraw>,
+    pub lines: Vec<EdgeDraw>,
 }
 
 /// One draw's kept edges: `records[first..first + count]`, with the node block of draw `draw`.

@@ -7,13 +7,15 @@
 //!   splat's resolve in subpass 0, and the compute steps before the pass.
 //! - `shading`: subpass 1, lighting per pixel (MSAA's edge mask and per-sample shading) and a
 //!   direct frame's background. `fringe`: analytic anti-aliasing's blended outline bands.
-//! - `post`: the post-process pass (contours, supersampling's filter, FXAA). `mesh_edges`:
-//!   mesh anti-aliasing's edges, blended in it.
+//! - `post`: the post-process pass (image-space contours, supersampling's filter, FXAA).
+//!   `mesh_edges`: mesh anti-aliasing's edges, blended in it. `lines`: object-space contour
+//!   lines, drawn in it.
 //! - `readback`: the output image's copy to the host.
 
 pub mod fringe;
 pub mod gbuffer;
 pub mod geometry;
+pub mod lines;
 pub mod mesh_edges;
 pub mod particles;
 pub mod post;
@@ -35,6 +37,7 @@ pub enum PipelineKey {
     Fringe(fringe::FringeKey),
     Post(post::PostKey),
     MeshEdges(mesh_edges::MeshEdgeKey),
+    Lines(lines::LineKey),
 }
 
 /// The descriptor sets a pipeline's layout takes (set 0, the globals, is every layout's).
@@ -63,6 +66,7 @@ impl PipelineKey {
             PipelineKey::Fringe(k) => k.target(),
             PipelineKey::Post(k) => k.target(),
             PipelineKey::MeshEdges(k) => k.target(),
+            PipelineKey::Lines(k) => k.target(),
         }
     }
 
@@ -73,6 +77,7 @@ impl PipelineKey {
             PipelineKey::Shade(_) | PipelineKey::Background(_) => Sets::Shade,
             PipelineKey::Post(_) => Sets::Post,
             PipelineKey::MeshEdges(k) => Sets::MeshEdges { in_post: k.in_post },
+            PipelineKey::Lines(_) => Sets::MeshEdges { in_post: true },
         }
     }
 
@@ -85,6 +90,7 @@ impl PipelineKey {
                 k.coverage != crate::render::draws::Outline::None && !instances.is_empty()
             }
             (PipelineKey::MeshEdges(_), Draw::Edges) => true,
+            (PipelineKey::Lines(_), Draw::Lines) => true,
             (PipelineKey::Particles(k), Draw::Impostors { .. }) => !k.resolve,
             (PipelineKey::Particles(k), Draw::Resolve) => k.resolve,
             (PipelineKey::Shade(_) | PipelineKey::Background(_) | PipelineKey::Post(_), Draw::FullScreen) => true,
@@ -106,6 +112,7 @@ impl PipelineKey {
             PipelineKey::Fringe(k) => k.desc(name, c),
             PipelineKey::Post(k) => k.desc(name, c),
             PipelineKey::MeshEdges(k) => k.desc(name, c),
+            PipelineKey::Lines(k) => k.desc(name, c),
         }
     }
 }

@@ -27,7 +27,8 @@ pub struct PostKey {
 impl PostKey {
     /// The pipeline for a view with or without contours.
     pub fn new(settings: &RenderSettings, contours: bool) -> Self {
-        let detector = contours.then_some(settings.contour.detector);
+        // Object-space lines are drawn after it (`passes::lines`).
+        let detector = contours.then_some(settings.contour.detector).filter(|d| *d != ContourDetector::Geometry);
         let wide = detector.is_some() && settings.contour.width.clamp(1, 8) > 1;
         // Contour lines are drawn over the silhouettes FXAA would blend: it would only smear
         // the surface and background beside them, so a view with contours keeps its single
@@ -43,7 +44,7 @@ impl PostKey {
     pub fn desc<'a>(&self, name: &'a str, c: &DescContext<'a>) -> GraphicsPipelineDesc<'a> {
         let detector = match self.detector {
             None => si::DETECTOR_NONE,
-            Some(ContourDetector::DepthNormal) => si::DETECTOR_DEPTH_NORMAL,
+            Some(ContourDetector::DepthNormal | ContourDetector::Geometry) => si::DETECTOR_DEPTH_NORMAL,
             Some(ContourDetector::AbsoluteDepth) => si::DETECTOR_ABSOLUTE_DEPTH,
         };
         let constants = vec![
