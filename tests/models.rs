@@ -167,8 +167,9 @@ fn mtl_colours_are_used() {
 /// Feature lines on meshes: the contour pass against the exact feature curves of the mesh
 /// (silhouette edges between front- and back-facing triangles, creases sharper than the
 /// detector's crease angle, boundaries; projected with the exact camera, hidden parts removed),
-/// F1 with 1 px tolerance: fandisk's creases and the cubes' edges are drawn, and the cow, a
-/// smooth scan, gets no lines across its curvature (precision).
+/// F1 with 1 px tolerance, a line pixel being one at least a quarter covered (an
+/// anti-aliased line of one pixel straddles two): fandisk's creases and the cubes' edges are
+/// drawn, and the cow, a smooth scan, gets no lines across its curvature (precision).
 #[test]
 fn feature_lines_match_the_exact_feature_curves() {
     let Some(mut h) = common::headless(384, 216) else { return };
@@ -185,7 +186,7 @@ fn feature_lines_match_the_exact_feature_curves() {
         }
         let (with, _) = h.capture(&mut scene, &on, 1).expect("capture");
         let (without, _) = h.capture(&mut scene, &off, 1).expect("capture");
-        let gpu = contour_pixels(&with, &without, [0, 0, 0]);
+        let gpu = illum::accuracy::line_pixels(&with, &without, [0, 0, 0], 0.25);
         let extent = ash::vk::Extent2D { width: 384, height: 216 };
         let exact = illum::reference::features::feature_pixels(&scene, &on, extent, on.contour.crease_angle_deg);
         let (precision, recall, f1) = illum::image::contour_f1(&exact, &gpu, 384, 216, 1);

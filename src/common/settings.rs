@@ -273,6 +273,14 @@ impl RenderSettings {
         self.contours.unwrap_or(model == Model::Gooch)
     }
 
+    /// Whether a view (`contours`: with contour lines) is anti-aliased by analytic coverage:
+    /// the setting, with per-pixel lighting, where no contour lines are drawn over the
+    /// silhouettes. (Object-space lines cover them too: analytic coverage under them measured
+    /// no better against the lines' truth and cost up to a third more of the frame.)
+    pub fn analytic_aa(&self, contours: bool) -> bool {
+        self.aa == Antialiasing::Analytic && !self.bench.per_vertex && !contours
+    }
+
     /// The models drawn, one per viewport, left to right.
     pub fn viewport_models(&self) -> Vec<Model> {
         if self.compare {

@@ -54,10 +54,9 @@ pub struct FrameData {
 }
 
 impl FrameData {
-    /// Whether `view` is anti-aliased by analytic coverage: the setting, where no contour
-    /// lines are drawn over the silhouettes and lighting is per pixel.
+    /// Whether `view` is anti-aliased by analytic coverage (`RenderSettings::analytic_aa`).
     pub fn analytic_aa(&self, view: &ViewSetup) -> bool {
-        self.settings.aa == Antialiasing::Analytic && !view.contours && !self.settings.bench.per_vertex
+        self.settings.analytic_aa(view.contours)
     }
 
     /// Runs of `draws` that share a geometry pipeline (`draws` is sorted by class).
@@ -311,8 +310,7 @@ pub fn build_into(
     }
     let batches = keys.into_batches(&mut draws, &mut nodes);
     // Only where some view is anti-aliased analytically (`FrameData::analytic_aa`).
-    let analytic = settings.aa == Antialiasing::Analytic && !settings.bench.per_vertex;
-    let mut edges = match analytic && views.iter().any(|v| !v.contours) {
+    let mut edges = match views.iter().any(|v| settings.analytic_aa(v.contours)) {
         true => super::passes::mesh_edges::select(scene, &draws, &camera, lod_height),
         false => Default::default(),
     };
