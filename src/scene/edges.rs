@@ -127,10 +127,13 @@ pub fn feature_edges(mesh: &MeshData) -> Vec<EdgeRecord> {
 const WELD_FRACTION: f32 = 1e-5;
 
 /// A mesh as one smooth surface: its positions welded (a vertex the file or the crease
-/// normals split is one), each with the mean of its copies' shading normals, and its
-/// smoothly shaded triangles in those ids (a flat-shaded one, all three corners with one
-/// normal, has no smooth silhouette: its edges are creases; those welding makes degenerate
-/// are dropped too). Its silhouette is one curve across the splits (`render::passes::lines`).
+/// normals split is one), each with the mean of its copies' shading normals, and the
+/// triangles in those ids that the welded normals describe (a triangle each of whose corners'
+/// welded normals strays from its face by more than [`SMOOTH_CORNER_DEG`] — a box's, whose
+/// corners are the mean of three faces — lies between real creases: its edges are creases,
+/// it has no smooth silhouette; a scan's triangle with one or two noisy corners stays, or its
+/// silhouette would break there; those welding makes degenerate are dropped too). Its
+/// silhouette is one curve across the splits (`render::passes::lines`).
 #[derive(Clone, Debug, Default)]
 pub struct SmoothSurface {
     pub positions: Vec<Vec3>,
@@ -143,8 +146,10 @@ pub struct SmoothSurface {
     pub median_dihedral_deg: f32,
 }
 
-/// Corner normals this close are one (a flat-shaded triangle's).
-const FLAT_COS: f32 = 0.999_99;
+/// How far (degrees) a welded corner normal may stray from its face's normal on the smooth
+/// surface: a scan's noise creases split vertices into copies a few tens of degrees apart,
+/// whose mean stays near each face; a box's corner, the mean of three faces, is 55° off each.
+pub const SMOOTH_CORNER_DEG: f32 = 50.0;
 
 /// The welded smooth surface of `mesh`'s shading normals.
 pub fn smooth_surface(mesh: &MeshData) -> SmoothSurface {
@@ -159,11 +164,18 @@ pub fn smooth_surface(mesh: &MeshData) -> SmoothSurface {
     for n in &mut normals {
         *n = n.normalize_or_zero();
     }
-    let normal = |i: u32| {
+    let shading = |i: u32| {
         let v = &mesh.vertices[i as usize];
         Vec3::new(v[3], v[4], v[5])
     };
-    let flat = |t: &[u32]| normal(t[0]).dot(normal(t[1])) > FLAT_COS && normal(t[0]).dot(normal(t[2])) > FLAT_COS;
+    let corner_cos = SMOOTH_CORNER_DEG.to_radians().cos();
+    // The face's normal, turned to its shading normals' side, against each welded corner's.
+    let described = |t: &[u32], w: &[u32; 3]| {
+        let [a, b, c] = w.map(|i| positions[i as usize]);
+        let face = (b - a).cross(c - a).normalize_or_zero();
+        let face = if face.dot(shading(t[0]) + shading(t[1]) + shading(t[2])) < 0.0 { -face } else { face };
+        w.iter().any(|&i| normals[i as usize].dot(face) > corner_cos)
+    };
     let all: Vec<[u32; 3]> = mesh
         .indices
         .chunks_exact(3)
@@ -171,7 +183,7 @@ pub fn smooth_surface(mesh: &MeshData) -> SmoothSurface {
         .collect();
     let median_dihedral_deg = median_dihedral(&positions, &all);
     let triangles = (mesh.indices.chunks_exact(3).zip(&all))
-        .filter(|(t, w)| !flat(t) && w[0] != w[1] && w[1] != w[2] && w[2] != w[0])
+        .filter(|(t, w)| w[0] != w[1] && w[1] != w[2] && w[2] != w[0] && described(t, w))
         .map(|(_, w)| *w)
         .collect();
     SmoothSurface { positions, normals, triangles, median_dihedral_deg }
