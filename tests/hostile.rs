@@ -19,6 +19,7 @@ fn every_hostile_file_gives_its_clear_error() {
     let mut failures = Vec::new();
     for line in manifest.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()) {
         let (name, expected) = line.split_once('\t').expect("file<TAB>fragment");
+        let expected: Vec<&str> = expected.split('\t').collect();
         let path = corpus().join(name);
         let result = catch_unwind(AssertUnwindSafe(|| illum::scene::staging::load(Some(&path))));
         count += 1;
@@ -27,8 +28,10 @@ fn every_hostile_file_gives_its_clear_error() {
             Ok(Ok(_)) => failures.push(format!("{name}: loaded without error")),
             Ok(Err(error)) => {
                 let message = error.to_string();
-                if !message.contains(expected) {
-                    failures.push(format!("{name}: error {message:?} lacks {expected:?}"));
+                for fragment in &expected {
+                    if !message.contains(fragment) {
+                        failures.push(format!("{name}: error {message:?} lacks {fragment:?}"));
+                    }
                 }
                 if !message.contains(name) {
                     failures.push(format!("{name}: error {message:?} does not name the file"));
@@ -212,7 +215,9 @@ fn hostile_runs_end_quickly_in_bounded_memory() {
     let manifest = std::fs::read_to_string(corpus().join("expected.tsv")).expect("manifest");
     for line in manifest.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()) {
         let (name, expected) = line.split_once('\t').expect("file<TAB>fragment");
-        cases.push((capture(&corpus().join(name).display().to_string()), expected));
+        // The first fragment: the command line's own message is the same error.
+        let first = expected.split('\t').next().unwrap_or(expected);
+        cases.push((capture(&corpus().join(name).display().to_string()), first));
     }
     let mut failures = Vec::new();
     for (args, expected) in &cases {

@@ -3,7 +3,7 @@
 //! beside it, which write their own CSV and charts. A run without the core leaves bench.txt
 //! as it was and prints what it measured.
 
-use super::{large_mesh, meshes, particles, windowed, BenchConfig};
+use super::{large_mesh, lines, meshes, particles, windowed, BenchConfig};
 use crate::render::headless::Headless;
 use anyhow::Result;
 use ash::vk;
@@ -18,6 +18,8 @@ pub enum Section {
     LargeMesh,
     /// Real meshes under every anti-aliasing method (meshes.csv, meshes.svg).
     Meshes,
+    /// Contour lines by every method against their own truth (lines.csv, lines.svg).
+    Lines,
     /// The demo in a real window.
     Windowed,
 }
@@ -36,6 +38,7 @@ pub struct Tail {
     pub particles: String,
     pub large_mesh: String,
     pub meshes: String,
+    pub lines: String,
 }
 
 /// Runs the headless sections `args` asks for, at `extent` with `frames` timed frames.
@@ -61,6 +64,12 @@ pub fn headless_sections(
         bar.set_message("meshes");
         let gpu = (args.validation, args.device.clone());
         tail.meshes = meshes::measure((h, extent), &args.out, gpu, frames, warmup, args.quick)?;
+    }
+    bar.inc(1);
+    if args.wants(Section::Lines) {
+        bar.set_message("contour lines");
+        let gpu = (args.validation, args.device.clone());
+        tail.lines = lines::measure((h, extent), &args.out, gpu, frames, warmup, args.quick)?;
     }
     bar.inc(1);
     Ok(tail)
@@ -101,12 +110,12 @@ pub fn windowed_report(args: &BenchConfig, (width, height): (u32, u32), headless
 
 /// A run without the core: the sections asked for, printed; bench.txt is left alone.
 pub fn run_without_core(args: &BenchConfig, extent: vk::Extent2D, timing: (usize, usize)) -> Result<()> {
-    let bar = indicatif::ProgressBar::new(4);
+    let bar = indicatif::ProgressBar::new(5);
     let mut h = Headless::new(extent, args.validation, args.device.clone())?;
     let tail = headless_sections(args, &mut h, extent, timing, &bar)?;
     drop(h);
     let window = windowed_report(args, (extent.width, extent.height), None);
     bar.finish_and_clear();
-    print!("{window}{}{}{}", tail.large_mesh, tail.meshes, tail.particles);
+    print!("{window}{}{}{}{}", tail.large_mesh, tail.meshes, tail.lines, tail.particles);
     Ok(())
 }

@@ -111,12 +111,13 @@ impl Antialiasing {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum ContourDetector {
     /// Object-space lines (default): the frame's feature edges — meshes' and cubes'
     /// silhouettes, creases and boundaries, spheres' silhouette circles, planes' edges —
     /// drawn as quads of the line width with exact box-filtered coverage (`passes::lines`).
+    #[default]
     Geometry,
     /// Image space: relative second difference of 1/z plus normal angle, on the G-buffer.
     DepthNormal,
@@ -146,7 +147,7 @@ impl Default for ContourParams {
             crease_angle_deg: 40.0,
             width: 1,
             color: [0.0, 0.0, 0.0],
-            detector: ContourDetector::Geometry,
+            detector: ContourDetector::default(),
             absolute_threshold: 0.1,
         }
     }

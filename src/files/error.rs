@@ -48,14 +48,19 @@ impl LoadError {
     /// (`["camera", "near"]`: the first `"near"` after the first `"camera"`); unchanged when
     /// they do not (a default value the file left out).
     pub fn at_line_of(mut self, text: &str, path: &[&str]) -> Self {
-        let mut from = 0;
-        for key in path {
-            match text[from..].find(&format!("\"{key}\"")) {
-                Some(i) => from += i,
-                None => return self,
-            }
+        if let Some(line) = line_of(text, path) {
+            self.line = Some(line);
         }
-        self.line = Some(text[..from].matches('\n').count() + 1);
+        self
+    }
+
+    /// The same error at the line of node `node`'s `field` in scene text `text`: after the
+    /// node's name where the file gives it, else the first `field` among the nodes; unchanged
+    /// when neither is there.
+    pub fn at_node_field(mut self, text: &str, node: &str, field: &str) -> Self {
+        let named = if node.is_empty() { None } else { line_of(text, &["nodes", node, field]) };
+        let line = named.or_else(|| line_of(text, &["nodes", field]));
+        self.line = line.or(self.line);
         self
     }
 
@@ -76,14 +81,19 @@ impl LoadError {
         }
     }
 
-    /// [`json`](Self::json), naming the key whose value serde could not take: the last
-    /// `"key":` of `text` before the error's position.
+    /// [`json`](Self::json), naming the key the error is about: an unknown field itself
+    /// (serde stops right after its name, before its colon), else the key whose value serde
+    /// could not take, the last `"key":` of `text` before the error's position.
     pub fn json_in(origin: impl Into<String>, text: &str, e: &serde_json::Error) -> Self {
-        let error = Self::json(origin, e.to_string(), e);
+        let message = e.to_string();
+        let error = Self::json(origin, message.clone(), e);
         let at = byte_offset(text, e.line(), e.column());
-        let key = text[..at].rfind("\":").and_then(|end| {
-            let start = text[..end].rfind('"')?;
-            Some(&text[start + 1..end])
+        let unknown = message.strip_prefix("unknown field `").and_then(|rest| rest.split_once('`')).map(|(key, _)| key);
+        let key = unknown.or_else(|| {
+            text[..at].rfind("\":").and_then(|end| {
+                let start = text[..end].rfind('"')?;
+                Some(&text[start + 1..end])
+            })
         });
         match (key, error.kind) {
             (Some(key), LoadErrorKind::Syntax(message)) if e.is_data() && !key.contains(['\n', '{', '}']) => {
@@ -139,6 +149,15 @@ impl fmt::Display for LoadErrorKind {
             LoadErrorKind::Node { node, source } => write!(f, "node {}: {source}", super::quote(node)),
         }
     }
+}
+
+/// The line (1-based) where the JSON strings `"key"` of `path` first appear in order.
+fn line_of(text: &str, path: &[&str]) -> Option<usize> {
+    let mut from = 0;
+    for key in path {
+        from += text[from..].find(&format!("\"{key}\""))?;
+    }
+    Some(text[..from].matches('\n').count() + 1)
 }
 
 /// serde_json's message without its trailing " at line L column C" (the error carries both).

@@ -13,6 +13,36 @@ pub fn is_obj(path: &Path) -> bool {
     path.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj"))
 }
 
+/// Formats people bring that illum does not read, by extension, and what each is.
+const FOREIGN: &[(&str, &str)] = &[
+    ("gltf", "a glTF 2.0 scene"),
+    ("glb", "a binary glTF 2.0 scene"),
+    ("fbx", "an Autodesk FBX file"),
+    ("dae", "a COLLADA scene"),
+    ("ply", "a PLY mesh"),
+    ("stl", "an STL mesh"),
+    ("3ds", "a 3ds Max scene"),
+    ("blend", "a Blender file"),
+    ("usd", "a USD scene"),
+    ("usda", "a USD scene"),
+    ("usdc", "a USD scene"),
+    ("usdz", "a USD scene"),
+    ("abc", "an Alembic file"),
+];
+
+/// What illum reads, for the errors about what it does not.
+pub const READS: &str = "illum reads Wavefront OBJ models (.obj) and illum scene files (.json: docs/scene-format.md)";
+
+/// The error for a file of a kind illum does not read, by its extension.
+fn foreign(path: &Path) -> Option<LoadError> {
+    let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+    let (_, what) = FOREIGN.iter().find(|(e, _)| *e == ext)?;
+    Some(LoadError::value(
+        path.display().to_string(),
+        format!("this is {what} (.{ext}), not a file illum reads; {READS}"),
+    ))
+}
+
 pub fn load(path: Option<&Path>) -> Result<Scene, LoadError> {
     load_with(path, ObjOptions::default())
 }
@@ -32,7 +62,10 @@ pub fn load_with(path: Option<&Path>, options: ObjOptions) -> Result<Scene, Load
     let scene = match path {
         None => demo::demo(),
         Some(p) if is_obj(p) => load_obj(p, crease, options.up),
-        Some(p) => file::load(p),
+        Some(p) => match foreign(p) {
+            Some(e) => Err(e),
+            None => file::load(p),
+        },
     }?;
     let origin = path.map_or_else(|| "the demo scene".to_string(), |p| p.display().to_string());
     for note in scene.camera.sanitize_notes() {

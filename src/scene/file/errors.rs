@@ -11,6 +11,14 @@ pub(super) fn explain(text: &str, origin: &str, e: &serde_json::Error) -> LoadEr
         let message = format!("the top level must be an object ({{\"version\": 1, …}}), not {}", json_kind(&value));
         return LoadError::value(origin, message).at_line(1);
     }
+    // glTF's JSON: its required "asset" object names the format.
+    if value.get("asset").is_some_and(|a| a.get("version").is_some()) {
+        let message = format!(
+            "this is a glTF scene (its \"asset\" says so), not an illum scene file; {}",
+            crate::scene::staging::READS
+        );
+        return LoadError::value(origin, message).at_line_of(text, &["asset"]);
+    }
     let mut nodes: Vec<&serde_json::Value> =
         value.get("nodes").and_then(|n| n.as_array()).into_iter().flatten().collect();
     while let Some(node) = nodes.pop() {

@@ -161,8 +161,9 @@ pub fn parse(text: &str, origin: &str, folder: Option<&Path>) -> Result<Scene, L
         return Err(LoadError::value(origin, "camera has a non-finite value"));
     }
     check_camera(c, text, origin)?;
+    let src = Source { origin, text, folder };
     for node in &file.nodes {
-        add_node(&mut scene, None, node, origin, folder)?;
+        add_node(&mut scene, None, node, &src)?;
     }
     scene.update_world();
     add_emitters(&mut scene, &file.emitters, &file.simulation, text, origin)?;
@@ -246,21 +247,28 @@ fn f32_finite(values: &[f64]) -> bool {
     values.iter().all(|&v| (v as f32).is_finite())
 }
 
-/// serde_json appends " at line L column C"; we print the position first instead.
-fn add_node(
-    scene: &mut Scene,
-    parent: Option<NodeId>,
-    node: &NodeFile,
-    origin: &str,
-    folder: Option<&Path>,
-) -> Result<(), LoadError> {
+/// Where a scene's nodes come from: the file's name for errors, its text (for their lines),
+/// the folder its OBJ paths resolve against (`None`: OBJ nodes are an error).
+struct Source<'a> {
+    origin: &'a str,
+    text: &'a str,
+    folder: Option<&'a Path>,
+}
+
+/// Places an error of `node` at the line of its key `field`.
+fn at<'a>(src: &'a Source, node: &'a NodeFile, field: &'a str) -> impl Fn(LoadError) -> LoadError + 'a {
+    move |e| e.at_node_field(src.text, &node.name, field)
+}
+
+/// Adds `node` and its children under `parent`. Each error names the node, and the line of
+/// the key it is about.
+fn add_node(scene: &mut Scene, parent: Option<NodeId>, node: &NodeFile, src: &Source) -> Result<(), LoadError> {
+    let (origin, folder) = (src.origin, src.folder);
     let name = if node.name.is_empty() { format!("node{}", scene.nodes.len()) } else { node.name.clone() };
     let finite = node.translation.iter().chain(&node.rotation_deg).chain(&node.scale).all(|v| (*v as f32).is_finite());
     if !finite {
-        return Err(LoadError::value(
-            origin,
-            format!("node {}: translation, rotation_deg and scale must be finite", files::quote(&name)),
-        ));
+        let message = format!("node {}: translation, rotation_deg and scale must be finite", files::quote(&name));
+        return Err(at(src, node, "translation")(LoadError::value(origin, message)));
     }
     let [rx, ry, rz] = node.rotation_deg.map(f64::to_radians);
     let local = Transform {
@@ -271,13 +279,14 @@ fn add_node(
     let material = match &node.material {
         None => 0,
         Some(m) => scene.materials.iter().position(|x| &x.name == m).ok_or_else(|| {
-            LoadError::value(origin, format!("node {}: unknown material {}", files::quote(&name), files::quote(m)))
+            let message = format!("node {}: unknown material {}", files::quote(&name), files::quote(m));
+            at(src, node, "material")(LoadError::value(origin, message))
         })?,
     };
     let shape = match &node.shape {
         None => None,
         Some(ShapeFile::Sphere { radius, tessellation }) => {
-            positive(*radius, origin, &name, "radius")?;
+            positive(*radius, origin, &name, "radius").map_err(at(src, node, "radius"))?;
             let tessellation = match tessellation {
                 None => Tessellation::Auto,
                 Some([slices, stacks]) if (3..=1024).contains(slices) && (2..=1024).contains(stacks) => {
@@ -288,43 +297,51 @@ fn add_node(
                         "node {}: tessellation {t:?} out of range (slices 3..=1024, stacks 2..=1024)",
                         files::quote(&name)
                     );
-                    return Err(LoadError::value(origin, message));
+                    return Err(at(src, node, "tessellation")(LoadError::value(origin, message)));
                 }
             };
             Some(Shape::Sphere { radius: *radius, tessellation })
         }
         Some(ShapeFile::Plane { size }) => {
-            positive(*size, origin, &name, "size")?;
+            positive(*size, origin, &name, "size").map_err(at(src, node, "size"))?;
             Some(Shape::Plane { size: *size })
         }
         Some(ShapeFile::Cube { size }) => {
-            positive(*size, origin, &name, "size")?;
+            positive(*size, origin, &name, "size").map_err(at(src, node, "size"))?;
             Some(Shape::Cube { size: *size })
         }
         Some(ShapeFile::Obj { path, crease_angle_deg, up }) => {
             let crease = crease_angle_deg.unwrap_or(super::mesh::DEFAULT_CREASE_DEG);
             if !(0.0..=180.0).contains(&crease) {
                 let message = format!("node {}: crease_angle_deg {crease} must be in 0..=180", files::quote(&name));
-                return Err(LoadError::value(origin, message));
+                return Err(at(src, node, "crease_angle_deg")(LoadError::value(origin, message)));
             }
             let folder = folder.ok_or_else(|| {
-                LoadError::value(origin, format!("node {}: OBJ meshes need a scene file on disk", files::quote(&name)))
+                let message = format!("node {}: OBJ meshes need a scene file on disk", files::quote(&name));
+                at(src, node, "obj")(LoadError::value(origin, message))
             })?;
             let root = asset_root(folder);
             let full = folder.join(path);
             if !files::contained(Path::new(path), folder, &root) {
-                let (node, path) = (files::quote(&name), files::quote(path));
-                let message =
-                    format!("node {node}: OBJ path {path} must stay inside the asset folder {}", root.display());
-                return Err(LoadError::path(origin, message));
+                let (quoted, path) = (files::quote(&name), files::quote(path));
+                let message = format!(
+                    "node {quoted}: OBJ path {path} must stay inside the asset folder {} ({ASSET_FOLDER})",
+                    folder_name(&root)
+                );
+                return Err(at(src, node, "path")(LoadError::path(origin, message)));
             }
             let mut mesh = super::obj::load_with(&full, &root, crease).map_err(|source| {
-                LoadError::new(origin, LoadErrorKind::Node { node: name.clone(), source: Box::new(source) })
+                at(src, node, "path")(LoadError::new(
+                    origin,
+                    LoadErrorKind::Node { node: name.clone(), source: Box::new(source) },
+                ))
             })?;
             mesh.turn_up(*up);
             // The MTL's materials, unless the node names its own.
             mesh.adopt_materials(&mut scene.materials, &mut scene.textures, MAX_MATERIALS, node.material.is_some())
-                .map_err(|e| LoadError::limit(origin, format!("node {}: {e}", files::quote(&name))))?;
+                .map_err(|e| {
+                    at(src, node, "path")(LoadError::limit(origin, format!("node {}: {e}", files::quote(&name))))
+                })?;
             scene.meshes.push(mesh);
             Some(Shape::Mesh(scene.meshes.len() - 1))
         }
@@ -335,9 +352,20 @@ fn add_node(
     let id = scene.add(parent, &name, local, shape, material);
     scene.nodes[id].visible = node.visible;
     for child in &node.children {
-        add_node(scene, Some(id), child, origin, folder)?;
+        add_node(scene, Some(id), child, src)?;
     }
     Ok(())
+}
+
+/// What the asset folder is, in the words of its error.
+const ASSET_FOLDER: &str = "the scene file's folder, or the folder above it for a scene in a folder named scenes";
+
+/// A folder as its error shows it: "." for the current one (a scene run from its own folder).
+fn folder_name(folder: &Path) -> String {
+    match folder.as_os_str().is_empty() {
+        true => ".".into(),
+        false => folder.display().to_string(),
+    }
 }
 
 /// The asset folder of a scene: `assets/` for a scene in `assets/scenes/`, else the scene's
