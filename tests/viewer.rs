@@ -748,3 +748,69 @@ fn the_first_switch_to_msaa_compiles_nothing() {
     assert_eq!(state(&dir)["aa"], "msaa", "X switched to MSAA: {stdout}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Orbiting follows the cursor, as in Blender and three.js' OrbitControls: a real left drag
+/// (XTEST) to the right moves the camera to its left (the scene turns right), a drag down moves
+/// it up (the scene's top tips towards the viewer); with `invert_orbit` in the state file (the
+/// panel's "invert orbit") a drag right moves it right.
+#[test]
+fn orbiting_follows_the_cursor_unless_inverted() {
+    if !display_available() || !xdotool_available() {
+        return;
+    }
+    let _one = X_SERVER.lock().unwrap_or_else(|p| p.into_inner());
+    let dir = scratch("orbit-direction");
+    let state_file = dir.join("state.json");
+    let pause = |ms| std::thread::sleep(std::time::Duration::from_millis(ms));
+    let args = ["view", "--validation", "--size", "320x200", "--particles", "off", "--state"].map(std::ffi::OsStr::new);
+    // The demo's saved camera after dragging by (dx, dy) pixels from `before` (a state text, or
+    // none: the scene's own camera).
+    let drag = |before: Option<&str>, (dx, dy): (i32, i32)| -> (glam::DVec3, glam::DVec3) {
+        match before {
+            Some(text) => std::fs::write(&state_file, text).expect("state"),
+            None => {
+                let _ = std::fs::remove_file(&state_file);
+            }
+        }
+        let (child, window) = spawn_with_window(&dir, &[&args[..], &[state_file.as_os_str()]].concat());
+        pause(1500);
+        xdotool(&["windowfocus", "--sync", &window]);
+        xdotool(&["mousemove", "--window", &window, "160", "100"]);
+        xdotool(&["mousedown", "1"]);
+        for _ in 0..8 {
+            xdotool(&["mousemove_relative", "--", &(dx / 8).to_string(), &(dy / 8).to_string()]);
+            pause(30);
+        }
+        xdotool(&["mouseup", "1"]);
+        pause(300);
+        xdotool(&["key", "Escape"]);
+        finish_clean(child);
+        let camera = &state(&dir)["scenes"]["demo"]["camera"];
+        let v = |key: &str| {
+            glam::DVec3::new(
+                camera[key][0].as_f64().unwrap(),
+                camera[key][1].as_f64().unwrap(),
+                camera[key][2].as_f64().unwrap(),
+            )
+        };
+        (v("eye"), v("target"))
+    };
+    let (home, target) = drag(None, (0, 0));
+    let forward = (target - home).normalize();
+    let right = forward.cross(glam::DVec3::Y).normalize();
+    let (after_right, _) = drag(None, (80, 0));
+    let (after_down, _) = drag(None, (0, 48));
+    let inverted = {
+        let mut s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&state_file).expect("state")).expect("JSON");
+        s["scenes"] = serde_json::json!({});
+        s["invert_orbit"] = serde_json::json!(true);
+        s.to_string()
+    };
+    let (inverted_right, _) = drag(Some(&inverted), (80, 0));
+    eprintln!("home {home}, dragged right {after_right}, down {after_down}, inverted right {inverted_right}");
+    assert!((after_right - home).dot(right) < -0.05, "a drag right moves the camera left");
+    assert!(after_down.y - home.y > 0.05, "a drag down moves the camera up");
+    assert!((inverted_right - home).dot(right) > 0.05, "inverted, a drag right moves the camera right");
+    assert_eq!(state(&dir)["invert_orbit"], true, "the choice is kept");
+}

@@ -357,6 +357,7 @@ pub fn for_capture(
         compare: settings.compare,
         aa: settings.aa,
         up: Default::default(),
+        invert_orbit: false,
     };
     let mut base = settings.clone();
     let (mut material, mut selection, mut saved, mut save_as, mut saved_as) =

@@ -208,8 +208,8 @@ impl Presenter {
         })
     }
 
-    /// Writes the screenshot buffer as `illum-screenshot-<ms>.png` in `folder` (made if
-    /// missing). The frame that filled it must have finished (its fence).
+    /// Writes the screenshot buffer as `illum-screenshot-<local date and time>.png` in
+    /// `folder` (made if missing). The frame that filled it must have finished (its fence).
     pub fn save_screenshot(&self, folder: &std::path::Path) -> Result<PathBuf> {
         let buffer = self.screenshot.as_ref().ok_or_else(|| anyhow!("no screenshot was taken"))?;
         let e = self.swapchain.extent;
@@ -219,10 +219,8 @@ impl Presenter {
         for (dst, src) in image.data.chunks_exact_mut(4).zip(bytes.chunks_exact(4)) {
             dst.copy_from_slice(&if bgra { [src[2], src[1], src[0], 255] } else { [src[0], src[1], src[2], 255] });
         }
-        let stamp =
-            std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_millis()).unwrap_or(0);
         std::fs::create_dir_all(folder).map_err(|e| anyhow!("screenshot folder {}: {e}", folder.display()))?;
-        let path = folder.join(format!("illum-screenshot-{stamp}.png"));
+        let path = screenshot_path(folder, std::time::SystemTime::now());
         image.write_png(&path).map_err(|e| anyhow!(e))?;
         Ok(path)
     }
@@ -259,5 +257,64 @@ impl Races {
             );
         }
         canary.count() - proven
+    }
+}
+
+/// `folder/illum-screenshot-YYYY-MM-DD-HHMMSS-mmm.png` in local time at `now` (names sort as
+/// the shots were taken), a millisecond later where that file exists.
+pub fn screenshot_path(folder: &std::path::Path, now: std::time::SystemTime) -> PathBuf {
+    let since = now.duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
+    let mut ms = since.as_millis() as i64;
+    loop {
+        let path = folder.join(format!("illum-screenshot-{}.png", local_stamp(ms)));
+        if !path.exists() {
+            return path;
+        }
+        ms += 1;
+    }
+}
+
+/// Milliseconds since the epoch as local `YYYY-MM-DD-HHMMSS-mmm`.
+fn local_stamp(ms: i64) -> String {
+    let seconds = ms.div_euclid(1000) as libc::time_t;
+    // SAFETY: `tm` is plain data, zeroed; localtime_r writes it and reads only `seconds`.
+    let tm = unsafe {
+        let mut tm: libc::tm = std::mem::zeroed();
+        libc::localtime_r(&seconds, &mut tm);
+        tm
+    };
+    format!(
+        "{:04}-{:02}-{:02}-{:02}{:02}{:02}-{:03}",
+        tm.tm_year + 1900,
+        tm.tm_mon + 1,
+        tm.tm_mday,
+        tm.tm_hour,
+        tm.tm_min,
+        tm.tm_sec,
+        ms.rem_euclid(1000)
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    /// Screenshot names read as a date and time, sort as taken, and never overwrite a shot.
+    #[test]
+    fn screenshots_are_named_by_date_and_time() {
+        let dir = std::env::temp_dir().join(format!("illum-shots-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("scratch");
+        let t = std::time::UNIX_EPOCH + std::time::Duration::from_millis(1_766_500_000_123);
+        let first = super::screenshot_path(&dir, t);
+        let name = first.file_name().and_then(|n| n.to_str()).expect("name").to_string();
+        let stamp = name.trim_start_matches("illum-screenshot-").trim_end_matches(".png");
+        let parts: Vec<&str> = stamp.split('-').collect();
+        assert_eq!(parts.iter().map(|p| p.len()).collect::<Vec<_>>(), [4, 2, 2, 6, 3], "{name}");
+        assert!(stamp.starts_with("2025-12-2") && stamp.ends_with("-123"), "{name}");
+        std::fs::write(&first, b"").expect("a shot");
+        let second = super::screenshot_path(&dir, t);
+        assert_ne!(first, second, "the next shot in the same millisecond gets its own name");
+        assert!(second > first, "and sorts after it");
+        let later = super::screenshot_path(&dir, t + std::time::Duration::from_secs(3600));
+        assert!(later > second, "a later shot sorts later");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -32,10 +32,17 @@ pub struct ViewState {
     /// A bare OBJ's up axis (`--up`, the panel's "up axis"): kept per scene.
     #[serde(default, skip_serializing_if = "is_y")]
     pub up: Up,
+    /// Orbiting against the cursor (the panel's "invert orbit"): the same for every scene.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub invert_orbit: bool,
 }
 
 fn is_y(up: &Up) -> bool {
     *up == Up::Y
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 fn no_aa() -> Antialiasing {
@@ -45,7 +52,15 @@ fn no_aa() -> Antialiasing {
 impl Default for ViewState {
     fn default() -> Self {
         let aa = crate::common::settings::RenderSettings::default().aa;
-        Self { model: Model::BlinnPhong, contours: false, wood: true, compare: false, aa, up: Up::Y }
+        Self {
+            model: Model::BlinnPhong,
+            contours: false,
+            wood: true,
+            compare: false,
+            aa,
+            up: Up::Y,
+            invert_orbit: false,
+        }
     }
 }
 
@@ -98,6 +113,9 @@ pub struct SavedState {
     pub version: u32,
     /// Anti-aliasing: a method choice, the same for every scene.
     pub aa: Antialiasing,
+    /// Orbit against the cursor (`ViewState::invert_orbit`), the same for every scene.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub invert_orbit: bool,
     /// Each scene's view, by [`SceneKey::key`].
     pub scenes: std::collections::BTreeMap<String, SceneView>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -106,7 +124,13 @@ pub struct SavedState {
 
 impl Default for SavedState {
     fn default() -> Self {
-        Self { version: STATE_VERSION, aa: ViewState::default().aa, scenes: Default::default(), window: None }
+        Self {
+            version: STATE_VERSION,
+            aa: ViewState::default().aa,
+            invert_orbit: false,
+            scenes: Default::default(),
+            window: None,
+        }
     }
 }
 
@@ -241,7 +265,7 @@ pub fn parse(text: &str, origin: &str) -> Result<SavedState, LoadError> {
             let look = SceneLook::from(old.view);
             let demo = SceneView { camera: old.camera, look, file: None };
             let scenes = [(DEMO_KEY.to_string(), demo)].into();
-            SavedState { version: STATE_VERSION, aa: old.view.aa, scenes, window: old.window }
+            SavedState { version: STATE_VERSION, aa: old.view.aa, invert_orbit: false, scenes, window: old.window }
         }
         Some(v) if v == STATE_VERSION as u64 => serde_json::from_str::<SavedState>(text).map_err(json)?,
         Some(v) => return Err(LoadError::value(origin, format!("state version {v} is not 1 or {STATE_VERSION}"))),
@@ -343,6 +367,7 @@ pub fn restore(path: Option<&Path>, scene: &SceneKey, home: CameraRig) -> (Saved
         compare: look.compare,
         aa: saved.aa,
         up: look.up,
+        invert_orbit: saved.invert_orbit,
     };
     (saved, rig, view)
 }
@@ -366,6 +391,7 @@ impl SavedState {
         let entry = SceneView { camera, look: SceneLook::from(view), file: scene.file.clone() };
         state.scenes.insert(scene.key.clone(), entry);
         state.aa = view.aa;
+        state.invert_orbit = view.invert_orbit;
         state.window = window.or(self.window);
         state
     }

@@ -24,7 +24,7 @@ use std::time::Instant;
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalSize;
 use winit::event::{ElementState, WindowEvent};
-use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::event_loop::{ActiveEventLoop, ControlFlow};
 use winit::keyboard::PhysicalKey;
 use winit::window::{Window, WindowId};
 
@@ -92,7 +92,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     let mut scene = crate::scene::staging::load_with(args.scene.as_deref(), args.settings.obj_options())?;
     // Open the display before touching the saved state: a run that cannot show a window
     // leaves the user's files exactly as they were.
-    let event_loop = EventLoop::new().context("cannot open a window (no display?); use `illum capture` headless")?;
+    let event_loop = super::window_state::open_display()?;
     let mut home = CameraRig::from_camera(&scene.camera);
     let state_path = args.state.clone().or_else(state::default_path);
     let scene_key = SceneKey::of(args.scene.as_deref());
@@ -336,7 +336,7 @@ impl ApplicationHandler for Viewer {
                 }
             }
             WindowEvent::MouseInput { .. } | WindowEvent::CursorMoved { .. } | WindowEvent::MouseWheel { .. } => {
-                let click = super::window_state::camera_input(&mut self.pointer, &mut self.controls.rig, &event);
+                let click = super::window_state::camera_input(&mut self.pointer, &mut self.controls, &event);
                 if let Some(at) = click {
                     let size = self.window_size.size;
                     self.selection.click(at, (size.width, size.height));

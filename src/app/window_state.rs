@@ -38,6 +38,8 @@ pub struct Pointer {
 
 /// A left press and release that moved the cursor less than this is a click, not a drag.
 const CLICK_TRAVEL_PX: f64 = 4.0;
+/// Orbit turn per pixel of drag (radians).
+const ORBIT_RAD_PER_PX: f64 = 0.006;
 
 /// What a cursor move with a button held does to the camera.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -84,9 +86,10 @@ impl Pointer {
 /// without dragging): the viewer selects the node there.
 pub fn camera_input(
     pointer: &mut Pointer,
-    rig: &mut super::rig::CameraRig,
+    controls: &mut super::controls::Controls,
     event: &winit::event::WindowEvent,
 ) -> Option<(f64, f64)> {
+    let (rig, invert_orbit) = (&mut controls.rig, controls.view.invert_orbit);
     use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
     match event {
         WindowEvent::MouseInput { state, button, .. } => {
@@ -98,7 +101,13 @@ pub fn camera_input(
             }
         }
         WindowEvent::CursorMoved { position, .. } => match pointer.moved(position.x, position.y) {
-            Some(Drag::Orbit(dx, dy)) => rig.orbit(-dx * 0.006, dy * 0.006),
+            Some(Drag::Orbit(dx, dy)) => {
+                // The scene follows the cursor, as in Blender and three.js' OrbitControls:
+                // dragging right turns it right (the camera left), dragging down tips its top
+                // towards the viewer (the camera up).
+                let sign = if invert_orbit { -1.0 } else { 1.0 };
+                rig.orbit(sign * dx * ORBIT_RAD_PER_PX, -sign * dy * ORBIT_RAD_PER_PX)
+            }
             Some(Drag::Look(dx, dy)) => rig.look(dx * 0.004, -dy * 0.004),
             None => {}
         },
@@ -114,6 +123,26 @@ pub fn camera_input(
         _ => {}
     }
     None
+}
+
+/// The display's event loop, or an error that says what is missing in the user's terms (winit's
+/// own message carries the path of its source file).
+pub fn open_display() -> anyhow::Result<winit::event_loop::EventLoop<()>> {
+    let unset = |name: &str| std::env::var_os(name).is_none_or(|v| v.is_empty());
+    if unset("DISPLAY") && unset("WAYLAND_DISPLAY") && unset("WAYLAND_SOCKET") {
+        anyhow::bail!(
+            "no display to open a window on (DISPLAY and WAYLAND_DISPLAY are unset); `illum capture` renders headless"
+        );
+    }
+    winit::event_loop::EventLoop::new().map_err(|e| {
+        let message = e.to_string();
+        // "os error at /…/winit-…/src/…/mod.rs:LINE: the reason": keep the reason.
+        let reason = message
+            .rsplit_once(".rs:")
+            .and_then(|(_, rest)| rest.split_once(": "))
+            .map_or(message.as_str(), |(_, r)| r);
+        anyhow::anyhow!("cannot open a window: {reason}; `illum capture` renders headless")
+    })
 }
 
 #[cfg(test)]
