@@ -349,8 +349,10 @@ fn a_bare_obj_is_neutral_unless_wood_is_asked_for() {
 }
 
 /// Big and concave OBJ faces: a 100,000-corner circle loads as its fan triangles (a
-/// linear check and fan, not quadratic work; the time is printed, the bench's to judge), and an
-/// L-shaped face keeps its area (ear clipping, not a fan that would cover the notch).
+/// linear check and fan, not quadratic work; the time is printed, the bench's to judge); the
+/// same circle written with 6 decimals, as Blender writes OBJ (its rounding makes it slightly
+/// concave: ear clipping), keeps its area; an L-shaped face keeps its area (ear clipping, not a
+/// fan that would cover the notch).
 #[test]
 fn big_and_concave_faces_keep_their_shape() {
     let area = |m: &illum::scene::mesh::MeshData| -> f32 {
@@ -375,6 +377,17 @@ fn big_and_concave_faces_keep_their_shape() {
     // A fan's thinnest slivers (a few, beside its apex) fall under the loader's zero-area test.
     assert!((n - 2 - 16..=n - 2).contains(&(circle.indices.len() / 3)), "{} triangles", circle.indices.len() / 3);
     assert!((area(&circle) - std::f32::consts::PI).abs() < 1e-3, "area {}", area(&circle));
+    let mut six = String::new();
+    for i in 0..n {
+        let a = std::f64::consts::TAU * i as f64 / n as f64;
+        six += &format!("v {:.6} {:.6} 0\n", a.cos(), a.sin());
+    }
+    six += &text[text.find("\nf").expect("the face") + 1..];
+    let started = std::time::Instant::now();
+    let rounded = illum::scene::obj::parse(six.as_bytes(), "circle6.obj", &dir, &dir).expect("loads");
+    let seconds = started.elapsed().as_secs_f64();
+    eprintln!("a {n}-corner face with 6 decimals: {seconds:.3} s, {} triangles", rounded.indices.len() / 3);
+    assert!((area(&rounded) - std::f32::consts::PI).abs() < 1e-3, "area {}", area(&rounded));
     let l = "v 0 0 0\nv 2 0 0\nv 2 1 0\nv 1 1 0\nv 1 2 0\nv 0 2 0\nf 1 2 3 4 5 6\n";
     let l = illum::scene::obj::parse(l.as_bytes(), "l.obj", &dir, &dir).expect("loads");
     assert_eq!(l.indices.len(), 12);

@@ -1,6 +1,7 @@
 //! OBJ faces to triangles: a triangle as it is, a convex polygon as a fan (after an O(n)
-//! check), any other by ear clipping (Eberly, "Triangulation by Ear Clipping", 2002) in the
-//! polygon's own plane, so a concave face keeps its shape.
+//! check), any other by ear clipping (Eberly, "Triangulation by Ear Clipping", 2002; reflex
+//! corners found through a grid, as Mapbox's earcut does) in the polygon's own plane, so a
+//! concave face keeps its shape.
 
 use glam::{Vec2, Vec3};
 
@@ -99,27 +100,36 @@ fn convex(p: &[Vec2]) -> bool {
 }
 
 /// Ear clipping of a counter-clockwise simple polygon: each ear (a convex corner whose
-/// triangle holds no reflex corner) is cut off in turn; only reflex corners are tested for
-/// containment. A polygon left with no ear (self-intersecting) is fanned from its first
-/// remaining corner.
+/// triangle holds no reflex corner) is cut off in turn. Only reflex corners are tested for
+/// containment, found through a uniform grid over the polygon (earcut's idea; it hashes by
+/// z-order) so an ear's test reads the few near its triangle, and a cut updates only the two
+/// corners beside it: O(n) for a wobbly circle whose rounding makes half its corners reflex,
+/// where testing every reflex corner was O(n·r). A polygon left with no ear
+/// (self-intersecting) is fanned from its first remaining corner.
 fn ear_clip(p: &[Vec2]) -> Vec<[usize; 3]> {
     let n = p.len();
     let mut prev: Vec<usize> = (0..n).map(|k| (k + n - 1) % n).collect();
     let mut next: Vec<usize> = (0..n).map(|k| (k + 1) % n).collect();
-    let reflex = |k: usize, prev: &[usize], next: &[usize]| cross(p[prev[k]], p[k], p[next[k]]) < 0.0;
-    let mut reflexes: Vec<usize> = (0..n).filter(|&k| reflex(k, &prev, &next)).collect();
+    let reflex_at = |k: usize, prev: &[usize], next: &[usize]| cross(p[prev[k]], p[k], p[next[k]]) < 0.0;
+    let mut reflex: Vec<bool> = (0..n).map(|k| reflex_at(k, &prev, &next)).collect();
+    let grid = Grid::new(p, (0..n).filter(|&k| reflex[k]));
     let mut tris = Vec::with_capacity(n - 2);
     let (mut left, mut k, mut since_cut) = (n, 0usize, 0usize);
     while left > 3 {
         let (a, c) = (prev[k], next[k]);
-        let ear = !reflex(k, &prev, &next)
-            && reflexes.iter().all(|&r| r == a || r == c || r == k || !inside(p[r], p[a], p[k], p[c]));
+        let ear = !reflex[k]
+            && grid.none_in(p[a], p[k], p[c], |r| {
+                reflex[r] && r != a && r != c && r != k && inside(p[r], p[a], p[k], p[c])
+            });
         if ear {
             tris.push([a, k, c]);
             next[a] = c;
             prev[c] = a;
             left -= 1;
-            reflexes.retain(|&r| r != k && reflex(r, &prev, &next));
+            // A cut turns its neighbours at most from reflex to convex: only theirs change.
+            reflex[k] = false;
+            reflex[a] = reflex[a] && reflex_at(a, &prev, &next);
+            reflex[c] = reflex[c] && reflex_at(c, &prev, &next);
             since_cut = 0;
             k = c;
         } else {
@@ -137,6 +147,41 @@ fn ear_clip(p: &[Vec2]) -> Vec<[usize; 3]> {
         b = next[b];
     }
     tris
+}
+
+/// The reflex corners in a uniform grid over the polygon's bounds, about one per cell.
+struct Grid {
+    origin: Vec2,
+    cell: Vec2,
+    side: usize,
+    cells: Vec<Vec<usize>>,
+}
+
+impl Grid {
+    fn new(p: &[Vec2], corners: impl Iterator<Item = usize> + Clone) -> Self {
+        let (lo, hi) = p.iter().fold((Vec2::MAX, Vec2::MIN), |(lo, hi), q| (lo.min(*q), hi.max(*q)));
+        let side = ((corners.clone().count() as f64).sqrt().ceil() as usize).clamp(1, 1024);
+        let cell = ((hi - lo) / side as f32).max(Vec2::splat(f32::MIN_POSITIVE));
+        let mut grid = Grid { origin: lo, cell, side, cells: vec![Vec::new(); side * side] };
+        for k in corners {
+            let (x, y) = grid.cell_of(p[k]);
+            grid.cells[y * side + x].push(k);
+        }
+        grid
+    }
+
+    fn cell_of(&self, q: Vec2) -> (usize, usize) {
+        let c = ((q - self.origin) / self.cell).floor();
+        let clamp = |v: f32| (v.max(0.0) as usize).min(self.side - 1);
+        (clamp(c.x), clamp(c.y))
+    }
+
+    /// Whether no corner in the cells the triangle's bounds reach satisfies `hit`.
+    fn none_in(&self, a: Vec2, b: Vec2, c: Vec2, hit: impl Fn(usize) -> bool) -> bool {
+        let (x0, y0) = self.cell_of(a.min(b).min(c));
+        let (x1, y1) = self.cell_of(a.max(b).max(c));
+        (y0..=y1).all(|y| (x0..=x1).all(|x| !self.cells[y * self.side + x].iter().any(|&r| hit(r))))
+    }
 }
 
 fn inside(q: Vec2, a: Vec2, b: Vec2, c: Vec2) -> bool {
@@ -162,6 +207,27 @@ mod tests {
         assert!(tris.iter().all(|&[a, b, c]| cross(l[a], l[b], l[c]) > 0.0), "every triangle counter-clockwise");
         let square = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)].map(|(x, y)| Vec2::new(x, y));
         assert!(convex(&square));
+    }
+
+    /// A circle of 100,000 corners rounded to 6 decimals (as Blender writes OBJ) is not
+    /// convex: ear clipping keeps its area, each triangle counter-clockwise.
+    #[test]
+    fn a_rounded_circle_is_clipped_whole() {
+        let n = 100_000;
+        let p: Vec<Vec2> = (0..n)
+            .map(|i| {
+                let a = std::f64::consts::TAU * i as f64 / n as f64;
+                let round = |v: f64| ((v * 1e6).round() / 1e6) as f32;
+                Vec2::new(round(a.cos()), round(a.sin()))
+            })
+            .collect();
+        assert!(!convex(&p), "the rounding makes it concave");
+        let started = std::time::Instant::now();
+        let tris = ear_clip(&p);
+        eprintln!("{n} corners: {} triangles in {:.3} s", tris.len(), started.elapsed().as_secs_f64());
+        assert_eq!(tris.len(), n - 2);
+        assert!((area(&p, &tris) - std::f32::consts::PI).abs() < 1e-3, "area {}", area(&p, &tris));
+        assert!(tris.iter().all(|&[a, b, c]| cross(p[a], p[b], p[c]) >= 0.0), "every triangle counter-clockwise");
     }
 
     #[test]
