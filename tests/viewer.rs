@@ -716,37 +716,56 @@ fn a_bare_objs_up_axis_is_saved_with_its_view() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// The idle viewer makes the pipelines of the views a key reaches (every AA method among
-/// them): once it is idle, X (real key events) switches to MSAA with no frame waiting for
-/// pipelines compiled on demand.
+/// The viewer makes the pipelines of the views a key reaches (every AA method among them)
+/// between frames: once it is idle, and while particles keep frames running, X (real key
+/// events) switches to MSAA with no frame waiting for pipelines compiled on demand.
 #[test]
 fn the_first_switch_to_msaa_compiles_nothing() {
     if !display_available() || !xdotool_available() {
         return;
     }
     let _one = X_SERVER.lock().unwrap_or_else(|p| p.into_inner());
-    let dir = scratch("warm");
-    let args = ["view", "--validation", "--size", "320x200", "--particles", "off", "--aa", "analytic", "--state"];
-    let state_file = dir.join("state.json");
-    let args: Vec<&std::ffi::OsStr> = args.iter().map(std::ffi::OsStr::new).chain([state_file.as_os_str()]).collect();
-    let (child, window) = spawn_with_window(&dir, &args);
-    // Idle: the start-up and the pipelines made ahead are done (as in an_idle_viewer_sleeps).
-    for _ in 0..10 {
-        let before = cpu_seconds(child.id());
-        std::thread::sleep(std::time::Duration::from_millis(1500));
-        if (cpu_seconds(child.id()) - before) / 1.5 < 0.02 {
-            break;
+    // Idle (particles off), and with particles running, frames never stopping: the pipelines
+    // are made between frames then.
+    for particles in ["off", "on"] {
+        let dir = scratch(&format!("warm-{particles}"));
+        let args = ["view", "--validation", "--size", "320x200", "--particles", particles, "--aa", "analytic"];
+        let state_file = dir.join("state.json");
+        let args: Vec<&std::ffi::OsStr> = args
+            .iter()
+            .map(std::ffi::OsStr::new)
+            .chain([std::ffi::OsStr::new("--state"), state_file.as_os_str()])
+            .collect();
+        let (child, window) = spawn_with_window(&dir, &args);
+        if particles == "off" {
+            // Idle: the start-up and the pipelines made ahead are done (as in
+            // an_idle_viewer_sleeps).
+            for _ in 0..10 {
+                let before = cpu_seconds(child.id());
+                std::thread::sleep(std::time::Duration::from_millis(1500));
+                if (cpu_seconds(child.id()) - before) / 1.5 < 0.02 {
+                    break;
+                }
+            }
+        } else {
+            // A user's pause before the first key.
+            std::thread::sleep(std::time::Duration::from_secs(8));
         }
+        xdotool(&["windowfocus", "--sync", &window]);
+        xdotool(&["key", "x"]);
+        std::thread::sleep(std::time::Duration::from_millis(800));
+        xdotool(&["key", "Escape"]);
+        let (stdout, stderr) = finish_clean(child);
+        assert!(stdout.contains("pipelines ahead for the views a key reaches"), "{particles}: {stdout}\n{stderr}");
+        assert!(!stdout.contains("compiled on demand"), "particles {particles}: the switch waited: {stdout}");
+        // With particles the X server shares the cores with a busy viewer and may take the
+        // key for held (its auto-repeat then reaches winit as a second press): one switch or
+        // two, never a stall.
+        let aa = state(&dir)["aa"].as_str().unwrap_or("").to_string();
+        let expected: &[&str] = if particles == "off" { &["msaa"] } else { &["msaa", "ssaa"] };
+        assert!(expected.contains(&aa.as_str()), "X switched to MSAA, not {aa}: {stdout}");
+        let _ = std::fs::remove_dir_all(&dir);
     }
-    xdotool(&["windowfocus", "--sync", &window]);
-    xdotool(&["key", "x"]);
-    std::thread::sleep(std::time::Duration::from_millis(800));
-    xdotool(&["key", "Escape"]);
-    let (stdout, stderr) = finish_clean(child);
-    assert!(stdout.contains("pipelines ahead for the views a key reaches"), "{stdout}\n{stderr}");
-    assert!(!stdout.contains("compiled on demand"), "the switch waited: {stdout}");
-    assert_eq!(state(&dir)["aa"], "msaa", "X switched to MSAA: {stdout}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Orbiting follows the cursor, as in Blender and three.js' OrbitControls: a real left drag

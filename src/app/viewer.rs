@@ -80,7 +80,7 @@ struct Viewer {
     /// Something changed since the last frame: render one. With nothing changing, the viewer
     /// renders nothing and sleeps in the event loop (render on demand).
     dirty: bool,
-    /// The pipelines still to make while idle (`viewer/frame.rs`, `warm_step`).
+    /// The pipelines still to make between frames (`viewer/frame.rs`, `warm_step`).
     warm: frame::Warm,
 }
 
@@ -372,10 +372,10 @@ impl ApplicationHandler for Viewer {
         let wanted = (self.dirty || self.window_size.recreate || self.continuous()) && !self.window_size.minimized;
         if wanted {
             event_loop.set_control_flow(ControlFlow::Poll);
-            if let Some(w) = &self.window {
-                w.request_redraw();
-            }
-        } else if self.warm_step() {
+            self.window.iter().for_each(|w| w.request_redraw());
+            // Frames running on their own (particles) never idle: one pipeline between two.
+            let _ = (self.continuous() && !self.dirty) && self.warm_step(1);
+        } else if self.warm_step(frame::WARM_BATCH) {
             // Idle, with pipelines to make for what a key could switch to: one batch per
             // pass through the loop, so input waits for one batch at most.
             event_loop.set_control_flow(ControlFlow::Poll);

@@ -131,10 +131,10 @@ impl Viewer {
         }
     }
 
-    /// While idle: makes the next batch of the pipelines the views a key reaches from this
-    /// one would bind (every AA method among them), so the first switch does not stall on
-    /// compiling them; says how many it made once done. Returns whether some remain.
-    pub(super) fn warm_step(&mut self) -> bool {
+    /// Between frames: makes the next `batch` of the pipelines the views a key reaches from
+    /// this one would bind (every AA method among them), so the first switch does not stall
+    /// on compiling them; says how many it made once done. Returns whether some remain.
+    pub(super) fn warm_step(&mut self, batch: usize) -> bool {
         let Some(gpu) = self.gpu.as_mut() else { return false };
         let view = self.controls.view;
         let warm = &mut self.warm;
@@ -153,7 +153,7 @@ impl Viewer {
             return false;
         }
         let started = Instant::now();
-        let batch: Vec<_> = warm.queue.drain(..warm.queue.len().min(WARM_BATCH)).collect();
+        let batch: Vec<_> = warm.queue.drain(..warm.queue.len().min(batch)).collect();
         if let Err(e) = gpu.renderer.create_pipelines(&batch) {
             eprintln!("illum: could not make pipelines ahead of need: {e}");
             warm.queue.clear();
@@ -162,7 +162,10 @@ impl Viewer {
         warm.made += batch.len();
         warm.ms += started.elapsed().as_secs_f64() * 1e3;
         if warm.queue.is_empty() {
-            println!("made {} pipelines ahead for the views a key reaches ({:.0} ms while idle)", warm.made, warm.ms);
+            println!(
+                "made {} pipelines ahead for the views a key reaches ({:.0} ms between frames)",
+                warm.made, warm.ms
+            );
         }
         !warm.queue.is_empty()
     }
@@ -172,7 +175,7 @@ impl Viewer {
 const ON_DEMAND_MS: f64 = 20.0;
 
 /// Pipelines made per idle pass of the event loop: as many as the cores make at once.
-const WARM_BATCH: usize = 2;
+pub(super) const WARM_BATCH: usize = 2;
 
 /// The pipelines the idle viewer makes ahead of need, for the views a key reaches from `view`.
 #[derive(Default)]
