@@ -79,15 +79,25 @@ pub fn contour_pixels(on: &RgbaImage, off: &RgbaImage, line: [u8; 3]) -> Vec<boo
 /// quarter keeps an anti-aliased line of one pixel connected (of the two pixels it straddles,
 /// one is at least half covered), where a half breaks it wherever it runs along a pixel edge.
 pub fn line_pixels(on: &RgbaImage, off: &RgbaImage, line: [u8; 3], fraction: f64) -> Vec<bool> {
+    on.data.chunks_exact(4).zip(off.data.chunks_exact(4)).map(|(a, b)| covered(a, b, line) >= fraction).collect()
+}
+
+/// The lines' coverage summed over the image, in pixels: each pixel's share of the way from
+/// the frame without lines to the line colour.
+pub fn line_coverage(on: &RgbaImage, off: &RgbaImage, line: [u8; 3]) -> f64 {
+    on.data.chunks_exact(4).zip(off.data.chunks_exact(4)).map(|(a, b)| covered(a, b, line)).sum()
+}
+
+/// How much of the way from `off` (without lines) to the line colour `on` has moved, 0..=1:
+/// the least of how far it came and how near it is to the line (0 where `off` already is the
+/// line colour).
+fn covered(on: &[u8], off: &[u8], line: [u8; 3]) -> f64 {
     let distance = |a: &[u8], b: &[u8]| -> f64 { (0..3).map(|c| a[c].abs_diff(b[c]) as f64).sum() };
-    on.data
-        .chunks_exact(4)
-        .zip(off.data.chunks_exact(4))
-        .map(|(a, b)| {
-            let full = distance(&line, b);
-            full > 0.0 && distance(a, b) >= fraction * full && distance(a, &line) <= (1.0 - fraction) * full
-        })
-        .collect()
+    let full = distance(&line, off);
+    if full == 0.0 {
+        return 0.0;
+    }
+    (distance(on, off) / full).min(1.0 - distance(on, &line) / full).clamp(0.0, 1.0)
 }
 
 /// Line pixels (`mask`, `width` wide) and how many of them lie in fragments — 8-connected

@@ -231,7 +231,7 @@ fn contours_are_temporally_stable() {
             let (on, _) = h.capture(&mut scene, &settings, 1).expect("capture");
             let (no, _) = h.capture(&mut scene, &off, 1).expect("capture");
             counts.push(match settings.contour.detector {
-                ContourDetector::Geometry => line_coverage(&on, &no, line).round() as i64,
+                ContourDetector::Geometry => illum::accuracy::line_coverage(&on, &no, line).round() as i64,
                 _ => illum::accuracy::contour_pixels(&on, &no, line).iter().filter(|&&c| c).count() as i64,
             });
         }
@@ -244,22 +244,4 @@ fn contours_are_temporally_stable() {
         }
     }
     common::finish(h);
-}
-
-/// The lines' coverage summed over the image: each pixel's share of the way from the frame
-/// without lines to the line colour.
-fn line_coverage(on: &illum::image::RgbaImage, off: &illum::image::RgbaImage, line: [u8; 3]) -> f64 {
-    let distance = |a: &[u8], b: &[u8]| -> f64 { (0..3).map(|c| a[c].abs_diff(b[c]) as f64).sum() };
-    on.data
-        .chunks_exact(4)
-        .zip(off.data.chunks_exact(4))
-        .map(|(a, b)| {
-            let full = distance(&line, b);
-            if full > 0.0 {
-                (distance(a, b) / full).min(1.0)
-            } else {
-                0.0
-            }
-        })
-        .sum()
 }

@@ -29,7 +29,6 @@ use crate::scene::graph::{Scene, Shape};
 use crate::scene::mesh::MeshData;
 use crate::shader_interface as si;
 use crate::shader_interface::{EDGE_BOUNDARY, EDGE_CREASE, EDGE_SMOOTH};
-use ash::vk;
 use glam::{DMat4, DVec3, Vec3};
 use std::sync::OnceLock;
 
@@ -307,19 +306,8 @@ pub fn plan(data: &FrameData, plan: &mut FramePlan) {
 /// `r` must be recording inside the post pass with this pass's pipeline and sets bound, the
 /// slot's edge stream holding `r.data.edges`.
 pub unsafe fn record(r: &Recording<'_>, view: u32) -> GpuResult<()> {
-    let (d, data) = (&r.device.raw, r.data);
-    let layout = r.bindings.layouts.mesh_edges.raw;
-    let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT | vk::ShaderStageFlags::COMPUTE;
-    for e in &data.edges.lines {
-        let push = [view, e.draw, e.first, 0];
-        // SAFETY: guaranteed by the caller; the node index is a draw of this frame, whose
-        // block the slot's node buffer holds, and the run lies in the slot's edge stream.
-        unsafe {
-            d.cmd_push_constants(r.cmd, layout, stages, 0, bytemuck::bytes_of(&push));
-            d.cmd_draw(r.cmd, 6 * e.count, 1, 0, 0);
-        }
-    }
-    Ok(())
+    // SAFETY: guaranteed by the caller.
+    unsafe { super::mesh_edges::record_runs(r, view, &r.data.edges.lines) }
 }
 
 #[cfg(test)]

@@ -172,10 +172,20 @@ pub fn plan(data: &FrameData, in_post: bool, plan: &mut FramePlan) {
 /// `r` must be recording inside the post pass or the edge pass with this pass's pipeline and
 /// sets bound, the slot's edge stream holding `r.data.edges`.
 pub unsafe fn record(r: &Recording<'_>, view: u32) -> GpuResult<()> {
-    let (d, data) = (&r.device.raw, r.data);
+    // SAFETY: guaranteed by the caller.
+    unsafe { record_runs(r, view, &r.data.edges.draws) }
+}
+
+/// Draws `runs` of the slot's edge stream (the mesh edges' or the contour lines'), one call per
+/// node, six vertices an edge.
+///
+/// # Safety
+/// As [`record`], with the pipeline that draws `runs` bound.
+pub(super) unsafe fn record_runs(r: &Recording<'_>, view: u32, runs: &[EdgeDraw]) -> GpuResult<()> {
+    let d = &r.device.raw;
     let layout = r.bindings.layouts.mesh_edges.raw;
     let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT | vk::ShaderStageFlags::COMPUTE;
-    for e in &data.edges.draws {
+    for e in runs {
         let push = [view, e.draw, e.first, 0];
         // SAFETY: guaranteed by the caller; the node index is a draw of this frame, whose
         // block the slot's node buffer holds, and the run lies in the slot's edge stream.
