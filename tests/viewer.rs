@@ -602,6 +602,11 @@ fn a_click_selects_the_node_under_the_cursor_and_save_as_writes_a_new_file() {
     pause(900);
     // "Save as", between "Save" and the name field (default name: demo-edited.json).
     click((75, 35));
+    // The panel's own strip, off its widgets (its headings, its empty foot): the panel's, so
+    // the selection stays.
+    for at in [(20, 440), (150, 200), (45, 150), (45, 171), (45, 192)] {
+        click(at);
+    }
     xdotool(&["key", "Escape"]);
     let (stdout, _) = finish_clean(child);
     let said: Vec<&str> = stdout.lines().filter(|l| l.starts_with("selected ")).collect();
@@ -612,7 +617,7 @@ fn a_click_selects_the_node_under_the_cursor_and_save_as_writes_a_new_file() {
             None => "selected nothing (background)".to_string(),
         })
         .collect();
-    assert_eq!(said.len(), 3, "three clicks, three selections: {stdout}");
+    assert_eq!(said.len(), 3, "three clicks in the views, three selections, none from the panel's: {stdout}");
     for (line, want) in said.iter().zip(&wanted) {
         assert!(line.starts_with(want.as_str()), "{line:?} should be {want:?}");
     }

@@ -151,7 +151,7 @@ fn view_section(ui: &mut egui::Ui, view: &mut ViewState, obj: bool) {
         ui.checkbox(&mut view.wood, "wood");
         ui.checkbox(&mut view.compare, "side by side");
     });
-    ui.checkbox(&mut view.invert_orbit, "invert orbit (drag moves the camera, not the scene)");
+    ui.checkbox(&mut view.invert_orbit, "invert orbit");
     egui::ComboBox::from_label("anti-aliasing").selected_text(view.aa.name()).show_ui(ui, |ui| {
         for aa in Antialiasing::ALL {
             ui.selectable_value(&mut view.aa, aa, aa.name());

@@ -11,9 +11,12 @@ pub struct Selection {
 }
 
 impl Selection {
-    /// A click at window position (`x`, `y`) in a window of `size` pixels.
-    pub fn click(&mut self, (x, y): (f64, f64), size: (u32, u32)) {
-        let inside = x >= 0.0 && y >= 0.0 && x < size.0 as f64 && y < size.1 as f64;
+    /// A click at window position (`x`, `y`) in a window of `size` pixels whose panel covers
+    /// `panel_px` at the left (0: hidden).
+    pub fn click(&mut self, (x, y): (f64, f64), size: (u32, u32), panel_px: u32) {
+        // The panel's strip at the left is the panel's: a click there (on a heading the panel
+        // did not report as taken) selects nothing and keeps the selection.
+        let inside = x >= panel_px as f64 && y >= 0.0 && x < size.0 as f64 && y < size.1 as f64;
         if inside {
             self.pending = Some((x as u32, y as u32));
         }

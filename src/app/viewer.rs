@@ -339,7 +339,8 @@ impl ApplicationHandler for Viewer {
                 let click = super::window_state::camera_input(&mut self.pointer, &mut self.controls, &event);
                 if let Some(at) = click {
                     let size = self.window_size.size;
-                    self.selection.click(at, (size.width, size.height));
+                    let panel = self.overlay.as_ref().map_or(0, super::overlay::Overlay::covered_left);
+                    self.selection.click(at, (size.width, size.height), panel);
                 }
             }
             WindowEvent::RedrawRequested => {
