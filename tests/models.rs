@@ -82,6 +82,51 @@ fn bare_models_are_framed() {
     common::finish(gpu);
 }
 
+/// Side by side keeps a bare model's size: a tall scan (Nefertiti's bust) in each half of a
+/// `--compare` frame is as tall as alone in the frame (within 10 %; it was half), where a
+/// wide one (the cow) still fits across its half.
+#[test]
+fn side_by_side_keeps_a_models_size() {
+    let (w, h) = (640u32, 360u32);
+    let Some(mut gpu) = common::headless(w, h) else { return };
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/models");
+    let single = RenderSettings { particle_time: None, ..RenderSettings::default() };
+    let compare = RenderSettings { compare: true, ..single.clone() };
+    // The model's pixels in columns x0..x1 (those that change when it is hidden): their
+    // bounding box (x0, x1, y0, y1), or None.
+    let mut bounds = |scene: &mut illum::scene::graph::Scene, s: &RenderSettings, (c0, c1): (u32, u32)| {
+        let (with, _) = gpu.capture(scene, s, 1).expect("capture");
+        let model = scene.nodes.iter().position(|n| n.name == "model").expect("model node");
+        scene.nodes[model].visible = false;
+        let (without, _) = gpu.capture(scene, s, 1).expect("capture");
+        scene.nodes[model].visible = true;
+        let mut b: Option<(u32, u32, u32, u32)> = None;
+        for y in 0..h {
+            for x in c0..c1 {
+                if with.pixel(x, y) != without.pixel(x, y) {
+                    let (x0, x1, y0, y1) = b.unwrap_or((x, x + 1, y, y + 1));
+                    b = Some((x0.min(x), x1.max(x + 1), y0.min(y), y1.max(y + 1)));
+                }
+            }
+        }
+        b
+    };
+    for (name, up) in [("nefertiti", illum::scene::up::Up::Z), ("cow", illum::scene::up::Up::Y)] {
+        let options = illum::scene::staging::ObjOptions { up, ..Default::default() };
+        let path = dir.join(format!("{name}.obj"));
+        let mut scene = illum::scene::staging::load_with(Some(&path), options).expect("model loads");
+        let alone = bounds(&mut scene, &single, (0, w)).expect("the model is drawn");
+        let half = bounds(&mut scene, &compare, (0, w / 2)).expect("the model is drawn in the left half");
+        let (tall_alone, tall_half) = ((alone.3 - alone.2) as f64, (half.3 - half.2) as f64);
+        eprintln!("{name}: {tall_alone} px tall alone, {tall_half} px in half the frame, {half:?}");
+        if name == "nefertiti" {
+            assert!(tall_half >= 0.9 * tall_alone, "{name} keeps its height side by side: {tall_half} vs {tall_alone}");
+        }
+        assert!(half.0 > 0 && half.1 < w / 2 && half.2 > 0 && half.3 < h, "{name} fits in its half: {half:?}");
+    }
+    common::finish(gpu);
+}
+
 /// The reference on triangle meshes: each shared model on the bare-OBJ stage (the demo's
 /// lights, the model framed; the floor hidden) against the f64 ray-caster, which traces the same
 /// vertices and normals through a BVH — inside silhouettes, at one sample, both models, wood on

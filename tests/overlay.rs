@@ -43,12 +43,14 @@ fn the_panel_draws_over_a_capture_and_nowhere_else() {
         .expect("capture says how much the panel covers");
     assert!((200..400).contains(&covered), "the panel covers {covered} px");
     // The views beside the panel: the frame of the width it leaves, byte for byte, with the
-    // view framed for its own aspect (its vertical field opened by 640 / that width, so the
-    // horizontal one stays the image's).
+    // view framed for its own aspect (`common::view::framed_fov_deg`: its vertical field
+    // opened just enough that the scene still fits across it).
     let Some(mut h) = common::headless(640 - covered, 360) else { return };
     let mut scene = illum::scene::staging::load(None).expect("demo");
-    let half = (scene.camera.fov_y_deg.to_radians() / 2.0).tan() * 640.0 / (640 - covered) as f64;
-    scene.camera.fov_y_deg = (2.0 * half.atan()).to_degrees();
+    let full = illum::common::view::Extent { width: 640, height: 360 };
+    let reach = illum::common::view::content_reach(&scene, &scene.camera.sanitized(), full);
+    scene.camera.fov_y_deg =
+        illum::common::view::framed_fov_deg(scene.camera.fov_y_deg, Some(reach), 640, 640 - covered);
     let settings = illum::render::RenderSettings { particle_time: None, ..Default::default() };
     let (narrow, _) = h.capture(&mut scene, &settings, 1).expect("the narrow frame");
     let panel = RgbaImage::read_png(&dir.join("panel.png")).expect("png");

@@ -72,6 +72,8 @@ pub fn view_setups(scene: &Scene, settings: &RenderSettings, extent: impl Into<E
     let inset = settings.panel_width.min(full.width.saturating_sub(count));
     let mut x = inset;
     let mut views = Vec::new();
+    // The scene's reach across the whole image (narrower views open their field to it).
+    let reach = (inset > 0 || count > 1).then(|| content_reach(scene, &camera, full));
     for (i, &model) in models.iter().enumerate() {
         let width = if i as u32 == count - 1 { full.width - x } else { (full.width - inset) / count };
         let (vx, vw, vh) = (x as i64, width as i64, full.height as i64);
@@ -87,12 +89,8 @@ pub fn view_setups(scene: &Scene, settings: &RenderSettings, extent: impl Into<E
             extent: Extent { width: (x1 - x0) as u32, height: (y1 - y0) as u32 },
         };
         let aspect = width.max(1) as f64 / full.height.max(1) as f64;
-        // Each view is framed for its own aspect: as wide a field as the whole image's (its
-        // vertical field opened by the image's width over the view's), so neither side by side
-        // nor the panel beside the views crops the scene.
-        let opened = full.width.max(1) as f64 / width.max(1) as f64;
-        let widened = 2.0 * ((camera.fov_y_deg.to_radians() / 2.0).tan() * opened).atan();
-        let framed = crate::scene::camera::Camera { fov_y_deg: widened.to_degrees().min(170.0), ..camera };
+        let fov_y_deg = framed_fov_deg(camera.fov_y_deg, reach, full.width, width);
+        let framed = crate::scene::camera::Camera { fov_y_deg, ..camera };
         let projection = framed.projection(aspect, settings.reversed_z);
         // Crop: NDC of the whole view → NDC of its part in this target (identity untiled).
         let crop = |start: i64, size: i64, part_start: i64, part_size: i64| {
@@ -111,4 +109,46 @@ pub fn view_setups(scene: &Scene, settings: &RenderSettings, extent: impl Into<E
         views.push(ViewSetup { rect, view_proj, eye: camera.eye, model, contours: settings.contours_on(model) });
     }
     views
+}
+
+/// How much of a view's half-width the scene's reach may fill before its field opens.
+const FIT: f64 = 0.95;
+
+/// The vertical field (degrees) of a view `width` pixels wide in an image `full_width` wide,
+/// its camera's being `fov_y_deg`: each view is framed for its own aspect, its field opened
+/// by at most the image's width over the view's (the whole image's horizontal field), just
+/// enough that the scene's `reach` across the whole image ([`content_reach`]; `None`: the
+/// view is the whole width) fits across the view — neither side by side nor the panel beside
+/// the views crops the scene, and a tall model keeps its size.
+pub fn framed_fov_deg(fov_y_deg: f64, reach: Option<f64>, full_width: u32, width: u32) -> f64 {
+    let ratio = full_width.max(1) as f64 / width.max(1) as f64;
+    let opened = reach.map_or(1.0, |r| (r * ratio / FIT).clamp(1.0, ratio));
+    let widened = 2.0 * ((fov_y_deg.to_radians() / 2.0).tan() * opened).atan();
+    widened.to_degrees().min(170.0)
+}
+
+/// How far across the whole image (`full`, seen by `camera`) the scene's shapes reach: the
+/// largest |x| in normalized device coordinates of their bounding spheres, hidden or not
+/// (planes left out: a floor runs past any view). Infinite where a shape reaches behind the
+/// eye.
+pub fn content_reach(scene: &Scene, camera: &crate::scene::camera::Camera, full: Extent) -> f64 {
+    let aspect = full.width.max(1) as f64 / full.height.max(1) as f64;
+    let projection = camera.projection(aspect, false);
+    let view = camera.view();
+    let mut reach = 0.0f64;
+    // Hidden nodes count too: hiding one must not zoom the view.
+    for node in &scene.nodes {
+        let Some(shape) = node.shape.as_ref().filter(|s| !matches!(s, crate::scene::graph::Shape::Plane { .. })) else {
+            continue;
+        };
+        let Some((centre, radius)) = crate::scene::bounds::shape_sphere(shape, &node.world(), scene) else { continue };
+        let c = view.transform_point3(centre);
+        let depth = -c.z;
+        if depth <= radius {
+            return f64::INFINITY;
+        }
+        let x = projection.x_axis.x * (c.x.abs() + radius) / depth;
+        reach = reach.max(x);
+    }
+    reach
 }
