@@ -58,7 +58,7 @@ pub fn show(root: &mut egui::Ui, edits: &mut Edits<'_>, info: &PanelInfo<'_>) ->
             view_section(ui, view, edits.obj);
             selection_section(ui, scene, selection);
             lights_section(ui, scene);
-            material_section(ui, scene, selected);
+            material_section(ui, scene, selected, **selection);
             model_section(ui, base);
             timing_section(ui, info);
             ui.collapsing("Scene graph", |ui| {
@@ -140,6 +140,12 @@ fn selection_section(ui: &mut egui::Ui, scene: &Scene, selection: &mut Option<us
 
 fn view_section(ui: &mut egui::Ui, view: &mut ViewState, obj: bool) {
     ui.horizontal(|ui| {
+        if view.compare {
+            // Side by side shows every model: one button lit would say otherwise.
+            let all: Vec<&str> = Model::ALL.iter().map(|&m| super::controls::label(m)).collect();
+            ui.label(format!("{}: side by side", all.join(" and ")));
+            return;
+        }
         for model in Model::ALL {
             if ui.radio_value(&mut view.model, model, super::controls::label(model)).changed() {
                 view.contours = model == Model::Gooch;
@@ -187,8 +193,13 @@ fn lights_section(ui: &mut egui::Ui, scene: &mut Scene) {
     });
 }
 
-fn material_section(ui: &mut egui::Ui, scene: &mut Scene, selected: &mut usize) {
-    ui.collapsing("Material", |ui| {
+/// The material being edited; a node newly selected (`selection`) opens the section on its
+/// material (the user may close it again).
+fn material_section(ui: &mut egui::Ui, scene: &mut Scene, selected: &mut usize, selection: Option<usize>) {
+    let shown_for = egui::Id::new("illum-material-opened-for");
+    let newly = selection.is_some() && ui.ctx().data(|d| d.get_temp::<Option<usize>>(shown_for)) != Some(selection);
+    ui.ctx().data_mut(|d| d.insert_temp(shown_for, selection));
+    egui::CollapsingHeader::new("Material").open(newly.then_some(true)).show(ui, |ui| {
         *selected = (*selected).min(scene.materials.len().saturating_sub(1));
         let name = scene.materials.get(*selected).map_or(String::new(), |m| m.name.clone());
         egui::ComboBox::from_label("material").selected_text(name).show_ui(ui, |ui| {
@@ -326,4 +337,64 @@ fn tree(ui: &mut egui::Ui, scene: &Scene, node: usize, selection: Option<usize>)
             });
     }
     clicked
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The text the panel draws in `ctx` with `selection` and `compare`, once settled.
+    fn frame(ctx: &egui::Context, scene: &mut Scene, selection: Option<usize>, compare: bool) -> String {
+        let mut view = ViewState { compare, ..ViewState::default() };
+        let mut base = RenderSettings::default();
+        let (mut material, mut selection, mut saved, mut save_as, mut saved_as) =
+            (0, selection, String::new(), String::new(), None);
+        let info = PanelInfo { frame_ms: &[], gpu_ms: &[], passes: &[], validation_messages: None, reload_error: None };
+        // Tall enough for every section; a few frames, for a section's opening animation.
+        let screen = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(800.0, 4000.0));
+        let mut output = egui::FullOutput::default();
+        for _ in 0..12 {
+            output = ctx.run_ui(egui::RawInput { screen_rect: Some(screen), ..Default::default() }, |root| {
+                let mut edits = Edits {
+                    scene: &mut *scene,
+                    view: &mut view,
+                    base: &mut base,
+                    selected: &mut material,
+                    selection: &mut selection,
+                    save_to: None,
+                    saved: &mut saved,
+                    save_as: &mut save_as,
+                    saved_as: &mut saved_as,
+                    obj: false,
+                };
+                show(root, &mut edits, &info);
+            });
+        }
+        fn collect(shape: &egui::Shape, out: &mut String) {
+            match shape {
+                egui::Shape::Text(t) => {
+                    out.push_str(t.galley.text());
+                    out.push('\n');
+                }
+                egui::Shape::Vec(shapes) => shapes.iter().for_each(|s| collect(s, out)),
+                _ => {}
+            }
+        }
+        let mut text = String::new();
+        output.shapes.iter().for_each(|s| collect(&s.shape, &mut text));
+        text
+    }
+
+    /// Selecting a node opens the Material section on its material; side by side names both
+    /// models instead of lighting one model's button.
+    #[test]
+    fn a_selection_opens_its_material_and_side_by_side_names_both_models() {
+        let ctx = egui::Context::default();
+        let mut scene = crate::scene::demo::demo().expect("demo");
+        assert!(!frame(&ctx, &mut scene, None, false).contains("shininess"), "closed with nothing selected");
+        let ball = scene.nodes.iter().position(|n| n.shape.is_some()).expect("a shape");
+        assert!(frame(&ctx, &mut scene, Some(ball), false).contains("shininess"), "opened by the selection");
+        let both = frame(&ctx, &mut scene, None, true);
+        assert!(both.contains("Blinn-Phong and Gooch: side by side"), "{both}");
+    }
 }
