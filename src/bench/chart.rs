@@ -118,7 +118,14 @@ pub fn speed_vs_accuracy_axes(
     let pixels: Vec<(i32, i32)> = coords.iter().map(|c| chart.backend_coord(c)).collect();
     let area = chart.plotting_area().get_pixel_range();
     let bounds = (area.0.start, area.1.start, area.0.end, area.1.end);
-    let offsets = label_offsets(&labels, &pixels, bounds);
+    // The note (top right) and the legend (top left, with the front) keep their places.
+    let note = "lower left is better: faster and more accurate";
+    let note_at = (bounds.2 - label_width(note.chars().count(), 13) - 10, bounds.1 + 8);
+    let mut reserved = vec![(note_at.0, note_at.1, bounds.2, note_at.1 + 15)];
+    if front {
+        reserved.push(legend_box(bounds, &["Pareto front"]));
+    }
+    let offsets = label_offsets(&labels, &pixels, bounds, &reserved);
     for (((p, c), label), &(dx, dy)) in points.iter().zip(&coords).zip(&labels).zip(&offsets) {
         let color = if p.highlight { RED } else { BLACK };
         let size = if p.highlight { 7 } else { 4 };
@@ -136,13 +143,20 @@ pub fn speed_vs_accuracy_axes(
             .map_err(err)?;
     }
     // Which way is better, in the corner slow and inaccurate variants leave empty.
-    let note = "lower left is better: faster and more accurate";
-    let note_at = (bounds.2 - label_width(note.chars().count(), 13) - 10, bounds.1 + 8);
     root.draw(&Text::new(note, note_at, ("sans-serif", 13).into_font().color(&BLACK.mix(0.7)))).map_err(err)?;
     if front {
         draw_legend(&mut chart)?;
     }
     root.present().map_err(err)
+}
+
+/// The box plotters draws the legend of `names` in at the plotting area's top left (its
+/// margin, a 20 px sample line, the names at the default 12 px, a line each), for the point
+/// labels to keep clear of.
+fn legend_box(bounds: (i32, i32, i32, i32), names: &[&str]) -> (i32, i32, i32, i32) {
+    let widest = names.iter().map(|n| n.chars().count()).max().unwrap_or(0);
+    let (x0, y0) = (bounds.0, bounds.1);
+    (x0, y0, x0 + 10 + 20 + 10 + label_width(widest, 12) + 10, y0 + 10 + 18 * names.len() as i32 + 10)
 }
 
 /// The legend, top left: no point of either chart lies there (a fast, accurate variant sits
@@ -163,12 +177,18 @@ fn draw_legend<'a, CT: plotters::coord::CoordTranslate>(
 /// point: each label, top to bottom, takes the nearest free place beside its point — right,
 /// then left, a line up or down at a time — inside `bounds` (x0, y0, x1, y1); a leader line
 /// joins a moved label to its point.
-fn label_offsets(labels: &[String], pixels: &[(i32, i32)], bounds: (i32, i32, i32, i32)) -> Vec<(i32, i32)> {
+fn label_offsets(
+    labels: &[String],
+    pixels: &[(i32, i32)],
+    bounds: (i32, i32, i32, i32),
+    reserved: &[(i32, i32, i32, i32)],
+) -> Vec<(i32, i32)> {
     const LINE: i32 = LABEL_FONT + 3;
     let mut order: Vec<usize> = (0..labels.len()).collect();
     order.sort_by_key(|&i| (pixels[i].1, pixels[i].0));
-    // Every point's dot, then each label as it is placed: (x0, y0, x1, y1).
-    let mut taken: Vec<(i32, i32, i32, i32)> = pixels.iter().map(|&(x, y)| (x - 5, y - 5, x + 5, y + 5)).collect();
+    // The reserved boxes, every point's dot, then each label as it is placed: (x0, y0, x1, y1).
+    let mut taken: Vec<(i32, i32, i32, i32)> = reserved.to_vec();
+    taken.extend(pixels.iter().map(|&(x, y)| (x - 5, y - 5, x + 5, y + 5)));
     let mut offsets = vec![(8, -6); labels.len()];
     for i in order {
         let (x, y) = pixels[i];
@@ -201,7 +221,10 @@ pub fn cost_vs_nodes(path: &Path, rows: &[(usize, f64, f64, f64)]) -> Result<(),
         .margin(20)
         .x_label_area_size(45)
         .y_label_area_size(70)
-        .build_cartesian_2d((0.8..max_n).log_scale(), (min_ms..max_ms).log_scale())
+        .build_cartesian_2d(
+            (0.8..max_n).log_scale().with_key_points(one_two_five(1.0, max_n)),
+            (min_ms..max_ms).log_scale().with_key_points(one_two_five(min_ms, max_ms)),
+        )
         .map_err(err)?;
     chart
         .configure_mesh()
@@ -209,7 +232,7 @@ pub fn cost_vs_nodes(path: &Path, rows: &[(usize, f64, f64, f64)]) -> Result<(),
         .x_desc("nodes (log)")
         .y_desc("CPU ms per frame (log)")
         .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.3}"))
+        .y_label_formatter(&|v| tick(*v))
         .draw()
         .map_err(err)?;
     let series = [
@@ -284,6 +307,24 @@ pub fn overlapping(boxes: &[(f64, f64, f64, f64, String)]) -> Vec<(String, Strin
 
 #[cfg(test)]
 mod tests {
+    /// The node-count chart labels its ticks below 0.1 ms too (1, 2, 5 per decade), as its
+    /// rows reach there.
+    #[test]
+    fn the_node_chart_labels_small_times() {
+        let rows: Vec<(usize, f64, f64, f64)> =
+            [1, 10, 100, 1000, 10_000].iter().map(|&n| (n, 0.004 * n as f64 + 0.01, 0.002, 0.005)).collect();
+        let path = std::env::temp_dir().join(format!("illum-nodes-{}.svg", std::process::id()));
+        super::cost_vs_nodes(&path, &rows).expect("chart");
+        let svg = std::fs::read_to_string(&path).expect("svg");
+        let _ = std::fs::remove_file(&path);
+        let small: Vec<f64> = super::text_boxes(&svg)
+            .iter()
+            .filter_map(|b| b.4.trim().parse::<f64>().ok())
+            .filter(|&v| v > 0.0 && v < 0.1)
+            .collect();
+        assert!(small.len() >= 3, "ticks under 0.1 ms: {small:?}");
+    }
+
     #[test]
     fn pareto() {
         let pts = [(1.0, 5.0), (2.0, 2.0), (3.0, 3.0), (4.0, 1.0), (1.5, 5.0)];
@@ -291,8 +332,9 @@ mod tests {
     }
 
     /// A crowded chart: 36 variants, eight of them within a pixel of the default, one far
-    /// outlier in time and one with zero error. Both axes carry tick labels, no two labels
-    /// (point labels, ticks, captions, the note) overlap, and every point is named.
+    /// outlier in time, one with zero error and one in the legend's corner. Both axes carry
+    /// tick labels, no two labels (point labels, ticks, captions, the note, the legend)
+    /// overlap, and every point is named.
     #[test]
     fn a_crowded_chart_has_ticks_and_no_overlapping_labels() {
         let mut points = Vec::new();
@@ -301,6 +343,10 @@ mod tests {
                 0..=8 => (33.0 + i as f64 * 0.05, 0.14 + i as f64 * 0.0005),
                 9 => (2000.0, 0.2),
                 10 => (20.0, 0.0),
+                // Fast and inaccurate, with a span of errors that lifts it into the legend's
+                // corner (top left).
+                11 => (8.0, 2.1),
+                12 => (50.0, 0.001),
                 _ => (10.0 + i as f64 * 3.1, 0.1 + (i % 7) as f64 * 0.3),
             };
             points.push(super::Point { label: format!("variant number {i}"), ms, error, highlight: i == 0 });
