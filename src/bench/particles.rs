@@ -68,6 +68,19 @@ fn frame_costs(
     Ok((sim, draw, total))
 }
 
+/// GPU simulation ms per second of simulated time, with the particles moving 1/60 s a frame:
+/// the sum over the frames after the first, over the time they simulated.
+fn simulation_ms_per_second(
+    h: &mut Headless,
+    scene: &mut Scene,
+    settings: &RenderSettings,
+    frames: u32,
+) -> Result<f64> {
+    let (_, reports) = h.capture(scene, settings, frames)?;
+    let sum: f64 = reports.iter().skip(1).filter_map(|r| r.gpu).map(|g| g.simulation_ms).sum();
+    Ok(sum / ((frames.max(2) - 1) as f64 / 60.0))
+}
+
 /// Mean distance of the GPU's live particles from the f64 truth after `steps`.
 fn position_error(h: &mut Headless, scene: &mut Scene, steps: u64) -> Result<f64> {
     h.capture(scene, &settings_at(steps as f64 * scene.simulation.time_step), 1)?;
@@ -88,7 +101,7 @@ fn position_error(h: &mut Headless, scene: &mut Scene, steps: u64) -> Result<f64
 /// Runs every particle measurement; returns the report's section and writes
 /// `bench-particles.csv` and `particles.svg` into `out`.
 pub fn measure(h: &mut Headless, out: &Path, quick: bool) -> Result<String> {
-    let mut csv = String::from("case,integrator,time_step_s,particles,sim_ms_median,draw_ms_median,value,unit\n");
+    let mut csv = String::from("case,integrator,time_step_s,particles,sim_ms,draw_ms_median,value,unit\n");
     let mut text = String::from("\nParticles (GPU medians per frame at 60 frames/s of simulated time)\n");
     let frames = if quick { 4 } else { 20 };
     // 1. Integrators × time steps: error after 1 s of flight (drag 2/s, wind 1 unit/s).
@@ -107,17 +120,19 @@ pub fn measure(h: &mut Headless, out: &Path, quick: bool) -> Result<String> {
             let mut timing = flight(timing_slots, 2.0, 3.0, 0.0, -1000.0);
             timing.simulation.time_step = dt;
             timing.simulation.integrator = integrator;
-            let (sim, draw, _) = frame_costs(h, &mut timing, &settings_at(1.0), frames)?;
+            // Per simulated second, not per frame: frames 1/60 s apart take no step half the
+            // time at dt 1/30 (a median frame of none), and four at 1/240.
+            let per_second = simulation_ms_per_second(h, &mut timing, &settings_at(1.0), frames)?;
             let name = integrator.name();
-            let _ = writeln!(text, "    {name:<20} dt 1/{:<4.0} error {error:.2e}  sim {:.3} ms", 1.0 / dt, sim.median);
             let _ = writeln!(
-                csv,
-                "integrator,{name},{dt:.6},{timing_slots},{:.4},{:.4},{error:.4e},units",
-                sim.median, draw.median
+                text,
+                "    {name:<20} dt 1/{:<4.0} error {error:.2e}  sim {per_second:.2} ms per simulated s",
+                1.0 / dt
             );
+            let _ = writeln!(csv, "integrator,{name},{dt:.6},{timing_slots},{per_second:.4},,{error:.4e},units");
             points.push(chart::Point {
                 label: format!("{name} 1/{:.0}", 1.0 / dt),
-                ms: sim.median,
+                ms: per_second,
                 error,
                 highlight: integrator == Integrator::Exact && (dt - 1.0 / 120.0).abs() < 1e-9,
             });
@@ -130,7 +145,10 @@ pub fn measure(h: &mut Headless, out: &Path, quick: bool) -> Result<String> {
         &svg,
         &title,
         &points,
-        ("GPU simulation time per frame, median (ms)", "mean |position error| after 1 s vs f64 RK4 (units, log)"),
+        (
+            "GPU simulation time per second of simulated time (ms)",
+            "mean |position error| after 1 s vs f64 RK4 (units, log)",
+        ),
         true,
     )
     .map_err(anyhow::Error::msg)?;
