@@ -125,6 +125,14 @@ pub enum ContourDetector {
     AbsoluteDepth,
 }
 
+impl ContourDetector {
+    /// Whether the lines are the frame's geometry (`passes::lines`), not found in the
+    /// G-buffer by the post pass.
+    pub fn object_space(self) -> bool {
+        self == ContourDetector::Geometry
+    }
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ContourParams {
@@ -277,7 +285,7 @@ impl RenderSettings {
     /// Whether a view (`contours`: with contour lines) is anti-aliased by analytic coverage:
     /// the setting, with per-pixel lighting, where no contour lines are drawn over the
     /// silhouettes. (Object-space lines cover them too: analytic coverage under them measured
-    /// no better against the lines' truth and cost up to a third more of the frame.)
+    /// no better against the lines' truth, and cost more of the frame.)
     pub fn analytic_aa(&self, contours: bool) -> bool {
         self.aa == Antialiasing::Analytic && !self.bench.per_vertex && !contours
     }

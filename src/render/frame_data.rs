@@ -8,7 +8,7 @@ use super::draw_sink::{KeyRuns, NodeSink};
 pub use super::draws::{Draw, DrawClass, MeshKey, Outline};
 use super::frame_uniforms::frame_uniforms;
 use super::uniforms::{FrameUniform, MaterialsUniform, NodeUniform};
-use crate::common::settings::{Antialiasing, ContourDetector, RenderSettings};
+use crate::common::settings::{Antialiasing, RenderSettings};
 pub use crate::common::view::{full_extent, view_setups, ViewSetup};
 use crate::common::view::{Extent, Rect};
 use crate::scene::camera::Camera;
@@ -315,7 +315,7 @@ pub fn build_into(
         false => Default::default(),
     };
     // Object-space contour lines, in output pixels (`passes::lines`).
-    if settings.contour.detector == ContourDetector::Geometry && views.iter().any(|v| v.contours) {
+    if settings.contour.detector.object_space() && views.iter().any(|v| v.contours) {
         super::passes::lines::select(scene, &draws, &camera, settings, full.height as f64, &mut edges);
     }
     // The focal length in G-buffer pixels (a tile's pixels are the full image's).

@@ -97,7 +97,7 @@ fn check_modes(data: &FrameData, caps: Capabilities, extras: Extras, plan: &Fram
     let edges = analytic_view && meshes && (!data.direct || caps.copy_output);
     expect("mesh edges", has(&|k| matches!(k, PipelineKey::MeshEdges(_))), edges)?;
     expect("output copy", plan.has(&Step::CopyOutput), edges && data.direct)?;
-    let geometry_lines = s.contour.detector == ContourDetector::Geometry;
+    let geometry_lines = s.contour.detector.object_space();
     let line_views = data.views.iter().any(|v| v.contours) && geometry_lines;
     expect("kept line segments", !data.edges.lines.is_empty(), line_views && !data.draws.is_empty())?;
     expect("object-space lines", has(&|k| matches!(k, PipelineKey::Lines(_))), line_views && !data.draws.is_empty())?;

@@ -15,7 +15,7 @@
 
 use super::mesh_edges::{EdgeDraw, EdgeList};
 use super::{Draw, DrawStep, FramePlan, PassId, PipelineKey, Target};
-use crate::common::settings::{ContourDetector, RenderSettings};
+use crate::common::settings::RenderSettings;
 use crate::gpu::pipeline::GraphicsPipelineDesc;
 use crate::gpu::GpuResult;
 use crate::render::draws::{Draw as NodeDraw, MeshKey};
@@ -65,7 +65,7 @@ pub fn wanted(data: &FrameData) -> bool {
 
 /// Whether `view` gets object-space lines.
 fn drawn_in(data: &FrameData, view: &crate::common::view::ViewSetup) -> bool {
-    view.contours && data.settings.contour.detector == ContourDetector::Geometry
+    view.contours && data.settings.contour.detector.object_space()
 }
 
 /// Shapes whose bounding sphere projects smaller than this (pixels of radius) get no lines.

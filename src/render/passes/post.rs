@@ -28,7 +28,7 @@ impl PostKey {
     /// The pipeline for a view with or without contours.
     pub fn new(settings: &RenderSettings, contours: bool) -> Self {
         // Object-space lines are drawn after it (`passes::lines`).
-        let detector = contours.then_some(settings.contour.detector).filter(|d| *d != ContourDetector::Geometry);
+        let detector = contours.then_some(settings.contour.detector).filter(|d| !d.object_space());
         let wide = detector.is_some() && settings.contour.width.clamp(1, 8) > 1;
         // Contour lines are drawn over the silhouettes FXAA would blend: it would only smear
         // the surface and background beside them, so a view with contours keeps its single
