@@ -112,7 +112,8 @@ fn silhouette_error(scene: &crate::scene::Scene, slices: u32, height: f64) -> f6
         .iter()
         .filter_map(|n| match n.shape {
             Some(crate::scene::Shape::Sphere { radius, .. }) => {
-                let rho = crate::render::frame_data::sphere_radius_px(&n.world(), radius, &camera, height);
+                let rho =
+                    crate::render::frame_data::bounds_radius_px(&n.world(), glam::DVec3::ZERO, radius, &camera, height);
                 Some(crate::scene::lod::uv_sphere_error_px(rho, slices, slices / 2))
             }
             _ => None,

@@ -92,7 +92,7 @@ pub fn vk_rect(r: Rect) -> vk::Rect2D {
 }
 
 /// The tessellation a sphere node gets in this frame.
-/// `radius_px`: its projected radius ([`sphere_radius_px`]).
+/// `radius_px`: its projected radius ([`bounds_radius_px`]).
 pub fn sphere_key(radius_px: f64, tessellation: Tessellation, settings: &RenderSettings) -> MeshKey {
     if let Some((slices, stacks)) = settings.bench.spheres {
         return MeshKey::Sphere { slices, stacks };
@@ -109,12 +109,12 @@ pub fn sphere_key(radius_px: f64, tessellation: Tessellation, settings: &RenderS
 /// Spheres with a smaller projected radius (pixels) keep one sample: no fringe.
 pub const MIN_FRINGE_RADIUS_PX: f64 = 0.75;
 
-/// Projected radius in pixels of a sphere node (its largest world scale applied).
-pub fn sphere_radius_px(world: &DMat4, radius: f64, camera: &Camera, height_px: f64) -> f64 {
-    let scale =
-        world.x_axis.truncate().length().max(world.y_axis.truncate().length()).max(world.z_axis.truncate().length());
-    let center = world.w_axis.truncate();
-    lod::projected_radius_px(radius * scale, (center - camera.eye).length(), camera.fov_y_deg.to_radians(), height_px)
+/// Projected radius in pixels of a sphere node (its largest world scale applied), or with
+/// `centre`, of the object-space sphere (`centre`, `radius`) under `world`.
+pub fn bounds_radius_px(world: &DMat4, centre: DVec3, radius: f64, camera: &Camera, height_px: f64) -> f64 {
+    let distance = (world.transform_point3(centre) - camera.eye).length();
+    let radius = radius * crate::scene::bounds::largest_scale(world);
+    lod::projected_radius_px(radius, distance, camera.fov_y_deg.to_radians(), height_px)
 }
 
 /// How many nodes ahead of the one it builds the frame's build asks for the next one's cache
@@ -210,7 +210,7 @@ pub fn build_into(
         // A sphere's projected radius decides both its tessellation and its fringe.
         let (key, local_scale, radius_px) = match *shape {
             Shape::Sphere { radius, tessellation } => {
-                let px = sphere_radius_px(&world, radius, &camera, lod_height);
+                let px = bounds_radius_px(&world, DVec3::ZERO, radius, &camera, lod_height);
                 (sphere_key(px, tessellation, settings), radius, px)
             }
             Shape::Plane { size } => (MeshKey::Plane, size, 0.0),

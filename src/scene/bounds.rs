@@ -64,10 +64,14 @@ impl Bounds {
     }
 }
 
+/// The largest length of `m`'s three axes: how much it can stretch a length.
+pub fn largest_scale(m: &DMat4) -> f64 {
+    m.x_axis.truncate().length().max(m.y_axis.truncate().length()).max(m.z_axis.truncate().length())
+}
+
 /// The world bounding sphere of a shape drawn with `world` (None: nothing to draw).
 pub fn shape_sphere(shape: &Shape, world: &DMat4, scene: &Scene) -> Option<Sphere> {
-    let scale =
-        world.x_axis.truncate().length().max(world.y_axis.truncate().length()).max(world.z_axis.truncate().length());
+    let scale = largest_scale(world);
     let (center, radius) = match *shape {
         Shape::Sphere { radius, .. } => (DVec3::ZERO, radius),
         Shape::Plane { size } => (DVec3::ZERO, size * std::f64::consts::FRAC_1_SQRT_2),

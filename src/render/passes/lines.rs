@@ -20,9 +20,10 @@ use crate::gpu::pipeline::GraphicsPipelineDesc;
 use crate::gpu::GpuResult;
 use crate::render::draws::{Draw as NodeDraw, MeshKey};
 use crate::render::edge_stream::GpuEdge;
-use crate::render::frame_data::{vk_rect, FrameData};
+use crate::render::frame_data::{bounds_radius_px, vk_rect, FrameData};
 use crate::render::pipelines::DescContext;
 use crate::render::record::Recording;
+use crate::scene::bounds::largest_scale;
 use crate::scene::camera::Camera;
 use crate::scene::edges::EdgeRecord;
 use crate::scene::graph::{Scene, Shape};
@@ -109,19 +110,7 @@ pub fn select(
             Some(Shape::Mesh(i)) => scene.meshes[i].bounding_sphere().0.as_dvec3(),
             _ => DVec3::ZERO,
         };
-        let largest = model
-            .x_axis
-            .truncate()
-            .length()
-            .max(model.y_axis.truncate().length())
-            .max(model.z_axis.truncate().length());
-        let distance = (model.transform_point3(centre) - camera.eye).length();
-        let rho = crate::scene::lod::projected_radius_px(
-            radius * largest,
-            distance,
-            camera.fov_y_deg.to_radians(),
-            height_px,
-        );
+        let rho = bounds_radius_px(&model, centre, radius, camera, height_px);
         // (NaN from a degenerate matrix fails too.)
         if rho.is_nan() || rho < MIN_RADIUS_PX {
             continue;
@@ -139,8 +128,9 @@ pub fn select(
                 keep(mesh.feature_edges(), eye.as_vec3(), cos_crease, true, &mut list.records);
                 smooth_silhouettes(mesh, eye.as_vec3(), &mut list.records);
                 // Pixels per object unit at the mesh's distance.
-                let px_per_unit = height_px / (2.0 * (camera.fov_y_deg.to_radians() / 2.0).tan()) / distance.max(1e-30);
-                drop_short_lines(&mut list.records, first, px_per_unit * largest);
+                let distance = (model.transform_point3(centre) - camera.eye).length().max(1e-30);
+                let px_per_unit = height_px / (2.0 * (camera.fov_y_deg.to_radians() / 2.0).tan()) / distance;
+                drop_short_lines(&mut list.records, first, px_per_unit * largest_scale(&model));
             }
             _ => {}
         }

@@ -16,7 +16,7 @@ use crate::gpu::pipeline::GraphicsPipelineDesc;
 use crate::gpu::{GpuResult, Image};
 use crate::render::draws::{Draw as NodeDraw, MeshKey, Outline};
 use crate::render::edge_stream::GpuEdge;
-use crate::render::frame_data::{vk_rect, FrameData};
+use crate::render::frame_data::{bounds_radius_px, vk_rect, FrameData};
 use crate::render::pipelines::DescContext;
 use crate::render::record::Recording;
 use crate::scene::camera::Camera;
@@ -100,19 +100,7 @@ pub fn select(scene: &Scene, draws: &[NodeDraw], camera: &Camera, height_px: f64
             world *= glam::DMat4::from_scale(DVec3::splat(size));
         }
         let (centre, radius) = mesh.map_or((Vec3::ZERO, 0.75f32.sqrt()), |m| m.bounding_sphere());
-        let scale = world
-            .x_axis
-            .truncate()
-            .length()
-            .max(world.y_axis.truncate().length())
-            .max(world.z_axis.truncate().length());
-        let distance = (world.transform_point3(centre.as_dvec3()) - camera.eye).length();
-        let rho = crate::scene::lod::projected_radius_px(
-            radius as f64 * scale,
-            distance,
-            camera.fov_y_deg.to_radians(),
-            height_px,
-        );
+        let rho = bounds_radius_px(&world, centre.as_dvec3(), radius as f64, camera, height_px);
         if world.determinant().abs() <= 1e-300 || rho < MIN_RADIUS_PX {
             continue;
         }
