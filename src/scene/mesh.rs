@@ -125,6 +125,45 @@ impl MeshData {
         Ok(())
     }
 
+    /// Appends triangles (`triangles`: indices into `positions`, all in range) with their
+    /// vertices: triangles of zero area are dropped; `normals` (one per position) are kept
+    /// when every one is finite and non-zero, else normals are made with creases sharper than
+    /// `crease_deg`; `uvs` (one per position, or empty) go along.
+    pub fn append_triangles(
+        &mut self,
+        positions: &[Vec3],
+        normals: &[Vec3],
+        uvs: &[[f32; 2]],
+        triangles: &[u32],
+        crease_deg: f64,
+    ) {
+        let mut indices = Vec::with_capacity(triangles.len());
+        for tri in triangles.chunks_exact(3) {
+            let [a, b, c] = [positions[tri[0] as usize], positions[tri[1] as usize], positions[tri[2] as usize]];
+            let area2 = (b - a).cross(c - a).length();
+            if area2 > 1e-12 * (b - a).length().max((c - a).length()).powi(2).max(f32::MIN_POSITIVE) && area2 > 0.0 {
+                indices.extend_from_slice(tri);
+            }
+        }
+        let normals_ok =
+            normals.len() == positions.len() && normals.iter().all(|n| n.is_finite() && n.length_squared() > 1e-12);
+        let base = self.vertices.len() as u32;
+        if normals_ok {
+            // The file's normals are kept as they are.
+            for (p, n) in positions.iter().zip(normals) {
+                let n = n.normalize();
+                self.vertices.push([p.x, p.y, p.z, n.x, n.y, n.z]);
+            }
+            self.uvs.extend_from_slice(uvs);
+            self.indices.extend(indices.iter().map(|i| i + base));
+        } else {
+            let generated = crease_normals_with_uvs(positions, uvs, &indices, crease_deg);
+            self.vertices.extend_from_slice(&generated.vertices);
+            self.uvs.extend_from_slice(&generated.uvs);
+            self.indices.extend(generated.indices.iter().map(|i| i + base));
+        }
+    }
+
     /// A sphere around every position: the bounding box's centre and the farthest position
     /// from it (empty meshes: a point at the origin).
     pub fn bounding_sphere(&self) -> (Vec3, f32) {

@@ -6,7 +6,7 @@
 //! mismatched normals generated with a crease angle.
 
 use super::material::Material;
-use super::mesh::{crease_normals_with_uvs, MeshData, DEFAULT_CREASE_DEG};
+use super::mesh::{MeshData, DEFAULT_CREASE_DEG};
 use super::texture::TextureData;
 use crate::files::{self, LoadError};
 use glam::Vec3;
@@ -244,23 +244,10 @@ fn append(out: &mut MeshData, mesh: &tobj::Mesh, origin: &str, crease_deg: f64, 
     }
     // Polygons triangulated here, not by tobj's fan: a concave face keeps its shape.
     let triangles = polygon::triangulate(&positions, &mesh.indices, &mesh.face_arities);
-    let mut indices = Vec::with_capacity(triangles.len());
-    for tri in triangles.chunks_exact(3) {
-        if tri.iter().any(|&i| i as usize >= positions.len()) {
-            return Err(LoadError::value(origin, "face index out of range"));
-        }
-        let [a, b, c] = [positions[tri[0] as usize], positions[tri[1] as usize], positions[tri[2] as usize]];
-        let area2 = (b - a).cross(c - a).length();
-        if area2 > 1e-12 * (b - a).length().max((c - a).length()).powi(2).max(f32::MIN_POSITIVE) && area2 > 0.0 {
-            indices.extend_from_slice(tri);
-        }
+    if triangles.iter().any(|&i| i as usize >= positions.len()) {
+        return Err(LoadError::value(origin, "face index out of range"));
     }
-    let normals_ok = mesh.normals.len() == mesh.positions.len()
-        && mesh
-            .normals
-            .chunks_exact(3)
-            .all(|n| n.iter().all(|v| v.is_finite()) && Vec3::new(n[0], n[1], n[2]).length_squared() > 1e-12);
-    let base = out.vertices.len() as u32;
+    let normals: Vec<Vec3> = mesh.normals.chunks_exact(3).map(|n| Vec3::new(n[0], n[1], n[2])).collect();
     let texcoords: Vec<[f32; 2]> = if !uvs {
         Vec::new()
     } else if mesh.texcoords.len() == positions.len() * 2 && mesh.texcoords.iter().all(|t| t.is_finite()) {
@@ -268,20 +255,7 @@ fn append(out: &mut MeshData, mesh: &tobj::Mesh, origin: &str, crease_deg: f64, 
     } else {
         vec![[0.0; 2]; positions.len()]
     };
-    if normals_ok {
-        // The file's normals are kept as they are.
-        let normals = mesh.normals.chunks_exact(3).map(|n| Vec3::new(n[0], n[1], n[2]).normalize());
-        for (p, n) in positions.iter().zip(normals) {
-            out.vertices.push([p.x, p.y, p.z, n.x, n.y, n.z]);
-        }
-        out.uvs.extend_from_slice(&texcoords);
-        out.indices.extend(indices.iter().map(|i| i + base));
-    } else {
-        let generated = crease_normals_with_uvs(&positions, &texcoords, &indices, crease_deg);
-        out.vertices.extend_from_slice(&generated.vertices);
-        out.uvs.extend_from_slice(&generated.uvs);
-        out.indices.extend(generated.indices.iter().map(|i| i + base));
-    }
+    out.append_triangles(&positions, &normals, &texcoords, &triangles, crease_deg);
     if out.vertices.len() > MAX_VERTICES {
         return Err(LoadError::limit(origin, format!("more than {MAX_VERTICES} vertices")));
     }
