@@ -77,6 +77,33 @@ pub fn decode_png(bytes: &[u8], origin: &str, max_side: u32) -> Result<RgbaImage
     Ok(RgbaImage { width: info.width, height: info.height, data })
 }
 
+/// Decodes a baseline or progressive JPEG to RGBA (alpha 255), at most `max_side` a side.
+pub fn decode_jpeg(bytes: &[u8], origin: &str, max_side: u32) -> Result<RgbaImage, String> {
+    use zune_jpeg::zune_core::{bytestream::ZCursor, colorspace::ColorSpace, options::DecoderOptions};
+    let options = DecoderOptions::default()
+        .jpeg_set_out_colorspace(ColorSpace::RGBA)
+        .set_max_width(max_side as usize)
+        .set_max_height(max_side as usize);
+    let mut decoder = zune_jpeg::JpegDecoder::new_with_options(ZCursor::new(bytes), options);
+    let damaged = |e: zune_jpeg::errors::DecodeErrors| format!("{origin}: not a readable JPEG ({e})");
+    decoder.decode_headers().map_err(damaged)?;
+    let (width, height) = decoder.dimensions().unwrap_or((0, 0));
+    let data = decoder.decode().map_err(damaged)?;
+    if width == 0 || height == 0 || data.len() != width * height * 4 {
+        return Err(format!("{origin}: a JPEG of {width}x{height} pixels decoded to {} bytes", data.len()));
+    }
+    Ok(RgbaImage { width: width as u32, height: height as u32, data })
+}
+
+/// Decodes a PNG or a JPEG, told apart by their signatures.
+pub fn decode_image(bytes: &[u8], origin: &str, max_side: u32) -> Result<RgbaImage, String> {
+    match bytes {
+        [0x89, b'P', b'N', b'G', ..] => decode_png(bytes, origin, max_side),
+        [0xFF, 0xD8, 0xFF, ..] => decode_jpeg(bytes, origin, max_side),
+        _ => Err(format!("{origin}: neither a PNG nor a JPEG (the image formats illum reads)")),
+    }
+}
+
 type PngFile = std::io::BufWriter<std::fs::File>;
 
 /// An sRGB RGBA8 PNG encoder writing to `path`.

@@ -1,4 +1,4 @@
-//! Image textures of materials (MTL `map_Kd`): decoded PNG texels, sRGB-encoded as the file
+//! Image textures of materials (MTL `map_Kd`, glTF base colour textures): decoded PNG or JPEG texels, sRGB-encoded as the file
 //! holds them, shared between the meshes and materials that use them. The GPU samples them
 //! with mipmaps (`render/textures.rs`); the reference samples the same texels
 //! (`reference::shading::sample_texture`).
@@ -32,10 +32,11 @@ impl TextureData {
         self.id
     }
 
-    /// Reads the PNG at `path` through `crate::files` (regular file, bounded) and decodes it.
+    /// Reads the PNG or JPEG at `path` through `crate::files` (regular file, bounded) and
+    /// decodes it.
     pub fn load(path: PathBuf) -> Result<Arc<Self>, String> {
         let bytes = crate::files::read_bytes(&path, MAX_TEXTURE_BYTES).map_err(|e| e.to_string())?;
-        let image = crate::image::decode_png(&bytes, &path.display().to_string(), MAX_TEXTURE_SIDE)?;
+        let image = crate::image::decode_image(&bytes, &path.display().to_string(), MAX_TEXTURE_SIDE)?;
         Ok(Self::new(path, image))
     }
 }
