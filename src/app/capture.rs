@@ -18,7 +18,7 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     let mut scene = crate::scene::staging::load_with(args.scene.as_deref(), args.settings.obj_options())?;
     let mut settings = RenderSettings::default();
     // A bare OBJ is shown in its neutral material: its wood (sized to it) only when asked.
-    settings.wood &= !args.scene.as_deref().is_some_and(crate::scene::staging::is_obj);
+    settings.wood &= !args.scene.as_deref().is_some_and(crate::scene::staging::is_model);
     args.settings.apply(&mut settings);
     if let (Some(t), Some(_)) = (args.time, settings.particle_time) {
         settings.particle_time = Some(t);

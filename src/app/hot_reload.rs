@@ -112,7 +112,7 @@ impl Reloader {
 
     /// A bare OBJ's up axis: another one reloads the model turned at the next poll.
     pub fn set_up(&mut self, up: crate::scene::up::Up) {
-        if self.options.up != up && crate::scene::staging::is_obj(&self.path) {
+        if self.options.up != up && crate::scene::staging::is_model(&self.path) {
             self.options.up = up;
             self.pending = true;
         }

@@ -50,7 +50,7 @@ impl SceneKey {
     /// How a scene looks the first time: the default view, but a bare OBJ in its neutral
     /// material (its wood, sized to it, when T or `--texture on` asks).
     pub fn first_look(&self) -> SceneLook {
-        let obj = self.file.as_ref().is_some_and(|f| crate::scene::staging::is_obj(Path::new(&f.name)));
+        let obj = self.file.as_ref().is_some_and(|f| crate::scene::staging::is_model(Path::new(&f.name)));
         SceneLook { wood: !obj, ..SceneLook::from(ViewState::default()) }
     }
 }

@@ -104,7 +104,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     // A bare OBJ saved with another up axis is loaded turned so (a scene's own camera, where
     // it has none saved, is the turned model's framing).
     let mut options = args.settings.obj_options();
-    if let Some(path) = args.scene.as_deref().filter(|p| crate::scene::staging::is_obj(p) && view.up != options.up) {
+    if let Some(path) = args.scene.as_deref().filter(|p| crate::scene::staging::is_model(p) && view.up != options.up) {
         options.up = view.up;
         scene = crate::scene::staging::load_with(Some(path), options)?;
         println!("{}: up axis {} (saved with its view)", path.display(), view.up.name());

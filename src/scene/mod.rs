@@ -16,6 +16,7 @@ pub mod demo;
 pub mod edges;
 pub mod emitter;
 pub mod file;
+pub mod gltf;
 pub mod graph;
 pub mod light;
 pub mod lod;

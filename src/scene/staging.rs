@@ -4,7 +4,7 @@
 use crate::scene::camera::Camera;
 use crate::scene::graph::{Scene, Shape, Transform};
 use crate::scene::mesh::{MeshData, Up};
-use crate::scene::{demo, file, obj, LoadError};
+use crate::scene::{demo, file, gltf, obj, LoadError, MAX_LIGHTS};
 use glam::DVec3;
 use std::path::Path;
 
@@ -13,10 +13,14 @@ pub fn is_obj(path: &Path) -> bool {
     path.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj"))
 }
 
+/// Whether `path` names a bare model (OBJ or glTF, by its extension), which illum stages,
+/// rather than a scene file.
+pub fn is_model(path: &Path) -> bool {
+    is_obj(path) || gltf::is_gltf(path)
+}
+
 /// Formats people bring that illum does not read, by extension, and what each is.
 const FOREIGN: &[(&str, &str)] = &[
-    ("gltf", "a glTF 2.0 scene"),
-    ("glb", "a binary glTF 2.0 scene"),
     ("fbx", "an Autodesk FBX file"),
     ("dae", "a COLLADA scene"),
     ("ply", "a PLY mesh"),
@@ -31,7 +35,8 @@ const FOREIGN: &[(&str, &str)] = &[
 ];
 
 /// What illum reads, for the errors about what it does not.
-pub const READS: &str = "illum reads Wavefront OBJ models (.obj) and illum scene files (.json: docs/scene-format.md)";
+pub const READS: &str =
+    "illum reads Wavefront OBJ models (.obj), glTF 2.0 scenes (.gltf, .glb) and illum scene files (.json: docs/scene-format.md)";
 
 /// The error for a file of a kind illum does not read, by its extension.
 fn foreign(path: &Path) -> Option<LoadError> {
@@ -62,6 +67,7 @@ pub fn load_with(path: Option<&Path>, options: ObjOptions) -> Result<Scene, Load
     let scene = match path {
         None => demo::demo(),
         Some(p) if is_obj(p) => load_obj(p, crease, options.up),
+        Some(p) if gltf::is_gltf(p) => load_gltf(p, crease, options.up),
         Some(p) => match foreign(p) {
             Some(e) => Err(e),
             None => file::load(p),
@@ -127,6 +133,67 @@ pub fn stage(mesh: MeshData, path: &Path) -> Result<Scene, LoadError> {
     scene.camera = frame(&points, Camera::default().fov_y_deg);
     scene.update_world();
     Ok(scene)
+}
+
+/// A bare glTF on the default stage, as a bare OBJ (see [`stage`]): its scene under one node
+/// that turns it `up`, scales it to a bounding radius of 1 and stands it on the floor, with its
+/// own materials; its first camera as the starting view (else the framing camera), its lights
+/// where it has any (else the demo's).
+fn load_gltf(path: &Path, crease_deg: f64, up: Up) -> Result<Scene, LoadError> {
+    let origin = path.display().to_string();
+    let folder = path.parent().unwrap_or(Path::new("."));
+    let file = gltf::load(path, folder, gltf::Options { scene: None, crease_deg })?;
+    for note in &file.notes {
+        eprintln!("illum: {origin}: {note}");
+    }
+    let mut scene = demo::demo()?;
+    let stage = scene.materials.iter().position(|m| m.name == "stage").unwrap_or(0);
+    scene.nodes.clear();
+    scene.emitters.clear();
+    let turned = Transform { rotation: up.rotation(), ..Transform::default() };
+    let model = scene.add(None, "model", turned, None, stage);
+    let placed = file.insert(&mut scene, Some(model), None).map_err(|e| LoadError::limit(&origin, e))?;
+    scene.update_world();
+    let points = mesh_points(&scene);
+    let (lo, hi) = points.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(l, h), p| (l.min(*p), h.max(*p)));
+    let center = (lo + hi) * 0.5;
+    let s = 1.0 / ((hi - lo).length() * 0.5).max(f64::MIN_POSITIVE);
+    let t = Transform {
+        translation: DVec3::new(-center.x * s, -lo.y * s, -center.z * s),
+        scale: DVec3::splat(s),
+        rotation: up.rotation(),
+    };
+    scene.set_local(model, t);
+    let floor = Transform { translation: DVec3::new(0.0, -FLOOR_GAP, 0.0), ..Transform::default() };
+    scene.add(None, "floor", floor, Some(Shape::Plane { size: 14.0 }), stage);
+    scene.update_world();
+    let framed = mesh_points(&scene);
+    scene.camera = placed.camera(&scene).unwrap_or_else(|| frame(&framed, Camera::default().fov_y_deg));
+    let (lights, notes) = placed.lights(&scene, MAX_LIGHTS);
+    for note in notes {
+        eprintln!("illum: {origin}: {note}");
+    }
+    if !lights.is_empty() {
+        scene.lights = lights;
+    }
+    Ok(scene)
+}
+
+/// The world positions of the scene's mesh vertices (about 20,000 of them at most, spread
+/// over every mesh node), for the framing.
+fn mesh_points(scene: &Scene) -> Vec<DVec3> {
+    let drawn = |n: &crate::scene::graph::Node| match n.shape {
+        Some(Shape::Mesh(m)) => Some((n.world(), &scene.meshes[m])),
+        _ => None,
+    };
+    let total: usize = scene.nodes.iter().filter_map(drawn).map(|(_, m)| m.vertices.len()).sum();
+    let step = (total / 20_000).max(1);
+    let mut points = Vec::new();
+    for (world, mesh) in scene.nodes.iter().filter_map(drawn) {
+        let positions = mesh.vertices.iter().step_by(step);
+        points.extend(positions.map(|v| world.transform_point3(DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64))));
+    }
+    points
 }
 
 /// How far the stage floor lies below a bare model's lowest point, in the units of its

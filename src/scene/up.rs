@@ -48,6 +48,16 @@ impl Up {
         }
     }
 
+    /// [`turn`](Self::turn) as a rotation (for a node's transform rather than its vertices).
+    pub fn rotation(self) -> glam::DQuat {
+        let axis = |v: [f32; 3]| glam::DVec3::from_array(self.turn(v).map(f64::from));
+        glam::DQuat::from_mat3(&glam::DMat3::from_cols(
+            axis([1.0, 0.0, 0.0]),
+            axis([0.0, 1.0, 0.0]),
+            axis([0.0, 0.0, 1.0]),
+        ))
+    }
+
     /// `v` turned so this axis becomes +y (a quarter or half turn; lengths and handedness kept).
     pub fn turn(self, [x, y, z]: [f32; 3]) -> [f32; 3] {
         match self {

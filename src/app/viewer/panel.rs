@@ -28,11 +28,11 @@ impl Viewer {
                 .reloader
                 .as_ref()
                 .map(crate::app::hot_reload::Reloader::path)
-                .filter(|p| !crate::scene::staging::is_obj(p)),
+                .filter(|p| !crate::scene::staging::is_model(p)),
             saved: &mut self.panel_saved,
             save_as: &mut self.panel_save_as,
             saved_as: &mut self.panel_saved_as,
-            obj: self.reloader.as_ref().is_some_and(|r| crate::scene::staging::is_obj(r.path())),
+            obj: self.reloader.as_ref().is_some_and(|r| crate::scene::staging::is_model(r.path())),
         };
         let reload_error = self.reloader.as_ref().and_then(|r| r.error.as_deref());
         crate::app::overlay::run_frame(overlay, window, gpu, &self.stats, reload_error, edits)?;

@@ -13,10 +13,8 @@ pub(super) fn explain(text: &str, origin: &str, e: &serde_json::Error) -> LoadEr
     }
     // glTF's JSON: its required "asset" object names the format.
     if value.get("asset").is_some_and(|a| a.get("version").is_some()) {
-        let message = format!(
-            "this is a glTF scene (its \"asset\" says so), not an illum scene file; {}",
-            crate::scene::staging::READS
-        );
+        let message = "this is a glTF scene (its \"asset\" says so), not an illum scene file: name it .gltf to load \
+                       it as one, or place it in a scene file as {\"gltf\": {\"path\": …}}";
         return LoadError::value(origin, message).at_line_of(text, &["asset"]);
     }
     let mut nodes: Vec<&serde_json::Value> =

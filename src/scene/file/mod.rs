@@ -7,11 +7,12 @@ use super::graph::{NodeId, Scene, Shape, Tessellation, Transform};
 use super::light::Light;
 use super::material::Material;
 use super::{MAX_LIGHTS, MAX_MATERIALS};
-use crate::files::{self, LoadError, LoadErrorKind};
+use crate::files::{self, LoadError};
 use glam::{DQuat, DVec3};
 use serde::Deserialize;
 use std::path::Path;
 
+mod assets;
 mod errors;
 use errors::explain;
 
@@ -70,6 +71,18 @@ pub enum ShapeFile {
         /// The model's up axis (`"z"` for most scans), turned to +y; default `"y"`.
         #[serde(default)]
         up: super::mesh::Up,
+    },
+    /// A glTF 2.0 file (`.gltf` or `.glb`), relative to the scene file's folder: its scene
+    /// (`scene`, default the file's default scene) as children of this node, turned so `up`
+    /// is +y.
+    Gltf {
+        path: String,
+        #[serde(default)]
+        scene: Option<usize>,
+        #[serde(default)]
+        up: super::mesh::Up,
+        #[serde(default)]
+        crease_angle_deg: Option<f64>,
     },
 }
 
@@ -263,7 +276,7 @@ fn at<'a>(src: &'a Source, node: &'a NodeFile, field: &'a str) -> impl Fn(LoadEr
 /// Adds `node` and its children under `parent`. Each error names the node, and the line of
 /// the key it is about.
 fn add_node(scene: &mut Scene, parent: Option<NodeId>, node: &NodeFile, src: &Source) -> Result<(), LoadError> {
-    let (origin, folder) = (src.origin, src.folder);
+    let origin = src.origin;
     let name = if node.name.is_empty() { format!("node{}", scene.nodes.len()) } else { node.name.clone() };
     let finite = node.translation.iter().chain(&node.rotation_deg).chain(&node.scale).all(|v| (*v as f32).is_finite());
     if !finite {
@@ -311,61 +324,24 @@ fn add_node(scene: &mut Scene, parent: Option<NodeId>, node: &NodeFile, src: &So
             Some(Shape::Cube { size: *size })
         }
         Some(ShapeFile::Obj { path, crease_angle_deg, up }) => {
-            let crease = crease_angle_deg.unwrap_or(super::mesh::DEFAULT_CREASE_DEG);
-            if !(0.0..=180.0).contains(&crease) {
-                let message = format!("node {}: crease_angle_deg {crease} must be in 0..=180", files::quote(&name));
-                return Err(at(src, node, "crease_angle_deg")(LoadError::value(origin, message)));
-            }
-            let folder = folder.ok_or_else(|| {
-                let message = format!("node {}: OBJ meshes need a scene file on disk", files::quote(&name));
-                at(src, node, "obj")(LoadError::value(origin, message))
-            })?;
-            let root = asset_root(folder);
-            let full = folder.join(path);
-            if !files::contained(Path::new(path), folder, &root) {
-                let (quoted, path) = (files::quote(&name), files::quote(path));
-                let message = format!(
-                    "node {quoted}: OBJ path {path} must stay inside the asset folder {} ({ASSET_FOLDER})",
-                    folder_name(&root)
-                );
-                return Err(at(src, node, "path")(LoadError::path(origin, message)));
-            }
-            let mut mesh = super::obj::load_with(&full, &root, crease).map_err(|source| {
-                at(src, node, "path")(LoadError::new(
-                    origin,
-                    LoadErrorKind::Node { node: name.clone(), source: Box::new(source) },
-                ))
-            })?;
-            mesh.turn_up(*up);
-            // The MTL's materials, unless the node names its own.
-            mesh.adopt_materials(&mut scene.materials, &mut scene.textures, MAX_MATERIALS, node.material.is_some())
-                .map_err(|e| {
-                    at(src, node, "path")(LoadError::limit(origin, format!("node {}: {e}", files::quote(&name))))
-                })?;
-            scene.meshes.push(mesh);
-            Some(Shape::Mesh(scene.meshes.len() - 1))
+            let asset = assets::Asset { path, crease_angle_deg: *crease_angle_deg, up: *up };
+            Some(assets::obj(scene, node, &name, &asset, src)?)
         }
+        Some(ShapeFile::Gltf { .. }) => None,
     };
     if scene.nodes.len() >= MAX_NODES {
         return Err(LoadError::limit(origin, format!("more than {MAX_NODES} nodes")));
     }
     let id = scene.add(parent, &name, local, shape, material);
     scene.nodes[id].visible = node.visible;
+    if let Some(ShapeFile::Gltf { path, scene: which, up, crease_angle_deg }) = &node.shape {
+        let asset = assets::Asset { path, crease_angle_deg: *crease_angle_deg, up: *up };
+        assets::gltf(scene, id, node, &name, &asset, *which, src)?;
+    }
     for child in &node.children {
         add_node(scene, Some(id), child, src)?;
     }
     Ok(())
-}
-
-/// What the asset folder is, in the words of its error.
-const ASSET_FOLDER: &str = "the scene file's folder, or the folder above it for a scene in a folder named scenes";
-
-/// A folder as its error shows it: "." for the current one (a scene run from its own folder).
-fn folder_name(folder: &Path) -> String {
-    match folder.as_os_str().is_empty() {
-        true => ".".into(),
-        false => folder.display().to_string(),
-    }
 }
 
 /// The asset folder of a scene: `assets/` for a scene in `assets/scenes/`, else the scene's

@@ -1,0 +1,128 @@
+//! glTF meshes as illum's: one `MeshData` per mesh, one part per primitive with its
+//! material; strips and fans turned into lists, points and lines left out; positions checked
+//! finite, indices checked in range; normals kept, or made with creases where a primitive has
+//! none; texture coordinates mapped by their material's texture transform.
+
+use super::accessor;
+use super::document::Asset;
+use super::material::Materials;
+use crate::scene::mesh::{MeshData, MeshPart};
+use glam::Vec3;
+use gltf::mesh::{Mode, Semantic};
+
+/// Every mesh of the file; `notes` gets one line for what is left out.
+pub fn meshes(asset: &mut Asset, materials: &Materials, crease_deg: f64) -> Result<Vec<MeshData>, String> {
+    let doc = asset.doc.clone();
+    let mut out = Vec::new();
+    let (mut skipped, mut morphs) = (0usize, false);
+    let mut vertices = 0usize;
+    for mesh in doc.meshes() {
+        let mut data = MeshData::default();
+        let textured = mesh.primitives().any(|p| material_of(&p, materials).1.is_some());
+        for p in mesh.primitives() {
+            let at = format!("meshes[{}].primitives[{}]", mesh.index(), p.index());
+            let Some(triangles) = triangles(asset, &p, &at)? else {
+                skipped += 1;
+                continue;
+            };
+            morphs |= p.morph_targets().next().is_some();
+            let (first, before) = (data.indices.len() as u32, data.vertices.len());
+            append(asset, &p, &at, triangles, textured, materials, crease_deg, &mut data)?;
+            let count = data.indices.len() as u32 - first;
+            if count > 0 {
+                let material = Some(material_of(&p, materials).0);
+                data.parts.push(MeshPart { first_index: first, index_count: count, material });
+            }
+            vertices += data.vertices.len() - before;
+            if vertices > crate::scene::obj::MAX_VERTICES {
+                return Err(format!("{at}: more than {} vertices in the file", crate::scene::obj::MAX_VERTICES));
+            }
+        }
+        out.push(data);
+    }
+    if skipped > 0 {
+        asset.notes.push(format!("{skipped} primitives of points or lines are not drawn"));
+    }
+    if morphs || doc.skins().next().is_some() || doc.animations().next().is_some() {
+        asset.notes.push("skins, morph targets and animations: drawn in the bind pose".into());
+    }
+    Ok(out)
+}
+
+/// A primitive's material (into `materials`, the default last) and its texture's map.
+fn material_of(p: &gltf::Primitive, materials: &Materials) -> (usize, Option<super::material::UvMap>) {
+    let i = p.material().index().unwrap_or(materials.materials.len() - 1);
+    (i, materials.uv_maps[i])
+}
+
+/// The primitive's triangles as a list of vertex indices (checked against its vertex count);
+/// `None` for points and lines.
+fn triangles(asset: &Asset, p: &gltf::Primitive, at: &str) -> Result<Option<Vec<u32>>, String> {
+    let position = p.get(&Semantic::Positions).ok_or_else(|| format!("{at}.attributes has no POSITION"))?;
+    let count = position.count();
+    let list: Vec<u32> = match p.indices() {
+        Some(a) => accessor::indices(asset, &a).map_err(|e| format!("{at}.indices: {e}"))?,
+        None => (0..count as u32).collect(),
+    };
+    if let Some(bad) = list.iter().find(|&&i| i as usize >= count) {
+        return Err(format!("{at}.indices: index {bad} is beyond the {count} vertices"));
+    }
+    let n = list.len();
+    Ok(match p.mode() {
+        Mode::Triangles => Some(list[..n - n % 3].to_vec()),
+        // glTF 2.0 §3.7.2.1: strip triangle i is (i, i + 1 + i % 2, i + 2 − i % 2).
+        Mode::TriangleStrip => {
+            Some((0..n.saturating_sub(2)).flat_map(|i| [list[i], list[i + 1 + i % 2], list[i + 2 - i % 2]]).collect())
+        }
+        // Fan triangle i is (i + 1, i + 2, 0).
+        Mode::TriangleFan => Some((1..n.saturating_sub(1)).flat_map(|i| [list[i], list[i + 1], list[0]]).collect()),
+        Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip => None,
+    })
+}
+
+/// Appends one primitive's triangles and vertices to `out`.
+#[allow(clippy::too_many_arguments)]
+fn append(
+    asset: &Asset,
+    p: &gltf::Primitive,
+    at: &str,
+    triangles: Vec<u32>,
+    textured: bool,
+    materials: &Materials,
+    crease_deg: f64,
+    out: &mut MeshData,
+) -> Result<(), String> {
+    let read = |semantic: Semantic, width: usize| -> Result<Option<Vec<f32>>, String> {
+        let name = semantic.to_string();
+        match p.get(&semantic) {
+            None => Ok(None),
+            Some(a) => accessor::floats(asset, &a, width).map(Some).map_err(|e| format!("{at}.attributes.{name}: {e}")),
+        }
+    };
+    let positions: Vec<Vec3> =
+        read(Semantic::Positions, 3)?.unwrap_or_default().chunks_exact(3).map(Vec3::from_slice).collect();
+    if let Some(k) = positions.iter().position(|v| !v.is_finite()) {
+        return Err(format!("{at}.attributes.POSITION: vertex {k} is not finite"));
+    }
+    let normals: Vec<Vec3> = match read(Semantic::Normals, 3)? {
+        Some(n) if n.len() == positions.len() * 3 => n.chunks_exact(3).map(Vec3::from_slice).collect(),
+        _ => Vec::new(),
+    };
+    let uvs = if !textured {
+        Vec::new()
+    } else {
+        let map = material_of(p, materials).1;
+        let coords = match map {
+            Some(m) => read(Semantic::TexCoords(m.set), 2)?,
+            None => None,
+        };
+        match (map, coords) {
+            (Some(m), Some(c)) if c.len() == positions.len() * 2 && c.iter().all(|v| v.is_finite()) => {
+                c.chunks_exact(2).map(|t| m.apply([t[0], t[1]])).collect()
+            }
+            _ => vec![[0.0; 2]; positions.len()],
+        }
+    };
+    out.append_triangles(&positions, &normals, &uvs, &triangles, crease_deg);
+    Ok(())
+}
