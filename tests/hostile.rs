@@ -154,7 +154,19 @@ fn random_and_mutated_bytes_never_panic_the_loaders() {
     let obj_seed =
         std::fs::read(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/torus.obj")).expect("torus.obj");
     let state_seed = br#"{"version":1,"camera":{"eye":[0,1,4],"target":[0,0,0],"up":[0,1,0],"yaw":0,"pitch":-0.2,"fov_y_deg":45,"near":0.1,"far":100},"view":{"model":"gooch","contours":true,"texture":true,"compare":false}}"#;
+    let models = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/models/gltf");
+    let gltf_seed = std::fs::read(models.join("SimpleSparseAccessor.gltf")).expect("SimpleSparseAccessor.gltf");
+    let glb_seed = std::fs::read(models.join("CesiumMan.glb")).expect("CesiumMan.glb");
     let mut rng = Rng(0x9E3779B97F4A7C15);
+    for i in 0..600 {
+        let seed: &[u8] = if i % 2 == 0 { &gltf_seed } else { &glb_seed };
+        let bytes =
+            if i % 10 == 0 { (0..rng.below(300)).map(|_| rng.next() as u8).collect() } else { mutate(seed, &mut rng) };
+        let options = illum::scene::gltf::Options { scene: None, crease_deg: 35.0 };
+        let result =
+            catch_unwind(AssertUnwindSafe(|| illum::scene::gltf::parse(&bytes, "fuzz.gltf", &models, options)));
+        assert!(result.is_ok(), "the glTF loader panicked on input {i} (seed {})", i % 2);
+    }
     for i in 0..3000 {
         let (seed, kind): (&[u8], usize) = match i % 3 {
             0 => (scene_seed, 0),

@@ -1,0 +1,186 @@
+//! glTF scenes no one here wrote (tests/models/gltf/, sources in tests/models/SOURCES.md):
+//! Sascha Willems' `treasure_smooth` and `samplebuilding` (what his examples draw), Khronos'
+//! CesiumMan (binary, a JPEG texture, a skin) and SimpleSparseAccessor, captured under
+//! validation; a scene and the same scene flattened to one world-space OBJ by a reader
+//! written here, apart from illum's, cover the same pixels; a file needing a decoder illum
+//! lacks is refused by name.
+
+mod common;
+
+use base64::Engine;
+use illum::common::settings::{Model, RenderSettings};
+use illum::image::RgbaImage;
+use std::path::{Path, PathBuf};
+
+fn models() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/models/gltf")
+}
+
+/// Pixels where `a` and `b` differ.
+fn differing(a: &RgbaImage, b: &RgbaImage) -> Vec<bool> {
+    a.data.chunks_exact(4).zip(b.data.chunks_exact(4)).map(|(p, q)| p != q).collect()
+}
+
+#[test]
+fn real_gltf_files_render_under_validation() {
+    let Some(mut h) = common::headless(320, 180) else { return };
+    let settings = RenderSettings::default();
+    let gooch = RenderSettings { model: Model::Gooch, contours: Some(true), ..RenderSettings::default() };
+    let mut failures = Vec::new();
+    for name in ["treasure_smooth.gltf", "samplebuilding.gltf", "CesiumMan.glb", "SimpleSparseAccessor.gltf"] {
+        let mut scene = illum::scene::staging::load(Some(&models().join(name))).expect("loads");
+        let (image, _) = h.capture(&mut scene, &settings, 1).expect("capture");
+        let (lined, _) = h.capture(&mut scene, &gooch, 1).expect("capture");
+        // Visibility is a node's own (not its subtree's): every node of the file is hidden.
+        scene.nodes.iter_mut().filter(|n| n.name != "floor").for_each(|n| n.visible = false);
+        let (empty, _) = h.capture(&mut scene, &settings, 1).expect("capture");
+        let covered = differing(&image, &empty).iter().filter(|&&d| d).count();
+        let share = covered as f64 / (320.0 * 180.0);
+        let lines = differing(&image, &lined).iter().filter(|&&d| d).count();
+        eprintln!(
+            "{name}: {} meshes, {} nodes, covers {:.1} % of the frame",
+            scene.meshes.len(),
+            scene.nodes.len(),
+            share * 100.0
+        );
+        if !(0.05..0.9).contains(&share) || lines == 0 {
+            let _ = image.write_png(&common::artifacts_dir().join(format!("gltf-{name}.png")));
+            failures.push(format!("{name}: covers {share:.3} of the frame, Gooch differs at {lines} pixels"));
+        }
+    }
+    common::finish(h);
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+fn the_texture_of_a_binary_gltf_is_drawn() {
+    let Some(mut h) = common::headless(320, 180) else { return };
+    let mut scene = illum::scene::staging::load(Some(&models().join("CesiumMan.glb"))).expect("loads");
+    assert_eq!(scene.textures.len(), 1, "CesiumMan's one JPEG");
+    let textured = scene.materials.iter().position(|m| m.texture.is_some()).expect("a textured material");
+    let settings = RenderSettings::default();
+    let (with, _) = h.capture(&mut scene, &settings, 1).expect("capture");
+    scene.materials[textured].texture = None;
+    let (without, _) = h.capture(&mut scene, &settings, 1).expect("capture");
+    let changed = differing(&with, &without).iter().filter(|&&d| d).count();
+    eprintln!("CesiumMan: the texture changes {changed} pixels");
+    assert!(changed > 500, "the texture changes only {changed} pixels");
+    common::finish(h);
+}
+
+/// The glTF's triangles in world space, read here with serde_json alone: node TRS (no
+/// matrices in this file), f32 positions, u16 or u32 indices, one data-URI buffer.
+fn flatten(path: &Path) -> String {
+    let doc: serde_json::Value = serde_json::from_slice(&std::fs::read(path).expect("gltf")).expect("json");
+    let uri = doc["buffers"][0]["uri"].as_str().expect("uri");
+    let payload = uri.split_once(',').expect("data URI").1;
+    let buffer = base64::engine::general_purpose::STANDARD.decode(payload).expect("base64");
+    let num = |v: &serde_json::Value| v.as_f64().expect("number");
+    let usize_of = |v: &serde_json::Value| v.as_u64().unwrap_or(0) as usize;
+    let read = |accessor: usize| -> (Vec<f64>, usize) {
+        let a = &doc["accessors"][accessor];
+        let v = &doc["bufferViews"][usize_of(&a["bufferView"])];
+        let start = usize_of(&v["byteOffset"]) + usize_of(&a["byteOffset"]);
+        let (count, width) = (usize_of(&a["count"]), if a["type"] == "VEC3" { 3 } else { 1 });
+        let size = match a["componentType"].as_u64() {
+            Some(5123) => 2,
+            _ => 4,
+        };
+        let stride = v["byteStride"].as_u64().map_or(size * width, |s| s as usize);
+        let mut out = Vec::new();
+        for e in 0..count {
+            for c in 0..width {
+                let b = &buffer[start + e * stride + c * size..];
+                out.push(match a["componentType"].as_u64() {
+                    Some(5126) => f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+                    Some(5123) => u16::from_le_bytes([b[0], b[1]]) as f64,
+                    _ => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+                });
+            }
+        }
+        (out, count)
+    };
+    let mut obj = String::new();
+    let mut base = 1;
+    let mut stack: Vec<(usize, glam::DMat4)> = doc["scenes"][0]["nodes"]
+        .as_array()
+        .expect("roots")
+        .iter()
+        .map(|n| (usize_of(n), glam::DMat4::IDENTITY))
+        .collect();
+    while let Some((i, parent)) = stack.pop() {
+        let n = &doc["nodes"][i];
+        let vec = |key: &str, default: [f64; 4]| -> [f64; 4] {
+            let mut out = default;
+            for (k, v) in n[key].as_array().into_iter().flatten().enumerate() {
+                out[k] = num(v);
+            }
+            out
+        };
+        let [tx, ty, tz, _] = vec("translation", [0.0; 4]);
+        let [qx, qy, qz, qw] = vec("rotation", [0.0, 0.0, 0.0, 1.0]);
+        let [sx, sy, sz, _] = vec("scale", [1.0; 4]);
+        let local = glam::DMat4::from_translation(glam::DVec3::new(tx, ty, tz))
+            * glam::DMat4::from_quat(glam::DQuat::from_xyzw(qx, qy, qz, qw))
+            * glam::DMat4::from_scale(glam::DVec3::new(sx, sy, sz));
+        let world = parent * local;
+        if let Some(m) = n["mesh"].as_u64() {
+            for p in doc["meshes"][m as usize]["primitives"].as_array().expect("primitives") {
+                let (positions, count) = read(usize_of(&p["attributes"]["POSITION"]));
+                for v in positions.chunks_exact(3) {
+                    let w = world.transform_point3(glam::DVec3::new(v[0], v[1], v[2]));
+                    obj += &format!("v {} {} {}\n", w.x, w.y, w.z);
+                }
+                let (indices, _) = read(usize_of(&p["indices"]));
+                for t in indices.chunks_exact(3) {
+                    obj += &format!("f {} {} {}\n", base + t[0] as usize, base + t[1] as usize, base + t[2] as usize);
+                }
+                base += count;
+            }
+        }
+        for c in n["children"].as_array().into_iter().flatten() {
+            stack.push((usize_of(c), world));
+        }
+    }
+    obj
+}
+
+/// A glTF with 67 nodes of rotated, scaled and translated meshes covers the pixels of its own
+/// flattened copy: every pixel but those an edge passes through within a rounding of each.
+#[test]
+fn a_gltf_scene_covers_the_pixels_of_its_flattened_obj() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("gltf-flattened");
+    std::fs::create_dir_all(&dir).expect("scratch");
+    std::fs::copy(models().join("treasure_smooth.gltf"), dir.join("treasure_smooth.gltf")).expect("copy");
+    std::fs::write(dir.join("flat.obj"), flatten(&models().join("treasure_smooth.gltf"))).expect("obj");
+    let Some(mut h) = common::headless(480, 270) else { return };
+    let scene_with = |shape: &str| {
+        format!(
+            r#"{{"version": 1,
+                 "camera": {{"eye": [-1.65, 1.75, 6.15], "target": [0, 0.3, 0], "fov_y_deg": 60, "near": 0.1, "far": 100}},
+                 "materials": [{{"name": "m", "base_color": [0.7, 0.7, 0.7]}}],
+                 "nodes": [{{"name": "scene", "material": "m", "shape": {shape}}}]}}"#
+        )
+    };
+    let settings = RenderSettings { aa: illum::common::settings::Antialiasing::Off, ..RenderSettings::default() };
+    let mut covers = Vec::new();
+    for shape in [r#"{"gltf": {"path": "treasure_smooth.gltf"}}"#, r#"{"obj": {"path": "flat.obj"}}"#] {
+        let mut scene = illum::scene::file::parse(&scene_with(shape), "flattened.json", Some(&dir)).expect("loads");
+        let (image, _) = h.capture(&mut scene, &settings, 1).expect("capture");
+        scene.nodes.iter_mut().for_each(|n| n.visible = false);
+        let (empty, _) = h.capture(&mut scene, &settings, 1).expect("capture");
+        covers.push(differing(&image, &empty));
+    }
+    let covered = covers[0].iter().filter(|&&c| c).count();
+    let mismatched = covers[0].iter().zip(&covers[1]).filter(|(a, b)| a != b).count();
+    eprintln!("treasure_smooth: {covered} pixels covered, {mismatched} covered by only one of glTF and OBJ");
+    assert!(covered > 20_000, "the scene covers only {covered} pixels");
+    assert!(mismatched * 1000 <= covered, "{mismatched} of {covered} pixels differ in coverage");
+    common::finish(h);
+}
+
+#[test]
+fn a_file_needing_a_decoder_is_refused_by_name() {
+    let e = illum::scene::staging::load(Some(&models().join("BoxDraco.gltf"))).expect_err("refused").to_string();
+    assert!(e.contains("BoxDraco.gltf") && e.contains("KHR_draco_mesh_compression") && e.contains("Draco"), "{e}");
+}
