@@ -128,27 +128,51 @@ pub fn framed_fov_deg(fov_y_deg: f64, reach: Option<f64>, full_width: u32, width
 }
 
 /// How far across the whole image (`full`, seen by `camera`) the scene's shapes reach: the
-/// largest |x| in normalized device coordinates of their bounding spheres, hidden or not
-/// (planes left out: a floor runs past any view). Infinite where a shape reaches behind the
-/// eye.
+/// largest |x| in normalized device coordinates of their bounds — a mesh's box corners, other
+/// shapes' bounding spheres — hidden or not (planes left out: a floor runs past any view).
+/// Infinite where a shape reaches behind the eye.
 pub fn content_reach(scene: &Scene, camera: &crate::scene::camera::Camera, full: Extent) -> f64 {
+    use crate::scene::graph::Shape;
     let aspect = full.width.max(1) as f64 / full.height.max(1) as f64;
     let projection = camera.projection(aspect, false);
     let view = camera.view();
+    // |x| in NDC of a view-space point padded by `radius`; infinite behind the eye.
+    let reach_of = |c: DVec3, radius: f64| {
+        let depth = -c.z;
+        match depth <= radius {
+            true => f64::INFINITY,
+            false => projection.x_axis.x * (c.x.abs() + radius) / depth,
+        }
+    };
     let mut reach = 0.0f64;
     // Hidden nodes count too: hiding one must not zoom the view.
     for node in &scene.nodes {
-        let Some(shape) = node.shape.as_ref().filter(|s| !matches!(s, crate::scene::graph::Shape::Plane { .. })) else {
-            continue;
+        let Some(shape) = node.shape.as_ref().filter(|s| !matches!(s, Shape::Plane { .. })) else { continue };
+        // A mesh's box: a flat or long mesh (a ground slab) reaches far less than its sphere.
+        let boxed = match shape {
+            Shape::Mesh(i) => scene.meshes.get(*i).and_then(|m| m.bounds()),
+            _ => None,
         };
-        let Some((centre, radius)) = crate::scene::bounds::shape_sphere(shape, &node.world(), scene) else { continue };
-        let c = view.transform_point3(centre);
-        let depth = -c.z;
-        if depth <= radius {
-            return f64::INFINITY;
+        let shape_reach = match boxed {
+            Some((lo, hi)) => (0..8)
+                .map(|k| {
+                    let corner = DVec3::new(
+                        if k & 1 == 0 { lo.x } else { hi.x } as f64,
+                        if k & 2 == 0 { lo.y } else { hi.y } as f64,
+                        if k & 4 == 0 { lo.z } else { hi.z } as f64,
+                    );
+                    reach_of(view.transform_point3(node.world().transform_point3(corner)), 0.0)
+                })
+                .fold(0.0, f64::max),
+            None => match crate::scene::bounds::shape_sphere(shape, &node.world(), scene) {
+                Some((centre, radius)) => reach_of(view.transform_point3(centre), radius),
+                None => continue,
+            },
+        };
+        reach = reach.max(shape_reach);
+        if reach.is_infinite() {
+            return reach;
         }
-        let x = projection.x_axis.x * (c.x.abs() + radius) / depth;
-        reach = reach.max(x);
     }
     reach
 }

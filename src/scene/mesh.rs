@@ -12,9 +12,10 @@ pub struct MeshData {
     /// Which mesh this is, for the GPU's mesh cache: unique per mesh made (a clone keeps it),
     /// so two scenes' "mesh 0" in one renderer are never taken for each other.
     id: u64,
-    /// The bounding sphere (centre, radius) of the positions, computed on first use (frustum
-    /// culling). Like the GPU copy, it assumes the mesh no longer changes once drawn.
-    sphere: std::sync::OnceLock<(Vec3, f32)>,
+    /// The bounding box (min, max; `None`: empty) and sphere (centre, radius) of the
+    /// positions, computed on first use (frustum culling, framing). Like the GPU copy, they
+    /// assume the mesh no longer changes once drawn.
+    sphere: std::sync::OnceLock<(Option<(Vec3, Vec3)>, (Vec3, f32))>,
     /// Its feature edges (`super::edges`), found on first use (mesh anti-aliasing).
     edges: std::sync::OnceLock<Vec<super::edges::EdgeRecord>>,
     /// Its welded smooth surface (`super::edges::smooth_surface`), found on first use
@@ -167,11 +168,17 @@ impl MeshData {
     /// A sphere around every position: the bounding box's centre and the farthest position
     /// from it (empty meshes: a point at the origin).
     pub fn bounding_sphere(&self) -> (Vec3, f32) {
-        *self.sphere.get_or_init(|| {
-            let Some((lo, hi)) = self.bounds() else { return (Vec3::ZERO, 0.0) };
+        self.extent().1
+    }
+
+    fn extent(&self) -> &(Option<(Vec3, Vec3)>, (Vec3, f32)) {
+        self.sphere.get_or_init(|| {
+            let mut it = self.vertices.iter().map(|v| Vec3::new(v[0], v[1], v[2]));
+            let Some(first) = it.next() else { return (None, (Vec3::ZERO, 0.0)) };
+            let (lo, hi) = it.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p)));
             let c = (lo + hi) * 0.5;
             let r = self.vertices.iter().map(|v| Vec3::new(v[0], v[1], v[2]).distance(c)).fold(0.0, f32::max);
-            (c, r)
+            (Some((lo, hi)), (c, r))
         })
     }
 
@@ -208,11 +215,10 @@ impl MeshData {
         self.indices.len() / 3
     }
 
-    /// Axis-aligned bounds (min, max) of the positions; `None` for an empty mesh.
+    /// Axis-aligned bounds (min, max) of the positions, computed on first use; `None` for an
+    /// empty mesh.
     pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
-        let mut it = self.vertices.iter().map(|v| Vec3::new(v[0], v[1], v[2]));
-        let first = it.next()?;
-        Some(it.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p))))
+        self.extent().0
     }
 }
 
