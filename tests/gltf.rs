@@ -184,3 +184,73 @@ fn a_file_needing_a_decoder_is_refused_by_name() {
     let e = illum::scene::staging::load(Some(&models().join("BoxDraco.gltf"))).expect_err("refused").to_string();
     assert!(e.contains("BoxDraco.gltf") && e.contains("KHR_draco_mesh_compression") && e.contains("Draco"), "{e}");
 }
+
+/// The reference on glTF scenes: Sascha Willems' treasure (67 meshes, each node's transform)
+/// and CesiumMan (untextured here: one ray a pixel samples a minified texture's full level,
+/// which the next test's integrated truth averages) on the bare-model stage, floor hidden,
+/// against the f64 ray-caster through each mesh's BVH — inside silhouettes, at one sample:
+/// mean <= 1/255 and p99 <= 4/255, the bounds of the OBJ models.
+#[test]
+fn gltf_scenes_match_the_reference() {
+    let Some(mut h) = common::headless(384, 216) else { return };
+    let mut failures = Vec::new();
+    for name in ["treasure_smooth.gltf", "CesiumMan.glb"] {
+        let mut scene = illum::scene::staging::load(Some(&models().join(name))).expect("loads");
+        for node in scene.nodes.iter_mut().filter(|n| n.name == "floor") {
+            node.visible = false;
+        }
+        scene.materials.iter_mut().for_each(|m| m.texture = None);
+        for model in [Model::BlinnPhong, Model::Gooch] {
+            let aa = illum::common::settings::Antialiasing::Off;
+            let settings = RenderSettings { model, contours: Some(false), aa, ..RenderSettings::default() };
+            let (acc, gpu, reference) = illum::accuracy::evaluate(&mut h, &mut scene, &settings).expect("render");
+            let s = acc.colour;
+            let label = format!("gltf-{name}-{}", model.name());
+            let mesh_px = reference.node.iter().filter(|n| n.is_some()).count();
+            eprintln!(
+                "{label}: mean {:.3}/255, p99 {:.0}/255, max {:.0}/255 over {} interior px ({mesh_px} px in all)",
+                s.mean, s.p99, s.max, s.pixels
+            );
+            assert!(mesh_px > 4000, "{label}: the scene covers the image ({mesh_px} px)");
+            if s.mean > 1.0 || s.p99 > 4.0 {
+                let at = common::write_failure(&label, &gpu, &reference.image);
+                failures.push(format!("{label}: mean {:.3}, p99 {} (images at {at}-*.png)", s.mean, s.p99));
+            }
+        }
+    }
+    common::finish(h);
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// CesiumMan's JPEG texture, minified to a few texels a pixel, against the pixel-integrated
+/// truth (many rays a pixel, each sampling the full-resolution level) with the default
+/// anti-aliasing: all pixels' mean <= 1/255, and the silhouette pixels within 2/255 of the
+/// untextured model's (the texture adds the mipmaps' box against the truth's area average).
+#[test]
+fn a_minified_gltf_texture_matches_the_integrated_truth() {
+    use illum::reference::integrated::SAMPLES_PER_AXIS;
+    let Some(mut h) = common::headless(384, 216) else { return };
+    let mut scene = illum::scene::staging::load(Some(&models().join("CesiumMan.glb"))).expect("loads");
+    let settings = RenderSettings { contours: Some(false), particle_time: None, ..RenderSettings::default() };
+    let mut errors = Vec::new();
+    for textured in [true, false] {
+        if !textured {
+            scene.materials.iter_mut().for_each(|m| m.texture = None);
+        }
+        let (_, image, _, truth) =
+            illum::accuracy::measure(&mut h, &mut scene, &settings, &settings, Some(SAMPLES_PER_AXIS)).expect("render");
+        let truth = truth.expect("integrated");
+        let e = illum::accuracy::image_error(&image, &truth);
+        eprintln!(
+            "CesiumMan, textured {textured}: all px mean {:.3} p99 {:.0} | edge px ({}) mean {:.3} | FLIP {:.4}",
+            e.all.mean, e.all.p99, e.edge.pixels, e.edge.mean, e.flip_mean
+        );
+        if textured && e.all.mean > 1.0 {
+            let at = common::write_failure("gltf-cesiumman-integrated", &image, &truth.image);
+            panic!("all-pixel mean {:.3} (images at {at}-*.png)", e.all.mean);
+        }
+        errors.push(e.edge.mean);
+    }
+    assert!(errors[0] <= errors[1] + 2.0, "edge mean {:.3} textured against {:.3} untextured", errors[0], errors[1]);
+    common::finish(h);
+}

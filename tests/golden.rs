@@ -1,5 +1,6 @@
 //! Golden images of the built-in demo scene in every model × texture × contour combination
-//! (and the side-by-side comparison), captured headless on lavapipe under validation.
+//! (and the side-by-side comparison), of scene files, OBJ models and glTF scenes, captured
+//! headless on lavapipe under validation.
 //!
 //! Tolerance: at most 0.1% of channel values may differ from the golden by more than 2/255,
 //! and none by more than 48/255 (lavapipe's rasterization is deterministic; the slack absorbs
@@ -88,12 +89,19 @@ fn scene_files_match_goldens() {
         ("tests/models/teapot.obj", "model-teapot"),
         ("tests/models/fandisk.obj", "model-fandisk"),
         ("tests/models/cow.obj", "model-cow"),
+        // glTF scenes: Sascha Willems' and a Khronos sample (binary, textured), side by side too.
+        ("tests/models/gltf/treasure_smooth.gltf", "gltf-treasure"),
+        ("tests/models/gltf/samplebuilding.gltf", "gltf-samplebuilding"),
+        ("tests/models/gltf/CesiumMan.glb", "gltf-cesiumman"),
     ] {
         let mut scene = illum::scene::staging::load(Some(&root.join(file))).expect("scene loads");
-        let cases: Vec<(String, RenderSettings)> = Model::ALL
+        let mut cases: Vec<(String, RenderSettings)> = Model::ALL
             .iter()
             .map(|&model| (format!("{name}-{}", model.name()), RenderSettings { model, ..RenderSettings::default() }))
             .collect();
+        if name.starts_with("gltf-") {
+            cases.push((format!("{name}-compare"), RenderSettings { compare: true, ..RenderSettings::default() }));
+        }
         let failures = check(&mut h, &mut scene, &cases);
         assert!(failures.is_empty(), "{failures:#?}");
     }
