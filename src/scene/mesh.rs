@@ -15,7 +15,7 @@ pub struct MeshData {
     /// The bounding box (min, max; `None`: empty) and sphere (centre, radius) of the
     /// positions, computed on first use (frustum culling, framing). Like the GPU copy, they
     /// assume the mesh no longer changes once drawn.
-    sphere: std::sync::OnceLock<(Option<(Vec3, Vec3)>, (Vec3, f32))>,
+    sphere: std::sync::OnceLock<Extent>,
     /// Its feature edges (`super::edges`), found on first use (mesh anti-aliasing).
     edges: std::sync::OnceLock<Vec<super::edges::EdgeRecord>>,
     /// Its welded smooth surface (`super::edges::smooth_surface`), found on first use
@@ -35,6 +35,9 @@ pub struct MeshData {
     /// scene adopts them).
     pub textures: Vec<std::sync::Arc<super::texture::TextureData>>,
 }
+
+/// A mesh's bounding box (`None`: empty) and bounding sphere (centre, radius).
+type Extent = (Option<(Vec3, Vec3)>, (Vec3, f32));
 
 /// A run of triangles with one material.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -171,7 +174,7 @@ impl MeshData {
         self.extent().1
     }
 
-    fn extent(&self) -> &(Option<(Vec3, Vec3)>, (Vec3, f32)) {
+    fn extent(&self) -> &Extent {
         self.sphere.get_or_init(|| {
             let mut it = self.vertices.iter().map(|v| Vec3::new(v[0], v[1], v[2]));
             let Some(first) = it.next() else { return (None, (Vec3::ZERO, 0.0)) };
