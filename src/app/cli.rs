@@ -50,6 +50,10 @@ pub struct BenchArgs {
     /// Run only these sections (comma-separated); without core, bench.txt is left as it is.
     #[arg(long, value_enum, value_delimiter = ',')]
     pub only: Vec<crate::bench::sections::Section>,
+    /// The peers' frame times from the same run (`name median_ms mean_ms` lines, as a peer
+    /// timing script prints them), for the peer-scene rows' ratios.
+    #[arg(long)]
+    pub peer_times: Option<PathBuf>,
     #[command(flatten)]
     pub gpu: DeviceArgs,
 }
@@ -64,6 +68,7 @@ impl BenchArgs {
             frames: self.frames,
             quick: self.quick,
             only: self.only.clone(),
+            peer_times: self.peer_times.clone(),
             validation: self.gpu.validation,
             device: self.gpu.device.clone(),
         }

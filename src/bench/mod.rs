@@ -10,6 +10,7 @@ pub mod large_mesh;
 pub mod lines;
 pub mod meshes;
 pub mod particles;
+pub mod peer_scenes;
 pub mod report;
 pub mod sections;
 mod startup;
@@ -50,6 +51,8 @@ pub struct BenchConfig {
     pub device: Option<String>,
     /// The sections to run (`sections::Section`); empty: all.
     pub only: Vec<sections::Section>,
+    /// The peers' frame times measured in the same run, for the peer-scene rows' ratios.
+    pub peer_times: Option<PathBuf>,
 }
 
 /// One measured variant of the analytic scene.
@@ -136,7 +139,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     let all = variants::all(args.quick);
     let node_counts: &[usize] =
         if args.quick { &[1, 100, 1000] } else { &[1, 10, 100, 1000, 3000, 10_000, 30_000, 100_000] };
-    let steps = all.len() as u64 + node_counts.len() as u64 + 10;
+    let steps = all.len() as u64 + node_counts.len() as u64 + 11;
     let bar = indicatif::ProgressBar::new(steps);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} [{elapsed}]")
@@ -299,7 +302,8 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     };
     let report = report::write(&args.out, &measured)?;
     // The particles' section after the rest (its CSV and chart are their own files).
-    let report = report + &window_report + &tail.large_mesh + &tail.meshes + &tail.lines + &tail.particles;
+    let report =
+        report + &window_report + &tail.large_mesh + &tail.meshes + &tail.lines + &tail.peer_scenes + &tail.particles;
     crate::files::write_file(&args.out.join("bench.txt"), report.as_bytes()).map_err(anyhow::Error::msg)?;
     print!("{report}");
     println!("bench finished in {:.0} s", started.elapsed().as_secs_f64());

@@ -3,7 +3,7 @@
 //! beside it, which write their own CSV and charts. A run without the core leaves bench.txt
 //! as it was and prints what it measured.
 
-use super::{large_mesh, lines, meshes, particles, windowed, BenchConfig};
+use super::{large_mesh, lines, meshes, particles, peer_scenes, windowed, BenchConfig};
 use crate::render::headless::Headless;
 use anyhow::Result;
 use ash::vk;
@@ -22,6 +22,8 @@ pub enum Section {
     Lines,
     /// The demo in a real window.
     Windowed,
+    /// The glTF scenes Sascha Willems' examples draw, from their cameras (peer-scenes.json).
+    PeerScenes,
 }
 
 impl BenchConfig {
@@ -39,6 +41,7 @@ pub struct Tail {
     pub large_mesh: String,
     pub meshes: String,
     pub lines: String,
+    pub peer_scenes: String,
 }
 
 /// Runs the headless sections `args` asks for, at `extent` with `frames` timed frames.
@@ -72,6 +75,12 @@ pub fn headless_sections(
         tail.lines = lines::measure((h, extent), &args.out, gpu, frames, warmup, args.quick)?;
     }
     bar.inc(1);
+    if args.wants(Section::PeerScenes) {
+        bar.set_message("peer scenes");
+        let peers = args.peer_times.as_deref();
+        tail.peer_scenes = peer_scenes::measure((h, extent), &args.out, frames, args.quick, peers)?;
+    }
+    bar.inc(1);
     Ok(tail)
 }
 
@@ -82,7 +91,7 @@ pub fn windowed_report(args: &BenchConfig, (width, height): (u32, u32), headless
         return String::new();
     }
     let beside = headless_ms.map(|ms| format!("; headless GPU {ms:.2} ms")).unwrap_or_default();
-    let mut report = match windowed::measure(width, height, if args.quick { 20 } else { 120 }, None) {
+    let mut report = match windowed::measure(width, height, if args.quick { 20 } else { 120 }, None, &[]) {
         Ok((frame, gpu)) => format!(
             "demo in a real window (mailbox, {width}x{height}): median frame {frame:.2} ms{}{beside}\n",
             gpu.map(|g| format!(", GPU {g:.2} ms")).unwrap_or_default()
@@ -94,7 +103,7 @@ pub fn windowed_report(args: &BenchConfig, (width, height): (u32, u32), headless
     let slots = if args.quick { 4096 } else { 262_144 };
     let frames = if args.quick { 20 } else { 120 };
     let particle_window = windowed::particle_demo(&std::env::temp_dir(), slots).and_then(|scene| {
-        let measured = windowed::measure(width, height, frames, Some(&scene));
+        let measured = windowed::measure(width, height, frames, Some(&scene), &[]);
         let _ = std::fs::remove_file(&scene);
         measured
     });
@@ -110,12 +119,12 @@ pub fn windowed_report(args: &BenchConfig, (width, height): (u32, u32), headless
 
 /// A run without the core: the sections asked for, printed; bench.txt is left alone.
 pub fn run_without_core(args: &BenchConfig, extent: vk::Extent2D, timing: (usize, usize)) -> Result<()> {
-    let bar = indicatif::ProgressBar::new(5);
+    let bar = indicatif::ProgressBar::new(6);
     let mut h = Headless::new(extent, args.validation, args.device.clone())?;
     let tail = headless_sections(args, &mut h, extent, timing, &bar)?;
     drop(h);
     let window = windowed_report(args, (extent.width, extent.height), None);
     bar.finish_and_clear();
-    print!("{window}{}{}{}{}", tail.large_mesh, tail.meshes, tail.lines, tail.particles);
+    print!("{window}{}{}{}{}{}", tail.large_mesh, tail.meshes, tail.lines, tail.peer_scenes, tail.particles);
     Ok(())
 }

@@ -20,8 +20,14 @@ pub fn particle_demo(dir: &Path, slots: u32) -> Result<std::path::PathBuf, Strin
 }
 
 /// (median frame ms, GPU median ms) of `frames` windowed frames of the demo (or `scene`) at
-/// `width` × `height`, or why there is none.
-pub fn measure(width: u32, height: u32, frames: u32, scene: Option<&Path>) -> Result<(f64, Option<f64>), String> {
+/// `width` × `height`, the viewer given `flags` besides, or why there is none.
+pub fn measure(
+    width: u32,
+    height: u32,
+    frames: u32,
+    scene: Option<&Path>,
+    flags: &[&str],
+) -> Result<(f64, Option<f64>), String> {
     if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
         return Err("no display".into());
     }
@@ -31,6 +37,7 @@ pub fn measure(width: u32, height: u32, frames: u32, scene: Option<&Path>) -> Re
         .arg("view")
         .args(scene)
         .args(["--present-mode", "mailbox", "--frames", &frames.to_string()])
+        .args(flags)
         .args(["--size", &format!("{width}x{height}"), "--state"])
         .arg(&state)
         .output()
