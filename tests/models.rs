@@ -303,7 +303,7 @@ fn mtl_textures_are_sampled_as_the_reference_samples_them() {
     common::finish(h);
 }
 
-/// A texture that is missing or not a PNG is named, and the material drawn without it; one
+/// A texture that is missing or neither a PNG nor a JPEG is named, and the material drawn without it; one
 /// outside the model's folder is refused, as an MTL library outside it is.
 #[test]
 fn bad_textures_are_named_and_outside_ones_refused() {
@@ -320,7 +320,7 @@ fn bad_textures_are_named_and_outside_ones_refused() {
     assert!(notes.iter().any(|n| n.contains("missing.png") && n.contains("drawn without it")), "{notes:?}");
     std::fs::write(dir.join("model/fake.png"), b"not a png at all").expect("fake");
     let (_, notes) = parse("newmtl a\nmap_Kd -s 1 1 1 fake.png\n").expect("loads without the texture");
-    assert!(notes.iter().any(|n| n.contains("fake.png") && n.contains("not a readable PNG")), "{notes:?}");
+    assert!(notes.iter().any(|n| n.contains("fake.png") && n.contains("neither a PNG nor a JPEG")), "{notes:?}");
     std::fs::write(dir.join("outside.png"), b"x").expect("outside");
     let e = parse("newmtl a\nmap_Kd ../outside.png\n").expect_err("outside the folder");
     assert!(e.to_string().contains("inside the asset folder"), "{e}");

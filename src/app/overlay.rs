@@ -360,7 +360,7 @@ pub fn for_capture(
         invert_orbit: false,
     };
     let mut base = settings.clone();
-    let (mut material, mut selection, mut saved, mut save_as, mut saved_as) =
+    let (mut material, mut selection, mut saved, mut save_as, mut request) =
         (0, None, String::new(), String::new(), None);
     let info =
         super::panel::PanelInfo { frame_ms: &[], gpu_ms: &[], passes: &[], validation_messages, reload_error: None };
@@ -378,7 +378,7 @@ pub fn for_capture(
             save_to: None,
             saved: &mut saved,
             save_as: &mut save_as,
-            saved_as: &mut saved_as,
+            request: &mut request,
             obj: false,
         };
         let mut right = 0.0;

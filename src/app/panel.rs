@@ -30,11 +30,20 @@ pub struct Edits<'a> {
     /// OBJ), and what the last save said.
     pub save_to: Option<&'a std::path::Path>,
     pub saved: &'a mut String,
-    /// "Save as": the name typed, and the file written (the viewer then follows it).
+    /// "Save as": the name typed; what the viewer is asked to do after the frame.
     pub save_as: &'a mut String,
-    pub saved_as: &'a mut Option<std::path::PathBuf>,
+    pub request: &'a mut Option<Request>,
     /// The scene is a bare OBJ: its up axis can be chosen.
     pub obj: bool,
+}
+
+/// What the panel asks the viewer for after its frame.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Request {
+    /// "Save as" wrote this file: the scene from now on.
+    Follow(std::path::PathBuf),
+    /// One of the scene's cameras was chosen: the view moves there.
+    View(crate::scene::camera::Camera),
 }
 
 /// Draws the panel into the frame's root `ui`; edits in place.
@@ -56,6 +65,7 @@ pub fn show(root: &mut egui::Ui, edits: &mut Edits<'_>, info: &PanelInfo<'_>) ->
             let (scene, view, base, selected): (&mut Scene, &mut ViewState, &mut RenderSettings, &mut usize) =
                 (scene, view, base, selected);
             view_section(ui, view, edits.obj);
+            cameras_section(ui, scene, edits.request);
             selection_section(ui, scene, selection);
             lights_section(ui, scene);
             material_section(ui, scene, selected, **selection);
@@ -106,7 +116,7 @@ fn save_section(ui: &mut egui::Ui, edits: &mut Edits<'_>) {
             let target = folder.join(edits.save_as.trim());
             let text = match crate::scene::save::save_as(path, &target, edits.scene) {
                 Ok(()) => {
-                    *edits.saved_as = Some(target.clone());
+                    *edits.request = Some(Request::Follow(target.clone()));
                     format!("saved as {}", target.display())
                 }
                 Err(e) => format!("not saved: {e}"),
@@ -171,6 +181,22 @@ fn view_section(ui: &mut egui::Ui, view: &mut ViewState, obj: bool) {
             }
         });
     }
+}
+
+/// The scene's cameras (a glTF's), where it has more than its starting view: choosing one
+/// moves the view there.
+fn cameras_section(ui: &mut egui::Ui, scene: &Scene, request: &mut Option<Request>) {
+    if scene.cameras.is_empty() {
+        return;
+    }
+    egui::ComboBox::from_label("camera").selected_text("go to…").show_ui(ui, |ui| {
+        let starting = std::iter::once(("starting view", &scene.camera));
+        for (name, camera) in starting.chain(scene.cameras.iter().map(|(n, c)| (n.as_str(), c))) {
+            if ui.selectable_label(false, name).clicked() {
+                *request = Some(Request::View(*camera));
+            }
+        }
+    });
 }
 
 fn lights_section(ui: &mut egui::Ui, scene: &mut Scene) {
@@ -340,61 +366,5 @@ fn tree(ui: &mut egui::Ui, scene: &Scene, node: usize, selection: Option<usize>)
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The text the panel draws in `ctx` with `selection` and `compare`, once settled.
-    fn frame(ctx: &egui::Context, scene: &mut Scene, selection: Option<usize>, compare: bool) -> String {
-        let mut view = ViewState { compare, ..ViewState::default() };
-        let mut base = RenderSettings::default();
-        let (mut material, mut selection, mut saved, mut save_as, mut saved_as) =
-            (0, selection, String::new(), String::new(), None);
-        let info = PanelInfo { frame_ms: &[], gpu_ms: &[], passes: &[], validation_messages: None, reload_error: None };
-        // Tall enough for every section; a few frames, for a section's opening animation.
-        let screen = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(800.0, 4000.0));
-        let mut output = egui::FullOutput::default();
-        for _ in 0..12 {
-            output = ctx.run_ui(egui::RawInput { screen_rect: Some(screen), ..Default::default() }, |root| {
-                let mut edits = Edits {
-                    scene: &mut *scene,
-                    view: &mut view,
-                    base: &mut base,
-                    selected: &mut material,
-                    selection: &mut selection,
-                    save_to: None,
-                    saved: &mut saved,
-                    save_as: &mut save_as,
-                    saved_as: &mut saved_as,
-                    obj: false,
-                };
-                show(root, &mut edits, &info);
-            });
-        }
-        fn collect(shape: &egui::Shape, out: &mut String) {
-            match shape {
-                egui::Shape::Text(t) => {
-                    out.push_str(t.galley.text());
-                    out.push('\n');
-                }
-                egui::Shape::Vec(shapes) => shapes.iter().for_each(|s| collect(s, out)),
-                _ => {}
-            }
-        }
-        let mut text = String::new();
-        output.shapes.iter().for_each(|s| collect(&s.shape, &mut text));
-        text
-    }
-
-    /// Selecting a node opens the Material section on its material; side by side names both
-    /// models instead of lighting one model's button.
-    #[test]
-    fn a_selection_opens_its_material_and_side_by_side_names_both_models() {
-        let ctx = egui::Context::default();
-        let mut scene = crate::scene::demo::demo().expect("demo");
-        assert!(!frame(&ctx, &mut scene, None, false).contains("shininess"), "closed with nothing selected");
-        let ball = scene.nodes.iter().position(|n| n.shape.is_some()).expect("a shape");
-        assert!(frame(&ctx, &mut scene, Some(ball), false).contains("shininess"), "opened by the selection");
-        let both = frame(&ctx, &mut scene, None, true);
-        assert!(both.contains("Blinn-Phong and Gooch: side by side"), "{both}");
-    }
-}
+#[path = "panel_tests.rs"]
+mod tests;

@@ -72,9 +72,9 @@ struct Viewer {
     /// The node a click picked (the GPU's pick pass), and a click waiting for its frame.
     selection: Selection,
     panel_saved: String,
-    /// The panel's "Save as" name, and the file it wrote (which the viewer then follows).
+    /// The panel's "Save as" name, and what it asked for after its frame.
     panel_save_as: String,
-    panel_saved_as: Option<PathBuf>,
+    panel_request: Option<crate::app::panel::Request>,
     /// The scene's file (none: the demo), watched and reloaded when it changes.
     reloader: Option<Reloader>,
     /// Something changed since the last frame: render one. With nothing changing, the viewer
@@ -161,7 +161,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         selection: Selection::default(),
         panel_saved: String::new(),
         panel_save_as: String::new(),
-        panel_saved_as: None,
+        panel_request: None,
         dirty: true,
         warm: frame::Warm::default(),
     };

@@ -100,6 +100,8 @@ pub struct Scene {
     pub materials: Vec<Material>,
     pub lights: Vec<Light>,
     pub camera: Camera,
+    /// Further named viewpoints (a glTF's cameras), which the panel offers.
+    pub cameras: Vec<(String, Camera)>,
     pub meshes: Vec<MeshData>,
     /// Image textures of the materials (MTL `map_Kd`), which `Material::texture` indexes.
     pub textures: Vec<std::sync::Arc<super::texture::TextureData>>,

@@ -169,6 +169,7 @@ fn load_gltf(path: &Path, crease_deg: f64, up: Up) -> Result<Scene, LoadError> {
     scene.update_world();
     let framed = mesh_points(&scene);
     scene.camera = placed.camera(&scene).unwrap_or_else(|| frame(&framed, Camera::default().fov_y_deg));
+    scene.cameras = placed.viewpoints(&scene);
     let (lights, notes) = placed.lights(&scene, MAX_LIGHTS);
     for note in notes {
         eprintln!("illum: {origin}: {note}");

@@ -31,16 +31,22 @@ impl Viewer {
                 .filter(|p| !crate::scene::staging::is_model(p)),
             saved: &mut self.panel_saved,
             save_as: &mut self.panel_save_as,
-            saved_as: &mut self.panel_saved_as,
+            request: &mut self.panel_request,
             obj: self.reloader.as_ref().is_some_and(|r| crate::scene::staging::is_model(r.path())),
         };
         let reload_error = self.reloader.as_ref().and_then(|r| r.error.as_deref());
         crate::app::overlay::run_frame(overlay, window, gpu, &self.stats, reload_error, edits)?;
-        if let Some(path) = self.panel_saved_as.take() {
+        match self.panel_request.take() {
             // The new file is the scene from now on: watched, and what "Save" writes.
-            if let Some(r) = self.reloader.as_mut() {
-                r.follow(&self.scene, &path);
+            Some(crate::app::panel::Request::Follow(path)) => {
+                if let Some(r) = self.reloader.as_mut() {
+                    r.follow(&self.scene, &path);
+                }
             }
+            Some(crate::app::panel::Request::View(camera)) => {
+                self.controls.rig = crate::app::rig::CameraRig::from_camera(&camera);
+            }
+            None => {}
         }
         Ok(())
     }

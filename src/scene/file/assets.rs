@@ -109,6 +109,8 @@ pub fn gltf(
         scene.set_local(r, local);
     }
     scene.update_world();
+    // Its cameras are viewpoints beside the scene file's own.
+    scene.cameras.extend(placed.viewpoints(scene));
     let (lights, notes) = placed.lights(scene, MAX_LIGHTS.saturating_sub(scene.lights.len()));
     for note in notes {
         eprintln!("illum: {}: {note}", full.display());

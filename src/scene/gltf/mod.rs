@@ -166,7 +166,16 @@ impl Placed {
     /// −Z as the view direction, its +Y as up; the target where the view ray passes the
     /// scene's centre; an infinite far plane placed beyond the scene.
     pub fn camera(&self, scene: &Scene) -> Option<Camera> {
-        let &(node, p) = self.cameras.first()?;
+        self.cameras.first().map(|&(node, p)| self.camera_of(scene, node, p))
+    }
+
+    /// Every perspective camera of the file, named by its node, as [`camera`](Self::camera)
+    /// places the first.
+    pub fn viewpoints(&self, scene: &Scene) -> Vec<(String, Camera)> {
+        self.cameras.iter().map(|&(node, p)| (scene.nodes[node].name.clone(), self.camera_of(scene, node, p))).collect()
+    }
+
+    fn camera_of(&self, scene: &Scene, node: NodeId, p: Perspective) -> Camera {
         let world = scene.nodes[node].world();
         let eye = world.transform_point3(DVec3::ZERO);
         let forward = world.transform_vector3(DVec3::NEG_Z).normalize_or_zero();
@@ -174,7 +183,7 @@ impl Placed {
         let (center, radius) = self.sphere(scene).unwrap_or((eye + forward, 1.0));
         let depth = (center - eye).dot(forward).max(p.znear * 10.0);
         let far = p.zfar.unwrap_or(((center - eye).length() + radius) * 2.0);
-        Some(Camera { eye, target: eye + forward * depth, up, fov_y_deg: p.yfov_deg, near: p.znear, far })
+        Camera { eye, target: eye + forward * depth, up, fov_y_deg: p.yfov_deg, near: p.znear, far }
     }
 
     /// The file's lights in the scene (after `update_world`), at most `room`, with notes:
