@@ -187,7 +187,8 @@ fn a_file_needing_a_decoder_is_refused_by_name() {
 
 /// The reference on glTF scenes: Sascha Willems' treasure (67 meshes, each node's transform)
 /// and CesiumMan (untextured here: one ray a pixel samples a minified texture's full level,
-/// which the next test's integrated truth averages) on the bare-model stage, floor hidden,
+/// which the next test's integrated truth averages), with an emission added, on the
+/// bare-model stage, floor hidden,
 /// against the f64 ray-caster through each mesh's BVH — inside silhouettes, at one sample:
 /// mean <= 1/255 and p99 <= 4/255, the bounds of the OBJ models.
 #[test]
@@ -200,6 +201,8 @@ fn gltf_scenes_match_the_reference() {
             node.visible = false;
         }
         scene.materials.iter_mut().for_each(|m| m.texture = None);
+        // Emission too, on every material: the GPU adds it as the reference does.
+        scene.materials.iter_mut().for_each(|m| m.emissive = [0.05, 0.02, 0.0]);
         for model in [Model::BlinnPhong, Model::Gooch] {
             let aa = illum::common::settings::Antialiasing::Off;
             let settings = RenderSettings { model, contours: Some(false), aa, ..RenderSettings::default() };

@@ -38,6 +38,7 @@ struct Material {
     vec4 wood_light;   // rgb, w = rings per unit radius
     vec4 wood_dark;    // rgb, w = ring wobble (noise amplitude, in rings)
     vec4 wood_params;  // x: noise frequency (per object-space unit), y: turbulence octaves, z: ring fall width
+    vec4 emissive;     // rgb: emitted radiance (linear), added under every model
 };
 
 layout(set = 0, binding = 1, std140) uniform MaterialBlock {

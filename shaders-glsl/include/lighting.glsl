@@ -30,7 +30,7 @@ vec3 blinn_phong(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m) {
         float spec = ndl > 0.0 ? m.coeffs.y * norm * pow(ndh, shininess) : 0.0;
         color += frame.lights[i].color.rgb * (max(ndl, 0.0) * kd + spec);
     }
-    return color;
+    return color + m.emissive.rgb;
 }
 
 // Gooch et al. 1998 define the tone for one key light: t = (1 + n.l) / 2 blends cool to
@@ -59,7 +59,8 @@ vec3 gooch(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m) {
     vec3 k_warm = vec3(frame.gooch.y, frame.gooch.y, 0.0) + frame.gooch.w * kd;
     vec3 color = t * k_warm + (1.0 - t) * k_cool;
     float strength = clamp(m.coeffs.y, 0.0, 1.0);
-    return mix(color, frame.highlight.rgb, (weight_max > 0.0 ? highlight / weight_max : 0.0) * strength);
+    // Emission adds to the tone: the surface's own light, which no key light shades.
+    return mix(color, frame.highlight.rgb, (weight_max > 0.0 ? highlight / weight_max : 0.0) * strength) + m.emissive.rgb;
 }
 
 #endif

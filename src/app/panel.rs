@@ -235,6 +235,7 @@ fn material_section(ui: &mut egui::Ui, scene: &mut Scene, selected: &mut usize, 
         });
         let Some(m) = scene.materials.get_mut(*selected) else { return };
         colour(ui, &mut m.base_color, "base colour");
+        colour(ui, &mut m.emissive, "emission");
         ui.add(egui::Slider::new(&mut m.ambient, 0.0..=1.0).text("ambient"));
         ui.add(egui::Slider::new(&mut m.specular, 0.0..=2.0).text("specular"));
         ui.add(egui::Slider::new(&mut m.shininess, 1.0..=512.0).logarithmic(true).text("shininess"));

@@ -259,7 +259,7 @@ impl<'a> Caster<'a> {
         let lights = &scene.lights[..scene.lights.len().min(crate::scene::MAX_LIGHTS)];
         let linear = match view.model {
             Model::BlinnPhong => blinn_phong(n, v, pos, kd, &material, lights, settings.energy_normalized),
-            Model::Gooch => gooch(n, v, pos, kd, material.specular, lights, &settings.gooch),
+            Model::Gooch => gooch(n, v, pos, kd, &material, lights, &settings.gooch),
         };
         RaySample {
             gbuffer: GBufferSample { covered: true, inverse_z: 1.0 / z_view, z: z_view, normal: n },

@@ -28,7 +28,7 @@ pub fn blinn_phong(
         let spec = if ndl > 0.0 { m.specular * norm * ndh.powf(shininess) } else { 0.0 };
         color += light.radiance() * (kd * ndl.max(0.0) + DVec3::splat(spec));
     }
-    color
+    color + DVec3::from(m.emissive)
 }
 
 /// Rec. 709 luminance of a linear colour: how much a light weighs in Gooch's tone.
@@ -40,8 +40,10 @@ pub fn luminance(c: DVec3) -> f64 {
 /// one key light, t = (1 + n·l)/2; with several lights t is the luminance-weighted mean of
 /// each light's t (the paper's with one light, never outside [cool, warm]) and each light
 /// adds its highlight scaled by its luminance relative to the brightest. No light: cool.
-/// `specular`: the material's specular strength, which scales the highlight (clamped to [0, 1]).
-pub fn gooch(n: DVec3, v: DVec3, pos: DVec3, kd: DVec3, specular: f64, lights: &[Light], g: &GoochParams) -> DVec3 {
+/// The material's specular strength scales the highlight (clamped to [0, 1]); its emission
+/// adds to the tone.
+pub fn gooch(n: DVec3, v: DVec3, pos: DVec3, kd: DVec3, m: &Material, lights: &[Light], g: &GoochParams) -> DVec3 {
+    let specular = m.specular;
     let (mut weighted_t, mut weight_sum, mut weight_max, mut highlight) = (0.0, 0.0, 0.0f64, 0.0f64);
     for light in lights {
         let l = light.direction_from(pos);
@@ -59,7 +61,7 @@ pub fn gooch(n: DVec3, v: DVec3, pos: DVec3, kd: DVec3, specular: f64, lights: &
     let warm = DVec3::new(g.y, g.y, 0.0) + kd * g.beta;
     let color = warm * t + cool * (1.0 - t);
     let s = if weight_max > 0.0 { highlight / weight_max } else { 0.0 };
-    color.lerp(DVec3::from(g.highlight_color), s * specular.clamp(0.0, 1.0))
+    color.lerp(DVec3::from(g.highlight_color), s * specular.clamp(0.0, 1.0)) + DVec3::from(m.emissive)
 }
 
 #[cfg(test)]
@@ -67,6 +69,11 @@ mod tests {
     use super::*;
     use crate::common::color::to_srgb8;
     use crate::scene::light::LightKind;
+
+    /// A material of specular strength `s`.
+    fn strength(s: f64) -> Material {
+        Material { specular: s, ..Material::default() }
+    }
 
     fn light(dir: DVec3) -> Light {
         Light { kind: LightKind::Directional, vector: dir, color: [1.0; 3], intensity: 1.0 }
@@ -100,8 +107,8 @@ mod tests {
     fn gooch_weights_sum_to_one() {
         let g = GoochParams { highlight: false, ..GoochParams::default() };
         let kd = DVec3::new(0.5, 0.5, 0.5);
-        let lit = gooch(DVec3::Y, DVec3::Y, DVec3::ZERO, kd, 1.0, &[light(DVec3::Y)], &g);
-        let unlit = gooch(-DVec3::Y, DVec3::Y, DVec3::ZERO, kd, 1.0, &[light(DVec3::Y)], &g);
+        let lit = gooch(DVec3::Y, DVec3::Y, DVec3::ZERO, kd, &strength(1.0), &[light(DVec3::Y)], &g);
+        let unlit = gooch(-DVec3::Y, DVec3::Y, DVec3::ZERO, kd, &strength(1.0), &[light(DVec3::Y)], &g);
         // n·l = 1 is pure warm, n·l = −1 pure cool.
         assert!((lit - (DVec3::new(g.y, g.y, 0.0) + kd * g.beta)).length() < 1e-12);
         assert!((unlit - (DVec3::new(0.0, 0.0, g.b) + kd * g.alpha)).length() < 1e-12);
@@ -112,13 +119,13 @@ mod tests {
         let g = GoochParams::default();
         let kd = DVec3::splat(0.5);
         // n = v = l: r·v = 1, the full highlight.
-        let at = |specular| gooch(DVec3::Y, DVec3::Y, DVec3::ZERO, kd, specular, &[light(DVec3::Y)], &g);
+        let at = |specular| gooch(DVec3::Y, DVec3::Y, DVec3::ZERO, kd, &strength(specular), &[light(DVec3::Y)], &g);
         let tone = gooch(
             DVec3::Y,
             DVec3::Y,
             DVec3::ZERO,
             kd,
-            1.0,
+            &strength(1.0),
             &[light(DVec3::Y)],
             &GoochParams { highlight: false, ..g.clone() },
         );
@@ -134,14 +141,28 @@ mod tests {
         let (warm, cool) = (DVec3::new(g.y, g.y, 0.0) + kd * g.beta, DVec3::new(0.0, 0.0, g.b) + kd * g.alpha);
         // Intensity does not change a single light's tone (the paper has none).
         let dim = Light { intensity: 0.1, ..light(DVec3::Y) };
-        assert!((gooch(DVec3::Y, DVec3::Y, DVec3::ZERO, kd, 1.0, &[dim], &g) - warm).length() < 1e-12);
+        assert!((gooch(DVec3::Y, DVec3::Y, DVec3::ZERO, kd, &strength(1.0), &[dim], &g) - warm).length() < 1e-12);
         // A light from above (t = 1) three times as bright as one from below (t = 0): t = 3/4.
         let above = Light { intensity: 0.75, ..light(DVec3::Y) };
         let below = Light { intensity: 0.25, ..light(-DVec3::Y) };
-        let both = gooch(DVec3::Y, DVec3::Y, DVec3::ZERO, kd, 1.0, &[above, below], &g);
+        let both = gooch(DVec3::Y, DVec3::Y, DVec3::ZERO, kd, &strength(1.0), &[above, below], &g);
         assert!((both - (warm * 0.75 + cool * 0.25)).length() < 1e-12, "{both}");
         // No light at all: the cool tone, not a NaN.
-        assert!((gooch(DVec3::Y, DVec3::Y, DVec3::ZERO, kd, 1.0, &[], &g) - cool).length() < 1e-12);
+        assert!((gooch(DVec3::Y, DVec3::Y, DVec3::ZERO, kd, &strength(1.0), &[], &g) - cool).length() < 1e-12);
+    }
+
+    #[test]
+    fn emission_adds_to_both_models_lit_or_not() {
+        let glow = Material { emissive: [0.25, 0.5, 0.0], ..Material::default() };
+        let (kd, g, l) = (DVec3::splat(0.5), GoochParams::default(), [light(DVec3::Y)]);
+        for n in [DVec3::Y, -DVec3::Y] {
+            let added = blinn_phong(n, DVec3::Y, DVec3::ZERO, kd, &glow, &l, false)
+                - blinn_phong(n, DVec3::Y, DVec3::ZERO, kd, &Material::default(), &l, false);
+            assert!((added - DVec3::new(0.25, 0.5, 0.0)).length() < 1e-12, "{added}");
+            let added = gooch(n, DVec3::Y, DVec3::ZERO, kd, &glow, &l, &g)
+                - gooch(n, DVec3::Y, DVec3::ZERO, kd, &Material::default(), &l, &g);
+            assert!((added - DVec3::new(0.25, 0.5, 0.0)).length() < 1e-12, "{added}");
+        }
     }
 
     #[test]

@@ -56,6 +56,8 @@ pub struct MaterialUniform {
     pub wood_light: Vec4,
     pub wood_dark: Vec4,
     pub wood_params: Vec4,
+    /// rgb: the emitted radiance.
+    pub emissive: Vec4,
 }
 
 impl From<&Material> for MaterialUniform {
@@ -72,6 +74,7 @@ impl From<&Material> for MaterialUniform {
             wood_light: c(m.wood_light, m.ring_scale),
             wood_dark: c(m.wood_dark, m.wobble),
             wood_params: [m.wood_frequency as f32, m.octaves as f32, m.ring_fall as f32, 0.0],
+            emissive: c(m.emissive, 0.0),
         }
     }
 }
@@ -170,10 +173,11 @@ mod tests {
             offset_of!(MaterialUniform, wood_light),
             offset_of!(MaterialUniform, wood_dark),
             offset_of!(MaterialUniform, wood_params),
+            offset_of!(MaterialUniform, emissive),
             size_of::<MaterialUniform>(),
         ];
-        assert_eq!(material, [0, 16, 32, 48, 64, 80]);
-        assert_eq!(size_of::<MaterialsUniform>(), 80 * MAX_MATERIALS);
+        assert_eq!(material, [0, 16, 32, 48, 64, 80, 96]);
+        assert_eq!(size_of::<MaterialsUniform>(), 96 * MAX_MATERIALS);
         // std430 (node.glsl's storage buffer): a uint after a vec3 fills its fourth word.
         let node = [
             offset_of!(NodeUniform, rows),

@@ -9,6 +9,9 @@ pub struct Material {
     pub name: String,
     /// Linear RGB diffuse colour k_d (used when the wood texture is off).
     pub base_color: [f64; 3],
+    /// Linear RGB radiance the surface emits, added under every model (a glTF's emissive
+    /// factor times its emissive strength); black by default.
+    pub emissive: [f64; 3],
     pub ambient: f64,
     pub specular: f64,
     pub shininess: f64,
@@ -38,6 +41,7 @@ impl Default for Material {
         Self {
             name: "default".into(),
             base_color: [0.6, 0.6, 0.6],
+            emissive: [0.0; 3],
             ambient: 0.15,
             specular: 0.5,
             shininess: 48.0,
@@ -65,9 +69,12 @@ impl Material {
                 Err(format!("material {}: {name} is not finite (in f32, as the GPU receives it)", quote(&self.name)))
             }
         };
-        for (name, c) in
-            [("base_color", self.base_color), ("wood_light", self.wood_light), ("wood_dark", self.wood_dark)]
-        {
+        for (name, c) in [
+            ("base_color", self.base_color),
+            ("emissive", self.emissive),
+            ("wood_light", self.wood_light),
+            ("wood_dark", self.wood_dark),
+        ] {
             for v in c {
                 finite(name, v)?;
             }

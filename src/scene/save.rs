@@ -18,6 +18,10 @@ fn material_fields(m: &Material) -> Vec<(&'static str, Value)> {
         ("shininess", json!(m.shininess)),
         ("wood", json!(m.wood)),
     ];
+    // Emission only where there is some: a file written before it existed stays as it was.
+    if m.emissive.iter().any(|&e| e != 0.0) {
+        fields.push(("emissive", json!(m.emissive)));
+    }
     if m.wood {
         fields.extend([
             ("wood_frequency", json!(m.wood_frequency)),

@@ -78,7 +78,10 @@ pub fn materials(asset: &mut Asset) -> Materials {
         if m.alpha_mode() != gltf::material::AlphaMode::Opaque {
             blend.push(name.clone());
         }
-        if m.emissive_factor().iter().any(|&e| e > 0.0) {
+        // KHR_materials_emissive_strength scales the factor; the emissive texture is not drawn.
+        let strength = m.emissive_strength().unwrap_or(1.0) as f64;
+        material.emissive = m.emissive_factor().map(|e| e as f64 * strength);
+        if m.emissive_texture().is_some() {
             emissive.push(name.clone());
         }
         let mut uv_map = None;
@@ -112,7 +115,7 @@ pub fn materials(asset: &mut Asset) -> Materials {
         ));
     }
     if !emissive.is_empty() {
-        asset.notes.push(format!("emission is not drawn: {}", listed(&emissive)));
+        asset.notes.push(format!("emissive textures are not drawn (their factor is): {}", listed(&emissive)));
     }
     out
 }

@@ -338,6 +338,20 @@ mod tests {
     }
 
     #[test]
+    fn emission_is_the_factor_times_the_strength() {
+        let materials = json!({
+            "extensionsUsed": ["KHR_materials_emissive_strength"],
+            "materials": [{"emissiveFactor": [1.0, 0.5, 0.0], "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 2.0}}}]
+        });
+        let mut doc: serde_json::Value =
+            serde_json::from_slice(&file(&QUAD, &[0, 1, 2], 4, json!([{"mesh": 0}]), materials)).unwrap();
+        doc["meshes"][0]["primitives"][0]["material"] = json!(0);
+        let (scene, _) = placed(&serde_json::to_vec(&doc).unwrap());
+        assert_eq!(scene.materials[0].emissive, [2.0, 1.0, 0.0]);
+        assert_eq!(scene.materials.last().map(|m| m.emissive), Some([0.0; 3]), "glTF's default material");
+    }
+
+    #[test]
     fn quantized_positions_read_as_their_integer_values() {
         // KHR_mesh_quantization: i16 positions, not normalized, scaled by the node.
         let mut doc: serde_json::Value = serde_json::from_slice(&file(
