@@ -338,6 +338,30 @@ mod tests {
     }
 
     #[test]
+    fn a_missing_or_undecodable_texture_is_a_note_and_the_base_colour() {
+        let textured = json!({
+            "materials": [
+                {"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}, "baseColorFactor": [1, 0, 0, 1]}},
+                {"pbrMetallicRoughness": {"baseColorTexture": {"index": 1}}}
+            ],
+            "textures": [{"source": 0}, {"source": 1}],
+            "images": [{"uri": "no-such-texture.png"}, {"uri": "data:image/png;base64,AAAA"}]
+        });
+        let mut doc: serde_json::Value = serde_json::from_slice(&file(&QUAD, &[0, 1, 2], 4, json!([{"mesh": 0}]), textured)).unwrap();
+        doc["meshes"][0]["primitives"][0]["material"] = json!(0);
+        let bytes = serde_json::to_vec(&doc).unwrap();
+        let options = Options { scene: None, crease_deg: 35.0 };
+        let file = parse(&bytes, "test.gltf", Path::new("."), options).expect("loads without its textures");
+        let notes = file.notes.join("\n");
+        assert!(notes.contains("no-such-texture.png") && notes.contains("drawn with its base colour"), "{notes}");
+        assert!(notes.contains("neither a PNG nor a JPEG"), "{notes}");
+        let mut scene = Scene::default();
+        file.insert(&mut scene, None, None).expect("inserts");
+        assert!(scene.textures.is_empty() && scene.materials.iter().all(|m| m.texture.is_none()));
+        assert_eq!(scene.materials[0].base_color, [1.0, 0.0, 0.0]);
+    }
+
+    #[test]
     fn emission_is_the_factor_times_the_strength() {
         let materials = json!({
             "extensionsUsed": ["KHR_materials_emissive_strength"],
