@@ -27,8 +27,9 @@ layout(constant_id = SPEC_SPHERE) const bool SPHERE = false;
 // Band-limited wood variant: turbulence keeps only the octaves the pixel's footprint (the
 // screen-space derivatives of the object position) resolves.
 layout(constant_id = SPEC_BAND_LIMIT) const bool BAND_LIMIT = false;
-// Image texture variant: the material's texture (MTL map_Kd) multiplies k_d, sampled with
-// mipmaps at the interpolated texture coordinates (OBJ's v runs up from the image's bottom).
+// Surface-attribute variant: the vertex colour and the material's texture (MTL map_Kd, glTF's
+// base colour texture) multiply k_d, the texture sampled with mipmaps at the interpolated
+// texture coordinates (OBJ's v runs up from the image's bottom).
 layout(constant_id = SPEC_TEXTURED) const bool TEXTURED = false;
 layout(set = 2, binding = 0) uniform sampler2D textures[MAX_TEXTURES];
 // Analytic anti-aliasing variant: COVERAGE_SPHERE or COVERAGE_PLANE (the unit square of a
@@ -41,6 +42,7 @@ layout(location = 1) in vec3 in_object_pos;
 layout(location = 2) in vec3 in_lit;
 layout(location = 3) flat in vec4 in_depth_plane;
 layout(location = 4) in vec2 in_uv;
+layout(location = 10) in vec4 in_color;
 
 layout(location = 0) out vec4 out_albedo;
 layout(location = 1) out SURFACE_T out_surface;
@@ -67,6 +69,8 @@ void main() {
     vec3 kd = PER_VERTEX ? in_lit : (WOOD ? wood_color(object_pos, m, BAND_LIMIT ? max(footprint, 1e-30) : 0.0) : m.base_color.rgb);
     // The index is the draw's material's: dynamically uniform, so the sampler array may take it.
     uint texture_index = uint(m.coeffs.w);
+    // Vertex colours multiply k_d (white where a mesh has texture coordinates only).
+    if (TEXTURED && !WOOD) kd *= in_color.rgb;
     if (TEXTURED && texture_index > 0u) {
         kd *= texture(textures[min(texture_index - 1u, uint(MAX_TEXTURES - 1))], vec2(in_uv.x, 1.0 - in_uv.y)).rgb;
     }

@@ -15,6 +15,9 @@ layout(location = 1) in vec3 in_normal;
 // Texture coordinates (vertex binding 1) in the textured variant; the position's x, y otherwise,
 // never used then.
 layout(location = 2) in vec2 in_uv;
+// The vertex colour (binding 1, glTF's COLOR_0; white where a mesh has coordinates only) in the
+// textured variant; the position's bytes otherwise, never used then.
+layout(location = 3) in vec4 in_color;
 
 #define NODE_INDEX gl_InstanceIndex
 #include "node.glsl"
@@ -37,6 +40,7 @@ layout(location = 4) out vec2 out_uv;
 layout(location = 5) flat out uvec3 out_info;
 layout(location = 6) flat out vec4 out_eye_object;
 layout(location = 7) flat out vec3 out_cofactor[3];
+layout(location = 10) out vec4 out_color;
 
 void main() {
     vec4 world = node_model() * vec4(in_position, 1.0);
@@ -44,6 +48,7 @@ void main() {
     out_world_normal = cofactor * in_normal;
     out_object_pos = in_position;
     out_uv = in_uv;
+    out_color = in_color;
     out_info = node_info().xyz;
     out_eye_object = node_eye_object();
     out_cofactor = vec3[3](cofactor[0], cofactor[1], cofactor[2]);

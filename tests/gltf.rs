@@ -27,7 +27,13 @@ fn real_gltf_files_render_under_validation() {
     let settings = RenderSettings::default();
     let gooch = RenderSettings { model: Model::Gooch, contours: Some(true), ..RenderSettings::default() };
     let mut failures = Vec::new();
-    for name in ["treasure_smooth.gltf", "samplebuilding.gltf", "CesiumMan.glb", "SimpleSparseAccessor.gltf"] {
+    for name in [
+        "treasure_smooth.gltf",
+        "samplebuilding.gltf",
+        "CesiumMan.glb",
+        "SimpleSparseAccessor.gltf",
+        "BoxVertexColors.gltf",
+    ] {
         let mut scene = illum::scene::staging::load(Some(&models().join(name))).expect("loads");
         let (image, _) = h.capture(&mut scene, &settings, 1).expect("capture");
         let (lined, _) = h.capture(&mut scene, &gooch, 1).expect("capture");
@@ -185,8 +191,8 @@ fn a_file_needing_a_decoder_is_refused_by_name() {
     assert!(e.contains("BoxDraco.gltf") && e.contains("KHR_draco_mesh_compression") && e.contains("Draco"), "{e}");
 }
 
-/// The reference on glTF scenes: Sascha Willems' treasure (67 meshes, each node's transform)
-/// and CesiumMan (untextured here: one ray a pixel samples a minified texture's full level,
+/// The reference on glTF scenes: Sascha Willems' treasure (67 meshes, each node's transform),
+/// BoxVertexColors (COLOR_0 interpolated by both) and CesiumMan (untextured here: one ray a pixel samples a minified texture's full level,
 /// which the next test's integrated truth averages), with an emission added, on the
 /// bare-model stage, floor hidden,
 /// against the f64 ray-caster through each mesh's BVH — inside silhouettes, at one sample:
@@ -195,7 +201,7 @@ fn a_file_needing_a_decoder_is_refused_by_name() {
 fn gltf_scenes_match_the_reference() {
     let Some(mut h) = common::headless(384, 216) else { return };
     let mut failures = Vec::new();
-    for name in ["treasure_smooth.gltf", "CesiumMan.glb"] {
+    for name in ["treasure_smooth.gltf", "CesiumMan.glb", "BoxVertexColors.gltf"] {
         let mut scene = illum::scene::staging::load(Some(&models().join(name))).expect("loads");
         for node in scene.nodes.iter_mut().filter(|n| n.name == "floor") {
             node.visible = false;

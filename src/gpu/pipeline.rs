@@ -59,6 +59,9 @@ impl Drop for PipelineLayout {
 
 /// Vertex layout of a mesh: position and normal, both vec3.
 pub const MESH_VERTEX_STRIDE: u32 = 24;
+/// Bytes per vertex of a mesh's surface attributes (binding 1): texture coordinates (2 × f32)
+/// and a colour (RGBA8 UNORM).
+pub const SURFACE_VERTEX_STRIDE: u32 = 12;
 
 /// The vertex attributes a pipeline takes from a mesh's vertex buffer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -66,10 +69,11 @@ pub enum MeshInput {
     None,
     /// Location 0 only (the pick pass: depth and coverage need no normal).
     Position,
-    /// Location 0 position, location 1 normal; location 2 (texture coordinates, which the
-    /// untextured variants never use) reads the position's x and y.
+    /// Location 0 position, location 1 normal; locations 2 and 3 (texture coordinates and
+    /// colour, which the untextured variants never use) read the position's bytes.
     PositionNormal,
-    /// As `PositionNormal`, location 2 from vertex binding 1 (two floats per vertex).
+    /// As `PositionNormal`, locations 2 and 3 from vertex binding 1 (texture coordinates and
+    /// colour, [`SURFACE_VERTEX_STRIDE`] bytes per vertex).
     PositionNormalUv,
 }
 
@@ -132,7 +136,10 @@ impl Pipeline {
                 .binding(0)
                 .stride(MESH_VERTEX_STRIDE)
                 .input_rate(vk::VertexInputRate::VERTEX),
-            vk::VertexInputBindingDescription::default().binding(1).stride(8).input_rate(vk::VertexInputRate::VERTEX),
+            vk::VertexInputBindingDescription::default()
+                .binding(1)
+                .stride(SURFACE_VERTEX_STRIDE)
+                .input_rate(vk::VertexInputRate::VERTEX),
         ];
         let uv_binding = u32::from(desc.mesh_input == MeshInput::PositionNormalUv);
         let attributes = [
@@ -151,13 +158,19 @@ impl Pipeline {
                 .binding(uv_binding)
                 .format(vk::Format::R32G32_SFLOAT)
                 .offset(0),
+            // Without binding 1 the colour reads the position's bytes, never used then.
+            vk::VertexInputAttributeDescription::default()
+                .location(3)
+                .binding(uv_binding)
+                .format(vk::Format::R8G8B8A8_UNORM)
+                .offset(if uv_binding == 1 { 8 } else { 0 }),
         ];
         let mut vertex_input = vk::PipelineVertexInputStateCreateInfo::default();
         let (used, bound) = match desc.mesh_input {
             MeshInput::None => (0, 0),
             MeshInput::Position => (1, 1),
-            MeshInput::PositionNormal => (3, 1),
-            MeshInput::PositionNormalUv => (3, 2),
+            MeshInput::PositionNormal => (4, 1),
+            MeshInput::PositionNormalUv => (4, 2),
         };
         if used > 0 {
             vertex_input = vertex_input

@@ -34,8 +34,9 @@ struct Hit {
     facing: Option<DVec3>,
     /// A mesh part's own material (an OBJ's MTL group), over the node's.
     material: Option<usize>,
-    /// A mesh's interpolated texture coordinates, where it has them.
+    /// A mesh's interpolated texture coordinates and vertex colour, where it has them.
     uv: Option<DVec2>,
+    color: Option<DVec3>,
 }
 
 /// Each scene mesh's BVH (`None` where no visible node draws it).
@@ -66,7 +67,7 @@ fn intersect(scene: &Scene, meshes: &[Option<MeshBvh>], origin: DVec3, dir: DVec
         let inv = model.inverse();
         let o = inv.transform_point3(origin);
         let d = inv.transform_vector3(dir);
-        let (mut facing, mut material, mut uv) = (None, None, None);
+        let (mut facing, mut material, mut uv, mut color) = (None, None, None, None);
         let hit = match shape {
             Shape::Mesh(m) => meshes.get(*m).and_then(Option::as_ref).and_then(|bvh| {
                 let h = bvh.intersect(o, d, 1e-9)?;
@@ -74,6 +75,7 @@ fn intersect(scene: &Scene, meshes: &[Option<MeshBvh>], origin: DVec3, dir: DVec
                 let mesh = &scene.meshes[*m];
                 material = mesh.part_of(h.triangle).and_then(|p| p.material);
                 uv = super::texture::interpolated_uv(mesh, h.triangle, h.barycentric);
+                color = super::texture::interpolated_color(mesh, h.triangle, h.barycentric);
                 Some((h.t, o + d * h.t, h.normal))
             }),
             Shape::Sphere { .. } => {
@@ -111,7 +113,7 @@ fn intersect(scene: &Scene, meshes: &[Option<MeshBvh>], origin: DVec3, dir: DVec
                 let sign = DMat3::from_mat4(model).determinant().signum();
                 let n = (cof * n_obj * sign).normalize_or_zero();
                 let facing = facing.map(|f| cof * f * sign);
-                best = Some(Hit { t, node: i, object_pos: p, normal: n, facing, material, uv });
+                best = Some(Hit { t, node: i, object_pos: p, normal: n, facing, material, uv, color });
             }
         }
     }
@@ -226,6 +228,7 @@ impl<'a> Caster<'a> {
                     facing: None,
                     material: None,
                     uv: None,
+                    color: None,
                 });
                 particle = Some(s.material);
             }
@@ -251,10 +254,11 @@ impl<'a> Caster<'a> {
         let kd = if material.wood && settings.wood {
             wood_color(hit.object_pos, &material)
         } else {
-            // An image texture multiplies k_d where the mesh has coordinates (as on the GPU).
+            // An image texture multiplies k_d where the mesh has coordinates, and vertex
+            // colours where it has them (as on the GPU).
             let texture = material.texture.and_then(|t| scene.textures.get(t)).zip(hit.uv);
             let tint = texture.map_or(DVec3::ONE, |(t, uv)| super::texture::sample(&t.image, uv));
-            DVec3::from(material.base_color) * tint
+            DVec3::from(material.base_color) * tint * hit.color.unwrap_or(DVec3::ONE)
         };
         let lights = &scene.lights[..scene.lights.len().min(crate::scene::MAX_LIGHTS)];
         let linear = match view.model {

@@ -17,6 +17,15 @@ pub fn interpolated_uv(mesh: &MeshData, triangle: usize, (u, v): (f64, f64)) -> 
     Some(a * (1.0 - u - v) + b * u + c * v)
 }
 
+/// The vertex colour at barycentric (u, v) of triangle `triangle` (linear, each 8-bit channel
+/// read as UNORM, as the GPU's R8G8B8A8_UNORM attribute), if the mesh has colours.
+pub fn interpolated_color(mesh: &MeshData, triangle: usize, (u, v): (f64, f64)) -> Option<DVec3> {
+    let corners = mesh.indices.get(triangle * 3..triangle * 3 + 3)?;
+    let color = |i: u32| mesh.colors.get(i as usize).map(|c| DVec3::new(c[0] as f64, c[1] as f64, c[2] as f64) / 255.0);
+    let (a, b, c) = (color(corners[0])?, color(corners[1])?, color(corners[2])?);
+    Some(a * (1.0 - u - v) + b * u + c * v)
+}
+
 /// The sRGB decoding of an 8-bit value (IEC 61966-2-1).
 fn decode(c: u8) -> f64 {
     let c = c as f64 / 255.0;

@@ -33,7 +33,8 @@ pub struct Draw {
     pub outline: Outline,
     /// Indices drawn (first, count); `None`: the whole mesh.
     pub range: Option<(u32, u32)>,
-    /// The mesh's texture coordinates are bound and its material's image texture sampled.
+    /// The mesh's surface attributes (texture coordinates and colours, vertex binding 1) are
+    /// bound: its vertex colours multiply the base colour, its material's image is sampled.
     pub textured: bool,
 }
 
@@ -45,7 +46,8 @@ pub struct DrawClass {
     /// A generated sphere shaded as the exact analytic sphere.
     pub sphere: bool,
     pub cull: Cull,
-    /// An image texture sampled through the mesh's coordinates.
+    /// Vertex binding 1 read: an image texture sampled through the mesh's coordinates, vertex
+    /// colours multiplied in.
     pub textured: bool,
     pub outline: Outline,
 }

@@ -282,10 +282,12 @@ pub fn build_into(
             _ => None,
         };
         let parts = mesh.map_or(&[][..], |m| &m.parts[..]);
-        let has_uvs = mesh.is_some_and(|m| !m.uvs.is_empty());
-        // An image texture where the mesh has coordinates for it (procedural wood wins).
+        let (has_uvs, has_colors) = mesh.map_or((false, false), |m| (!m.uvs.is_empty(), !m.colors.is_empty()));
+        // Vertex colours, or an image texture where the mesh has coordinates for it (procedural
+        // wood replaces both).
         let textured = |material: usize, wood: bool| {
-            has_uvs && !wood && scene.materials.get(material).and_then(|m| m.texture).is_some_and(|t| t < MAX_TEXTURES)
+            let image = scene.materials.get(material).and_then(|m| m.texture).is_some_and(|t| t < MAX_TEXTURES);
+            !wood && (has_colors || (has_uvs && image))
         };
         if parts.is_empty() {
             let textured = textured(node.material, wood);

@@ -16,8 +16,9 @@ pub struct GpuMesh {
     pub vertices: Buffer,
     pub indices: Buffer,
     pub index_count: u32,
-    /// Texture coordinates (vertex binding 1), for meshes that have them.
-    pub uvs: Option<Buffer>,
+    /// Surface attributes (vertex binding 1: [`SurfaceVertex`]), for meshes with texture
+    /// coordinates or colours.
+    pub surface: Option<Buffer>,
 }
 
 #[derive(Default)]
@@ -77,10 +78,35 @@ impl MeshCache {
     }
 }
 
+/// One vertex's surface attributes as vertex binding 1 holds them
+/// (`gpu::pipeline::SURFACE_VERTEX_STRIDE`): texture coordinates, then the colour.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct SurfaceVertex {
+    pub uv: [f32; 2],
+    /// Linear RGBA, 8 bits a channel (UNORM).
+    pub color: [u8; 4],
+}
+
+/// A mesh's surface attributes, where it has texture coordinates or colours (the one it lacks:
+/// zero coordinates, white).
+pub fn surface_vertices(data: &MeshData) -> Vec<SurfaceVertex> {
+    if data.uvs.is_empty() && data.colors.is_empty() {
+        return Vec::new();
+    }
+    (0..data.vertices.len())
+        .map(|i| SurfaceVertex {
+            uv: data.uvs.get(i).copied().unwrap_or_default(),
+            color: data.colors.get(i).copied().unwrap_or([255; 4]),
+        })
+        .collect()
+}
+
 pub fn upload(device: &Arc<Device>, pool: &CommandPool, data: &MeshData, name: &str) -> GpuResult<GpuMesh> {
     let vbytes: &[u8] = bytemuck::cast_slice(&data.vertices);
     let ibytes: &[u8] = bytemuck::cast_slice(&data.indices);
-    let tbytes: &[u8] = bytemuck::cast_slice(&data.uvs);
+    let surface_vertices = surface_vertices(data);
+    let tbytes: &[u8] = bytemuck::cast_slice(&surface_vertices);
     let mut staging = Buffer::new(
         device,
         &BufferDesc {
@@ -99,9 +125,9 @@ pub fn upload(device: &Arc<Device>, pool: &CommandPool, data: &MeshData, name: &
         let name = format!("{name} {what}");
         Buffer::new(device, &BufferDesc { name: &name, size: size as u64, usage, location: MemoryLocation::GpuOnly })
     };
-    let uvs = match tbytes.is_empty() {
+    let surface = match tbytes.is_empty() {
         true => None,
-        false => Some(local("texture coordinates", tbytes.len(), vk::BufferUsageFlags::VERTEX_BUFFER)?),
+        false => Some(local("surface attributes", tbytes.len(), vk::BufferUsageFlags::VERTEX_BUFFER)?),
     };
     let vertices = local("vertices", vbytes.len(), vk::BufferUsageFlags::VERTEX_BUFFER)?;
     let indices = local("indices", ibytes.len(), vk::BufferUsageFlags::INDEX_BUFFER)?;
@@ -120,10 +146,10 @@ pub fn upload(device: &Arc<Device>, pool: &CommandPool, data: &MeshData, name: &
                 indices.raw,
                 &[vk::BufferCopy { src_offset: vbytes.len() as u64, dst_offset: 0, size: ibytes.len() as u64 }],
             );
-            if let Some(uvs) = &uvs {
+            if let Some(surface) = &surface {
                 let src_offset = (vbytes.len() + ibytes.len()) as u64;
                 let region = vk::BufferCopy { src_offset, dst_offset: 0, size: tbytes.len() as u64 };
-                device.raw.cmd_copy_buffer(cmd, staging.raw, uvs.raw, &[region]);
+                device.raw.cmd_copy_buffer(cmd, staging.raw, surface.raw, &[region]);
             }
             // Orders the copies before every later vertex and index fetch from these buffers.
             let fetch = vk::AccessFlags::VERTEX_ATTRIBUTE_READ | vk::AccessFlags::INDEX_READ;
@@ -131,5 +157,5 @@ pub fn upload(device: &Arc<Device>, pool: &CommandPool, data: &MeshData, name: &
             barrier::memory(&device.raw, cmd, Use::TRANSFER_WRITE, vertex_input);
         }
     })?;
-    Ok(GpuMesh { vertices, indices, index_count: data.indices.len() as u32, uvs })
+    Ok(GpuMesh { vertices, indices, index_count: data.indices.len() as u32, surface })
 }

@@ -1,7 +1,7 @@
 //! Normals for meshes that have none, split at creases (the OBJ loader's, for files without
 //! `vn`).
 
-use super::mesh::MeshData;
+use super::mesh::{Attributes, MeshData};
 use glam::Vec3;
 
 /// Normals for a mesh that has none: per corner, the angle-weighted average of the normals of
@@ -11,13 +11,14 @@ use glam::Vec3;
 /// texture seams) still smooth together. Corners with the same position and normal share a
 /// vertex; a crease duplicates it. Returns the vertices and indices of the new mesh.
 pub fn crease_normals(positions: &[Vec3], indices: &[u32], crease_deg: f64) -> MeshData {
-    crease_normals_with_uvs(positions, &[], indices, crease_deg)
+    crease_normals_with(positions, Attributes::default(), indices, crease_deg)
 }
 
-/// [`crease_normals`] carrying texture coordinates along (`uvs`: one per position, or empty):
-/// corners share a vertex only where position, normal and texture coordinate all agree, so a
+/// [`crease_normals`] carrying texture coordinates and colours along (each one per position, or
+/// empty): corners share a vertex only where position, normal and attributes all agree, so a
 /// texture seam stays a seam.
-pub fn crease_normals_with_uvs(positions: &[Vec3], uvs: &[[f32; 2]], indices: &[u32], crease_deg: f64) -> MeshData {
+pub fn crease_normals_with(positions: &[Vec3], attributes: Attributes, indices: &[u32], crease_deg: f64) -> MeshData {
+    let Attributes { uvs, colors } = attributes;
     let cos_crease = crease_deg.to_radians().cos() as f32;
     let tris: Vec<[usize; 3]> =
         indices.chunks_exact(3).map(|t| [t[0] as usize, t[1] as usize, t[2] as usize]).collect();
@@ -100,13 +101,14 @@ pub fn crease_normals_with_uvs(positions: &[Vec3], uvs: &[[f32; 2]], indices: &[
         let v = tris[c / 3][c % 3];
         let w = welded[v] as usize;
         let bits = [n.x.to_bits(), n.y.to_bits(), n.z.to_bits()];
-        let uv = uvs.get(v).copied();
+        let (uv, color) = (uvs.get(v).copied(), colors.get(v).copied());
         let uv_bits = uv.map(|t| [t[0].to_bits(), t[1].to_bits()]);
         let mut at = head[w];
         while at != u32::MAX {
             let e = &mesh.vertices[at as usize];
             let same_uv = uv_bits.is_none_or(|b| mesh.uvs[at as usize].map(f32::to_bits) == b);
-            if [e[3].to_bits(), e[4].to_bits(), e[5].to_bits()] == bits && same_uv {
+            let same_color = color.is_none_or(|c| mesh.colors[at as usize] == c);
+            if [e[3].to_bits(), e[4].to_bits(), e[5].to_bits()] == bits && same_uv && same_color {
                 break;
             }
             at = next[at as usize];
@@ -115,9 +117,8 @@ pub fn crease_normals_with_uvs(positions: &[Vec3], uvs: &[[f32; 2]], indices: &[
             let p = positions[v];
             at = mesh.vertices.len() as u32;
             mesh.vertices.push([p.x, p.y, p.z, n.x, n.y, n.z]);
-            if let Some(t) = uv {
-                mesh.uvs.push(t);
-            }
+            mesh.uvs.extend(uv);
+            mesh.colors.extend(color);
             next.push(head[w]);
             head[w] = at;
         }

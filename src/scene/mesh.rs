@@ -1,6 +1,6 @@
 //! Triangle meshes on the CPU: generated shapes (UV sphere, plane, cube) and OBJ files.
 
-pub use super::crease::{crease_normals, crease_normals_with_uvs};
+pub use super::crease::{crease_normals, crease_normals_with};
 pub use super::up::Up;
 use glam::Vec3;
 
@@ -31,6 +31,9 @@ pub struct MeshData {
     /// Texture coordinates, one per vertex (OBJ `vt`, origin at the image's bottom left), or
     /// empty: kept only when a material of the mesh has an image texture.
     pub uvs: Vec<[f32; 2]>,
+    /// Vertex colours (glTF's COLOR_0, linear RGBA, 8 bits a channel) multiplying the base
+    /// colour, one per vertex, or empty.
+    pub colors: Vec<[u8; 4]>,
     /// The image textures its MTL materials name (their `texture` indexes these until the
     /// scene adopts them).
     pub textures: Vec<std::sync::Arc<super::texture::TextureData>>,
@@ -38,6 +41,13 @@ pub struct MeshData {
 
 /// A mesh's bounding box (`None`: empty) and bounding sphere (centre, radius).
 type Extent = (Option<(Vec3, Vec3)>, (Vec3, f32));
+
+/// What a mesh's vertices may carry besides position and normal, each one per vertex, or empty.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Attributes<'a> {
+    pub uvs: &'a [[f32; 2]],
+    pub colors: &'a [[u8; 4]],
+}
 
 /// A run of triangles with one material.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -58,7 +68,10 @@ impl Default for MeshData {
 /// Equal contents are equal meshes, whatever their ids.
 impl PartialEq for MeshData {
     fn eq(&self, other: &Self) -> bool {
-        self.vertices == other.vertices && self.indices == other.indices && self.uvs == other.uvs
+        self.vertices == other.vertices
+            && self.indices == other.indices
+            && self.uvs == other.uvs
+            && self.colors == other.colors
     }
 }
 
@@ -77,6 +90,7 @@ impl MeshData {
             materials: Vec::new(),
             sources: Vec::new(),
             uvs: Vec::new(),
+            colors: Vec::new(),
             textures: Vec::new(),
         }
     }
@@ -132,12 +146,12 @@ impl MeshData {
     /// Appends triangles (`triangles`: indices into `positions`, all in range) with their
     /// vertices: triangles of zero area are dropped; `normals` (one per position) are kept
     /// when every one is finite and non-zero, else normals are made with creases sharper than
-    /// `crease_deg`; `uvs` (one per position, or empty) go along.
+    /// `crease_deg`; the `attributes` (one per position, or empty) go along.
     pub fn append_triangles(
         &mut self,
         positions: &[Vec3],
         normals: &[Vec3],
-        uvs: &[[f32; 2]],
+        attributes: Attributes,
         triangles: &[u32],
         crease_deg: f64,
     ) {
@@ -158,12 +172,14 @@ impl MeshData {
                 let n = n.normalize();
                 self.vertices.push([p.x, p.y, p.z, n.x, n.y, n.z]);
             }
-            self.uvs.extend_from_slice(uvs);
+            self.uvs.extend_from_slice(attributes.uvs);
+            self.colors.extend_from_slice(attributes.colors);
             self.indices.extend(indices.iter().map(|i| i + base));
         } else {
-            let generated = crease_normals_with_uvs(positions, uvs, &indices, crease_deg);
+            let generated = crease_normals_with(positions, attributes, &indices, crease_deg);
             self.vertices.extend_from_slice(&generated.vertices);
             self.uvs.extend_from_slice(&generated.uvs);
+            self.colors.extend_from_slice(&generated.colors);
             self.indices.extend(generated.indices.iter().map(|i| i + base));
         }
     }

@@ -26,7 +26,7 @@ pub struct GeometryKey {
     pub sphere: bool,
     pub lights: u32,
     pub cull: Cull,
-    /// Texture coordinates from vertex binding 1 and the material's image sampled.
+    /// Texture coordinates and colours from vertex binding 1, the material's image sampled.
     pub textured: bool,
     /// In the direct G-buffer pass (no post pass; `FrameData::direct`).
     pub direct: bool,
@@ -127,9 +127,9 @@ pub unsafe fn record_nodes(r: &Recording<'_>, run: std::ops::Range<usize>) -> Gp
             if bound != Some(draw.mesh) {
                 d.cmd_bind_vertex_buffers(r.cmd, 0, &[mesh.vertices.raw], &[0]);
                 d.cmd_bind_index_buffer(r.cmd, mesh.indices.raw, 0, vk::IndexType::UINT32);
-                // A run's draws share a class: textured ones all have coordinates.
-                if let (true, Some(uvs)) = (draw.textured, &mesh.uvs) {
-                    d.cmd_bind_vertex_buffers(r.cmd, 1, &[uvs.raw], &[0]);
+                // A run's draws share a class: textured ones all have surface attributes.
+                if let (true, Some(surface)) = (draw.textured, &mesh.surface) {
+                    d.cmd_bind_vertex_buffers(r.cmd, 1, &[surface.raw], &[0]);
                 }
                 bound = Some(draw.mesh);
             }

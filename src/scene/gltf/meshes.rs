@@ -18,7 +18,11 @@ pub fn meshes(asset: &mut Asset, materials: &Materials, crease_deg: f64) -> Resu
     let mut vertices = 0usize;
     for mesh in doc.meshes() {
         let mut data = MeshData::default();
-        let textured = mesh.primitives().any(|p| material_of(&p, materials).1.is_some());
+        // Texture coordinates and colours for every primitive where one of them has any.
+        let wants = Wants {
+            uvs: mesh.primitives().any(|p| material_of(&p, materials).1.is_some()),
+            colors: mesh.primitives().any(|p| p.get(&Semantic::Colors(0)).is_some()),
+        };
         for p in mesh.primitives() {
             let at = format!("meshes[{}].primitives[{}]", mesh.index(), p.index());
             let Some(triangles) = triangles(asset, &p, &at)? else {
@@ -27,7 +31,7 @@ pub fn meshes(asset: &mut Asset, materials: &Materials, crease_deg: f64) -> Resu
             };
             morphs |= p.morph_targets().next().is_some();
             let (first, before) = (data.indices.len() as u32, data.vertices.len());
-            append(asset, &p, &at, triangles, textured, materials, crease_deg, &mut data)?;
+            append(asset, &p, &at, triangles, wants, materials, crease_deg, &mut data)?;
             let count = data.indices.len() as u32 - first;
             if count > 0 {
                 let material = Some(material_of(&p, materials).0);
@@ -80,6 +84,13 @@ fn triangles(asset: &Asset, p: &gltf::Primitive, at: &str) -> Result<Option<Vec<
     })
 }
 
+/// Which attributes a mesh's vertices carry.
+#[derive(Clone, Copy)]
+struct Wants {
+    uvs: bool,
+    colors: bool,
+}
+
 /// Appends one primitive's triangles and vertices to `out`.
 #[allow(clippy::too_many_arguments)]
 fn append(
@@ -87,7 +98,7 @@ fn append(
     p: &gltf::Primitive,
     at: &str,
     triangles: Vec<u32>,
-    textured: bool,
+    wants: Wants,
     materials: &Materials,
     crease_deg: f64,
     out: &mut MeshData,
@@ -108,7 +119,7 @@ fn append(
         Some(n) if n.len() == positions.len() * 3 => n.chunks_exact(3).map(Vec3::from_slice).collect(),
         _ => Vec::new(),
     };
-    let uvs = if !textured {
+    let uvs = if !wants.uvs {
         Vec::new()
     } else {
         let map = material_of(p, materials).1;
@@ -123,6 +134,24 @@ fn append(
             _ => vec![[0.0; 2]; positions.len()],
         }
     };
-    out.append_triangles(&positions, &normals, &uvs, &triangles, crease_deg);
+    let colors = if !wants.colors { Vec::new() } else { colors(asset, p, at, positions.len())? };
+    let attributes = crate::scene::mesh::Attributes { uvs: &uvs, colors: &colors };
+    out.append_triangles(&positions, &normals, attributes, &triangles, crease_deg);
     Ok(())
+}
+
+/// COLOR_0 (RGB or RGBA, any component type) as linear RGBA8, one per vertex; white where
+/// the primitive has none.
+fn colors(asset: &Asset, p: &gltf::Primitive, at: &str, count: usize) -> Result<Vec<[u8; 4]>, String> {
+    let Some(a) = p.get(&Semantic::Colors(0)) else { return Ok(vec![[255; 4]; count]) };
+    let width = if a.dimensions() == gltf::accessor::Dimensions::Vec3 { 3 } else { 4 };
+    let values = accessor::floats(asset, &a, width).map_err(|e| format!("{at}.attributes.COLOR_0: {e}"))?;
+    if values.len() != count * width {
+        return Err(format!("{at}.attributes.COLOR_0: {} colours for {count} vertices", values.len() / width));
+    }
+    let unorm = |v: f32| if v.is_finite() { (v.clamp(0.0, 1.0) * 255.0).round() as u8 } else { 255 };
+    Ok(values
+        .chunks_exact(width)
+        .map(|c| [unorm(c[0]), unorm(c[1]), unorm(c[2]), c.get(3).map_or(255, |&a| unorm(a))])
+        .collect())
 }

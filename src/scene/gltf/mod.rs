@@ -347,7 +347,8 @@ mod tests {
             "textures": [{"source": 0}, {"source": 1}],
             "images": [{"uri": "no-such-texture.png"}, {"uri": "data:image/png;base64,AAAA"}]
         });
-        let mut doc: serde_json::Value = serde_json::from_slice(&file(&QUAD, &[0, 1, 2], 4, json!([{"mesh": 0}]), textured)).unwrap();
+        let mut doc: serde_json::Value =
+            serde_json::from_slice(&file(&QUAD, &[0, 1, 2], 4, json!([{"mesh": 0}]), textured)).unwrap();
         doc["meshes"][0]["primitives"][0]["material"] = json!(0);
         let bytes = serde_json::to_vec(&doc).unwrap();
         let options = Options { scene: None, crease_deg: 35.0 };
