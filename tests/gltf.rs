@@ -263,3 +263,24 @@ fn a_minified_gltf_texture_matches_the_integrated_truth() {
     assert!(errors[0] <= errors[1] + 2.0, "edge mean {:.3} textured against {:.3} untextured", errors[0], errors[1]);
     common::finish(h);
 }
+
+/// Hot reload watches what a glTF reads: the file, its buffer files and its image files.
+#[test]
+fn hot_reload_watches_a_gltfs_buffers() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("gltf-sources-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch");
+    let text = std::fs::read_to_string(models().join("SimpleSparseAccessor.gltf")).expect("gltf");
+    let doc: serde_json::Value = serde_json::from_str(&text).expect("json");
+    let uri = doc["buffers"][0]["uri"].as_str().expect("uri");
+    let bytes =
+        base64::engine::general_purpose::STANDARD.decode(uri.split_once(',').expect("data URI").1).expect("b64");
+    std::fs::write(dir.join("sparse.bin"), bytes).expect("bin");
+    let external = text.replace(uri, "sparse.bin");
+    let path = dir.join("sparse.gltf");
+    std::fs::write(&path, external).expect("gltf");
+    let scene = illum::scene::staging::load(Some(&path)).expect("loads with its buffer file");
+    let watched = illum::app::hot_reload::sources(&scene, &path);
+    for file in [&path, &dir.join("sparse.bin")] {
+        assert!(watched.iter().any(|w| w == file), "{} not among {watched:?}", file.display());
+    }
+}

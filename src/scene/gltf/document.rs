@@ -80,6 +80,15 @@ pub fn parse(bytes: &[u8], origin: &str, glb_name: bool, folder: &Path, root: &P
         notes,
     };
     asset.buffers = buffers(&asset, bin.flatten())?;
+    let files: Vec<PathBuf> = asset
+        .doc
+        .buffers()
+        .filter_map(|b| match b.source() {
+            gltf::buffer::Source::Uri(uri) => uri_file(&asset, uri),
+            gltf::buffer::Source::Bin => None,
+        })
+        .collect();
+    asset.sources.extend(files);
     Ok(asset)
 }
 
@@ -229,6 +238,11 @@ pub fn uri_bytes(asset: &Asset, uri: &str, limit: u64) -> Result<Vec<u8>, String
     }
     let path = asset.folder.join(&name);
     files::read_bytes(&path, limit).map_err(|e| e.to_string())
+}
+
+/// The file a URI names (`None`: a data URI).
+pub fn uri_file(asset: &Asset, uri: &str) -> Option<PathBuf> {
+    (!uri.starts_with("data:")).then(|| asset.folder.join(percent_decoded(uri)))
 }
 
 /// `uri` with its `%XX` escapes decoded (a file name with spaces is written `a%20b.bin`).

@@ -3,7 +3,7 @@
 //! a missing or undecodable one is a note and the base colour) with their texture transform
 //! (KHR_texture_transform) kept for the texture coordinates.
 
-use super::document::{uri_bytes, Asset};
+use super::document::{uri_bytes, uri_file, Asset};
 use crate::scene::material::Material;
 use crate::scene::texture::{TextureData, MAX_TEXTURE_BYTES, MAX_TEXTURE_SIDE};
 use crate::scene::MAX_TEXTURES;
@@ -149,7 +149,7 @@ fn texture(asset: &mut Asset, textures: &mut Vec<Arc<TextureData>>, image: usize
             )
         }
         gltf::image::Source::Uri { uri, .. } => {
-            let path = (!uri.starts_with("data:")).then(|| asset.folder.join(uri));
+            let path = uri_file(asset, uri);
             (uri_bytes(asset, uri, MAX_TEXTURE_BYTES), path)
         }
     };
