@@ -4,7 +4,8 @@
 //! where a CPU driver's vertex stage would pay far more for every edge); mesh_edges.vert makes
 //! each a quad, and mesh_edges.frag blends each pixel it crosses with its neighbour across by
 //! the part of its square beyond the edge. A cube's outline is the fringe's
-//! (`passes::fringe`): only its creases are drawn here. Meshes under about a pixel get none.
+//! (`passes::fringe`): only its creases are drawn here. Meshes under about a pixel get none,
+//! and so do meshes finer than the pixel grid (their edges' cost bounded by what is seen).
 //!
 //! The neighbours are read from an image the edges do not write: in a frame with a post pass,
 //! its HDR input (the edges are drawn in that pass after each view's draw); after a direct
@@ -77,6 +78,18 @@ pub struct EdgeDraw {
 /// Meshes whose bounding sphere projects smaller than this (pixels of radius) get no edges.
 const MIN_RADIUS_PX: f64 = 1.0;
 
+/// Meshes whose triangles' mean projected edge is shorter than this (pixels) get no edges:
+/// far finer than the pixel grid, each outline pixel is crossed by many edges whose blends
+/// overlap, and their cost grows with the mesh, not with what is seen.
+const MIN_EDGE_PX: f64 = 0.25;
+
+/// The mean projected edge length (pixels) of a mesh of `triangles` triangles whose bounding
+/// sphere projects to a radius of `rho` pixels: the side of a triangle's share of the
+/// sphere's disc (its area π ρ² over the triangles, as a right isosceles triangle's legs).
+fn mean_edge_px(rho: f64, triangles: usize) -> f64 {
+    (2.0 * std::f64::consts::PI * rho * rho / triangles.max(1) as f64).sqrt()
+}
+
 /// The edges of `draws` (sorted, as the frame draws them) seen from `camera`: per node (its
 /// first part, for a mesh drawn in parts), the silhouettes and boundaries (where the outline is
 /// not the fringe's), and the creases whose faces face the eye.
@@ -101,7 +114,8 @@ pub fn select(scene: &Scene, draws: &[NodeDraw], camera: &Camera, height_px: f64
         }
         let (centre, radius) = mesh.map_or((Vec3::ZERO, 0.75f32.sqrt()), |m| m.bounding_sphere());
         let rho = bounds_radius_px(&world, centre.as_dvec3(), radius as f64, camera, height_px);
-        if world.determinant().abs() <= 1e-300 || rho < MIN_RADIUS_PX {
+        let dense = mesh.is_some_and(|m| mean_edge_px(rho, m.triangle_count()) < MIN_EDGE_PX);
+        if world.determinant().abs() <= 1e-300 || rho < MIN_RADIUS_PX || dense {
             continue;
         }
         let eye = world.inverse().transform_point3(camera.eye).as_vec3();
@@ -218,5 +232,21 @@ pub unsafe fn record_copy(
         let to_read =
             Layout { image: source.raw, range, old: L::TRANSFER_DST_OPTIMAL, new: L::SHADER_READ_ONLY_OPTIMAL };
         barrier::image(d, cmd, Use::TRANSFER_WRITE, sampled, to_read);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn meshes_finer_than_the_pixel_grid_are_left_out() {
+        // A disc of radius 100 px in 31,416 px², split into 10,000 triangles: 3.1 px² each,
+        // legs of 2.5 px.
+        assert!((mean_edge_px(100.0, 10_000) - (2.0 * std::f64::consts::PI).sqrt()).abs() < 1e-12);
+        // A 2-million-triangle grid in a 64 × 64 frame (radius about 30 px): left out.
+        assert!(mean_edge_px(30.0, 2_000_000) < MIN_EDGE_PX);
+        // The Stanford bunny (69,451 triangles) at the mesh AA test's size (radius about 90 px): kept.
+        assert!(mean_edge_px(90.0, 69_451) > MIN_EDGE_PX);
     }
 }
