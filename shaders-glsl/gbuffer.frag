@@ -32,6 +32,9 @@ layout(constant_id = SPEC_BAND_LIMIT) const bool BAND_LIMIT = false;
 // texture coordinates (OBJ's v runs up from the image's bottom).
 layout(constant_id = SPEC_TEXTURED) const bool TEXTURED = false;
 layout(set = 2, binding = 0) uniform sampler2D textures[MAX_TEXTURES];
+// Alpha-mask variant: a pixel whose alpha (the material's, times the vertex colour's and the
+// texture's) is under the material's cutoff is not drawn (glTF's alpha mode MASK).
+layout(constant_id = SPEC_ALPHA_MASK) const bool ALPHA_MASK = false;
 // Analytic anti-aliasing variant: COVERAGE_SPHERE or COVERAGE_PLANE (the unit square of a
 // plane node, COVERAGE_CUBE the silhouette of a cube node) keeps only the pixels the exact outline covers wholly; fringe.frag blends the
 // partly covered ones over the surface the G-buffer then holds there (COVERAGE_NONE: off).
@@ -70,9 +73,15 @@ void main() {
     // The index is the draw's material's: dynamically uniform, so the sampler array may take it.
     uint texture_index = uint(m.coeffs.w);
     // Vertex colours multiply k_d (white where a mesh has texture coordinates only).
-    if (TEXTURED && !WOOD) kd *= in_color.rgb;
+    float alpha = m.base_color.a;
+    if (TEXTURED && !WOOD) {
+        kd *= in_color.rgb;
+        alpha *= in_color.a;
+    }
     if (TEXTURED && texture_index > 0u) {
-        kd *= texture(textures[min(texture_index - 1u, uint(MAX_TEXTURES - 1))], vec2(in_uv.x, 1.0 - in_uv.y)).rgb;
+        vec4 texel = texture(textures[min(texture_index - 1u, uint(MAX_TEXTURES - 1))], vec2(in_uv.x, 1.0 - in_uv.y));
+        kd *= texel.rgb;
+        alpha *= texel.a;
     }
     // The cofactor matrix flips normals when det < 0; the winding flips too. Undo both so
     // the normal faces the side being seen. Interpolated normals are renormalized per pixel.
@@ -80,8 +89,10 @@ void main() {
     vec3 n = world_normal * (mirrored ? -1.0 : 1.0);
     n = n * inversesqrt(max(dot(n, n), 1e-30));
     if (gl_FrontFacing == mirrored) n = -n;
-    // After every derivative: the partly covered pixels are left to the surface behind.
+    // After every derivative: the partly covered pixels are left to the surface behind, and
+    // the pixels a mask cuts out to whatever lies behind them.
     if (coverage < GBUFFER_FULL) discard;
+    if (ALPHA_MASK && alpha < m.emissive.w) discard;
     out_albedo = albedo_pack(kd, index);
     View view = frame.views[push.view_index];
     float w = inverse_view_z(gl_FragCoord.z, view.depth.x, view.depth.y, view.depth.z != 0.0);

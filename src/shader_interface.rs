@@ -58,6 +58,8 @@ pub const COVERAGE_PLANE: u32 = 2;
 pub const COVERAGE_CUBE: u32 = 3;
 /// fringe.frag's `DIRECT` (its model is `SPEC_VERTEX_MODEL`'s, its wood `SPEC_WOOD`'s).
 pub const SPEC_FRINGE_DIRECT: u32 = 7;
+/// gbuffer.frag's `ALPHA_MASK`: the material's alpha cutoff discards (glTF's alpha mode MASK).
+pub const SPEC_ALPHA_MASK: u32 = 9;
 /// Segments of a sphere's fringe ring (fringe.vert): the chord's sagitta stays under 0.25 px
 /// up to a silhouette radius of 800 px.
 pub const FRINGE_SPHERE_SEGMENTS: u32 = 128;
@@ -158,6 +160,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("SPEC_SPHERE", SPEC_SPHERE),
     ("SPEC_BAND_LIMIT", SPEC_BAND_LIMIT),
     ("SPEC_TEXTURED", SPEC_TEXTURED),
+    ("SPEC_ALPHA_MASK", SPEC_ALPHA_MASK),
     ("SPEC_COVERAGE", SPEC_COVERAGE),
     ("COVERAGE_NONE", COVERAGE_NONE),
     ("COVERAGE_SPHERE", COVERAGE_SPHERE),

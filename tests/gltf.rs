@@ -284,3 +284,80 @@ fn hot_reload_watches_a_gltfs_buffers() {
         assert!(watched.iter().any(|w| w == file), "{} not among {watched:?}", file.display());
     }
 }
+
+/// A glTF quad whose texture's alpha is a checkerboard, alpha mode MASK (cutoff 0.5), written
+/// here with a PNG made here: what it cuts out shows what is behind, and the GPU agrees with
+/// the reference (which lets the ray through the same texels) inside silhouettes.
+#[test]
+fn an_alpha_mask_cuts_out_what_the_reference_cuts_out() {
+    // 8 × 8 texels, opaque red where (x / 2 + y / 2) is even, transparent elsewhere.
+    let mut png_bytes = Vec::new();
+    {
+        let mut encoder = png::Encoder::new(&mut png_bytes, 8, 8);
+        encoder.set_color(png::ColorType::Rgba);
+        let mut writer = encoder.write_header().expect("png header");
+        let texels: Vec<u8> = (0..64)
+            .flat_map(|i| {
+                let (x, y) = (i % 8, i / 8);
+                let a = if (x / 2 + y / 2) % 2 == 0 { 255 } else { 0 };
+                [230, 40, 30, a]
+            })
+            .collect();
+        writer.write_image_data(&texels).expect("png data");
+    }
+    let b64 = |bytes: &[u8]| base64::engine::general_purpose::STANDARD.encode(bytes);
+    let positions: [[f32; 3]; 4] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]];
+    let uvs: [[f32; 2]; 4] = [[0.0, 1.0], [1.0, 1.0], [0.0, 0.0], [1.0, 0.0]];
+    let mut buffer: Vec<u8> = positions.iter().flatten().flat_map(|v| v.to_le_bytes()).collect();
+    buffer.extend(uvs.iter().flatten().flat_map(|v| v.to_le_bytes()));
+    buffer.extend([0u16, 1, 2, 2, 1, 3].iter().flat_map(|i| i.to_le_bytes()));
+    let doc = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2, "material": 0}]}],
+        "materials": [{"alphaMode": "MASK", "doubleSided": true,
+                       "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}, "metallicFactor": 0.0}}],
+        "textures": [{"source": 0, "sampler": 0}],
+        "samplers": [{"magFilter": 9728, "minFilter": 9728}],
+        "images": [{"uri": format!("data:image/png;base64,{}", b64(&png_bytes))}],
+        "buffers": [{"byteLength": buffer.len(), "uri": format!("data:application/octet-stream;base64,{}", b64(&buffer))}],
+        "bufferViews": [
+            {"buffer": 0, "byteLength": 48}, {"buffer": 0, "byteOffset": 48, "byteLength": 32},
+            {"buffer": 0, "byteOffset": 80, "byteLength": 12}
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+            {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"},
+            {"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}
+        ]
+    });
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("gltf-mask-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch");
+    let path = dir.join("mask.gltf");
+    std::fs::write(&path, serde_json::to_vec(&doc).expect("json")).expect("write");
+    let Some(mut h) = common::headless(384, 216) else { return };
+    let mut scene = illum::scene::staging::load(Some(&path)).expect("loads");
+    let masked = scene.materials.iter().position(|m| m.alpha_cutoff == Some(0.5)).expect("the MASK material");
+    let settings = RenderSettings {
+        contours: Some(false),
+        aa: illum::common::settings::Antialiasing::Off,
+        ..RenderSettings::default()
+    };
+    let (cut, _) = h.capture(&mut scene, &settings, 1).expect("capture");
+    scene.materials[masked].alpha_cutoff = None;
+    let (whole, _) = h.capture(&mut scene, &settings, 1).expect("capture");
+    let through = differing(&cut, &whole).iter().filter(|&&d| d).count();
+    scene.materials[masked].alpha_cutoff = Some(0.5);
+    let (acc, gpu, reference) = illum::accuracy::evaluate(&mut h, &mut scene, &settings).expect("render");
+    eprintln!(
+        "mask: {through} pixels cut out; against the reference mean {:.3}/255, p99 {:.0}/255 over {} interior px",
+        acc.colour.mean, acc.colour.p99, acc.colour.pixels
+    );
+    assert!(through > 2000, "only {through} pixels cut out");
+    if acc.colour.mean > 1.0 || acc.colour.p99 > 4.0 {
+        let at = common::write_failure("gltf-mask", &gpu, &reference.image);
+        panic!("mean {:.3}, p99 {} (images at {at}-*.png)", acc.colour.mean, acc.colour.p99);
+    }
+    common::finish(h);
+}

@@ -33,12 +33,12 @@ layout(set = 0, binding = 0, std140) uniform FrameBlock {
 } frame;
 
 struct Material {
-    vec4 base_color;   // rgb k_d (linear)
+    vec4 base_color;   // rgb k_d (linear), a: alpha (opacity)
     vec4 coeffs;       // ambient strength, specular strength, shininess, image texture index + 1 (0: none)
     vec4 wood_light;   // rgb, w = rings per unit radius
     vec4 wood_dark;    // rgb, w = ring wobble (noise amplitude, in rings)
     vec4 wood_params;  // x: noise frequency (per object-space unit), y: turbulence octaves, z: ring fall width
-    vec4 emissive;     // rgb: emitted radiance (linear), added under every model
+    vec4 emissive;     // rgb: emitted radiance (linear), added under every model; w: alpha cutoff (< 0: none)
 };
 
 layout(set = 0, binding = 1, std140) uniform MaterialBlock {

@@ -104,6 +104,18 @@ impl MeshBvh {
 
     /// The nearest hit of the ray `o + t d` with t > `t_min`.
     pub fn intersect(&self, o: DVec3, d: DVec3, t_min: f64) -> Option<MeshHit> {
+        self.intersect_where(o, d, t_min, |_, _| true)
+    }
+
+    /// [`intersect`](Self::intersect) over the hits `keep(triangle, (u, v))` accepts (an alpha
+    /// mask's: the ray passes through what it cuts out).
+    pub fn intersect_where(
+        &self,
+        o: DVec3,
+        d: DVec3,
+        t_min: f64,
+        keep: impl Fn(usize, (f64, f64)) -> bool,
+    ) -> Option<MeshHit> {
         if self.nodes.is_empty() {
             return None;
         }
@@ -123,7 +135,7 @@ impl MeshBvh {
             }
             for &tri in &self.order[node.start as usize..(node.start + node.count) as usize] {
                 if let Some((t, u, v)) = self.triangle(tri, o, d) {
-                    if t > t_min && t < best.map_or(f64::INFINITY, |b| b.0) {
+                    if t > t_min && t < best.map_or(f64::INFINITY, |b| b.0) && keep(tri as usize, (u, v)) {
                         best = Some((t, tri, u, v));
                     }
                 }

@@ -70,9 +70,11 @@ fn intersect(scene: &Scene, meshes: &[Option<MeshBvh>], origin: DVec3, dir: DVec
         let (mut facing, mut material, mut uv, mut color) = (None, None, None, None);
         let hit = match shape {
             Shape::Mesh(m) => meshes.get(*m).and_then(Option::as_ref).and_then(|bvh| {
-                let h = bvh.intersect(o, d, 1e-9)?;
-                facing = Some(h.face_normal);
                 let mesh = &scene.meshes[*m];
+                let opaque =
+                    |tri: usize, bary: (f64, f64)| !super::texture::cut_out(scene, mesh, node.material, tri, bary);
+                let h = bvh.intersect_where(o, d, 1e-9, opaque)?;
+                facing = Some(h.face_normal);
                 material = mesh.part_of(h.triangle).and_then(|p| p.material);
                 uv = super::texture::interpolated_uv(mesh, h.triangle, h.barycentric);
                 color = super::texture::interpolated_color(mesh, h.triangle, h.barycentric);

@@ -6,6 +6,7 @@
 //! approximate.
 
 use crate::image::RgbaImage;
+use crate::scene::graph::Scene;
 use crate::scene::mesh::MeshData;
 use glam::{DVec2, DVec3};
 
@@ -26,6 +27,29 @@ pub fn interpolated_color(mesh: &MeshData, triangle: usize, (u, v): (f64, f64)) 
     Some(a * (1.0 - u - v) + b * u + c * v)
 }
 
+/// Whether triangle `triangle` of `mesh` (drawn with material `node_material` where its part
+/// names none) cuts out the point at barycentric (u, v): its material has an alpha cutoff
+/// and the alpha there — the material's, times the vertex colour's and the texture's
+/// (bilinear, unfiltered by sRGB) — is under it, as gbuffer.frag decides.
+pub fn cut_out(scene: &Scene, mesh: &MeshData, node_material: usize, triangle: usize, uv: (f64, f64)) -> bool {
+    let material = mesh.part_of(triangle).and_then(|p| p.material).unwrap_or(node_material);
+    let Some(m) = scene.materials.get(material) else { return false };
+    let Some(cutoff) = m.alpha_cutoff else { return false };
+    let mut alpha = m.alpha;
+    let corners = mesh.indices.get(triangle * 3..triangle * 3 + 3).unwrap_or_default();
+    let vertex_alpha = |i: u32| mesh.colors.get(i as usize).map(|c| c[3] as f64 / 255.0);
+    if let [a, b, c] = corners {
+        if let (Some(x), Some(y), Some(z)) = (vertex_alpha(*a), vertex_alpha(*b), vertex_alpha(*c)) {
+            alpha *= x * (1.0 - uv.0 - uv.1) + y * uv.0 + z * uv.1;
+        }
+    }
+    let texture = m.texture.and_then(|t| scene.textures.get(t)).zip(interpolated_uv(mesh, triangle, uv));
+    if let Some((t, at)) = texture {
+        alpha *= sample_alpha(&t.image, at);
+    }
+    alpha < cutoff
+}
+
 /// The sRGB decoding of an 8-bit value (IEC 61966-2-1).
 fn decode(c: u8) -> f64 {
     let c = c as f64 / 255.0;
@@ -38,6 +62,20 @@ fn decode(c: u8) -> f64 {
 
 /// The linear colour at texture coordinates `uv` (OBJ's: v up from the image's bottom row).
 pub fn sample(image: &RgbaImage, uv: DVec2) -> DVec3 {
+    filtered(image, uv, |p| DVec3::new(decode(p[0]), decode(p[1]), decode(p[2])))
+}
+
+/// The alpha at texture coordinates `uv`, filtered as [`sample`] filters colour (alpha is not
+/// sRGB-encoded).
+pub fn sample_alpha(image: &RgbaImage, uv: DVec2) -> f64 {
+    filtered(image, uv, |p| p[3] as f64 / 255.0)
+}
+
+/// `value` of the texels around `uv`, bilinearly weighted, repeating.
+fn filtered<T>(image: &RgbaImage, uv: DVec2, value: impl Fn([u8; 4]) -> T) -> T
+where
+    T: Copy + std::ops::Mul<f64, Output = T> + std::ops::Add<Output = T>,
+{
     let (w, h) = (image.width as f64, image.height as f64);
     // Texel centres sit at half-integers; rows count down from the top.
     let (x, y) = (uv.x * w - 0.5, (1.0 - uv.y) * h - 0.5);
@@ -45,12 +83,11 @@ pub fn sample(image: &RgbaImage, uv: DVec2) -> DVec3 {
     let (fx, fy) = (x - x0, y - y0);
     let texel = |i: f64, j: f64| {
         let (i, j) = (i.rem_euclid(w) as u32, j.rem_euclid(h) as u32);
-        let p = image.pixel(i.min(image.width - 1), j.min(image.height - 1));
-        DVec3::new(decode(p[0]), decode(p[1]), decode(p[2]))
+        value(image.pixel(i.min(image.width - 1), j.min(image.height - 1)))
     };
-    let top = texel(x0, y0).lerp(texel(x0 + 1.0, y0), fx);
-    let bottom = texel(x0, y0 + 1.0).lerp(texel(x0 + 1.0, y0 + 1.0), fx);
-    top.lerp(bottom, fy)
+    let top = texel(x0, y0) * (1.0 - fx) + texel(x0 + 1.0, y0) * fx;
+    let bottom = texel(x0, y0 + 1.0) * (1.0 - fx) + texel(x0 + 1.0, y0 + 1.0) * fx;
+    top * (1.0 - fy) + bottom * fy
 }
 
 #[cfg(test)]

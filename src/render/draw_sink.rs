@@ -196,6 +196,7 @@ mod tests {
                             sphere: false,
                             cull: Cull::None,
                             textured: false,
+                            masked: false,
                             outline: if class == 2 { Outline::Plane } else { Outline::None },
                         },
                         random(3),
@@ -214,6 +215,7 @@ mod tests {
                 outline: Outline::None,
                 range: None,
                 textured: false,
+                masked: false,
             };
             let mut draws: Vec<Draw> = (0..len).map(draw).collect();
             let (mut runs, mut sink) = (KeyRuns::default(), NodeSink::new(None, len));

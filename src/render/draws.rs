@@ -36,6 +36,8 @@ pub struct Draw {
     /// The mesh's surface attributes (texture coordinates and colours, vertex binding 1) are
     /// bound: its vertex colours multiply the base colour, its material's image is sampled.
     pub textured: bool,
+    /// Its material cuts out the pixels under its alpha cutoff.
+    pub masked: bool,
 }
 
 /// What selects a draw's geometry pipeline. Ordered as the draws are sorted: plain before
@@ -49,6 +51,8 @@ pub struct DrawClass {
     /// Vertex binding 1 read: an image texture sampled through the mesh's coordinates, vertex
     /// colours multiplied in.
     pub textured: bool,
+    /// Pixels under the material's alpha cutoff discarded (no early depth test).
+    pub masked: bool,
     pub outline: Outline,
 }
 
@@ -59,6 +63,7 @@ impl Draw {
             sphere: self.sphere,
             cull: self.cull,
             textured: self.textured,
+            masked: self.masked,
             outline: self.outline,
         }
     }

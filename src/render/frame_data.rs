@@ -289,9 +289,10 @@ pub fn build_into(
             let image = scene.materials.get(material).and_then(|m| m.texture).is_some_and(|t| t < MAX_TEXTURES);
             !wood && (has_colors || (has_uvs && image))
         };
+        let masked = |material: usize| scene.materials.get(material).is_some_and(|m| m.alpha_cutoff.is_some());
         if parts.is_empty() {
-            let textured = textured(node.material, wood);
-            let draw = Draw { node_id, mesh: key, wood, sphere, cull, outline, range: None, textured };
+            let (textured, masked) = (textured(node.material, wood), masked(node.material));
+            let draw = Draw { node_id, mesh: key, wood, sphere, cull, outline, range: None, textured, masked };
             keys.push((draw.class(), rank_of((key, None))), draws.len());
             draws.push(draw);
             nodes.push(node_u);
@@ -303,8 +304,8 @@ pub fn build_into(
             node_u.set_material(material as u32);
             let wood = settings.wood && scene.materials.get(material).is_some_and(|m| m.wood);
             let range = Some((part.first_index, part.index_count));
-            let textured = textured(material, wood);
-            let draw = Draw { node_id, mesh: key, wood, sphere, cull, outline, range, textured };
+            let (textured, masked) = (textured(material, wood), masked(material));
+            let draw = Draw { node_id, mesh: key, wood, sphere, cull, outline, range, textured, masked };
             keys.push((draw.class(), rank_of((key, range))), draws.len());
             draws.push(draw);
             nodes.push(node_u);

@@ -56,7 +56,7 @@ pub struct MaterialUniform {
     pub wood_light: Vec4,
     pub wood_dark: Vec4,
     pub wood_params: Vec4,
-    /// rgb: the emitted radiance.
+    /// rgb: the emitted radiance; w: the alpha cutoff (negative: none).
     pub emissive: Vec4,
 }
 
@@ -64,7 +64,7 @@ impl From<&Material> for MaterialUniform {
     fn from(m: &Material) -> Self {
         let c = |v: [f64; 3], w: f64| [v[0] as f32, v[1] as f32, v[2] as f32, w as f32];
         Self {
-            base_color: c(m.base_color, 1.0),
+            base_color: c(m.base_color, m.alpha),
             coeffs: [
                 m.ambient as f32,
                 m.specular as f32,
@@ -74,7 +74,7 @@ impl From<&Material> for MaterialUniform {
             wood_light: c(m.wood_light, m.ring_scale),
             wood_dark: c(m.wood_dark, m.wobble),
             wood_params: [m.wood_frequency as f32, m.octaves as f32, m.ring_fall as f32, 0.0],
-            emissive: c(m.emissive, 0.0),
+            emissive: c(m.emissive, m.alpha_cutoff.unwrap_or(-1.0)),
         }
     }
 }

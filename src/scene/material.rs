@@ -9,6 +9,12 @@ pub struct Material {
     pub name: String,
     /// Linear RGB diffuse colour k_d (used when the wood texture is off).
     pub base_color: [f64; 3],
+    /// Opacity (a glTF base colour factor's alpha), times the texture's and vertex colour's
+    /// alpha; it matters only with `alpha_cutoff`.
+    pub alpha: f64,
+    /// Where set, a pixel whose alpha is under it is not drawn (glTF's alpha mode MASK):
+    /// leaves and fences cut out of their quads.
+    pub alpha_cutoff: Option<f64>,
     /// Linear RGB radiance the surface emits, added under every model (a glTF's emissive
     /// factor times its emissive strength); black by default.
     pub emissive: [f64; 3],
@@ -42,6 +48,8 @@ impl Default for Material {
             name: "default".into(),
             base_color: [0.6, 0.6, 0.6],
             emissive: [0.0; 3],
+            alpha: 1.0,
+            alpha_cutoff: None,
             ambient: 0.15,
             specular: 0.5,
             shininess: 48.0,
@@ -95,6 +103,9 @@ impl Material {
         }
         if !(self.ring_fall > 0.0 && self.ring_fall < 1.0) {
             return Err(format!("material {}: ring_fall must be in (0, 1), got {}", quote(&self.name), self.ring_fall));
+        }
+        if !(0.0..=1.0).contains(&self.alpha) || self.alpha_cutoff.is_some_and(|c| !(0.0..=1.0).contains(&c)) {
+            return Err(format!("material {}: alpha and alpha_cutoff must be in 0..=1", quote(&self.name)));
         }
         if self.shininess < 0.0 {
             return Err(format!("material {}: shininess must be >= 0, got {}", quote(&self.name), self.shininess));

@@ -28,6 +28,8 @@ pub struct GeometryKey {
     pub cull: Cull,
     /// Texture coordinates and colours from vertex binding 1, the material's image sampled.
     pub textured: bool,
+    /// The material's alpha cutoff discards.
+    pub masked: bool,
     /// In the direct G-buffer pass (no post pass; `FrameData::direct`).
     pub direct: bool,
     /// Analytic anti-aliasing: the outline whose partly covered pixels are left to the fringe.
@@ -52,6 +54,7 @@ impl GeometryKey {
             lights,
             cull: class.cull,
             textured: class.textured && !per_vertex,
+            masked: class.masked,
             direct: data.direct,
             coverage: if data.analytic_aa(view) { class.outline } else { Outline::None },
             msaa: settings.aa.msaa(),
@@ -86,6 +89,7 @@ impl GeometryKey {
                 (si::SPEC_SPHERE, self.sphere as u32),
                 (si::SPEC_BAND_LIMIT, self.band_limit as u32),
                 (si::SPEC_TEXTURED, self.textured as u32),
+                (si::SPEC_ALPHA_MASK, self.masked as u32),
                 (si::SPEC_LIGHT_COUNT, self.lights),
                 (si::SPEC_COVERAGE, self.coverage.code()),
             ],

@@ -72,11 +72,17 @@ pub fn materials(asset: &mut Asset) -> Materials {
         let i = m.index().unwrap_or(0);
         let name = m.name().map_or_else(|| format!("materials[{i}]"), str::to_string);
         let pbr = m.pbr_metallic_roughness();
-        let [r, g, b, _] = pbr.base_color_factor().map(|c| c as f64);
+        let [r, g, b, a] = pbr.base_color_factor().map(|c| c as f64);
         let mut material =
             blinn_phong(name.clone(), [r, g, b], pbr.metallic_factor() as f64, pbr.roughness_factor() as f64);
-        if m.alpha_mode() != gltf::material::AlphaMode::Opaque {
-            blend.push(name.clone());
+        material.alpha = a.clamp(0.0, 1.0);
+        match m.alpha_mode() {
+            gltf::material::AlphaMode::Opaque => {}
+            // §3.9.4: the cutoff defaults to 0.5.
+            gltf::material::AlphaMode::Mask => {
+                material.alpha_cutoff = Some(m.alpha_cutoff().unwrap_or(0.5).clamp(0.0, 1.0) as f64);
+            }
+            gltf::material::AlphaMode::Blend => blend.push(name.clone()),
         }
         // KHR_materials_emissive_strength scales the factor; the emissive texture is not drawn.
         let strength = m.emissive_strength().unwrap_or(1.0) as f64;
@@ -110,7 +116,7 @@ pub fn materials(asset: &mut Asset) -> Materials {
     let listed = |names: &[String]| names.iter().map(|n| crate::files::quote(n)).collect::<Vec<_>>().join(", ");
     if !blend.is_empty() {
         asset.notes.push(format!(
-            "alpha modes MASK and BLEND are drawn opaque (the G-buffer holds one surface a pixel): {}",
+            "alpha mode BLEND is drawn opaque (the G-buffer holds one surface a pixel): {}",
             listed(&blend)
         ));
     }
