@@ -838,3 +838,41 @@ fn orbiting_follows_the_cursor_unless_inverted() {
     assert!((inverted_right - home).dot(right) > 0.05, "inverted, a drag right moves the camera right");
     assert_eq!(state(&dir)["invert_orbit"], true, "the choice is kept");
 }
+
+/// A binary glTF in the viewer, driven as a person drives it (XTEST keys and a real drag):
+/// M switches the model, V side by side, a drag orbits, Escape saves — under validation, exit
+/// 0 with no message, and the state keeps the file's own view (Gooch, side by side).
+#[test]
+fn a_gltf_scene_is_viewed_with_real_input_and_its_view_kept() {
+    if !display_available() || !xdotool_available() {
+        return;
+    }
+    let _one = X_SERVER.lock().unwrap_or_else(|p| p.into_inner());
+    let dir = scratch("gltf-viewer");
+    let model = dir.join("CesiumMan.glb");
+    std::fs::copy(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/models/gltf/CesiumMan.glb"), &model).expect("copy");
+    let state_file = dir.join("state.json");
+    let args = ["view", "--validation", "--size", "480x270", "--particles", "off", "--state"].map(std::ffi::OsStr::new);
+    let (child, window) = spawn_with_window(&dir, &[&args[..], &[state_file.as_os_str(), model.as_os_str()]].concat());
+    let pause = |ms| std::thread::sleep(std::time::Duration::from_millis(ms));
+    pause(1500);
+    xdotool(&["windowfocus", "--sync", &window]);
+    xdotool(&["mousemove", "--window", &window, "240", "135"]);
+    xdotool(&["mousedown", "1"]);
+    for _ in 0..6 {
+        xdotool(&["mousemove_relative", "--", "12", "2"]);
+        pause(30);
+    }
+    xdotool(&["mouseup", "1"]);
+    pause(300);
+    for key in ["m", "v"] {
+        xdotool(&["key", key]);
+        pause(400);
+    }
+    xdotool(&["key", "Escape"]);
+    let (_, stderr) = finish_clean(child);
+    assert!(stderr.contains("bind pose"), "the skin is noted: {stderr}");
+    let key = std::fs::canonicalize(&model).expect("canonical").display().to_string();
+    let look = state(&dir)["scenes"][&key]["look"].clone();
+    assert_eq!((look["model"].as_str(), look["compare"].as_bool()), (Some("gooch"), Some(true)), "{look}");
+}
