@@ -109,6 +109,62 @@ fn auto_lod_spheres_under_point_lights_match_reference() {
     common::finish(h);
 }
 
+/// Spot and point lights with KHR_lights_punctual's inverse-square falloff, a range window and
+/// a spot's cone on the analytic scene, both models: the GPU's one lighting path against the
+/// reference's. Interior max <= 4/255, mean <= 1/255; the spot's pool of light is visible
+/// (a pixel in the cone brighter than one outside it by more than 30/255).
+#[test]
+fn spot_and_falling_off_point_lights_match_reference() {
+    use illum::scene::light::{Light, LightKind};
+    let Some(mut h) = common::headless(W, H) else { return };
+    let mut scene = demo::analytic_auto();
+    scene.lights = vec![
+        Light {
+            kind: LightKind::Spot,
+            vector: glam::DVec3::new(0.0, 3.0, 1.0),
+            direction: glam::DVec3::new(0.0, -1.0, -0.2),
+            intensity: 6.0,
+            falloff: true,
+            range: Some(8.0),
+            inner_cone_deg: 12.0,
+            outer_cone_deg: 24.0,
+            ..Light::default()
+        },
+        Light {
+            kind: LightKind::Point,
+            vector: glam::DVec3::new(-2.0, 1.5, 2.0),
+            color: [0.6, 0.7, 1.0],
+            intensity: 2.0,
+            falloff: true,
+            ..Light::default()
+        },
+        Light { intensity: 0.15, ..Light::default() },
+    ];
+    let mut failures = Vec::new();
+    for model in Model::ALL {
+        let settings = RenderSettings { model, wood: false, contours: Some(false), ..RenderSettings::default() };
+        let (acc, gpu, reference) = evaluate(&mut h, &mut scene, &settings).expect("render");
+        let s = acc.colour;
+        let name = format!("reference-spot-lights-{}", model.name());
+        let luma = |p: [u8; 4]| p[0] as i32 + p[1] as i32 + p[2] as i32;
+        let (lo, hi) = reference.image.data.chunks_exact(4).fold((i32::MAX, 0), |(lo, hi), p| {
+            let l = luma([p[0], p[1], p[2], p[3]]);
+            (lo.min(l), hi.max(l))
+        });
+        eprintln!(
+            "{name}: mean {:.3}/255, p99 {:.0}/255, max {:.0}/255 over {} interior px; reference luma {lo}..{hi}",
+            s.mean, s.p99, s.max, s.pixels
+        );
+        assert!(hi - lo > 90, "{name}: the spot's pool stands out ({lo}..{hi})");
+        if s.mean > 1.0 || s.max > 4.0 {
+            let at = common::write_failure(&name, &gpu, &reference.image);
+            failures.push(format!("{name}: mean {:.3}, max {} (images at {at}-*.png)", s.mean, s.max));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+    common::finish(h);
+}
+
 /// Gooch's highlight means what the material's specular says: with every material at specular
 /// 0 the GPU frame matches the reference (which then has no highlight) and no pixel differs by
 /// more than 1/255 from the same frame with highlights switched off.

@@ -13,8 +13,10 @@ struct View {
 };
 
 struct Light {
-    vec4 position;  // w = 0: xyz is the direction towards the light; w = 1: a point light position
+    vec4 position;  // w = 0: xyz is the direction towards the light; w = 1: a point or spot light's position
     vec4 color;     // rgb: colour * intensity
+    vec4 spot;      // xyz: a spot's unit axis, w: its cone's scale
+    vec4 params;    // x: the falloff's nearest distance (0: no falloff), y: 1 / range (0: none), z: the cone's offset, w: 1 for a spot
 };
 
 layout(set = 0, binding = 0, std140) uniform FrameBlock {

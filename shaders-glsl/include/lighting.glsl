@@ -16,19 +16,42 @@ vec3 light_dir(Light light, vec3 pos) {
     return safe_normalize(light.position.xyz - (light.position.w == 0.0 ? vec3(0.0) : pos));
 }
 
+// What of light `i` reaches `pos`: `l`, the unit direction towards it, and the colour it
+// arrives with — its colour × intensity times the inverse-square falloff in its range window
+// and a spot's cone (KHR_lights_punctual; src/scene/light.rs's `arriving`, in f64). Every model
+// shades with it.
+vec3 light_arriving(int i, vec3 pos, out vec3 l) {
+    Light light = frame.lights[i];
+    l = light_dir(light, pos);
+    if (light.position.w == 0.0) return light.color.rgb;
+    float scale = 1.0;
+    if (light.params.x > 0.0) {
+        float d = max(length(light.position.xyz - pos), light.params.x);
+        float q = d * light.params.y;
+        float window = light.params.y > 0.0 ? clamp(1.0 - (q * q) * (q * q), 0.0, 1.0) : 1.0;
+        scale = window / (d * d);
+    }
+    if (light.params.w != 0.0) {
+        float a = clamp(dot(light.spot.xyz, -l) * light.spot.w + light.params.z, 0.0, 1.0);
+        scale *= a * a;
+    }
+    return light.color.rgb * scale;
+}
+
 vec3 blinn_phong(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m) {
     vec3 color = frame.ambient.rgb * m.coeffs.x * kd;
     float shininess = max(m.coeffs.z, 1e-4);          // pow(0, <=0) is undefined
     float norm = frame.options.x != 0.0 ? (shininess + 8.0) / (8.0 * 3.14159265358979323846) : 1.0;
     for (int i = 0; i < LIGHT_COUNT; ++i) {
-        vec3 l = light_dir(frame.lights[i], pos);
+        vec3 l;
+        vec3 arriving = light_arriving(i, pos, l);
         float ndl = dot(n, l);
         vec3 lv = l + v;                              // zero when l = -v
         vec3 h = lv * inversesqrt(max(dot(lv, lv), 1e-8));
         float ndh = max(dot(n, h), 0.0);              // pow(x < 0, y) is undefined
         // A select, not a multiply: the unlit side gets no specular, and no NaN survives.
         float spec = ndl > 0.0 ? m.coeffs.y * norm * pow(ndh, shininess) : 0.0;
-        color += frame.lights[i].color.rgb * (max(ndl, 0.0) * kd + spec);
+        color += arriving * (max(ndl, 0.0) * kd + spec);
     }
     return color + m.emissive.rgb;
 }
@@ -44,8 +67,8 @@ float luminance(vec3 c) { return dot(c, vec3(0.2126, 0.7152, 0.0722)); }
 vec3 gooch(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m) {
     float weighted_t = 0.0, weight_sum = 0.0, weight_max = 0.0, highlight = 0.0;
     for (int i = 0; i < LIGHT_COUNT; ++i) {
-        vec3 l = light_dir(frame.lights[i], pos);
-        float w = max(luminance(frame.lights[i].color.rgb), 0.0);
+        vec3 l;
+        float w = max(luminance(light_arriving(i, pos, l)), 0.0);
         float ndl = dot(n, l);
         weighted_t += w * (1.0 + ndl) * 0.5;          // lit side warm, unclamped
         weight_sum += w;

@@ -215,6 +215,15 @@ fn lights_section(ui: &mut egui::Ui, scene: &mut Scene) {
             }
             ui.add(egui::Slider::new(&mut light.intensity, 0.0..=4.0).text("intensity"));
             colour(ui, &mut light.color, "colour");
+            if light.kind != crate::scene::light::LightKind::Directional {
+                ui.checkbox(&mut light.falloff, "inverse-square falloff");
+            }
+            if light.kind == crate::scene::light::LightKind::Spot {
+                let outer = light.outer_cone_deg;
+                ui.add(egui::Slider::new(&mut light.inner_cone_deg, 0.0..=(outer - 0.1).max(0.0)).text("inner cone °"));
+                ui.add(egui::Slider::new(&mut light.outer_cone_deg, 0.2..=90.0).text("outer cone °"));
+                light.inner_cone_deg = light.inner_cone_deg.min(light.outer_cone_deg - 0.1).max(0.0);
+            }
         }
     });
 }

@@ -20,13 +20,13 @@ pub fn blinn_phong(
     let shininess = m.shininess.max(1e-4);
     let norm = if energy_normalized { (shininess + 8.0) / (8.0 * std::f64::consts::PI) } else { 1.0 };
     for light in lights {
-        let l = light.direction_from(pos);
+        let (l, arriving) = light.arriving(pos);
         let ndl = n.dot(l);
         let lv = l + v;
         let h = lv / lv.dot(lv).max(1e-8).sqrt();
         let ndh = n.dot(h).max(0.0);
         let spec = if ndl > 0.0 { m.specular * norm * ndh.powf(shininess) } else { 0.0 };
-        color += light.radiance() * (kd * ndl.max(0.0) + DVec3::splat(spec));
+        color += arriving * (kd * ndl.max(0.0) + DVec3::splat(spec));
     }
     color + DVec3::from(m.emissive)
 }
@@ -46,8 +46,8 @@ pub fn gooch(n: DVec3, v: DVec3, pos: DVec3, kd: DVec3, m: &Material, lights: &[
     let specular = m.specular;
     let (mut weighted_t, mut weight_sum, mut weight_max, mut highlight) = (0.0, 0.0, 0.0f64, 0.0f64);
     for light in lights {
-        let l = light.direction_from(pos);
-        let w = luminance(light.radiance()).max(0.0);
+        let (l, arriving) = light.arriving(pos);
+        let w = luminance(arriving).max(0.0);
         let ndl = n.dot(l);
         weighted_t += w * (1.0 + ndl) * 0.5;
         weight_sum += w;
@@ -76,7 +76,7 @@ mod tests {
     }
 
     fn light(dir: DVec3) -> Light {
-        Light { kind: LightKind::Directional, vector: dir, color: [1.0; 3], intensity: 1.0 }
+        Light { kind: LightKind::Directional, vector: dir, color: [1.0; 3], intensity: 1.0, ..Light::default() }
     }
 
     #[test]

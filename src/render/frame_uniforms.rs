@@ -44,12 +44,20 @@ pub fn frame_uniforms(
     }
     let lights = scene.lights.iter().take(MAX_LIGHTS);
     for (slot, l) in frame.lights.iter_mut().zip(lights) {
+        use crate::scene::light::LightKind;
         let (vector, w) = match l.kind {
-            crate::scene::light::LightKind::Directional => (l.vector, 0.0),
-            crate::scene::light::LightKind::Point => (l.vector - origin, 1.0),
+            LightKind::Directional => (l.vector, 0.0),
+            LightKind::Point | LightKind::Spot => (l.vector - origin, 1.0),
         };
         slot.position = v4(vector.to_array(), w);
         slot.color = v4(l.radiance().to_array(), 1.0);
+        // The falloff and cone of `Light::arriving`, its constants worked out here.
+        let (scale, offset) = l.cone();
+        let axis = l.direction.normalize_or(glam::DVec3::NEG_Y);
+        slot.spot = v4(axis.to_array(), scale);
+        let near = if l.falloff { crate::scene::light::MIN_DISTANCE } else { 0.0 };
+        let spot = if l.kind == LightKind::Spot { 1.0 } else { 0.0 };
+        slot.params = [near as f32, l.range.map_or(0.0, |r| 1.0 / r) as f32, offset as f32, spot];
     }
     let light_count = scene.lights.len().min(MAX_LIGHTS) as u32;
     frame.ambient = v4([1.0, 1.0, 1.0], 0.0);

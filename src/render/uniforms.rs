@@ -26,6 +26,11 @@ pub struct ViewUniform {
 pub struct LightUniform {
     pub position: Vec4,
     pub color: Vec4,
+    /// A spot's unit axis (xyz) and its cone's scale (w).
+    pub spot: Vec4,
+    /// x: the falloff's nearest distance (0: no falloff), y: 1 / range (0: none), z: the
+    /// cone's offset, w: 1 for a spot.
+    pub params: Vec4,
 }
 
 #[repr(C)]
@@ -149,8 +154,14 @@ mod tests {
             [144, 160, 176]
         );
         assert_eq!(
-            [offset_of!(LightUniform, position), offset_of!(LightUniform, color), size_of::<LightUniform>()],
-            [0, 16, 32]
+            [
+                offset_of!(LightUniform, position),
+                offset_of!(LightUniform, color),
+                offset_of!(LightUniform, spot),
+                offset_of!(LightUniform, params),
+                size_of::<LightUniform>()
+            ],
+            [0, 16, 32, 48, 64]
         );
         let frame = [
             offset_of!(FrameUniform, views),
@@ -166,7 +177,7 @@ mod tests {
             offset_of!(FrameUniform, options),
             size_of::<FrameUniform>(),
         ];
-        assert_eq!(frame, [0, 352, 480, 496, 512, 528, 544, 560, 576, 592, 608, 624]);
+        assert_eq!(frame, [0, 352, 608, 624, 640, 656, 672, 688, 704, 720, 736, 752]);
         let material = [
             offset_of!(MaterialUniform, base_color),
             offset_of!(MaterialUniform, coeffs),

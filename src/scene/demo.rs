@@ -33,12 +33,14 @@ pub fn analytic() -> Scene {
                 vector: DVec3::new(0.5, 1.0, 0.6),
                 color: [1.0, 1.0, 1.0],
                 intensity: 0.85,
+                ..Light::default()
             },
             Light {
                 kind: LightKind::Point,
                 vector: DVec3::new(-2.0, 2.5, 2.0),
                 color: [0.6, 0.7, 1.0],
                 intensity: 0.35,
+                ..Light::default()
             },
         ],
         materials: vec![

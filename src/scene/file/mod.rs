@@ -155,9 +155,7 @@ pub fn parse(text: &str, origin: &str, folder: Option<&Path>) -> Result<Scene, L
         ));
     }
     for (i, l) in scene.lights.iter().enumerate() {
-        if !l.vector.is_finite() || !l.intensity.is_finite() || l.color.iter().any(|c| !c.is_finite()) {
-            return Err(LoadError::value(origin, format!("light {i} has a non-finite value")));
-        }
+        l.validate().map_err(|e| LoadError::value(origin, format!("light {i} {e}")).at_line_of(text, &["lights"]))?;
         // The GPU receives colour × intensity and the vector in f32.
         let (radiance, vector) = (l.radiance().abs().max_element(), l.vector.abs().max_element());
         if !f32_finite(&[radiance, vector]) {

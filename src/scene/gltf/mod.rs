@@ -186,12 +186,11 @@ impl Placed {
         Camera { eye, target: eye + forward * depth, up, fov_y_deg: p.yfov_deg, near: p.znear, far }
     }
 
-    /// The file's lights in the scene (after `update_world`), at most `room`, with notes:
-    /// directional lights as they are (lux as illum's unit irradiance); point and spot lights,
-    /// which illum draws without falloff, at the intensity their inverse-square falloff gives
-    /// at the scene's centre, spot lights without their cone.
+    /// The file's lights in the scene (after `update_world`), at most `room`, with a note for
+    /// those left out: directional lights as they are (lux as illum's unit irradiance), point
+    /// and spot lights with their inverse-square falloff, range and cone, all shining down
+    /// their node's −Z.
     pub fn lights(&self, scene: &Scene, room: usize) -> (Vec<Light>, Vec<String>) {
-        let center = self.sphere(scene).map_or(DVec3::ZERO, |s| s.0);
         let mut notes = Vec::new();
         let lights: Vec<Light> = self
             .lights
@@ -199,26 +198,28 @@ impl Placed {
             .take(room)
             .map(|&(node, l)| {
                 let world = scene.nodes[node].world();
-                let at = world.transform_point3(DVec3::ZERO);
-                match l.kind {
-                    PunctualKind::Directional => Light {
-                        kind: LightKind::Directional,
-                        vector: world.transform_vector3(DVec3::Z).normalize_or(DVec3::Y),
-                        color: l.color,
-                        intensity: l.intensity,
-                    },
-                    PunctualKind::Point | PunctualKind::Spot => Light {
-                        kind: LightKind::Point,
-                        vector: at,
-                        color: l.color,
-                        intensity: l.intensity / (at - center).length_squared().max(1e-6),
-                    },
+                let kind = match l.kind {
+                    PunctualKind::Directional => LightKind::Directional,
+                    PunctualKind::Point => LightKind::Point,
+                    PunctualKind::Spot => LightKind::Spot,
+                };
+                let vector = match kind {
+                    LightKind::Directional => world.transform_vector3(DVec3::Z).normalize_or(DVec3::Y),
+                    _ => world.transform_point3(DVec3::ZERO),
+                };
+                Light {
+                    kind,
+                    vector,
+                    color: l.color,
+                    intensity: l.intensity,
+                    falloff: kind != LightKind::Directional,
+                    range: l.range,
+                    direction: world.transform_vector3(DVec3::NEG_Z).normalize_or(DVec3::NEG_Y),
+                    inner_cone_deg: l.cone_deg.0,
+                    outer_cone_deg: l.cone_deg.1,
                 }
             })
             .collect();
-        if self.lights.iter().any(|(_, l)| l.kind != PunctualKind::Directional) {
-            notes.push("point and spot lights are drawn without falloff, at their strength at the scene's centre; spot lights without their cone".into());
-        }
         if self.lights.len() > room {
             notes.push(format!("{} lights left out: at most {MAX_LIGHTS} in a scene", self.lights.len() - room));
         }
@@ -374,6 +375,32 @@ mod tests {
         let (scene, _) = placed(&serde_json::to_vec(&doc).unwrap());
         assert_eq!(scene.materials[0].emissive, [2.0, 1.0, 0.0]);
         assert_eq!(scene.materials.last().map(|m| m.emissive), Some([0.0; 3]), "glTF's default material");
+    }
+
+    #[test]
+    fn a_spot_light_keeps_its_cone_range_and_falloff() {
+        let nodes = json!([
+            {"children": [1, 2]},
+            {"mesh": 0},
+            {"translation": [0, 2, 0], "extensions": {"KHR_lights_punctual": {"light": 0}}}
+        ]);
+        let lights = json!({
+            "extensionsUsed": ["KHR_lights_punctual"],
+            "extensions": {"KHR_lights_punctual": {"lights": [
+                {"type": "spot", "intensity": 40.0, "range": 5.0, "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.4}}
+            ]}}
+        });
+        let (scene, placed) = placed(&file(&QUAD, &[0, 1, 2], 4, nodes, lights));
+        let (lights, _) = placed.lights(&scene, MAX_LIGHTS);
+        let l = lights[0];
+        assert_eq!((l.kind, l.falloff, l.range, l.intensity), (LightKind::Spot, true, Some(5.0), 40.0));
+        assert!(
+            (l.vector - DVec3::new(0.0, 2.0, 0.0)).length() < 1e-12 && (l.direction - DVec3::NEG_Z).length() < 1e-12
+        );
+        assert!(
+            (l.inner_cone_deg - 0.2f32.to_degrees() as f64).abs() < 1e-4
+                && (l.outer_cone_deg - 0.4f32.to_degrees() as f64).abs() < 1e-4
+        );
     }
 
     #[test]

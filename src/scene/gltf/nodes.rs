@@ -32,6 +32,10 @@ pub struct Punctual {
     pub color: [f64; 3],
     /// Lux for directional lights, candela for point and spot lights.
     pub intensity: f64,
+    /// Point and spot lights: where their falloff ends (none: infinite).
+    pub range: Option<f64>,
+    /// Spot lights: the cone's inner and outer half-angles (degrees).
+    pub cone_deg: (f64, f64),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -76,14 +80,20 @@ pub fn nodes(asset: &mut Asset, scene: Option<usize>) -> Result<(Vec<NodeDesc>, 
                 None
             }
         });
-        let light = n.light().map(|l| Punctual {
-            kind: match l.kind() {
-                gltf::khr_lights_punctual::Kind::Directional => PunctualKind::Directional,
-                gltf::khr_lights_punctual::Kind::Point => PunctualKind::Point,
-                gltf::khr_lights_punctual::Kind::Spot { .. } => PunctualKind::Spot,
-            },
-            color: l.color().map(f64::from),
-            intensity: l.intensity() as f64,
+        let light = n.light().map(|l| {
+            let (kind, cone_deg) = match l.kind() {
+                gltf::khr_lights_punctual::Kind::Directional => (PunctualKind::Directional, (0.0, 45.0)),
+                gltf::khr_lights_punctual::Kind::Point => (PunctualKind::Point, (0.0, 45.0)),
+                gltf::khr_lights_punctual::Kind::Spot { inner_cone_angle, outer_cone_angle } => {
+                    let (inner, outer) =
+                        ((inner_cone_angle as f64).to_degrees(), (outer_cone_angle as f64).to_degrees());
+                    // The file's angles, kept within 0 <= inner < outer <= 90 as the extension asks.
+                    let outer = outer.clamp(1e-3, 90.0);
+                    (PunctualKind::Spot, (inner.clamp(0.0, outer - 1e-3), outer))
+                }
+            };
+            let range = l.range().map(f64::from).filter(|r| *r > 0.0 && r.is_finite());
+            Punctual { kind, color: l.color().map(f64::from), intensity: l.intensity() as f64, range, cone_deg }
         });
         out.push(NodeDesc {
             name: n.name().map_or_else(|| at.clone(), str::to_string),
