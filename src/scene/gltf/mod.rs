@@ -70,9 +70,15 @@ fn read(mut asset: document::Asset, options: Options) -> Result<GltfScene, LoadE
     let meshes =
         meshes::meshes(&mut asset, &materials, options.crease_deg).map_err(|e| LoadError::value(&origin, e))?;
     let (nodes, roots) = nodes::nodes(&mut asset, options.scene).map_err(|e| LoadError::value(&origin, e))?;
-    let drawn = |i: usize| nodes[i].mesh.is_some_and(|m| !meshes[m].indices.is_empty());
-    if !(0..nodes.len()).any(drawn) {
-        return Err(LoadError::value(&origin, "no triangles with non-zero area in the file's nodes"));
+    // Something to draw among the nodes the chosen scene reaches (a tree: checked above).
+    let mut stack = roots.clone();
+    let mut drawn = false;
+    while let Some(i) = stack.pop() {
+        drawn |= nodes[i].mesh.is_some_and(|m| !meshes[m].indices.is_empty());
+        stack.extend(&nodes[i].children);
+    }
+    if !drawn {
+        return Err(LoadError::value(&origin, "no triangles with non-zero area in the scene's nodes"));
     }
     Ok(GltfScene { meshes, materials, nodes, roots, notes: asset.notes, sources: asset.sources })
 }
@@ -277,6 +283,16 @@ mod tests {
         let placed = file.insert(&mut scene, None, None).expect("inserts");
         scene.update_world();
         (scene, placed)
+    }
+
+    #[test]
+    fn a_scene_with_nothing_to_draw_is_refused_though_other_nodes_have_meshes() {
+        let scenes = json!({"scenes": [{"nodes": [1]}, {"nodes": [0]}], "scene": 0});
+        let bytes = file(&QUAD, &[0, 1, 2], 4, json!([{"mesh": 0}, {"name": "empty"}]), scenes);
+        let options = Options { scene: None, crease_deg: 35.0 };
+        let e = parse(&bytes, "test.gltf", Path::new("."), options).err().expect("nothing to draw").to_string();
+        assert!(e.contains("no triangles") && e.contains("scene's nodes"), "{e}");
+        assert!(parse(&bytes, "test.gltf", Path::new("."), Options { scene: Some(1), ..options }).is_ok());
     }
 
     #[test]
