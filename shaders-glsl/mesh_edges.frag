@@ -33,7 +33,7 @@ const float HIDDEN_CREASE = 0.03;
 vec3 color_at(ivec2 q) {
     vec4 hdr = texelFetch(hdr_tex, q, 0);
     if (SOURCE_FINAL) return hdr.rgb;
-    return clamp(hdr.rgb + (1.0 - hdr.a) * background_at(float(q.y) + 0.5), 0.0, 1.0);
+    return clamp(over_background(hdr, float(q.y) + 0.5), 0.0, 1.0);
 }
 
 float inv_depth_at(ivec2 q) {

@@ -85,7 +85,7 @@ bool edge(Sample c, Sample ax, Sample bx, Sample ay, Sample by) {
 vec3 color_at(ivec2 q, ivec2 lo, ivec2 hi) {
     q = clamp(q, lo, hi);
     vec4 hdr = texelFetch(hdr_tex, q, 0);
-    return hdr.a > 0.0 ? hdr.rgb : background_at(float(q.y) + 0.5);
+    return hdr.a > 0.0 ? display_color(hdr.rgb) : background_at(float(q.y) + 0.5);
 }
 
 // FXAA's luma: of the gamma-2 encoded colour (close to perceptual), as FXAA expects.
@@ -194,7 +194,7 @@ vec3 single(ivec2 p, ivec2 lo, ivec2 hi, out bool only_background) {
     bool covered = hdr.a > 0.0;
     // Premultiplied over the background: the analytic anti-aliasing's fringe leaves the
     // covered fraction in alpha (a view beside one with contour lines goes through here).
-    vec3 color = hdr.rgb + (1.0 - hdr.a) * background_at(gl_FragCoord.y);
+    vec3 color = over_background(hdr, gl_FragCoord.y);
     // Lines are drawn on covered pixels only.
     only_background = !covered;
     // Outside any branch: the neighbourhood comes partly from quad derivatives.
@@ -237,7 +237,7 @@ vec3 supersampled(ivec2 p, ivec2 lo, ivec2 hi, out bool only_background) {
             ivec2 q = p * SUPERSAMPLE + ivec2(i, j);
             vec4 hdr = texelFetch(hdr_tex, q, 0);
             only_background = only_background && hdr.a <= 0.0;
-            vec3 color = hdr.a > 0.0 ? hdr.rgb : background_at(float(q.y) + 0.5);
+            vec3 color = hdr.a > 0.0 ? display_color(hdr.rgb) : background_at(float(q.y) + 0.5);
             if (DETECTOR != DETECTOR_NONE && hdr.a > 0.0) {
                 Sample c = fetch(q, lo, hi);
                 Sample ax = fetch(q - ivec2(w, 0), lo, hi), bx = fetch(q + ivec2(w, 0), lo, hi);

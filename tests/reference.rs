@@ -110,8 +110,8 @@ fn auto_lod_spheres_under_point_lights_match_reference() {
 }
 
 /// Spot and point lights with KHR_lights_punctual's inverse-square falloff, a range window and
-/// a spot's cone on the analytic scene, both models: the GPU's one lighting path against the
-/// reference's. Interior max <= 4/255, mean <= 1/255; the spot's pool of light is visible
+/// a spot's cone on the analytic scene, both models, clamped and tone-mapped (Khronos PBR
+/// Neutral): the GPU's one lighting path and display mapping against the reference's. Interior max <= 4/255, mean <= 1/255; the spot's pool of light is visible
 /// (a pixel in the cone brighter than one outside it by more than 30/255).
 #[test]
 fn spot_and_falling_off_point_lights_match_reference() {
@@ -141,11 +141,13 @@ fn spot_and_falling_off_point_lights_match_reference() {
         Light { intensity: 0.15, ..Light::default() },
     ];
     let mut failures = Vec::new();
-    for model in Model::ALL {
-        let settings = RenderSettings { model, wood: false, contours: Some(false), ..RenderSettings::default() };
+    use illum::common::color::ToneMap;
+    for (model, tone_map) in Model::ALL.iter().flat_map(|&m| [(m, ToneMap::Off), (m, ToneMap::Neutral)]) {
+        let settings =
+            RenderSettings { model, tone_map, wood: false, contours: Some(false), ..RenderSettings::default() };
         let (acc, gpu, reference) = evaluate(&mut h, &mut scene, &settings).expect("render");
         let s = acc.colour;
-        let name = format!("reference-spot-lights-{}", model.name());
+        let name = format!("reference-spot-lights-{}-tone-{tone_map:?}", model.name());
         let luma = |p: [u8; 4]| p[0] as i32 + p[1] as i32 + p[2] as i32;
         let (lo, hi) = reference.image.data.chunks_exact(4).fold((i32::MAX, 0), |(lo, hi), p| {
             let l = luma([p[0], p[1], p[2], p[3]]);

@@ -47,10 +47,37 @@ layout(set = 0, binding = 1, std140) uniform MaterialBlock {
     Material materials[MAX_MATERIALS];
 };
 
+// A scene colour (linear HDR) as the display receives it (linear, before the sRGB encoding):
+// unchanged, or through Khronos PBR Neutral (Khronos Group, ToneMapping repository, 2024) where
+// the frame asks for it (options.w = 1). The background gradient is illum's backdrop, not scene
+// light, and does not pass through it. f64 twin: src/common/color.rs's `pbr_neutral`.
+vec3 display_color(vec3 c) {
+    if (frame.options.w == 0.0) return c;
+    c = max(c, vec3(0.0));
+    const float start = 0.8 - 0.04, desaturation = 0.15;
+    float x = min(c.r, min(c.g, c.b));
+    c -= x < 0.08 ? x - 6.25 * x * x : 0.04;
+    float peak = max(c.r, max(c.g, c.b));
+    if (peak < start) return c;
+    const float d = 1.0 - start;
+    float new_peak = 1.0 - d * d / (peak + d - start);
+    c *= new_peak / peak;
+    float g = 1.0 - 1.0 / (desaturation * (peak - new_peak) + 1.0);
+    return mix(c, vec3(new_peak), g);
+}
+
 // The background gradient (linear) at G-buffer row `row` (a pixel centre, in the tile's rows:
 // the full image's gradient, a tile's rows offset).
 vec3 background_at(float row) {
     return mix(frame.background_top.rgb, frame.background_bottom.rgb, (row + frame.options.y) * frame.extent.w);
+}
+
+// A pixel of the shading's premultiplied HDR output (alpha: its covered fraction) over the
+// background at row `row`, its scene colour through `display_color`.
+vec3 over_background(vec4 hdr, float row) {
+    vec3 background = background_at(row);
+    if (frame.options.w == 0.0 || hdr.a <= 0.0) return hdr.rgb + (1.0 - hdr.a) * background;
+    return display_color(hdr.rgb / hdr.a) * hdr.a + (1.0 - hdr.a) * background;
 }
 
 #endif

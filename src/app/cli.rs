@@ -155,6 +155,10 @@ pub struct ViewSettingsArgs {
     /// Energy-normalized Blinn-Phong specular, (s + 8) / (8π) (default off).
     #[arg(long)]
     pub energy_normalized: bool,
+    /// How scene colours reach the display: off (clamped, the default) or neutral (Khronos
+    /// PBR Neutral tone mapping, for scenes lit brighter than 1, as glTF lights often are).
+    #[arg(long, value_enum)]
+    pub tone_map: Option<crate::common::color::ToneMap>,
     /// Particles of the scene's emitters: simulated and drawn (on, the default) or neither.
     #[arg(long, value_enum)]
     pub particles: Option<OnOff>,
@@ -258,6 +262,9 @@ impl ViewSettingsArgs {
             s.band_limited_wood = b.on();
         }
         s.energy_normalized |= self.energy_normalized;
+        if let Some(t) = self.tone_map {
+            s.tone_map = t;
+        }
         if self.particles == Some(OnOff::Off) {
             s.particle_time = None;
         }

@@ -259,6 +259,11 @@ fn material_section(ui: &mut egui::Ui, scene: &mut Scene, selected: &mut usize, 
 }
 
 fn model_section(ui: &mut egui::Ui, base: &mut RenderSettings) {
+    let mut neutral = base.tone_map == crate::common::color::ToneMap::Neutral;
+    if ui.checkbox(&mut neutral, "tone mapping (Khronos PBR Neutral)").changed() {
+        base.tone_map =
+            if neutral { crate::common::color::ToneMap::Neutral } else { crate::common::color::ToneMap::Off };
+    }
     ui.collapsing("Gooch", |ui| {
         let g = &mut base.gooch;
         ui.add(egui::Slider::new(&mut g.b, 0.0..=1.0).text("b (blue)"));

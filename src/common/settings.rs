@@ -211,6 +211,8 @@ pub const DEFAULT_PARTICLE_TIME: f64 = 2.0;
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {
     pub model: Model,
+    /// How scene colours reach the display: clamped (default) or tone-mapped.
+    pub tone_map: crate::common::color::ToneMap,
     /// Contour lines; `None` means the model's default (on with Gooch, off with Blinn-Phong).
     pub contours: Option<bool>,
     /// Procedural wood on the materials that ask for it.
@@ -255,6 +257,7 @@ impl Default for RenderSettings {
     fn default() -> Self {
         Self {
             model: Model::BlinnPhong,
+            tone_map: crate::common::color::ToneMap::Off,
             contours: None,
             wood: true,
             compare: false,

@@ -269,7 +269,9 @@ impl<'a> Caster<'a> {
         };
         RaySample {
             gbuffer: GBufferSample { covered: true, inverse_z: 1.0 / z_view, z: z_view, normal: n },
-            linear,
+            // As the display receives it: the frame's tone mapping applies to scene colours
+            // (before a pixel's samples are averaged; the background is not scene light).
+            linear: settings.tone_map.apply(linear),
             node: Some(hit.node),
         }
     }

@@ -75,7 +75,11 @@ pub fn frame_uniforms(
     let (full_w, full_h) = (full.width as f32 * ss, full.height as f32 * ss);
     frame.extent = [full_w, full_h, 1.0 / full_w, 1.0 / full_h];
     let tile_y = settings.tile.map_or(0.0, |t| t.y as f32) * ss;
-    frame.options = [if settings.energy_normalized { 1.0 } else { 0.0 }, tile_y, c.absolute_threshold as f32, 0.0];
+    let tone = match settings.tone_map {
+        crate::common::color::ToneMap::Off => 0.0,
+        crate::common::color::ToneMap::Neutral => 1.0,
+    };
+    frame.options = [if settings.energy_normalized { 1.0 } else { 0.0 }, tile_y, c.absolute_threshold as f32, tone];
 
     let mut materials = Box::<MaterialsUniform>::default();
     for (slot, m) in materials.materials.iter_mut().zip(&scene.materials) {
