@@ -124,6 +124,23 @@ impl Rng {
     }
 }
 
+/// `seed` with one to four of the numbers in its first 20 kB (a glTF's JSON) replaced.
+fn renumber(seed: &[u8], rng: &mut Rng) -> Vec<u8> {
+    let tokens: [&[u8]; 10] =
+        [b"-1", b"0", b"3", b"1e9", b"4294967295", b"99999999999", b"5121", b"5125", b"null", b"[]"];
+    let mut bytes = seed.to_vec();
+    for _ in 0..1 + rng.below(4) {
+        let at = rng.below(bytes.len().min(20_000));
+        if bytes[at].is_ascii_digit() {
+            let end =
+                (at..bytes.len()).find(|&e| !(bytes[e].is_ascii_digit() || bytes[e] == b'.')).unwrap_or(bytes.len());
+            let token = tokens[rng.below(tokens.len())];
+            bytes.splice(at..end, token.iter().copied());
+        }
+    }
+    bytes
+}
+
 fn mutate(seed: &[u8], rng: &mut Rng) -> Vec<u8> {
     let mut bytes = seed.to_vec();
     for _ in 0..1 + rng.below(8) {
@@ -158,14 +175,24 @@ fn random_and_mutated_bytes_never_panic_the_loaders() {
     let gltf_seed = std::fs::read(models.join("SimpleSparseAccessor.gltf")).expect("SimpleSparseAccessor.gltf");
     let glb_seed = std::fs::read(models.join("CesiumMan.glb")).expect("CesiumMan.glb");
     let mut rng = Rng(0x9E3779B97F4A7C15);
-    for i in 0..600 {
+    for i in 0..1200 {
         let seed: &[u8] = if i % 2 == 0 { &gltf_seed } else { &glb_seed };
-        let bytes =
-            if i % 10 == 0 { (0..rng.below(300)).map(|_| rng.next() as u8).collect() } else { mutate(seed, &mut rng) };
+        let bytes = match i % 10 {
+            0 => (0..rng.below(300)).map(|_| rng.next() as u8).collect(),
+            // A number of the JSON replaced by another (an index, a count, a type): what reaches
+            // the validator and the accessors as a well-formed file with a bad value.
+            1..=3 => renumber(seed, &mut rng),
+            _ => mutate(seed, &mut rng),
+        };
         let options = illum::scene::gltf::Options { scene: None, crease_deg: 35.0 };
         let result =
             catch_unwind(AssertUnwindSafe(|| illum::scene::gltf::parse(&bytes, "fuzz.gltf", &models, options)));
         assert!(result.is_ok(), "the glTF loader panicked on input {i} (seed {})", i % 2);
+        if let Ok(Ok(file)) = result {
+            let inserted =
+                catch_unwind(AssertUnwindSafe(|| file.insert(&mut illum::scene::Scene::default(), None, None)));
+            assert!(inserted.is_ok(), "inserting glTF input {i} panicked");
+        }
     }
     for i in 0..3000 {
         let (seed, kind): (&[u8], usize) = match i % 3 {

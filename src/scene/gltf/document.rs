@@ -69,6 +69,7 @@ pub fn parse(bytes: &[u8], origin: &str, glb_name: bool, folder: &Path, root: &P
     })?;
     let mut notes = Vec::new();
     extensions(&mut json, &origin, &mut notes)?;
+    positions_exist(&json).map_err(|e| LoadError::value(&origin, e))?;
     let doc = gltf::Document::from_json(json).map_err(|e| LoadError::value(&origin, validation(e)))?;
     let mut asset = Asset {
         doc,
@@ -161,6 +162,25 @@ fn extensions(json: &mut gltf::json::Root, origin: &str, notes: &mut Vec<String>
     // The gltf crate validates only the extensions it parses; what illum reads itself
     // (quantized attributes are plain accessors) is checked here instead.
     json.extensions_required.retain(|e| e != "KHR_mesh_quantization");
+    Ok(())
+}
+
+/// Every primitive's POSITION names an accessor the file has: the gltf crate's validation
+/// (1.4) reads that accessor's bounds before it checks the index, and would panic on a bad one.
+fn positions_exist(json: &gltf::json::Root) -> Result<(), String> {
+    let position = gltf::json::validation::Checked::Valid(gltf::json::mesh::Semantic::Positions);
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            if let Some(index) = primitive.attributes.get(&position).map(|i| i.value()) {
+                if index >= json.accessors.len() {
+                    let n = json.accessors.len();
+                    return Err(format!(
+                        "meshes[{m}].primitives[{p}].attributes.POSITION refers to accessors[{index}]; the file has {n}"
+                    ));
+                }
+            }
+        }
+    }
     Ok(())
 }
 
