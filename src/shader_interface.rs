@@ -65,8 +65,11 @@ pub const SPEC_ALPHA_MASK: u32 = 9;
 pub const FRINGE_SPHERE_SEGMENTS: u32 = 128;
 /// Segments of each edge of a plane's fringe frame.
 pub const FRINGE_EDGE_SEGMENTS: u32 = 64;
-/// lighting.glsl's `LIGHT_COUNT`, in every stage that lights (kept apart from the others).
+/// lighting.glsl's `LIGHT_COUNT`, `LIGHT_SHAPED` (some light falls off or is a spot) and
+/// `EMISSIVE` (some material emits), in every stage that lights (kept apart from the others).
 pub const SPEC_LIGHT_COUNT: u32 = 8;
+pub const SPEC_LIGHT_SHAPED: u32 = 10;
+pub const SPEC_EMISSIVE: u32 = 11;
 /// shade.frag's `MODEL` and `DIRECT` (writing the output image: no post pass).
 pub const SPEC_SHADE_MODEL: u32 = 0;
 pub const SPEC_DIRECT: u32 = 1;
@@ -161,6 +164,8 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("SPEC_BAND_LIMIT", SPEC_BAND_LIMIT),
     ("SPEC_TEXTURED", SPEC_TEXTURED),
     ("SPEC_ALPHA_MASK", SPEC_ALPHA_MASK),
+    ("SPEC_LIGHT_SHAPED", SPEC_LIGHT_SHAPED),
+    ("SPEC_EMISSIVE", SPEC_EMISSIVE),
     ("SPEC_COVERAGE", SPEC_COVERAGE),
     ("COVERAGE_NONE", COVERAGE_NONE),
     ("COVERAGE_SPHERE", COVERAGE_SPHERE),

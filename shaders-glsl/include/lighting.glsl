@@ -7,6 +7,10 @@
 // unrolled, where a count read from the uniform buffer kept lavapipe's loop (a measurable
 // share of the demo frame).
 layout(constant_id = SPEC_LIGHT_COUNT) const int LIGHT_COUNT = 1;
+// Some light falls off or is a spot (else each arrives with its plain colour), and some
+// material emits: per-frame facts, so a pixel pays only for what the scene uses.
+layout(constant_id = SPEC_LIGHT_SHAPED) const bool LIGHT_SHAPED = false;
+layout(constant_id = SPEC_EMISSIVE) const bool EMISSIVE = false;
 
 // Normalizes without NaN for a zero vector (returns ~0 instead).
 vec3 safe_normalize(vec3 v) { return v * inversesqrt(max(dot(v, v), 1e-16)); }
@@ -22,20 +26,22 @@ vec3 light_dir(Light light, vec3 pos) {
 // shades with it.
 vec3 light_arriving(int i, vec3 pos, out vec3 l) {
     Light light = frame.lights[i];
-    l = light_dir(light, pos);
-    if (light.position.w == 0.0) return light.color.rgb;
-    float scale = 1.0;
-    if (light.params.x > 0.0) {
-        float d = max(length(light.position.xyz - pos), light.params.x);
-        float q = d * light.params.y;
-        float window = light.params.y > 0.0 ? clamp(1.0 - (q * q) * (q * q), 0.0, 1.0) : 1.0;
-        scale = window / (d * d);
+    if (!LIGHT_SHAPED) {
+        l = light_dir(light, pos);
+        return light.color.rgb;
     }
-    if (light.params.w != 0.0) {
-        float a = clamp(dot(light.spot.xyz, -l) * light.spot.w + light.params.z, 0.0, 1.0);
-        scale *= a * a;
-    }
-    return light.color.rgb * scale;
+    // Selects, not branches: a CPU rasterizer runs both sides of a branch under its SIMD mask.
+    vec3 to_light = light.position.xyz - (light.position.w == 0.0 ? vec3(0.0) : pos);
+    float d2 = dot(to_light, to_light);
+    l = to_light * inversesqrt(max(d2, 1e-16));
+    float near = light.params.x;
+    float d = max(sqrt(d2), near);
+    float q = d * light.params.y;
+    float window = light.params.y > 0.0 ? clamp(1.0 - (q * q) * (q * q), 0.0, 1.0) : 1.0;
+    float falloff = near > 0.0 ? window / (d * d) : 1.0;
+    float a = clamp(dot(light.spot.xyz, -l) * light.spot.w + light.params.z, 0.0, 1.0);
+    float cone = light.params.w != 0.0 ? a * a : 1.0;
+    return light.color.rgb * (light.position.w == 0.0 ? 1.0 : falloff * cone);
 }
 
 vec3 blinn_phong(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m) {
@@ -53,7 +59,7 @@ vec3 blinn_phong(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m) {
         float spec = ndl > 0.0 ? m.coeffs.y * norm * pow(ndh, shininess) : 0.0;
         color += arriving * (max(ndl, 0.0) * kd + spec);
     }
-    return color + m.emissive.rgb;
+    return EMISSIVE ? color + m.emissive.rgb : color;
 }
 
 // Gooch et al. 1998 define the tone for one key light: t = (1 + n.l) / 2 blends cool to
@@ -83,7 +89,7 @@ vec3 gooch(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m) {
     vec3 color = t * k_warm + (1.0 - t) * k_cool;
     float strength = clamp(m.coeffs.y, 0.0, 1.0);
     // Emission adds to the tone: the surface's own light, which no key light shades.
-    return mix(color, frame.highlight.rgb, (weight_max > 0.0 ? highlight / weight_max : 0.0) * strength) + m.emissive.rgb;
+    return mix(color, frame.highlight.rgb, (weight_max > 0.0 ? highlight / weight_max : 0.0) * strength) + (EMISSIVE ? m.emissive.rgb : vec3(0.0));
 }
 
 #endif

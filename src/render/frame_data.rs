@@ -30,8 +30,8 @@ pub struct FrameData {
     pub batches: Vec<(DrawClass, std::ops::Range<usize>)>,
     pub views: Vec<ViewSetup>,
 
-    /// Lights in `frame.lights`; a pipeline constant of the lighting shaders.
-    pub light_count: u32,
+    /// What the lighting shaders are specialised for (the lights in `frame.lights`).
+    pub lights: super::frame_uniforms::LightSetup,
     /// The settings the frame was built with (pipeline variants, clear values).
     pub settings: RenderSettings,
     /// Visible nodes with a shape that no view's frustum reaches (not drawn).
@@ -164,7 +164,7 @@ pub fn build_into(
     // The G-buffer's pixels: the output's, `supersample` times along each axis.
     let supersample = settings.aa.supersample();
     let origin = camera.eye;
-    let (frame, materials, light_count) = frame_uniforms(scene, settings, &camera, &views, extent);
+    let (frame, materials, lights) = frame_uniforms(scene, settings, &camera, &views, extent);
     let full = full_extent(settings, extent.into());
     let forward = (camera.target - camera.eye).normalize_or_zero();
     // Auto-LOD's 0.5 px silhouette bound holds at the spacing of the frame's samples: a
@@ -334,7 +334,7 @@ pub fn build_into(
         nodes: nodes.finish(),
         batches,
         views,
-        light_count,
+        lights,
         culled,
         settings: settings.clone(),
         supersample,

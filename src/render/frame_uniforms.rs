@@ -7,7 +7,7 @@ use crate::common::settings::RenderSettings;
 use crate::common::view::full_extent;
 use crate::scene::camera::Camera;
 use crate::scene::graph::Scene;
-use crate::shader_interface::MAX_LIGHTS;
+use crate::shader_interface::{MAX_LIGHTS, MAX_MATERIALS};
 use ash::vk;
 use glam::DMat4;
 
@@ -27,7 +27,7 @@ pub fn frame_uniforms(
     camera: &Camera,
     views: &[ViewSetup],
     extent: vk::Extent2D,
-) -> (FrameUniform, Box<MaterialsUniform>, u32) {
+) -> (FrameUniform, Box<MaterialsUniform>, LightSetup) {
     let supersample = settings.aa.supersample();
     let ss = supersample as f32;
     let origin = camera.eye;
@@ -59,7 +59,12 @@ pub fn frame_uniforms(
         let spot = if l.kind == LightKind::Spot { 1.0 } else { 0.0 };
         slot.params = [near as f32, l.range.map_or(0.0, |r| 1.0 / r) as f32, offset as f32, spot];
     }
-    let light_count = scene.lights.len().min(MAX_LIGHTS) as u32;
+    let shown = &scene.lights[..scene.lights.len().min(MAX_LIGHTS)];
+    let lights = LightSetup {
+        count: shown.len() as u32,
+        shaped: shown.iter().any(|l| l.falloff || l.kind == crate::scene::light::LightKind::Spot),
+        emissive: scene.materials.iter().take(MAX_MATERIALS).any(|m| m.emissive.iter().any(|&e| e != 0.0)),
+    };
     frame.ambient = v4([1.0, 1.0, 1.0], 0.0);
     let g = &settings.gooch;
     frame.gooch = [g.b as f32, g.y as f32, g.alpha as f32, g.beta as f32];
@@ -90,5 +95,27 @@ pub fn frame_uniforms(
         *slot = u;
     }
 
-    (frame, materials, light_count)
+    (frame, materials, lights)
+}
+
+/// What the lighting shaders are specialised for: the frame's light count, whether any light
+/// falls off or is a spot (else the lighting is the plain direction and colour), whether any
+/// material emits. Per-frame facts, so pixels pay only for what the scene uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct LightSetup {
+    pub count: u32,
+    pub shaped: bool,
+    pub emissive: bool,
+}
+
+impl LightSetup {
+    /// The pipeline constants of every stage that lights.
+    pub fn constants(&self) -> [(u32, u32); 3] {
+        use crate::shader_interface as si;
+        [
+            (si::SPEC_LIGHT_COUNT, self.count),
+            (si::SPEC_LIGHT_SHAPED, self.shaped as u32),
+            (si::SPEC_EMISSIVE, self.emissive as u32),
+        ]
+    }
 }

@@ -18,7 +18,7 @@ pub struct FringeKey {
     pub wood: bool,
     pub band_limit: bool,
     pub model: Model,
-    pub lights: u32,
+    pub lights: crate::render::frame_uniforms::LightSetup,
     pub direct: bool,
 }
 
@@ -32,7 +32,7 @@ impl FringeKey {
             wood: class.wood,
             band_limit: class.wood && settings.band_limited_wood,
             model: view.model,
-            lights: data.light_count,
+            lights: data.lights,
             direct: data.direct,
         }
     }
@@ -65,9 +65,11 @@ impl FringeKey {
                 (si::SPEC_WOOD, self.wood as u32),
                 (si::SPEC_BAND_LIMIT, self.band_limit as u32),
                 (si::SPEC_VERTEX_MODEL, self.model.index()),
-                (si::SPEC_LIGHT_COUNT, self.lights),
                 (si::SPEC_FRINGE_DIRECT, self.direct as u32),
-            ],
+            ]
+            .into_iter()
+            .chain(self.lights.constants())
+            .collect(),
         }
     }
 }

@@ -24,7 +24,7 @@ pub struct GeometryKey {
     pub per_vertex: bool,
     pub model: Option<Model>,
     pub sphere: bool,
-    pub lights: u32,
+    pub lights: crate::render::frame_uniforms::LightSetup,
     pub cull: Cull,
     /// Texture coordinates and colours from vertex binding 1, the material's image sampled.
     pub textured: bool,
@@ -43,7 +43,7 @@ impl GeometryKey {
     pub fn new(data: &FrameData, class: DrawClass, view: &ViewSetup) -> Self {
         let settings = &data.settings;
         let per_vertex = settings.bench.per_vertex;
-        let (model, lights) = if per_vertex { (Some(view.model), data.light_count) } else { (None, 0) };
+        let (model, lights) = if per_vertex { (Some(view.model), data.lights) } else { (None, Default::default()) };
         GeometryKey {
             reversed_z: settings.reversed_z,
             wood: class.wood,
@@ -90,9 +90,11 @@ impl GeometryKey {
                 (si::SPEC_BAND_LIMIT, self.band_limit as u32),
                 (si::SPEC_TEXTURED, self.textured as u32),
                 (si::SPEC_ALPHA_MASK, self.masked as u32),
-                (si::SPEC_LIGHT_COUNT, self.lights),
                 (si::SPEC_COVERAGE, self.coverage.code()),
-            ],
+            ]
+            .into_iter()
+            .chain(self.lights.constants())
+            .collect(),
         }
     }
 }

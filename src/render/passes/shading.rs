@@ -7,6 +7,7 @@ use super::{Draw, DrawStep, FramePlan, PassId, PipelineKey, Target};
 use crate::common::settings::Model;
 use crate::gpu::pipeline::{GraphicsPipelineDesc, MeshInput};
 use crate::render::frame_data::{scaled, FrameData, ViewSetup};
+use crate::render::frame_uniforms::LightSetup;
 use crate::render::pipelines::DescContext;
 use crate::shader_interface as si;
 use ash::vk;
@@ -67,13 +68,13 @@ impl Lighting {
     }
 }
 
-/// `lights`: the scene's light count (0 for the variants that light nothing). `direct`:
+/// `lights`: what the lighting is specialised for (nothing for the variants that light nothing). `direct`:
 /// writing the output image (clamped, NaN as magenta).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct ShadeKey {
     pub reversed_z: bool,
     pub lighting: Lighting,
-    pub lights: u32,
+    pub lights: LightSetup,
     pub direct: bool,
     /// `None`: the single-sample G-buffer.
     pub msaa: Option<MsaaStep>,
@@ -84,12 +85,12 @@ impl ShadeKey {
         let (reversed_z, direct) = (data.settings.reversed_z, data.direct);
         if msaa == Some(MsaaStep::Classify) {
             // The same for every model.
-            ShadeKey { reversed_z, lighting: Lighting::None, lights: 0, direct, msaa }
+            ShadeKey { reversed_z, lighting: Lighting::None, lights: LightSetup::default(), direct, msaa }
         } else if data.settings.bench.per_vertex {
-            ShadeKey { reversed_z, lighting: Lighting::PerVertex, lights: 0, direct, msaa }
+            ShadeKey { reversed_z, lighting: Lighting::PerVertex, lights: LightSetup::default(), direct, msaa }
         } else {
             let lighting = Lighting::Model(view.model);
-            ShadeKey { reversed_z, lighting, lights: data.light_count, direct, msaa }
+            ShadeKey { reversed_z, lighting, lights: data.lights, direct, msaa }
         }
     }
 
@@ -121,12 +122,14 @@ impl ShadeKey {
             color_attachments: if self.msaa.is_some() { 2 } else { 1 },
             color_write: !classify,
             depth_write: classify,
-            constants: vec![
+            constants: [
                 (si::SPEC_SHADE_MODEL, self.lighting.code()),
-                (si::SPEC_LIGHT_COUNT, self.lights),
                 (si::SPEC_DIRECT, self.direct as u32),
                 (si::SPEC_MSAA_STEP, self.msaa.map_or(0, MsaaStep::code)),
-            ],
+            ]
+            .into_iter()
+            .chain(self.lights.constants())
+            .collect(),
             ..full_screen(name, vertex, fragment, c.layouts.shade, self.target(), c, Some(compare))
         }
     }
