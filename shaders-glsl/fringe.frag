@@ -72,7 +72,7 @@ void main() {
     vec3 color = MODEL == MODEL_GOOCH ? gooch(n, v, pos, kd, m) : blinn_phong(n, v, pos, kd, m);
     if (DIRECT) {
         if (any(isnan(color)) || any(isinf(color))) color = vec3(1.0, 0.0, 1.0);
-        color = clamp(display_color(color), 0.0, 1.0);
+        color = clamp(color, 0.0, 1.0);
     }
     out_color = vec4(color, coverage);
 }

@@ -53,7 +53,7 @@ layout(early_fragment_tests) in;
 // The direct pass's output (no post pass): clamped, a NaN or Inf shown as magenta.
 vec3 direct_output(vec3 color) {
     if (any(isnan(color)) || any(isinf(color))) return vec3(1.0, 0.0, 1.0);
-    return clamp(display_color(color), 0.0, 1.0);
+    return clamp(color, 0.0, 1.0);
 }
 
 // The colour of one G-buffer sample seen along `ray` (scaled to unit view depth).

@@ -49,7 +49,7 @@ layout(set = 0, binding = 1, std140) uniform MaterialBlock {
 
 // A scene colour (linear HDR) as the display receives it (linear, before the sRGB encoding):
 // unchanged, or through Khronos PBR Neutral (Khronos Group, ToneMapping repository, 2024) where
-// the frame asks for it (options.w = 1). The background gradient is illum's backdrop, not scene
+// the frame asks for it (options.w = 1; such a frame always has a post pass, which applies it). The background gradient is illum's backdrop, not scene
 // light, and does not pass through it. f64 twin: src/common/color.rs's `pbr_neutral`.
 vec3 display_color(vec3 c) {
     if (frame.options.w == 0.0) return c;

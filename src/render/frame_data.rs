@@ -324,9 +324,11 @@ pub fn build_into(
     // The focal length in G-buffer pixels (a tile's pixels are the full image's).
     let focal_px = full.height as f64 * supersample as f64 / (2.0 * (camera.fov_y_deg.to_radians() / 2.0).tan());
     let particles = super::particle_data::build(scene, settings, origin, focal_px);
-    // Decided for the whole image, not a tile's views: every tile renders the same way.
+    // Decided for the whole image, not a tile's views: every tile renders the same way. Tone
+    // mapping is the post pass's (a direct frame writes clamped scene colours).
     let direct = matches!(settings.aa, Antialiasing::Off | Antialiasing::Analytic | Antialiasing::Msaa)
-        && settings.viewport_models().into_iter().all(|m| !settings.contours_on(m));
+        && settings.viewport_models().into_iter().all(|m| !settings.contours_on(m))
+        && settings.tone_map == crate::common::color::ToneMap::Off;
     FrameData {
         frame,
         materials,
