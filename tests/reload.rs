@@ -1,7 +1,8 @@
 //! A scene reloaded with a rewritten OBJ frees the meshes it replaces: 40 versions of a torus
 //! growing from 2,500 to 22,000 vertices, each loaded as the viewer's hot reload loads it and
-//! rendered for a few frames, leave one loaded mesh on the GPU and resident memory within
-//! 10 % of what one load of the largest version took.
+//! rendered for a few frames, leave one loaded mesh on the GPU and the process's live heap
+//! (every byte Rust allocated and has not freed, counted by this test's allocator) within
+//! 64 KB of what loads of the largest version left.
 
 mod common;
 
@@ -28,11 +29,39 @@ fn torus(n: usize) -> String {
     text
 }
 
-/// This process's resident memory in bytes (Linux `/proc/self/statm`).
+/// The system allocator, counting the bytes live. Resident memory would not do: it moves
+/// between two levels about 30 MB apart from one load to the next and stays at either for a
+/// while (the driver's and the C allocator's own), whatever was loaded.
+struct Counting;
+
+static LIVE: std::sync::atomic::AtomicIsize = std::sync::atomic::AtomicIsize::new(0);
+
+// SAFETY: every call is forwarded to the system allocator with the caller's layout; the count
+// is only bookkeeping beside it.
+unsafe impl std::alloc::GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        LIVE.fetch_add(layout.size() as isize, std::sync::atomic::Ordering::Relaxed);
+        // SAFETY: the caller's layout, as GlobalAlloc::alloc requires.
+        unsafe { std::alloc::System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        LIVE.fetch_sub(layout.size() as isize, std::sync::atomic::Ordering::Relaxed);
+        // SAFETY: `ptr` came from this allocator (the system's) with `layout`.
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, new_size: usize) -> *mut u8 {
+        LIVE.fetch_add(new_size as isize - layout.size() as isize, std::sync::atomic::Ordering::Relaxed);
+        // SAFETY: `ptr` came from this allocator with `layout`, as realloc requires.
+        unsafe { std::alloc::System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+/// The bytes Rust has allocated in this process and not freed.
 fn resident() -> u64 {
-    let statm = std::fs::read_to_string("/proc/self/statm").expect("statm");
-    let pages: u64 = statm.split_whitespace().nth(1).and_then(|p| p.parse().ok()).expect("resident pages");
-    pages * 4096
+    LIVE.load(std::sync::atomic::Ordering::Relaxed).max(0) as u64
 }
 
 #[test]
@@ -52,17 +81,27 @@ fn reloading_a_rewritten_obj_frees_what_it_replaces() {
     // largest version (148 × 148: 21,904 vertices), then the 40 rewrites.
     load(&mut h, 50);
     load(&mut h, 148);
-    let (first, meshes_first) = (resident(), h.renderer.resident_meshes());
+    // Each end is the least of three loads of the largest version: a leak raises that floor.
+    let floor = |h: &mut common::TestGpu| {
+        (0..3)
+            .map(|_| {
+                load(h, 148);
+                resident()
+            })
+            .min()
+            .unwrap_or(0)
+    };
+    let (first, meshes_first) = (floor(&mut h), h.renderer.resident_meshes());
     for version in 0..40 {
         load(&mut h, 50 + version * 98 / 39);
     }
-    let (last, meshes_last) = (resident(), h.renderer.resident_meshes());
+    let (last, meshes_last) = (floor(&mut h), h.renderer.resident_meshes());
     eprintln!(
-        "resident {:.1} MB after one load, {:.1} MB after 40 reloads; meshes on the GPU {meshes_first} -> {meshes_last}",
-        first as f64 / 1e6,
-        last as f64 / 1e6
+        "live heap {} bytes after the first loads, {} after 40 reloads; meshes on the GPU {meshes_first} -> {meshes_last}",
+        first, last
     );
     assert_eq!(meshes_last, meshes_first, "the old versions' meshes stay on the GPU");
-    assert!((last as f64) < first as f64 * 1.10, "resident memory grew {first} -> {last}");
+    // One version's mesh alone is over half a megabyte: a leak of any would show many times.
+    assert!(last < first + (64 << 10), "the live heap grew {first} -> {last}");
     common::finish(h);
 }
