@@ -94,11 +94,9 @@ fn load_obj(path: &Path, crease_deg: f64, up: Up) -> Result<Scene, LoadError> {
 pub fn stage(mesh: MeshData, path: &Path) -> Result<Scene, LoadError> {
     let (lo, hi) = mesh.bounds().ok_or_else(|| LoadError::value(path.display().to_string(), "empty mesh"))?;
     let (lo, hi) = (lo.as_dvec3(), hi.as_dvec3());
-    let center = (lo + hi) * 0.5;
-    // Any positive size frames: a model 2e-10 wide is scaled up like one 2e3 wide.
-    let radius = ((hi - lo).length() * 0.5).max(f32::MIN_POSITIVE as f64);
-    let mut scene = demo::demo()?;
-    let stage = scene.materials.iter().position(|m| m.name == "stage").unwrap_or(0);
+    let t = standing(lo, hi, glam::DQuat::IDENTITY);
+    let radius = 1.0 / t.scale.x;
+    let (mut scene, stage) = empty_stage()?;
     let oak = scene.materials.iter().position(|m| m.name == "oak").unwrap_or(0);
     // Wood is computed in the mesh's own units: rings per model, not per unit of its file.
     let mut wood = scene.materials[oak].clone();
@@ -106,33 +104,47 @@ pub fn stage(mesh: MeshData, path: &Path) -> Result<Scene, LoadError> {
     wood.wood_frequency /= radius;
     scene.materials.push(wood);
     let wood = scene.materials.len() - 1;
-    scene.nodes.clear();
-    // The model alone on the stage: the demo's sawdust emitter belonged to its nodes.
-    scene.emitters.clear();
     // Its MTL materials where it has them (else the wood sized to it).
     let mut mesh = mesh;
     let origin = path.display().to_string();
     mesh.adopt_materials(&mut scene.materials, &mut scene.textures, crate::scene::MAX_MATERIALS, false)
         .map_err(|e| LoadError::limit(origin, e))?;
     scene.meshes = vec![mesh];
-    // Scale the model to radius 1, resting on the floor at y = 0.
-    let s = 1.0 / radius;
-    let t = Transform {
-        translation: DVec3::new(-center.x * s, -lo.y * s, -center.z * s),
-        scale: DVec3::splat(s),
-        ..Transform::default()
-    };
+    add_floor(&mut scene, stage);
+    scene.add(None, "model", t, Some(Shape::Mesh(0)), wood);
+    scene.update_world();
+    scene.camera = framing(&scene);
+    Ok(scene)
+}
+
+/// The demo's stage with nothing on it — no nodes, and no emitters (the demo's sawdust belonged
+/// to its nodes) — and the index of its stage material.
+fn empty_stage() -> Result<(Scene, usize), LoadError> {
+    let mut scene = demo::demo()?;
+    let stage = scene.materials.iter().position(|m| m.name == "stage").unwrap_or(0);
+    scene.nodes.clear();
+    scene.emitters.clear();
+    Ok((scene, stage))
+}
+
+/// The transform that stands a model of bounds `lo`..`hi` (after `rotation`) on the floor:
+/// scaled to a bounding radius of 1, centred over the origin, its lowest point at y = 0. Any
+/// positive size is scaled: a model 2e-10 wide like one 2e3 wide.
+fn standing(lo: DVec3, hi: DVec3, rotation: glam::DQuat) -> Transform {
+    let center = (lo + hi) * 0.5;
+    let s = 1.0 / ((hi - lo).length() * 0.5).max(f32::MIN_POSITIVE as f64);
+    Transform { translation: DVec3::new(-center.x * s, -lo.y * s, -center.z * s), scale: DVec3::splat(s), rotation }
+}
+
+/// The stage's floor, [`FLOOR_GAP`] under a standing model.
+fn add_floor(scene: &mut Scene, stage: usize) {
     let floor = Transform { translation: DVec3::new(0.0, -FLOOR_GAP, 0.0), ..Transform::default() };
     scene.add(None, "floor", floor, Some(Shape::Plane { size: 14.0 }), stage);
-    scene.add(None, "model", t, Some(Shape::Mesh(0)), wood);
-    // The model's vertices where they stand (a subsample of large meshes), for the framing.
-    let step = (scene.meshes[0].vertices.len() / 20_000).max(1);
-    let points: Vec<DVec3> = (scene.meshes[0].vertices.iter().step_by(step))
-        .map(|v| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64) * s + t.translation)
-        .collect();
-    scene.camera = frame(&points, Camera::default().fov_y_deg);
-    scene.update_world();
-    Ok(scene)
+}
+
+/// The framing camera ([`frame`]) around the scene's mesh vertices where they stand.
+fn framing(scene: &Scene) -> Camera {
+    frame(&mesh_points(scene), Camera::default().fov_y_deg)
 }
 
 /// A bare glTF on the default stage, as a bare OBJ (see [`stage`]): its scene under one node
@@ -146,29 +158,17 @@ fn load_gltf(path: &Path, crease_deg: f64, up: Up) -> Result<Scene, LoadError> {
     for note in &file.notes {
         eprintln!("illum: {origin}: {note}");
     }
-    let mut scene = demo::demo()?;
-    let stage = scene.materials.iter().position(|m| m.name == "stage").unwrap_or(0);
-    scene.nodes.clear();
-    scene.emitters.clear();
+    let (mut scene, stage) = empty_stage()?;
     let turned = Transform { rotation: up.rotation(), ..Transform::default() };
     let model = scene.add(None, "model", turned, None, stage);
     let placed = file.insert(&mut scene, Some(model), None).map_err(|e| LoadError::limit(&origin, e))?;
     scene.update_world();
     let points = mesh_points(&scene);
     let (lo, hi) = points.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(l, h), p| (l.min(*p), h.max(*p)));
-    let center = (lo + hi) * 0.5;
-    let s = 1.0 / ((hi - lo).length() * 0.5).max(f64::MIN_POSITIVE);
-    let t = Transform {
-        translation: DVec3::new(-center.x * s, -lo.y * s, -center.z * s),
-        scale: DVec3::splat(s),
-        rotation: up.rotation(),
-    };
-    scene.set_local(model, t);
-    let floor = Transform { translation: DVec3::new(0.0, -FLOOR_GAP, 0.0), ..Transform::default() };
-    scene.add(None, "floor", floor, Some(Shape::Plane { size: 14.0 }), stage);
+    scene.set_local(model, standing(lo, hi, up.rotation()));
+    add_floor(&mut scene, stage);
     scene.update_world();
-    let framed = mesh_points(&scene);
-    scene.camera = placed.camera(&scene).unwrap_or_else(|| frame(&framed, Camera::default().fov_y_deg));
+    scene.camera = placed.camera(&scene).unwrap_or_else(|| framing(&scene));
     scene.cameras = placed.viewpoints(&scene);
     let (lights, notes) = placed.lights(&scene, MAX_LIGHTS);
     for note in notes {

@@ -32,7 +32,15 @@ pub struct Asset {
     /// The folder its URIs resolve against, and the asset folder they must stay inside.
     pub folder: PathBuf,
     pub root: PathBuf,
-    /// Every file read (the glTF, its buffers, later its images): what hot reload watches.
+    /// What reading it has said so far.
+    pub log: Log,
+}
+
+/// What reading a glTF says beside its contents, which the readers of its parts add to while
+/// they read the asset.
+#[derive(Debug, Default)]
+pub struct Log {
+    /// Every file read (the glTF, its buffers, its images): what hot reload watches.
     pub sources: Vec<PathBuf>,
     /// One line per thing read differently from the file (ignored extensions, …).
     pub notes: Vec<String>,
@@ -44,7 +52,7 @@ pub fn read(path: &Path, root: &Path) -> Result<Asset, LoadError> {
     let glb_name = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("glb"));
     let folder = path.parent().unwrap_or(Path::new("."));
     let mut asset = parse(&bytes, &path.display().to_string(), glb_name, folder, root)?;
-    asset.sources.insert(0, path.to_path_buf());
+    asset.log.sources.insert(0, path.to_path_buf());
     Ok(asset)
 }
 
@@ -77,8 +85,7 @@ pub fn parse(bytes: &[u8], origin: &str, glb_name: bool, folder: &Path, root: &P
         origin,
         folder: folder.to_path_buf(),
         root: root.to_path_buf(),
-        sources: Vec::new(),
-        notes,
+        log: Log { sources: Vec::new(), notes },
     };
     asset.buffers = buffers(&asset, bin.flatten())?;
     let files: Vec<PathBuf> = asset
@@ -89,7 +96,7 @@ pub fn parse(bytes: &[u8], origin: &str, glb_name: bool, folder: &Path, root: &P
             gltf::buffer::Source::Bin => None,
         })
         .collect();
-    asset.sources.extend(files);
+    asset.log.sources.extend(files);
     Ok(asset)
 }
 

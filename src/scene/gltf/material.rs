@@ -3,7 +3,7 @@
 //! a missing or undecodable one is a note and the base colour) with their texture transform
 //! (KHR_texture_transform) kept for the texture coordinates.
 
-use super::document::{uri_bytes, uri_file, Asset};
+use super::document::{uri_bytes, uri_file, Asset, Log};
 use crate::scene::material::Material;
 use crate::scene::texture::{TextureData, MAX_TEXTURE_BYTES, MAX_TEXTURE_SIDE};
 use crate::scene::MAX_TEXTURES;
@@ -61,14 +61,13 @@ pub fn blinn_phong(name: String, base: [f64; 3], metallic: f64, roughness: f64) 
     }
 }
 
-/// Every material of the file, its textures decoded; `notes` gets one line per kind of thing
-/// drawn differently from the file.
-pub fn materials(asset: &mut Asset) -> Materials {
+/// Every material of the file, its textures decoded; `log` gets one note per kind of thing
+/// drawn differently from the file, and the image files read.
+pub fn materials(asset: &Asset, log: &mut Log) -> Materials {
     let mut out = Materials { materials: Vec::new(), uv_maps: Vec::new(), textures: Vec::new() };
     let mut images: Vec<(usize, Option<usize>)> = Vec::new();
     let (mut blend, mut emissive) = (Vec::new(), Vec::new());
-    let doc = asset.doc.clone();
-    for m in doc.materials() {
+    for m in asset.doc.materials() {
         let i = m.index().unwrap_or(0);
         let name = m.name().map_or_else(|| format!("materials[{i}]"), str::to_string);
         let pbr = m.pbr_metallic_roughness();
@@ -97,7 +96,7 @@ pub fn materials(asset: &mut Asset) -> Materials {
             let slot = match known {
                 Some(slot) => slot,
                 None => {
-                    let slot = texture(asset, &mut out.textures, image, &name);
+                    let slot = texture(asset, log, &mut out.textures, image, &name);
                     images.push((image, slot));
                     slot
                 }
@@ -115,13 +114,13 @@ pub fn materials(asset: &mut Asset) -> Materials {
     out.uv_maps.push(None);
     let listed = |names: &[String]| names.iter().map(|n| crate::files::quote(n)).collect::<Vec<_>>().join(", ");
     if !blend.is_empty() {
-        asset.notes.push(format!(
+        log.notes.push(format!(
             "alpha mode BLEND is drawn opaque (the G-buffer holds one surface a pixel): {}",
             listed(&blend)
         ));
     }
     if !emissive.is_empty() {
-        asset.notes.push(format!("emissive textures are not drawn (their factor is): {}", listed(&emissive)));
+        log.notes.push(format!("emissive textures are not drawn (their factor is): {}", listed(&emissive)));
     }
     out
 }
@@ -142,7 +141,13 @@ fn uv_map_of(info: &gltf::texture::Info) -> UvMap {
 
 /// Decodes image `image` into `textures` and returns its slot; `None` (with a note) when it
 /// cannot be read or decoded, or the texture slots are full: the material keeps its colour.
-fn texture(asset: &mut Asset, textures: &mut Vec<Arc<TextureData>>, image: usize, material: &str) -> Option<usize> {
+fn texture(
+    asset: &Asset,
+    log: &mut Log,
+    textures: &mut Vec<Arc<TextureData>>,
+    image: usize,
+    material: &str,
+) -> Option<usize> {
     let source = asset.doc.images().nth(image)?.source();
     let (bytes, path) = match source {
         gltf::image::Source::View { view, .. } => {
@@ -166,17 +171,17 @@ fn texture(asset: &mut Asset, textures: &mut Vec<Arc<TextureData>>, image: usize
     };
     match decoded {
         Err(e) => {
-            asset.notes.push(note(e));
+            log.notes.push(note(e));
             None
         }
         Ok(_) if textures.len() >= MAX_TEXTURES => {
-            asset.notes.push(note(format!("{label} left out: at most {MAX_TEXTURES} textures are supported")));
+            log.notes.push(note(format!("{label} left out: at most {MAX_TEXTURES} textures are supported")));
             None
         }
         Ok(image) => {
             let path = path.unwrap_or_else(|| std::path::PathBuf::from(format!("{}#{label}", asset.origin)));
             if path.is_file() {
-                asset.sources.push(path.clone());
+                log.sources.push(path.clone());
             }
             textures.push(TextureData::new(path, image));
             Some(textures.len() - 1)

@@ -4,15 +4,15 @@
 //! none; texture coordinates mapped by their material's texture transform.
 
 use super::accessor;
-use super::document::Asset;
+use super::document::{Asset, Log};
 use super::material::Materials;
 use crate::scene::mesh::{MeshData, MeshPart};
 use glam::Vec3;
 use gltf::mesh::{Mode, Semantic};
 
-/// Every mesh of the file; `notes` gets one line for what is left out.
-pub fn meshes(asset: &mut Asset, materials: &Materials, crease_deg: f64) -> Result<Vec<MeshData>, String> {
-    let doc = asset.doc.clone();
+/// Every mesh of the file; `log` gets one note for what is left out.
+pub fn meshes(asset: &Asset, log: &mut Log, materials: &Materials, crease_deg: f64) -> Result<Vec<MeshData>, String> {
+    let doc = &asset.doc;
     let mut out = Vec::new();
     let (mut skipped, mut morphs) = (0usize, false);
     let mut vertices = 0usize;
@@ -45,10 +45,10 @@ pub fn meshes(asset: &mut Asset, materials: &Materials, crease_deg: f64) -> Resu
         out.push(data);
     }
     if skipped > 0 {
-        asset.notes.push(format!("{skipped} primitives of points or lines are not drawn"));
+        log.notes.push(format!("{skipped} primitives of points or lines are not drawn"));
     }
     if morphs || doc.skins().next().is_some() || doc.animations().next().is_some() {
-        asset.notes.push("skins, morph targets and animations: drawn in the bind pose".into());
+        log.notes.push("skins, morph targets and animations: drawn in the bind pose".into());
     }
     Ok(out)
 }

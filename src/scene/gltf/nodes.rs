@@ -2,7 +2,7 @@
 //! matrix, checked finite; a node that is its own ancestor or has two parents refused; the
 //! cameras and KHR_lights_punctual lights its nodes carry.
 
-use super::document::Asset;
+use super::document::{Asset, Log};
 use crate::scene::graph::Transform;
 use glam::{DMat4, DQuat, DVec3};
 
@@ -47,8 +47,8 @@ pub enum PunctualKind {
 
 /// The nodes of scene `scene` (`None`: the file's default scene, else its first, else every
 /// node without a parent) and its roots; orthographic cameras are noted and left out.
-pub fn nodes(asset: &mut Asset, scene: Option<usize>) -> Result<(Vec<NodeDesc>, Vec<usize>), String> {
-    let doc = asset.doc.clone();
+pub fn nodes(asset: &Asset, log: &mut Log, scene: Option<usize>) -> Result<(Vec<NodeDesc>, Vec<usize>), String> {
+    let doc = &asset.doc;
     let roots: Vec<usize> = match scene {
         Some(s) => {
             let count = doc.scenes().len();
@@ -64,7 +64,7 @@ pub fn nodes(asset: &mut Asset, scene: Option<usize>) -> Result<(Vec<NodeDesc>, 
             }
         },
     };
-    check_tree(&doc, &roots)?;
+    check_tree(doc, &roots)?;
     let mut orthographic = 0;
     let mut out = Vec::with_capacity(doc.nodes().len());
     for n in doc.nodes() {
@@ -105,7 +105,7 @@ pub fn nodes(asset: &mut Asset, scene: Option<usize>) -> Result<(Vec<NodeDesc>, 
         });
     }
     if orthographic > 0 {
-        asset.notes.push(format!("{orthographic} orthographic cameras left out (illum's camera is perspective)"));
+        log.notes.push(format!("{orthographic} orthographic cameras left out (illum's camera is perspective)"));
     }
     Ok((out, roots))
 }
