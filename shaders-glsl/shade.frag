@@ -24,7 +24,7 @@ layout(location = 0) in vec3 in_ray;
 
 layout(push_constant) uniform Push { uint view_index; } push;
 
-// Pipeline variant: the illumination model (MODEL_BLINN_PHONG or MODEL_GOOCH), or
+// Pipeline variant: the illumination model (MODEL_BLINN_PHONG, MODEL_GOOCH, MODEL_PBR), or
 // SHADE_PASSTHROUGH when subpass 0 lit per vertex and the G-buffer colour is final. A
 // read-only depth test passes covered pixels only (depth beyond the cleared value) before
 // the shader runs; the post pass fills the background, which costs a full-screen draw less.
@@ -56,15 +56,30 @@ vec3 direct_output(vec3 color) {
     return clamp(color, 0.0, 1.0);
 }
 
-// The colour of one G-buffer sample seen along `ray` (scaled to unit view depth).
-vec3 shade(View view, vec3 ray, SURFACE_T surface, vec4 albedo) {
+// The normal's screen-space change for the PBR model's specular anti-aliasing (lighting.glsl's
+// `Footprint`), taken in uniform control flow from the pixel's G-buffer normal `n` and 1/z
+// `w`, across neighbours of the same surface only: one beyond a depth jump or uncovered
+// contributes nothing.
+Footprint normal_footprint(vec3 n, float w) {
+    if (MODEL != MODEL_PBR || SPECULAR_AA == SPECULAR_AA_OFF) return Footprint(vec3(0.0), vec3(0.0));
+    vec3 dx = dFdxFine(n), dy = dFdyFine(n);
+    float wx = dFdxFine(w), wy = dFdyFine(w);
+    // A normal turning faster than this a pixel is a crease or a rim, not one smooth patch.
+    const float MAX_TURN2 = 0.25;
+    bool sx = abs(wx) <= 0.05 * w && dot(dx, dx) <= MAX_TURN2, sy = abs(wy) <= 0.05 * w && dot(dy, dy) <= MAX_TURN2;
+    return Footprint(sx ? dx : vec3(0.0), sy ? dy : vec3(0.0));
+}
+
+// The colour of one G-buffer sample seen along `ray` (scaled to unit view depth), its normal's
+// change across the pixel `footprint`.
+vec3 shade(View view, vec3 ray, SURFACE_T surface, vec4 albedo, Footprint footprint) {
     // A covered pixel has w = 1/z_view > 0; the floor keeps a degenerate depth finite.
     vec3 pos = view.eye.xyz + ray / max(surface_w(surface), 1e-30);
     vec3 v = safe_normalize(-ray);
     vec3 n = surface_normal(surface);
     vec3 kd = albedo.rgb;
     Material m = materials[min(albedo_material(albedo), uint(MAX_MATERIALS - 1))];
-    return MODEL == SHADE_PASSTHROUGH ? kd : (MODEL == MODEL_GOOCH ? gooch(n, v, pos, kd, m) : blinn_phong(n, v, pos, kd, m));
+    return MODEL == SHADE_PASSTHROUGH ? kd : shade_model(MODEL, n, v, pos, kd, m, footprint);
 }
 
 #ifdef MSAA
@@ -116,10 +131,11 @@ void main() {
         return;
     }
 #endif
+    Footprint footprint = normal_footprint(surface_normal(s[0]), surface_w(s[0]));
     if (STEP == MSAA_SHADE_ONCE) {
         // Inside a surface: one shading, at the pixel's centre.
         out_surface = surface_pack_single(surface_normal(s[0]), surface_w(s[0]));
-        vec3 color = shade(view, in_ray, s[0], a[0]);
+        vec3 color = shade(view, in_ray, s[0], a[0], footprint);
         out_color = vec4(DIRECT ? direct_output(color) : color, 1.0);
         return;
     }
@@ -143,7 +159,7 @@ void main() {
         }
         if (!surface_covered(surface_w(s[i]))) continue;
         vec3 ray = in_ray + SAMPLE_OFFSETS[i].x * ray_dx + SAMPLE_OFFSETS[i].y * ray_dy;
-        sum += shade(view, ray, s[i], a[i]);
+        sum += shade(view, ray, s[i], a[i], footprint);
         covered += 1.0;
     }
     out_surface = surface_pack_single(surface_normal(s[best]), surface_w(s[best]));
@@ -154,7 +170,9 @@ void main() {
 #else
 void main() {
     View view = frame.views[push.view_index];
-    vec3 color = shade(view, in_ray, SURFACE_TEXEL(subpassLoad(g_surface)), subpassLoad(g_albedo));
+    SURFACE_T surface = SURFACE_TEXEL(subpassLoad(g_surface));
+    Footprint footprint = normal_footprint(surface_normal(surface), surface_w(surface));
+    vec3 color = shade(view, in_ray, surface, subpassLoad(g_albedo), footprint);
     out_color = vec4(DIRECT ? direct_output(color) : color, 1.0);
 }
 #endif

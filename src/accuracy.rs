@@ -134,6 +134,17 @@ pub fn speckle(mask: &[bool], width: u32, min: usize) -> (usize, usize) {
     (lines, specks)
 }
 
+/// The error beyond rounding of `gpu` against `truth` over the pixels of `mask`: the mean of
+/// Σ max(|d| − 1, 0) over the three channels (1/255) — what differs beyond the half-unit
+/// rounding every pixel carries (a highlight's error, not the image's noise floor).
+pub fn excess_error(gpu: &RgbaImage, truth: &RgbaImage, mask: &[bool]) -> f64 {
+    let pixels = gpu.data.chunks_exact(4).zip(truth.data.chunks_exact(4)).zip(mask);
+    let (sum, n) = pixels.filter(|(_, &m)| m).fold((0.0, 0usize), |(sum, n), ((p, q), _)| {
+        (sum + (0..3).map(|c| (p[c].abs_diff(q[c]) as f64 - 1.0).max(0.0)).sum::<f64>(), n + 1)
+    });
+    sum / n.max(1) as f64
+}
+
 pub fn non_finite_pixels(image: &RgbaImage) -> usize {
     image.data.chunks_exact(4).filter(|p| p[..3] == [255, 0, 255]).count()
 }

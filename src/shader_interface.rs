@@ -5,9 +5,11 @@
 // (Plain comments only at the top: an `include!`d file may not carry inner doc comments.)
 
 /// Viewports (the side-by-side comparison) in the frame uniform block.
-pub const MAX_VIEWS: usize = 2;
+pub const MAX_VIEWS: usize = 3;
 /// Lights the shaders evaluate; a scene with more is refused.
 pub const MAX_LIGHTS: usize = 4;
+/// Entries per axis of the PBR model's albedo table in the frame block (μ_o × α²).
+pub const BRDF_TABLE_SIZE: usize = 16;
 /// Materials in the material uniform block; a scene with more is refused.
 pub const MAX_MATERIALS: usize = 64;
 /// Image textures (MTL `map_Kd`) the globals set binds; a scene with more is refused.
@@ -33,6 +35,11 @@ pub const INTEGRATOR_RK4: u32 = 3;
 /// Illumination model ids: shade.frag's `MODEL`, gbuffer.vert's `VERTEX_MODEL`.
 pub const MODEL_BLINN_PHONG: u32 = 0;
 pub const MODEL_GOOCH: u32 = 1;
+pub const MODEL_PBR: u32 = 2;
+/// lighting.glsl's `SPECULAR_AA` (`common::settings::SpecularAa`).
+pub const SPECULAR_AA_OFF: u32 = 0;
+pub const SPECULAR_AA_SUBPIXEL: u32 = 1;
+pub const SPECULAR_AA_WIDENED: u32 = 2;
 /// shade.frag's `MODEL` when subpass 0 already lit the pixel per vertex: copy it through.
 pub const SHADE_PASSTHROUGH: u32 = 3;
 
@@ -70,6 +77,7 @@ pub const FRINGE_EDGE_SEGMENTS: u32 = 64;
 pub const SPEC_LIGHT_COUNT: u32 = 8;
 pub const SPEC_LIGHT_SHAPED: u32 = 10;
 pub const SPEC_EMISSIVE: u32 = 11;
+pub const SPEC_SPECULAR_AA: u32 = 12;
 /// shade.frag's `MODEL` and `DIRECT` (writing the output image: no post pass).
 pub const SPEC_SHADE_MODEL: u32 = 0;
 pub const SPEC_DIRECT: u32 = 1;
@@ -138,6 +146,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("NODE_CUBE_IN_FRONT", NODE_CUBE_IN_FRONT),
     ("NODE_EYE_OUTSIDE", NODE_EYE_OUTSIDE),
     ("MAX_VIEWS", MAX_VIEWS as u32),
+    ("BRDF_TABLE_SIZE", BRDF_TABLE_SIZE as u32),
     ("MAX_LIGHTS", MAX_LIGHTS as u32),
     ("MAX_MATERIALS", MAX_MATERIALS as u32),
     ("MAX_TEXTURES", MAX_TEXTURES as u32),
@@ -153,6 +162,10 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("INTEGRATOR_RK4", INTEGRATOR_RK4),
     ("MODEL_BLINN_PHONG", MODEL_BLINN_PHONG),
     ("MODEL_GOOCH", MODEL_GOOCH),
+    ("MODEL_PBR", MODEL_PBR),
+    ("SPECULAR_AA_OFF", SPECULAR_AA_OFF),
+    ("SPECULAR_AA_SUBPIXEL", SPECULAR_AA_SUBPIXEL),
+    ("SPECULAR_AA_WIDENED", SPECULAR_AA_WIDENED),
     ("SHADE_PASSTHROUGH", SHADE_PASSTHROUGH),
     ("DETECTOR_NONE", DETECTOR_NONE),
     ("DETECTOR_DEPTH_NORMAL", DETECTOR_DEPTH_NORMAL),
@@ -166,6 +179,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("SPEC_ALPHA_MASK", SPEC_ALPHA_MASK),
     ("SPEC_LIGHT_SHAPED", SPEC_LIGHT_SHAPED),
     ("SPEC_EMISSIVE", SPEC_EMISSIVE),
+    ("SPEC_SPECULAR_AA", SPEC_SPECULAR_AA),
     ("SPEC_COVERAGE", SPEC_COVERAGE),
     ("COVERAGE_NONE", COVERAGE_NONE),
     ("COVERAGE_SPHERE", COVERAGE_SPHERE),

@@ -82,9 +82,10 @@ fn bare_models_are_framed() {
     common::finish(gpu);
 }
 
-/// Side by side keeps a bare model's size: a tall scan (Nefertiti's bust) in each half of a
-/// `--compare` frame is as tall as alone in the frame (within 10 %; it was half), where a
-/// wide one (the cow) still fits across its half.
+/// Side by side keeps a bare model's size as far as its view's width allows: a tall scan
+/// (Nefertiti's bust) in each third of a `--compare` frame is at least three quarters as tall
+/// as alone in the frame (without framing by its box it was a third), where a wide one (the
+/// cow) still fits across its third.
 #[test]
 fn side_by_side_keeps_a_models_size() {
     let (w, h) = (640u32, 360u32);
@@ -116,13 +117,16 @@ fn side_by_side_keeps_a_models_size() {
         let path = dir.join(format!("{name}.obj"));
         let mut scene = illum::scene::staging::load_with(Some(&path), options).expect("model loads");
         let alone = bounds(&mut scene, &single, (0, w)).expect("the model is drawn");
-        let half = bounds(&mut scene, &compare, (0, w / 2)).expect("the model is drawn in the left half");
-        let (tall_alone, tall_half) = ((alone.3 - alone.2) as f64, (half.3 - half.2) as f64);
-        eprintln!("{name}: {tall_alone} px tall alone, {tall_half} px in half the frame, {half:?}");
+        let third = bounds(&mut scene, &compare, (0, w / 3)).expect("the model is drawn in the left third");
+        let (tall_alone, tall_third) = ((alone.3 - alone.2) as f64, (third.3 - third.2) as f64);
+        eprintln!("{name}: {tall_alone} px tall alone, {tall_third} px in a third of the frame, {third:?}");
         if name == "nefertiti" {
-            assert!(tall_half >= 0.9 * tall_alone, "{name} keeps its height side by side: {tall_half} vs {tall_alone}");
+            assert!(
+                tall_third >= 0.75 * tall_alone,
+                "{name} keeps its height side by side: {tall_third} vs {tall_alone}"
+            );
         }
-        assert!(half.0 > 0 && half.1 < w / 2 && half.2 > 0 && half.3 < h, "{name} fits in its half: {half:?}");
+        assert!(third.0 > 0 && third.1 < w / 3 && third.2 > 0 && third.3 < h, "{name} fits in its third: {third:?}");
     }
     common::finish(gpu);
 }
@@ -324,6 +328,30 @@ fn bad_textures_are_named_and_outside_ones_refused() {
     std::fs::write(dir.join("outside.png"), b"x").expect("outside");
     let e = parse("newmtl a\nmap_Kd ../outside.png\n").expect_err("outside the folder");
     assert!(e.to_string().contains("inside the asset folder"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The MTL PBR extension's `Pm` and `Pr` set the PBR model's metallic and roughness; without
+/// them the roughness follows the shininess (`Ns`); a value that is no number in 0..=1 is an
+/// error naming the file and the key.
+#[test]
+fn mtl_pm_and_pr_set_metallic_and_roughness() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("mtl-pbr-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n";
+    let parse = |mtl: &str| {
+        std::fs::write(dir.join("m.mtl"), mtl).expect("mtl");
+        illum::scene::obj::parse_with_notes(obj.as_bytes(), "m.obj", &dir, &dir, 40.0)
+    };
+    let (mesh, _) = parse("newmtl a\nNs 30\nPm 0.75\nPr 0.2\n").expect("loads");
+    assert_eq!(mesh.materials[0].metallic_roughness(), (0.75, 0.2));
+    let (mesh, _) = parse("newmtl a\nNs 30\n").expect("loads");
+    let (metallic, roughness) = mesh.materials[0].metallic_roughness();
+    // s = 2 / α² − 2 with α = r²: s = 30 is r = (2 / 32)^¼ = 0.5.
+    assert!(metallic == 0.0 && (roughness - 0.5).abs() < 1e-12, "{roughness}");
+    let e = parse("newmtl a\nPr 1.5\n").expect_err("out of range");
+    assert!(e.to_string().contains("m.obj") && e.to_string().contains("Pr"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -88,14 +88,16 @@ fn side_by_side_views_are_labelled() {
     let settings = illum::render::RenderSettings { particle_time: None, compare: true, ..Default::default() };
     let (plain, _) = h.capture(&mut scene, &settings, 1).expect("the frame without labels");
     common::finish(h);
-    // A label's box: from the view's corner, under 200 × 40 px.
-    let in_box = |x: u32, y: u32| y < 40 && (x < 200 || (320..520).contains(&x));
-    let (mut inside, mut outside) = ([0usize; 2], 0usize);
+    // A label's box: from its view's corner (a view per model, a third of the width each),
+    // under 180 × 40 px.
+    let view_of = |x: u32| (x / (plain.width / 3)).min(2) as usize;
+    let in_box = |x: u32, y: u32| y < 40 && x - view_of(x) as u32 * (plain.width / 3) < 180;
+    let (mut inside, mut outside) = ([0usize; 3], 0usize);
     for y in 0..plain.height {
         for x in 0..plain.width {
             if labelled.pixel(x, y).iter().zip(plain.pixel(x, y)).any(|(a, b)| a.abs_diff(b) > 1) {
                 match in_box(x, y) {
-                    true => inside[usize::from(x >= 320)] += 1,
+                    true => inside[view_of(x)] += 1,
                     false => outside += 1,
                 }
             }

@@ -31,7 +31,10 @@ layout(set = 0, binding = 0, std140) uniform FrameBlock {
     vec4 background_bottom; // linear rgb at the bottom row
     vec4 extent;            // width, height, 1/width, 1/height of the whole image (a tile's too)
     vec4 options;           // x: energy-normalized specular, y: a tile's first row in the image,
-                            // z: absolute depth threshold
+                            // z: absolute depth threshold, w: tone mapping (1: PBR Neutral)
+    vec4 pbr;               // x: the widened specular anti-aliasing's variance, y: energy
+                            // compensation on (1), z: unused, w: the widening's bound
+    vec4 brdf_albedo[BRDF_TABLE_SIZE * BRDF_TABLE_SIZE / 4]; // E(mu_o, alpha^2), row-major
 } frame;
 
 struct Material {
@@ -41,6 +44,7 @@ struct Material {
     vec4 wood_dark;    // rgb, w = ring wobble (noise amplitude, in rings)
     vec4 wood_params;  // x: noise frequency (per object-space unit), y: turbulence octaves, z: ring fall width
     vec4 emissive;     // rgb: emitted radiance (linear), added under every model; w: alpha cutoff (< 0: none)
+    vec4 pbr;          // metallic, roughness, the dark wood rings' roughness, unused
 };
 
 layout(set = 0, binding = 1, std140) uniform MaterialBlock {

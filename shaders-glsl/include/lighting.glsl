@@ -1,4 +1,5 @@
-// Blinn-Phong and Gooch shading. Mirrors src/reference/shading.rs.
+// The illumination models: Blinn-Phong and Gooch (src/reference/shading.rs) and glTF's
+// metallic-roughness BRDF (src/reference/brdf.rs), each mirroring its f64 twin.
 #ifndef LIGHTING_GLSL
 #define LIGHTING_GLSL
 #include "frame.glsl"
@@ -11,6 +12,9 @@ layout(constant_id = SPEC_LIGHT_COUNT) const int LIGHT_COUNT = 1;
 // material emits: per-frame facts, so a pixel pays only for what the scene uses.
 layout(constant_id = SPEC_LIGHT_SHAPED) const bool LIGHT_SHAPED = false;
 layout(constant_id = SPEC_EMISSIVE) const bool EMISSIVE = false;
+// The PBR model's specular anti-aliasing, SPECULAR_AA_* (a stage with no footprint passes a
+// zero one: the lobe at its normal).
+layout(constant_id = SPEC_SPECULAR_AA) const int SPECULAR_AA = SPECULAR_AA_OFF;
 
 // Normalizes without NaN for a zero vector (returns ~0 instead).
 vec3 safe_normalize(vec3 v) { return v * inversesqrt(max(dot(v, v), 1e-16)); }
@@ -90,6 +94,122 @@ vec3 gooch(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m) {
     float strength = clamp(m.coeffs.y, 0.0, 1.0);
     // Emission adds to the tone: the surface's own light, which no key light shades.
     return mix(color, frame.highlight.rgb, (weight_max > 0.0 ? highlight / weight_max : 0.0) * strength) + (EMISSIVE ? m.emissive.rgb : vec3(0.0));
+}
+
+// glTF 2.0's metallic-roughness BRDF (its specification's Appendix B): GGX distribution,
+// height-correlated Smith visibility (Heitz 2014), Schlick's Fresnel with F0 = mix(0.04, base,
+// metallic), Lambert diffuse (1 - F) base (1 - metallic) / pi. Each light adds
+// pi f E (n.l): the pi makes a white Lambert surface facing a light as bright as Blinn-Phong's
+// diffuse. f64 twin: src/reference/brdf.rs.
+const float PBR_PI = 3.14159265358979323846;
+const float PBR_MIN_ALPHA = 0.002;           // roughness 0 would make D a delta
+
+// D with |n x h|^2 for 1 - (n.h)^2, which keeps the peak's precision in f32 (Filament's form);
+// the denominator is at least a2 for a unit h, and bounded by it where h is none (l = -v).
+float ggx_distribution(float ndh, float cross2, float a2) {
+    float k = sqrt(a2) / max(cross2 + ndh * ndh * a2, a2);
+    return k * k * (1.0 / PBR_PI);
+}
+
+// V = G / (4 n.l n.v), height-correlated; n.l > 0 and n.v > 0.
+float smith_visibility(float ndl, float ndv, float a2) {
+    float gv = ndl * sqrt(ndv * ndv * (1.0 - a2) + a2);
+    float gl = ndv * sqrt(ndl * ndl * (1.0 - a2) + a2);
+    return 0.5 / max(gv + gl, 1e-30);
+}
+
+vec3 schlick_fresnel(vec3 f0, float vdh) {
+    float m = clamp(1.0 - vdh, 0.0, 1.0);
+    float m2 = m * m;
+    return f0 + (1.0 - f0) * (m2 * m2 * m);
+}
+
+// The specular lobe's directional albedo with F = 1 at view cosine `mu` and `a2`, bilinear in
+// mu and a2^(1/4) (perceptual roughness) in the frame's table (reference::brdf::AlbedoTable::lookup).
+float albedo_entry(int i, int j) {
+    int k = i * BRDF_TABLE_SIZE + j;
+    return frame.brdf_albedo[k >> 2][k & 3];
+}
+
+float specular_albedo(float mu, float a2) {
+    const float last = float(BRDF_TABLE_SIZE - 1);
+    float x = clamp(mu * last, 0.0, last), y = clamp(sqrt(sqrt(a2)) * last, 0.0, last);
+    int i = min(int(x), BRDF_TABLE_SIZE - 2), j = min(int(y), BRDF_TABLE_SIZE - 2);
+    float fx = x - float(i), fy = y - float(j);
+    float top = mix(albedo_entry(i, j), albedo_entry(i, j + 1), fy);
+    float bottom = mix(albedo_entry(i + 1, j), albedo_entry(i + 1, j + 1), fy);
+    return mix(top, bottom, fx);
+}
+
+// The roughness at a point of colour `base`: the material's, blended towards the dark wood
+// rings' (m.pbr.z, equal to m.pbr.y where no wood is drawn) by where `base` lies between the
+// two ring colours.
+float pbr_roughness(vec3 base, Material m) {
+    vec3 span = m.wood_dark.rgb - m.wood_light.rgb;
+    float ring = clamp(dot(base - m.wood_light.rgb, span) / max(dot(span, span), 1e-8), 0.0, 1.0);
+    return mix(m.pbr.y, m.pbr.z, ring);
+}
+
+// The specular lobe pi D V (n.l) at normal `n` (unit), light `l`, view `v`, half vector `h`.
+float pbr_lobe(vec3 n, vec3 l, vec3 v, vec3 h, float a2) {
+    float ndl = dot(n, l);
+    vec3 c = cross(n, h);
+    float lobe = PBR_PI * ggx_distribution(max(dot(n, h), 0.0), dot(c, c), a2)
+        * smith_visibility(max(ndl, 1e-4), max(dot(n, v), 1e-4), a2) * ndl;
+    return ndl > 0.0 ? lobe : 0.0;
+}
+
+// The normal's change across the pixel (dn/dx, dn/dy in screen space); zero: a point, the
+// exact BRDF at the pixel's centre.
+struct Footprint { vec3 dx; vec3 dy; };
+
+// Specular anti-aliasing (common::settings::SpecularAa). SUBPIXEL: the lobe is the mean over
+// the pixel's 2x2 ordered grid of normals n + (+-1/4) dn/dx + (+-1/4) dn/dy — the pixel's
+// integral of the lobe over its normals, which vary across it far faster than the light and
+// view directions do. WIDENED: the lobe at n with alpha^2 + 2 sigma^2 (|dn/dx|^2 + |dn/dy|^2),
+// sigma^2 = frame.pbr.x, the widening bounded by frame.pbr.w (Tokuyoshi & Kaplanyan 2021).
+const vec2 SUBPIXEL_NORMALS[4] = vec2[4](vec2(-0.25, -0.25), vec2(0.25, -0.25), vec2(-0.25, 0.25), vec2(0.25, 0.25));
+
+vec3 pbr(vec3 n, vec3 v, vec3 pos, vec3 base, Material m, Footprint footprint) {
+    float metallic = m.pbr.x;
+    float roughness = pbr_roughness(base, m);
+    float alpha = max(roughness * roughness, PBR_MIN_ALPHA);
+    float spread = dot(footprint.dx, footprint.dx) + dot(footprint.dy, footprint.dy);
+    float widening = SPECULAR_AA == SPECULAR_AA_WIDENED ? min(2.0 * frame.pbr.x * spread, frame.pbr.w) : 0.0;
+    float a2 = min(alpha * alpha + widening, 1.0);
+    float ndv = max(dot(n, v), 1e-4);                // grazing: V divides by n.v
+    vec3 f0 = mix(vec3(0.04), base, metallic);
+    // Energy compensation: the lobe scaled by 1 + F0 (1/E - 1) (Fdez-Aguera 2019).
+    vec3 scale = frame.pbr.y != 0.0 ? 1.0 + f0 * (1.0 / specular_albedo(ndv, a2) - 1.0) : vec3(1.0);
+    vec3 color = frame.ambient.rgb * m.coeffs.x * base * (1.0 - metallic);
+    for (int i = 0; i < LIGHT_COUNT; ++i) {
+        vec3 l;
+        vec3 arriving = light_arriving(i, pos, l);
+        float ndl = dot(n, l);
+        vec3 lv = l + v;
+        vec3 h = lv * inversesqrt(max(dot(lv, lv), 1e-16));
+        vec3 f = schlick_fresnel(f0, abs(dot(v, h)));
+        vec3 diffuse = (1.0 - f) * base * (1.0 - metallic) * max(ndl, 0.0);
+        float lobe = 0.0;
+        if (SPECULAR_AA == SPECULAR_AA_SUBPIXEL && spread > 0.0) {
+            for (int k = 0; k < 4; ++k) {
+                vec2 o = SUBPIXEL_NORMALS[k];
+                lobe += 0.25 * pbr_lobe(safe_normalize(n + o.x * footprint.dx + o.y * footprint.dy), l, v, h, a2);
+            }
+        } else {
+            lobe = pbr_lobe(n, l, v, h, a2);
+        }
+        // A select: the unlit side gets nothing, and no NaN survives.
+        color += ndl > 0.0 ? arriving * (diffuse + f * scale * lobe) : vec3(0.0);
+    }
+    return EMISSIVE ? color + m.emissive.rgb : color;
+}
+
+// The colour of illumination model `model` (MODEL_*): every stage that lights calls this.
+vec3 shade_model(int model, vec3 n, vec3 v, vec3 pos, vec3 kd, Material m, Footprint footprint) {
+    if (model == MODEL_GOOCH) return gooch(n, v, pos, kd, m);
+    if (model == MODEL_PBR) return pbr(n, v, pos, kd, m, footprint);
+    return blinn_phong(n, v, pos, kd, m);
 }
 
 #endif

@@ -91,6 +91,8 @@ impl OnOff {
 pub enum ModelArg {
     BlinnPhong,
     Gooch,
+    /// glTF's physically based metallic-roughness model.
+    Pbr,
 }
 
 impl From<ModelArg> for Model {
@@ -98,6 +100,7 @@ impl From<ModelArg> for Model {
         match m {
             ModelArg::BlinnPhong => Model::BlinnPhong,
             ModelArg::Gooch => Model::Gooch,
+            ModelArg::Pbr => Model::Pbr,
         }
     }
 }

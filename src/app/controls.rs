@@ -105,7 +105,7 @@ impl Controls {
     /// `frame_ms`: the recent frames' interval, `None` for a still scene drawn on demand.
     pub fn title(&self, frame_ms: Option<f64>, gpu_ms: Option<f64>) -> String {
         let models = if self.view.compare {
-            "Blinn-Phong | Gooch (side by side)".to_string()
+            format!("{} (side by side)", Model::ALL.map(label).join(" | "))
         } else {
             label(self.view.model).to_string()
         };
@@ -153,6 +153,7 @@ pub fn label(model: Model) -> &'static str {
     match model {
         Model::BlinnPhong => "Blinn-Phong",
         Model::Gooch => "Gooch",
+        Model::Pbr => "PBR",
     }
 }
 

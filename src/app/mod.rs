@@ -19,6 +19,7 @@ pub mod hot_reload;
 pub mod input;
 pub mod overlay;
 pub mod panel;
+mod panel_timing;
 pub mod particle_clock;
 pub mod presenter;
 pub mod rig;

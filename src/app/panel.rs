@@ -70,7 +70,7 @@ pub fn show(root: &mut egui::Ui, edits: &mut Edits<'_>, info: &PanelInfo<'_>) ->
             lights_section(ui, scene);
             material_section(ui, scene, selected, **selection);
             model_section(ui, base);
-            timing_section(ui, info);
+            super::panel_timing::timing_section(ui, info);
             ui.collapsing("Scene graph", |ui| {
                 for root in (0..scene.nodes.len()).filter(|&i| scene.nodes[i].parent.is_none()) {
                     if let Some(clicked) = tree(ui, scene, root, **selection) {
@@ -152,8 +152,9 @@ fn view_section(ui: &mut egui::Ui, view: &mut ViewState, obj: bool) {
     ui.horizontal(|ui| {
         if view.compare {
             // Side by side shows every model: one button lit would say otherwise.
-            let all: Vec<&str> = Model::ALL.iter().map(|&m| super::controls::label(m)).collect();
-            ui.label(format!("{}: side by side", all.join(" and ")));
+            let all = Model::ALL.map(super::controls::label);
+            let (last, rest) = all.split_last().expect("models");
+            ui.label(format!("{} and {last}: side by side", rest.join(", ")));
             return;
         }
         for model in Model::ALL {
@@ -248,6 +249,13 @@ fn material_section(ui: &mut egui::Ui, scene: &mut Scene, selected: &mut usize, 
         ui.add(egui::Slider::new(&mut m.ambient, 0.0..=1.0).text("ambient"));
         ui.add(egui::Slider::new(&mut m.specular, 0.0..=2.0).text("specular"));
         ui.add(egui::Slider::new(&mut m.shininess, 1.0..=512.0).logarithmic(true).text("shininess"));
+        let (mut metallic, mut roughness) = m.metallic_roughness();
+        if ui.add(egui::Slider::new(&mut metallic, 0.0..=1.0).text("metallic (PBR)")).changed() {
+            m.metallic = Some(metallic);
+        }
+        if ui.add(egui::Slider::new(&mut roughness, 0.0..=1.0).text("roughness (PBR)")).changed() {
+            m.roughness = Some(roughness);
+        }
         ui.checkbox(&mut m.wood, "procedural wood");
         if m.wood {
             ui.add(egui::Slider::new(&mut m.wood_frequency, 0.05..=20.0).logarithmic(true).text("frequency"));
@@ -264,6 +272,14 @@ fn model_section(ui: &mut egui::Ui, base: &mut RenderSettings) {
         base.tone_map =
             if neutral { crate::common::color::ToneMap::Neutral } else { crate::common::color::ToneMap::Off };
     }
+    ui.collapsing("PBR", |ui| {
+        egui::ComboBox::from_label("specular AA").selected_text(base.pbr.specular_aa.name()).show_ui(ui, |ui| {
+            for aa in crate::common::settings::SpecularAa::ALL {
+                ui.selectable_value(&mut base.pbr.specular_aa, aa, aa.name());
+            }
+        });
+        ui.checkbox(&mut base.pbr.energy_compensation, "energy compensation");
+    });
     ui.collapsing("Gooch", |ui| {
         let g = &mut base.gooch;
         ui.add(egui::Slider::new(&mut g.b, 0.0..=1.0).text("b (blue)"));
@@ -279,69 +295,6 @@ fn model_section(ui: &mut egui::Ui, base: &mut RenderSettings) {
         ui.add(egui::Slider::new(&mut c.width, 1..=8).text("width px"));
         colour(ui, &mut c.color, "line colour");
     });
-}
-
-fn timing_section(ui: &mut egui::Ui, info: &PanelInfo<'_>) {
-    ui.collapsing("Frame time", |ui| {
-        let last = |v: &[f64]| v.last().map_or("-".to_string(), |t| format!("{t:.1} ms"));
-        ui.label(format!("frame {} · GPU {}", last(info.frame_ms), last(info.gpu_ms)));
-        let white = [(info.frame_ms, egui::Color32::WHITE), (info.gpu_ms, egui::Color32::from_rgb(255, 160, 40))];
-        graph(ui, &white);
-        // The GPU passes, each its own colour, on their own scale.
-        let passes: Vec<(&[f64], egui::Color32)> =
-            info.passes.iter().enumerate().map(|(i, (_, v))| (&v[..], PASS_COLOURS[i % PASS_COLOURS.len()])).collect();
-        if passes.iter().any(|(v, _)| v.len() >= 2) {
-            graph(ui, &passes);
-            ui.horizontal_wrapped(|ui| {
-                for (i, (name, v)) in info.passes.iter().enumerate() {
-                    let colour = PASS_COLOURS[i % PASS_COLOURS.len()];
-                    let text = egui::RichText::new(format!("{name} {}", last(v))).color(colour);
-                    ui.add(egui::Label::new(text).extend());
-                }
-            });
-        }
-        match info.validation_messages {
-            Some(n) => ui.label(format!("validation messages: {n}")),
-            None => ui.label("validation: off (--validation)"),
-        };
-    });
-}
-
-const PASS_COLOURS: [egui::Color32; 5] = [
-    egui::Color32::from_rgb(120, 200, 255),
-    egui::Color32::from_rgb(140, 230, 120),
-    egui::Color32::from_rgb(230, 200, 90),
-    egui::Color32::from_rgb(240, 120, 200),
-    egui::Color32::from_rgb(190, 160, 255),
-];
-
-/// Time series as lines over a shared scale, 0 at the bottom.
-fn graph(ui: &mut egui::Ui, series: &[(&[f64], egui::Color32)]) {
-    let (rect, _) = ui.allocate_exact_size(egui::vec2(ui.available_width(), 60.0), egui::Sense::hover());
-    let painter = ui.painter_at(rect);
-    painter.rect_filled(rect, 2.0, egui::Color32::from_gray(30));
-    let top = series.iter().flat_map(|(v, _)| v.iter()).fold(1.0f64, |m, &v| m.max(v));
-    for &(values, color) in series {
-        if values.len() < 2 {
-            continue;
-        }
-        let points: Vec<egui::Pos2> = values
-            .iter()
-            .enumerate()
-            .map(|(i, &v)| {
-                let x = rect.left() + rect.width() * i as f32 / (values.len() - 1) as f32;
-                egui::pos2(x, rect.bottom() - rect.height() * (v / top) as f32)
-            })
-            .collect();
-        painter.add(egui::Shape::line(points, egui::Stroke::new(1.0, color)));
-    }
-    painter.text(
-        rect.left_top(),
-        egui::Align2::LEFT_TOP,
-        format!("{top:.0} ms"),
-        egui::FontId::monospace(10.0),
-        egui::Color32::GRAY,
-    );
 }
 
 fn colour(ui: &mut egui::Ui, rgb: &mut [f64; 3], label: &str) {

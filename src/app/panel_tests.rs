@@ -44,17 +44,17 @@ fn frame(ctx: &egui::Context, scene: &mut Scene, selection: Option<usize>, compa
     text
 }
 
-/// Selecting a node opens the Material section on its material; side by side names both
-/// models instead of lighting one model's button.
+/// Selecting a node opens the Material section on its material; side by side names every
+/// model instead of lighting one model's button.
 #[test]
-fn a_selection_opens_its_material_and_side_by_side_names_both_models() {
+fn a_selection_opens_its_material_and_side_by_side_names_every_model() {
     let ctx = egui::Context::default();
     let mut scene = crate::scene::demo::demo().expect("demo");
     assert!(!frame(&ctx, &mut scene, None, false).contains("shininess"), "closed with nothing selected");
     let ball = scene.nodes.iter().position(|n| n.shape.is_some()).expect("a shape");
     assert!(frame(&ctx, &mut scene, Some(ball), false).contains("shininess"), "opened by the selection");
     let both = frame(&ctx, &mut scene, None, true);
-    assert!(both.contains("Blinn-Phong and Gooch: side by side"), "{both}");
+    assert!(both.contains("Blinn-Phong, Gooch and PBR: side by side"), "{both}");
 }
 
 /// A scene with cameras of its own (a glTF's) offers them; one without shows no camera list.

@@ -8,15 +8,18 @@ use serde::{Deserialize, Serialize};
 pub enum Model {
     BlinnPhong,
     Gooch,
+    /// glTF 2.0's metallic-roughness BRDF (its specification's Appendix B).
+    Pbr,
 }
 
 impl Model {
-    pub const ALL: [Model; 2] = [Model::BlinnPhong, Model::Gooch];
+    pub const ALL: [Model; 3] = [Model::BlinnPhong, Model::Gooch, Model::Pbr];
 
     pub fn name(self) -> &'static str {
         match self {
             Model::BlinnPhong => "blinn-phong",
             Model::Gooch => "gooch",
+            Model::Pbr => "pbr",
         }
     }
 
@@ -25,14 +28,13 @@ impl Model {
         match self {
             Model::BlinnPhong => crate::shader_interface::MODEL_BLINN_PHONG,
             Model::Gooch => crate::shader_interface::MODEL_GOOCH,
+            Model::Pbr => crate::shader_interface::MODEL_PBR,
         }
     }
 
     pub fn next(self) -> Model {
-        match self {
-            Model::BlinnPhong => Model::Gooch,
-            Model::Gooch => Model::BlinnPhong,
-        }
+        let i = Self::ALL.iter().position(|&m| m == self).unwrap_or(0);
+        Self::ALL[(i + 1) % Self::ALL.len()]
     }
 }
 
@@ -179,6 +181,63 @@ impl Default for GoochParams {
     }
 }
 
+/// The PBR model's specular anti-aliasing: what a pixel's highlight is made of where its
+/// normals vary within the pixel (the G-buffer normal's screen-space derivatives say how much).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SpecularAa {
+    /// The lobe at the pixel centre's normal alone: a highlight smaller than a pixel is hit or
+    /// missed.
+    #[default]
+    Off,
+    /// The lobe averaged over the pixel's 2×2 ordered grid of normals (the pixel's integral of
+    /// the lobe over its normals, which vary across it far faster than the light and view
+    /// directions do).
+    Subpixel,
+    /// The lobe at the centre with α² widened by the normal's screen-space variance
+    /// (Tokuyoshi & Kaplanyan, "Stable Geometric Specular Antialiasing with Projected-Space
+    /// NDF Filtering", JCGT 2021: σ² = 1/(2π), bounded by κ = 0.18).
+    Widened,
+}
+
+impl SpecularAa {
+    pub const ALL: [SpecularAa; 3] = [SpecularAa::Subpixel, SpecularAa::Widened, SpecularAa::Off];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            SpecularAa::Off => "off",
+            SpecularAa::Subpixel => "subpixel",
+            SpecularAa::Widened => "widened",
+        }
+    }
+
+    /// The shaders' id (`SPECULAR_AA_*` in src/shader_interface.rs).
+    pub fn index(self) -> u32 {
+        use crate::shader_interface as si;
+        match self {
+            SpecularAa::Off => si::SPECULAR_AA_OFF,
+            SpecularAa::Subpixel => si::SPECULAR_AA_SUBPIXEL,
+            SpecularAa::Widened => si::SPECULAR_AA_WIDENED,
+        }
+    }
+}
+
+/// How the PBR model is evaluated: the bench's variants, the defaults what a user gets.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PbrParams {
+    pub specular_aa: SpecularAa,
+    /// The specular lobe scaled by the energy single scattering loses (Fdez-Agüera 2019):
+    /// rough metals keep their brightness.
+    pub energy_compensation: bool,
+}
+
+impl Default for PbrParams {
+    fn default() -> Self {
+        Self { specular_aa: SpecularAa::Subpixel, energy_compensation: true }
+    }
+}
+
 /// Part of a larger image: the frame shows the pixels of the full `width` × `height` image
 /// from (`x`, `y`) on, at the target's size, exactly as the untiled frame would draw them
 /// (same camera, tessellation, background) — for captures larger than memory or the device's
@@ -226,6 +285,7 @@ pub struct RenderSettings {
     pub energy_normalized: bool,
     pub contour: ContourParams,
     pub gooch: GoochParams,
+    pub pbr: PbrParams,
     pub background_top: [f64; 3],
     pub background_bottom: [f64; 3],
     /// What only the bench and tests vary.
@@ -265,6 +325,7 @@ impl Default for RenderSettings {
             energy_normalized: false,
             contour: ContourParams::default(),
             gooch: GoochParams::default(),
+            pbr: PbrParams::default(),
             background_top: [0.10, 0.11, 0.14],
             background_bottom: [0.02, 0.02, 0.03],
             bench: BenchOverrides::default(),

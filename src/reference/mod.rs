@@ -3,6 +3,7 @@
 //! view matrices of `render::frame_data::view_setups`, so both see the same camera — but
 //! never a GPU object; `crate::accuracy` is what compares the two.
 
+pub mod brdf;
 pub mod bvh;
 pub mod contour;
 pub mod features;

@@ -266,6 +266,10 @@ impl<'a> Caster<'a> {
         let linear = match view.model {
             Model::BlinnPhong => blinn_phong(n, v, pos, kd, &material, lights, settings.energy_normalized),
             Model::Gooch => gooch(n, v, pos, kd, &material, lights, &settings.gooch),
+            Model::Pbr => {
+                let roughness = super::brdf::roughness_at(kd, &material, material.wood && settings.wood);
+                super::brdf::pbr(n, v, pos, kd, &material, roughness, lights, 0.0, &settings.pbr)
+            }
         };
         RaySample {
             gbuffer: GBufferSample { covered: true, inverse_z: 1.0 / z_view, z: z_view, normal: n },

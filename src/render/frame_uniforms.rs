@@ -3,7 +3,7 @@
 
 use super::frame_data::{scaled, ViewSetup};
 use super::uniforms::{FrameUniform, Mat4, MaterialUniform, MaterialsUniform, Vec4};
-use crate::common::settings::RenderSettings;
+use crate::common::settings::{RenderSettings, SpecularAa};
 use crate::common::view::full_extent;
 use crate::scene::camera::Camera;
 use crate::scene::graph::Scene;
@@ -64,6 +64,11 @@ pub fn frame_uniforms(
         count: shown.len() as u32,
         shaped: shown.iter().any(|l| l.falloff || l.kind == crate::scene::light::LightKind::Spot),
         emissive: scene.materials.iter().take(MAX_MATERIALS).any(|m| m.emissive.iter().any(|&e| e != 0.0)),
+        specular_aa: if settings.viewport_models().contains(&crate::common::settings::Model::Pbr) {
+            settings.pbr.specular_aa
+        } else {
+            SpecularAa::Off
+        },
     };
     frame.ambient = v4([1.0, 1.0, 1.0], 0.0);
     let g = &settings.gooch;
@@ -85,6 +90,13 @@ pub fn frame_uniforms(
         crate::common::color::ToneMap::Neutral => 1.0,
     };
     frame.options = [if settings.energy_normalized { 1.0 } else { 0.0 }, tile_y, c.absolute_threshold as f32, tone];
+    let p = &settings.pbr;
+    let flag = |on: bool| if on { 1.0 } else { 0.0 };
+    frame.pbr = [WIDENED_VARIANCE, flag(p.energy_compensation), 0.0, WIDENED_BOUND];
+    let table = crate::reference::brdf::AlbedoTable::get().values.as_flattened();
+    for (slot, four) in frame.brdf_albedo.iter_mut().zip(table.chunks_exact(4)) {
+        slot.copy_from_slice(four);
+    }
 
     let mut materials = Box::<MaterialsUniform>::default();
     for (slot, m) in materials.materials.iter_mut().zip(&scene.materials) {
@@ -92,11 +104,19 @@ pub fn frame_uniforms(
         if let Some(octaves) = settings.bench.octaves {
             u.wood_params[1] = octaves.clamp(1, 8) as f32;
         }
+        if !settings.wood {
+            u.pbr[2] = u.pbr[1]; // no rings: one roughness
+        }
         *slot = u;
     }
 
     (frame, materials, lights)
 }
+
+/// `SpecularAa::Widened`'s constants (Tokuyoshi & Kaplanyan 2021): the pixel filter's
+/// variance σ² in screen space, and κ, the most it widens α².
+const WIDENED_VARIANCE: f32 = 1.0 / (2.0 * std::f32::consts::PI);
+const WIDENED_BOUND: f32 = 0.18;
 
 /// What the lighting shaders are specialised for: the frame's light count, whether any light
 /// falls off or is a spot (else the lighting is the plain direction and colour), whether any
@@ -106,16 +126,19 @@ pub struct LightSetup {
     pub count: u32,
     pub shaped: bool,
     pub emissive: bool,
+    /// The PBR model's specular anti-aliasing (off where no view is PBR).
+    pub specular_aa: SpecularAa,
 }
 
 impl LightSetup {
     /// The pipeline constants of every stage that lights.
-    pub fn constants(&self) -> [(u32, u32); 3] {
+    pub fn constants(&self) -> [(u32, u32); 4] {
         use crate::shader_interface as si;
         [
             (si::SPEC_LIGHT_COUNT, self.count),
             (si::SPEC_LIGHT_SHAPED, self.shaped as u32),
             (si::SPEC_EMISSIVE, self.emissive as u32),
+            (si::SPEC_SPECULAR_AA, self.specular_aa.index()),
         ]
     }
 }

@@ -4,7 +4,7 @@
 //! field below).
 
 use crate::scene::material::Material;
-use crate::shader_interface::{MAX_LIGHTS, MAX_MATERIALS, MAX_VIEWS};
+use crate::shader_interface::{BRDF_TABLE_SIZE, MAX_LIGHTS, MAX_MATERIALS, MAX_VIEWS};
 use bytemuck::{Pod, Zeroable};
 
 pub type Vec4 = [f32; 4];
@@ -34,7 +34,7 @@ pub struct LightUniform {
 }
 
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct FrameUniform {
     pub views: [ViewUniform; MAX_VIEWS],
     pub lights: [LightUniform; MAX_LIGHTS],
@@ -47,9 +47,24 @@ pub struct FrameUniform {
     pub background_bottom: Vec4,
     pub extent: Vec4,
     /// x: energy-normalized specular, y: the first row of a tile in the full image, z: absolute
-    /// depth threshold, w: unused.
+    /// depth threshold, w: tone mapping (1: PBR Neutral).
     pub options: Vec4,
+    /// The PBR model: x the widened specular anti-aliasing's variance σ², y energy compensation
+    /// on (1), z unused, w the widening's bound κ.
+    pub pbr: Vec4,
+    /// The specular lobe's directional albedo E(μ_o, α²) (`reference::brdf::AlbedoTable`),
+    /// row-major, four entries a vec4.
+    pub brdf_albedo: [Vec4; BRDF_TABLE_VEC4S],
 }
+
+impl Default for FrameUniform {
+    fn default() -> Self {
+        Self::zeroed()
+    }
+}
+
+/// The albedo table's vec4s in the frame block.
+pub const BRDF_TABLE_VEC4S: usize = BRDF_TABLE_SIZE * BRDF_TABLE_SIZE / 4;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
@@ -63,6 +78,9 @@ pub struct MaterialUniform {
     pub wood_params: Vec4,
     /// rgb: the emitted radiance; w: the alpha cutoff (negative: none).
     pub emissive: Vec4,
+    /// The PBR model's metallic, roughness, the dark wood rings' roughness (= roughness where
+    /// the material draws no wood), unused.
+    pub pbr: Vec4,
 }
 
 impl From<&Material> for MaterialUniform {
@@ -80,6 +98,11 @@ impl From<&Material> for MaterialUniform {
             wood_dark: c(m.wood_dark, m.wobble),
             wood_params: [m.wood_frequency as f32, m.octaves as f32, m.ring_fall as f32, 0.0],
             emissive: c(m.emissive, m.alpha_cutoff.unwrap_or(-1.0)),
+            pbr: {
+                let (metallic, roughness) = m.metallic_roughness();
+                let dark = if m.wood { m.late_wood_roughness() } else { roughness };
+                [metallic as f32, roughness as f32, dark as f32, 0.0]
+            },
         }
     }
 }
@@ -175,9 +198,11 @@ mod tests {
             offset_of!(FrameUniform, background_bottom),
             offset_of!(FrameUniform, extent),
             offset_of!(FrameUniform, options),
+            offset_of!(FrameUniform, pbr),
+            offset_of!(FrameUniform, brdf_albedo),
             size_of::<FrameUniform>(),
         ];
-        assert_eq!(frame, [0, 352, 608, 624, 640, 656, 672, 688, 704, 720, 736, 752]);
+        assert_eq!(frame, [0, 528, 784, 800, 816, 832, 848, 864, 880, 896, 912, 928, 944, 1968]);
         let material = [
             offset_of!(MaterialUniform, base_color),
             offset_of!(MaterialUniform, coeffs),
@@ -185,10 +210,11 @@ mod tests {
             offset_of!(MaterialUniform, wood_dark),
             offset_of!(MaterialUniform, wood_params),
             offset_of!(MaterialUniform, emissive),
+            offset_of!(MaterialUniform, pbr),
             size_of::<MaterialUniform>(),
         ];
-        assert_eq!(material, [0, 16, 32, 48, 64, 80, 96]);
-        assert_eq!(size_of::<MaterialsUniform>(), 96 * MAX_MATERIALS);
+        assert_eq!(material, [0, 16, 32, 48, 64, 80, 96, 112]);
+        assert_eq!(size_of::<MaterialsUniform>(), 112 * MAX_MATERIALS);
         // std430 (node.glsl's storage buffer): a uint after a vec3 fills its fourth word.
         let node = [
             offset_of!(NodeUniform, rows),

@@ -139,3 +139,68 @@ pub fn analytic_auto() -> Scene {
     }
     s
 }
+
+/// The PBR model's test scene: a grid of spheres sweeping metallic (rows, 0 at the bottom to 1
+/// at the top) × roughness (columns, 0 to 1), one gold-coloured base, lit by a directional key
+/// light or (`point`) by a point light with inverse-square falloff and a range. Spheres only,
+/// so the reference renders it exactly.
+pub fn pbr_spheres(point: bool) -> Scene {
+    const ROUGHNESS: [f64; 5] = [0.0, 0.25, 0.5, 0.75, 1.0];
+    const METALLIC: [f64; 3] = [0.0, 0.5, 1.0];
+    let light = if point {
+        Light {
+            kind: LightKind::Point,
+            vector: DVec3::new(1.5, 2.5, 3.0),
+            intensity: 14.0,
+            falloff: true,
+            range: Some(20.0),
+            ..Light::default()
+        }
+    } else {
+        Light { kind: LightKind::Directional, vector: DVec3::new(0.4, 0.7, 1.0), intensity: 1.0, ..Light::default() }
+    };
+    let mut s = Scene {
+        camera: Camera { eye: DVec3::new(0.0, 0.0, 7.5), target: DVec3::ZERO, fov_y_deg: 40.0, ..Camera::default() },
+        lights: vec![light],
+        ..Scene::default()
+    };
+    for (row, &metallic) in METALLIC.iter().enumerate() {
+        for (column, &roughness) in ROUGHNESS.iter().enumerate() {
+            let name = format!("metallic {metallic} roughness {roughness}");
+            s.materials.push(Material {
+                metallic: Some(metallic),
+                roughness: Some(roughness),
+                ..Material::plain(&name, [0.95, 0.64, 0.34])
+            });
+            let at = DVec3::new((column as f64 - 2.0) * 1.1, (row as f64 - 1.0) * 1.1, 0.0);
+            let sphere = Shape::Sphere { radius: 0.45, tessellation: Tessellation::Fixed { slices: 128, stacks: 64 } };
+            s.add(None, &name, Transform::at(at), Some(sphere), s.materials.len() - 1);
+        }
+    }
+    s.update_world();
+    s
+}
+
+/// Smooth dielectric spheres (roughness `roughness`) in a 6 × 4 grid, each a dozen pixels
+/// across at 160 × 120, lit from above the camera: their highlights are smaller than a pixel
+/// and fall at every sub-pixel position — specular aliasing's case.
+pub fn pbr_glossy_spheres(roughness: f64) -> Scene {
+    let mut s = Scene {
+        camera: Camera { eye: DVec3::new(0.0, 0.0, 16.0), target: DVec3::ZERO, fov_y_deg: 30.0, ..Camera::default() },
+        lights: vec![Light {
+            kind: LightKind::Directional,
+            vector: DVec3::new(0.3, 0.5, 1.0),
+            intensity: 1.0,
+            ..Light::default()
+        }],
+        materials: vec![Material { roughness: Some(roughness), ..Material::plain("glossy", [0.2, 0.3, 0.8]) }],
+        ..Scene::default()
+    };
+    for i in 0..24 {
+        let at = DVec3::new((i % 6) as f64 * 1.13 - 2.8, (i / 6) as f64 * 1.17 - 1.7, 0.0);
+        let sphere = Shape::Sphere { radius: 0.45, tessellation: Tessellation::Fixed { slices: 64, stacks: 32 } };
+        s.add(None, &format!("glossy ball {i}"), Transform::at(at), Some(sphere), 0);
+    }
+    s.update_world();
+    s
+}

@@ -21,6 +21,12 @@ pub struct Material {
     pub ambient: f64,
     pub specular: f64,
     pub shininess: f64,
+    /// The PBR model's metalness, 0 (dielectric) … 1 (metal), as glTF's `metallicFactor`
+    /// (an MTL's `Pm`); unset: 0.
+    pub metallic: Option<f64>,
+    /// The PBR model's perceptual roughness, 0 … 1, as glTF's `roughnessFactor` (an MTL's
+    /// `Pr`); unset: the one whose lobe matches the shininess ([`Material::metallic_roughness`]).
+    pub roughness: Option<f64>,
     /// Whether this material is textured with procedural wood.
     pub wood: bool,
     pub wood_light: [f64; 3],
@@ -53,6 +59,8 @@ impl Default for Material {
             ambient: 0.15,
             specular: 0.5,
             shininess: 48.0,
+            metallic: None,
+            roughness: None,
             wood: false,
             wood_light: [0.80, 0.55, 0.30],
             wood_dark: [0.40, 0.20, 0.07],
@@ -107,10 +115,31 @@ impl Material {
         if !(0.0..=1.0).contains(&self.alpha) || self.alpha_cutoff.is_some_and(|c| !(0.0..=1.0).contains(&c)) {
             return Err(format!("material {}: alpha and alpha_cutoff must be in 0..=1", quote(&self.name)));
         }
+        for (name, v) in [("metallic", self.metallic), ("roughness", self.roughness)] {
+            if v.is_some_and(|v| !(0.0..=1.0).contains(&v)) {
+                return Err(format!("material {}: {name} must be in 0..=1", quote(&self.name)));
+            }
+        }
         if self.shininess < 0.0 {
             return Err(format!("material {}: shininess must be >= 0, got {}", quote(&self.name), self.shininess));
         }
         Ok(())
+    }
+
+    /// The PBR model's metallic and roughness: the material's, or where unset 0 and the
+    /// roughness r = (2 / (s + 2))^¼ of shininess s — the inverse of the mapping glTF materials
+    /// get for Blinn-Phong (s = 2 / α² − 2, α = r²), so a material written for Blinn-Phong keeps
+    /// its highlight's width.
+    pub fn metallic_roughness(&self) -> (f64, f64) {
+        let from_shininess = || (2.0 / (self.shininess.max(0.0) + 2.0)).powf(0.25);
+        (self.metallic.unwrap_or(0.0), self.roughness.unwrap_or_else(from_shininess))
+    }
+
+    /// The roughness of procedural wood's dark (late-wood) rings under PBR, where the rings
+    /// blend from the material's roughness in the light rings: half of it — late wood is
+    /// denser and takes a glossier finish than the open-pored early wood (a stated choice).
+    pub fn late_wood_roughness(&self) -> f64 {
+        self.metallic_roughness().1 * 0.5
     }
 
     pub fn plain(name: &str, rgb: [f64; 3]) -> Self {

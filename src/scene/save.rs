@@ -18,7 +18,13 @@ fn material_fields(m: &Material) -> Vec<(&'static str, Value)> {
         ("shininess", json!(m.shininess)),
         ("wood", json!(m.wood)),
     ];
-    // Emission only where there is some: a file written before it existed stays as it was.
+    // Metallic and roughness where set, emission where there is some: a file written before
+    // they existed stays as it was.
+    for (key, value) in [("metallic", m.metallic), ("roughness", m.roughness)] {
+        if let Some(v) = value {
+            fields.push((key, json!(v)));
+        }
+    }
     if m.emissive.iter().any(|&e| e != 0.0) {
         fields.push(("emissive", json!(m.emissive)));
     }

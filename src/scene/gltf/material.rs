@@ -36,11 +36,10 @@ pub struct Materials {
     pub textures: Vec<Arc<TextureData>>,
 }
 
-/// The Blinn-Phong parameters of a metallic-roughness material (`base` linear RGB). With
-/// w = 1 − roughness, the share of a metal's reflection that shows as a highlight rather than
-/// a blur: k_d = base · (1 − metallic · w / 2) — Blinn-Phong's highlight is white, so a rough
-/// metal shows its colour as a diffuse surface does and a smooth one keeps half of it;
-/// shininess s = 2 / α² − 2 with α = roughness² (the Blinn-Phong exponent whose lobe matches
+/// A metallic-roughness material (`base` linear RGB) as illum's: its base colour, metallic and
+/// roughness kept as authored (the PBR model's), and for Blinn-Phong and Gooch, with
+/// w = metallic · (1 − roughness) the share of a metal's reflection that shows as a highlight
+/// rather than a blur: shininess s = 2 / α² − 2 with α = roughness² (the Blinn-Phong exponent whose lobe matches
 /// Beckmann's of width α, Walter et al. 2007, "Microfacet Models for Refraction"), in
 /// [1, 4096]; k_s = F0 · (s + 8) / 8 at most 1, with F0 = mix(0.04, max(base), metallic · w)
 /// (glTF 2.0 Appendix B's F0 where the reflection is a highlight) and (s + 8) / 8 the
@@ -54,9 +53,11 @@ pub fn blinn_phong(name: String, base: [f64; 3], metallic: f64, roughness: f64) 
     let f0 = 0.04 + (base.iter().fold(0.0f64, |a, &b| a.max(b)) - 0.04) * highlight;
     Material {
         name,
-        base_color: base.map(|c| c.clamp(0.0, 1.0) * (1.0 - highlight / 2.0)),
+        base_color: base.map(|c| c.clamp(0.0, 1.0)),
         specular: (f0 * (shininess + 8.0) / 8.0).min(1.0),
         shininess,
+        metallic: Some(metallic),
+        roughness: Some(roughness),
         ..Material::default()
     }
 }
@@ -203,7 +204,8 @@ mod tests {
         let mid = blinn_phong("c".into(), [0.5; 3], 0.0, 0.5);
         assert!((mid.shininess - 30.0).abs() < 1e-9 && (mid.specular - 0.19).abs() < 1e-9);
         let metal = blinn_phong("d".into(), [0.9, 0.6, 0.2], 1.0, 0.0);
-        assert_eq!((metal.specular, metal.base_color[0]), (1.0, 0.45));
+        assert_eq!((metal.specular, metal.base_color[0]), (1.0, 0.9));
+        assert_eq!(metal.metallic_roughness(), (1.0, 0.0), "kept for the PBR model");
         assert!(metal.validate().is_ok() && metal.shininess == 4096.0);
         // A rough metal (glTF's default material) is drawn as a diffuse surface of its colour.
         let rough_metal = blinn_phong("e".into(), [0.9, 0.6, 0.2], 1.0, 1.0);

@@ -215,6 +215,7 @@ fn texture_file(
 
 /// An MTL material as a Blinn-Phong one: `Kd` the base colour (linear, as the MTL format's
 /// reflectances are), the largest `Ks` component the specular strength, `Ns` the shininess;
+/// the PBR extension's `Pm` and `Pr` (metallic, roughness) where present;
 /// `d` < 1 (dissolve) is noted and drawn opaque — the G-buffer holds one surface per pixel.
 fn mtl_material(m: &tobj::Material, origin: &str) -> Result<(Material, Option<String>), LoadError> {
     let mut out = Material { name: m.name.clone(), ..Material::default() };
@@ -226,6 +227,14 @@ fn mtl_material(m: &tobj::Material, origin: &str) -> Result<(Material, Option<St
     }
     if let Some(ns) = m.shininess {
         out.shininess = ns as f64;
+    }
+    for (key, field) in [("Pm", &mut out.metallic), ("Pr", &mut out.roughness)] {
+        if let Some(text) = m.unknown_param.get(key) {
+            let value = text.trim().parse::<f64>().ok().filter(|v| (0.0..=1.0).contains(v));
+            let message =
+                || format!("material {}: {key} {} is not a number in 0..=1", files::quote(&m.name), files::quote(text));
+            *field = Some(value.ok_or_else(|| LoadError::value(origin, message()))?);
+        }
     }
     out.validate().map_err(|e| LoadError::value(origin, e))?;
     let note = m
