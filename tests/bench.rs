@@ -109,6 +109,24 @@ fn quick_bench_writes_csv_and_charts() {
     let svg = std::fs::read_to_string(out.join("particles.svg")).expect("particles.svg");
     assert!(svg.contains("<circle"), "particles.svg has no points");
     check_mesh_rows(&out);
+    check_pbr_rows(&out);
+}
+
+/// pbr.csv: every specular AA × energy compensation variant, measured; the subpixel lobe's
+/// error on the sub-pixel highlights below the point-sampled lobe's (the bench's own run of
+/// tests/pbr.rs's case), and the chart drawn.
+fn check_pbr_rows(out: &std::path::Path) {
+    let csv = std::fs::read_to_string(out.join("pbr.csv")).expect("pbr.csv");
+    assert_eq!(csv.lines().count(), 7, "six variants: {csv}");
+    let row = |aa: &str| -> Vec<f64> {
+        let line = csv.lines().find(|l| l.starts_with(&format!("{aa},true,"))).unwrap_or_else(|| panic!("{aa}: {csv}"));
+        line.split(',').skip(2).map(|v| v.parse().expect("a number")).collect()
+    };
+    let (subpixel, off) = (row("subpixel"), row("off"));
+    assert!(subpixel[0] > 0.0 && subpixel[1] > 0.0, "timed: {csv}");
+    assert!(subpixel[5] < off[5], "the aliasing case's error: {csv}");
+    let svg = std::fs::read_to_string(out.join("pbr.svg")).expect("pbr.svg");
+    assert!(svg.contains("<circle"), "pbr.svg has no points");
 }
 
 /// meshes.csv: every anti-aliasing method for each model of the quick run, the default's edge

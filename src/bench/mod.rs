@@ -10,6 +10,7 @@ pub mod large_mesh;
 pub mod lines;
 pub mod meshes;
 pub mod particles;
+pub mod pbr;
 pub mod peer_scenes;
 pub mod report;
 pub mod sections;
@@ -139,7 +140,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     let all = variants::all(args.quick);
     let node_counts: &[usize] =
         if args.quick { &[1, 100, 1000] } else { &[1, 10, 100, 1000, 3000, 10_000, 30_000, 100_000] };
-    let steps = all.len() as u64 + node_counts.len() as u64 + 11;
+    let steps = all.len() as u64 + node_counts.len() as u64 + 12;
     let bar = indicatif::ProgressBar::new(steps);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} [{elapsed}]")
@@ -228,6 +229,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     let demo_settings = [
         ("demo, Blinn-Phong (default)", RenderSettings::default()),
         ("demo, Gooch + contours", RenderSettings { model: Model::Gooch, ..RenderSettings::default() }),
+        ("demo, PBR", RenderSettings { model: Model::Pbr, ..RenderSettings::default() }),
         ("demo, side by side", RenderSettings { compare: true, ..RenderSettings::default() }),
     ];
     let mut demo_timed: Vec<Vec<FrameReport>> = vec![Vec::new(); demo_settings.len()];
@@ -302,8 +304,14 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     };
     let report = report::write(&args.out, &measured)?;
     // The particles' section after the rest (its CSV and chart are their own files).
-    let report =
-        report + &window_report + &tail.large_mesh + &tail.meshes + &tail.lines + &tail.peer_scenes + &tail.particles;
+    let report = report
+        + &window_report
+        + &tail.large_mesh
+        + &tail.meshes
+        + &tail.lines
+        + &tail.peer_scenes
+        + &tail.pbr
+        + &tail.particles;
     crate::files::write_file(&args.out.join("bench.txt"), report.as_bytes()).map_err(anyhow::Error::msg)?;
     print!("{report}");
     println!("bench finished in {:.0} s", started.elapsed().as_secs_f64());

@@ -3,7 +3,7 @@
 //! beside it, which write their own CSV and charts. A run without the core leaves bench.txt
 //! as it was and prints what it measured.
 
-use super::{large_mesh, lines, meshes, particles, peer_scenes, windowed, BenchConfig};
+use super::{large_mesh, lines, meshes, particles, pbr, peer_scenes, windowed, BenchConfig};
 use crate::render::headless::Headless;
 use anyhow::Result;
 use ash::vk;
@@ -24,6 +24,8 @@ pub enum Section {
     Windowed,
     /// The glTF scenes Sascha Willems' examples draw, from their cameras (peer-scenes.json).
     PeerScenes,
+    /// The PBR model's variants: specular anti-aliasing × energy compensation (pbr.csv, pbr.svg).
+    Pbr,
 }
 
 impl BenchConfig {
@@ -42,6 +44,7 @@ pub struct Tail {
     pub meshes: String,
     pub lines: String,
     pub peer_scenes: String,
+    pub pbr: String,
 }
 
 /// Runs the headless sections `args` asks for, at `extent` with `frames` timed frames.
@@ -79,6 +82,12 @@ pub fn headless_sections(
         bar.set_message("peer scenes");
         let peers = args.peer_times.as_deref();
         tail.peer_scenes = peer_scenes::measure((h, extent), &args.out, frames, args.quick, peers)?;
+    }
+    bar.inc(1);
+    if args.wants(Section::Pbr) {
+        bar.set_message("PBR");
+        let gpu = (args.validation, args.device.clone());
+        tail.pbr = pbr::measure((h, extent), &args.out, gpu, frames, warmup)?;
     }
     bar.inc(1);
     Ok(tail)
@@ -119,12 +128,15 @@ pub fn windowed_report(args: &BenchConfig, (width, height): (u32, u32), headless
 
 /// A run without the core: the sections asked for, printed; bench.txt is left alone.
 pub fn run_without_core(args: &BenchConfig, extent: vk::Extent2D, timing: (usize, usize)) -> Result<()> {
-    let bar = indicatif::ProgressBar::new(6);
+    let bar = indicatif::ProgressBar::new(7);
     let mut h = Headless::new(extent, args.validation, args.device.clone())?;
     let tail = headless_sections(args, &mut h, extent, timing, &bar)?;
     drop(h);
     let window = windowed_report(args, (extent.width, extent.height), None);
     bar.finish_and_clear();
-    print!("{window}{}{}{}{}{}", tail.large_mesh, tail.meshes, tail.lines, tail.peer_scenes, tail.particles);
+    print!(
+        "{window}{}{}{}{}{}{}",
+        tail.large_mesh, tail.meshes, tail.lines, tail.peer_scenes, tail.pbr, tail.particles
+    );
     Ok(())
 }

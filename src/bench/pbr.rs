@@ -1,0 +1,205 @@
+//! The bench's PBR rows: the physically based model's variants — specular anti-aliasing
+//! (subpixel, widened, off) × energy compensation (on, off) — on the metallic × roughness
+//! sphere grid (`demo::pbr_spheres`), timed at the bench's size in interleaved rounds with the
+//! demo under the same variants, and measured at [`ACCURACY_SIZE`] against the integrated
+//! truth of the exact BRDF (the variant's energy compensation, no specular AA); and specular
+//! aliasing's case, 24 roughness-0.05 spheres at [`ALIASING_SIZE`] (`demo::pbr_glossy_spheres`):
+//! the error beyond rounding over the pixels specular AA acts on. Writes pbr.csv and pbr.svg.
+
+use super::chart;
+use crate::accuracy::{excess_error, image_error};
+use crate::common::settings::{Model, PbrParams, RenderSettings, SpecularAa};
+use crate::reference::integrated::{self, SAMPLES_PER_AXIS};
+use crate::render::headless::Headless;
+use crate::scene::demo;
+use crate::stats::Summary;
+use anyhow::Result;
+use ash::vk;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Where the grid's accuracy is measured (tests/pbr.rs's size).
+pub const ACCURACY_SIZE: vk::Extent2D = vk::Extent2D { width: 384, height: 216 };
+/// Where the glossy spheres' highlights are smaller than a pixel (tests/pbr.rs's size).
+pub const ALIASING_SIZE: vk::Extent2D = vk::Extent2D { width: 160, height: 120 };
+/// Sub-samples per pixel axis of the aliasing case's truth (its lobes are a thirtieth of a
+/// pixel wide: the usual count does not resolve them).
+const ALIASING_TRUTH_SAMPLES: u32 = 24;
+
+/// One variant: its timings (grid and demo), its grid accuracy and its aliasing-case error.
+pub struct PbrRow {
+    pub params: PbrParams,
+    pub grid_gpu: Summary,
+    pub demo_gpu: Summary,
+    pub edge_mean: f64,
+    pub all_mean: f64,
+    pub p99: f64,
+    pub aliasing_error: f64,
+}
+
+impl PbrRow {
+    pub fn name(&self) -> String {
+        let compensation = if self.params.energy_compensation { "compensated" } else { "single-scattering" };
+        format!("specular AA {}, {compensation}", self.params.specular_aa.name())
+    }
+}
+
+fn settings(params: PbrParams) -> RenderSettings {
+    RenderSettings { model: Model::Pbr, pbr: params, particle_time: None, ..RenderSettings::default() }
+}
+
+fn variants() -> Vec<PbrParams> {
+    [true, false]
+        .into_iter()
+        .flat_map(|energy_compensation| {
+            SpecularAa::ALL.map(|specular_aa| PbrParams { specular_aa, energy_compensation })
+        })
+        .collect()
+}
+
+/// The GPU medians of every variant on `scene`, in `rounds` interleaved rounds.
+fn timings(
+    h: &mut Headless,
+    scene: &mut crate::scene::Scene,
+    (frames, warmup): (usize, usize),
+) -> Result<Vec<Summary>> {
+    let all = variants();
+    let per_round = frames.div_ceil(super::ROUNDS).max(1);
+    let mut timed: Vec<Vec<f64>> = vec![Vec::new(); all.len()];
+    for _ in 0..super::ROUNDS {
+        for (params, t) in all.iter().zip(&mut timed) {
+            let (_, reports) = h.capture(scene, &settings(*params), (warmup + per_round) as u32)?;
+            t.extend(reports[warmup.min(reports.len() - 1)..].iter().filter_map(|r| r.gpu.map(|g| g.total_ms)));
+        }
+    }
+    Ok(timed.iter().map(|t| Summary::of(t)).collect())
+}
+
+/// Measures every variant with `timing` (the bench's size) and headless renderers of the
+/// accuracy sizes made here; writes the CSV and chart into `out` and returns the report.
+pub fn measure(
+    (timing, extent): (&mut Headless, vk::Extent2D),
+    out: &Path,
+    (validation, device): (bool, Option<String>),
+    frames: usize,
+    warmup: usize,
+) -> Result<String> {
+    let mut grid = demo::pbr_spheres(false);
+    let mut scene = demo::demo()?;
+    let grid_gpu = timings(timing, &mut grid, (frames, warmup))?;
+    let demo_gpu = timings(timing, &mut scene, (frames, warmup))?;
+    let mut accuracy = Headless::new(ACCURACY_SIZE, validation, device.clone())?;
+    let mut aliasing = Headless::new(ALIASING_SIZE, validation, device)?;
+    let mut glossy = demo::pbr_glossy_spheres(0.05);
+    let mut truths = Vec::new();
+    let mut frames_aliased = Vec::new();
+    let mut rows = Vec::new();
+    for ((params, grid_gpu), demo_gpu) in variants().into_iter().zip(grid_gpu).zip(demo_gpu) {
+        let exact = settings(PbrParams { specular_aa: SpecularAa::Off, ..params });
+        if !truths.iter().any(|(p, _, _)| *p == exact.pbr) {
+            let grid_truth = integrated::render(&grid, &exact, ACCURACY_SIZE, SAMPLES_PER_AXIS);
+            let glossy_truth = integrated::render(&glossy, &exact, ALIASING_SIZE, ALIASING_TRUTH_SAMPLES);
+            truths.push((exact.pbr, grid_truth, glossy_truth));
+        }
+        let (_, grid_truth, _) = truths.iter().find(|(p, _, _)| *p == exact.pbr).expect("made above");
+        let (image, _) = accuracy.capture(&mut grid, &settings(params), 1)?;
+        let e = image_error(&image, grid_truth);
+        let (aliased, _) = aliasing.capture(&mut glossy, &settings(params), 1)?;
+        frames_aliased.push((params, aliased));
+        rows.push(PbrRow {
+            params,
+            grid_gpu,
+            demo_gpu,
+            edge_mean: e.edge.mean,
+            all_mean: e.all.mean,
+            p99: e.all.p99,
+            aliasing_error: 0.0,
+        });
+    }
+    // The aliasing case's pixels: inside silhouettes, where any two variants differ.
+    let reference = &frames_aliased[0].1;
+    let acted: Vec<bool> = (0..(ALIASING_SIZE.width * ALIASING_SIZE.height) as usize)
+        .map(|i| {
+            let truth = &truths[0].2;
+            let differ =
+                |f: &crate::image::RgbaImage| (0..3).any(|c| f.data[4 * i + c].abs_diff(reference.data[4 * i + c]) > 1);
+            !truth.edge[i] && frames_aliased.iter().any(|(_, f)| differ(f))
+        })
+        .collect();
+    for (row, (params, frame)) in rows.iter_mut().zip(&frames_aliased) {
+        let truth =
+            &truths.iter().find(|(p, _, _)| p.energy_compensation == params.energy_compensation).expect("made").2;
+        row.aliasing_error = excess_error(frame, &truth.image, &acted);
+    }
+    let n = accuracy.validation_messages() + aliasing.validation_messages() + timing.validation_messages();
+    anyhow::ensure!(n == 0, "{n} validation messages in the PBR rows");
+    write_outputs(out, &rows, extent)?;
+    Ok(report(&rows, extent, acted.iter().filter(|&&a| a).count()))
+}
+
+fn write_outputs(out: &Path, rows: &[PbrRow], timed: vk::Extent2D) -> Result<()> {
+    let mut csv = String::from(
+        "specular_aa,energy_compensation,grid_gpu_median_ms,demo_gpu_median_ms,edge_mean_255,all_mean_255,p99_255,aliasing_error_255\n",
+    );
+    for r in rows {
+        let _ = writeln!(
+            csv,
+            "{},{},{:.3},{:.3},{:.4},{:.4},{:.1},{:.4}",
+            r.params.specular_aa.name(),
+            r.params.energy_compensation,
+            r.grid_gpu.median,
+            r.demo_gpu.median,
+            r.edge_mean,
+            r.all_mean,
+            r.p99,
+            r.aliasing_error
+        );
+    }
+    crate::files::write_file(&out.join("pbr.csv"), csv.as_bytes()).map_err(anyhow::Error::msg)?;
+    let points: Vec<chart::Point> = rows
+        .iter()
+        .map(|r| chart::Point {
+            label: r.name(),
+            ms: r.demo_gpu.median,
+            error: r.aliasing_error,
+            highlight: r.params == PbrParams::default(),
+        })
+        .collect();
+    let title = "PBR: specular aliasing's error against the demo's GPU time, per variant";
+    let x = format!("the demo under PBR, GPU time per frame at {}x{}, median (ms, log)", timed.width, timed.height);
+    let y = format!(
+        "roughness-0.05 spheres at {}x{}: error beyond rounding vs the {ALIASING_TRUTH_SAMPLES}x{ALIASING_TRUTH_SAMPLES} truth (/255, log)",
+        ALIASING_SIZE.width, ALIASING_SIZE.height
+    );
+    chart::speed_vs_accuracy_axes(&out.join("pbr.svg"), title, &points, (&x, &y), false).map_err(anyhow::Error::msg)
+}
+
+fn report(rows: &[PbrRow], timed: vk::Extent2D, acted: usize) -> String {
+    let mut text = format!(
+        "PBR (the sphere grid's accuracy at {}x{} against the {SAMPLES_PER_AXIS}x{SAMPLES_PER_AXIS} integrated truth; \
+         specular aliasing: roughness-0.05 spheres at {}x{}, error beyond rounding over the {acted} px specular AA acts on; \
+         GPU time at {}x{}; pbr.csv, pbr.svg):\n",
+        ACCURACY_SIZE.width, ACCURACY_SIZE.height, ALIASING_SIZE.width, ALIASING_SIZE.height, timed.width, timed.height
+    );
+    let _ = writeln!(
+        text,
+        "    {:<44} {:>10} {:>9} {:>6} {:>9} {:>9} {:>9}",
+        "variant", "edge mean", "all mean", "p99", "aliasing", "grid ms", "demo ms"
+    );
+    let base = rows.iter().find(|r| r.params.specular_aa == SpecularAa::Off && r.params.energy_compensation);
+    for r in rows {
+        let ratio = base.map(|b| format!(" ({:.2}x)", r.demo_gpu.median / b.demo_gpu.median)).unwrap_or_default();
+        let _ = writeln!(
+            text,
+            "    {:<44} {:>10.3} {:>9.3} {:>6.0} {:>9.3} {:>9.2} {:>9.2}{ratio}",
+            r.name(),
+            r.edge_mean,
+            r.all_mean,
+            r.p99,
+            r.aliasing_error,
+            r.grid_gpu.median,
+            r.demo_gpu.median
+        );
+    }
+    text
+}
