@@ -162,6 +162,13 @@ pub struct ViewSettingsArgs {
     /// PBR Neutral tone mapping, for scenes lit brighter than 1, as glTF lights often are).
     #[arg(long, value_enum)]
     pub tone_map: Option<crate::common::color::ToneMap>,
+    /// The PBR model's specular anti-aliasing: subpixel (the lobe over the pixel's normals,
+    /// the default), widened (the lobe widened by the normals' variance) or off.
+    #[arg(long, value_enum)]
+    pub specular_aa: Option<crate::common::settings::SpecularAa>,
+    /// The PBR model's energy compensation for single scattering (default on).
+    #[arg(long, value_enum)]
+    pub energy_compensation: Option<OnOff>,
     /// Particles of the scene's emitters: simulated and drawn (on, the default) or neither.
     #[arg(long, value_enum)]
     pub particles: Option<OnOff>,
@@ -267,6 +274,12 @@ impl ViewSettingsArgs {
         s.energy_normalized |= self.energy_normalized;
         if let Some(t) = self.tone_map {
             s.tone_map = t;
+        }
+        if let Some(aa) = self.specular_aa {
+            s.pbr.specular_aa = aa;
+        }
+        if let Some(e) = self.energy_compensation {
+            s.pbr.energy_compensation = e.on();
         }
         if self.particles == Some(OnOff::Off) {
             s.particle_time = None;

@@ -183,7 +183,7 @@ impl Default for GoochParams {
 
 /// The PBR model's specular anti-aliasing: what a pixel's highlight is made of where its
 /// normals vary within the pixel (the G-buffer normal's screen-space derivatives say how much).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum SpecularAa {
     /// The lobe at the pixel centre's normal alone: a highlight smaller than a pixel is hit or
