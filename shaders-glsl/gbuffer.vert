@@ -63,6 +63,6 @@ void main() {
         vec3 n = safe_normalize(out_world_normal * (node_info().y != 0u ? -1.0 : 1.0));
         vec3 v = safe_normalize(view.eye.xyz - world.xyz);
         if (dot(n, v) < 0.0) n = -n; // two-sided, decided per vertex
-        out_lit = shade_model(VERTEX_MODEL, n, v, world.xyz, kd, m, Footprint(vec3(0.0), vec3(0.0)));
+        out_lit = shade_model(VERTEX_MODEL, n, v, world.xyz, kd, m, every_light(), Footprint(vec3(0.0), vec3(0.0)));
     }
 }

@@ -6,8 +6,13 @@
 
 /// Viewports (the side-by-side comparison) in the frame uniform block.
 pub const MAX_VIEWS: usize = 3;
-/// Lights the shaders evaluate; a scene with more is refused.
-pub const MAX_LIGHTS: usize = 4;
+/// Lights the frame block holds: a scene with at most this many is lit by all of them in a
+/// loop of known length; with more, every light is in the light buffer and culled per tile.
+pub const FRAME_LIGHTS: usize = 4;
+/// Lights a scene may hold; a scene with more is refused.
+pub const MAX_LIGHTS: usize = 4096;
+/// The side of a light-culling tile, in G-buffer pixels (render/light_tiles.rs).
+pub const LIGHT_TILE: u32 = 16;
 /// Entries per axis of the PBR model's albedo table in the frame block (μ_o × α²).
 pub const BRDF_TABLE_SIZE: usize = 16;
 /// Materials in the material uniform block; a scene with more is refused.
@@ -78,6 +83,7 @@ pub const SPEC_LIGHT_COUNT: u32 = 8;
 pub const SPEC_LIGHT_SHAPED: u32 = 10;
 pub const SPEC_EMISSIVE: u32 = 11;
 pub const SPEC_SPECULAR_AA: u32 = 12;
+pub const SPEC_LIGHT_TILED: u32 = 13;
 /// shade.frag's `MODEL` and `DIRECT` (writing the output image: no post pass).
 pub const SPEC_SHADE_MODEL: u32 = 0;
 pub const SPEC_DIRECT: u32 = 1;
@@ -146,6 +152,8 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("NODE_CUBE_IN_FRONT", NODE_CUBE_IN_FRONT),
     ("NODE_EYE_OUTSIDE", NODE_EYE_OUTSIDE),
     ("MAX_VIEWS", MAX_VIEWS as u32),
+    ("FRAME_LIGHTS", FRAME_LIGHTS as u32),
+    ("LIGHT_TILE", LIGHT_TILE),
     ("BRDF_TABLE_SIZE", BRDF_TABLE_SIZE as u32),
     ("MAX_LIGHTS", MAX_LIGHTS as u32),
     ("MAX_MATERIALS", MAX_MATERIALS as u32),
@@ -180,6 +188,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("SPEC_LIGHT_SHAPED", SPEC_LIGHT_SHAPED),
     ("SPEC_EMISSIVE", SPEC_EMISSIVE),
     ("SPEC_SPECULAR_AA", SPEC_SPECULAR_AA),
+    ("SPEC_LIGHT_TILED", SPEC_LIGHT_TILED),
     ("SPEC_COVERAGE", SPEC_COVERAGE),
     ("COVERAGE_NONE", COVERAGE_NONE),
     ("COVERAGE_SPHERE", COVERAGE_SPHERE),

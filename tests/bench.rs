@@ -87,13 +87,14 @@ fn quick_bench_writes_csv_and_charts() {
     assert!(prow("stiff-drag", "exact")[6].parse::<f64>().unwrap() < 0.2, "{particles}");
     let report = std::fs::read_to_string(out.join("bench.txt")).expect("bench.txt");
     assert!(report.contains("large mesh: 20000 triangles"), "the large-mesh row: {report}");
-    // bench.json: the same run for programs. Start-up, with the warm run's own account of
+    // bench.json: the same run for programs (its variants; bench.csv adds the floor and the four
+    // demo rows). Start-up, with the warm run's own account of
     // where its time went (its `capture --report`).
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("bench.json")).expect("bench.json")).expect("JSON");
     let names: Vec<&str> =
         json["variants"].as_array().expect("variants").iter().filter_map(|v| v["name"].as_str()).collect();
-    assert!(names.contains(&"default (auto-LOD)") && names.len() + 4 == rows.len(), "{names:?}");
+    assert!(names.contains(&"default (auto-LOD)") && names.len() + 5 == rows.len(), "{names:?}");
     let startup = &json["startup"][0];
     let ms = |key: &str| startup[key].as_f64().unwrap_or_else(|| panic!("no {key}: {startup}"));
     assert!(ms("warm_setup_ms") > 0.0 && ms("warm_pipelines_ms") >= 0.0, "{startup}");
@@ -110,6 +111,20 @@ fn quick_bench_writes_csv_and_charts() {
     assert!(svg.contains("<circle"), "particles.svg has no points");
     check_mesh_rows(&out);
     check_pbr_rows(&out);
+    check_light_rows(&out);
+}
+
+/// lights.csv: the quick run's counts (1, 64, 1024), both paths timed; the chart drawn.
+fn check_light_rows(out: &std::path::Path) {
+    let csv = std::fs::read_to_string(out.join("lights.csv")).expect("lights.csv");
+    let counts: Vec<&str> = csv.lines().skip(1).filter_map(|l| l.split(',').next()).collect();
+    assert_eq!(counts, ["1", "64", "1024"], "{csv}");
+    for line in csv.lines().skip(1) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().expect("a number")).collect();
+        assert!(v[1] > 0.0 && v[4] > 0.0, "timed: {csv}");
+    }
+    let svg = std::fs::read_to_string(out.join("lights.svg")).expect("lights.svg");
+    assert!(svg.contains("<circle"), "lights.svg has no points");
 }
 
 /// pbr.csv: every specular AA × energy compensation variant, measured; the subpixel lobe's

@@ -1,5 +1,5 @@
 // Uniform blocks shared by every pass. Mirrors src/render/uniforms.rs (std140, offsets
-// asserted there field by field); change both. MAX_VIEWS, MAX_LIGHTS, MAX_MATERIALS and the
+// asserted there field by field); change both. MAX_VIEWS, FRAME_LIGHTS, MAX_MATERIALS and the
 // MODEL_* ids are macros that build.rs defines from src/shader_interface.rs.
 #ifndef FRAME_GLSL
 #define FRAME_GLSL
@@ -21,7 +21,7 @@ struct Light {
 
 layout(set = 0, binding = 0, std140) uniform FrameBlock {
     View views[MAX_VIEWS];
-    Light lights[MAX_LIGHTS];
+    Light lights[FRAME_LIGHTS];   // the scene's first lights (all of them without tiles)
     vec4 ambient;           // rgb ambient light, w unused (the light count is LIGHT_COUNT)
     vec4 gooch;             // b, y, alpha, beta
     vec4 highlight;         // rgb Gooch highlight colour, w = highlight on (1) / off (0)
@@ -34,6 +34,8 @@ layout(set = 0, binding = 0, std140) uniform FrameBlock {
                             // z: absolute depth threshold, w: tone mapping (1: PBR Neutral)
     vec4 pbr;               // x: the widened specular anti-aliasing's variance, y: energy
                             // compensation on (1), z: unused, w: the widening's bound
+    vec4 light_tiles;       // tiles per row, per column, the scene's light count, unused
+    vec4 light_lists;       // in light_lists: the global list's first and count, every light's
     vec4 brdf_albedo[BRDF_TABLE_SIZE * BRDF_TABLE_SIZE / 4]; // E(mu_o, alpha^2), row-major
 } frame;
 

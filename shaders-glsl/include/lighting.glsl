@@ -4,10 +4,13 @@
 #define LIGHTING_GLSL
 #include "frame.glsl"
 
-// The scene's light count (<= MAX_LIGHTS), a pipeline constant: a loop of known length is
-// unrolled, where a count read from the uniform buffer kept lavapipe's loop (a measurable
-// share of the demo frame).
+// The scene's light count where it has at most FRAME_LIGHTS, which the frame block holds: a
+// pipeline constant, so the loop over them has a known length and is unrolled (a count read
+// from the uniform buffer kept lavapipe's loop, a measurable share of the demo frame).
 layout(constant_id = SPEC_LIGHT_COUNT) const int LIGHT_COUNT = 1;
+// More lights: every light is in the light buffer, and a pixel loops over the global list and
+// its tile's (render/light_tiles.rs: Olsson & Assarsson's tiled shading, binned on the CPU).
+layout(constant_id = SPEC_LIGHT_TILED) const bool LIGHT_TILED = false;
 // Some light falls off or is a spot (else each arrives with its plain colour), and some
 // material emits: per-frame facts, so a pixel pays only for what the scene uses.
 layout(constant_id = SPEC_LIGHT_SHAPED) const bool LIGHT_SHAPED = false;
@@ -15,6 +18,36 @@ layout(constant_id = SPEC_EMISSIVE) const bool EMISSIVE = false;
 // The PBR model's specular anti-aliasing, SPECULAR_AA_* (a stage with no footprint passes a
 // zero one: the lobe at its normal).
 layout(constant_id = SPEC_SPECULAR_AA) const int SPECULAR_AA = SPECULAR_AA_OFF;
+
+layout(set = 0, binding = 3, std430) readonly buffer LightBlock { Light all_lights[]; };
+// A (first, count) pair per tile, then the lists of indices into all_lights.
+layout(set = 0, binding = 4, std430) readonly buffer LightListBlock { uint light_lists[]; };
+
+// The lights a point is shaded with: the global list's and a tile's ranges in light_lists.
+struct LightList { uint global_first; uint global_count; uint first; uint count; };
+
+// The lights of the tile holding G-buffer pixel `frag`.
+LightList light_list(vec2 frag) {
+    if (!LIGHT_TILED) return LightList(0u, 0u, 0u, 0u);
+    uvec2 tile = min(uvec2(frag) / uint(LIGHT_TILE), uvec2(frame.light_tiles.xy) - 1u);
+    uint t = tile.y * uint(frame.light_tiles.x) + tile.x;
+    return LightList(uint(frame.light_lists.x), uint(frame.light_lists.y), light_lists[2u * t], light_lists[2u * t + 1u]);
+}
+
+// Every light, for a stage without a pixel (per-vertex lighting).
+LightList every_light() {
+    return LightList(uint(frame.light_lists.z), uint(frame.light_lists.w), 0u, 0u);
+}
+
+// How many lights `list` holds (LIGHT_COUNT, a constant, without tiles).
+int light_count(LightList list) { return LIGHT_TILED ? int(list.global_count + list.count) : LIGHT_COUNT; }
+
+// Light `k` of `list`.
+Light light_at(LightList list, int k) {
+    if (!LIGHT_TILED) return frame.lights[k];
+    uint i = uint(k) < list.global_count ? list.global_first + uint(k) : list.first + (uint(k) - list.global_count);
+    return all_lights[light_lists[i]];
+}
 
 // Normalizes without NaN for a zero vector (returns ~0 instead).
 vec3 safe_normalize(vec3 v) { return v * inversesqrt(max(dot(v, v), 1e-16)); }
@@ -24,12 +57,11 @@ vec3 light_dir(Light light, vec3 pos) {
     return safe_normalize(light.position.xyz - (light.position.w == 0.0 ? vec3(0.0) : pos));
 }
 
-// What of light `i` reaches `pos`: `l`, the unit direction towards it, and the colour it
+// What of `light` reaches `pos`: `l`, the unit direction towards it, and the colour it
 // arrives with — its colour × intensity times the inverse-square falloff in its range window
 // and a spot's cone (KHR_lights_punctual; src/scene/light.rs's `arriving`, in f64). Every model
 // shades with it.
-vec3 light_arriving(int i, vec3 pos, out vec3 l) {
-    Light light = frame.lights[i];
+vec3 light_arriving(Light light, vec3 pos, out vec3 l) {
     if (!LIGHT_SHAPED) {
         l = light_dir(light, pos);
         return light.color.rgb;
@@ -48,13 +80,13 @@ vec3 light_arriving(int i, vec3 pos, out vec3 l) {
     return light.color.rgb * (light.position.w == 0.0 ? 1.0 : falloff * cone);
 }
 
-vec3 blinn_phong(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m) {
+vec3 blinn_phong(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m, LightList lights) {
     vec3 color = frame.ambient.rgb * m.coeffs.x * kd;
     float shininess = max(m.coeffs.z, 1e-4);          // pow(0, <=0) is undefined
     float norm = frame.options.x != 0.0 ? (shininess + 8.0) / (8.0 * 3.14159265358979323846) : 1.0;
-    for (int i = 0; i < LIGHT_COUNT; ++i) {
+    for (int i = 0; i < light_count(lights); ++i) {
         vec3 l;
-        vec3 arriving = light_arriving(i, pos, l);
+        vec3 arriving = light_arriving(light_at(lights, i), pos, l);
         float ndl = dot(n, l);
         vec3 lv = l + v;                              // zero when l = -v
         vec3 h = lv * inversesqrt(max(dot(lv, lv), 1e-8));
@@ -74,11 +106,11 @@ vec3 blinn_phong(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m) {
 // No light with any luminance: the cool tone.
 float luminance(vec3 c) { return dot(c, vec3(0.2126, 0.7152, 0.0722)); }
 
-vec3 gooch(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m) {
+vec3 gooch(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m, LightList lights) {
     float weighted_t = 0.0, weight_sum = 0.0, weight_max = 0.0, highlight = 0.0;
-    for (int i = 0; i < LIGHT_COUNT; ++i) {
+    for (int i = 0; i < light_count(lights); ++i) {
         vec3 l;
-        float w = max(luminance(light_arriving(i, pos, l)), 0.0);
+        float w = max(luminance(light_arriving(light_at(lights, i), pos, l)), 0.0);
         float ndl = dot(n, l);
         weighted_t += w * (1.0 + ndl) * 0.5;          // lit side warm, unclamped
         weight_sum += w;
@@ -170,7 +202,7 @@ struct Footprint { vec3 dx; vec3 dy; };
 // sigma^2 = frame.pbr.x, the widening bounded by frame.pbr.w (Tokuyoshi & Kaplanyan 2021).
 const vec2 SUBPIXEL_NORMALS[4] = vec2[4](vec2(-0.25, -0.25), vec2(0.25, -0.25), vec2(-0.25, 0.25), vec2(0.25, 0.25));
 
-vec3 pbr(vec3 n, vec3 v, vec3 pos, vec3 base, Material m, Footprint footprint) {
+vec3 pbr(vec3 n, vec3 v, vec3 pos, vec3 base, Material m, LightList lights, Footprint footprint) {
     float metallic = m.pbr.x;
     float roughness = pbr_roughness(base, m);
     float alpha = max(roughness * roughness, PBR_MIN_ALPHA);
@@ -182,22 +214,32 @@ vec3 pbr(vec3 n, vec3 v, vec3 pos, vec3 base, Material m, Footprint footprint) {
     // Energy compensation: the lobe scaled by 1 + F0 (1/E - 1) (Fdez-Aguera 2019).
     vec3 scale = frame.pbr.y != 0.0 ? 1.0 + f0 * (1.0 / specular_albedo(ndv, a2) - 1.0) : vec3(1.0);
     vec3 color = frame.ambient.rgb * m.coeffs.x * base * (1.0 - metallic);
-    for (int i = 0; i < LIGHT_COUNT; ++i) {
+    for (int i = 0; i < light_count(lights); ++i) {
         vec3 l;
-        vec3 arriving = light_arriving(i, pos, l);
+        vec3 arriving = light_arriving(light_at(lights, i), pos, l);
         float ndl = dot(n, l);
         vec3 lv = l + v;
         vec3 h = lv * inversesqrt(max(dot(lv, lv), 1e-16));
         vec3 f = schlick_fresnel(f0, abs(dot(v, h)));
         vec3 diffuse = (1.0 - f) * base * (1.0 - metallic) * max(ndl, 0.0);
-        float lobe = 0.0;
-        if (SPECULAR_AA == SPECULAR_AA_SUBPIXEL && spread > 0.0) {
+        float lobe = pbr_lobe(n, l, v, h, a2);
+        if (SPECULAR_AA == SPECULAR_AA_SUBPIXEL) {
+            // D, the factor that varies fastest, averaged over the sub-pixel normals
+            // n_k = n + o_k.x dn/dx + o_k.y dn/dy: n_k.h and |n_k x h|^2 from the centre's and
+            // the derivatives' products with h (straight-line code: no loop, no branch).
+            vec3 c = cross(n, h), cx = cross(footprint.dx, h), cy = cross(footprint.dy, h);
+            float ch = dot(n, h), xh = dot(footprint.dx, h), yh = dot(footprint.dy, h);
+            float d = 0.0;
             for (int k = 0; k < 4; ++k) {
                 vec2 o = SUBPIXEL_NORMALS[k];
-                lobe += 0.25 * pbr_lobe(safe_normalize(n + o.x * footprint.dx + o.y * footprint.dy), l, v, h, a2);
+                vec3 nk = n + o.x * footprint.dx + o.y * footprint.dy;
+                float inv2 = 1.0 / max(dot(nk, nk), 1e-8);
+                vec3 ck = c + o.x * cx + o.y * cy;
+                float hk = max(ch + o.x * xh + o.y * yh, 0.0);
+                d += ggx_distribution(hk * sqrt(inv2), dot(ck, ck) * inv2, a2);
             }
-        } else {
-            lobe = pbr_lobe(n, l, v, h, a2);
+            float centre = ggx_distribution(max(ch, 0.0), dot(c, c), a2);
+            lobe *= centre > 0.0 ? 0.25 * d / centre : 0.0;
         }
         // A select: the unlit side gets nothing, and no NaN survives.
         color += ndl > 0.0 ? arriving * (diffuse + f * scale * lobe) : vec3(0.0);
@@ -206,10 +248,10 @@ vec3 pbr(vec3 n, vec3 v, vec3 pos, vec3 base, Material m, Footprint footprint) {
 }
 
 // The colour of illumination model `model` (MODEL_*): every stage that lights calls this.
-vec3 shade_model(int model, vec3 n, vec3 v, vec3 pos, vec3 kd, Material m, Footprint footprint) {
-    if (model == MODEL_GOOCH) return gooch(n, v, pos, kd, m);
-    if (model == MODEL_PBR) return pbr(n, v, pos, kd, m, footprint);
-    return blinn_phong(n, v, pos, kd, m);
+vec3 shade_model(int model, vec3 n, vec3 v, vec3 pos, vec3 kd, Material m, LightList lights, Footprint footprint) {
+    if (model == MODEL_GOOCH) return gooch(n, v, pos, kd, m, lights);
+    if (model == MODEL_PBR) return pbr(n, v, pos, kd, m, lights, footprint);
+    return blinn_phong(n, v, pos, kd, m, lights);
 }
 
 #endif

@@ -201,8 +201,13 @@ fn cameras_section(ui: &mut egui::Ui, scene: &Scene, request: &mut Option<Reques
 }
 
 fn lights_section(ui: &mut egui::Ui, scene: &mut Scene) {
-    ui.collapsing("Lights", |ui| {
-        for (i, light) in scene.lights.iter_mut().enumerate() {
+    ui.collapsing(format!("Lights ({})", scene.lights.len()), |ui| {
+        // The first few: a scene of a thousand lights is edited in its file.
+        const SHOWN: usize = 8;
+        if scene.lights.len() > SHOWN {
+            ui.label(format!("the first {SHOWN} of {} lights", scene.lights.len()));
+        }
+        for (i, light) in scene.lights.iter_mut().enumerate().take(SHOWN) {
             ui.label(format!("light {i} ({:?})", light.kind));
             // Direction (or position's direction from the origin) as two angles.
             let length = light.vector.length().max(1e-9);

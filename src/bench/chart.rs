@@ -261,6 +261,52 @@ pub fn cost_vs_nodes(path: &Path, rows: &[(usize, f64, f64, f64)]) -> Result<(),
     root.present().map_err(err)
 }
 
+/// Lines of (x, y) points on log-log axes, one per named series, each with its points marked.
+pub fn series_log_log(
+    path: &Path,
+    title: &str,
+    (x_desc, y_desc): (&str, &str),
+    series: &[(&str, Vec<(f64, f64)>)],
+) -> Result<(), String> {
+    let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let points = || series.iter().flat_map(|(_, p)| p.iter());
+    let (min_x, max_x) = points().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| (lo.min(p.0), hi.max(p.0)));
+    let (min_y, max_y) = points().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| (lo.min(p.1), hi.max(p.1)));
+    let (x0, x1) = ((min_x * 0.7).max(1e-6), (max_x * 1.5).max(1.0));
+    let (y0, y1) = ((min_y * 0.5).max(1e-6), (max_y * 2.0).max(0.01));
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(20)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(
+            (x0..x1).log_scale().with_key_points(one_two_five(x0, x1)),
+            (y0..y1).log_scale().with_key_points(one_two_five(y0, y1)),
+        )
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .light_line_style(TRANSPARENT)
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .draw()
+        .map_err(err)?;
+    for (i, (name, pts)) in series.iter().enumerate() {
+        let color = Palette99::pick(i).to_rgba();
+        chart
+            .draw_series(LineSeries::new(pts.clone(), ShapeStyle::from(&color).stroke_width(2)))
+            .map_err(err)?
+            .label(*name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(err)?;
+    }
+    draw_legend(&mut chart)?;
+    root.present().map_err(err)
+}
+
 /// The text boxes of an SVG's `<text>` elements: (x0, y0, x1, y1, text), with plotters'
 /// anchors (start, middle, end) and its 0.76em baseline shift, 0.6 em per character.
 pub fn text_boxes(svg: &str) -> Vec<(f64, f64, f64, f64, String)> {

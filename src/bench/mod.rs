@@ -7,6 +7,7 @@ pub mod chart;
 pub mod floor;
 mod json;
 pub mod large_mesh;
+pub mod lights;
 pub mod lines;
 pub mod meshes;
 pub mod particles;
@@ -140,7 +141,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     let all = variants::all(args.quick);
     let node_counts: &[usize] =
         if args.quick { &[1, 100, 1000] } else { &[1, 10, 100, 1000, 3000, 10_000, 30_000, 100_000] };
-    let steps = all.len() as u64 + node_counts.len() as u64 + 12;
+    let steps = all.len() as u64 + node_counts.len() as u64 + 13;
     let bar = indicatif::ProgressBar::new(steps);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} [{elapsed}]")

@@ -3,7 +3,7 @@
 //! beside it, which write their own CSV and charts. A run without the core leaves bench.txt
 //! as it was and prints what it measured.
 
-use super::{large_mesh, lines, meshes, particles, pbr, peer_scenes, windowed, BenchConfig};
+use super::{large_mesh, lights, lines, meshes, particles, pbr, peer_scenes, windowed, BenchConfig};
 use crate::render::headless::Headless;
 use anyhow::Result;
 use ash::vk;
@@ -26,6 +26,8 @@ pub enum Section {
     PeerScenes,
     /// The PBR model's variants: specular anti-aliasing × energy compensation (pbr.csv, pbr.svg).
     Pbr,
+    /// Frame time against the number of point lights, culled per tile and not (lights.csv, lights.svg).
+    Lights,
 }
 
 impl BenchConfig {
@@ -45,6 +47,7 @@ pub struct Tail {
     pub lines: String,
     pub peer_scenes: String,
     pub pbr: String,
+    pub lights: String,
 }
 
 /// Runs the headless sections `args` asks for, at `extent` with `frames` timed frames.
@@ -90,6 +93,11 @@ pub fn headless_sections(
         tail.pbr = pbr::measure((h, extent), &args.out, gpu, frames, warmup)?;
     }
     bar.inc(1);
+    if args.wants(Section::Lights) {
+        bar.set_message("lights");
+        tail.lights = lights::measure((h, extent), &args.out, frames, warmup, args.quick)?;
+    }
+    bar.inc(1);
     Ok(tail)
 }
 
@@ -128,7 +136,7 @@ pub fn windowed_report(args: &BenchConfig, (width, height): (u32, u32), headless
 
 /// A run without the core: the sections asked for, printed; bench.txt is left alone.
 pub fn run_without_core(args: &BenchConfig, extent: vk::Extent2D, timing: (usize, usize)) -> Result<()> {
-    let bar = indicatif::ProgressBar::new(7);
+    let bar = indicatif::ProgressBar::new(8);
     let mut h = Headless::new(extent, args.validation, args.device.clone())?;
     let tail = headless_sections(args, &mut h, extent, timing, &bar)?;
     drop(h);

@@ -262,6 +262,9 @@ pub struct BenchOverrides {
     /// Object-space lines covered by the pixel centre alone (`passes::lines`): the lines'
     /// truth, rendered at a multiple of the size with lines as many times wider.
     pub one_sample_lines: bool,
+    /// Every light on the global list every pixel loops over, none culled per tile (the
+    /// tiled path's baseline).
+    pub unculled_lights: bool,
 }
 
 /// The time a capture shows the particles at (seconds after the emitters start).

@@ -262,7 +262,7 @@ impl<'a> Caster<'a> {
             let tint = texture.map_or(DVec3::ONE, |(t, uv)| super::texture::sample(&t.image, uv));
             DVec3::from(material.base_color) * tint * hit.color.unwrap_or(DVec3::ONE)
         };
-        let lights = &scene.lights[..scene.lights.len().min(crate::scene::MAX_LIGHTS)];
+        let lights = &scene.lights;
         let linear = match view.model {
             Model::BlinnPhong => blinn_phong(n, v, pos, kd, &material, lights, settings.energy_normalized),
             Model::Gooch => gooch(n, v, pos, kd, &material, lights, &settings.gooch),

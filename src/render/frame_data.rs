@@ -32,6 +32,8 @@ pub struct FrameData {
 
     /// What the lighting shaders are specialised for (the lights in `frame.lights`).
     pub lights: super::frame_uniforms::LightSetup,
+    /// Every light and the tiles' lists, where `lights.tiled` (else empty).
+    pub light_tiles: super::light_tiles::LightTiles,
     /// The settings the frame was built with (pipeline variants, clear values).
     pub settings: RenderSettings,
     /// Visible nodes with a shape that no view's frustum reaches (not drawn).
@@ -164,7 +166,7 @@ pub fn build_into(
     // The G-buffer's pixels: the output's, `supersample` times along each axis.
     let supersample = settings.aa.supersample();
     let origin = camera.eye;
-    let (frame, materials, lights) = frame_uniforms(scene, settings, &camera, &views, extent);
+    let (frame, materials, lights, light_tiles) = frame_uniforms(scene, settings, &camera, &views, extent);
     let full = full_extent(settings, extent.into());
     let forward = (camera.target - camera.eye).normalize_or_zero();
     // Auto-LOD's 0.5 px silhouette bound holds at the spacing of the frame's samples: a
@@ -337,6 +339,7 @@ pub fn build_into(
         batches,
         views,
         lights,
+        light_tiles,
         culled,
         settings: settings.clone(),
         supersample,

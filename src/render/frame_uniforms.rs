@@ -2,12 +2,13 @@
 //! parameters, contours, background, and the materials.
 
 use super::frame_data::{scaled, ViewSetup};
-use super::uniforms::{FrameUniform, Mat4, MaterialUniform, MaterialsUniform, Vec4};
+use super::light_tiles::{self, LightTiles};
+use super::uniforms::{FrameUniform, LightUniform, Mat4, MaterialUniform, MaterialsUniform, Vec4};
 use crate::common::settings::{RenderSettings, SpecularAa};
 use crate::common::view::full_extent;
 use crate::scene::camera::Camera;
 use crate::scene::graph::Scene;
-use crate::shader_interface::{MAX_LIGHTS, MAX_MATERIALS};
+use crate::shader_interface::{FRAME_LIGHTS, MAX_MATERIALS};
 use ash::vk;
 use glam::DMat4;
 
@@ -19,15 +20,16 @@ fn m4(m: &DMat4) -> Mat4 {
     m.as_mat4().to_cols_array_2d()
 }
 
-/// The frame block, the materials block and the light count, camera-relative (every position
-/// relative to the eye).
+/// The frame block, the materials block, what the lighting is specialised for and (with more
+/// lights than the frame block holds) the lights binned per tile; camera-relative (every
+/// position relative to the eye).
 pub fn frame_uniforms(
     scene: &Scene,
     settings: &RenderSettings,
     camera: &Camera,
     views: &[ViewSetup],
     extent: vk::Extent2D,
-) -> (FrameUniform, Box<MaterialsUniform>, LightSetup) {
+) -> (FrameUniform, Box<MaterialsUniform>, LightSetup, LightTiles) {
     let supersample = settings.aa.supersample();
     let ss = supersample as f32;
     let origin = camera.eye;
@@ -42,27 +44,15 @@ pub fn frame_uniforms(
         slot.viewport = [r.offset.x as f32, r.offset.y as f32, r.extent.width as f32, r.extent.height as f32];
         slot.depth = [camera.near as f32, camera.far as f32, if settings.reversed_z { 1.0 } else { 0.0 }, 0.0];
     }
-    let lights = scene.lights.iter().take(MAX_LIGHTS);
-    for (slot, l) in frame.lights.iter_mut().zip(lights) {
-        use crate::scene::light::LightKind;
-        let (vector, w) = match l.kind {
-            LightKind::Directional => (l.vector, 0.0),
-            LightKind::Point | LightKind::Spot => (l.vector - origin, 1.0),
-        };
-        slot.position = v4(vector.to_array(), w);
-        slot.color = v4(l.radiance().to_array(), 1.0);
-        // The falloff and cone of `Light::arriving`, its constants worked out here.
-        let (scale, offset) = l.cone();
-        let axis = l.direction.normalize_or(glam::DVec3::NEG_Y);
-        slot.spot = v4(axis.to_array(), scale);
-        let near = if l.falloff { crate::scene::light::MIN_DISTANCE } else { 0.0 };
-        let spot = if l.kind == LightKind::Spot { 1.0 } else { 0.0 };
-        slot.params = [near as f32, l.range.map_or(0.0, |r| 1.0 / r) as f32, offset as f32, spot];
+    let uniforms: Vec<LightUniform> = scene.lights.iter().map(|l| light_uniform(l, origin)).collect();
+    for (slot, l) in frame.lights.iter_mut().zip(&uniforms) {
+        *slot = *l;
     }
-    let shown = &scene.lights[..scene.lights.len().min(MAX_LIGHTS)];
+    let tiled = scene.lights.len() > FRAME_LIGHTS || settings.bench.unculled_lights;
     let lights = LightSetup {
-        count: shown.len() as u32,
-        shaped: shown.iter().any(|l| l.falloff || l.kind == crate::scene::light::LightKind::Spot),
+        count: if tiled { 0 } else { scene.lights.len() as u32 },
+        tiled,
+        shaped: scene.lights.iter().any(|l| l.falloff || l.kind == crate::scene::light::LightKind::Spot),
         emissive: scene.materials.iter().take(MAX_MATERIALS).any(|m| m.emissive.iter().any(|&e| e != 0.0)),
         specular_aa: if settings.viewport_models().contains(&crate::common::settings::Model::Pbr) {
             settings.pbr.specular_aa
@@ -70,6 +60,15 @@ pub fn frame_uniforms(
             SpecularAa::Off
         },
     };
+    let tiles = if tiled {
+        let culled = !settings.bench.unculled_lights;
+        light_tiles::bin(&scene.lights, uniforms, views, (extent, supersample), culled)
+    } else {
+        LightTiles::default()
+    };
+    let count = |v: usize| v as f32;
+    frame.light_tiles = [count(tiles.tiles.0 as usize), count(tiles.tiles.1 as usize), count(scene.lights.len()), 0.0];
+    frame.light_lists = [tiles.global.0 as f32, tiles.global.1 as f32, tiles.all.0 as f32, tiles.all.1 as f32];
     frame.ambient = v4([1.0, 1.0, 1.0], 0.0);
     let g = &settings.gooch;
     frame.gooch = [g.b as f32, g.y as f32, g.alpha as f32, g.beta as f32];
@@ -110,7 +109,27 @@ pub fn frame_uniforms(
         *slot = u;
     }
 
-    (frame, materials, lights)
+    (frame, materials, lights, tiles)
+}
+
+/// `l` as the shaders read it, its position relative to `origin` (the eye): the falloff and
+/// cone of `Light::arriving`, their constants worked out here.
+fn light_uniform(l: &crate::scene::light::Light, origin: glam::DVec3) -> LightUniform {
+    use crate::scene::light::LightKind;
+    let (vector, w) = match l.kind {
+        LightKind::Directional => (l.vector, 0.0),
+        LightKind::Point | LightKind::Spot => (l.vector - origin, 1.0),
+    };
+    let (scale, offset) = l.cone();
+    let axis = l.direction.normalize_or(glam::DVec3::NEG_Y);
+    let near = if l.falloff { crate::scene::light::MIN_DISTANCE } else { 0.0 };
+    let spot = if l.kind == LightKind::Spot { 1.0 } else { 0.0 };
+    LightUniform {
+        position: v4(vector.to_array(), w),
+        color: v4(l.radiance().to_array(), 1.0),
+        spot: v4(axis.to_array(), scale),
+        params: [near as f32, l.range.map_or(0.0, |r| 1.0 / r) as f32, offset as f32, spot],
+    }
 }
 
 /// `SpecularAa::Widened`'s constants (Tokuyoshi & Kaplanyan 2021): the pixel filter's
@@ -118,12 +137,16 @@ pub fn frame_uniforms(
 const WIDENED_VARIANCE: f32 = 1.0 / (2.0 * std::f32::consts::PI);
 const WIDENED_BOUND: f32 = 0.18;
 
-/// What the lighting shaders are specialised for: the frame's light count, whether any light
-/// falls off or is a spot (else the lighting is the plain direction and colour), whether any
-/// material emits. Per-frame facts, so pixels pay only for what the scene uses.
+/// What the lighting shaders are specialised for: the frame's light count (at most
+/// FRAME_LIGHTS) or its tiles, whether any light falls off or is a spot (else the lighting is
+/// the plain direction and colour), whether any material emits, the PBR model's specular
+/// anti-aliasing. Per-frame facts, so pixels pay only for what the scene uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct LightSetup {
+    /// The lights in the frame block (0 with tiles).
     pub count: u32,
+    /// The lights are culled per tile (`light_tiles`).
+    pub tiled: bool,
     pub shaped: bool,
     pub emissive: bool,
     /// The PBR model's specular anti-aliasing (off where no view is PBR).
@@ -132,10 +155,11 @@ pub struct LightSetup {
 
 impl LightSetup {
     /// The pipeline constants of every stage that lights.
-    pub fn constants(&self) -> [(u32, u32); 4] {
+    pub fn constants(&self) -> [(u32, u32); 5] {
         use crate::shader_interface as si;
         [
             (si::SPEC_LIGHT_COUNT, self.count),
+            (si::SPEC_LIGHT_TILED, self.tiled as u32),
             (si::SPEC_LIGHT_SHAPED, self.shaped as u32),
             (si::SPEC_EMISSIVE, self.emissive as u32),
             (si::SPEC_SPECULAR_AA, self.specular_aa.index()),

@@ -4,7 +4,7 @@
 //! field below).
 
 use crate::scene::material::Material;
-use crate::shader_interface::{BRDF_TABLE_SIZE, MAX_LIGHTS, MAX_MATERIALS, MAX_VIEWS};
+use crate::shader_interface::{BRDF_TABLE_SIZE, FRAME_LIGHTS, MAX_MATERIALS, MAX_VIEWS};
 use bytemuck::{Pod, Zeroable};
 
 pub type Vec4 = [f32; 4];
@@ -37,7 +37,8 @@ pub struct LightUniform {
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct FrameUniform {
     pub views: [ViewUniform; MAX_VIEWS],
-    pub lights: [LightUniform; MAX_LIGHTS],
+    /// The scene's first lights: all of them where it has at most this many (no tiles).
+    pub lights: [LightUniform; FRAME_LIGHTS],
     pub ambient: Vec4,
     pub gooch: Vec4,
     pub highlight: Vec4,
@@ -52,6 +53,10 @@ pub struct FrameUniform {
     /// The PBR model: x the widened specular anti-aliasing's variance σ², y energy compensation
     /// on (1), z unused, w the widening's bound κ.
     pub pbr: Vec4,
+    /// Light culling's tiles per row and per column, the scene's light count, unused.
+    pub light_tiles: Vec4,
+    /// In the light lists: the global list's first and count, every light's first and count.
+    pub light_lists: Vec4,
     /// The specular lobe's directional albedo E(μ_o, α²) (`reference::brdf::AlbedoTable`),
     /// row-major, four entries a vec4.
     pub brdf_albedo: [Vec4; BRDF_TABLE_VEC4S],
@@ -199,10 +204,12 @@ mod tests {
             offset_of!(FrameUniform, extent),
             offset_of!(FrameUniform, options),
             offset_of!(FrameUniform, pbr),
+            offset_of!(FrameUniform, light_tiles),
+            offset_of!(FrameUniform, light_lists),
             offset_of!(FrameUniform, brdf_albedo),
             size_of::<FrameUniform>(),
         ];
-        assert_eq!(frame, [0, 528, 784, 800, 816, 832, 848, 864, 880, 896, 912, 928, 944, 1968]);
+        assert_eq!(frame, [0, 528, 784, 800, 816, 832, 848, 864, 880, 896, 912, 928, 944, 960, 976, 2000]);
         let material = [
             offset_of!(MaterialUniform, base_color),
             offset_of!(MaterialUniform, coeffs),

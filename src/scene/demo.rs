@@ -204,3 +204,50 @@ pub fn pbr_glossy_spheres(roughness: f64) -> Scene {
     s.update_world();
     s
 }
+
+/// A floor with a 4 × 4 grid of spheres lit by `n` point lights (inverse-square falloff, each
+/// with a range) on a square grid a little above it, in varied colours: many lights, each of
+/// which reaches a small part of the frame. The lights' spacing shrinks with their number and
+/// their intensity with its square, so the floor is about as bright at every `n`.
+pub fn many_lights(n: usize) -> Scene {
+    let mut s = Scene {
+        camera: Camera {
+            eye: DVec3::new(0.0, 7.0, 9.0),
+            target: DVec3::new(0.0, 0.0, 0.5),
+            fov_y_deg: 50.0,
+            ..Camera::default()
+        },
+        lights: Vec::new(),
+        materials: vec![
+            Material::plain("floor", [0.5, 0.5, 0.52]),
+            Material { shininess: 64.0, specular: 0.6, ..Material::plain("ball", [0.7, 0.7, 0.7]) },
+        ],
+        ..Scene::default()
+    };
+    let side = (n as f64).sqrt().ceil().max(1.0) as usize;
+    let spacing = 14.0 / side as f64;
+    for i in 0..n {
+        let (gx, gz) = ((i % side) as f64, (i / side) as f64);
+        let at = DVec3::new((gx + 0.5) * spacing - 7.0, 0.15 + 0.35 * (i % 3) as f64 / 2.0, (gz + 0.5) * spacing - 7.0);
+        // A hue per light from its index (golden-ratio steps around the colour wheel).
+        let hue = (i as f64 * 0.618_034).fract() * std::f64::consts::TAU;
+        let color = [0.6 + 0.4 * hue.cos(), 0.6 + 0.4 * (hue - 2.1).cos(), 0.6 + 0.4 * (hue + 2.1).cos()];
+        s.lights.push(Light {
+            kind: LightKind::Point,
+            vector: at,
+            color,
+            intensity: 0.6 * spacing * spacing,
+            falloff: true,
+            range: Some(2.5 * spacing),
+            ..Light::default()
+        });
+    }
+    s.add(None, "floor", Transform::default(), Some(Shape::Plane { size: 16.0 }), 0);
+    for i in 0..16 {
+        let at = DVec3::new((i % 4) as f64 * 3.0 - 4.5, 0.5, (i / 4) as f64 * 3.0 - 4.5);
+        let sphere = Shape::Sphere { radius: 0.5, tessellation: Tessellation::Auto };
+        s.add(None, &format!("ball {i}"), Transform::at(at), Some(sphere), 1);
+    }
+    s.update_world();
+    s
+}
