@@ -69,6 +69,16 @@ fn the_sphere_grid_matches_the_reference_under_a_directional_and_a_point_light()
             failures.push(format!("{light}: edge mean {:.3} > 1/255 ({at}-*.png)", e.edge.mean));
         }
     }
+    // The failure modes on the GPU: black metals and roughness 0 under every specular AA,
+    // grazing views at every silhouette.
+    let mut black = demo::pbr_spheres(true);
+    for m in &mut black.materials {
+        m.base_color = [0.0; 3];
+    }
+    for aa in SpecularAa::ALL {
+        let (frame, _) = h.capture(&mut black, &pbr(aa), 1).expect("render");
+        assert_eq!(illum::accuracy::non_finite_pixels(&frame), 0, "black metals, specular AA {aa:?}: NaN/Inf");
+    }
     assert!(failures.is_empty(), "{failures:#?}");
     common::finish(h);
 }

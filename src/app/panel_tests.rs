@@ -52,7 +52,8 @@ fn a_selection_opens_its_material_and_side_by_side_names_every_model() {
     let mut scene = crate::scene::demo::demo().expect("demo");
     assert!(!frame(&ctx, &mut scene, None, false).contains("shininess"), "closed with nothing selected");
     let ball = scene.nodes.iter().position(|n| n.shape.is_some()).expect("a shape");
-    assert!(frame(&ctx, &mut scene, Some(ball), false).contains("shininess"), "opened by the selection");
+    let material = frame(&ctx, &mut scene, Some(ball), false);
+    assert!(material.contains("shininess") && material.contains("roughness (PBR)"), "opened by the selection");
     let both = frame(&ctx, &mut scene, None, true);
     assert!(both.contains("Blinn-Phong, Gooch and PBR: side by side"), "{both}");
 }
