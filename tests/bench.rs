@@ -114,7 +114,8 @@ fn quick_bench_writes_csv_and_charts() {
     check_light_rows(&out);
 }
 
-/// lights.csv: the quick run's counts (1, 64, 1024), both paths timed; the chart drawn.
+/// lights.csv: the quick run's counts (1, 64, 1024), both paths timed, the tiles listing fewer
+/// lights than the scene has; the chart drawn.
 fn check_light_rows(out: &std::path::Path) {
     let csv = std::fs::read_to_string(out.join("lights.csv")).expect("lights.csv");
     let counts: Vec<&str> = csv.lines().skip(1).filter_map(|l| l.split(',').next()).collect();
@@ -122,6 +123,7 @@ fn check_light_rows(out: &std::path::Path) {
     for line in csv.lines().skip(1) {
         let v: Vec<f64> = line.split(',').map(|x| x.parse().expect("a number")).collect();
         assert!(v[1] > 0.0 && v[4] > 0.0, "timed: {csv}");
+        assert!(v[5] >= 1.0 && (v[0] < 64.0 || v[5] < v[0] / 2.0), "lights a tile lists: {csv}");
     }
     let svg = std::fs::read_to_string(out.join("lights.svg")).expect("lights.svg");
     assert!(svg.contains("<circle"), "lights.svg has no points");

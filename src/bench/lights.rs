@@ -38,22 +38,40 @@ pub fn measure(
     let per_round = frames.div_ceil(super::ROUNDS).max(1);
     let mut timed = vec![[Vec::new(), Vec::new()]; counts.len()];
     for _ in 0..super::ROUNDS {
-        for (scene, t) in scenes.iter_mut().zip(&mut timed) {
+        for ((scene, t), &n) in scenes.iter_mut().zip(&mut timed).zip(&counts) {
             for (culled, series) in [true, false].into_iter().zip(t.iter_mut()) {
-                let (_, reports) = h.capture(scene, &settings(culled), (warmup + per_round) as u32)?;
-                series
-                    .extend(reports[warmup.min(reports.len() - 1)..].iter().filter_map(|r| r.gpu.map(|g| g.total_ms)));
+                // Every light at every pixel takes seconds a frame from 256 lights on: a frame a
+                // round says it.
+                let (warm, frames) = if !culled && n >= 256 { (1, 1) } else { (warmup, per_round) };
+                let (_, reports) = h.capture(scene, &settings(culled), (warm + frames) as u32)?;
+                let gpu = reports[warm.min(reports.len() - 1)..].iter().filter_map(|r| r.gpu.map(|g| g.total_ms));
+                series.extend(gpu);
             }
         }
     }
     let rows: Vec<(usize, Summary, Summary)> =
         counts.iter().zip(&timed).map(|(&n, [c, u])| (n, Summary::of(c), Summary::of(u))).collect();
+    // How well the tiles cull: the lights a tile lists, on average (the global list included).
+    let listed: Vec<f64> = scenes
+        .iter()
+        .map(|scene| {
+            let t = crate::render::frame_data::build(scene, &settings(true), extent).light_tiles;
+            let tiles = (t.tiles.0 * t.tiles.1) as usize;
+            let lists: usize = (0..tiles).map(|i| t.data.get(2 * i + 1).copied().unwrap_or(0) as usize).sum();
+            if tiles == 0 || t.data.is_empty() {
+                scene.lights.len() as f64
+            } else {
+                lists as f64 / tiles as f64 + t.global.1 as f64
+            }
+        })
+        .collect();
     let n = h.validation_messages();
     anyhow::ensure!(n == 0, "{n} validation messages in the light rows");
-    let mut csv =
-        String::from("lights,culled_gpu_median_ms,culled_gpu_p10_ms,culled_gpu_p90_ms,unculled_gpu_median_ms\n");
-    for (n, c, u) in &rows {
-        let _ = writeln!(csv, "{n},{:.3},{:.3},{:.3},{:.3}", c.median, c.p10, c.p90, u.median);
+    let mut csv = String::from(
+        "lights,culled_gpu_median_ms,culled_gpu_p10_ms,culled_gpu_p90_ms,unculled_gpu_median_ms,lights_per_tile\n",
+    );
+    for ((n, c, u), l) in rows.iter().zip(&listed) {
+        let _ = writeln!(csv, "{n},{:.3},{:.3},{:.3},{:.3},{l:.2}", c.median, c.p10, c.p90, u.median);
     }
     crate::files::write_file(&out.join("lights.csv"), csv.as_bytes()).map_err(anyhow::Error::msg)?;
     let series = [
@@ -73,9 +91,13 @@ pub fn measure(
         "lights (demo::many_lights: a floor and 16 spheres, point lights with ranges; GPU time at {}x{}; lights.csv, lights.svg):\n",
         extent.width, extent.height
     );
-    let _ = writeln!(text, "    {:>6} {:>12} {:>10} {:>14}", "lights", "culled ms", "vs 1 light", "unculled ms");
-    for (n, c, u) in &rows {
-        let _ = writeln!(text, "    {n:>6} {:>12.2} {:>9.2}x {:>14.2}", c.median, c.median / one, u.median);
+    let _ = writeln!(
+        text,
+        "    {:>6} {:>12} {:>10} {:>14} {:>15}",
+        "lights", "culled ms", "vs 1 light", "unculled ms", "lights a tile"
+    );
+    for ((n, c, u), l) in rows.iter().zip(&listed) {
+        let _ = writeln!(text, "    {n:>6} {:>12.2} {:>9.2}x {:>14.2} {l:>15.1}", c.median, c.median / one, u.median);
     }
     Ok(text)
 }

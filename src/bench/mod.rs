@@ -312,6 +312,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
         + &tail.lines
         + &tail.peer_scenes
         + &tail.pbr
+        + &tail.lights
         + &tail.particles;
     crate::files::write_file(&args.out.join("bench.txt"), report.as_bytes()).map_err(anyhow::Error::msg)?;
     print!("{report}");

@@ -142,9 +142,7 @@ pub fn run_without_core(args: &BenchConfig, extent: vk::Extent2D, timing: (usize
     drop(h);
     let window = windowed_report(args, (extent.width, extent.height), None);
     bar.finish_and_clear();
-    print!(
-        "{window}{}{}{}{}{}{}",
-        tail.large_mesh, tail.meshes, tail.lines, tail.peer_scenes, tail.pbr, tail.particles
-    );
+    let t = &tail;
+    print!("{window}{}{}{}{}{}{}{}", t.large_mesh, t.meshes, t.lines, t.peer_scenes, t.pbr, t.lights, t.particles);
     Ok(())
 }

@@ -207,8 +207,9 @@ pub fn pbr_glossy_spheres(roughness: f64) -> Scene {
 
 /// A floor with a 4 × 4 grid of spheres lit by `n` point lights (inverse-square falloff, each
 /// with a range) on a square grid a little above it, in varied colours: many lights, each of
-/// which reaches a small part of the frame. The lights' spacing shrinks with their number and
-/// their intensity with its square, so the floor is about as bright at every `n`.
+/// which reaches a small part of the frame — a floor point lies within range of about five.
+/// The lights' spacing shrinks with their number, their height with it and their intensity
+/// with its square, so the floor is about as bright at every `n`.
 pub fn many_lights(n: usize) -> Scene {
     let mut s = Scene {
         camera: Camera {
@@ -228,7 +229,8 @@ pub fn many_lights(n: usize) -> Scene {
     let spacing = 14.0 / side as f64;
     for i in 0..n {
         let (gx, gz) = ((i % side) as f64, (i / side) as f64);
-        let at = DVec3::new((gx + 0.5) * spacing - 7.0, 0.15 + 0.35 * (i % 3) as f64 / 2.0, (gz + 0.5) * spacing - 7.0);
+        let height = (0.3 + 0.15 * (i % 3) as f64) * spacing;
+        let at = DVec3::new((gx + 0.5) * spacing - 7.0, height, (gz + 0.5) * spacing - 7.0);
         // A hue per light from its index (golden-ratio steps around the colour wheel).
         let hue = (i as f64 * 0.618_034).fract() * std::f64::consts::TAU;
         let color = [0.6 + 0.4 * hue.cos(), 0.6 + 0.4 * (hue - 2.1).cos(), 0.6 + 0.4 * (hue + 2.1).cos()];
@@ -236,9 +238,9 @@ pub fn many_lights(n: usize) -> Scene {
             kind: LightKind::Point,
             vector: at,
             color,
-            intensity: 0.6 * spacing * spacing,
+            intensity: 0.15 * spacing * spacing,
             falloff: true,
-            range: Some(2.5 * spacing),
+            range: Some(1.25 * spacing),
             ..Light::default()
         });
     }
