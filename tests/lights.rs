@@ -3,12 +3,13 @@
 //! - 1,024 point lights with ranges over a floor and spheres, every model: inside silhouettes
 //!   mean ≤ 1/255 and p99 ≤ 4/255 (as tests/reference.rs), no NaN or Inf;
 //! - culling changes no pixel: the same frames with every light on every pixel's list, under
-//!   side by side, supersampling, MSAA and a directional light among point lights.
+//!   side by side, supersampling, MSAA, a tile of a larger image and a directional light among
+//!   point lights.
 
 mod common;
 
 use illum::accuracy::evaluate;
-use illum::common::settings::{Antialiasing, BenchOverrides, Model, RenderSettings};
+use illum::common::settings::{Antialiasing, BenchOverrides, Model, RenderSettings, Tile};
 use illum::scene::demo;
 use illum::scene::light::Light;
 
@@ -50,6 +51,8 @@ fn culling_lights_per_tile_changes_no_pixel() {
         RenderSettings { compare: true, ..base.clone() },
         RenderSettings { aa: Antialiasing::Ssaa, ..base.clone() },
         RenderSettings { aa: Antialiasing::Msaa, model: Model::Pbr, ..base.clone() },
+        // A tile of an image twice the size: its views' projections are cropped.
+        RenderSettings { tile: Some(Tile { width: 2 * W, height: 2 * H, x: W / 2, y: H / 3 }), ..base.clone() },
     ] {
         let (culled, _) = h.capture(&mut scene, &settings, 1).expect("render");
         let unculled_settings = RenderSettings {

@@ -62,7 +62,7 @@ pub fn frame_uniforms(
     };
     let tiles = if tiled {
         let culled = !settings.bench.unculled_lights;
-        light_tiles::bin(&scene.lights, uniforms, views, (extent, supersample), culled)
+        light_tiles::bin(&scene.lights, uniforms, (&camera.view(), views), (extent, supersample), culled)
     } else {
         LightTiles::default()
     };

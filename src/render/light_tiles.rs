@@ -14,7 +14,7 @@ use crate::common::view::ViewSetup;
 use crate::scene::light::{Light, LightKind};
 use crate::shader_interface::LIGHT_TILE;
 use ash::vk;
-use glam::{DMat4, DVec3, DVec4};
+use glam::{DMat4, DVec3};
 
 /// The frame's lights and their lists.
 #[derive(Clone, Debug, Default)]
@@ -30,39 +30,45 @@ pub struct LightTiles {
     pub all: (u32, u32),
 }
 
-/// The tiles (x0..x1, y0..y1) a light bounded by the sphere (`center`, `radius`) reaches in
-/// the view drawn with `view_proj` into `rect` (G-buffer pixels): the box around its bounding
-/// cube's corners as projected, or the whole view where a corner lies behind the eye (the box
-/// would be unbounded); `None` where the sphere is wholly behind the eye or beside the view.
+/// The tiles (x0..x1, y0..y1) a light bounded by the sphere (`center`, `radius`, world) reaches
+/// in the view seen through `view` and drawn with `projection` into `rect` (G-buffer pixels):
+/// the exact bounding box of the projected sphere (Mara & McGuire, "2D Polyhedral Bounds of a
+/// Clipped, Perspective-Projected 3D Sphere", JCGT 2013: each axis from the sphere's tangent
+/// lines in that axis' plane through the eye), or the whole view where the sphere reaches the
+/// eye's plane; `None` where it lies wholly behind the eye or beside the view.
 pub fn reach(
-    view_proj: &DMat4,
+    (view, projection): (&DMat4, &DMat4),
     rect: vk::Rect2D,
     (center, radius): (DVec3, f64),
     tiles: (u32, u32),
 ) -> Option<(u32, u32, u32, u32)> {
     let (rx, ry) = (rect.offset.x as f64, rect.offset.y as f64);
     let (rw, rh) = (rect.extent.width as f64, rect.extent.height as f64);
-    let (mut lo, mut hi) = ((f64::INFINITY, f64::INFINITY), (f64::NEG_INFINITY, f64::NEG_INFINITY));
-    let (mut behind, mut whole) = (0, false);
-    for corner in 0..8 {
-        let sign = |bit: i32| if corner & bit != 0 { 1.0 } else { -1.0 };
-        let p = center + DVec3::new(sign(1), sign(2), sign(4)) * radius;
-        let clip = *view_proj * DVec4::new(p.x, p.y, p.z, 1.0);
-        if clip.w <= 1e-9 {
-            behind += 1;
-            whole = true;
-            continue;
-        }
-        let (x, y) = (rx + (clip.x / clip.w * 0.5 + 0.5) * rw, ry + (clip.y / clip.w * 0.5 + 0.5) * rh);
-        lo = (lo.0.min(x), lo.1.min(y));
-        hi = (hi.0.max(x), hi.1.max(y));
-    }
-    if behind == 8 {
+    let c = view.transform_point3(center);
+    let depth = -c.z;
+    let (lo, hi) = if depth + radius <= 0.0 {
         return None;
-    }
-    if whole {
-        (lo, hi) = ((rx, ry), (rx + rw, ry + rh));
-    }
+    } else if depth - radius <= 1e-6 * radius.max(1.0) {
+        ((rx, ry), (rx + rw, ry + rh))
+    } else {
+        // The slopes x/depth of the two tangent lines in the plane of axis value `a`.
+        let (d2, r2) = (depth * depth, radius * radius);
+        let slopes = |a: f64| {
+            let t = (a * a + d2 - r2).max(0.0).sqrt();
+            ((a * depth - radius * t) / (d2 - r2), (a * depth + radius * t) / (d2 - r2))
+        };
+        // A perspective projection (cropped or not) maps slope s to NDC as P00 s − P02 (and y
+        // alike): affine, so the box's corners are the slopes' images.
+        let ndc = |(s0, s1): (f64, f64), scale: f64, shift: f64| {
+            let (a, b) = (scale * s0 - shift, scale * s1 - shift);
+            (a.min(b), a.max(b))
+        };
+        let (px, py) = (projection.col(0), projection.col(1));
+        let (x0, x1) = ndc(slopes(c.x), px.x, projection.col(2).x);
+        let (y0, y1) = ndc(slopes(c.y), py.y, projection.col(2).y);
+        let to_px = |v: f64, offset: f64, size: f64| offset + (v * 0.5 + 0.5) * size;
+        ((to_px(x0, rx, rw), to_px(y0, ry, rh)), (to_px(x1, rx, rw), to_px(y1, ry, rh)))
+    };
     // Clipped to the view; a box beside it reaches no tile.
     let (x0, y0) = (lo.0.max(rx), lo.1.max(ry));
     let (x1, y1) = (hi.0.min(rx + rw), hi.1.min(ry + rh));
@@ -82,16 +88,18 @@ fn bound(light: &Light) -> Option<(DVec3, f64)> {
     }
 }
 
-/// Bins `lights` (their uniforms `uniforms`, in the same order) for `views` over a G-buffer of
-/// `extent` × `supersample` pixels; `origin`: the camera-relative frame's origin (the eye).
-/// `culled` false puts every light on the global list (the bench's unculled variant).
+/// Bins `lights` (their uniforms `uniforms`, in the same order) for `views`, all seen through
+/// the camera's `view`, over a G-buffer of `extent` × `supersample` pixels. `culled` false puts
+/// every light on the global list (the bench's unculled variant).
 pub fn bin(
     lights: &[Light],
     uniforms: Vec<LightUniform>,
-    views: &[ViewSetup],
+    (view, views): (&DMat4, &[ViewSetup]),
     (extent, supersample): (vk::Extent2D, u32),
     culled: bool,
 ) -> LightTiles {
+    let inverse = view.inverse();
+    let projections: Vec<DMat4> = views.iter().map(|v| v.view_proj * inverse).collect();
     let size = |v: u32| (v * supersample).div_ceil(LIGHT_TILE);
     let tiles = (size(extent.width).max(1), size(extent.height).max(1));
     let count = (tiles.0 * tiles.1) as usize;
@@ -102,9 +110,9 @@ pub fn bin(
             global.push(i as u32);
             continue;
         };
-        for view in views {
-            let rect = scaled(view.rect, supersample);
-            if let Some((x0, x1, y0, y1)) = reach(&view.view_proj, rect, sphere, tiles) {
+        for (v, projection) in views.iter().zip(&projections) {
+            let rect = scaled(v.rect, supersample);
+            if let Some((x0, x1, y0, y1)) = reach((view, projection), rect, sphere, tiles) {
                 for ty in y0..y1 {
                     for tx in x0..x1 {
                         let list = &mut per_tile[(ty * tiles.0 + tx) as usize];
@@ -135,12 +143,15 @@ mod tests {
     use super::*;
     use crate::common::view::{Extent, Offset, Rect};
 
-    fn view(eye: DVec3, extent: Extent) -> ViewSetup {
+    /// A view from `eye` towards the origin, and the camera's view matrix.
+    fn view(eye: DVec3, extent: Extent) -> (ViewSetup, DMat4) {
         let camera = crate::scene::camera::Camera { eye, target: DVec3::ZERO, ..Default::default() };
         let aspect = extent.width as f64 / extent.height as f64;
         let view_proj = camera.projection(aspect, true) * camera.view();
         let rect = Rect { offset: Offset { x: 0, y: 0 }, extent };
-        ViewSetup { rect, view_proj, eye, model: crate::common::settings::Model::BlinnPhong, contours: false }
+        let setup =
+            ViewSetup { rect, view_proj, eye, model: crate::common::settings::Model::BlinnPhong, contours: false };
+        (setup, camera.view())
     }
 
     fn point(at: DVec3, range: f64) -> Light {
@@ -164,7 +175,7 @@ mod tests {
         let t = bin(
             &lights,
             vec![LightUniform::default(); lights.len()],
-            std::slice::from_ref(&v),
+            (&v.1, std::slice::from_ref(&v.0)),
             (vk::Extent2D { width: extent.width, height: extent.height }, 1),
             true,
         );
@@ -175,7 +186,7 @@ mod tests {
                 let (a, b) = (k as f64 * 0.618 * std::f64::consts::TAU, (k as f64 / 400.0) * 2.0 - 1.0);
                 let s = (1.0 - b * b).sqrt();
                 let p = l.vector + DVec3::new(s * a.cos(), s * a.sin(), b) * r * 0.999;
-                let clip = v.view_proj * p.extend(1.0);
+                let clip = v.0.view_proj * p.extend(1.0);
                 if clip.w <= 0.0 {
                     continue;
                 }
@@ -209,7 +220,7 @@ mod tests {
         let t = bin(
             &lights,
             vec![LightUniform::default(); 5],
-            std::slice::from_ref(&v),
+            (&v.1, std::slice::from_ref(&v.0)),
             (vk::Extent2D { width: extent.width, height: extent.height }, 1),
             true,
         );
@@ -223,7 +234,7 @@ mod tests {
         let unculled = bin(
             &lights,
             vec![LightUniform::default(); 5],
-            std::slice::from_ref(&v),
+            (&v.1, std::slice::from_ref(&v.0)),
             (vk::Extent2D { width: extent.width, height: extent.height }, 1),
             false,
         );
