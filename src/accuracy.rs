@@ -145,6 +145,14 @@ pub fn excess_error(gpu: &RgbaImage, truth: &RgbaImage, mask: &[bool]) -> f64 {
     sum / n.max(1) as f64
 }
 
+/// The pixels off `edge` (an integrated truth's edge pixels) where some frame of `frames`
+/// differs from the first by more than 1/255 in a channel: where variants of a method act.
+pub fn changed_inside(frames: &[RgbaImage], edge: &[bool]) -> Vec<bool> {
+    let first = &frames[0].data;
+    let differs = |f: &RgbaImage, i: usize| (0..3).any(|c| f.data[4 * i + c].abs_diff(first[4 * i + c]) > 1);
+    (0..edge.len()).map(|i| !edge[i] && frames.iter().any(|f| differs(f, i))).collect()
+}
+
 pub fn non_finite_pixels(image: &RgbaImage) -> usize {
     image.data.chunks_exact(4).filter(|p| p[..3] == [255, 0, 255]).count()
 }

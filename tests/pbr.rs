@@ -11,7 +11,7 @@
 mod common;
 
 use ash::vk;
-use illum::accuracy::{excess_error, image_error, measure};
+use illum::accuracy::{changed_inside, excess_error, image_error, measure};
 use illum::common::settings::{Model, PbrParams, RenderSettings, SpecularAa};
 use illum::image::RgbaImage;
 use illum::reference::integrated;
@@ -146,18 +146,11 @@ fn specular_antialiasing_on_subpixel_highlights() {
     mesh.update_world();
     for (name, mut scene) in [("spheres", demo::pbr_glossy_spheres(0.05)), ("bunny", mesh)] {
         let truth = integrated::render(&scene, &pbr(SpecularAa::Off), extent, TRUTH_SAMPLES);
-        let frames: Vec<(SpecularAa, RgbaImage)> =
-            SpecularAa::ALL.iter().map(|&aa| (aa, frame(&mut h, &mut scene, aa))).collect();
-        let acted: Vec<bool> = (0..(SW * SH) as usize)
-            .map(|i| {
-                let differ =
-                    |a: &RgbaImage, b: &RgbaImage| (0..3).any(|c| a.data[4 * i + c].abs_diff(b.data[4 * i + c]) > 1);
-                !truth.edge[i] && frames.iter().any(|(_, f)| differ(f, &frames[0].1))
-            })
-            .collect();
+        let frames: Vec<RgbaImage> = SpecularAa::ALL.iter().map(|&aa| frame(&mut h, &mut scene, aa)).collect();
+        let acted = changed_inside(&frames, &truth.edge);
         let pixels = acted.iter().filter(|&&a| a).count();
         let errors: Vec<(SpecularAa, f64)> =
-            frames.iter().map(|(aa, f)| (*aa, excess_error(f, &truth.image, &acted))).collect();
+            SpecularAa::ALL.iter().zip(&frames).map(|(aa, f)| (*aa, excess_error(f, &truth.image, &acted))).collect();
         let of = |aa| errors.iter().find(|e| e.0 == aa).map_or(f64::NAN, |e| e.1);
         eprintln!(
             "{name}, roughness 0.05, {pixels} px where specular AA acts: error beyond rounding subpixel {:.3}/255, \

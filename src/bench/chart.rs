@@ -1,8 +1,10 @@
-//! SVG charts (plotters): error against frame time with the Pareto front, and CPU frame
-//! cost against node count.
+//! SVG charts (plotters): error against frame time with the Pareto front, CPU frame cost
+//! against node count, and series on log-log axes (frame time against light count).
 
 use plotters::prelude::*;
 use std::path::Path;
+
+pub use super::chart_text::{overlapping, text_boxes};
 
 pub struct Point {
     pub label: String,
@@ -62,6 +64,40 @@ fn label_width(chars: usize, font: i32) -> i32 {
 
 const LABEL_FONT: i32 = 11;
 
+/// The chart on both log axes every chart here draws: x over `x` and y over `y` (their 1, 2, 5
+/// ticks labelled; x by `x_label`), named, titled, without the light grid.
+fn log_log<'c, 'p>(
+    root: &DrawingArea<SVGBackend<'p>, plotters::coord::Shift>,
+    title: &str,
+    (x, y): ((f64, f64), (f64, f64)),
+    (x_desc, y_desc): (&str, &str),
+    x_label: &dyn Fn(&f64) -> String,
+) -> Result<LogLogChart<'c, 'p>, String> {
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 20))
+        .margin(20)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(
+            (x.0..x.1).log_scale().with_key_points(one_two_five(x.0, x.1)),
+            (y.0..y.1).log_scale().with_key_points(one_two_five(y.0, y.1)),
+        )
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .light_line_style(TRANSPARENT)
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_label_formatter(x_label)
+        .y_label_formatter(&|v| tick(*v))
+        .draw()
+        .map_err(err)?;
+    Ok(chart)
+}
+
+type LogAxis = plotters::coord::combinators::WithKeyPoints<plotters::coord::combinators::LogCoord<f64>>;
+type LogLogChart<'c, 'p> = ChartContext<'c, SVGBackend<'p>, Cartesian2d<LogAxis, LogAxis>>;
+
 /// As [`speed_vs_accuracy`], with the axes named. Both axes are logarithmic, so one slow or
 /// inaccurate variant does not squeeze the rest into a strip; a point at or below zero error
 /// sits on the axis floor with "(≈ 0)" after its name. `front`: the Pareto front drawn (not
@@ -84,25 +120,8 @@ pub fn speed_vs_accuracy_axes(
     let max_err = errors.iter().copied().fold(0.0, f64::max);
     let (floor, max_err) =
         if min_err <= max_err { (min_err * 0.5, max_err.max(min_err * 4.0) * 1.5) } else { (1e-3, 1.0) };
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 20))
-        .margin(20)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(
-            (min_ms..max_ms).log_scale().with_key_points(one_two_five(min_ms, max_ms)),
-            (floor..max_err).log_scale().with_key_points(one_two_five(floor, max_err)),
-        )
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .light_line_style(TRANSPARENT)
-        .x_desc(x_desc)
-        .y_desc(y_desc)
-        .y_label_formatter(&|v| tick(*v))
-        .x_label_formatter(&|v| tick(*v))
-        .draw()
-        .map_err(err)?;
+    let axes = ((min_ms, max_ms), (floor, max_err));
+    let mut chart = log_log(&root, title, axes, (x_desc, y_desc), &|v| tick(*v))?;
     let at = |p: &Point| (p.ms.clamp(min_ms, max_ms), if positive(p.error) { p.error.max(floor) } else { floor });
     let coords: Vec<(f64, f64)> = points.iter().map(at).collect();
     if front {
@@ -216,25 +235,8 @@ pub fn cost_vs_nodes(path: &Path, rows: &[(usize, f64, f64, f64)]) -> Result<(),
     let max_n = rows.iter().map(|r| r.0).max().unwrap_or(10).max(10) as f64 * 1.5;
     let max_ms = rows.iter().map(|r| r.1.max(r.2).max(r.3)).fold(0.01, f64::max) * 2.0;
     let min_ms = rows.iter().map(|r| r.1.min(r.2).min(r.3)).fold(f64::INFINITY, f64::min).max(1e-4) * 0.5;
-    let mut chart = ChartBuilder::on(&root)
-        .caption("CPU frame cost against node count", ("sans-serif", 20))
-        .margin(20)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(
-            (0.8..max_n).log_scale().with_key_points(one_two_five(1.0, max_n)),
-            (min_ms..max_ms).log_scale().with_key_points(one_two_five(min_ms, max_ms)),
-        )
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .light_line_style(TRANSPARENT)
-        .x_desc("nodes (log)")
-        .y_desc("CPU ms per frame (log)")
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| tick(*v))
-        .draw()
-        .map_err(err)?;
+    let (title, names) = ("CPU frame cost against node count", ("nodes (log)", "CPU ms per frame (log)"));
+    let mut chart = log_log(&root, title, ((0.8, max_n), (min_ms, max_ms)), names, &|v| format!("{v:.0}"))?;
     let series = [
         ("build (scene → uniforms, draws)", 1usize, RED),
         ("upload + record", 2, BLUE),
@@ -243,12 +245,7 @@ pub fn cost_vs_nodes(path: &Path, rows: &[(usize, f64, f64, f64)]) -> Result<(),
     for (name, col, color) in series {
         let value = |r: &(usize, f64, f64, f64)| [r.1, r.2, r.3][col - 1];
         let pts: Vec<(f64, f64)> = rows.iter().map(|r| (r.0 as f64, value(r).max(min_ms))).collect();
-        chart
-            .draw_series(LineSeries::new(pts.clone(), ShapeStyle::from(&color).stroke_width(2)))
-            .map_err(err)?
-            .label(name)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
-        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(err)?;
+        draw_line(&mut chart, name, &pts, color)?;
     }
     // 0.1 µs per node, the target line.
     let target: Vec<(f64, f64)> = [1.0f64, max_n].iter().map(|&n| (n, (n * 1e-4).max(min_ms))).collect();
@@ -275,80 +272,28 @@ pub fn series_log_log(
     let (min_y, max_y) = points().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| (lo.min(p.1), hi.max(p.1)));
     let (x0, x1) = ((min_x * 0.7).max(1e-6), (max_x * 1.5).max(1.0));
     let (y0, y1) = ((min_y * 0.5).max(1e-6), (max_y * 2.0).max(0.01));
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 20))
-        .margin(20)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(
-            (x0..x1).log_scale().with_key_points(one_two_five(x0, x1)),
-            (y0..y1).log_scale().with_key_points(one_two_five(y0, y1)),
-        )
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .light_line_style(TRANSPARENT)
-        .x_desc(x_desc)
-        .y_desc(y_desc)
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
-        .draw()
-        .map_err(err)?;
+    let mut chart = log_log(&root, title, ((x0, x1), (y0, y1)), (x_desc, y_desc), &|v| tick(*v))?;
     for (i, (name, pts)) in series.iter().enumerate() {
-        let color = Palette99::pick(i).to_rgba();
-        chart
-            .draw_series(LineSeries::new(pts.clone(), ShapeStyle::from(&color).stroke_width(2)))
-            .map_err(err)?
-            .label(*name)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
-        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(err)?;
+        draw_line(&mut chart, name, pts, Palette99::pick(i).to_rgba())?;
     }
     draw_legend(&mut chart)?;
     root.present().map_err(err)
 }
 
-/// The text boxes of an SVG's `<text>` elements: (x0, y0, x1, y1, text), with plotters'
-/// anchors (start, middle, end) and its 0.76em baseline shift, 0.6 em per character.
-pub fn text_boxes(svg: &str) -> Vec<(f64, f64, f64, f64, String)> {
-    let attr = |tag: &str, name: &str| -> Option<String> {
-        let at = tag.find(&format!(" {name}=\""))? + name.len() + 3;
-        Some(tag[at..at + tag[at..].find('"')?].to_string())
-    };
-    let mut boxes = Vec::new();
-    for part in svg.split("<text").skip(1) {
-        let (tag, rest) = part.split_once('>').expect("a text tag");
-        let text = rest.split("</text>").next().unwrap_or("").trim().to_string();
-        let num = |name: &str| attr(tag, name).and_then(|v| v.trim_end_matches("px").parse::<f64>().ok());
-        let (x, y, size) = (num("x").unwrap_or(0.0), num("y").unwrap_or(0.0), num("font-size").unwrap_or(11.0));
-        let w = text.chars().count() as f64 * size * 0.6;
-        let x0 = match attr(tag, "text-anchor").as_deref() {
-            Some("middle") => x - w / 2.0,
-            Some("end") => x - w,
-            _ => x,
-        };
-        let y0 = if tag.contains("dy=\"0.76em\"") {
-            y
-        } else if tag.contains("dy=\"0.5ex\"") {
-            y - size / 2.0
-        } else {
-            y - size
-        };
-        boxes.push((x0, y0, x0 + w, y0 + size, text));
-    }
-    boxes
-}
-
-/// Pairs of the boxes of [`text_boxes`] that overlap.
-pub fn overlapping(boxes: &[(f64, f64, f64, f64, String)]) -> Vec<(String, String)> {
-    let mut pairs = Vec::new();
-    for (i, a) in boxes.iter().enumerate() {
-        for b in &boxes[i + 1..] {
-            if a.0 < b.2 && b.0 < a.2 && a.1 < b.3 && b.1 < a.3 {
-                pairs.push((a.4.clone(), b.4.clone()));
-            }
-        }
-    }
-    pairs
+/// A named series as a line with its points marked, in the legend.
+fn draw_line<C: Color + Copy + 'static>(
+    chart: &mut LogLogChart<'_, '_>,
+    name: &str,
+    pts: &[(f64, f64)],
+    color: C,
+) -> Result<(), String> {
+    chart
+        .draw_series(LineSeries::new(pts.to_vec(), ShapeStyle::from(&color).stroke_width(2)))
+        .map_err(err)?
+        .label(name)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+    chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(err)?;
+    Ok(())
 }
 
 #[cfg(test)]

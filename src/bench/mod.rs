@@ -4,6 +4,7 @@
 //! the demo scene against a clear-and-copy floor, CPU cost against node count, start-up time.
 
 pub mod chart;
+mod chart_text;
 pub mod floor;
 mod json;
 pub mod large_mesh;

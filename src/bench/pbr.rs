@@ -7,7 +7,7 @@
 //! the error beyond rounding over the pixels specular AA acts on. Writes pbr.csv and pbr.svg.
 
 use super::chart;
-use crate::accuracy::{excess_error, image_error};
+use crate::accuracy::{changed_inside, excess_error, image_error};
 use crate::common::settings::{Model, PbrParams, RenderSettings, SpecularAa};
 use crate::reference::integrated::{self, SAMPLES_PER_AXIS};
 use crate::render::headless::Headless;
@@ -91,21 +91,27 @@ pub fn measure(
     let mut accuracy = Headless::new(ACCURACY_SIZE, validation, device.clone())?;
     let mut aliasing = Headless::new(ALIASING_SIZE, validation, device)?;
     let mut glossy = demo::pbr_glossy_spheres(0.05);
-    let mut truths = Vec::new();
+    // The truths of the exact BRDF (no specular AA), with energy compensation and without.
+    let truths: Vec<_> = [true, false]
+        .into_iter()
+        .map(|energy_compensation| {
+            let exact = settings(PbrParams { specular_aa: SpecularAa::Off, energy_compensation });
+            let grid_truth = integrated::render(&grid, &exact, ACCURACY_SIZE, SAMPLES_PER_AXIS);
+            (
+                energy_compensation,
+                grid_truth,
+                integrated::render(&glossy, &exact, ALIASING_SIZE, ALIASING_TRUTH_SAMPLES),
+            )
+        })
+        .collect();
+    let truth_of = |params: &PbrParams| truths.iter().find(|t| t.0 == params.energy_compensation).expect("both made");
     let mut frames_aliased = Vec::new();
     let mut rows = Vec::new();
     for ((params, grid_gpu), demo_gpu) in variants().into_iter().zip(grid_gpu).zip(demo_gpu) {
-        let exact = settings(PbrParams { specular_aa: SpecularAa::Off, ..params });
-        if !truths.iter().any(|(p, _, _)| *p == exact.pbr) {
-            let grid_truth = integrated::render(&grid, &exact, ACCURACY_SIZE, SAMPLES_PER_AXIS);
-            let glossy_truth = integrated::render(&glossy, &exact, ALIASING_SIZE, ALIASING_TRUTH_SAMPLES);
-            truths.push((exact.pbr, grid_truth, glossy_truth));
-        }
-        let (_, grid_truth, _) = truths.iter().find(|(p, _, _)| *p == exact.pbr).expect("made above");
         let (image, _) = accuracy.capture(&mut grid, &settings(params), 1)?;
-        let e = image_error(&image, grid_truth);
+        let e = image_error(&image, &truth_of(&params).1);
         let (aliased, _) = aliasing.capture(&mut glossy, &settings(params), 1)?;
-        frames_aliased.push((params, aliased));
+        frames_aliased.push(aliased);
         rows.push(PbrRow {
             params,
             grid_gpu,
@@ -117,19 +123,9 @@ pub fn measure(
         });
     }
     // The aliasing case's pixels: inside silhouettes, where any two variants differ.
-    let reference = &frames_aliased[0].1;
-    let acted: Vec<bool> = (0..(ALIASING_SIZE.width * ALIASING_SIZE.height) as usize)
-        .map(|i| {
-            let truth = &truths[0].2;
-            let differ =
-                |f: &crate::image::RgbaImage| (0..3).any(|c| f.data[4 * i + c].abs_diff(reference.data[4 * i + c]) > 1);
-            !truth.edge[i] && frames_aliased.iter().any(|(_, f)| differ(f))
-        })
-        .collect();
-    for (row, (params, frame)) in rows.iter_mut().zip(&frames_aliased) {
-        let truth =
-            &truths.iter().find(|(p, _, _)| p.energy_compensation == params.energy_compensation).expect("made").2;
-        row.aliasing_error = excess_error(frame, &truth.image, &acted);
+    let acted = changed_inside(&frames_aliased, &truths[0].2.edge);
+    for (row, frame) in rows.iter_mut().zip(&frames_aliased) {
+        row.aliasing_error = excess_error(frame, &truth_of(&row.params).2.image, &acted);
     }
     let n = accuracy.validation_messages() + aliasing.validation_messages() + timing.validation_messages();
     anyhow::ensure!(n == 0, "{n} validation messages in the PBR rows");

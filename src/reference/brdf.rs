@@ -158,6 +158,15 @@ impl AlbedoTable {
     }
 }
 
+/// The half vector (about +z) that GGX of `a2` distributes, with density D (n·h), at the
+/// point (`u1`, `u2`) of the unit square: its inverse CDF in cos²θ_h, and φ = 2π u2.
+fn ggx_half_vector(u1: f64, u2: f64, a2: f64) -> DVec3 {
+    let cos2 = (1.0 - u1) / (1.0 + (a2 - 1.0) * u1);
+    let (cos_h, sin_h) = (cos2.sqrt(), (1.0 - cos2).max(0.0).sqrt());
+    let phi = 2.0 * PI * u2;
+    DVec3::new(sin_h * phi.cos(), sin_h * phi.sin(), cos_h)
+}
+
 /// ∫ D V (n·l) dl over the hemisphere for view cosine `mu`, estimated with `k`² half vectors
 /// drawn from D (n·h) on a stratified grid: each weighs 4 V (n·l)(v·h) / (n·h).
 pub fn specular_albedo(mu: f64, a2: f64, k: usize) -> f64 {
@@ -165,18 +174,13 @@ pub fn specular_albedo(mu: f64, a2: f64, k: usize) -> f64 {
     let mut sum = 0.0;
     for a in 0..k {
         for b in 0..k {
-            let (u1, u2) = ((a as f64 + 0.5) / k as f64, (b as f64 + 0.5) / k as f64);
-            // GGX's inverse CDF in cos²θ_h.
-            let cos2 = (1.0 - u1) / (1.0 + (a2 - 1.0) * u1);
-            let (cos_h, sin_h) = (cos2.sqrt(), (1.0 - cos2).max(0.0).sqrt());
-            let phi = 2.0 * PI * u2;
-            let h = DVec3::new(sin_h * phi.cos(), sin_h * phi.sin(), cos_h);
+            let h = ggx_half_vector((a as f64 + 0.5) / k as f64, (b as f64 + 0.5) / k as f64, a2);
             let vdh = v.dot(h);
             let l = h * (2.0 * vdh) - v;
             if l.z <= 0.0 || vdh <= 0.0 {
                 continue;
             }
-            sum += 4.0 * visibility(l.z, mu, a2) * l.z * vdh / cos_h;
+            sum += 4.0 * visibility(l.z, mu, a2) * l.z * vdh / h.z;
         }
     }
     sum / (k * k) as f64
@@ -203,13 +207,11 @@ pub fn furnace(mu: f64, base: DVec3, metallic: f64, roughness: f64, options: &Pb
             let h = lv / lv.length().max(1e-16);
             diffuse += (DVec3::ONE - fresnel(f0, v.dot(h).abs())) * base * (1.0 - metallic);
             // Specular: half vectors drawn from D (n·h), each weighing F · 4 V (n·l)(v·h)/(n·h).
-            let cos2 = (1.0 - u1) / (1.0 + (a2 - 1.0) * u1);
-            let (cos_h, sin_h) = (cos2.sqrt(), (1.0 - cos2).max(0.0).sqrt());
-            let h = DVec3::new(sin_h * phi.cos(), sin_h * phi.sin(), cos_h);
+            let h = ggx_half_vector(u1, u2, a2);
             let vdh = v.dot(h);
             let l = h * (2.0 * vdh) - v;
             if l.z > 0.0 && vdh > 0.0 {
-                specular += fresnel(f0, vdh) * scale * (4.0 * visibility(l.z, mu, a2) * l.z * vdh / cos_h);
+                specular += fresnel(f0, vdh) * scale * (4.0 * visibility(l.z, mu, a2) * l.z * vdh / h.z);
             }
         }
     }

@@ -3,7 +3,6 @@
 //! and upload, Perlin's permutation table, and the sets that point at the G-buffer targets.
 
 use super::frame_data::{FrameData, NodeBlocks};
-use super::light_tiles::LightTiles;
 use super::pipelines;
 use super::targets::Targets;
 use super::uniforms::{FrameUniform, MaterialsUniform, NodeUniform};
@@ -21,9 +20,6 @@ pub const PUSH_BYTES: u32 = 16;
 
 /// Node blocks each frame slot holds before its first growth.
 const INITIAL_NODES: usize = 64;
-
-/// Bytes of each slot's light buffer and light lists before their first growth.
-const INITIAL_LIGHT_BYTES: u64 = 4096;
 
 /// Set 0 (globals) is shared by every pipeline; set 1 is per pipeline kind.
 pub struct Layouts {
@@ -126,8 +122,7 @@ struct SlotUniforms {
     nodes: Buffer,
     node_capacity: usize,
     /// Every light and the tiles' lists (globals bindings 3 and 4), where the frame culls.
-    lights: Buffer,
-    lists: Buffer,
+    lights: super::light_buffers::LightBuffers,
     globals_set: vk::DescriptorSet,
     node_set: vk::DescriptorSet,
 }
@@ -261,7 +256,7 @@ impl Bindings {
         res.materials.write(0, bytemuck::bytes_of(&*data.materials))?;
         if data.lights.tiled {
             // SAFETY: guaranteed by the caller.
-            unsafe { res.write_lights(&self.device, slot, &data.light_tiles)? };
+            unsafe { res.lights.write(&self.device, (slot, res.globals_set), &data.light_tiles)? };
         }
         // Draw i's block is element i of the array (its instance index), packed.
         match &data.nodes {
@@ -297,37 +292,6 @@ impl Bindings {
 }
 
 impl SlotUniforms {
-    /// Writes the frame's lights and lists, each buffer replaced by a larger one (the next
-    /// power of two) where they do not fit.
-    ///
-    /// # Safety
-    /// The slot's fence must have signalled: only its finished frames used the old buffers.
-    unsafe fn write_lights(&mut self, device: &Arc<Device>, slot: usize, tiles: &LightTiles) -> GpuResult<()> {
-        let lights: &[u8] = bytemuck::cast_slice(&tiles.lights);
-        let lists: &[u8] = bytemuck::cast_slice(&tiles.data);
-        for (binding, buffer, bytes, name) in
-            [(3, &mut self.lights, lights, "lights"), (4, &mut self.lists, lists, "light lists")]
-        {
-            if bytes.len() as u64 > buffer.size {
-                *buffer =
-                    storage_buffer(device, &format!("frame {slot} {name}"), (bytes.len() as u64).next_power_of_two())?;
-                // SAFETY: guaranteed by the caller; the set now points at the buffer it holds.
-                unsafe {
-                    descriptor::write_buffer(
-                        device,
-                        self.globals_set,
-                        binding,
-                        vk::DescriptorType::STORAGE_BUFFER,
-                        buffer.raw,
-                        vk::WHOLE_SIZE,
-                    )
-                };
-            }
-            buffer.write(0, bytes)?;
-        }
-        Ok(())
-    }
-
     /// Replaces the node buffer by one with room for `count` blocks (the next power of two).
     ///
     /// # Safety
@@ -368,8 +332,6 @@ impl SlotUniforms {
         let frame = ubo(format!("frame {slot} uniforms"), std::mem::size_of::<FrameUniform>())?;
         let materials = ubo(format!("frame {slot} materials"), std::mem::size_of::<MaterialsUniform>())?;
         let nodes = node_buffer(device, slot, INITIAL_NODES)?;
-        let lights = storage_buffer(device, &format!("frame {slot} lights"), INITIAL_LIGHT_BYTES)?;
-        let lists = storage_buffer(device, &format!("frame {slot} light lists"), INITIAL_LIGHT_BYTES)?;
         let globals_set = pool.allocate(&layouts.globals)?;
         let node_set = pool.allocate(&layouts.node)?;
         use vk::DescriptorType as T;
@@ -379,18 +341,11 @@ impl SlotUniforms {
             descriptor::write_buffer(device, globals_set, 0, T::UNIFORM_BUFFER, frame.raw, frame.size);
             descriptor::write_buffer(device, globals_set, 1, T::UNIFORM_BUFFER, materials.raw, materials.size);
             descriptor::write_buffer(device, globals_set, 2, T::UNIFORM_BUFFER, noise.raw, noise.size);
-            descriptor::write_buffer(device, globals_set, 3, T::STORAGE_BUFFER, lights.raw, vk::WHOLE_SIZE);
-            descriptor::write_buffer(device, globals_set, 4, T::STORAGE_BUFFER, lists.raw, vk::WHOLE_SIZE);
             descriptor::write_buffer(device, node_set, 0, T::STORAGE_BUFFER, nodes.raw, vk::WHOLE_SIZE);
         }
-        Ok(Self { frame, materials, nodes, node_capacity: INITIAL_NODES, lights, lists, globals_set, node_set })
+        let lights = super::light_buffers::LightBuffers::new(device, slot, globals_set)?;
+        Ok(Self { frame, materials, nodes, node_capacity: INITIAL_NODES, lights, globals_set, node_set })
     }
-}
-
-/// A host-visible storage buffer of `size` bytes.
-fn storage_buffer(device: &Arc<Device>, name: &str, size: u64) -> GpuResult<Buffer> {
-    let usage = vk::BufferUsageFlags::STORAGE_BUFFER;
-    Buffer::new(device, &BufferDesc { name, size, usage, location: MemoryLocation::CpuToGpu })
 }
 
 /// The node blocks of one frame slot: a storage buffer, one packed block per draw (instanced

@@ -29,7 +29,6 @@ pub struct FrameData {
     /// each).
     pub batches: Vec<(DrawClass, std::ops::Range<usize>)>,
     pub views: Vec<ViewSetup>,
-
     /// What the lighting shaders are specialised for (the lights in `frame.lights`).
     pub lights: super::frame_uniforms::LightSetup,
     /// Every light and the tiles' lists, where `lights.tiled` (else empty).

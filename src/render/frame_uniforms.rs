@@ -66,9 +66,8 @@ pub fn frame_uniforms(
     } else {
         LightTiles::default()
     };
-    let count = |v: usize| v as f32;
-    frame.light_tiles = [count(tiles.tiles.0 as usize), count(tiles.tiles.1 as usize), count(scene.lights.len()), 0.0];
-    frame.light_lists = [tiles.global.0 as f32, tiles.global.1 as f32, tiles.all.0 as f32, tiles.all.1 as f32];
+    frame.light_tiles = [tiles.tiles.0 as f32, tiles.tiles.1 as f32, scene.lights.len() as f32, 0.0];
+    frame.light_lists = [tiles.global.0, tiles.global.1, tiles.all.0, tiles.all.1].map(|v| v as f32);
     frame.ambient = v4([1.0, 1.0, 1.0], 0.0);
     let g = &settings.gooch;
     frame.gooch = [g.b as f32, g.y as f32, g.alpha as f32, g.beta as f32];
@@ -103,8 +102,8 @@ pub fn frame_uniforms(
         if let Some(octaves) = settings.bench.octaves {
             u.wood_params[1] = octaves.clamp(1, 8) as f32;
         }
-        if !settings.wood {
-            u.pbr[2] = u.pbr[1]; // no rings: one roughness
+        if settings.wood && m.wood {
+            u.pbr[2] = m.late_wood_roughness() as f32;
         }
         *slot = u;
     }

@@ -41,7 +41,7 @@ pub fn reach(
     rect: vk::Rect2D,
     (center, radius): (DVec3, f64),
     tiles: (u32, u32),
-) -> Option<(u32, u32, u32, u32)> {
+) -> Option<TileBox> {
     let (rx, ry) = (rect.offset.x as f64, rect.offset.y as f64);
     let (rw, rh) = (rect.extent.width as f64, rect.extent.height as f64);
     let c = view.transform_point3(center);
@@ -80,6 +80,9 @@ pub fn reach(
     Some((tile(x0, tiles.0), tile(x1 - 1e-9, tiles.0 - 1) + 1, tile(y0, tiles.1), tile(y1 - 1e-9, tiles.1 - 1) + 1))
 }
 
+/// Tiles x0..x1 and y0..y1.
+type TileBox = (u32, u32, u32, u32);
+
 /// The sphere outside which `light` adds nothing, where there is one.
 fn bound(light: &Light) -> Option<(DVec3, f64)> {
     match light.kind {
@@ -103,7 +106,8 @@ pub fn bin(
     let size = |v: u32| (v * supersample).div_ceil(LIGHT_TILE);
     let tiles = (size(extent.width).max(1), size(extent.height).max(1));
     let count = (tiles.0 * tiles.1) as usize;
-    let mut per_tile: Vec<Vec<u32>> = vec![Vec::new(); count];
+    // Each bounded light's tile boxes, one a view, in light order; the rest are global.
+    let mut boxes: Vec<(u32, TileBox)> = Vec::new();
     let mut global = Vec::new();
     for (i, light) in lights.iter().enumerate() {
         let Some(sphere) = bound(light).filter(|_| culled) else {
@@ -112,30 +116,43 @@ pub fn bin(
         };
         for (v, projection) in views.iter().zip(&projections) {
             let rect = scaled(v.rect, supersample);
-            if let Some((x0, x1, y0, y1)) = reach((view, projection), rect, sphere, tiles) {
-                for ty in y0..y1 {
-                    for tx in x0..x1 {
-                        let list = &mut per_tile[(ty * tiles.0 + tx) as usize];
-                        // Views side by side share a tile at their border: listed once.
-                        if list.last() != Some(&(i as u32)) {
-                            list.push(i as u32);
-                        }
-                    }
-                }
-            }
+            boxes.extend(reach((view, projection), rect, sphere, tiles).map(|b| (i as u32, b)));
         }
     }
+    // Two passes, no list a tile: count each tile's lights, then fill them in place.
+    let mut lengths = vec![0u32; count];
+    each_pair(&boxes, (tiles.0, count), |t, _| lengths[t] += 1);
     let mut data = vec![0u32; 2 * count];
     let global_range = (data.len() as u32, global.len() as u32);
     data.extend_from_slice(&global);
     let all = (data.len() as u32, lights.len() as u32);
     data.extend(0..lights.len() as u32);
-    for (t, list) in per_tile.iter().enumerate() {
-        data[2 * t] = data.len() as u32;
-        data[2 * t + 1] = list.len() as u32;
-        data.extend_from_slice(list);
+    let mut next = data.len() as u32;
+    for (t, &n) in lengths.iter().enumerate() {
+        (data[2 * t], data[2 * t + 1]) = (next, n);
+        next += n;
     }
+    data.resize(next as usize, 0);
+    let mut cursor: Vec<u32> = (0..count).map(|t| data[2 * t]).collect();
+    each_pair(&boxes, (tiles.0, count), |t, i| {
+        data[cursor[t] as usize] = i;
+        cursor[t] += 1;
+    });
     LightTiles { lights: uniforms, data, tiles, global: global_range, all }
+}
+
+/// Calls `f` with every (tile, light) pair of `boxes` (lights' tile boxes, in light order, over
+/// `count` tiles of `per_row` a row) once: views side by side share a tile at their border.
+fn each_pair(boxes: &[(u32, TileBox)], (per_row, count): (u32, usize), mut f: impl FnMut(usize, u32)) {
+    let mut last = vec![u32::MAX; count];
+    for &(i, (x0, x1, y0, y1)) in boxes {
+        for t in (y0..y1).flat_map(|ty| (x0..x1).map(move |tx| (ty * per_row + tx) as usize)) {
+            if last[t] != i {
+                last[t] = i;
+                f(t, i);
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -152,6 +169,13 @@ mod tests {
         let setup =
             ViewSetup { rect, view_proj, eye, model: crate::common::settings::Model::BlinnPhong, contours: false };
         (setup, camera.view())
+    }
+
+    /// `lights` binned for the one view `v` of `extent`.
+    fn bin_one(lights: &[Light], v: &(ViewSetup, DMat4), extent: Extent, culled: bool) -> LightTiles {
+        let uniforms = vec![LightUniform::default(); lights.len()];
+        let size = vk::Extent2D { width: extent.width, height: extent.height };
+        bin(lights, uniforms, (&v.1, std::slice::from_ref(&v.0)), (size, 1), culled)
     }
 
     fn point(at: DVec3, range: f64) -> Light {
@@ -172,13 +196,7 @@ mod tests {
                 0.2 + (i % 7) as f64 * 0.3,
             ));
         }
-        let t = bin(
-            &lights,
-            vec![LightUniform::default(); lights.len()],
-            (&v.1, std::slice::from_ref(&v.0)),
-            (vk::Extent2D { width: extent.width, height: extent.height }, 1),
-            true,
-        );
+        let t = bin_one(&lights, &v, extent, true);
         let mut checked = 0;
         for (i, l) in lights.iter().enumerate() {
             let r = l.range.expect("a range");
@@ -217,13 +235,7 @@ mod tests {
             Light { falloff: false, ..point(DVec3::ZERO, 1.0) }, // no falloff: global
             Light::default(),                                    // directional: global
         ];
-        let t = bin(
-            &lights,
-            vec![LightUniform::default(); 5],
-            (&v.1, std::slice::from_ref(&v.0)),
-            (vk::Extent2D { width: extent.width, height: extent.height }, 1),
-            true,
-        );
+        let t = bin_one(&lights, &v, extent, true);
         assert_eq!(&t.data[t.global.0 as usize..][..t.global.1 as usize], &[3, 4]);
         assert_eq!(t.all, (t.global.0 + 2, 5));
         let tiles = (t.tiles.0 * t.tiles.1) as usize;
@@ -231,13 +243,7 @@ mod tests {
             let (first, count) = (t.data[2 * tile] as usize, t.data[2 * tile + 1] as usize);
             assert_eq!(&t.data[first..first + count], &[1], "tile {tile}");
         }
-        let unculled = bin(
-            &lights,
-            vec![LightUniform::default(); 5],
-            (&v.1, std::slice::from_ref(&v.0)),
-            (vk::Extent2D { width: extent.width, height: extent.height }, 1),
-            false,
-        );
+        let unculled = bin_one(&lights, &v, extent, false);
         assert_eq!(unculled.global.1, 5);
     }
 }

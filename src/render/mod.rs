@@ -10,6 +10,7 @@ pub mod edge_stream;
 pub mod frame_data;
 mod frame_uniforms;
 pub mod headless;
+mod light_buffers;
 pub mod light_tiles;
 pub mod meshes;
 pub mod noise_probe;

@@ -84,7 +84,7 @@ pub struct MaterialUniform {
     /// rgb: the emitted radiance; w: the alpha cutoff (negative: none).
     pub emissive: Vec4,
     /// The PBR model's metallic, roughness, the dark wood rings' roughness (= roughness where
-    /// the material draws no wood), unused.
+    /// no wood is drawn), unused.
     pub pbr: Vec4,
 }
 
@@ -103,10 +103,10 @@ impl From<&Material> for MaterialUniform {
             wood_dark: c(m.wood_dark, m.wobble),
             wood_params: [m.wood_frequency as f32, m.octaves as f32, m.ring_fall as f32, 0.0],
             emissive: c(m.emissive, m.alpha_cutoff.unwrap_or(-1.0)),
+            // The dark rings' roughness is the frame's to set (`frame_uniforms`: wood drawn).
             pbr: {
                 let (metallic, roughness) = m.metallic_roughness();
-                let dark = if m.wood { m.late_wood_roughness() } else { roughness };
-                [metallic as f32, roughness as f32, dark as f32, 0.0]
+                [metallic as f32, roughness as f32, roughness as f32, 0.0]
             },
         }
     }
