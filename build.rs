@@ -17,7 +17,8 @@ mod shader_interface {
 
 /// Shaders compiled a second time under another name with macros defined: the G-buffer's
 /// multisampled layout (`SURFACE_FLOAT`: a float surface target, since drivers need not
-/// multisample integer colour attachments), with what else multisampling changes (`MSAA`).
+/// multisample integer colour attachments), with what else multisampling changes (`MSAA`);
+/// the shadow pass's sphere casters (`SPHERE_CASTER`: the exact sphere's depth).
 const VARIANTS: &[(&str, &str, &[&str])] = &[
     ("gbuffer.frag", "gbuffer_ms.frag", &["SURFACE_FLOAT", "MSAA"]),
     ("particle.frag", "particle_ms.frag", &["SURFACE_FLOAT", "MSAA"]),
@@ -25,6 +26,8 @@ const VARIANTS: &[(&str, &str, &[&str])] = &[
     ("shade.frag", "shade_ms.frag", &["SURFACE_FLOAT", "MSAA"]),
     ("shade.frag", "shade_ms_classify.frag", &["SURFACE_FLOAT", "MSAA", "MSAA_CLASSIFY_DRAW"]),
     ("background.frag", "background_ms.frag", &["MSAA"]),
+    ("shadow.vert", "shadow_sphere.vert", &["SPHERE_CASTER"]),
+    ("shadow.frag", "shadow_sphere.frag", &["SPHERE_CASTER"]),
 ];
 
 fn main() {

@@ -84,6 +84,19 @@ pub const SPEC_LIGHT_SHAPED: u32 = 10;
 pub const SPEC_EMISSIVE: u32 = 11;
 pub const SPEC_SPECULAR_AA: u32 = 12;
 pub const SPEC_LIGHT_TILED: u32 = 13;
+/// lighting.glsl's `SHADOWED` (how many lights' shadow maps the stage looks up) and
+/// `SHADOW_FILTER` (`common::shadows::ShadowFilter`).
+pub const SPEC_SHADOWS: u32 = 14;
+pub const SPEC_SHADOW_FILTER: u32 = 15;
+pub const SHADOW_FILTER_HARD: u32 = 0;
+pub const SHADOW_FILTER_PCF: u32 = 1;
+/// Shadow map layers the frame block describes: a directional light's cascades, a spot's
+/// map, a point light's six cube faces, for at most four lights.
+pub const MAX_SHADOW_LAYERS: usize = 24;
+/// The most lights that cast shadows in one frame (the scene's first that ask).
+pub const MAX_SHADOWED_LIGHTS: usize = 4;
+/// The most cascades of a directional light's shadow map.
+pub const MAX_CASCADES: u32 = 4;
 /// shade.frag's `MODEL` and `DIRECT` (writing the output image: no post pass).
 pub const SPEC_SHADE_MODEL: u32 = 0;
 pub const SPEC_DIRECT: u32 = 1;
@@ -189,6 +202,13 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("SPEC_EMISSIVE", SPEC_EMISSIVE),
     ("SPEC_SPECULAR_AA", SPEC_SPECULAR_AA),
     ("SPEC_LIGHT_TILED", SPEC_LIGHT_TILED),
+    ("SPEC_SHADOWS", SPEC_SHADOWS),
+    ("SPEC_SHADOW_FILTER", SPEC_SHADOW_FILTER),
+    ("SHADOW_FILTER_HARD", SHADOW_FILTER_HARD),
+    ("SHADOW_FILTER_PCF", SHADOW_FILTER_PCF),
+    ("MAX_SHADOW_LAYERS", MAX_SHADOW_LAYERS as u32),
+    ("MAX_CASCADES", MAX_CASCADES),
+    ("MAX_SHADOWED_LIGHTS", MAX_SHADOWED_LIGHTS as u32),
     ("SPEC_COVERAGE", SPEC_COVERAGE),
     ("COVERAGE_NONE", COVERAGE_NONE),
     ("COVERAGE_SPHERE", COVERAGE_SPHERE),

@@ -12,9 +12,16 @@ struct View {
     vec4 depth;     // near, far, reversed-Z (1) or standard (0), unused
 };
 
+struct ShadowLayer {
+    mat4 view_proj; // camera-relative position -> the map's clip space (reversed depth)
+    vec4 params;    // x: a texel's world size (at unit depth where perspective), y: perspective (1),
+                    // z: another cascade of the same light follows (1), w: unused
+    vec4 light;     // w = 1: the light's camera-relative position; w = 0: the direction its light travels
+};
+
 struct Light {
     vec4 position;  // w = 0: xyz is the direction towards the light; w = 1: a point or spot light's position
-    vec4 color;     // rgb: colour * intensity
+    vec4 color;     // rgb: colour * intensity, w: its shadow slot + 1 (shadow.glsl; 0: none)
     vec4 spot;      // xyz: a spot's unit axis, w: its cone's scale
     vec4 params;    // x: the falloff's nearest distance (0: no falloff), y: 1 / range (0: none), z: the cone's offset, w: 1 for a spot
 };
@@ -37,6 +44,10 @@ layout(set = 0, binding = 0, std140) uniform FrameBlock {
     vec4 light_tiles;       // tiles per row, per column, the scene's light count, unused
     vec4 light_lists;       // in light_lists: the global list's first and count, every light's
     vec4 brdf_albedo[BRDF_TABLE_SIZE * BRDF_TABLE_SIZE / 4]; // E(mu_o, alpha^2), row-major
+    vec4 shadow;            // map size in texels, 1 / size, the normal offset in texels, unused
+    vec4 shadow_splits;     // the view depth where each cascade ends
+    vec4 shadow_lights[MAX_SHADOWED_LIGHTS]; // per shadow slot: first layer, layer count, cube (1), light index
+    ShadowLayer shadow_layers[MAX_SHADOW_LAYERS];
 } frame;
 
 struct Material {

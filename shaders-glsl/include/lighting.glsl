@@ -3,6 +3,7 @@
 #ifndef LIGHTING_GLSL
 #define LIGHTING_GLSL
 #include "frame.glsl"
+#include "shadow.glsl"
 
 // The scene's light count where it has at most FRAME_LIGHTS, which the frame block holds: a
 // pipeline constant, so the loop over them has a known length and is unrolled (a count read
@@ -23,20 +24,21 @@ layout(set = 0, binding = 3, std430) readonly buffer LightBlock { Light all_ligh
 // A (first, count) pair per tile, then the lists of indices into all_lights.
 layout(set = 0, binding = 4, std430) readonly buffer LightListBlock { uint light_lists[]; };
 
-// The lights a point is shaded with: the global list's and a tile's ranges in light_lists.
-struct LightList { uint global_first; uint global_count; uint first; uint count; };
+// The lights a point is shaded with: the global list's and a tile's ranges in light_lists;
+// and what of each shadow slot's light reaches the point (`with_shadows`).
+struct LightList { uint global_first; uint global_count; uint first; uint count; vec4 shadow; };
 
 // The lights of the tile holding G-buffer pixel `frag`.
 LightList light_list(vec2 frag) {
-    if (!LIGHT_TILED) return LightList(0u, 0u, 0u, 0u);
+    if (!LIGHT_TILED) return LightList(0u, 0u, 0u, 0u, vec4(1.0));
     uvec2 tile = min(uvec2(frag) / uint(LIGHT_TILE), uvec2(frame.light_tiles.xy) - 1u);
     uint t = tile.y * uint(frame.light_tiles.x) + tile.x;
-    return LightList(uint(frame.light_lists.x), uint(frame.light_lists.y), light_lists[2u * t], light_lists[2u * t + 1u]);
+    return LightList(uint(frame.light_lists.x), uint(frame.light_lists.y), light_lists[2u * t], light_lists[2u * t + 1u], vec4(1.0));
 }
 
 // Every light, for a stage without a pixel (per-vertex lighting).
 LightList every_light() {
-    return LightList(uint(frame.light_lists.z), uint(frame.light_lists.w), 0u, 0u);
+    return LightList(uint(frame.light_lists.z), uint(frame.light_lists.w), 0u, 0u, vec4(1.0));
 }
 
 // How many lights `list` holds (LIGHT_COUNT, a constant, without tiles).
@@ -80,13 +82,41 @@ vec3 light_arriving(Light light, vec3 pos, out vec3 l) {
     return light.color.rgb * (light.position.w == 0.0 ? 1.0 : falloff * cone);
 }
 
+// The normal's change across the pixel (dn/dx, dn/dy in screen space); zero: a point, the
+// exact BRDF at the pixel's centre.
+struct Footprint { vec3 dx; vec3 dy; };
+
+// The scene's light `i`.
+Light light_by_index(int i) {
+    if (LIGHT_TILED) return all_lights[i];
+    return frame.lights[i];
+}
+
+// `lights` with what of each shadow-casting light reaches `pos` on a surface of unit normal `n`
+// (shadow.glsl): looked up once per pixel, before a model's loop over its lights (in the loop
+// the lookups made it too large for the shader compiler to unroll).
+LightList with_shadows(LightList lights, vec3 pos, vec3 n) {
+    vec4 shadow = vec4(1.0);
+    for (int slot = 0; slot < SHADOWED; ++slot) {
+        Light light = light_by_index(int(frame.shadow_lights[slot].w));
+        shadow[slot] = shadow_visibility(slot, light.position.xyz, pos, n, light_dir(light, pos));
+    }
+    return LightList(lights.global_first, lights.global_count, lights.first, lights.count, shadow);
+}
+
+// `light_arriving` past the light's shadow casters, as `with_shadows` found them.
+vec3 light_reaching(Light light, vec3 pos, LightList lights, out vec3 l) {
+    vec3 arriving = light_arriving(light, pos, l);
+    return SHADOWED > 0 && light.color.w > 0.0 ? arriving * lights.shadow[int(light.color.w) - 1] : arriving;
+}
+
 vec3 blinn_phong(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m, LightList lights) {
     vec3 color = frame.ambient.rgb * m.coeffs.x * kd;
     float shininess = max(m.coeffs.z, 1e-4);          // pow(0, <=0) is undefined
     float norm = frame.options.x != 0.0 ? (shininess + 8.0) / (8.0 * 3.14159265358979323846) : 1.0;
     for (int i = 0; i < light_count(lights); ++i) {
         vec3 l;
-        vec3 arriving = light_arriving(light_at(lights, i), pos, l);
+        vec3 arriving = light_reaching(light_at(lights, i), pos, lights, l);
         float ndl = dot(n, l);
         vec3 lv = l + v;                              // zero when l = -v
         vec3 h = lv * inversesqrt(max(dot(lv, lv), 1e-8));
@@ -110,7 +140,7 @@ vec3 gooch(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m, LightList lights) {
     float weighted_t = 0.0, weight_sum = 0.0, weight_max = 0.0, highlight = 0.0;
     for (int i = 0; i < light_count(lights); ++i) {
         vec3 l;
-        float w = max(luminance(light_arriving(light_at(lights, i), pos, l)), 0.0);
+        float w = max(luminance(light_reaching(light_at(lights, i), pos, lights, l)), 0.0);
         float ndl = dot(n, l);
         weighted_t += w * (1.0 + ndl) * 0.5;          // lit side warm, unclamped
         weight_sum += w;
@@ -191,9 +221,6 @@ float pbr_lobe(vec3 n, vec3 l, vec3 v, vec3 h, float a2) {
     return ndl > 0.0 ? lobe : 0.0;
 }
 
-// The normal's change across the pixel (dn/dx, dn/dy in screen space); zero: a point, the
-// exact BRDF at the pixel's centre.
-struct Footprint { vec3 dx; vec3 dy; };
 
 // Specular anti-aliasing (common::settings::SpecularAa). SUBPIXEL: the lobe is the mean over
 // the pixel's 2x2 ordered grid of normals n + (+-1/4) dn/dx + (+-1/4) dn/dy — the pixel's
@@ -216,7 +243,7 @@ vec3 pbr(vec3 n, vec3 v, vec3 pos, vec3 base, Material m, LightList lights, Foot
     vec3 color = frame.ambient.rgb * m.coeffs.x * base * (1.0 - metallic);
     for (int i = 0; i < light_count(lights); ++i) {
         vec3 l;
-        vec3 arriving = light_arriving(light_at(lights, i), pos, l);
+        vec3 arriving = light_reaching(light_at(lights, i), pos, lights, l);
         float ndl = dot(n, l);
         vec3 lv = l + v;
         vec3 h = lv * inversesqrt(max(dot(lv, lv), 1e-16));
@@ -249,9 +276,10 @@ vec3 pbr(vec3 n, vec3 v, vec3 pos, vec3 base, Material m, LightList lights, Foot
 
 // The colour of illumination model `model` (MODEL_*): every stage that lights calls this.
 vec3 shade_model(int model, vec3 n, vec3 v, vec3 pos, vec3 kd, Material m, LightList lights, Footprint footprint) {
-    if (model == MODEL_GOOCH) return gooch(n, v, pos, kd, m, lights);
-    if (model == MODEL_PBR) return pbr(n, v, pos, kd, m, lights, footprint);
-    return blinn_phong(n, v, pos, kd, m, lights);
+    LightList shadowed = with_shadows(lights, pos, n);
+    if (model == MODEL_GOOCH) return gooch(n, v, pos, kd, m, shadowed);
+    if (model == MODEL_PBR) return pbr(n, v, pos, kd, m, shadowed, footprint);
+    return blinn_phong(n, v, pos, kd, m, shadowed);
 }
 
 #endif

@@ -169,6 +169,19 @@ pub struct ViewSettingsArgs {
     /// The PBR model's energy compensation for single scattering (default on).
     #[arg(long, value_enum)]
     pub energy_compensation: Option<OnOff>,
+    /// Shadows: auto (the default: the lights whose `shadows` key is set, none under Gooch),
+    /// on (every light, every model) or off.
+    #[arg(long, value_enum)]
+    pub shadows: Option<crate::common::shadows::ShadowMode>,
+    /// The shadow maps' filter: pcf (2×2 bilinear comparisons, the default) or hard (one).
+    #[arg(long, value_enum)]
+    pub shadow_filter: Option<crate::common::shadows::ShadowFilter>,
+    /// Texels along each side of a shadow map (default 2048).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(64..=8192))]
+    pub shadow_map_size: Option<u32>,
+    /// The most cascades a directional light's shadow map is split into (1 to 4, default 4).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4))]
+    pub shadow_cascades: Option<u32>,
     /// Particles of the scene's emitters: simulated and drawn (on, the default) or neither.
     #[arg(long, value_enum)]
     pub particles: Option<OnOff>,
@@ -281,6 +294,10 @@ impl ViewSettingsArgs {
         if let Some(e) = self.energy_compensation {
             s.pbr.energy_compensation = e.on();
         }
+        let sh = &mut s.shadows;
+        (sh.mode, sh.filter) = (self.shadows.unwrap_or(sh.mode), self.shadow_filter.unwrap_or(sh.filter));
+        (sh.map_size, sh.cascades) =
+            (self.shadow_map_size.unwrap_or(sh.map_size), self.shadow_cascades.unwrap_or(sh.cascades));
         if self.particles == Some(OnOff::Off) {
             s.particle_time = None;
         }

@@ -1,9 +1,10 @@
 //! The vocabulary the renderer and the reference share, free of Vulkan: what the user chooses
 //! about a frame (`settings`), the frame's views (`view`), the noise table, sRGB encoding
-//! (`color`) and the particles' counter-based random numbers (`random`).
+//! (`color`), which lights cast shadows (`shadows`) and the particles' counter-based random numbers (`random`).
 
 pub mod color;
 pub mod noise_table;
 pub mod random;
 pub mod settings;
+pub mod shadows;
 pub mod view;

@@ -289,6 +289,7 @@ pub struct RenderSettings {
     pub contour: ContourParams,
     pub gooch: GoochParams,
     pub pbr: PbrParams,
+    pub shadows: super::shadows::ShadowParams,
     pub background_top: [f64; 3],
     pub background_bottom: [f64; 3],
     /// What only the bench and tests vary.
@@ -329,6 +330,7 @@ impl Default for RenderSettings {
             contour: ContourParams::default(),
             gooch: GoochParams::default(),
             pbr: PbrParams::default(),
+            shadows: Default::default(),
             background_top: [0.10, 0.11, 0.14],
             background_bottom: [0.02, 0.02, 0.03],
             bench: BenchOverrides::default(),

@@ -55,12 +55,22 @@ impl Image {
 
     /// An image with `levels` mip levels, its view covering all of them.
     pub fn with_levels(device: &Arc<Device>, desc: &ImageDesc<'_>, levels: u32) -> GpuResult<Self> {
+        Self::create(device, desc, levels, 1, false)
+    }
+
+    /// An image of `layers` layers, its view a 2D array of all of them
+    /// ([`LayerView`] views one).
+    pub fn array(device: &Arc<Device>, desc: &ImageDesc<'_>, layers: u32) -> GpuResult<Self> {
+        Self::create(device, desc, 1, layers, true)
+    }
+
+    fn create(device: &Arc<Device>, desc: &ImageDesc<'_>, levels: u32, layers: u32, array: bool) -> GpuResult<Self> {
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(desc.format)
             .extent(vk::Extent3D { width: desc.extent.width, height: desc.extent.height, depth: 1 })
             .mip_levels(levels)
-            .array_layers(1)
+            .array_layers(layers)
             .samples(desc.samples)
             .tiling(vk::ImageTiling::OPTIMAL)
             .usage(desc.usage)
@@ -95,7 +105,10 @@ impl Image {
         let alloc = image.allocation.as_ref().ok_or_else(|| GpuError::Setup("no allocation".into()))?;
         // SAFETY: memory from an allocation made for these requirements.
         unsafe { device.raw.bind_image_memory(raw, alloc.memory(), alloc.offset()) }.ctx("vkBindImageMemory")?;
-        image.view = create_view_levels(device, raw, desc.format, levels)?;
+        image.view = match array {
+            false => create_view_levels(device, raw, desc.format, levels)?,
+            true => create_layer_view(device, raw, desc.format, vk::ImageViewType::TYPE_2D_ARRAY, 0, layers)?,
+        };
         device.set_name(raw, desc.name);
         device.set_name(image.view, desc.name);
         Ok(image)
@@ -116,6 +129,43 @@ fn create_view_levels(device: &Device, image: vk::Image, format: vk::Format, lev
         .subresource_range(color_range(aspect(format)).level_count(levels));
     // SAFETY: `image` is a live image of this device with this format.
     unsafe { device.raw.create_image_view(&info, None) }.ctx("vkCreateImageView")
+}
+
+/// A view of `count` layers from `first`.
+fn create_layer_view(
+    device: &Device,
+    image: vk::Image,
+    format: vk::Format,
+    kind: vk::ImageViewType,
+    first: u32,
+    count: u32,
+) -> GpuResult<vk::ImageView> {
+    let range = color_range(aspect(format)).base_array_layer(first).layer_count(count);
+    let info = vk::ImageViewCreateInfo::default().image(image).view_type(kind).format(format).subresource_range(range);
+    // SAFETY: `image` is a live image of this device with this format and these layers.
+    unsafe { device.raw.create_image_view(&info, None) }.ctx("vkCreateImageView")
+}
+
+/// A 2D view of one layer of an array [`Image`] (a framebuffer's attachment), destroyed in
+/// `Drop`; its owner drops it before the image.
+pub struct LayerView {
+    pub raw: vk::ImageView,
+    device: Arc<Device>,
+}
+
+impl LayerView {
+    pub fn new(image: &Image, layer: u32) -> GpuResult<Self> {
+        let device = image.device.clone();
+        let raw = create_layer_view(&device, image.raw, image.format, vk::ImageViewType::TYPE_2D, layer, 1)?;
+        Ok(Self { raw, device })
+    }
+}
+
+impl Drop for LayerView {
+    fn drop(&mut self) {
+        // SAFETY: owners drop a view only after the fences of the frames that used it.
+        unsafe { self.device.raw.destroy_image_view(self.raw, None) };
+    }
 }
 
 pub fn color_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {

@@ -92,6 +92,8 @@ pub struct GraphicsPipelineDesc<'a> {
     /// `Some(compare op)` tests depth; `None` disables depth.
     pub depth_compare: Option<vk::CompareOp>,
     pub depth_write: bool,
+    /// Depth bias (constant factor, slope factor): a shadow map's casters pushed back.
+    pub depth_bias: Option<(f32, f32)>,
     pub cull: vk::CullModeFlags,
     pub polygon: vk::PolygonMode,
     /// Blends the fragment's colour over the target by its alpha (the analytic
@@ -184,6 +186,9 @@ impl Pipeline {
             .polygon_mode(desc.polygon)
             .cull_mode(desc.cull)
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .depth_bias_enable(desc.depth_bias.is_some())
+            .depth_bias_constant_factor(desc.depth_bias.map_or(0.0, |b| b.0))
+            .depth_bias_slope_factor(desc.depth_bias.map_or(0.0, |b| b.1))
             .line_width(1.0);
         let multisample = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(desc.samples);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()

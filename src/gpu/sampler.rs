@@ -42,6 +42,22 @@ impl Sampler {
 }
 
 impl Sampler {
+    /// Bilinear depth comparison (`compare`: what a lit texel's reference depth satisfies)
+    /// clamped to the edge: each lookup a 2×2-texel percentage-closer filter.
+    pub fn shadow(device: &Arc<Device>, name: &str, compare: vk::CompareOp) -> GpuResult<Self> {
+        let info = vk::SamplerCreateInfo::default()
+            .mag_filter(vk::Filter::LINEAR)
+            .min_filter(vk::Filter::LINEAR)
+            .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
+            .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .compare_enable(true)
+            .compare_op(compare)
+            .max_lod(0.0);
+        Self::create(device, name, &info)
+    }
+
     fn create(device: &Arc<Device>, name: &str, info: &vk::SamplerCreateInfo<'_>) -> GpuResult<Self> {
         // SAFETY: valid create info; destroyed in Drop.
         let raw = unsafe { device.raw.create_sampler(info, None) }.ctx("vkCreateSampler")?;

@@ -51,10 +51,12 @@ impl Layouts {
         let ubo = (T::UNIFORM_BUFFER, vf | St::COMPUTE);
         // The lights and their tile lists (render/light_tiles.rs), for the stages that light.
         let ssbo = (T::STORAGE_BUFFER, vf);
+        // The shadow maps (render/shadow_maps.rs).
+        let maps = (T::COMBINED_IMAGE_SAMPLER, vf);
         let globals = DescriptorSetLayout::new(
             device,
-            "globals (frame, materials, noise, lights, light lists)",
-            &[ubo, ubo, ubo, ssbo, ssbo],
+            "globals (frame, materials, noise, lights, light lists, shadow maps)",
+            &[ubo, ubo, ubo, ssbo, ssbo, maps],
         )?;
         let node = DescriptorSetLayout::new(device, "per-node blocks", &[(T::STORAGE_BUFFER, vf)])?;
         let inputs = DescriptorSetLayout::new(device, "G-buffer inputs", &[(T::INPUT_ATTACHMENT, St::FRAGMENT); 2])?;
@@ -155,7 +157,7 @@ impl Bindings {
             size(vk::DescriptorType::UNIFORM_BUFFER, 3 * slots_n),
             size(vk::DescriptorType::STORAGE_BUFFER, 3 * slots_n),
             size(vk::DescriptorType::INPUT_ATTACHMENT, 2),
-            size(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 4),
+            size(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 4 + slots_n),
         ];
         let pool = DescriptorPool::new(device, "renderer descriptors", 2 * slots_n + 3, &sizes)?;
         let noise = noise_table(device)?;
@@ -192,6 +194,20 @@ impl Bindings {
     /// The per-node set of frame slot `slot`, bound with [`node_offset`](Self::node_offset).
     pub fn node_set(&self, slot: usize) -> vk::DescriptorSet {
         self.slots[slot].node_set
+    }
+
+    /// Points every slot's globals set at `maps` (binding 5).
+    /// # Safety
+    /// No frame may be pending; `maps` must outlive every later frame that samples it.
+    pub unsafe fn write_shadow_maps(&self, maps: &super::shadow_maps::ShadowMaps) {
+        let (layout, ty) =
+            (vk::ImageLayout::DEPTH_STENCIL_READ_ONLY_OPTIMAL, vk::DescriptorType::COMBINED_IMAGE_SAMPLER);
+        for s in &self.slots {
+            // SAFETY: guaranteed by the caller.
+            unsafe {
+                descriptor::write_image(&self.device, s.globals_set, 5, ty, maps.view(), layout, maps.sampler.raw)
+            };
+        }
     }
 
     /// Points the input-attachment and sampler sets at `targets`.

@@ -1,7 +1,7 @@
 //! Where the frame's build puts what it makes per draw: the node blocks (straight into the
 //! frame slot's mapped node buffer, by streaming stores) and the draws' sort keys (as runs of
-//! equal keys, which become the instanced batches). At 100,000 nodes the build is bound by
-//! memory traffic, and these are the bytes it writes.
+//! equal keys, which become the instanced batches), and the prefetch of the nodes it reads.
+//! At 100,000 nodes the build is bound by memory traffic, and these are the bytes it moves.
 
 use super::frame_data::{Draw, DrawClass};
 use super::uniforms::NodeUniform;
@@ -167,6 +167,32 @@ impl KeyRuns {
         }
         ends(&sorted.runs, draws.len())
     }
+}
+
+/// How many nodes ahead of the one it builds the frame's build asks for the next one's cache
+/// lines: about the time one node takes against a fetch from the last-level cache.
+pub(super) const PREFETCH_AHEAD: usize = 6;
+
+/// Asks the CPU to fetch what the build reads of `node` (its first three cache lines:
+/// `graph::Node`'s layout) before it is needed. At 100,000 nodes the walk waited on each
+/// node's lines in turn (the stride, 320 bytes of which it reads 192, defeats the hardware
+/// prefetcher).
+#[inline(always)]
+pub(super) fn prefetch_node(node: &crate::scene::graph::Node) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let p = node as *const crate::scene::graph::Node as *const i8;
+        // SAFETY: a prefetch is a hint that never faults; the three addresses lie within
+        // `node` (`Node` is 320 bytes, aligned to 64).
+        unsafe {
+            _mm_prefetch::<_MM_HINT_T0>(p);
+            _mm_prefetch::<_MM_HINT_T0>(p.add(64));
+            _mm_prefetch::<_MM_HINT_T0>(p.add(128));
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = node;
 }
 
 #[cfg(test)]

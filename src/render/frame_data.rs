@@ -4,7 +4,7 @@
 
 use super::cull::{closed_cull, Cull};
 pub use super::draw_sink::NodeBlocks;
-use super::draw_sink::{KeyRuns, NodeSink};
+use super::draw_sink::{prefetch_node, KeyRuns, NodeSink, PREFETCH_AHEAD};
 pub use super::draws::{Draw, DrawClass, MeshKey, Outline};
 use super::frame_uniforms::frame_uniforms;
 use super::uniforms::{FrameUniform, MaterialsUniform, NodeUniform};
@@ -24,15 +24,16 @@ pub struct FrameData {
     pub draws: Vec<Draw>,
     /// Draw i's node block (its instance's), packed as the GPU reads them.
     pub nodes: NodeBlocks,
-    /// The instanced draws: runs of `draws` of one class, mesh and index range, in order
-    /// (noted as the build pushes the draws: walking the large draws again costs a cache miss
-    /// each).
+    /// The instanced draws: runs of `draws` of one class, mesh and index range, in order (noted
+    /// as the build pushes the draws: walking them again costs a cache miss each).
     pub batches: Vec<(DrawClass, std::ops::Range<usize>)>,
     pub views: Vec<ViewSetup>,
     /// What the lighting shaders are specialised for (the lights in `frame.lights`).
     pub lights: super::frame_uniforms::LightSetup,
-    /// Every light and the tiles' lists, where `lights.tiled` (else empty).
+    /// Every light and the tiles' lists, where `lights.tiled` (else empty); the shadow maps'
+    /// layers (none: no light casts).
     pub light_tiles: super::light_tiles::LightTiles,
+    pub shadows: super::shadow_fit::ShadowSetup,
     /// The settings the frame was built with (pipeline variants, clear values).
     pub settings: RenderSettings,
     /// Visible nodes with a shape that no view's frustum reaches (not drawn).
@@ -46,9 +47,8 @@ pub struct FrameData {
     pub textures: Vec<std::sync::Arc<crate::scene::texture::TextureData>>,
     /// The post-process pass would only copy the shaded image and draw the background (no
     /// contour lines, no anti-aliasing in it: analytic coverage blends its fringes in the
-    /// shading subpass): the shading subpass writes the output image itself over the
-    /// background (copied in before the pass, or drawn: `render::background`), and the post
-    /// pass is skipped (`passes::gbuffer::gbuffer_direct`).
+    /// shading subpass): the shading subpass writes the output over the background (copied in
+    /// or drawn: `render::background`), the post pass is skipped (`passes::gbuffer`).
     pub direct: bool,
     /// The mesh edges analytic anti-aliasing draws (`passes::mesh_edges`).
     pub edges: super::passes::mesh_edges::EdgeList,
@@ -118,32 +118,6 @@ pub fn bounds_radius_px(world: &DMat4, centre: DVec3, radius: f64, camera: &Came
     lod::projected_radius_px(radius, distance, camera.fov_y_deg.to_radians(), height_px)
 }
 
-/// How many nodes ahead of the one it builds the frame's build asks for the next one's cache
-/// lines: about the time one node takes against a fetch from the last-level cache.
-const PREFETCH_AHEAD: usize = 6;
-
-/// Asks the CPU to fetch what the build reads of `node` (its first three cache lines:
-/// `graph::Node`'s layout) before it is needed. At 100,000 nodes the walk waited on each
-/// node's lines in turn (the stride, 320 bytes of which it reads 192, defeats the hardware
-/// prefetcher).
-#[inline(always)]
-fn prefetch_node(node: &crate::scene::graph::Node) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        let p = node as *const crate::scene::graph::Node as *const i8;
-        // SAFETY: a prefetch is a hint that never faults; the three addresses lie within
-        // `node` (`Node` is 320 bytes, aligned to 64).
-        unsafe {
-            _mm_prefetch::<_MM_HINT_T0>(p);
-            _mm_prefetch::<_MM_HINT_T0>(p.add(64));
-            _mm_prefetch::<_MM_HINT_T0>(p.add(128));
-        }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = node;
-}
-
 /// Builds the frame's uniforms and draws. `scene.update_world()` must have run.
 ///
 /// Camera-relative: every position the GPU sees is relative to the eye, computed in f64
@@ -165,7 +139,7 @@ pub fn build_into(
     // The G-buffer's pixels: the output's, `supersample` times along each axis.
     let supersample = settings.aa.supersample();
     let origin = camera.eye;
-    let (frame, materials, lights, light_tiles) = frame_uniforms(scene, settings, &camera, &views, extent);
+    let (frame, materials, lights, light_tiles, shadows) = frame_uniforms(scene, settings, &camera, &views, extent);
     let full = full_extent(settings, extent.into());
     let forward = (camera.target - camera.eye).normalize_or_zero();
     // Auto-LOD's 0.5 px silhouette bound holds at the spacing of the frame's samples: a
@@ -175,7 +149,8 @@ pub fn build_into(
     let lod_height = full.height as f64 * sample_rate;
     let mut draws = Vec::with_capacity(scene.nodes.len());
     let mut nodes = NodeSink::new(mapped, scene.nodes.len());
-    let mut culler = super::visibility::Culler::new(scene, &views);
+    let maps: Vec<DMat4> = shadows.layers.iter().map(|l| l.view_proj).collect(); // casters too
+    let mut culler = super::visibility::Culler::new(scene, &views, &maps);
     let mut culled = 0;
     // Each draw's sort key, (class, rank of its mesh and range), as runs of equal keys.
     let mut keys = KeyRuns::default();
@@ -339,6 +314,7 @@ pub fn build_into(
         views,
         lights,
         light_tiles,
+        shadows,
         culled,
         settings: settings.clone(),
         supersample,

@@ -3,6 +3,7 @@
 
 use super::frame_data::{scaled, ViewSetup};
 use super::light_tiles::{self, LightTiles};
+use super::shadow_fit::{self, ShadowSetup};
 use super::uniforms::{FrameUniform, LightUniform, Mat4, MaterialUniform, MaterialsUniform, Vec4};
 use crate::common::settings::{RenderSettings, SpecularAa};
 use crate::common::view::full_extent;
@@ -29,9 +30,10 @@ pub fn frame_uniforms(
     camera: &Camera,
     views: &[ViewSetup],
     extent: vk::Extent2D,
-) -> (FrameUniform, Box<MaterialsUniform>, LightSetup, LightTiles) {
+) -> (FrameUniform, Box<MaterialsUniform>, LightSetup, LightTiles, ShadowSetup) {
     let supersample = settings.aa.supersample();
     let ss = supersample as f32;
+    let flag = |on: bool| if on { 1.0 } else { 0.0 };
     let origin = camera.eye;
     let from_origin = DMat4::from_translation(origin);
     let mut frame = FrameUniform::default();
@@ -44,7 +46,35 @@ pub fn frame_uniforms(
         slot.viewport = [r.offset.x as f32, r.offset.y as f32, r.extent.width as f32, r.extent.height as f32];
         slot.depth = [camera.near as f32, camera.far as f32, if settings.reversed_z { 1.0 } else { 0.0 }, 0.0];
     }
-    let uniforms: Vec<LightUniform> = scene.lights.iter().map(|l| light_uniform(l, origin)).collect();
+    let casting = crate::common::shadows::casting(&scene.lights, settings);
+    let shadows = match casting.iter().any(|&c| c) {
+        true => shadow_fit::fit(scene, camera, full_aspect(settings, extent), &casting, settings.shadows),
+        false => ShadowSetup::default(),
+    };
+    let from_eye = DMat4::from_translation(origin);
+    for (slot, layer) in frame.shadow_layers.iter_mut().zip(&shadows.layers) {
+        slot.view_proj = m4(&(layer.view_proj * from_eye));
+        slot.params = [layer.texel as f32, flag(layer.perspective), 0.0, 0.0];
+        let l = layer.light;
+        let at = if l.w != 0.0 { l.truncate() - origin } else { l.truncate() };
+        slot.light = v4(at.to_array(), l.w);
+    }
+    // Each casting light's slot: where its layers are (cascades: each but the last says
+    // another follows), and the light's code names the slot.
+    let mut codes = vec![0.0; scene.lights.len()];
+    let casting_lights = shadows.lights.iter().enumerate().filter_map(|(i, l)| l.map(|l| (i, l)));
+    for (slot, (index, l)) in casting_lights.enumerate() {
+        for k in l.first..l.first + l.count - 1 {
+            frame.shadow_layers[k as usize].params[2] = 1.0;
+        }
+        frame.shadow_lights[slot] = [l.first as f32, l.count as f32, flag(l.cube), index as f32];
+        codes[index] = slot as f32 + 1.0;
+    }
+    frame.shadow_splits = shadows.splits.map(|z| z.min(f32::MAX as f64) as f32);
+    let reach = settings.shadows.filter.reach_texels() as f32;
+    frame.shadow = [settings.shadows.map_size as f32, 1.0 / settings.shadows.map_size as f32, reach + 1.0, 0.0];
+    let uniforms: Vec<LightUniform> =
+        scene.lights.iter().zip(&codes).map(|(l, &code)| light_uniform(l, origin, code)).collect();
     for (slot, l) in frame.lights.iter_mut().zip(&uniforms) {
         *slot = *l;
     }
@@ -59,6 +89,8 @@ pub fn frame_uniforms(
         } else {
             SpecularAa::Off
         },
+        shadowed: shadows.lights.iter().flatten().count() as u32,
+        shadow_filter: settings.shadows.filter,
     };
     let tiles = if tiled {
         let culled = !settings.bench.unculled_lights;
@@ -89,7 +121,6 @@ pub fn frame_uniforms(
     };
     frame.options = [if settings.energy_normalized { 1.0 } else { 0.0 }, tile_y, c.absolute_threshold as f32, tone];
     let p = &settings.pbr;
-    let flag = |on: bool| if on { 1.0 } else { 0.0 };
     frame.pbr = [WIDENED_VARIANCE, flag(p.energy_compensation), 0.0, WIDENED_BOUND];
     let table = crate::reference::brdf::AlbedoTable::get().values.as_flattened();
     for (slot, four) in frame.brdf_albedo.iter_mut().zip(table.chunks_exact(4)) {
@@ -108,12 +139,19 @@ pub fn frame_uniforms(
         *slot = u;
     }
 
-    (frame, materials, lights, tiles)
+    (frame, materials, lights, tiles, shadows)
+}
+
+/// The whole image's aspect ratio (a tile's too), which no view is wider than: the cascades'
+/// slices bound every view's frustum, and every tile of an image fits the same maps.
+fn full_aspect(settings: &RenderSettings, extent: vk::Extent2D) -> f64 {
+    let full = full_extent(settings, extent.into());
+    full.width as f64 / full.height.max(1) as f64
 }
 
 /// `l` as the shaders read it, its position relative to `origin` (the eye): the falloff and
 /// cone of `Light::arriving`, their constants worked out here.
-fn light_uniform(l: &crate::scene::light::Light, origin: glam::DVec3) -> LightUniform {
+fn light_uniform(l: &crate::scene::light::Light, origin: glam::DVec3, shadow: f32) -> LightUniform {
     use crate::scene::light::LightKind;
     let (vector, w) = match l.kind {
         LightKind::Directional => (l.vector, 0.0),
@@ -125,7 +163,7 @@ fn light_uniform(l: &crate::scene::light::Light, origin: glam::DVec3) -> LightUn
     let spot = if l.kind == LightKind::Spot { 1.0 } else { 0.0 };
     LightUniform {
         position: v4(vector.to_array(), w),
-        color: v4(l.radiance().to_array(), 1.0),
+        color: v4(l.radiance().to_array(), shadow as f64),
         spot: v4(axis.to_array(), scale),
         params: [near as f32, l.range.map_or(0.0, |r| 1.0 / r) as f32, offset as f32, spot],
     }
@@ -150,11 +188,15 @@ pub struct LightSetup {
     pub emissive: bool,
     /// The PBR model's specular anti-aliasing (off where no view is PBR).
     pub specular_aa: SpecularAa,
+    /// How many lights cast shadows (`shadow_fit`), looked up with `shadow_filter`; a view
+    /// whose model draws none is lit without ([`in_view`](Self::in_view)).
+    pub shadowed: u32,
+    pub shadow_filter: crate::common::shadows::ShadowFilter,
 }
 
 impl LightSetup {
     /// The pipeline constants of every stage that lights.
-    pub fn constants(&self) -> [(u32, u32); 5] {
+    pub fn constants(&self) -> [(u32, u32); 7] {
         use crate::shader_interface as si;
         [
             (si::SPEC_LIGHT_COUNT, self.count),
@@ -162,6 +204,14 @@ impl LightSetup {
             (si::SPEC_LIGHT_SHAPED, self.shaped as u32),
             (si::SPEC_EMISSIVE, self.emissive as u32),
             (si::SPEC_SPECULAR_AA, self.specular_aa.index()),
+            (si::SPEC_SHADOWS, self.shadowed),
+            (si::SPEC_SHADOW_FILTER, if self.shadowed > 0 { self.shadow_filter.index() } else { 0 }),
         ]
+    }
+
+    /// The setup of a view drawn with `model`: without shadows where the model draws none.
+    pub fn in_view(self, settings: &RenderSettings, model: crate::common::settings::Model) -> Self {
+        let shadowed = if settings.shadows_in(model) { self.shadowed } else { 0 };
+        LightSetup { shadowed, ..self }
     }
 }

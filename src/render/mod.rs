@@ -24,6 +24,8 @@ pub mod plan;
 mod plan_tests;
 pub mod record;
 pub mod renderer;
+pub mod shadow_fit;
+mod shadow_maps;
 pub mod targets;
 pub mod textures;
 pub mod tiled;

@@ -107,6 +107,7 @@ impl Picker {
                 mesh_input: MeshInput::Position,
                 depth_compare: Some(if reversed_z { vk::CompareOp::GREATER } else { vk::CompareOp::LESS }),
                 depth_write: true,
+                depth_bias: None,
                 cull: draw.cull.mode(),
                 polygon: vk::PolygonMode::FILL,
                 blend: false,

@@ -54,6 +54,10 @@ pub struct Shaders {
     pub mesh_edges_frag: ShaderModule,
     pub lines_vert: ShaderModule,
     pub lines_frag: ShaderModule,
+    pub shadow_vert: ShaderModule,
+    pub shadow_frag: ShaderModule,
+    pub shadow_sphere_vert: ShaderModule,
+    pub shadow_sphere_frag: ShaderModule,
 }
 
 pub struct Pipelines {
@@ -89,6 +93,10 @@ impl Shaders {
             mesh_edges_frag: ShaderModule::new(device, "mesh_edges.frag", shaders::MESH_EDGES_FRAG)?,
             lines_vert: ShaderModule::new(device, "lines.vert", shaders::LINES_VERT)?,
             lines_frag: ShaderModule::new(device, "lines.frag", shaders::LINES_FRAG)?,
+            shadow_vert: ShaderModule::new(device, "shadow.vert", shaders::SHADOW_VERT)?,
+            shadow_frag: ShaderModule::new(device, "shadow.frag", shaders::SHADOW_FRAG)?,
+            shadow_sphere_vert: ShaderModule::new(device, "shadow_sphere.vert", shaders::SHADOW_SPHERE_VERT)?,
+            shadow_sphere_frag: ShaderModule::new(device, "shadow_sphere.frag", shaders::SHADOW_SPHERE_FRAG)?,
         })
     }
 }

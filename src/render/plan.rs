@@ -90,6 +90,11 @@ pub enum PassId {
     Post,
     /// Mesh anti-aliasing after a direct frame: loads the output, blends the edges over it.
     Edges,
+    /// A shadow map layer's depth (`passes::shadow`); every layer's pass runs the pipelines
+    /// of layer 0's (one render pass, a framebuffer a layer).
+    Shadow {
+        layer: u32,
+    },
 }
 
 impl PassId {
@@ -97,6 +102,7 @@ impl PassId {
     pub fn pipelines(self) -> PassId {
         match self {
             PassId::DirectKeep => PassId::GBuffer { direct: true, msaa: false },
+            PassId::Shadow { .. } => PassId::Shadow { layer: 0 },
             pass => pass,
         }
     }
@@ -189,6 +195,7 @@ impl FramePlan {
             false => PassId::GBuffer { direct: data.direct, msaa: data.settings.aa.msaa() },
         };
         plan.push(Step::Stamp(Stamp::Begin));
+        passes::shadow::plan(data, &mut plan);
         passes::particles::plan_compute(data, &mut plan);
         if caps.copied_background {
             plan.push(Step::CopyBackground);
@@ -273,7 +280,8 @@ impl FramePlan {
                     _ => return Err(at("no G-buffer pass in its first subpass to move on from")),
                 },
                 Step::End => match open.take().map(|(pass, subpass)| (pass.pipelines(), subpass)) {
-                    Some((PassId::GBuffer { .. }, 1)) | Some((PassId::Post | PassId::Edges, 0)) => {}
+                    Some((PassId::GBuffer { .. }, 1))
+                    | Some((PassId::Post | PassId::Edges | PassId::Shadow { .. }, 0)) => {}
                     _ => return Err(at("ends no pass, or a G-buffer pass before its shading subpass")),
                 },
                 Step::Draw(d) => {

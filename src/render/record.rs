@@ -41,6 +41,8 @@ pub struct Recording<'a> {
     pub output_image: vk::Image,
     /// The copy of the output the edge pass reads, where the targets have one.
     pub edge_source: Option<&'a crate::gpu::Image>,
+    /// The shadow map array the shadow passes draw (`render::shadow_maps`).
+    pub shadow_maps: &'a super::shadow_maps::ShadowMaps,
 }
 
 /// What the steps other than draws act on, owned by the renderer or the caller.
@@ -101,7 +103,7 @@ impl Recording<'_> {
                         let (background, image) = self.background.ok_or_else(|| missing("a background copy"))?;
                         background.record(cmd, slot, image);
                     }
-                    Step::Begin(pass) => self.begin(*pass),
+                    Step::Begin(pass) => self.begin(*pass)?,
                     Step::NextSubpass => d.cmd_next_subpass(cmd, vk::SubpassContents::INLINE),
                     Step::End => d.cmd_end_render_pass(cmd),
                     Step::Draw(draw) => self.draw(draw, &mut bound, fx.particles.as_deref())?,
@@ -128,8 +130,13 @@ impl Recording<'_> {
     ///
     /// # Safety
     /// `cmd` must be recording outside a render pass.
-    unsafe fn begin(&self, pass: PassId) {
+    unsafe fn begin(&self, pass: PassId) -> GpuResult<()> {
         let (framebuffer, clears) = match pass {
+            PassId::Shadow { layer } => {
+                let fb = self.shadow_maps.framebuffer(layer);
+                let fb = fb.ok_or_else(|| GpuError::Setup(format!("no shadow map layer {layer}")))?;
+                (fb, passes::shadow::clears())
+            }
             PassId::GBuffer { .. } | PassId::DirectKeep => {
                 (self.gbuffer_fb, gbuffer::clears(self.data.settings.reversed_z, self.gbuffer_fb.views.len()))
             }
@@ -144,6 +151,7 @@ impl Recording<'_> {
             .clear_values(&clears);
         // SAFETY: guaranteed by the caller; the framebuffer was made for this pass.
         unsafe { self.device.raw.cmd_begin_render_pass(self.cmd, &begin, vk::SubpassContents::INLINE) };
+        Ok(())
     }
 
     /// Records one draw step: its pipeline and sets where they change, its viewport and view

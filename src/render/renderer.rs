@@ -103,6 +103,8 @@ pub struct Renderer {
     /// Made for the first pick (a click in the viewer).
     picker: Option<Picker>,
     textures: Textures,
+    /// The shadow map array; one texel until a frame casts shadows (`shadow_maps`).
+    shadow_maps: super::shadow_maps::ShadowMaps,
     bindings: Bindings,
     /// The G-buffer pass's framebuffer (the MSAA pass's with 4-sample targets): only with an
     /// HDR target (a frame that needs post).
@@ -149,7 +151,11 @@ impl Renderer {
         let frames = Frames::new(device)?;
         let bindings = Bindings::new(device, &targets)?;
         let textures = Textures::new(device, &bindings.layouts.textures, &frames.pool)?;
+        let shadow_maps = super::shadow_maps::ShadowMaps::new(device, &passes.shadow, &frames.pool, 1, 1)?;
+        // SAFETY: no frame has been recorded yet.
+        unsafe { bindings.write_shadow_maps(&shadow_maps) };
         Ok(Self {
+            shadow_maps,
             frames,
             particles: None,
             picker: None,
@@ -268,6 +274,7 @@ impl Renderer {
             textures: self.textures.set(),
             output_image: output.image,
             edge_source: self.targets.edge_source.as_ref(),
+            shadow_maps: &self.shadow_maps,
         };
         let effects = Effects {
             particles: if data.particles.is_some() { self.particles.as_mut() } else { None },

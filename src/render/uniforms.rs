@@ -1,10 +1,12 @@
 //! The std140 uniform blocks of shaders-glsl/include/frame.glsl and node.glsl, byte for byte.
-//! Every field is a vec4, a mat4 or an array of them, so `repr(C)` has no padding (bytemuck's
+//! Every field is a vec4, a mat4 or an array of them (or of structs of them), so `repr(C)` has no padding (bytemuck's
 //! `Pod` derive checks that at compile time) and each offset is the std140 one (asserted per
 //! field below).
 
 use crate::scene::material::Material;
-use crate::shader_interface::{BRDF_TABLE_SIZE, FRAME_LIGHTS, MAX_MATERIALS, MAX_VIEWS};
+use crate::shader_interface::{
+    BRDF_TABLE_SIZE, FRAME_LIGHTS, MAX_MATERIALS, MAX_SHADOWED_LIGHTS, MAX_SHADOW_LAYERS, MAX_VIEWS,
+};
 use bytemuck::{Pod, Zeroable};
 
 pub type Vec4 = [f32; 4];
@@ -31,6 +33,19 @@ pub struct LightUniform {
     /// x: the falloff's nearest distance (0: no falloff), y: 1 / range (0: none), z: the
     /// cone's offset, w: 1 for a spot.
     pub params: Vec4,
+}
+
+/// One layer of the shadow map array (`render::shadow_fit`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct ShadowLayerUniform {
+    /// Camera-relative position → the map's clip space.
+    pub view_proj: Mat4,
+    /// x: a texel's world size (at unit depth where perspective), y: perspective (1), z: another
+    /// cascade of the same light follows (1), w unused.
+    pub params: Vec4,
+    /// w = 1: the light's camera-relative position; w = 0: the direction its light travels.
+    pub light: Vec4,
 }
 
 #[repr(C)]
@@ -60,6 +75,15 @@ pub struct FrameUniform {
     /// The specular lobe's directional albedo E(μ_o, α²) (`reference::brdf::AlbedoTable`),
     /// row-major, four entries a vec4.
     pub brdf_albedo: [Vec4; BRDF_TABLE_VEC4S],
+    /// The shadow maps' size in texels, its inverse, the normal offset in texels (the filter's
+    /// reach plus one), unused.
+    pub shadow: Vec4,
+    /// The view depth where each cascade ends (`shadow_fit::ShadowSetup::splits`).
+    pub shadow_splits: Vec4,
+    /// Per shadow-casting light: its first layer, its layer count, cube faces (1), its index
+    /// among the scene's lights.
+    pub shadow_lights: [Vec4; MAX_SHADOWED_LIGHTS],
+    pub shadow_layers: [ShadowLayerUniform; MAX_SHADOW_LAYERS],
 }
 
 impl Default for FrameUniform {
@@ -207,9 +231,24 @@ mod tests {
             offset_of!(FrameUniform, light_tiles),
             offset_of!(FrameUniform, light_lists),
             offset_of!(FrameUniform, brdf_albedo),
+            offset_of!(FrameUniform, shadow),
+            offset_of!(FrameUniform, shadow_splits),
+            offset_of!(FrameUniform, shadow_lights),
+            offset_of!(FrameUniform, shadow_layers),
             size_of::<FrameUniform>(),
         ];
-        assert_eq!(frame, [0, 528, 784, 800, 816, 832, 848, 864, 880, 896, 912, 928, 944, 960, 976, 2000]);
+        assert_eq!(
+            frame,
+            [0, 528, 784, 800, 816, 832, 848, 864, 880, 896, 912, 928, 944, 960, 976, 2000, 2016, 2032, 2096, 4400]
+        );
+        assert_eq!(
+            [
+                offset_of!(ShadowLayerUniform, params),
+                offset_of!(ShadowLayerUniform, light),
+                size_of::<ShadowLayerUniform>()
+            ],
+            [64, 80, 96]
+        );
         let material = [
             offset_of!(MaterialUniform, base_color),
             offset_of!(MaterialUniform, coeffs),

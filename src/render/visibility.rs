@@ -64,7 +64,7 @@ const OUTSIDE: u8 = 0x80;
 /// Per node: whether its shape is seen by some view (`scene.update_world()` must have run).
 /// Nodes are visited in index order, where a parent always comes before its children.
 pub fn visible_nodes(scene: &Scene, views: &[ViewSetup]) -> Vec<bool> {
-    let mut culler = Culler::new(scene, views);
+    let mut culler = Culler::new(scene, views, &[]);
     scene.nodes.iter().enumerate().map(|(i, node)| culler.visit(i, node.parent)).collect()
 }
 
@@ -81,17 +81,14 @@ pub struct Culler<'a> {
 }
 
 impl<'a> Culler<'a> {
-    pub fn new(scene: &'a Scene, views: &[ViewSetup]) -> Self {
-        let frustums = views.iter().map(|v| Frustum::from_view_proj(&v.view_proj)).collect();
+    /// Culls against `views` and the further view-projections `also` (shadow maps').
+    pub fn new(scene: &'a Scene, views: &[ViewSetup], also: &[DMat4]) -> Self {
+        let frustums: Vec<Frustum> =
+            views.iter().map(|v| &v.view_proj).chain(also).map(Frustum::from_view_proj).collect();
+        let count = frustums.len();
         let fresh = (!scene.bounds.current(scene)).then(|| Bounds::of(scene));
         let n = scene.nodes.len();
-        Self {
-            frustums,
-            kept: &scene.bounds,
-            fresh,
-            subtree_seen: vec![false; n],
-            masks: vec![OUTSIDE; n * views.len()],
-        }
+        Self { frustums, kept: &scene.bounds, fresh, subtree_seen: vec![false; n], masks: vec![OUTSIDE; n * count] }
     }
 
     /// Where the walk goes on after node `i` was visited: past its subtree (with the number

@@ -40,6 +40,10 @@ pub struct Light {
     pub inner_cone_deg: f64,
     #[serde(skip_serializing_if = "is_default_outer")]
     pub outer_cone_deg: f64,
+    /// The light casts shadows (where the frame's shadow mode is `auto`, the default). Off
+    /// by default, so a scene written before lights cast shadows keeps its look.
+    #[serde(skip_serializing_if = "is_false")]
+    pub shadows: bool,
 }
 
 fn is_false(v: &bool) -> bool {
@@ -70,6 +74,7 @@ impl Default for Light {
             direction: DVec3::NEG_Y,
             inner_cone_deg: 0.0,
             outer_cone_deg: DEFAULT_OUTER_CONE_DEG,
+            shadows: false,
         }
     }
 }

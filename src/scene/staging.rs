@@ -122,6 +122,11 @@ pub fn stage(mesh: MeshData, path: &Path) -> Result<Scene, LoadError> {
 fn empty_stage() -> Result<(Scene, usize), LoadError> {
     let mut scene = demo::demo()?;
     let stage = scene.materials.iter().position(|m| m.name == "stage").unwrap_or(0);
+    // A model's own shadows are `--shadows on`'s: by default its thin parts' shadows on
+    // themselves are what a map's normal offset loses first (docs/methods.md).
+    for light in &mut scene.lights {
+        light.shadows = false;
+    }
     scene.nodes.clear();
     scene.emitters.clear();
     Ok((scene, stage))

@@ -55,6 +55,7 @@ impl FringeKey {
             // G-buffer holds at its partly covered pixels.
             depth_compare: Some(super::depth_compare(self.reversed_z)),
             depth_write: false,
+            depth_bias: None,
             cull: vk::CullModeFlags::NONE,
             polygon: vk::PolygonMode::FILL,
             blend: true,

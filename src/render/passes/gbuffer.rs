@@ -27,6 +27,8 @@ pub struct Passes {
     pub post: RenderPass,
     /// Mesh anti-aliasing's pass after a direct frame (`passes::mesh_edges`).
     pub edges: RenderPass,
+    /// Each shadow map layer's depth pass (`passes::shadow`).
+    pub shadow: RenderPass,
     /// The direct passes and the post pass load the output image, into which the frame
     /// copied its background (`render::background`), instead of drawing the background.
     pub copied_background: bool,
@@ -46,6 +48,7 @@ impl Passes {
             direct_keep: gbuffer_direct(device, Direct { keep: true, ..direct })?,
             post: super::post::render_pass(device, format, present, copied_background, false)?,
             edges: super::post::render_pass(device, format, present, copied_background, true)?,
+            shadow: super::shadow::render_pass(device)?,
             copied_background,
         })
     }
@@ -57,6 +60,7 @@ impl Passes {
             PassId::DirectKeep => &self.direct_keep,
             PassId::Post => &self.post,
             PassId::Edges => &self.edges,
+            PassId::Shadow { .. } => &self.shadow,
         }
     }
 

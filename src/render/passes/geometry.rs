@@ -77,6 +77,7 @@ impl GeometryKey {
             mesh_input: if self.textured { MeshInput::PositionNormalUv } else { MeshInput::PositionNormal },
             depth_compare: Some(super::depth_compare(self.reversed_z)),
             depth_write: true,
+            depth_bias: None,
             cull: self.cull.mode(),
             polygon: vk::PolygonMode::FILL,
             blend: false,

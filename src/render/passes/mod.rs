@@ -10,6 +10,7 @@
 //! - `post`: the post-process pass (image-space contours, supersampling's filter, FXAA).
 //!   `mesh_edges`: mesh anti-aliasing's edges, blended in it. `lines`: object-space contour
 //!   lines, drawn in it.
+//! - `shadow`: before them all, each shadow map layer's depth-only pass.
 //! - `readback`: the output image's copy to the host.
 
 pub mod fringe;
@@ -21,6 +22,7 @@ pub mod particles;
 pub mod post;
 pub mod readback;
 pub mod shading;
+pub mod shadow;
 
 use super::pipelines::DescContext;
 pub use super::plan::{Draw, DrawStep, FramePlan, PassId, Stamp, Step, Target};
@@ -38,6 +40,7 @@ pub enum PipelineKey {
     Post(post::PostKey),
     MeshEdges(mesh_edges::MeshEdgeKey),
     Lines(lines::LineKey),
+    Shadow(shadow::ShadowKey),
 }
 
 /// The descriptor sets a pipeline's layout takes (set 0, the globals, is every layout's).
@@ -67,12 +70,13 @@ impl PipelineKey {
             PipelineKey::Post(k) => k.target(),
             PipelineKey::MeshEdges(k) => k.target(),
             PipelineKey::Lines(k) => k.target(),
+            PipelineKey::Shadow(k) => k.target(),
         }
     }
 
     pub fn sets(&self) -> Sets {
         match self {
-            PipelineKey::Geometry(_) | PipelineKey::Fringe(_) => Sets::Geometry,
+            PipelineKey::Geometry(_) | PipelineKey::Fringe(_) | PipelineKey::Shadow(_) => Sets::Geometry,
             PipelineKey::Particles(_) => Sets::Particles,
             PipelineKey::Shade(_) | PipelineKey::Background(_) => Sets::Shade,
             PipelineKey::Post(_) => Sets::Post,
@@ -85,7 +89,7 @@ impl PipelineKey {
     /// triangle, …).
     pub fn check_draw(&self, draw: &Draw) -> Result<(), String> {
         let fits = match (self, draw) {
-            (PipelineKey::Geometry(_), Draw::Nodes(run)) => !run.is_empty(),
+            (PipelineKey::Geometry(_) | PipelineKey::Shadow(_), Draw::Nodes(run)) => !run.is_empty(),
             (PipelineKey::Fringe(k), Draw::Instanced { instances, .. }) => {
                 k.coverage != crate::render::draws::Outline::None && !instances.is_empty()
             }
@@ -113,6 +117,7 @@ impl PipelineKey {
             PipelineKey::Post(k) => k.desc(name, c),
             PipelineKey::MeshEdges(k) => k.desc(name, c),
             PipelineKey::Lines(k) => k.desc(name, c),
+            PipelineKey::Shadow(k) => k.desc(name, c),
         }
     }
 }

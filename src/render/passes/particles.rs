@@ -55,6 +55,7 @@ impl ParticleKey {
             mesh_input: MeshInput::None,
             depth_compare: Some(super::depth_compare(self.reversed_z)),
             depth_write: true,
+            depth_bias: None,
             cull: vk::CullModeFlags::NONE,
             polygon: vk::PolygonMode::FILL,
             blend: false,

@@ -122,6 +122,7 @@ impl ShadeKey {
             color_attachments: if self.msaa.is_some() { 2 } else { 1 },
             color_write: !classify,
             depth_write: classify,
+            depth_bias: None,
             constants: [
                 (si::SPEC_SHADE_MODEL, self.lighting.code()),
                 (si::SPEC_DIRECT, self.direct as u32),
@@ -179,6 +180,7 @@ pub(super) fn full_screen<'a>(
         mesh_input: MeshInput::None,
         depth_compare,
         depth_write: false,
+        depth_bias: None,
         cull: vk::CullModeFlags::NONE,
         polygon: vk::PolygonMode::FILL,
         blend: false,

@@ -224,6 +224,8 @@ impl Placed {
                     direction: world.transform_vector3(DVec3::NEG_Z).normalize_or(DVec3::NEG_Y),
                     inner_cone_deg: l.cone_deg.0,
                     outer_cone_deg: l.cone_deg.1,
+                    // KHR_lights_punctual says nothing of shadows: `--shadows on` casts them.
+                    shadows: false,
                 }
             })
             .collect();
