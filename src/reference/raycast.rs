@@ -176,6 +176,9 @@ pub struct Caster<'a> {
     /// The frame's particles as exact spheres; their node id is `scene.nodes.len() + index`.
     particles: ParticleSpheres,
     meshes: Vec<Option<MeshBvh>>,
+    /// Per scene light: it casts shadows (`common::shadows::casting`), in the views whose
+    /// model draws them.
+    casting: Vec<bool>,
 }
 
 impl<'a> Caster<'a> {
@@ -187,6 +190,7 @@ impl<'a> Caster<'a> {
         Self {
             particles,
             meshes: mesh_bvhs(scene),
+            casting: crate::common::shadows::casting(&scene.lights, settings),
             scene,
             settings,
             inverse: views.iter().map(|v| v.view_proj.inverse()).collect(),
@@ -262,7 +266,14 @@ impl<'a> Caster<'a> {
             let tint = texture.map_or(DVec3::ONE, |(t, uv)| super::texture::sample(&t.image, uv));
             DVec3::from(material.base_color) * tint * hit.color.unwrap_or(DVec3::ONE)
         };
-        let lights = &scene.lights;
+        let shadowed;
+        let lights = match self.settings.shadows_in(view.model) && self.casting.iter().any(|&c| c) {
+            true => {
+                shadowed = self.visible_lights(pos, hit.facing.map_or(n, |f| f * f.dot(n).signum()));
+                &shadowed
+            }
+            false => &scene.lights,
+        };
         let linear = match view.model {
             Model::BlinnPhong => blinn_phong(n, v, pos, kd, &material, lights, settings.energy_normalized),
             Model::Gooch => gooch(n, v, pos, kd, &material, lights, &settings.gooch),
@@ -278,6 +289,32 @@ impl<'a> Caster<'a> {
             linear: settings.tone_map.apply(linear),
             node: Some(hit.node),
         }
+    }
+}
+
+impl Caster<'_> {
+    /// The scene's lights as they reach `pos` (on a surface whose normal, on the side the
+    /// view sees, is `n`): a casting light that a ray from `pos` meets something on its way
+    /// to is dark there. Hard shadows, exactly: the truth the shadow maps approximate.
+    fn visible_lights(&self, pos: DVec3, n: DVec3) -> Vec<crate::scene::light::Light> {
+        let origin = pos + n.normalize_or_zero() * 1e-7 * pos.length().max(1.0);
+        let scene = self.scene;
+        scene
+            .lights
+            .iter()
+            .zip(&self.casting)
+            .map(|(light, &casts)| {
+                let l = light.direction_from(pos);
+                let reach = match light.kind {
+                    crate::scene::light::LightKind::Directional => f64::INFINITY,
+                    _ => (light.vector - pos).length(),
+                };
+                // Facing away, the surface is its own caster (the ray would leave through it).
+                let blocked = casts
+                    && (l.dot(n) <= 0.0 || intersect(scene, &self.meshes, origin, l).is_some_and(|h| h.t < reach));
+                crate::scene::light::Light { intensity: if blocked { 0.0 } else { light.intensity }, ..*light }
+            })
+            .collect()
     }
 }
 
