@@ -13,6 +13,8 @@ use crate::render::headless::Headless;
 use crate::scene::graph::Scene;
 use ash::vk;
 
+pub mod shadows;
+
 /// Every pixel of the image against the pixel-integrated truth.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct ImageError {

@@ -33,7 +33,9 @@ fn the_panel_draws_over_a_capture_and_nowhere_else() {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("overlay-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("scratch folder");
-    let (ok, text) = capture(&dir, "panel.png", &["--overlay"]);
+    // Without shadows: a filtered shadow outline follows the cascades' fit to the view's
+    // float framing, which the two frames reach by different sums.
+    let (ok, text) = capture(&dir, "panel.png", &["--overlay", "--shadows", "off"]);
     assert!(ok && text.contains("0 validation messages"), "{text}");
     let covered: u32 = text
         .split("the panel covers ")
@@ -51,7 +53,9 @@ fn the_panel_draws_over_a_capture_and_nowhere_else() {
     let reach = illum::common::view::content_reach(&scene, &scene.camera.sanitized(), full);
     scene.camera.fov_y_deg =
         illum::common::view::framed_fov_deg(scene.camera.fov_y_deg, Some(reach), 640, 640 - covered);
-    let settings = illum::render::RenderSettings { particle_time: None, ..Default::default() };
+    let shadows =
+        illum::common::shadows::ShadowParams { mode: illum::common::shadows::ShadowMode::Off, ..Default::default() };
+    let settings = illum::render::RenderSettings { particle_time: None, shadows, ..Default::default() };
     let (narrow, _) = h.capture(&mut scene, &settings, 1).expect("the narrow frame");
     let panel = RgbaImage::read_png(&dir.join("panel.png")).expect("png");
     let differing = (0..narrow.height)

@@ -83,7 +83,7 @@ fn tiled_captures_match_the_untiled_frame_without_seams() {
 }
 
 /// A 4096 x 4096 capture in 512-pixel tiles, through the binary, measured: the tiles bound
-/// the memory (an untiled frame of this size holds about 600 MB of attachments).
+/// the memory (an untiled frame of this size holds about 600 MB of attachments; 1.2 GB at 8192²).
 #[test]
 fn a_large_tiled_capture_stays_within_its_memory_bound() {
     if !common::validation_available() {
@@ -97,7 +97,9 @@ fn a_large_tiled_capture_stays_within_its_memory_bound() {
     );
     eprintln!("4096x4096 in 512 tiles: {seconds:.1} s, {mb:.0} MB resident\n{stderr}");
     assert!(ok, "{stderr}");
-    assert!(mb < 400.0, "{mb:.0} MB resident");
+    // The tiles' bound, and the demo's shadow maps beside them (2048² texels × 4 cascades ×
+    // 4 bytes: 64 MB, whatever the image's size).
+    assert!(mb < 470.0, "{mb:.0} MB resident");
     let image = RgbaImage::read_png(&out).expect("PNG");
     assert_eq!((image.width, image.height), (4096, 4096));
 }

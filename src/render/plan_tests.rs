@@ -152,7 +152,11 @@ fn a_wrong_plan_fails_its_check() {
     let data = frame_data::build(&scene, &RenderSettings::default(), EXTENT);
     let good = FramePlan::build(&data, Capabilities::default(), Extras::default());
     good.check().expect("the default frame's plan");
-    let first_draw = good.steps.iter().position(|s| matches!(s, Step::Draw(_))).expect("a draw");
+    let first_draw = good
+        .steps
+        .iter()
+        .position(|s| matches!(s, Step::Draw(d) if matches!(d.key, PipelineKey::Geometry(_))))
+        .expect("a geometry draw");
     let corrupt = |f: &dyn Fn(&mut FramePlan)| {
         let mut plan = good.clone();
         f(&mut plan);

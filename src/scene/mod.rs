@@ -5,7 +5,7 @@
 //!   bounce off; `mesh`: generated shapes and mesh data; `texture`: image textures (MTL
 //!   `map_Kd`); `lod`: tessellation from screen-space error.
 //! - `file`: scene JSON; `save`: edits written back into it; `obj`: OBJ meshes; `demo`: the
-//!   built-in scenes. Their error is
+//!   built-in scenes; `shadow_scenes`: where shadow maps fail. Their error is
 //!   `crate::files::LoadError` (re-exported here), and they read through `crate::files`.
 
 pub mod bounds;
@@ -24,6 +24,7 @@ pub mod material;
 pub mod mesh;
 pub mod obj;
 pub mod save;
+pub mod shadow_scenes;
 pub mod staging;
 pub mod texture;
 pub mod up;
