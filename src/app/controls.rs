@@ -14,6 +14,8 @@ pub enum Effect {
     Save,
     PrintKeys,
     TogglePanel,
+    /// The next shadow mode (the frame settings' own: `common::shadows::ShadowMode::next`).
+    NextShadows,
     Quit,
 }
 
@@ -43,6 +45,7 @@ impl Controls {
             | Action::ToggleCompare
             | Action::NextAntialiasing => {}
             Action::ToggleParticles => self.particles.hidden = !self.particles.hidden,
+            Action::NextShadows => return Effect::NextShadows,
             Action::PauseParticles => self.particles.toggle_pause(),
             Action::RestartParticles => self.particles.restart(),
             Action::ResetCamera => self.rig = self.home,

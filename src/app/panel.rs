@@ -221,6 +221,7 @@ fn lights_section(ui: &mut egui::Ui, scene: &mut Scene) {
             }
             ui.add(egui::Slider::new(&mut light.intensity, 0.0..=4.0).text("intensity"));
             colour(ui, &mut light.color, "colour");
+            ui.checkbox(&mut light.shadows, "casts shadows");
             if light.kind != crate::scene::light::LightKind::Directional {
                 ui.checkbox(&mut light.falloff, "inverse-square falloff");
             }
@@ -277,6 +278,25 @@ fn model_section(ui: &mut egui::Ui, base: &mut RenderSettings) {
         base.tone_map =
             if neutral { crate::common::color::ToneMap::Neutral } else { crate::common::color::ToneMap::Off };
     }
+    ui.collapsing("Shadows", |ui| {
+        let s = &mut base.shadows;
+        egui::ComboBox::from_label("shadows (B)").selected_text(s.mode.name()).show_ui(ui, |ui| {
+            for mode in crate::common::shadows::ShadowMode::ALL {
+                ui.selectable_value(&mut s.mode, mode, mode.name());
+            }
+        });
+        egui::ComboBox::from_label("filter").selected_text(s.filter.name()).show_ui(ui, |ui| {
+            for filter in crate::common::shadows::ShadowFilter::ALL {
+                ui.selectable_value(&mut s.filter, filter, filter.name());
+            }
+        });
+        egui::ComboBox::from_label("map size").selected_text(s.map_size.to_string()).show_ui(ui, |ui| {
+            for size in [512, 1024, 2048, 4096] {
+                ui.selectable_value(&mut s.map_size, size, size.to_string());
+            }
+        });
+        ui.add(egui::Slider::new(&mut s.cascades, 1..=crate::common::shadows::MAX_CASCADES).text("cascades"));
+    });
     ui.collapsing("PBR", |ui| {
         egui::ComboBox::from_label("specular AA").selected_text(base.pbr.specular_aa.name()).show_ui(ui, |ui| {
             for aa in crate::common::settings::SpecularAa::ALL {

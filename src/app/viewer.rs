@@ -50,8 +50,7 @@ struct Viewer {
     controls: Controls,
     options: Options,
     state_path: Option<PathBuf>,
-    /// The saved state as loaded (the other scenes' views, kept when this one is saved), and
-    /// which scene this is in it.
+    /// The saved state as loaded (other scenes' views, kept when this one is saved); this scene's key.
     saved: SavedState,
     scene_key: SceneKey,
     /// Where P's screenshots go.
@@ -223,6 +222,7 @@ impl Viewer {
             Effect::Save => self.save_state(),
             Effect::PrintKeys => print!("{}", input::keymap_text()),
             Effect::TogglePanel => self.toggle_panel(),
+            Effect::NextShadows => self.base.shadows.mode = self.base.shadows.mode.next(),
             Effect::Quit => {
                 self.save_state();
                 event_loop.exit();
