@@ -16,6 +16,7 @@ pub mod pbr;
 pub mod peer_scenes;
 pub mod report;
 pub mod sections;
+pub mod shadows;
 mod startup;
 pub mod variants;
 pub mod windowed;
@@ -142,7 +143,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
     let all = variants::all(args.quick);
     let node_counts: &[usize] =
         if args.quick { &[1, 100, 1000] } else { &[1, 10, 100, 1000, 3000, 10_000, 30_000, 100_000] };
-    let steps = all.len() as u64 + node_counts.len() as u64 + 13;
+    let steps = all.len() as u64 + node_counts.len() as u64 + 14;
     let bar = indicatif::ProgressBar::new(steps);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} [{elapsed}]")
@@ -314,6 +315,7 @@ pub fn run(args: &BenchConfig) -> Result<()> {
         + &tail.peer_scenes
         + &tail.pbr
         + &tail.lights
+        + &tail.shadows
         + &tail.particles;
     crate::files::write_file(&args.out.join("bench.txt"), report.as_bytes()).map_err(anyhow::Error::msg)?;
     print!("{report}");

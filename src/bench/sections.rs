@@ -3,7 +3,7 @@
 //! beside it, which write their own CSV and charts. A run without the core leaves bench.txt
 //! as it was and prints what it measured.
 
-use super::{large_mesh, lights, lines, meshes, particles, pbr, peer_scenes, windowed, BenchConfig};
+use super::{large_mesh, lights, lines, meshes, particles, pbr, peer_scenes, shadows, windowed, BenchConfig};
 use crate::render::headless::Headless;
 use anyhow::Result;
 use ash::vk;
@@ -28,6 +28,8 @@ pub enum Section {
     Pbr,
     /// Frame time against the number of point lights, culled per tile and not (lights.csv, lights.svg).
     Lights,
+    /// Shadow map size × filter × cascades against the visibility rays (shadows.csv, shadows.svg).
+    Shadows,
 }
 
 impl BenchConfig {
@@ -48,6 +50,7 @@ pub struct Tail {
     pub peer_scenes: String,
     pub pbr: String,
     pub lights: String,
+    pub shadows: String,
 }
 
 /// Runs the headless sections `args` asks for, at `extent` with `frames` timed frames.
@@ -98,6 +101,12 @@ pub fn headless_sections(
         tail.lights = lights::measure((h, extent), &args.out, frames, warmup, args.quick)?;
     }
     bar.inc(1);
+    if args.wants(Section::Shadows) {
+        bar.set_message("shadows");
+        let gpu = (args.validation, args.device.clone());
+        tail.shadows = shadows::measure((h, extent), &args.out, gpu, (frames, warmup), args.quick)?;
+    }
+    bar.inc(1);
     Ok(tail)
 }
 
@@ -136,7 +145,7 @@ pub fn windowed_report(args: &BenchConfig, (width, height): (u32, u32), headless
 
 /// A run without the core: the sections asked for, printed; bench.txt is left alone.
 pub fn run_without_core(args: &BenchConfig, extent: vk::Extent2D, timing: (usize, usize)) -> Result<()> {
-    let bar = indicatif::ProgressBar::new(8);
+    let bar = indicatif::ProgressBar::new(9);
     let mut h = Headless::new(extent, args.validation, args.device.clone())?;
     let tail = headless_sections(args, &mut h, extent, timing, &bar)?;
     drop(h);
