@@ -86,6 +86,9 @@ fn a_grazing_light_brings_no_acne() {
         let a = measure(&mut h, &mut scene, &settings(Model::BlinnPhong), 2).expect("render");
         report(&format!("grazing {angle}°"), &a);
         assert!(a.lit.pixels > (W * H / 4) as usize, "the plane fills the view: {} lit px", a.lit.pixels);
+        // Lit indeed: mid-grey in the truth (0.5 × 0.7 linear).
+        let centre = 4 * (H / 2 * W + W / 2) as usize;
+        assert!((150..=170).contains(&a.truth.data[centre]), "the plane is lit: {}", a.truth.data[centre]);
         let share = a.wrongly_shadowed as f64 / a.lit.pixels as f64;
         assert!(share <= 1e-3, "at {angle}°: {:.3} % of lit pixels darkened (acne)", 100.0 * share);
     }

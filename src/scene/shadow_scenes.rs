@@ -7,7 +7,7 @@ use super::camera::Camera;
 use super::graph::{Scene, Shape, Tessellation, Transform};
 use super::light::{Light, LightKind};
 use super::material::Material;
-use glam::{DQuat, DVec3};
+use glam::DVec3;
 
 fn light(kind: LightKind, vector: DVec3, intensity: f64) -> Light {
     Light { kind, vector, intensity, shadows: true, ..Light::default() }
@@ -64,13 +64,15 @@ pub fn point_and_spot() -> Scene {
 /// light's intensity 0.5 / cos(angle) (the lit plane mid-grey at every angle).
 pub fn grazing(angle_deg: f64) -> Scene {
     let camera = Camera { eye: DVec3::new(0.0, 3.0, 0.01), target: DVec3::ZERO, fov_y_deg: 30.0, ..Camera::default() };
-    let a = angle_deg.to_radians();
-    let key = light(LightKind::Directional, DVec3::new(a.sin(), a.cos(), 0.3 * a.sin()), 0.5 / a.cos());
+    // Across the texel grid: turned 20° about the normal from the map's axes.
+    let (a, turn) = (angle_deg.to_radians(), 20f64.to_radians());
+    let towards = DVec3::new(a.sin() * turn.cos(), a.cos(), a.sin() * turn.sin());
+    let key = light(LightKind::Directional, towards, 0.5 / a.cos());
     let mut s = stage(camera, vec![key]);
     s.materials[0].ambient = 0.0;
     s.materials[0].specular = 0.0;
-    let tilt = Transform { rotation: DQuat::from_rotation_z(0.05), scale: DVec3::splat(2.0), ..Default::default() };
-    s.add(None, "plane", tilt, Some(Shape::Plane { size: 1.0 }), 0);
+    let plane = Transform { scale: DVec3::splat(2.0), ..Default::default() };
+    s.add(None, "plane", plane, Some(Shape::Plane { size: 1.0 }), 0);
     s.update_world();
     s
 }
