@@ -53,12 +53,6 @@ pub struct LightLayers {
     pub cube: bool,
 }
 
-impl ShadowSetup {
-    pub fn is_empty(&self) -> bool {
-        self.layers.is_empty()
-    }
-}
-
 /// Fits the maps of the lights `casting` says cast (`common::shadows::casting`).
 pub fn fit(scene: &Scene, camera: &Camera, aspect: f64, casting: &[bool], params: ShadowParams) -> ShadowSetup {
     let mut setup = ShadowSetup { params, ..Default::default() };
@@ -128,15 +122,7 @@ pub fn scene_box(scene: &Scene, to: &DMat4) -> Option<(DVec3, DVec3)> {
 }
 
 fn box_corners((lo, hi): (DVec3, DVec3)) -> impl Iterator<Item = DVec3> {
-    (0..8).map(move |k| DVec3::new(pick(k & 1, lo.x, hi.x), pick(k & 2, lo.y, hi.y), pick(k & 4, lo.z, hi.z)))
-}
-
-fn pick(bit: usize, a: f64, b: f64) -> f64 {
-    if bit == 0 {
-        a
-    } else {
-        b
-    }
+    (0..8).map(move |k: u32| DVec3::select(glam::BVec3::new(k & 1 != 0, k & 2 != 0, k & 4 != 0), hi, lo))
 }
 
 /// An up vector not parallel to `dir`.
@@ -347,6 +333,19 @@ mod tests {
             let moved = (qa - qb).truncate() * params.map_size as f64;
             assert!((moved - moved.round()).length() < 1e-6, "moved {moved} texels");
         }
+    }
+
+    #[test]
+    fn the_normal_offset_lifts_only_what_the_light_grazes() {
+        let ortho = ShadowLayer { view_proj: DMat4::IDENTITY, texel: 0.01, perspective: false, light: DVec4::ZERO };
+        assert_eq!(normal_offset(&ortho, 5.0, 1.0, ShadowFilter::Pcf), 0.0, "facing the light: not moved");
+        let grazing = normal_offset(&ortho, 5.0, 0.0, ShadowFilter::Pcf);
+        assert!((grazing - (ShadowFilter::Pcf.reach_texels() + 1.0) * 0.01).abs() < 1e-15);
+        let perspective = ShadowLayer { perspective: true, ..ortho };
+        assert!(
+            (normal_offset(&perspective, 5.0, 0.0, ShadowFilter::Hard) - 2.0 * 0.05).abs() < 1e-12,
+            "texel at depth"
+        );
     }
 
     #[test]
