@@ -138,6 +138,32 @@ fn hotkeys_change_the_view_and_quit_saves_it() {
     assert!(stdout.contains("illum viewer keys"), "the key map is printed at start");
 }
 
+/// B cycles the shadow mode (auto → on → off): the demo's key light's shadows go, and nothing
+/// else of the frame changes (particles off, the camera still).
+#[test]
+fn b_turns_the_shadows_off() {
+    if !display_available() {
+        return;
+    }
+    let dir = scratch("shadows");
+    let script = r#"[{"frame": 1, "key": "P"}, {"frame": 2, "key": "B"}, {"frame": 3, "key": "B"},
+                     {"frame": 4, "key": "P"}, {"frame": 5, "key": "Escape"}]"#;
+    let (ok, stdout, stderr) = view(&dir, 1000, Some(script), &["--particles", "off"]);
+    assert!(ok && stdout.contains("0 validation messages"), "{stdout}\n{stderr}");
+    let mut shots: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("illum-screenshot-")))
+        .collect();
+    shots.sort();
+    assert_eq!(shots.len(), 2, "two screenshots: {shots:?}");
+    let [on, off] = [&shots[0], &shots[1]].map(|p| illum::image::RgbaImage::read_png(p).expect("screenshot PNG"));
+    let changed = on.data.chunks_exact(4).zip(off.data.chunks_exact(4)).filter(|(a, b)| a != b).count();
+    assert!(changed > 100, "{changed} pixels changed: the shadows went");
+    let brighter = on.data.chunks_exact(4).zip(off.data.chunks_exact(4)).filter(|(a, b)| b[0] > a[0]).count();
+    assert!(brighter * 10 > changed * 9, "without shadows nothing gets darker: {brighter} of {changed}");
+}
+
 #[test]
 fn camera_survives_a_restart_bit_for_bit() {
     if !display_available() {
@@ -379,6 +405,12 @@ fn real_x_resizes_unmaps_and_keys_stay_clean() {
     std::thread::sleep(std::time::Duration::from_millis(500));
     xdotool(&["windowfocus", "--sync", &window]);
     std::thread::sleep(std::time::Duration::from_millis(200));
+    // The shadow mode through a whole cycle (its pipelines and maps made and dropped), by real
+    // presses.
+    for _ in 0..3 {
+        xdotool(&["key", "b"]);
+        std::thread::sleep(std::time::Duration::from_millis(150));
+    }
     xdotool(&["key", "Escape"]);
     let (stdout, _) = finish_clean(child);
     let summary: Vec<&str> = stdout
