@@ -177,3 +177,24 @@ fn gooch_draws_no_shadows_unless_asked() {
     assert!(a.shadowed.pixels > 300 && a.shadowed.p99 <= 2.0, "Gooch with shadows on follows the truth");
     common::finish(h);
 }
+
+/// Per-vertex (Gouraud) lighting looks the maps up in the vertex stage: it compiles, draws
+/// under validation, and the shadows darken the vertices they reach (a floor of four vertices
+/// none: the bench's weaker method, measured 69 pixels darker).
+#[test]
+fn per_vertex_lighting_is_shadowed_too() {
+    let Some(mut h) = common::headless(W, H) else { return };
+    let mut scene = demo::demo().expect("demo");
+    let per_vertex = RenderSettings {
+        bench: illum::common::settings::BenchOverrides { per_vertex: true, ..Default::default() },
+        ..settings(Model::BlinnPhong)
+    };
+    let (shadowed, _) = h.capture(&mut scene, &per_vertex, 1).expect("render");
+    let (bare, _) = h.capture(&mut scene, &with_mode(ShadowMode::Off, per_vertex), 1).expect("render");
+    let darker = shadowed.data.chunks_exact(4).zip(bare.data.chunks_exact(4)).filter(|(a, b)| a[0] + 8 < b[0]).count();
+    let brighter =
+        shadowed.data.chunks_exact(4).zip(bare.data.chunks_exact(4)).filter(|(a, b)| a[0] > b[0] + 1).count();
+    eprintln!("per-vertex: {darker} pixels darker with shadows, {brighter} brighter");
+    assert!(darker > 30 && brighter == 0, "{darker} darker, {brighter} brighter");
+    common::finish(h);
+}
