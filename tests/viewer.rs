@@ -127,13 +127,9 @@ fn hotkeys_change_the_view_and_quit_saves_it() {
     // Analytic → MSAA (4-sample targets, the screenshot taken with them) → SSAA (the G-buffer
     // grows), under validation.
     assert_eq!(s["aa"], "ssaa", "X switches anti-aliasing twice (one setting for every scene)");
-    let shots: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .filter(|e| e.file_name().to_string_lossy().starts_with("illum-screenshot-"))
-        .collect();
+    let shots = screenshots(&dir);
     assert_eq!(shots.len(), 1, "P saves one screenshot");
-    let shot = illum::image::RgbaImage::read_png(&shots[0].path()).expect("screenshot PNG");
+    let shot = illum::image::RgbaImage::read_png(&shots[0]).expect("screenshot PNG");
     assert_eq!((shot.width, shot.height), (320, 200));
     assert!(stdout.contains("illum viewer keys"), "the key map is printed at start");
 }
@@ -150,12 +146,7 @@ fn b_turns_the_shadows_off() {
                      {"frame": 4, "key": "P"}, {"frame": 5, "key": "Escape"}]"#;
     let (ok, stdout, stderr) = view(&dir, 1000, Some(script), &["--particles", "off"]);
     assert!(ok && stdout.contains("0 validation messages"), "{stdout}\n{stderr}");
-    let mut shots: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("illum-screenshot-")))
-        .collect();
-    shots.sort();
+    let shots = screenshots(&dir);
     assert_eq!(shots.len(), 2, "two screenshots: {shots:?}");
     let [on, off] = [&shots[0], &shots[1]].map(|p| illum::image::RgbaImage::read_png(p).expect("screenshot PNG"));
     let changed = on.data.chunks_exact(4).zip(off.data.chunks_exact(4)).filter(|(a, b)| a != b).count();

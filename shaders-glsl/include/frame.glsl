@@ -15,7 +15,7 @@ struct View {
 struct ShadowLayer {
     mat4 view_proj; // camera-relative position -> the map's clip space (reversed depth)
     vec4 params;    // x: a texel's world size (at unit depth where perspective), y: perspective (1),
-                    // z: another cascade of the same light follows (1), w: unused
+                    // z, w: unused
     vec4 light;     // w = 1: the light's camera-relative position; w = 0: the direction its light travels
 };
 

@@ -103,6 +103,25 @@ pub struct CullRow {
 /// Rounds the variants' (and the demo's) timed frames are split into, interleaved.
 const ROUNDS: usize = 4;
 
+/// The GPU time of `scene` under each of `settings`, the frames split into [`ROUNDS`]
+/// interleaved rounds (each after `warmup` untimed frames): the variants share the VM's drift.
+fn interleaved_gpu(
+    h: &mut Headless,
+    scene: &mut crate::scene::Scene,
+    settings: &[RenderSettings],
+    (frames, warmup): (usize, usize),
+) -> Result<Vec<Summary>> {
+    let per_round = frames.div_ceil(ROUNDS).max(1);
+    let mut timed: Vec<Vec<f64>> = vec![Vec::new(); settings.len()];
+    for _ in 0..ROUNDS {
+        for (s, t) in settings.iter().zip(&mut timed) {
+            let (_, reports) = h.capture(scene, s, (warmup + per_round) as u32)?;
+            t.extend(reports[warmup.min(reports.len() - 1)..].iter().filter_map(|r| r.gpu.map(|g| g.total_ms)));
+        }
+    }
+    Ok(timed.iter().map(|t| Summary::of(t)).collect())
+}
+
 fn speed(reports: &[FrameReport], warmup: usize) -> (Summary, Summary) {
     let r = &reports[warmup.min(reports.len().saturating_sub(1))..];
     let gpu: Vec<f64> = r.iter().filter_map(|r| r.gpu.map(|g| g.total_ms)).collect();

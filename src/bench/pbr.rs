@@ -57,24 +57,6 @@ fn variants() -> Vec<PbrParams> {
         .collect()
 }
 
-/// The GPU medians of every variant on `scene`, in `rounds` interleaved rounds.
-fn timings(
-    h: &mut Headless,
-    scene: &mut crate::scene::Scene,
-    (frames, warmup): (usize, usize),
-) -> Result<Vec<Summary>> {
-    let all = variants();
-    let per_round = frames.div_ceil(super::ROUNDS).max(1);
-    let mut timed: Vec<Vec<f64>> = vec![Vec::new(); all.len()];
-    for _ in 0..super::ROUNDS {
-        for (params, t) in all.iter().zip(&mut timed) {
-            let (_, reports) = h.capture(scene, &settings(*params), (warmup + per_round) as u32)?;
-            t.extend(reports[warmup.min(reports.len() - 1)..].iter().filter_map(|r| r.gpu.map(|g| g.total_ms)));
-        }
-    }
-    Ok(timed.iter().map(|t| Summary::of(t)).collect())
-}
-
 /// Measures every variant with `timing` (the bench's size) and headless renderers of the
 /// accuracy sizes made here; writes the CSV and chart into `out` and returns the report.
 pub fn measure(
@@ -86,8 +68,9 @@ pub fn measure(
 ) -> Result<String> {
     let mut grid = demo::pbr_spheres(false);
     let mut scene = demo::demo()?;
-    let grid_gpu = timings(timing, &mut grid, (frames, warmup))?;
-    let demo_gpu = timings(timing, &mut scene, (frames, warmup))?;
+    let all: Vec<RenderSettings> = variants().into_iter().map(settings).collect();
+    let grid_gpu = super::interleaved_gpu(timing, &mut grid, &all, (frames, warmup))?;
+    let demo_gpu = super::interleaved_gpu(timing, &mut scene, &all, (frames, warmup))?;
     let mut accuracy = Headless::new(ACCURACY_SIZE, validation, device.clone())?;
     let mut aliasing = Headless::new(ALIASING_SIZE, validation, device)?;
     let mut glossy = demo::pbr_glossy_spheres(0.05);

@@ -74,17 +74,9 @@ pub fn measure(
 ) -> Result<String> {
     let all = variants(quick);
     let off = ShadowParams { mode: ShadowMode::Off, ..Default::default() };
-    let timed_params: Vec<ShadowParams> = std::iter::once(off).chain(all.iter().copied()).collect();
+    let timed: Vec<RenderSettings> = std::iter::once(off).chain(all.iter().copied()).map(settings).collect();
     let mut scene = demo::demo()?;
-    let per_round = frames.div_ceil(super::ROUNDS).max(1);
-    let mut timed: Vec<Vec<f64>> = vec![Vec::new(); timed_params.len()];
-    for _ in 0..super::ROUNDS {
-        for (params, t) in timed_params.iter().zip(&mut timed) {
-            let (_, reports) = timing.capture(&mut scene, &settings(*params), (warmup + per_round) as u32)?;
-            t.extend(reports[warmup.min(reports.len() - 1)..].iter().filter_map(|r| r.gpu.map(|g| g.total_ms)));
-        }
-    }
-    let summaries: Vec<Summary> = timed.iter().map(|t| Summary::of(t)).collect();
+    let summaries = super::interleaved_gpu(timing, &mut scene, &timed, (frames, warmup))?;
     let mut accuracy = Headless::new(ACCURACY_SIZE, validation, device)?;
     let mut contact = shadow_scenes::contact(None);
     let mut rows = Vec::new();

@@ -134,6 +134,7 @@ impl RenderSettings {
 /// `shadows_in`): those asked for, up to [`MAX_SHADOWED_LIGHTS`] of them, in scene order.
 pub fn casting(lights: &[Light], settings: &RenderSettings) -> Vec<bool> {
     let mut left = MAX_SHADOWED_LIGHTS;
+    let any_view = settings.viewport_models().into_iter().any(|m| settings.shadows_in(m));
     lights
         .iter()
         .map(|l| {
@@ -142,7 +143,7 @@ pub fn casting(lights: &[Light], settings: &RenderSettings) -> Vec<bool> {
                 ShadowMode::On => true,
                 ShadowMode::Off => false,
             };
-            let casts = asked && left > 0 && settings.viewport_models().into_iter().any(|m| settings.shadows_in(m));
+            let casts = asked && left > 0 && any_view;
             left -= casts as usize;
             casts
         })

@@ -59,14 +59,10 @@ pub fn frame_uniforms(
         let at = if l.w != 0.0 { l.truncate() - origin } else { l.truncate() };
         slot.light = v4(at.to_array(), l.w);
     }
-    // Each casting light's slot: where its layers are (cascades: each but the last says
-    // another follows), and the light's code names the slot.
+    // Each casting light's slot: where its layers are; the light's code names the slot.
     let mut codes = vec![0.0; scene.lights.len()];
     let casting_lights = shadows.lights.iter().enumerate().filter_map(|(i, l)| l.map(|l| (i, l)));
     for (slot, (index, l)) in casting_lights.enumerate() {
-        for k in l.first..l.first + l.count - 1 {
-            frame.shadow_layers[k as usize].params[2] = 1.0;
-        }
         frame.shadow_lights[slot] = [l.first as f32, l.count as f32, flag(l.cube), index as f32];
         codes[index] = slot as f32 + 1.0;
     }

@@ -94,19 +94,10 @@ pub fn scene_box(scene: &Scene, to: &DMat4) -> Option<(DVec3, DVec3)> {
     for node in scene.nodes.iter().filter(|n| n.visible) {
         let Some(shape) = &node.shape else { continue };
         let world = node.world();
-        let corners = |size: f64, ys: &[f64]| {
-            let mut v = Vec::new();
-            for &y in ys {
-                for k in 0..4 {
-                    let c = DVec3::new(if k & 1 == 0 { -0.5 } else { 0.5 }, y, if k & 2 == 0 { -0.5 } else { 0.5 });
-                    v.push(world.transform_point3(c * size));
-                }
-            }
-            v
-        };
-        let points = match *shape {
-            Shape::Plane { size } => corners(size, &[0.0]),
-            Shape::Cube { size } => corners(size, &[-0.5, 0.5]),
+        // The unit square (y = 0) and the unit cube, scaled.
+        let half = match *shape {
+            Shape::Plane { size } => DVec3::new(0.5, 0.0, 0.5) * size,
+            Shape::Cube { size } => DVec3::splat(0.5 * size),
             _ => {
                 if let Some((c, r)) = crate::scene::bounds::shape_sphere(shape, &world, scene) {
                     add(to.transform_point3(c), r);
@@ -114,8 +105,8 @@ pub fn scene_box(scene: &Scene, to: &DMat4) -> Option<(DVec3, DVec3)> {
                 continue;
             }
         };
-        for p in points {
-            add(to.transform_point3(p), 0.0);
+        for p in box_corners((-half, half)) {
+            add(to.transform_point3(world.transform_point3(p)), 0.0);
         }
     }
     (lo.is_finite() && hi.is_finite()).then_some((lo, hi))

@@ -41,8 +41,8 @@ pub struct LightUniform {
 pub struct ShadowLayerUniform {
     /// Camera-relative position → the map's clip space.
     pub view_proj: Mat4,
-    /// x: a texel's world size (at unit depth where perspective), y: perspective (1), z: another
-    /// cascade of the same light follows (1), w unused.
+    /// x: a texel's world size (at unit depth where perspective), y: perspective (1), z and w
+    /// unused.
     pub params: Vec4,
     /// w = 1: the light's camera-relative position; w = 0: the direction its light travels.
     pub light: Vec4,
