@@ -172,6 +172,15 @@ fn gooch_draws_no_shadows_unless_asked() {
     let (auto, _) = h.capture(&mut scene, &gooch, 1).expect("render");
     let (none, _) = h.capture(&mut scene, &with_mode(ShadowMode::Off, gooch.clone()), 1).expect("render");
     assert_eq!(auto.data, none.data, "Gooch under auto: no shadows");
+    // Side by side, the Gooch view (the middle third) is the same with the others' shadows.
+    let compare = RenderSettings { compare: true, ..gooch.clone() };
+    let (with, _) = h.capture(&mut scene, &compare, 1).expect("render");
+    let (without, _) = h.capture(&mut scene, &with_mode(ShadowMode::Off, compare), 1).expect("render");
+    let middle = |img: &illum::image::RgbaImage| -> Vec<u8> {
+        (0..H).flat_map(|y| (W / 3 + 2..2 * W / 3 - 2).flat_map(move |x| img.pixel(x, y))).collect()
+    };
+    assert_eq!(middle(&with), middle(&without), "the Gooch view side by side: no shadows");
+    assert_ne!(with.data, without.data, "the other views have them");
     let a = measure(&mut h, &mut scene, &with_mode(ShadowMode::On, gooch), 2).expect("render");
     report("gooch, shadows on", &a);
     assert!(a.shadowed.pixels > 300 && a.shadowed.p99 <= 2.0, "Gooch with shadows on follows the truth");

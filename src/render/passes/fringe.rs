@@ -32,7 +32,7 @@ impl FringeKey {
             wood: class.wood,
             band_limit: class.wood && settings.band_limited_wood,
             model: view.model,
-            lights: data.lights,
+            lights: data.lights.in_view(settings, view.model),
             direct: data.direct,
         }
     }

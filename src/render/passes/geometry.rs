@@ -43,7 +43,10 @@ impl GeometryKey {
     pub fn new(data: &FrameData, class: DrawClass, view: &ViewSetup) -> Self {
         let settings = &data.settings;
         let per_vertex = settings.bench.per_vertex;
-        let (model, lights) = if per_vertex { (Some(view.model), data.lights) } else { (None, Default::default()) };
+        let (model, lights) = match per_vertex {
+            true => (Some(view.model), data.lights.in_view(settings, view.model)),
+            false => (None, Default::default()),
+        };
         GeometryKey {
             reversed_z: settings.reversed_z,
             wood: class.wood,

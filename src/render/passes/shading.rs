@@ -90,7 +90,8 @@ impl ShadeKey {
             ShadeKey { reversed_z, lighting: Lighting::PerVertex, lights: LightSetup::default(), direct, msaa }
         } else {
             let lighting = Lighting::Model(view.model);
-            ShadeKey { reversed_z, lighting, lights: data.lights, direct, msaa }
+            let lights = data.lights.in_view(&data.settings, view.model);
+            ShadeKey { reversed_z, lighting, lights, direct, msaa }
         }
     }
 
