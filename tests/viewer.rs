@@ -276,6 +276,44 @@ fn an_idle_viewer_sleeps() {
     assert!(percent < 2.0, "idle viewer used {percent:.1} % CPU");
 }
 
+/// Resident memory of process `pid` in MB (`VmRSS` of /proc/PID/status).
+fn resident_mb(pid: u32) -> f64 {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).expect("/proc/PID/status");
+    let line = status.lines().find(|l| l.starts_with("VmRSS:")).expect("VmRSS");
+    line.split_whitespace().nth(1).and_then(|kb| kb.parse::<f64>().ok()).expect("VmRSS in kB") / 1e3
+}
+
+/// The default demo viewer — its key light casting shadows, its particles keeping frames
+/// coming — holds its resident memory flat (within 32 MB) over 20 s of rendering.
+#[test]
+fn the_demo_viewer_keeps_resident_memory_flat() {
+    if !display_available() {
+        return;
+    }
+    let _one = X_SERVER.lock().unwrap_or_else(|p| p.into_inner());
+    let dir = scratch("soak");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_illum"))
+        .current_dir(&dir)
+        .args(["view", "--validation", "--size", "320x200", "--state"])
+        .arg(dir.join("state.json"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("run illum view");
+    // Past start-up (device, pipelines, the first frames).
+    std::thread::sleep(std::time::Duration::from_secs(6));
+    let (before, cpu_before) = (resident_mb(child.id()), cpu_seconds(child.id()));
+    std::thread::sleep(std::time::Duration::from_secs(20));
+    let running = child.try_wait().expect("try_wait").is_none();
+    let (after, cpu_after) = if running { (resident_mb(child.id()), cpu_seconds(child.id())) } else { (0.0, 0.0) };
+    let _ = child.kill();
+    let _ = child.wait();
+    assert!(running, "the viewer exited early");
+    eprintln!("demo viewer: resident {before:.1} MB, 20 s later {after:.1} MB, {:.1} s of CPU", cpu_after - cpu_before);
+    assert!(cpu_after - cpu_before > 5.0, "the viewer was not rendering: {:.1} s of CPU", cpu_after - cpu_before);
+    assert!(after - before < 32.0, "20 s of frames kept {:.1} MB resident", after - before);
+}
+
 /// Runs `xdotool` with `args`; its output. Real X requests from another client: resizes go
 /// through the X server (racing the viewer's presents), keys through XTEST.
 fn xdotool(args: &[&str]) -> String {

@@ -107,7 +107,11 @@ LightList with_shadows(LightList lights, vec3 pos, vec3 n) {
 // `light_arriving` past the light's shadow casters, as `with_shadows` found them.
 vec3 light_reaching(Light light, vec3 pos, LightList lights, out vec3 l) {
     vec3 arriving = light_arriving(light, pos, l);
-    return SHADOWED > 0 && light.color.w > 0.0 ? arriving * lights.shadow[int(light.color.w) - 1] : arriving;
+    if (SHADOWED == 0) return arriving;
+    // A select, not a branch on the light's uniform slot (shadow.glsl's `shadow_visibility`
+    // says why).
+    float shadow = lights.shadow[clamp(int(light.color.w) - 1, 0, 3)];
+    return arriving * (light.color.w > 0.0 ? shadow : 1.0);
 }
 
 vec3 blinn_phong(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m, LightList lights) {
@@ -239,7 +243,8 @@ vec3 pbr(vec3 n, vec3 v, vec3 pos, vec3 base, Material m, LightList lights, Foot
     float ndv = max(dot(n, v), 1e-4);                // grazing: V divides by n.v
     vec3 f0 = mix(vec3(0.04), base, metallic);
     // Energy compensation: the lobe scaled by 1 + F0 (1/E - 1) (Fdez-Aguera 2019).
-    vec3 scale = frame.pbr.y != 0.0 ? 1.0 + f0 * (1.0 / specular_albedo(ndv, a2) - 1.0) : vec3(1.0);
+    vec3 compensated = 1.0 + f0 * (1.0 / specular_albedo(ndv, a2) - 1.0);
+    vec3 scale = frame.pbr.y != 0.0 ? compensated : vec3(1.0);
     vec3 color = frame.ambient.rgb * m.coeffs.x * base * (1.0 - metallic);
     for (int i = 0; i < light_count(lights); ++i) {
         vec3 l;

@@ -49,29 +49,33 @@ float shadow_filter(vec3 q, int layer) {
 // lit), for a surface with unit normal `n` and the unit direction `l` towards the light. A slot
 // has one map, cascades (by the point's view depth, finest first) or six cube faces
 // (+x, -x, +y, -y, +z, -z by the major axis of the direction from the light).
+//
+// The slot's kind is chosen by selects, not a branch: a branch on a uniform alone lets
+// lavapipe recompile the shader with the uniform's value at every draw that binds it, keeping
+// each compiled copy (Mesa's uniform inlining, lvp_inline_uniforms.c); tests/soak.rs holds
+// resident memory flat across frames.
 float shadow_visibility(int slot, vec3 light_pos, vec3 pos, vec3 n, vec3 l) {
     vec4 s = frame.shadow_lights[slot];
     float ndl = dot(n, l);
-    // Facing away, a surface is its own caster (an attached shadow, as the truth's ray finds).
-    if (ndl <= 0.0) return 0.0;
-    int layer = int(s.x);
-    if (s.z != 0.0) {
-        vec3 d = pos - light_pos;
-        vec3 a = abs(d);
-        int axis = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
-        layer += 2 * axis + (d[axis] < 0.0 ? 1 : 0);
-        return shadow_filter(shadow_coords(layer, pos, n, ndl), layer);
-    }
+    bool cube = s.z != 0.0;
+    // A cube face by the major axis of the direction from the light.
+    vec3 d = pos - light_pos;
+    vec3 a = abs(d);
+    int axis = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
+    int face = 2 * axis + (d[axis] < 0.0 ? 1 : 0);
     // Cascades: the first whose slice of the view ends beyond the point's depth (the view's
     // w row: the camera's, every side-by-side view's), the last at most.
     mat4 m = frame.views[0].view_proj;
     float depth = dot(vec4(m[0][3], m[1][3], m[2][3], m[3][3]), vec4(pos, 1.0));
     vec4 beyond = step(frame.shadow_splits, vec4(depth));
-    layer += min(int(dot(beyond, vec4(1.0))), int(s.y) - 1);
+    int cascade = min(int(dot(beyond, vec4(1.0))), int(s.y) - 1);
+    int layer = int(s.x) + (cube ? face : cascade);
     vec3 q = shadow_coords(layer, pos, n, ndl);
-    // Beyond the last map nothing casts.
-    bool outside = any(lessThan(q.xy, vec2(0.0))) || any(greaterThan(q.xy, vec2(1.0)));
-    return outside ? 1.0 : shadow_filter(q, layer);
+    // Beyond the last cascade nothing casts (a cube face covers its whole direction).
+    bool outside = !cube && (any(lessThan(q.xy, vec2(0.0))) || any(greaterThan(q.xy, vec2(1.0))));
+    // Facing away, a surface is its own caster (an attached shadow, as the truth's ray finds).
+    float lit = outside ? 1.0 : shadow_filter(q, layer);
+    return ndl <= 0.0 ? 0.0 : lit;
 }
 
 #endif
