@@ -207,3 +207,52 @@ fn per_vertex_lighting_is_shadowed_too() {
     assert!(darker > 30 && brighter == 0, "{darker} darker, {brighter} brighter");
     common::finish(h);
 }
+
+/// A change to a scene.
+type Edit<'a> = dyn Fn(&mut illum::scene::graph::Scene) + 'a;
+
+/// Shadow maps are kept while nothing they see changes: a still frame of the demo draws no
+/// shadow pass after its first, and moving a caster, turning the light or moving the camera
+/// (whose cascades follow it) redraws them — each frame then equal, bit for bit, to the same
+/// scene drawn by a fresh renderer, whose maps hold nothing from before.
+#[test]
+fn shadow_maps_are_kept_until_something_they_see_changes() {
+    let Some(mut h) = common::headless(W, H) else { return };
+    let settings = settings(Model::BlinnPhong);
+    let mut scene = demo::demo().expect("demo");
+    scene.update_world();
+    let (_, reports) = h.capture(&mut scene, &settings, 4).expect("render");
+    let layers: Vec<(u32, u32)> = reports.iter().map(|r| (r.shadow_layers_drawn, r.shadow_layers_kept)).collect();
+    let n = layers[0].0;
+    assert!(n > 0 && layers[0].1 == 0, "the first frame draws every layer: {layers:?}");
+    assert!(layers[1..].iter().all(|&l| l == (0, n)), "still frames keep every layer: {layers:?}");
+    let ball = scene.nodes.iter().position(|n| n.name == "red ball").expect("the red ball");
+    let edits: [(&str, &Edit<'_>); 3] = [
+        ("a caster moved", &|s| {
+            let mut local = *s.nodes[ball].local();
+            local.translation.y += 0.3;
+            s.set_local(ball, local);
+        }),
+        ("the light turned", &|s| s.lights[0].vector = (s.lights[0].vector + glam::DVec3::X * 0.2).normalize()),
+        ("the camera moved", &|s| s.camera.eye += glam::DVec3::new(0.4, 0.1, 0.0)),
+    ];
+    let mut kept = Vec::new();
+    for (what, edit) in edits {
+        edit(&mut scene);
+        scene.update_world();
+        let (frame, reports) = h.capture(&mut scene, &settings, 1).expect("render");
+        let last = reports.last().expect("a report");
+        assert!(last.shadow_layers_drawn > 0, "{what}: the maps were not redrawn");
+        kept.push((what, scene.clone(), frame));
+    }
+    common::finish(h);
+    for (what, mut scene, kept_frame) in kept {
+        let Some(mut fresh) = common::headless(W, H) else { return };
+        let (fresh_frame, _) = fresh.capture(&mut scene, &settings, 1).expect("render");
+        common::finish(fresh);
+        if kept_frame.data != fresh_frame.data {
+            let at = common::write_failure("shadows-kept", &kept_frame, &fresh_frame);
+            panic!("{what}: the frame differs from a fresh renderer's ({at}-*.png)");
+        }
+    }
+}

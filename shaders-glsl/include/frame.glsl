@@ -17,6 +17,7 @@ struct ShadowLayer {
     vec4 params;    // x: a texel's world size (at unit depth where perspective), y: perspective (1),
                     // z, w: unused
     vec4 light;     // w = 1: the light's camera-relative position; w = 0: the direction its light travels
+    vec4 casters;   // the casters' footprint in the map's coordinates (min u, min v, max u, max v)
 };
 
 struct Light {

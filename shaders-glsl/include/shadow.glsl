@@ -57,6 +57,8 @@ float shadow_filter(vec3 q, int layer) {
 float shadow_visibility(int slot, vec3 light_pos, vec3 pos, vec3 n, vec3 l) {
     vec4 s = frame.shadow_lights[slot];
     float ndl = dot(n, l);
+    // Facing away, a surface is its own caster (an attached shadow, as the truth's ray finds).
+    if (ndl <= 0.0) return 0.0;
     bool cube = s.z != 0.0;
     // A cube face by the major axis of the direction from the light.
     vec3 d = pos - light_pos;
@@ -71,11 +73,13 @@ float shadow_visibility(int slot, vec3 light_pos, vec3 pos, vec3 n, vec3 l) {
     int cascade = min(int(dot(beyond, vec4(1.0))), int(s.y) - 1);
     int layer = int(s.x) + (cube ? face : cascade);
     vec3 q = shadow_coords(layer, pos, n, ndl);
-    // Beyond the last cascade nothing casts (a cube face covers its whole direction).
-    bool outside = !cube && (any(lessThan(q.xy, vec2(0.0))) || any(greaterThan(q.xy, vec2(1.0))));
-    // Facing away, a surface is its own caster (an attached shadow, as the truth's ray finds).
-    float lit = outside ? 1.0 : shadow_filter(q, layer);
-    return ndl <= 0.0 ? 0.0 : lit;
+    // Beyond the last cascade nothing casts (a cube face covers its whole direction); nor
+    // away from the casters' footprint, by more than the filter's taps reach: no lookup there.
+    vec4 casters = frame.shadow_layers[layer].casters;
+    float reach = frame.shadow.z * frame.shadow.y;
+    bool beyond_map = !cube && (any(lessThan(q.xy, vec2(0.0))) || any(greaterThan(q.xy, vec2(1.0))));
+    bool clear = any(lessThan(q.xy, casters.xy - reach)) || any(greaterThan(q.xy, casters.zw + reach));
+    return beyond_map || clear ? 1.0 : shadow_filter(q, layer);
 }
 
 #endif

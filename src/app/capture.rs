@@ -92,9 +92,11 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
         let of = |f: fn(&crate::render::GpuTimes) -> f64| Summary::of(&times.iter().map(f).collect::<Vec<_>>());
         let total = of(|g| g.total_ms);
         eprintln!(
-            "GPU median over {} frames: {:.2} ms (geometry {:.2} ms, shading {:.2} ms, post {:.2} ms); min {:.2} ms",
+            "GPU median over {} frames: {:.2} ms (shadows {:.2} ms, geometry {:.2} ms, shading {:.2} ms, post {:.2} \
+             ms); min {:.2} ms",
             times.len(),
             total.median,
+            of(|g| g.shadows_ms).median,
             of(|g| g.geometry_ms).median,
             of(|g| g.shading_ms).median,
             of(|g| g.post_ms).median,
@@ -115,6 +117,12 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
                 of(|g| g.splat_ms).median
             );
         }
+    }
+    let (drawn, kept) = reports
+        .iter()
+        .fold((0u64, 0u64), |(d, k), r| (d + r.shadow_layers_drawn as u64, k + r.shadow_layers_kept as u64));
+    if drawn + kept > 0 {
+        eprintln!("shadow map layers: {drawn} drawn, {kept} kept unchanged over {} frames", reports.len());
     }
     eprintln!(
         "last frame CPU: build {:.3} ms, record {:.3} ms (the thread's CPU time {:.3}, {:.3} ms); setup {:.0} ms, wall {:.0} ms",
@@ -150,6 +158,16 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
             gpu_min_ms: gpu.map(|s| s.min),
             last_build_ms: last.cpu_build_ms,
             last_record_ms: last.cpu_record_ms,
+            pass_median_ms: (!times.is_empty()).then(|| crate::bench::PassTimes {
+                shadows: of_median(&times, |g| g.shadows_ms),
+                simulation: of_median(&times, |g| g.simulation_ms),
+                particles: of_median(&times, |g| g.particles_ms),
+                geometry: of_median(&times, |g| g.geometry_ms),
+                shading: of_median(&times, |g| g.shading_ms),
+                post: of_median(&times, |g| g.post_ms),
+            }),
+            shadow_layers_drawn: drawn,
+            shadow_layers_kept: kept,
         };
         let json = serde_json::to_string_pretty(&timings).context("the capture's timings")? + "\n";
         crate::files::write_file(path, json.as_bytes()).map_err(anyhow::Error::msg)?;
@@ -160,6 +178,11 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     }
     println!("wrote {}", args.out.display());
     headless_report(headless, args.gpu.validation)
+}
+
+/// The median of `f` over `times`.
+fn of_median(times: &[crate::render::GpuTimes], f: fn(&crate::render::GpuTimes) -> f64) -> f64 {
+    Summary::of(&times.iter().map(f).collect::<Vec<_>>()).median
 }
 
 /// Spheres a capture names with their tessellation; the rest are counted.

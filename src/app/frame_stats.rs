@@ -6,10 +6,10 @@ use crate::stats::Summary;
 use std::time::Instant;
 
 /// The GPU passes timed apart, as the panel's graph names them.
-pub const PASSES: [&str; 5] = ["simulation", "geometry", "particles", "shading", "post"];
+pub const PASSES: [&str; 6] = ["shadows", "simulation", "geometry", "particles", "shading", "post"];
 
 fn pass_times(t: &GpuTimes) -> [f64; PASSES.len()] {
-    [t.simulation_ms, t.geometry_ms, t.particles_ms, t.shading_ms, t.post_ms]
+    [t.shadows_ms, t.simulation_ms, t.geometry_ms, t.particles_ms, t.shading_ms, t.post_ms]
 }
 
 /// Frames whose times are kept: about 17 s at 60 Hz.

@@ -34,7 +34,7 @@ use crate::stats::Summary;
 use anyhow::{Context, Result};
 use ash::vk;
 use startup::startup_time;
-pub use startup::{CaptureTimings, Startup};
+pub use startup::{CaptureTimings, PassTimes, Startup};
 use std::path::PathBuf;
 use std::time::Instant;
 use variants::Variant;

@@ -23,6 +23,26 @@ pub struct CaptureTimings {
     /// The last frame's CPU build and record.
     pub last_build_ms: f64,
     pub last_record_ms: f64,
+    /// Each pass's median GPU time over the timed frames.
+    #[serde(default)]
+    pub pass_median_ms: Option<PassTimes>,
+    /// Shadow map layers drawn over all frames, and those kept as an earlier frame drew them
+    /// (nothing they see changed).
+    #[serde(default)]
+    pub shadow_layers_drawn: u64,
+    #[serde(default)]
+    pub shadow_layers_kept: u64,
+}
+
+/// A frame's GPU time by pass (`render::GpuTimes`), in milliseconds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PassTimes {
+    pub shadows: f64,
+    pub simulation: f64,
+    pub particles: f64,
+    pub geometry: f64,
+    pub shading: f64,
+    pub post: f64,
 }
 
 /// Process start to first frame written by `illum capture`, from no cache at all to every

@@ -151,6 +151,8 @@ pub fn build_into(
     let mut nodes = NodeSink::new(mapped, scene.nodes.len());
     let maps: Vec<DMat4> = shadows.layers.iter().map(|l| l.view_proj).collect(); // casters too
     let mut culler = super::visibility::Culler::new(scene, &views, &maps);
+    // What the shadow maps' passes draw: every draw's mesh, range and matrix.
+    let mut casters = (!maps.is_empty()).then(super::digest::Digest::default);
     let mut culled = 0;
     // Each draw's sort key, (class, rank of its mesh and range), as runs of equal keys.
     let mut keys = KeyRuns::default();
@@ -253,6 +255,11 @@ pub fn build_into(
             Shape::Cube { .. } if node_u.flag(NODE_EYE_OUTSIDE) => Outline::Cube,
             _ => Outline::None,
         };
+        if let Some(d) = casters.as_mut() {
+            use std::hash::Hash;
+            (key, node_id, sphere).hash(d);
+            d.matrix(&model);
+        }
         let mesh = match shape {
             Shape::Mesh(i) => scene.meshes.get(*i),
             _ => None,
@@ -288,6 +295,8 @@ pub fn build_into(
         }
     }
     let batches = keys.into_batches(&mut draws, &mut nodes);
+    let mut shadows = shadows;
+    shadows.casters = casters.map_or(0, |d| std::hash::Hasher::finish(&d));
     // Only where some view is anti-aliased analytically (`FrameData::analytic_aa`).
     let mut edges = match views.iter().any(|v| settings.analytic_aa(v.contours)) {
         true => super::passes::mesh_edges::select(scene, &draws, &camera, lod_height),

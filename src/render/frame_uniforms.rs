@@ -58,6 +58,7 @@ pub fn frame_uniforms(
         let l = layer.light;
         let at = if l.w != 0.0 { l.truncate() - origin } else { l.truncate() };
         slot.light = v4(at.to_array(), l.w);
+        slot.casters = layer.casters.map(|x| x as f32);
     }
     // Each casting light's slot: where its layers are; the light's code names the slot.
     let mut codes = vec![0.0; scene.lights.len()];

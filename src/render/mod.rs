@@ -4,6 +4,7 @@
 pub mod background;
 pub mod bindings;
 pub mod cull;
+mod digest;
 mod draw_sink;
 pub mod draws;
 pub mod edge_stream;

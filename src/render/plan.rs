@@ -31,6 +31,9 @@ pub struct Extras {
     pub readback: bool,
     /// The node under this output pixel (`render/pick.rs`).
     pub pick: Option<(u32, u32)>,
+    /// The shadow map layers the maps already hold as this frame would draw them (bit i:
+    /// layer i; `ShadowMaps::kept`): their passes are left out.
+    pub kept_shadows: u64,
 }
 
 /// The frame's timestamps, in the order the frame writes them (the discriminant is the
@@ -38,6 +41,8 @@ pub struct Extras {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Stamp {
     Begin,
+    /// After the shadow map layers' passes (none when every layer was kept).
+    ShadowsDone,
     /// After the particle simulation's steps.
     Simulated,
     /// After the particle splat.
@@ -53,8 +58,9 @@ pub enum Stamp {
 }
 
 impl Stamp {
-    pub const ALL: [Stamp; 7] = [
+    pub const ALL: [Stamp; 8] = [
         Stamp::Begin,
+        Stamp::ShadowsDone,
         Stamp::Simulated,
         Stamp::Splatted,
         Stamp::NodesDrawn,
@@ -195,7 +201,8 @@ impl FramePlan {
             false => PassId::GBuffer { direct: data.direct, msaa: data.settings.aa.msaa() },
         };
         plan.push(Step::Stamp(Stamp::Begin));
-        passes::shadow::plan(data, &mut plan);
+        passes::shadow::plan(data, extras.kept_shadows, &mut plan);
+        plan.push(Step::Stamp(Stamp::ShadowsDone));
         passes::particles::plan_compute(data, &mut plan);
         if caps.copied_background {
             plan.push(Step::CopyBackground);

@@ -133,7 +133,12 @@ fn every_reachable_frame_plans_a_well_formed_frame() {
             let data = frame_data::build(&scene, settings, EXTENT);
             for i in 0..16u32 {
                 let caps = Capabilities { copied_background: i & 1 != 0, splat: i & 2 != 0, copy_output: i & 8 == 0 };
-                let extras = Extras { overlay: i & 4 != 0, readback: i & 4 == 0, pick: (i & 6 == 6).then_some((3, 4)) };
+                let extras = Extras {
+                    overlay: i & 4 != 0,
+                    readback: i & 4 == 0,
+                    pick: (i & 6 == 6).then_some((3, 4)),
+                    kept_shadows: if i & 1 != 0 { 0b101 } else { 0 },
+                };
                 let plan = FramePlan::build(&data, caps, extras);
                 let fail = |e: String| panic!("{name}, {settings:?}, {caps:?}, {extras:?}: {e}\n{plan:#?}");
                 plan.check().unwrap_or_else(fail);

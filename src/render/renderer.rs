@@ -89,6 +89,10 @@ pub struct FrameReport {
     pub draw_calls: usize,
     /// Shapes left out because no view's frustum reaches them (`render::visibility`).
     pub culled: usize,
+    /// Shadow map layers this frame drew, and those it kept as an earlier frame drew them
+    /// (nothing they see changed: `ShadowMaps::kept`).
+    pub shadow_layers_drawn: u32,
+    pub shadow_layers_kept: u32,
     /// This frame's GPU times (`None` where the queue has no timestamps).
     pub gpu: Option<GpuTimes>,
     /// The frame's number, from 1, in the order the renderer began them.
@@ -225,8 +229,14 @@ impl Renderer {
     /// frame into the command buffer begun by [`begin_frame`](Self::begin_frame) and submits it.
     fn render(&mut self, data: &FrameData, meshes: &[MeshData], mut output: FrameOutput<'_>) -> GpuResult<FrameReport> {
         let (started, started_cpu) = (Instant::now(), crate::stats::thread_cpu_ms());
-        let extras =
-            Extras { overlay: output.overlay.is_some(), readback: output.readback.is_some(), pick: output.pick };
+        self.fit_shadow_maps(data)?;
+        let kept_shadows = self.shadow_maps.kept(&data.shadows);
+        let extras = Extras {
+            overlay: output.overlay.is_some(),
+            readback: output.readback.is_some(),
+            pick: output.pick,
+            kept_shadows,
+        };
         let plan = FramePlan::build(data, self.capabilities(), extras);
         self.prepare_resources(data, &plan, meshes)?;
         let slot = self.frames.current;
@@ -289,6 +299,9 @@ impl Renderer {
         let cpu_record_thread_ms = crate::stats::thread_cpu_ms() - started_cpu;
         self.waited = None;
         self.frames.submit(output.wait.as_slice(), output.signal.as_slice())?;
+        self.shadow_maps.note_drawn(&data.shadows, kept_shadows);
+        let shadow_layers = data.shadows.layers.len() as u32;
+        let shadow_layers_kept = kept_shadows.count_ones().min(shadow_layers);
         let calls = data.batches.len();
         let draw_calls = calls * data.views.len();
         Ok(FrameReport {
@@ -300,6 +313,8 @@ impl Renderer {
             draws: data.draws.len(),
             draw_calls,
             culled: data.culled,
+            shadow_layers_drawn: shadow_layers - shadow_layers_kept,
+            shadow_layers_kept,
             gpu: None,
             frame: 0,
         })

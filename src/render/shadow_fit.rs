@@ -31,7 +31,14 @@ pub struct ShadowLayer {
     pub perspective: bool,
     /// w = 1: the light's position; w = 0: the direction its light travels.
     pub light: DVec4,
+    /// The casters' footprint in the map's texture coordinates (min u, min v, max u, max v;
+    /// min > max: no caster): a lookup farther from it than the filter reaches finds none
+    /// (shadow.glsl leaves it out). [`caster_footprint`] fits it.
+    pub casters: [f64; 4],
 }
+
+/// A footprint covering the whole map.
+pub const WHOLE_MAP: [f64; 4] = [0.0, 0.0, 1.0, 1.0];
 
 /// The frame's shadow maps: every layer, and per light how its layers are found.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -43,6 +50,30 @@ pub struct ShadowSetup {
     /// The view depth where each cascade ends (the same for every directional light): a point
     /// takes the first cascade whose end lies beyond it, the last at most.
     pub splits: [f64; crate::common::shadows::MAX_CASCADES as usize],
+    /// A digest of every caster the layers' passes draw — mesh, index range, world matrix —
+    /// filled in by the frame's build (`frame_data`): with a layer's own projection, all that
+    /// layer's depth depends on ([`layer_content`](Self::layer_content)).
+    pub casters: u64,
+}
+
+impl ShadowSetup {
+    /// A digest of what layer `layer` holds once drawn: its projection and light, the map's
+    /// size and the casters. Two frames with equal digests draw the same depth into the layer
+    /// (`ShadowMaps::kept`: a layer drawn once is kept while they stay equal).
+    pub fn layer_content(&self, layer: usize) -> u64 {
+        use std::hash::Hasher;
+        let mut d = super::digest::Digest::default();
+        let l = &self.layers[layer];
+        d.matrix(&l.view_proj);
+        d.write_u64(l.texel.to_bits());
+        d.write_u8(l.perspective as u8);
+        for x in l.light.to_array() {
+            d.write_u64(x.to_bits());
+        }
+        d.write_u32(self.params.map_size);
+        d.write_u64(self.casters);
+        d.finish()
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -72,6 +103,8 @@ pub fn fit(scene: &Scene, camera: &Camera, aspect: f64, casting: &[bool], params
                     }
                     LightKind::Point | LightKind::Spot => (cube_faces(light.vector, world, &params), true),
                 };
+                let mut new = new;
+                caster_footprint(scene, light, &mut new);
                 setup.layers.extend(new);
                 Some(LightLayers { first, count: setup.layers.len() as u32 - first, cube })
             }
@@ -85,13 +118,101 @@ pub fn fit(scene: &Scene, camera: &Camera, aspect: f64, casting: &[bool], params
 /// The box around every visible shape in the space `to` maps world space into (a rotation,
 /// or the identity): planes' and cubes' corners, spheres and meshes by their bounding spheres.
 pub fn scene_box(scene: &Scene, to: &DMat4) -> Option<(DVec3, DVec3)> {
+    shapes_box(scene, to, |_| true)
+}
+
+/// Planes that can shadow nothing under `light`: every other visible shape lies wholly on the
+/// plane's lit side (a stage floor under its models), so the plane's shadow falls where
+/// nothing is. Only for scenes of a few planes (each is checked against every shape).
+fn grounds(scene: &Scene, light: &Light) -> Vec<bool> {
+    const MAX_PLANES: usize = 16;
+    let mut ground = vec![false; scene.nodes.len()];
+    let planes: Vec<usize> = (0..scene.nodes.len())
+        .filter(|&i| scene.nodes[i].visible && matches!(scene.nodes[i].shape, Some(Shape::Plane { .. })))
+        .collect();
+    if planes.len() > MAX_PLANES {
+        return ground;
+    }
+    for &i in &planes {
+        let world = scene.nodes[i].world();
+        let (at, normal) = (world.w_axis.truncate(), world.z_axis.truncate().cross(world.x_axis.truncate()));
+        let towards = match light.kind {
+            LightKind::Directional => light.vector,
+            LightKind::Point | LightKind::Spot => light.vector - at,
+        };
+        let side = normal.dot(towards);
+        if !side.is_finite() || side.abs() <= 1e-12 * normal.length() * towards.length() {
+            continue;
+        }
+        let lit = normal.normalize() * side.signum();
+        let slack = 1e-9 * (1.0 + at.length());
+        let on_lit_side = |j: usize| {
+            let node = &scene.nodes[j];
+            let Some(shape) = node.shape.as_ref().filter(|_| node.visible && j != i) else { return true };
+            shape_points(shape, &node.world(), scene).iter().all(|&(p, r)| (p - at).dot(lit) - r >= -slack)
+        };
+        ground[i] = (0..scene.nodes.len()).all(on_lit_side);
+    }
+    ground
+}
+
+/// Points with radii whose balls cover a shape: a plane's or cube's corners, a sphere's or
+/// mesh's bounding sphere.
+fn shape_points(shape: &Shape, world: &DMat4, scene: &Scene) -> Vec<(DVec3, f64)> {
+    let half = match *shape {
+        Shape::Plane { size } => DVec3::new(0.5, 0.0, 0.5) * size,
+        Shape::Cube { size } => DVec3::splat(0.5 * size),
+        _ => {
+            return crate::scene::bounds::shape_sphere(shape, world, scene).into_iter().collect();
+        }
+    };
+    box_corners((-half, half)).map(|p| (world.transform_point3(p), 0.0)).collect()
+}
+
+/// Each of `layers`' caster footprint (`ShadowLayer::casters`): the box around `light`'s
+/// casters — every visible shape but the planes that can shadow nothing ([`grounds`]) —
+/// projected into the layer, in light space for a directional light's layers (its box is then
+/// exact), in world space for a perspective layer; the whole map where the box reaches behind
+/// a perspective layer's light.
+fn caster_footprint(scene: &Scene, light: &Light, layers: &mut [ShadowLayer]) {
+    let ground = grounds(scene, light);
+    let to = match matches!(light.kind, LightKind::Directional) {
+        true => {
+            let dir = -light.vector.normalize_or(DVec3::Y);
+            DMat4::look_to_rh(DVec3::ZERO, dir, up_for(dir))
+        }
+        false => DMat4::IDENTITY,
+    };
+    let boxed = shapes_box(scene, &to, |i| !ground[i]);
+    let from = to.inverse();
+    for layer in layers {
+        layer.casters = match boxed {
+            None => [1.0, 1.0, 0.0, 0.0],
+            Some(b) => {
+                let corners: Vec<DVec4> =
+                    box_corners(b).map(|p| layer.view_proj * from.transform_point3(p).extend(1.0)).collect();
+                if corners.iter().any(|c| c.w <= 0.0 || !c.is_finite()) {
+                    WHOLE_MAP
+                } else {
+                    let uv = corners.iter().map(|c| glam::DVec2::new(c.x / c.w, c.y / c.w) * 0.5 + 0.5);
+                    let lo = uv.clone().fold(glam::DVec2::splat(f64::INFINITY), |a, p| a.min(p));
+                    let hi = uv.fold(glam::DVec2::splat(f64::NEG_INFINITY), |a, p| a.max(p));
+                    [lo.x, lo.y, hi.x, hi.y]
+                }
+            }
+        };
+    }
+}
+
+/// [`scene_box`] of the visible shapes of the nodes `keep` keeps.
+fn shapes_box(scene: &Scene, to: &DMat4, keep: impl Fn(usize) -> bool) -> Option<(DVec3, DVec3)> {
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
     let mut add = |p: DVec3, r: f64| {
         lo = lo.min(p - r);
         hi = hi.max(p + r);
     };
-    for node in scene.nodes.iter().filter(|n| n.visible) {
+    for (_, node) in scene.nodes.iter().enumerate().filter(|&(i, n)| n.visible && keep(i)) {
         let Some(shape) = &node.shape else { continue };
         let world = node.world();
         // The unit square (y = 0) and the unit cube, scaled.
@@ -151,6 +272,7 @@ fn cascades(
         texel: ((hi.x - lo.x).max(hi.y - lo.y)) / size,
         perspective: false,
         light: dir.extend(0.0),
+        casters: WHOLE_MAP,
     };
     // The view depth the scene spans.
     let view = camera.view();
@@ -190,7 +312,7 @@ fn cascades(
         let box_lo = DVec3::new(cx - radius, cy - radius, lo.z);
         let box_hi = DVec3::new(cx + radius, cy + radius, hi.z);
         let view_proj = ortho(box_lo, box_hi) * rotation;
-        layers.push(ShadowLayer { view_proj, texel, perspective: false, light: dir.extend(0.0) });
+        layers.push(ShadowLayer { view_proj, texel, perspective: false, light: dir.extend(0.0), casters: WHOLE_MAP });
     }
     (layers, splits)
 }
@@ -226,6 +348,7 @@ fn perspective(at: DVec3, dir: DVec3, up: DVec3, fov: f64, world: (DVec3, DVec3)
         texel: 2.0 * (fov / 2.0).tan() / size,
         perspective: true,
         light: at.extend(1.0),
+        casters: WHOLE_MAP,
     }
 }
 
@@ -300,6 +423,37 @@ mod tests {
         }
     }
 
+    /// The demo's floor shadows nothing (every model stands on it): it is left out of the
+    /// casters, whose footprint in each layer then covers every other shape's points and not
+    /// the whole floor. A plane with a shape below it casts.
+    #[test]
+    fn a_floor_under_everything_is_no_caster_and_the_footprint_covers_the_rest() {
+        let scene = demo();
+        let floor = scene.nodes.iter().position(|n| n.name == "floor").expect("the floor");
+        let key = &scene.lights[0];
+        assert!(grounds(&scene, key)[floor], "the floor shadows nothing");
+        let casting = crate::common::shadows::casting(&scene.lights, &RenderSettings::default());
+        let setup = fit(&scene, &scene.camera, 16.0 / 9.0, &casting, ShadowParams::default());
+        for layer in &setup.layers {
+            let [u0, v0, u1, v1] = layer.casters;
+            let within = (u1.min(1.0) - u0.max(0.0)).max(0.0) * (v1.min(1.0) - v0.max(0.0)).max(0.0);
+            assert!(within < 0.5, "the footprint leaves most of the map out: {:?}", layer.casters);
+            for (i, node) in scene.nodes.iter().enumerate().filter(|&(i, n)| n.shape.is_some() && i != floor) {
+                for (p, _) in shape_points(node.shape.as_ref().unwrap(), &node.world(), &scene) {
+                    let q = project(layer, p);
+                    let inside = (u0 - 1e-9..=u1 + 1e-9).contains(&q.x) && (v0 - 1e-9..=v1 + 1e-9).contains(&q.y);
+                    assert!(inside, "node {i}'s point {p} at {q} outside {:?}", layer.casters);
+                }
+            }
+        }
+        let mut below = scene.clone();
+        let sphere = Some(Shape::Sphere { radius: 0.2, tessellation: crate::scene::graph::Tessellation::Auto });
+        let under = crate::scene::graph::Transform { translation: DVec3::new(0.0, -1.0, 0.0), ..Default::default() };
+        below.add(None, "under the floor", under, sphere, 0);
+        below.update_world();
+        assert!(!grounds(&below, key)[floor], "a shape below the floor: it casts onto it");
+    }
+
     #[test]
     fn cascades_move_by_whole_texels_and_keep_their_size() {
         let scene = demo();
@@ -328,7 +482,13 @@ mod tests {
 
     #[test]
     fn the_normal_offset_lifts_only_what_the_light_grazes() {
-        let ortho = ShadowLayer { view_proj: DMat4::IDENTITY, texel: 0.01, perspective: false, light: DVec4::ZERO };
+        let ortho = ShadowLayer {
+            view_proj: DMat4::IDENTITY,
+            texel: 0.01,
+            perspective: false,
+            light: DVec4::ZERO,
+            casters: WHOLE_MAP,
+        };
         assert_eq!(normal_offset(&ortho, 5.0, 1.0, ShadowFilter::Pcf), 0.0, "facing the light: not moved");
         let grazing = normal_offset(&ortho, 5.0, 0.0, ShadowFilter::Pcf);
         assert!((grazing - (ShadowFilter::Pcf.reach_texels() + 1.0) * 0.01).abs() < 1e-15);

@@ -1,8 +1,15 @@
 //! The shadow map array the shadow passes draw and the lighting samples: one depth layer per
 //! layer `shadow_fit` fits, its framebuffers, and the sampler whose texels shadow.glsl fetches. Until a frame casts
 //! shadows it is one texel of one layer, so the globals set always points at an image.
+//!
+//! The maps are kept between frames: each layer remembers the digest of what it was last drawn
+//! with (`ShadowSetup::layer_content`), and a frame whose layer has the same digest leaves its
+//! pass out. The one array serves every frame in flight: the GPU runs frames in submission
+//! order, and the shadow pass's external dependencies order its writes after the earlier
+//! frames' reads and before the later frames' (`passes::shadow::render_pass`).
 
 use super::passes::shadow::FORMAT;
+use super::shadow_fit::ShadowSetup;
 use crate::gpu::barrier::{self, Use};
 use crate::gpu::command::CommandPool;
 use crate::gpu::image::{color_range, Image, ImageDesc, LayerView};
@@ -20,6 +27,8 @@ pub struct ShadowMaps {
     pub sampler: Sampler,
     pub size: u32,
     pub layers: u32,
+    /// Per layer, the digest of the content it holds (`None`: cleared, or never drawn).
+    drawn: Vec<Option<u64>>,
 }
 
 impl ShadowMaps {
@@ -65,12 +74,26 @@ impl ShadowMaps {
             barrier::image(&device.raw, cmd, Use::TRANSFER_WRITE, shaders, to_read);
         })?;
         let sampler = Sampler::shadow(device, "shadow map comparison", vk::CompareOp::GREATER_OR_EQUAL)?;
-        Ok(Self { framebuffers, _layer_views: views, image, sampler, size, layers })
+        Ok(Self { framebuffers, _layer_views: views, image, sampler, size, layers, drawn: vec![None; layers as usize] })
     }
 
     /// Whether the maps have `layers` layers of `size`² texels (more layers serve too).
     pub fn fits(&self, size: u32, layers: u32) -> bool {
         self.size == size && self.layers >= layers
+    }
+
+    /// The layers of `setup` the maps already hold as `setup` would draw them (bit i: layer i).
+    pub fn kept(&self, setup: &ShadowSetup) -> u64 {
+        let holds = |l: usize| self.drawn.get(l).copied().flatten() == Some(setup.layer_content(l));
+        (0..setup.layers.len().min(64)).filter(|&l| holds(l)).fold(0, |bits, l| bits | 1 << l)
+    }
+
+    /// The layers of `setup` not in `kept` were drawn by a submitted frame: they hold its
+    /// content now.
+    pub fn note_drawn(&mut self, setup: &ShadowSetup, kept: u64) {
+        for l in (0..setup.layers.len().min(self.drawn.len())).filter(|&l| kept & (1 << l) == 0) {
+            self.drawn[l] = Some(setup.layer_content(l));
+        }
     }
 
     /// The 2D array view the shaders sample.

@@ -5,6 +5,8 @@ use super::plan::Stamp;
 /// GPU durations of one frame, in milliseconds.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct GpuTimes {
+    /// The shadow map layers' depth passes (0 when every layer was kept).
+    pub shadows_ms: f64,
     /// The particle simulation's compute dispatches (0 without particles).
     pub simulation_ms: f64,
     /// Drawing the particles: the splat (a compute pass before the G-buffer pass) and the
@@ -30,7 +32,8 @@ impl GpuTimes {
         let span = |a: Stamp, b: Stamp| (at(b) - at(a)).max(0.0);
         use Stamp as S;
         GpuTimes {
-            simulation_ms: span(S::Begin, S::Simulated),
+            shadows_ms: span(S::Begin, S::ShadowsDone),
+            simulation_ms: span(S::ShadowsDone, S::Simulated),
             particles_ms: span(S::Simulated, S::Splatted) + span(S::NodesDrawn, S::GeometryDone),
             splat_ms: span(S::Simulated, S::Splatted),
             geometry_ms: span(S::Splatted, S::GeometryDone),

@@ -46,6 +46,9 @@ pub struct ShadowLayerUniform {
     pub params: Vec4,
     /// w = 1: the light's camera-relative position; w = 0: the direction its light travels.
     pub light: Vec4,
+    /// The casters' footprint in the map's texture coordinates (min u, min v, max u, max v;
+    /// min > max: none): outside it no lookup can find a caster.
+    pub casters: Vec4,
 }
 
 #[repr(C)]

@@ -55,11 +55,12 @@ impl ShadowKey {
     }
 }
 
-/// Every layer's pass: the frame's draws, a step per class run, over the whole map.
-pub fn plan(data: &FrameData, plan: &mut FramePlan) {
+/// Every layer's pass but those `kept` (bit i: layer i, which the maps already hold as this
+/// frame would draw it): the frame's draws, a step per class run, over the whole map.
+pub fn plan(data: &FrameData, kept: u64, plan: &mut FramePlan) {
     let size = data.shadows.params.map_size;
     let rect = vk::Rect2D { offset: vk::Offset2D::default(), extent: vk::Extent2D { width: size, height: size } };
-    for layer in 0..data.shadows.layers.len() {
+    for layer in (0..data.shadows.layers.len()).filter(|&l| kept & (1 << l) == 0) {
         plan.push(Step::Begin(PassId::Shadow { layer: layer as u32 }));
         for run in data.class_runs() {
             let key = ShadowKey { sphere: data.draws[run.start].class().sphere };

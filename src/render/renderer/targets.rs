@@ -85,16 +85,6 @@ impl Renderer {
         }
         // New textures wait for the frames in flight (the set is shared by both slots).
         self.textures.ensure(&data.textures, &mut self.frames)?;
-        let (size, layers) = (data.shadows.params.map_size, data.shadows.layers.len() as u32);
-        if layers > 0 && !self.shadow_maps.fits(size, layers) {
-            // Every slot's globals set samples the maps.
-            self.frames.wait_all()?;
-            let pass = &self.passes.shadow;
-            self.shadow_maps =
-                super::super::shadow_maps::ShadowMaps::new(&self.device, pass, &self.frames.pool, size, layers)?;
-            // SAFETY: no frame is pending (waited above); the renderer keeps the maps.
-            unsafe { self.bindings.write_shadow_maps(&self.shadow_maps) };
-        }
         if let Some(frame) = &data.particles {
             if self.particles.as_ref().is_none_or(|p| p.slots < frame.slots()) {
                 // The old system's buffers may be in use by frames in flight.
@@ -107,6 +97,22 @@ impl Renderer {
                     frame.slots(),
                 )?);
             }
+        }
+        Ok(())
+    }
+
+    /// Shadow maps with room for `data`'s layers at its size (new ones hold nothing yet: the
+    /// plan then draws every layer).
+    pub(super) fn fit_shadow_maps(&mut self, data: &FrameData) -> GpuResult<()> {
+        let (size, layers) = (data.shadows.params.map_size, data.shadows.layers.len() as u32);
+        if layers > 0 && !self.shadow_maps.fits(size, layers) {
+            // Every slot's globals set samples the maps.
+            self.frames.wait_all()?;
+            let pass = &self.passes.shadow;
+            self.shadow_maps =
+                super::super::shadow_maps::ShadowMaps::new(&self.device, pass, &self.frames.pool, size, layers)?;
+            // SAFETY: no frame is pending (waited above); the renderer keeps the maps.
+            unsafe { self.bindings.write_shadow_maps(&self.shadow_maps) };
         }
         Ok(())
     }
