@@ -242,15 +242,16 @@ mod tests {
         ];
         assert_eq!(
             frame,
-            [0, 528, 784, 800, 816, 832, 848, 864, 880, 896, 912, 928, 944, 960, 976, 2000, 2016, 2032, 2096, 4400]
+            [0, 528, 784, 800, 816, 832, 848, 864, 880, 896, 912, 928, 944, 960, 976, 2000, 2016, 2032, 2096, 4784]
         );
         assert_eq!(
             [
                 offset_of!(ShadowLayerUniform, params),
                 offset_of!(ShadowLayerUniform, light),
+                offset_of!(ShadowLayerUniform, casters),
                 size_of::<ShadowLayerUniform>()
             ],
-            [64, 80, 96]
+            [64, 80, 96, 112]
         );
         let material = [
             offset_of!(MaterialUniform, base_color),
