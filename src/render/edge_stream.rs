@@ -1,4 +1,4 @@
-//! Each frame slot's mesh edges: the frame's kept edges (`passes::mesh_edges::select`), written
+//! Each frame slot's mesh edges: the frame's kept edges (`render::select`), written
 //! into the slot's host-visible storage buffer (grown to fit), which set 3 of the mesh edge
 //! layout binds.
 

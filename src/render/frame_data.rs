@@ -11,9 +11,9 @@ use super::uniforms::{FrameUniform, MaterialsUniform, NodeUniform};
 use crate::common::settings::{Antialiasing, RenderSettings};
 pub use crate::common::view::{full_extent, view_setups, ViewSetup};
 use crate::common::view::{Extent, Rect};
-use crate::scene::camera::Camera;
 use crate::scene::graph::{cofactor, Scene, Shape, Tessellation};
 use crate::scene::lod;
+pub use crate::scene::lod::bounds_radius_px;
 use crate::shader_interface::{MAX_MATERIALS, MAX_TEXTURES, NODE_CUBE_IN_FRONT, NODE_DET_NEGATIVE, NODE_EYE_OUTSIDE};
 use ash::vk;
 use glam::{DMat4, DVec3};
@@ -50,8 +50,8 @@ pub struct FrameData {
     /// shading subpass): the shading subpass writes the output over the background (copied in
     /// or drawn: `render::background`), the post pass is skipped (`passes::gbuffer`).
     pub direct: bool,
-    /// The mesh edges analytic anti-aliasing draws (`passes::mesh_edges`).
-    pub edges: super::passes::mesh_edges::EdgeList,
+    /// The mesh edges analytic anti-aliasing draws (`select::mesh_edges`).
+    pub edges: super::select::EdgeList,
 }
 
 impl FrameData {
@@ -109,14 +109,6 @@ pub fn sphere_key(radius_px: f64, tessellation: Tessellation, settings: &RenderS
 
 /// Spheres with a smaller projected radius (pixels) keep one sample: no fringe.
 pub const MIN_FRINGE_RADIUS_PX: f64 = 0.75;
-
-/// Projected radius in pixels of a sphere node (its largest world scale applied), or with
-/// `centre`, of the object-space sphere (`centre`, `radius`) under `world`.
-pub fn bounds_radius_px(world: &DMat4, centre: DVec3, radius: f64, camera: &Camera, height_px: f64) -> f64 {
-    let distance = (world.transform_point3(centre) - camera.eye).length();
-    let radius = radius * crate::scene::bounds::largest_scale(world);
-    lod::projected_radius_px(radius, distance, camera.fov_y_deg.to_radians(), height_px)
-}
 
 /// Builds the frame's uniforms and draws. `scene.update_world()` must have run.
 ///
@@ -299,12 +291,12 @@ pub fn build_into(
     shadows.casters = casters.map_or(0, |d| std::hash::Hasher::finish(&d));
     // Only where some view is anti-aliased analytically (`FrameData::analytic_aa`).
     let mut edges = match views.iter().any(|v| settings.analytic_aa(v.contours)) {
-        true => super::passes::mesh_edges::select(scene, &draws, &camera, lod_height),
+        true => super::select::mesh_edges::select(scene, &draws, &camera, lod_height),
         false => Default::default(),
     };
-    // Object-space contour lines, in output pixels (`passes::lines`).
+    // Object-space contour lines, in output pixels (`select::lines`).
     if settings.contour.detector.object_space() && views.iter().any(|v| v.contours) {
-        super::passes::lines::select(scene, &draws, &camera, settings, full.height as f64, &mut edges);
+        super::select::lines::select(scene, &draws, &camera, settings, full.height as f64, &mut edges);
     }
     // The focal length in G-buffer pixels (a tile's pixels are the full image's).
     let focal_px = full.height as f64 * supersample as f64 / (2.0 * (camera.fov_y_deg.to_radians() / 2.0).tan());

@@ -25,6 +25,7 @@ pub mod plan;
 mod plan_tests;
 pub mod record;
 pub mod renderer;
+pub mod select;
 pub mod shadow_fit;
 mod shadow_maps;
 pub mod targets;

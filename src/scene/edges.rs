@@ -9,7 +9,7 @@ use glam::Vec3;
 
 /// One edge: endpoint `a` with the kind (`EDGE_*`) in w, endpoint `b`, the normals of the
 /// faces on either side (a boundary's second normal repeats the first), by which a frame keeps
-/// it or not (`render::passes::mesh_edges::select`).
+/// it or not (`render::select::mesh_edges::select`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EdgeRecord {
     pub a: [f32; 4],

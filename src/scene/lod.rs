@@ -42,6 +42,20 @@ pub fn sphere_tessellation(rho: f64) -> (u32, u32) {
     (slices, slices / 2)
 }
 
+/// Projected radius in pixels of a sphere node (its largest world scale applied), or with
+/// `centre`, of the object-space sphere (`centre`, `radius`) under `world`.
+pub fn bounds_radius_px(
+    world: &glam::DMat4,
+    centre: glam::DVec3,
+    radius: f64,
+    camera: &crate::scene::camera::Camera,
+    height_px: f64,
+) -> f64 {
+    let distance = (world.transform_point3(centre) - camera.eye).length();
+    let radius = radius * crate::scene::bounds::largest_scale(world);
+    projected_radius_px(radius, distance, camera.fov_y_deg.to_radians(), height_px)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
