@@ -155,6 +155,13 @@ pub fn parse(text: &str, origin: &str, folder: Option<&Path>) -> Result<Scene, L
         ));
     }
     for (i, l) in scene.lights.iter().enumerate() {
+        if l.range.is_some() && !l.falloff {
+            let message = format!(
+                "light {i}: a range without \"falloff\": true (the range is the end of the falloff's window, \
+                 KHR_lights_punctual): add \"falloff\": true, or leave the range out"
+            );
+            return Err(LoadError::value(origin, message).at_line_of(text, &["lights", "range"]));
+        }
         l.validate().map_err(|e| LoadError::value(origin, format!("light {i} {e}")).at_line_of(text, &["lights"]))?;
         // The GPU receives colour × intensity and the vector in f32.
         let (radiance, vector) = (l.radiance().abs().max_element(), l.vector.abs().max_element());
