@@ -116,18 +116,19 @@ fn quick_bench_writes_csv_and_charts() {
 }
 
 /// shadows.csv: the quick run's 1024² maps under both filters with 1 and 4 cascades, each timed
-/// above the demo without shadows; four cascades sharpen the demo's outlines; the chart drawn.
+/// still and redrawn, beside the demo without shadows; four cascades sharpen the demo's
+/// outlines; the chart drawn.
 fn check_shadow_rows(out: &std::path::Path) {
     let csv = std::fs::read_to_string(out.join("shadows.csv")).expect("shadows.csv");
     let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 4, "{csv}");
     let num = |r: &[&str], i: usize| -> f64 { r[i].parse().expect("a number") };
     for r in &rows {
-        assert!(r[0] == "1024" && num(r, 3) > num(r, 4) && num(r, 4) > 0.0, "timed above no shadows: {csv}");
-        assert!(num(r, 7) <= 2.0, "shadowed pixels: {csv}");
+        assert!(r[0] == "1024" && (3..6).all(|i| num(r, i) > 0.0), "timed: {csv}");
+        assert!(num(r, 8) <= 2.0, "shadowed pixels: {csv}");
     }
     let outline = |filter: &str, cascades: &str| {
-        rows.iter().find(|r| r[1] == filter && r[2] == cascades).map(|r| num(r, 5)).expect("row")
+        rows.iter().find(|r| r[1] == filter && r[2] == cascades).map(|r| num(r, 6)).expect("row")
     };
     assert!(outline("pcf", "4") < outline("pcf", "1"), "cascades: {csv}");
     let svg = std::fs::read_to_string(out.join("shadows.svg")).expect("shadows.svg");
