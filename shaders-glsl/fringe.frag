@@ -69,7 +69,7 @@ void main() {
     // A plane is seen from either side; a sphere's and a cube's outward normal stays (at its silhouette it
     // is at right angles to v, where a flip would light the wrong side).
     if (COVERAGE == COVERAGE_PLANE && dot(n, v) < 0.0) n = -n;
-    vec3 color = shade_model(MODEL, n, v, pos, kd, m, light_list(gl_FragCoord.xy), Footprint(vec3(0.0), vec3(0.0)));
+    vec3 color = shade_model(MODEL, n, v, pos, kd, m, light_list(gl_FragCoord.xy, pos), Footprint(vec3(0.0), vec3(0.0)));
     if (DIRECT) {
         if (any(isnan(color)) || any(isinf(color))) color = vec3(1.0, 0.0, 1.0);
         color = clamp(color, 0.0, 1.0);

@@ -79,7 +79,7 @@ vec3 shade(View view, vec3 ray, SURFACE_T surface, vec4 albedo, Footprint footpr
     vec3 n = surface_normal(surface);
     vec3 kd = albedo.rgb;
     Material m = materials[min(albedo_material(albedo), uint(MAX_MATERIALS - 1))];
-    return MODEL == SHADE_PASSTHROUGH ? kd : shade_model(MODEL, n, v, pos, kd, m, light_list(gl_FragCoord.xy), footprint);
+    return MODEL == SHADE_PASSTHROUGH ? kd : shade_model(MODEL, n, v, pos, kd, m, light_list(gl_FragCoord.xy, pos), footprint);
 }
 
 #ifdef MSAA

@@ -13,6 +13,8 @@ pub const FRAME_LIGHTS: usize = 4;
 pub const MAX_LIGHTS: usize = 4096;
 /// The side of a light-culling tile, in G-buffer pixels (render/light_tiles.rs).
 pub const LIGHT_TILE: u32 = 16;
+/// Depth slices of each light-culling tile (render/light_tiles.rs: a tile's slice is a cluster).
+pub const LIGHT_SLICES: u32 = 16;
 /// Entries per axis of the PBR model's albedo table in the frame block (μ_o × α²).
 pub const BRDF_TABLE_SIZE: usize = 16;
 /// Materials in the material uniform block; a scene with more is refused.
@@ -167,6 +169,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("MAX_VIEWS", MAX_VIEWS as u32),
     ("FRAME_LIGHTS", FRAME_LIGHTS as u32),
     ("LIGHT_TILE", LIGHT_TILE),
+    ("LIGHT_SLICES", LIGHT_SLICES),
     ("BRDF_TABLE_SIZE", BRDF_TABLE_SIZE as u32),
     ("MAX_LIGHTS", MAX_LIGHTS as u32),
     ("MAX_MATERIALS", MAX_MATERIALS as u32),

@@ -143,8 +143,9 @@ fn check_light_rows(out: &std::path::Path) {
     assert_eq!(counts, ["1", "64", "1024"], "{csv}");
     for line in csv.lines().skip(1) {
         let v: Vec<f64> = line.split(',').map(|x| x.parse().expect("a number")).collect();
-        assert!(v[1] > 0.0 && v[4] > 0.0, "timed: {csv}");
-        assert!(v[5] >= 1.0 && (v[0] < 64.0 || v[5] < v[0] / 2.0), "lights a tile lists: {csv}");
+        assert!(v[1] > 0.0 && v[4] > 0.0 && v[5] > 0.0, "timed: {csv}");
+        assert!(v[7] >= 1.0 && (v[0] < 64.0 || v[7] < v[0] / 2.0), "lights a tile lists: {csv}");
+        assert!(v[6] >= 1.0 && v[6] <= v[7], "lights a cluster lists: {csv}");
     }
     let svg = std::fs::read_to_string(out.join("lights.svg")).expect("lights.svg");
     assert!(svg.contains("<circle"), "lights.svg has no points");

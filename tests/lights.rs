@@ -1,8 +1,9 @@
-//! Many lights, culled per tile (render/light_tiles.rs), on the GPU against the f64 reference,
+//! Many lights, culled per cluster (render/light_tiles.rs), on the GPU against the f64 reference,
 //! which sums every light:
 //! - 1,024 point lights with ranges over a floor and spheres, every model: inside silhouettes
 //!   mean ≤ 1/255 and p99 ≤ 4/255 (as tests/reference.rs), no NaN or Inf;
-//! - culling changes no pixel: the same frames with every light on every pixel's list, under
+//! - culling changes no pixel: per cluster (the default) and per tile, the same frames as with
+//!   every light on every pixel's list, under
 //!   side by side, supersampling, MSAA, a tile of a larger image and a directional light among
 //!   point lights.
 
@@ -40,7 +41,7 @@ fn a_thousand_lights_match_the_reference_under_every_model() {
 }
 
 #[test]
-fn culling_lights_per_tile_changes_no_pixel() {
+fn culling_lights_per_cluster_or_tile_changes_no_pixel() {
     let Some(mut h) = common::headless(W, H) else { return };
     let mut scene = demo::many_lights(256);
     // A directional light among them: on every pixel's list.
@@ -54,24 +55,26 @@ fn culling_lights_per_tile_changes_no_pixel() {
         // A tile of an image twice the size: its views' projections are cropped.
         RenderSettings { tile: Some(Tile { width: 2 * W, height: 2 * H, x: W / 2, y: H / 3 }), ..base.clone() },
     ] {
-        let (culled, _) = h.capture(&mut scene, &settings, 1).expect("render");
-        let unculled_settings = RenderSettings {
-            bench: BenchOverrides { unculled_lights: true, ..Default::default() },
-            ..settings.clone()
-        };
-        let (unculled, _) = h.capture(&mut scene, &unculled_settings, 1).expect("render");
-        let worst = culled.data.iter().zip(&unculled.data).map(|(a, b)| a.abs_diff(*b)).max().unwrap_or(0);
-        eprintln!(
-            "aa {}, compare {}: culled against unculled, max difference {worst}/255",
-            settings.aa.name(),
-            settings.compare
-        );
-        assert!(
-            worst <= 1,
-            "culling changed a pixel by {worst}/255 (aa {:?}, compare {})",
-            settings.aa,
-            settings.compare
-        );
+        let with = |bench: BenchOverrides| RenderSettings { bench, ..settings.clone() };
+        let (unculled, _) = h
+            .capture(&mut scene, &with(BenchOverrides { unculled_lights: true, ..Default::default() }), 1)
+            .expect("render");
+        let tiled = with(BenchOverrides { unsliced_lights: true, ..Default::default() });
+        for (name, culled) in [("per cluster", settings.clone()), ("per tile", tiled)] {
+            let (culled, _) = h.capture(&mut scene, &culled, 1).expect("render");
+            let worst = culled.data.iter().zip(&unculled.data).map(|(a, b)| a.abs_diff(*b)).max().unwrap_or(0);
+            eprintln!(
+                "aa {}, compare {}: culled {name} against unculled, max difference {worst}/255",
+                settings.aa.name(),
+                settings.compare
+            );
+            assert!(
+                worst <= 1,
+                "culling {name} changed a pixel by {worst}/255 (aa {:?}, compare {})",
+                settings.aa,
+                settings.compare
+            );
+        }
     }
     common::finish(h);
 }

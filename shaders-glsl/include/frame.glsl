@@ -42,7 +42,7 @@ layout(set = 0, binding = 0, std140) uniform FrameBlock {
                             // z: absolute depth threshold, w: tone mapping (1: PBR Neutral)
     vec4 pbr;               // x: the widened specular anti-aliasing's variance, y: energy
                             // compensation on (1), z: unused, w: the widening's bound
-    vec4 light_tiles;       // tiles per row, per column, the scene's light count, unused
+    vec4 light_tiles;       // tiles per row, per column; a depth z's slice: log2(z) * z + w
     vec4 light_lists;       // in light_lists: the global list's first and count, every light's
     vec4 brdf_albedo[BRDF_TABLE_SIZE * BRDF_TABLE_SIZE / 4]; // E(mu_o, alpha^2), row-major
     vec4 shadow;            // map size in texels, 1 / size, the normal offset in texels, unused

@@ -28,12 +28,18 @@ layout(set = 0, binding = 4, std430) readonly buffer LightListBlock { uint light
 // and what of each shadow slot's light reaches the point (`with_shadows`).
 struct LightList { uint global_first; uint global_count; uint first; uint count; vec4 shadow; };
 
-// The lights of the tile holding G-buffer pixel `frag`.
-LightList light_list(vec2 frag) {
+// The lights of the cluster holding G-buffer pixel `frag` at camera-relative position `pos`:
+// its tile's slice at the point's view depth (the view's w row: every side-by-side view's;
+// render/light_tiles.rs's `Slices::of`).
+LightList light_list(vec2 frag, vec3 pos) {
     if (!LIGHT_TILED) return LightList(0u, 0u, 0u, 0u, vec4(1.0));
     uvec2 tile = min(uvec2(frag) / uint(LIGHT_TILE), uvec2(frame.light_tiles.xy) - 1u);
-    uint t = tile.y * uint(frame.light_tiles.x) + tile.x;
-    return LightList(uint(frame.light_lists.x), uint(frame.light_lists.y), light_lists[2u * t], light_lists[2u * t + 1u], vec4(1.0));
+    mat4 m = frame.views[0].view_proj;
+    float depth = dot(vec4(m[0][3], m[1][3], m[2][3], m[3][3]), vec4(pos, 1.0));
+    float s = floor(log2(max(depth, 1e-30)) * frame.light_tiles.z + frame.light_tiles.w);
+    uint slice = uint(clamp(s, 0.0, float(LIGHT_SLICES - 1)));
+    uint c = (tile.y * uint(frame.light_tiles.x) + tile.x) * uint(LIGHT_SLICES) + slice;
+    return LightList(uint(frame.light_lists.x), uint(frame.light_lists.y), light_lists[2u * c], light_lists[2u * c + 1u], vec4(1.0));
 }
 
 // Every light, for a stage without a pixel (per-vertex lighting).

@@ -265,6 +265,9 @@ pub struct BenchOverrides {
     /// Every light on the global list every pixel loops over, none culled per tile (the
     /// tiled path's baseline).
     pub unculled_lights: bool,
+    /// The tiles' lists without depth slices (every depth's lights in a tile: Olsson &
+    /// Assarsson's 2D tiles, the clustered path's baseline).
+    pub unsliced_lights: bool,
 }
 
 /// The time a capture shows the particles at (seconds after the emitters start).

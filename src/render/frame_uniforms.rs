@@ -90,12 +90,18 @@ pub fn frame_uniforms(
         shadow_filter: settings.shadows.filter,
     };
     let tiles = if tiled {
-        let culled = !settings.bench.unculled_lights;
-        light_tiles::bin(&scene.lights, uniforms, (&camera.view(), views), (extent, supersample), culled)
+        let culling = match (settings.bench.unculled_lights, settings.bench.unsliced_lights) {
+            (true, _) => light_tiles::Culling::None,
+            (false, true) => light_tiles::Culling::Tiled,
+            (false, false) => light_tiles::Culling::Clustered,
+        };
+        let seen = (&camera.view(), views, camera.near);
+        light_tiles::bin(&scene.lights, uniforms, seen, (extent, supersample), culling)
     } else {
         LightTiles::default()
     };
-    frame.light_tiles = [tiles.tiles.0 as f32, tiles.tiles.1 as f32, scene.lights.len() as f32, 0.0];
+    let slices = tiles.slices;
+    frame.light_tiles = [tiles.tiles.0 as f32, tiles.tiles.1 as f32, slices.scale as f32, slices.bias as f32];
     frame.light_lists = [tiles.global.0, tiles.global.1, tiles.all.0, tiles.all.1].map(|v| v as f32);
     frame.ambient = v4([1.0, 1.0, 1.0], 0.0);
     let g = &settings.gooch;
