@@ -153,6 +153,12 @@ fn b_turns_the_shadows_off() {
     assert!(changed > 100, "{changed} pixels changed: the shadows went");
     let brighter = on.data.chunks_exact(4).zip(off.data.chunks_exact(4)).filter(|(a, b)| b[0] > a[0]).count();
     assert!(brighter * 10 > changed * 9, "without shadows nothing gets darker: {brighter} of {changed}");
+    // The mode is the view's: saved with it, and back after a restart (the title names it).
+    let saved = state(&dir).to_string();
+    assert!(saved.contains(r#""shadows":"off""#), "B's mode saved with the view: {saved}");
+    let (ok, stdout, stderr) = view(&dir, 3, None, &["--particles", "off"]);
+    assert!(ok, "{stdout}\n{stderr}");
+    assert!(state(&dir).to_string().contains(r#""shadows":"off""#), "kept across a restart");
 }
 
 #[test]

@@ -263,6 +263,9 @@ impl ViewSettingsArgs {
         if let Some(up) = self.up {
             view.up = up;
         }
+        if let Some(mode) = self.shadows {
+            view.shadows = mode;
+        }
     }
 
     pub fn apply(&self, s: &mut RenderSettings) {

@@ -14,8 +14,6 @@ pub enum Effect {
     Save,
     PrintKeys,
     TogglePanel,
-    /// The next shadow mode (the frame settings' own: `common::shadows::ShadowMode::next`).
-    NextShadows,
     Quit,
 }
 
@@ -43,9 +41,9 @@ impl Controls {
             | Action::ToggleContours
             | Action::ToggleWood
             | Action::ToggleCompare
-            | Action::NextAntialiasing => {}
+            | Action::NextAntialiasing
+            | Action::NextShadows => {}
             Action::ToggleParticles => self.particles.hidden = !self.particles.hidden,
-            Action::NextShadows => return Effect::NextShadows,
             Action::PauseParticles => self.particles.toggle_pause(),
             Action::RestartParticles => self.particles.restart(),
             Action::ResetCamera => self.rig = self.home,
@@ -100,6 +98,7 @@ impl Controls {
             wood: view.wood,
             compare: view.compare,
             aa: view.aa,
+            shadows: crate::common::shadows::ShadowParams { mode: view.shadows, ..base.shadows },
             ..base.clone()
         }
     }
@@ -115,10 +114,11 @@ impl Controls {
         let gpu = gpu_ms.map(|g| format!(", GPU {g:.1} ms")).unwrap_or_default();
         let frames = frame_ms.map_or("drawn on change".to_string(), |ms| format!("{ms:.1} ms"));
         format!(
-            "illum — {models} | contours {} | wood {} | AA {} | {frames}{gpu}",
+            "illum — {models} | contours {} | wood {} | AA {} | shadows {} | {frames}{gpu}",
             if self.view.contours { "on" } else { "off" },
             if self.view.wood { "on" } else { "off" },
-            self.view.aa.name()
+            self.view.aa.name(),
+            self.view.shadows.name()
         )
     }
 }
@@ -147,6 +147,7 @@ fn view_after(view: ViewState, action: Action) -> Option<ViewState> {
         Action::ToggleWood => v.wood = !v.wood,
         Action::ToggleCompare => v.compare = !v.compare,
         Action::NextAntialiasing => v.aa = v.aa.next(),
+        Action::NextShadows => v.shadows = v.shadows.next(),
         _ => return None,
     }
     Some(v)
@@ -188,5 +189,30 @@ mod tests {
         assert_eq!(c.rig, rig);
         assert_eq!(c.press(Action::Quit), Effect::Quit);
         assert_eq!(c.press(Action::Screenshot), Effect::Screenshot);
+    }
+
+    /// B cycles the view's shadow mode, which the frame's settings take, the title names and
+    /// the saved view keeps (absent from an older file: auto).
+    #[test]
+    fn b_cycles_the_shadow_mode_of_the_view() {
+        use crate::common::shadows::ShadowMode;
+        let rig = CameraRig::from_camera(&Camera::default());
+        let mut c = Controls::new(rig, rig, ViewState::default());
+        assert!(c.title(None, None).contains("shadows auto"));
+        for mode in [ShadowMode::On, ShadowMode::Off, ShadowMode::Auto] {
+            assert_eq!(c.press(Action::NextShadows), Effect::None);
+            assert_eq!(c.view.shadows, mode);
+            assert_eq!(c.settings(&RenderSettings::default(), 1.0 / 60.0).shadows.mode, mode);
+            assert!(c.title(None, None).contains(&format!("shadows {}", mode.name())), "{}", c.title(None, None));
+        }
+        c.press(Action::NextShadows);
+        let look = super::super::state::SceneLook::from(c.view);
+        let text = serde_json::to_string(&look).expect("a scene's look as JSON");
+        assert!(text.contains(r#""shadows":"on""#), "{text}");
+        let back: super::super::state::SceneLook = serde_json::from_str(&text).expect("read back");
+        assert_eq!(back.shadows, ShadowMode::On);
+        let older = text.replace(r#","shadows":"on""#, "");
+        let older: super::super::state::SceneLook = serde_json::from_str(&older).expect("a look saved before shadows");
+        assert_eq!(older.shadows, ShadowMode::Auto);
     }
 }

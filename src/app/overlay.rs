@@ -358,6 +358,7 @@ pub fn for_capture(
         aa: settings.aa,
         up: Default::default(),
         invert_orbit: false,
+        shadows: settings.shadows.mode,
     };
     let mut base = settings.clone();
     let (mut material, mut selection, mut saved, mut save_as, mut request) =

@@ -69,7 +69,7 @@ pub fn show(root: &mut egui::Ui, edits: &mut Edits<'_>, info: &PanelInfo<'_>) ->
             selection_section(ui, scene, selection);
             lights_section(ui, scene);
             material_section(ui, scene, selected, **selection);
-            model_section(ui, base);
+            model_section(ui, base, view);
             super::panel_timing::timing_section(ui, info);
             ui.collapsing("Scene graph", |ui| {
                 for root in (0..scene.nodes.len()).filter(|&i| scene.nodes[i].parent.is_none()) {
@@ -272,7 +272,7 @@ fn material_section(ui: &mut egui::Ui, scene: &mut Scene, selected: &mut usize, 
     });
 }
 
-fn model_section(ui: &mut egui::Ui, base: &mut RenderSettings) {
+fn model_section(ui: &mut egui::Ui, base: &mut RenderSettings, view: &mut ViewState) {
     let mut neutral = base.tone_map == crate::common::color::ToneMap::Neutral;
     if ui.checkbox(&mut neutral, "tone mapping (Khronos PBR Neutral)").changed() {
         base.tone_map =
@@ -280,9 +280,9 @@ fn model_section(ui: &mut egui::Ui, base: &mut RenderSettings) {
     }
     ui.collapsing("Shadows", |ui| {
         let s = &mut base.shadows;
-        egui::ComboBox::from_label("shadows (B)").selected_text(s.mode.name()).show_ui(ui, |ui| {
+        egui::ComboBox::from_label("shadows (B)").selected_text(view.shadows.name()).show_ui(ui, |ui| {
             for mode in crate::common::shadows::ShadowMode::ALL {
-                ui.selectable_value(&mut s.mode, mode, mode.name());
+                ui.selectable_value(&mut view.shadows, mode, mode.name());
             }
         });
         egui::ComboBox::from_label("filter").selected_text(s.filter.name()).show_ui(ui, |ui| {

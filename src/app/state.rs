@@ -9,6 +9,7 @@
 use super::rig::CameraRig;
 pub use super::scene_key::{FileMark, SceneKey};
 use crate::common::settings::{Antialiasing, Model};
+use crate::common::shadows::ShadowMode;
 use crate::files::{self, LoadError, LoadErrorKind};
 use crate::scene::up::Up;
 use serde::{Deserialize, Serialize};
@@ -37,6 +38,13 @@ pub struct ViewState {
     /// Orbiting against the cursor (the panel's "invert orbit"): the same for every scene.
     #[serde(default, skip_serializing_if = "is_false")]
     pub invert_orbit: bool,
+    /// Which lights cast shadows (B, the panel, `--shadows`); absent in older files: auto.
+    #[serde(default, skip_serializing_if = "is_auto")]
+    pub shadows: ShadowMode,
+}
+
+fn is_auto(mode: &ShadowMode) -> bool {
+    *mode == ShadowMode::Auto
 }
 
 fn is_y(up: &Up) -> bool {
@@ -62,6 +70,7 @@ impl Default for ViewState {
             aa,
             up: Up::Y,
             invert_orbit: false,
+            shadows: ShadowMode::Auto,
         }
     }
 }
@@ -87,6 +96,9 @@ pub struct SceneLook {
     /// A bare OBJ's up axis, turned to +y (absent: y).
     #[serde(default, skip_serializing_if = "is_y")]
     pub up: Up,
+    /// Which lights cast shadows (B; absent in older files: auto).
+    #[serde(default, skip_serializing_if = "is_auto")]
+    pub shadows: ShadowMode,
 }
 
 /// A scene's saved view, and what finds it again when its file moves.
@@ -320,13 +332,21 @@ pub fn restore(path: Option<&Path>, scene: &SceneKey, home: CameraRig) -> (Saved
         aa: saved.aa,
         up: look.up,
         invert_orbit: saved.invert_orbit,
+        shadows: look.shadows,
     };
     (saved, rig, view)
 }
 
 impl From<ViewState> for SceneLook {
     fn from(v: ViewState) -> Self {
-        SceneLook { model: v.model, contours: v.contours, wood: v.wood, compare: v.compare, up: v.up }
+        SceneLook {
+            model: v.model,
+            contours: v.contours,
+            wood: v.wood,
+            compare: v.compare,
+            up: v.up,
+            shadows: v.shadows,
+        }
     }
 }
 

@@ -222,7 +222,6 @@ impl Viewer {
             Effect::Save => self.save_state(),
             Effect::PrintKeys => print!("{}", input::keymap_text()),
             Effect::TogglePanel => self.toggle_panel(),
-            Effect::NextShadows => self.base.shadows.mode = self.base.shadows.mode.next(),
             Effect::Quit => {
                 self.save_state();
                 event_loop.exit();
