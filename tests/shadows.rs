@@ -9,7 +9,7 @@
 //! - a kilometre floor with a post near the camera: the shadow's outline on the floor within
 //!   2 px of the truth's;
 //! - the camera moving a pixel a frame: outline pixels change as the truth's do;
-//! - Gooch draws none under `auto`, and follows the truth under `on`.
+//! - Gooch draws none under `auto`, and follows the truth under `on` (its shadows a tone).
 
 mod common;
 
@@ -184,6 +184,9 @@ fn gooch_draws_no_shadows_unless_asked() {
     let a = measure(&mut h, &mut scene, &with_mode(ShadowMode::On, gooch), 2).expect("render");
     report("gooch, shadows on", &a);
     assert!(a.shadowed.pixels > 300 && a.shadowed.p99 <= 2.0, "Gooch with shadows on follows the truth");
+    // A shadow is a tone, not a patch: its worst pixels stay near the truth (a visibility that
+    // did not move the tone until it was 0 left p99.9 at 71/255).
+    assert!(a.shadowed.p999 <= 32.0, "Gooch's shadowed pixels, p99.9 {}", a.shadowed.p999);
     common::finish(h);
 }
 

@@ -110,14 +110,19 @@ LightList with_shadows(LightList lights, vec3 pos, vec3 n) {
     return LightList(lights.global_first, lights.global_count, lights.first, lights.count, shadow);
 }
 
-// `light_arriving` past the light's shadow casters, as `with_shadows` found them.
-vec3 light_reaching(Light light, vec3 pos, LightList lights, out vec3 l) {
-    vec3 arriving = light_arriving(light, pos, l);
-    if (SHADOWED == 0) return arriving;
+// What of `light` gets past its shadow casters, as `with_shadows` found it (1: a light that
+// casts none).
+float light_shadow(Light light, LightList lights) {
+    if (SHADOWED == 0) return 1.0;
     // A select, not a branch on the light's uniform slot (shadow.glsl's `shadow_visibility`
     // says why).
     float shadow = lights.shadow[clamp(int(light.color.w) - 1, 0, 3)];
-    return arriving * (light.color.w > 0.0 ? shadow : 1.0);
+    return light.color.w > 0.0 ? shadow : 1.0;
+}
+
+// `light_arriving` past the light's shadow casters.
+vec3 light_reaching(Light light, vec3 pos, LightList lights, out vec3 l) {
+    return light_arriving(light, pos, l) * light_shadow(light, lights);
 }
 
 vec3 blinn_phong(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m, LightList lights) {
@@ -150,14 +155,18 @@ vec3 gooch(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m, LightList lights) {
     float weighted_t = 0.0, weight_sum = 0.0, weight_max = 0.0, highlight = 0.0;
     for (int i = 0; i < light_count(lights); ++i) {
         vec3 l;
-        float w = max(luminance(light_reaching(light_at(lights, i), pos, lights, l)), 0.0);
+        Light light = light_at(lights, i);
+        float w = max(luminance(light_arriving(light, pos, l)), 0.0);
         float ndl = dot(n, l);
-        weighted_t += w * (1.0 + ndl) * 0.5;          // lit side warm, unclamped
+        // A cast shadow scales the lit side's n.l: the tone goes towards the terminator's as
+        // the light is hidden, smoothly with the filtered lookup (the light's weight stays).
+        float shadow = light_shadow(light, lights);
+        weighted_t += w * (1.0 + (ndl > 0.0 ? shadow * ndl : ndl)) * 0.5;   // lit side warm, unclamped
         weight_sum += w;
         weight_max = max(weight_max, w);
         vec3 r = 2.0 * ndl * n - l;
         float s = (frame.highlight.w != 0.0 && ndl > 0.0) ? clamp(100.0 * dot(r, v) - 97.0, 0.0, 1.0) : 0.0;
-        highlight = max(highlight, s * w);
+        highlight = max(highlight, s * w * shadow);
     }
     float t = weight_sum > 0.0 ? weighted_t / weight_sum : 0.0;
     vec3 k_cool = vec3(0.0, 0.0, frame.gooch.x) + frame.gooch.z * kd;

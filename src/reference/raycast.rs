@@ -5,7 +5,7 @@
 use super::bvh::MeshBvh;
 use super::contour::{detect, GBufferSample};
 use super::particle_spheres::{grain_offset, ParticleSpheres};
-use super::shading::{blinn_phong, gooch};
+use super::shading::{blinn_phong, gooch_shadowed};
 use super::wood::wood_color;
 use crate::common::color::to_srgb8;
 use crate::common::settings::{Model, RenderSettings};
@@ -266,17 +266,18 @@ impl<'a> Caster<'a> {
             let tint = texture.map_or(DVec3::ONE, |(t, uv)| super::texture::sample(&t.image, uv));
             DVec3::from(material.base_color) * tint * hit.color.unwrap_or(DVec3::ONE)
         };
-        let shadowed;
-        let lights = match self.settings.shadows_in(view.model) && self.casting.iter().any(|&c| c) {
+        let (shadowed, visible);
+        let (lights, visible) = match self.settings.shadows_in(view.model) && self.casting.iter().any(|&c| c) {
             true => {
-                shadowed = self.visible_lights(pos, hit.facing.map_or(n, |f| f * f.dot(n).signum()));
-                &shadowed
+                visible = self.visibility(pos, hit.facing.map_or(n, |f| f * f.dot(n).signum()));
+                shadowed = hidden_lights(&scene.lights, &visible);
+                (&shadowed, &visible[..])
             }
-            false => &scene.lights,
+            false => (&scene.lights, &[][..]),
         };
         let linear = match view.model {
             Model::BlinnPhong => blinn_phong(n, v, pos, kd, &material, lights, settings.energy_normalized),
-            Model::Gooch => gooch(n, v, pos, kd, &material, lights, &settings.gooch),
+            Model::Gooch => gooch_shadowed(n, v, pos, kd, &material, (&scene.lights, visible), &settings.gooch),
             Model::Pbr => {
                 let roughness = super::brdf::roughness_at(kd, &material, material.wood && settings.wood);
                 super::brdf::pbr(n, v, pos, kd, &material, roughness, lights, 0.0, &settings.pbr)
@@ -293,10 +294,10 @@ impl<'a> Caster<'a> {
 }
 
 impl Caster<'_> {
-    /// The scene's lights as they reach `pos` (on a surface whose normal, on the side the
-    /// view sees, is `n`): a casting light that a ray from `pos` meets something on its way
-    /// to is dark there. Hard shadows, exactly: the truth the shadow maps approximate.
-    fn visible_lights(&self, pos: DVec3, n: DVec3) -> Vec<crate::scene::light::Light> {
+    /// Per scene light, whether it reaches `pos` (on a surface whose normal, on the side the
+    /// view sees, is `n`): 0 for a casting light that a ray from `pos` meets something on its
+    /// way to, else 1. Hard shadows, exactly: the truth the shadow maps approximate.
+    fn visibility(&self, pos: DVec3, n: DVec3) -> Vec<f64> {
         let origin = pos + n.normalize_or_zero() * 1e-7 * pos.length().max(1.0);
         let scene = self.scene;
         scene
@@ -312,10 +313,23 @@ impl Caster<'_> {
                 // Facing away, the surface is its own caster (the ray would leave through it).
                 let blocked = casts
                     && (l.dot(n) <= 0.0 || intersect(scene, &self.meshes, origin, l).is_some_and(|h| h.t < reach));
-                crate::scene::light::Light { intensity: if blocked { 0.0 } else { light.intensity }, ..*light }
+                if blocked {
+                    0.0
+                } else {
+                    1.0
+                }
             })
             .collect()
     }
+}
+
+/// `lights` as they arrive past their casters: a hidden one (`visible` 0) dark.
+fn hidden_lights(lights: &[crate::scene::light::Light], visible: &[f64]) -> Vec<crate::scene::light::Light> {
+    let arriving = |(light, &v): (&crate::scene::light::Light, &f64)| crate::scene::light::Light {
+        intensity: light.intensity * v,
+        ..*light
+    };
+    lights.iter().zip(visible).map(arriving).collect()
 }
 
 /// Renders `scene` (spheres and planes) with `settings` at `extent`, one ray per pixel

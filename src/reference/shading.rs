@@ -43,18 +43,35 @@ pub fn luminance(c: DVec3) -> f64 {
 /// The material's specular strength scales the highlight (clamped to [0, 1]); its emission
 /// adds to the tone.
 pub fn gooch(n: DVec3, v: DVec3, pos: DVec3, kd: DVec3, m: &Material, lights: &[Light], g: &GoochParams) -> DVec3 {
+    gooch_shadowed(n, v, pos, kd, m, (lights, &[]), g)
+}
+
+/// [`gooch`] with each light's visibility past its shadow casters (`visible[i]`, 1 where
+/// missing): a cast shadow scales the lit side's n·l — the tone goes towards the terminator's
+/// as the light is hidden — and the highlight, not the light's weight (lighting.glsl's
+/// `gooch`).
+pub fn gooch_shadowed(
+    n: DVec3,
+    v: DVec3,
+    pos: DVec3,
+    kd: DVec3,
+    m: &Material,
+    (lights, visible): (&[Light], &[f64]),
+    g: &GoochParams,
+) -> DVec3 {
     let specular = m.specular;
     let (mut weighted_t, mut weight_sum, mut weight_max, mut highlight) = (0.0, 0.0, 0.0f64, 0.0f64);
-    for light in lights {
+    for (i, light) in lights.iter().enumerate() {
         let (l, arriving) = light.arriving(pos);
         let w = luminance(arriving).max(0.0);
         let ndl = n.dot(l);
-        weighted_t += w * (1.0 + ndl) * 0.5;
+        let shadow = visible.get(i).copied().unwrap_or(1.0);
+        weighted_t += w * (1.0 + if ndl > 0.0 { shadow * ndl } else { ndl }) * 0.5;
         weight_sum += w;
         weight_max = weight_max.max(w);
         let r = n * (2.0 * ndl) - l;
         let s = if g.highlight && ndl > 0.0 { (100.0 * r.dot(v) - 97.0).clamp(0.0, 1.0) } else { 0.0 };
-        highlight = highlight.max(s * w);
+        highlight = highlight.max(s * w * shadow);
     }
     let t = if weight_sum > 0.0 { weighted_t / weight_sum } else { 0.0 };
     let cool = DVec3::new(0.0, 0.0, g.b) + kd * g.alpha;
@@ -101,6 +118,31 @@ mod tests {
             let m = Material { shininess: s, ..Material::default() };
             assert!(blinn_phong(n, n, DVec3::ZERO, DVec3::ONE, &m, &[light(DVec3::Y)], true).is_finite());
         }
+    }
+
+    /// A cast shadow moves the tone from the lit side's towards the terminator's in step with
+    /// the light's visibility, and leaves the unlit side and the light's weight alone: with a
+    /// second, unshadowed light the tone moves by the shadowed light's share only.
+    #[test]
+    fn a_cast_shadow_moves_the_gooch_tone_smoothly() {
+        let g = GoochParams { highlight: false, ..GoochParams::default() };
+        let kd = DVec3::splat(0.5);
+        let (cool, warm) = (DVec3::new(0.0, 0.0, g.b) + kd * g.alpha, DVec3::new(g.y, g.y, 0.0) + kd * g.beta);
+        let tone = |t: f64| warm * t + cool * (1.0 - t);
+        let m = strength(1.0);
+        let shade = |n: DVec3, lights: &[Light], visible: &[f64]| {
+            gooch_shadowed(n, DVec3::Y, DVec3::ZERO, kd, &m, (lights, visible), &g)
+        };
+        let key = [light(DVec3::Y)];
+        for v in [0.0, 0.25, 0.5, 1.0] {
+            // n·l = 1: t = (1 + v) / 2.
+            assert!((shade(DVec3::Y, &key, &[v]) - tone((1.0 + v) / 2.0)).length() < 1e-12, "visibility {v}");
+            // Facing away (n·l = −1): the cool tone whatever the visibility.
+            assert!((shade(-DVec3::Y, &key, &[v]) - cool).length() < 1e-12);
+        }
+        assert_eq!(shade(DVec3::Y, &key, &[1.0]), gooch(DVec3::Y, DVec3::Y, DVec3::ZERO, kd, &m, &key, &g));
+        let both = [light(DVec3::Y), light(DVec3::Y)];
+        assert!((shade(DVec3::Y, &both, &[0.0, 1.0]) - tone(0.75)).length() < 1e-12, "half the weight hidden");
     }
 
     #[test]
