@@ -6,7 +6,12 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
-#[command(name = "illum", version, about = "Illumination models on Vulkan, compared against an exact CPU reference")]
+#[command(
+    name = "illum",
+    version,
+    about = "Illumination models on Vulkan, compared against an exact CPU reference",
+    max_term_width = 100
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -324,7 +329,7 @@ pub struct CaptureArgs {
     /// Image size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
     pub size: Size,
-    /// A scene file (JSON) or a bare .obj; default: the built-in demo scene.
+    /// A scene file (JSON), a glTF 2.0 file (.gltf, .glb) or a bare .obj; default: the built-in demo scene.
     #[arg(long)]
     pub scene: Option<PathBuf>,
     /// Frames to render (the last is written; the others warm up and time).
@@ -350,7 +355,7 @@ pub struct CaptureArgs {
 
 #[derive(Args, Debug)]
 pub struct ViewArgs {
-    /// A scene file (JSON) or a bare .obj; default: the built-in demo scene.
+    /// A scene file (JSON), a glTF 2.0 file (.gltf, .glb) or a bare .obj; default: the built-in demo scene.
     pub scene: Option<PathBuf>,
     /// Presentation mode.
     #[arg(long, value_enum, default_value = "fifo")]
@@ -387,6 +392,28 @@ pub enum PresentMode {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every help text — the program's and each subcommand's, short and long — and the
+    /// viewer's key map keep their lines within 100 columns (details in docs/usage.md).
+    #[test]
+    fn help_lines_fit_a_hundred_columns() {
+        use clap::CommandFactory;
+        let mut cli = Cli::command();
+        cli.build();
+        let mut texts = vec![super::super::input::keymap_text()];
+        let mut commands = vec![cli.clone()];
+        commands.extend(cli.get_subcommands().cloned());
+        for mut c in commands {
+            texts.push(c.render_help().to_string());
+            texts.push(c.render_long_help().to_string());
+        }
+        for text in &texts {
+            for line in text.lines() {
+                assert!(line.chars().count() <= 100, "{} columns: {line}", line.chars().count());
+            }
+        }
+        assert!(texts.iter().any(|t| t.contains("glTF 2.0")), "SCENE names glTF");
+    }
 
     #[test]
     fn sizes() {

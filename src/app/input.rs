@@ -39,7 +39,7 @@ const fn bind(key: KeyCode, name: &'static str, action: Action, help: &'static s
 
 /// The key map, printed at start and with H; the one list of keys, names and actions.
 pub const KEYMAP: &[Binding] = &[
-    bind(KeyCode::KeyM, "M", Action::NextModel, "M        switch illumination model (Blinn-Phong / Gooch)"),
+    bind(KeyCode::KeyM, "M", Action::NextModel, "M        switch illumination model (Blinn-Phong / Gooch / PBR)"),
     bind(KeyCode::KeyC, "C", Action::ToggleContours, "C        contour lines on/off"),
     bind(KeyCode::KeyT, "T", Action::ToggleWood, "T        procedural wood texture on/off"),
     bind(KeyCode::KeyV, "V", Action::ToggleCompare, "V        side-by-side comparison (one viewport per model)"),
