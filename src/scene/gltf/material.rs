@@ -7,6 +7,7 @@ use super::document::{uri_bytes, uri_file, Asset, Log};
 use crate::scene::material::Material;
 use crate::scene::texture::{TextureData, MAX_TEXTURE_BYTES, MAX_TEXTURE_SIDE};
 use crate::scene::MAX_TEXTURES;
+use std::path::Path;
 use std::sync::Arc;
 
 /// How a material's texture reads a primitive's texture coordinates: which set, and the
@@ -165,8 +166,17 @@ fn texture(
             (uri_bytes(asset, uri, MAX_TEXTURE_BYTES), path)
         }
     };
+    // The image's file where it has one ("images[3] (FlightHelmet_normal.png)"): what a user
+    // can look for.
     let label = format!("images[{image}]");
-    let decoded = bytes.and_then(|b| crate::image::decode_image(&b, &label, MAX_TEXTURE_SIDE));
+    let named = match &path {
+        Some(file) => format!("{label} ({})", file.file_name().map_or(file.display(), |n| Path::new(n).display())),
+        None => label.clone(),
+    };
+    let decoded = bytes.and_then(|b| match b.is_empty() {
+        true => Err(format!("{named}: empty file")),
+        false => crate::image::decode_image(&b, &named, MAX_TEXTURE_SIDE),
+    });
     let note = |why: String| {
         format!("material {}: base colour texture {why}; drawn with its base colour", crate::files::quote(material))
     };

@@ -118,6 +118,33 @@ fn directional_lights_shine_down_their_nodes_minus_z() {
     assert_eq!((lights[0].intensity, lights[0].color), (2.0, [1.0, 0.5, 0.25]));
 }
 
+/// An image file that is empty, or not an image, is named by its file and why.
+#[test]
+fn an_unusable_image_file_is_named_by_its_file() {
+    let dir = std::env::temp_dir().join(format!("illum-gltf-images-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    std::fs::write(dir.join("helmet_normal.png"), b"").expect("an empty file");
+    std::fs::write(dir.join("helmet_base.png"), b"<html>not found</html>").expect("not an image");
+    let textured = json!({
+        "materials": [
+            {"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}},
+            {"pbrMetallicRoughness": {"baseColorTexture": {"index": 1}}}
+        ],
+        "textures": [{"source": 0}, {"source": 1}],
+        "images": [{"uri": "helmet_normal.png"}, {"uri": "helmet_base.png"}]
+    });
+    let mut doc: serde_json::Value =
+        serde_json::from_slice(&file(&QUAD, &[0, 1, 2], 4, json!([{"mesh": 0}]), textured)).unwrap();
+    doc["meshes"][0]["primitives"][0]["material"] = json!(0);
+    let bytes = serde_json::to_vec(&doc).unwrap();
+    let options = Options { scene: None, crease_deg: 35.0 };
+    let file = parse(&bytes, "helmet.gltf", &dir, options).expect("loads without its textures");
+    let notes = file.notes.join("\n");
+    assert!(notes.contains("images[0] (helmet_normal.png): empty file"), "{notes}");
+    assert!(notes.contains("images[1] (helmet_base.png): neither a PNG nor a JPEG"), "{notes}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn a_missing_or_undecodable_texture_is_a_note_and_the_base_colour() {
     let textured = json!({

@@ -106,6 +106,8 @@ fn parse_timed(
     let started = std::time::Instant::now();
     let (text, notes) = normalize(files::text(bytes, origin)?);
     let libraries = std::sync::Mutex::new(Vec::new());
+    // Libraries that could not be read, with why: named once each, at their mtllib line.
+    let unread = std::sync::Mutex::new(Vec::<(String, String)>::new());
     let parse = || {
         let options =
             tobj::LoadOptions { triangulate: false, single_index: true, ignore_points: true, ignore_lines: true };
@@ -120,7 +122,15 @@ fn parse_timed(
             if let Ok(mut seen) = libraries.lock() {
                 seen.push(base.join(mtl));
             }
-            let text = files::read_text(&base.join(mtl), MAX_MTL_BYTES).map_err(|_| tobj::LoadError::OpenFileFailed)?;
+            let text = files::read_text(&base.join(mtl), MAX_MTL_BYTES).map_err(|e| {
+                if let Ok(mut unread) = unread.lock() {
+                    let name = mtl.display().to_string();
+                    if !unread.iter().any(|(seen, _)| *seen == name) {
+                        unread.push((name, e.to_string()));
+                    }
+                }
+                tobj::LoadError::OpenFileFailed
+            })?;
             tobj::load_mtl_buf(&mut text.as_bytes())
         })
         .map_err(|e| LoadError::syntax(origin, e.to_string()))
@@ -143,6 +153,11 @@ fn parse_timed(
     let mut mesh = MeshData::default();
     mesh.sources = libraries.into_inner().unwrap_or_default();
     let mut notes = notes;
+    for (mtl, why) in unread.into_inner().unwrap_or_default() {
+        let named = |l: &str| l.trim_start().strip_prefix("mtllib").is_some_and(|rest| rest.contains(mtl.as_str()));
+        let at = text.lines().position(named).map_or(String::new(), |i| format!(" at line {}", i + 1));
+        notes.push(format!("mtllib{at}: {why}; drawn with the default material"));
+    }
     let materials = materials.unwrap_or_default();
     // Texture coordinates are kept only when some material has an image to map with them.
     let textured = materials.iter().any(|m| m.diffuse_texture.is_some());

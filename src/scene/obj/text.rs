@@ -89,6 +89,18 @@ pub(super) fn precheck(text: &str, origin: &str, base: &Path, asset_root: &Path)
         let Some(tag) = words.next() else { continue };
         match tag {
             "v" | "vn" | "vt" => {
+                // At least what the reader takes: x y z for positions and normals, u v for
+                // texture coordinates (a cut-off file ends in the middle of one).
+                let (needed, what) = match tag {
+                    "vt" => (2, "u v"),
+                    "vn" => (3, "x y z"),
+                    _ => (3, "x y z"),
+                };
+                let given = line.split_whitespace().count() - 1;
+                if given < needed {
+                    let message = format!("a `{tag}` line needs {needed} numbers ({what}), it has {given}");
+                    return Err(LoadError::syntax(origin, message).at_line(n));
+                }
                 for (axis, w) in words.enumerate() {
                     let x: f64 = w.parse().map_err(|_| {
                         LoadError::syntax(origin, format!("{} is not a number", files::quote(w))).at_line(n)
