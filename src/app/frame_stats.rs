@@ -66,6 +66,8 @@ pub struct FrameStats {
     gpu_ms: Window,
     /// Each of [`PASSES`], per frame.
     passes: [Window; PASSES.len()],
+    /// The last finished frame's shadow map layers: drawn, and kept unchanged.
+    pub shadow_layers: Option<(u32, u32)>,
 }
 
 impl FrameStats {

@@ -323,6 +323,7 @@ pub fn run_frame(
         frame_ms: &frame_ms,
         gpu_ms: &gpu_ms,
         passes: &passes,
+        shadow_layers: stats.shadow_layers,
         validation_messages: validation,
         reload_error,
     };
@@ -363,8 +364,14 @@ pub fn for_capture(
     let mut base = settings.clone();
     let (mut material, mut selection, mut saved, mut save_as, mut request) =
         (0, None, String::new(), String::new(), None);
-    let info =
-        super::panel::PanelInfo { frame_ms: &[], gpu_ms: &[], passes: &[], validation_messages, reload_error: None };
+    let info = super::panel::PanelInfo {
+        frame_ms: &[],
+        gpu_ms: &[],
+        passes: &[],
+        shadow_layers: None,
+        validation_messages,
+        reload_error: None,
+    };
     for pass in 0..3 {
         if pass == 2 {
             let beside = crate::render::RenderSettings { panel_width: overlay.covered_left(), ..settings.clone() };

@@ -13,6 +13,8 @@ pub struct PanelInfo<'a> {
     pub gpu_ms: &'a [f64],
     /// GPU time of each pass (name, recent values), drawn under the frame graph.
     pub passes: &'a [(&'static str, Vec<f64>)],
+    /// The last timed frame's shadow map layers: drawn, and kept as an earlier frame drew them.
+    pub shadow_layers: Option<(u32, u32)>,
     pub validation_messages: Option<u64>,
     /// Why the last edit of the scene's files did not load (the last good scene stays).
     pub reload_error: Option<&'a str>,

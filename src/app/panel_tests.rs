@@ -8,7 +8,14 @@ fn frame(ctx: &egui::Context, scene: &mut Scene, selection: Option<usize>, compa
     let mut base = RenderSettings::default();
     let (mut material, mut selection, mut saved, mut save_as, mut request) =
         (0, selection, String::new(), String::new(), None);
-    let info = PanelInfo { frame_ms: &[], gpu_ms: &[], passes: &[], validation_messages: None, reload_error: None };
+    let info = PanelInfo {
+        frame_ms: &[],
+        gpu_ms: &[],
+        passes: &[],
+        shadow_layers: None,
+        validation_messages: None,
+        reload_error: None,
+    };
     // Tall enough for every section; a few frames, for a section's opening animation.
     let screen = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(800.0, 4000.0));
     let mut output = egui::FullOutput::default();

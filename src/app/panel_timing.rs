@@ -22,6 +22,9 @@ pub fn timing_section(ui: &mut egui::Ui, info: &PanelInfo<'_>) {
                 }
             });
         }
+        if let Some((drawn, kept)) = info.shadow_layers.filter(|&(d, k)| d + k > 0) {
+            ui.label(format!("shadow map layers: {drawn} drawn, {kept} kept unchanged"));
+        }
         match info.validation_messages {
             Some(n) => ui.label(format!("validation messages: {n}")),
             None => ui.label("validation: off (--validation)"),
@@ -29,7 +32,8 @@ pub fn timing_section(ui: &mut egui::Ui, info: &PanelInfo<'_>) {
     });
 }
 
-const PASS_COLOURS: [egui::Color32; 5] = [
+const PASS_COLOURS: [egui::Color32; 6] = [
+    egui::Color32::from_rgb(170, 170, 190),
     egui::Color32::from_rgb(120, 200, 255),
     egui::Color32::from_rgb(140, 230, 120),
     egui::Color32::from_rgb(230, 200, 90),

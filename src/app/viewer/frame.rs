@@ -87,6 +87,9 @@ impl Viewer {
             println!("this frame waited {:.0} ms for pipelines compiled on demand", step.pipelines_ms);
         }
         let times = step.finished.and_then(|r| r.gpu);
+        if let Some(r) = step.finished {
+            self.stats.shadow_layers = Some((r.shadow_layers_drawn, r.shadow_layers_kept));
+        }
         // The slot's last frame: what its steps cost (the clock's budget).
         if let Some(t) = times {
             self.controls.particles.measured(t.simulation_ms, self.steps_in_slot[slot]);
