@@ -54,9 +54,21 @@ pub struct ShadowSetup {
     /// filled in by the frame's build (`frame_data`): with a layer's own projection, all that
     /// layer's depth depends on ([`layer_content`](Self::layer_content)).
     pub casters: u64,
+    /// Per scene light (as `lights`), the nodes that shadow nothing under it ([`grounds`]):
+    /// its layers' passes leave them out.
+    pub grounds: Vec<Vec<usize>>,
 }
 
 impl ShadowSetup {
+    /// The nodes layer `layer`'s pass leaves out: its light's grounds.
+    pub fn grounds_of(&self, layer: usize) -> &[usize] {
+        let light = self
+            .lights
+            .iter()
+            .position(|l| l.is_some_and(|l| (l.first as usize..(l.first + l.count) as usize).contains(&layer)));
+        light.and_then(|i| self.grounds.get(i)).map_or(&[], |g| &g[..])
+    }
+
     /// A digest of what layer `layer` holds once drawn: its projection and light, the map's
     /// size and the casters. Two frames with equal digests draw the same depth into the layer
     /// (`ShadowMaps::kept`: a layer drawn once is kept while they stay equal).
@@ -104,11 +116,16 @@ pub fn fit(scene: &Scene, camera: &Camera, aspect: f64, casting: &[bool], params
                     LightKind::Point | LightKind::Spot => (cube_faces(light.vector, world, &params), true),
                 };
                 let mut new = new;
-                caster_footprint(scene, light, &mut new);
+                let ground = grounds(scene, light);
+                caster_footprint(scene, light, &ground, &mut new);
                 setup.layers.extend(new);
+                setup.grounds.push((0..ground.len()).filter(|&i| ground[i]).collect());
                 Some(LightLayers { first, count: setup.layers.len() as u32 - first, cube })
             }
-            _ => None,
+            _ => {
+                setup.grounds.push(Vec::new());
+                None
+            }
         };
         setup.lights.push(layers);
     }
@@ -174,8 +191,7 @@ fn shape_points(shape: &Shape, world: &DMat4, scene: &Scene) -> Vec<(DVec3, f64)
 /// projected into the layer, in light space for a directional light's layers (its box is then
 /// exact), in world space for a perspective layer; the whole map where the box reaches behind
 /// a perspective layer's light.
-fn caster_footprint(scene: &Scene, light: &Light, layers: &mut [ShadowLayer]) {
-    let ground = grounds(scene, light);
+fn caster_footprint(scene: &Scene, light: &Light, ground: &[bool], layers: &mut [ShadowLayer]) {
     let to = match matches!(light.kind, LightKind::Directional) {
         true => {
             let dir = -light.vector.normalize_or(DVec3::Y);

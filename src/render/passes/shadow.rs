@@ -56,15 +56,36 @@ impl ShadowKey {
 }
 
 /// Every layer's pass but those `kept` (bit i: layer i, which the maps already hold as this
-/// frame would draw it): the frame's draws, a step per class run, over the whole map.
+/// frame would draw it): the frame's draws but its light's grounds (planes that shadow
+/// nothing: a stage floor would fill every map's texels for no shadow), a step per run of
+/// drawn instances of a class, over the whole map.
 pub fn plan(data: &FrameData, kept: u64, plan: &mut FramePlan) {
     let size = data.shadows.params.map_size;
     let rect = vk::Rect2D { offset: vk::Offset2D::default(), extent: vk::Extent2D { width: size, height: size } };
     for layer in (0..data.shadows.layers.len()).filter(|&l| kept & (1 << l) == 0) {
         plan.push(Step::Begin(PassId::Shadow { layer: layer as u32 }));
+        let grounds = data.shadows.grounds_of(layer);
         for run in data.class_runs() {
             let key = ShadowKey { sphere: data.draws[run.start].class().sphere };
-            plan.draw(DrawStep::new(PipelineKey::Shadow(key), layer, rect, Draw::Nodes(run)));
+            // Consecutive batches with a caster, as one step each.
+            let mut open: Option<std::ops::Range<usize>> = None;
+            let casts = |b: &std::ops::Range<usize>| {
+                data.draws[b.clone()].iter().any(|d| grounds.binary_search(&d.node_id).is_err())
+            };
+            for batch in data.instance_runs(run.clone()) {
+                match (casts(&batch), open.as_mut()) {
+                    (true, Some(r)) if r.end == batch.start => r.end = batch.end,
+                    (true, _) => {
+                        if let Some(r) = open.replace(batch) {
+                            plan.draw(DrawStep::new(PipelineKey::Shadow(key), layer, rect, Draw::Nodes(r)));
+                        }
+                    }
+                    (false, _) => {}
+                }
+            }
+            if let Some(r) = open {
+                plan.draw(DrawStep::new(PipelineKey::Shadow(key), layer, rect, Draw::Nodes(r)));
+            }
         }
         plan.push(Step::End);
     }
