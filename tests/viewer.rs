@@ -238,6 +238,21 @@ fn cpu_seconds(pid: u32) -> f64 {
     ticks / unsafe { libc::sysconf(libc::_SC_CLK_TCK) } as f64
 }
 
+/// `illum view --validation` at 320x200 in `dir` with its state there and `extra`, its output
+/// discarded: a viewer left running for a while.
+fn spawn_quiet(dir: &Path, extra: &[&str]) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_illum"))
+        .current_dir(dir)
+        .args(["view", "--validation", "--size", "320x200"])
+        .args(extra)
+        .arg("--state")
+        .arg(dir.join("state.json"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("run illum view")
+}
+
 /// With nothing moving, the viewer renders on demand: after its first frames it sleeps in the
 /// event loop, measured as CPU time over 2 s of idle.
 #[test]
@@ -247,15 +262,8 @@ fn an_idle_viewer_sleeps() {
     }
     let _one = X_SERVER.lock().unwrap_or_else(|p| p.into_inner());
     let dir = scratch("idle");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_illum"))
-        .current_dir(&dir)
-        // Running particles are animation: they keep frames coming (turned off here).
-        .args(["view", "--validation", "--size", "320x200", "--particles", "off", "--state"])
-        .arg(dir.join("state.json"))
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("run illum view");
+    // Running particles are animation: they keep frames coming (turned off here).
+    let mut child = spawn_quiet(&dir, &["--particles", "off"]);
     // Start-up (device, pipelines, the first frames) takes a machine-dependent while: measure
     // 2-second windows until one is idle, for at most 12 s; a viewer that keeps rendering
     // never has one.
@@ -298,14 +306,7 @@ fn the_demo_viewer_keeps_resident_memory_flat() {
     }
     let _one = X_SERVER.lock().unwrap_or_else(|p| p.into_inner());
     let dir = scratch("soak");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_illum"))
-        .current_dir(&dir)
-        .args(["view", "--validation", "--size", "320x200", "--state"])
-        .arg(dir.join("state.json"))
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("run illum view");
+    let mut child = spawn_quiet(&dir, &[]);
     // Past start-up (device, pipelines, the first frames).
     std::thread::sleep(std::time::Duration::from_secs(6));
     let (before, cpu_before) = (resident_mb(child.id()), cpu_seconds(child.id()));

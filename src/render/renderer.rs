@@ -230,7 +230,8 @@ impl Renderer {
     fn render(&mut self, data: &FrameData, meshes: &[MeshData], mut output: FrameOutput<'_>) -> GpuResult<FrameReport> {
         let (started, started_cpu) = (Instant::now(), crate::stats::thread_cpu_ms());
         self.fit_shadow_maps(data)?;
-        let kept_shadows = self.shadow_maps.kept(&data.shadows);
+        let shadow_contents = data.shadows.layer_contents();
+        let kept_shadows = self.shadow_maps.kept(&shadow_contents);
         let extras = Extras {
             overlay: output.overlay.is_some(),
             readback: output.readback.is_some(),
@@ -299,7 +300,7 @@ impl Renderer {
         let cpu_record_thread_ms = crate::stats::thread_cpu_ms() - started_cpu;
         self.waited = None;
         self.frames.submit(output.wait.as_slice(), output.signal.as_slice())?;
-        self.shadow_maps.note_drawn(&data.shadows, kept_shadows);
+        self.shadow_maps.note_drawn(&shadow_contents, kept_shadows);
         let shadow_layers = data.shadows.layers.len() as u32;
         let shadow_layers_kept = kept_shadows.count_ones().min(shadow_layers);
         let calls = data.batches.len();

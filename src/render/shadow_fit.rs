@@ -69,6 +69,11 @@ impl ShadowSetup {
         light.and_then(|i| self.grounds.get(i)).map_or(&[], |g| &g[..])
     }
 
+    /// [`layer_content`](Self::layer_content) of every layer, in order.
+    pub fn layer_contents(&self) -> Vec<u64> {
+        (0..self.layers.len()).map(|l| self.layer_content(l)).collect()
+    }
+
     /// A digest of what layer `layer` holds once drawn: its projection and light, the map's
     /// size and the casters. Two frames with equal digests draw the same depth into the layer
     /// (`ShadowMaps::kept`: a layer drawn once is kept while they stay equal).
@@ -166,24 +171,30 @@ fn grounds(scene: &Scene, light: &Light) -> Vec<bool> {
         let on_lit_side = |j: usize| {
             let node = &scene.nodes[j];
             let Some(shape) = node.shape.as_ref().filter(|_| node.visible && j != i) else { return true };
-            shape_points(shape, &node.world(), scene).iter().all(|&(p, r)| (p - at).dot(lit) - r >= -slack)
+            let mut lowest = f64::INFINITY;
+            for_each_shape_point(shape, &node.world(), scene, |p, r| lowest = lowest.min((p - at).dot(lit) - r));
+            lowest >= -slack
         };
         ground[i] = (0..scene.nodes.len()).all(on_lit_side);
     }
     ground
 }
 
-/// Points with radii whose balls cover a shape: a plane's or cube's corners, a sphere's or
+/// Calls `f` with points (world) and radii whose balls cover a shape under `world`: a plane's
+/// or cube's corners (the unit square at y = 0 and the unit cube, scaled), a sphere's or
 /// mesh's bounding sphere.
-fn shape_points(shape: &Shape, world: &DMat4, scene: &Scene) -> Vec<(DVec3, f64)> {
+fn for_each_shape_point(shape: &Shape, world: &DMat4, scene: &Scene, mut f: impl FnMut(DVec3, f64)) {
     let half = match *shape {
         Shape::Plane { size } => DVec3::new(0.5, 0.0, 0.5) * size,
         Shape::Cube { size } => DVec3::splat(0.5 * size),
         _ => {
-            return crate::scene::bounds::shape_sphere(shape, world, scene).into_iter().collect();
+            if let Some((c, r)) = crate::scene::bounds::shape_sphere(shape, world, scene) {
+                f(c, r);
+            }
+            return;
         }
     };
-    box_corners((-half, half)).map(|p| (world.transform_point3(p), 0.0)).collect()
+    box_corners((-half, half)).for_each(|p| f(world.transform_point3(p), 0.0));
 }
 
 /// Each of `layers`' caster footprint (`ShadowLayer::casters`): the box around `light`'s
@@ -228,23 +239,10 @@ fn shapes_box(scene: &Scene, to: &DMat4, keep: impl Fn(usize) -> bool) -> Option
         lo = lo.min(p - r);
         hi = hi.max(p + r);
     };
+    // `to` is a rotation (or the identity): a ball stays a ball of its radius.
     for (_, node) in scene.nodes.iter().enumerate().filter(|&(i, n)| n.visible && keep(i)) {
         let Some(shape) = &node.shape else { continue };
-        let world = node.world();
-        // The unit square (y = 0) and the unit cube, scaled.
-        let half = match *shape {
-            Shape::Plane { size } => DVec3::new(0.5, 0.0, 0.5) * size,
-            Shape::Cube { size } => DVec3::splat(0.5 * size),
-            _ => {
-                if let Some((c, r)) = crate::scene::bounds::shape_sphere(shape, &world, scene) {
-                    add(to.transform_point3(c), r);
-                }
-                continue;
-            }
-        };
-        for p in box_corners((-half, half)) {
-            add(to.transform_point3(world.transform_point3(p)), 0.0);
-        }
+        for_each_shape_point(shape, &node.world(), scene, |p, r| add(to.transform_point3(p), r));
     }
     (lo.is_finite() && hi.is_finite()).then_some((lo, hi))
 }
@@ -455,11 +453,12 @@ mod tests {
             let within = (u1.min(1.0) - u0.max(0.0)).max(0.0) * (v1.min(1.0) - v0.max(0.0)).max(0.0);
             assert!(within < 0.5, "the footprint leaves most of the map out: {:?}", layer.casters);
             for (i, node) in scene.nodes.iter().enumerate().filter(|&(i, n)| n.shape.is_some() && i != floor) {
-                for (p, _) in shape_points(node.shape.as_ref().unwrap(), &node.world(), &scene) {
+                let Some(shape) = &node.shape else { continue };
+                for_each_shape_point(shape, &node.world(), &scene, |p, _| {
                     let q = project(layer, p);
                     let inside = (u0 - 1e-9..=u1 + 1e-9).contains(&q.x) && (v0 - 1e-9..=v1 + 1e-9).contains(&q.y);
                     assert!(inside, "node {i}'s point {p} at {q} outside {:?}", layer.casters);
-                }
+                });
             }
         }
         let mut below = scene.clone();

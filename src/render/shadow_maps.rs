@@ -9,7 +9,6 @@
 //! frames' reads and before the later frames' (`passes::shadow::render_pass`).
 
 use super::passes::shadow::FORMAT;
-use super::shadow_fit::ShadowSetup;
 use crate::gpu::barrier::{self, Use};
 use crate::gpu::command::CommandPool;
 use crate::gpu::image::{color_range, Image, ImageDesc, LayerView};
@@ -82,17 +81,17 @@ impl ShadowMaps {
         self.size == size && self.layers >= layers
     }
 
-    /// The layers of `setup` the maps already hold as `setup` would draw them (bit i: layer i).
-    pub fn kept(&self, setup: &ShadowSetup) -> u64 {
-        let holds = |l: usize| self.drawn.get(l).copied().flatten() == Some(setup.layer_content(l));
-        (0..setup.layers.len().min(64)).filter(|&l| holds(l)).fold(0, |bits, l| bits | 1 << l)
+    /// The layers whose digests are `contents` (`ShadowSetup::layer_contents`) that the maps
+    /// already hold (bit i: layer i).
+    pub fn kept(&self, contents: &[u64]) -> u64 {
+        let holds = |l: usize| self.drawn.get(l).copied().flatten() == Some(contents[l]);
+        (0..contents.len().min(64)).filter(|&l| holds(l)).fold(0, |bits, l| bits | 1 << l)
     }
 
-    /// The layers of `setup` not in `kept` were drawn by a submitted frame: they hold its
-    /// content now.
-    pub fn note_drawn(&mut self, setup: &ShadowSetup, kept: u64) {
-        for l in (0..setup.layers.len().min(self.drawn.len())).filter(|&l| kept & (1 << l) == 0) {
-            self.drawn[l] = Some(setup.layer_content(l));
+    /// The layers not in `kept` were drawn by a submitted frame: they hold `contents` now.
+    pub fn note_drawn(&mut self, contents: &[u64], kept: u64) {
+        for l in (0..contents.len().min(self.drawn.len())).filter(|&l| kept & (1 << l) == 0) {
+            self.drawn[l] = Some(contents[l]);
         }
     }
 

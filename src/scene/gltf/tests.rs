@@ -118,6 +118,17 @@ fn directional_lights_shine_down_their_nodes_minus_z() {
     assert_eq!((lights[0].intensity, lights[0].color), (2.0, [1.0, 0.5, 0.25]));
 }
 
+/// One quad with material 0 and `textured`'s materials, textures and images, parsed as
+/// `origin` in `folder` (which its image files are read from).
+fn parse_textured(textured: serde_json::Value, origin: &str, folder: &Path) -> GltfScene {
+    let mut doc: serde_json::Value =
+        serde_json::from_slice(&file(&QUAD, &[0, 1, 2], 4, json!([{"mesh": 0}]), textured)).expect("a glTF");
+    doc["meshes"][0]["primitives"][0]["material"] = json!(0);
+    let bytes = serde_json::to_vec(&doc).expect("its bytes");
+    let options = Options { scene: None, crease_deg: 35.0 };
+    parse(&bytes, origin, folder, options).expect("loads without its textures")
+}
+
 /// An image file that is empty, or not an image, is named by its file and why.
 #[test]
 fn an_unusable_image_file_is_named_by_its_file() {
@@ -133,12 +144,7 @@ fn an_unusable_image_file_is_named_by_its_file() {
         "textures": [{"source": 0}, {"source": 1}],
         "images": [{"uri": "helmet_normal.png"}, {"uri": "helmet_base.png"}]
     });
-    let mut doc: serde_json::Value =
-        serde_json::from_slice(&file(&QUAD, &[0, 1, 2], 4, json!([{"mesh": 0}]), textured)).unwrap();
-    doc["meshes"][0]["primitives"][0]["material"] = json!(0);
-    let bytes = serde_json::to_vec(&doc).unwrap();
-    let options = Options { scene: None, crease_deg: 35.0 };
-    let file = parse(&bytes, "helmet.gltf", &dir, options).expect("loads without its textures");
+    let file = parse_textured(textured, "helmet.gltf", &dir);
     let notes = file.notes.join("\n");
     assert!(notes.contains("images[0] (helmet_normal.png): empty file"), "{notes}");
     assert!(notes.contains("images[1] (helmet_base.png): neither a PNG nor a JPEG"), "{notes}");
@@ -155,12 +161,7 @@ fn a_missing_or_undecodable_texture_is_a_note_and_the_base_colour() {
         "textures": [{"source": 0}, {"source": 1}],
         "images": [{"uri": "no-such-texture.png"}, {"uri": "data:image/png;base64,AAAA"}]
     });
-    let mut doc: serde_json::Value =
-        serde_json::from_slice(&file(&QUAD, &[0, 1, 2], 4, json!([{"mesh": 0}]), textured)).unwrap();
-    doc["meshes"][0]["primitives"][0]["material"] = json!(0);
-    let bytes = serde_json::to_vec(&doc).unwrap();
-    let options = Options { scene: None, crease_deg: 35.0 };
-    let file = parse(&bytes, "test.gltf", Path::new("."), options).expect("loads without its textures");
+    let file = parse_textured(textured, "test.gltf", Path::new("."));
     let notes = file.notes.join("\n");
     assert!(notes.contains("no-such-texture.png") && notes.contains("drawn with its base colour"), "{notes}");
     assert!(notes.contains("neither a PNG nor a JPEG"), "{notes}");
