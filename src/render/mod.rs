@@ -26,6 +26,7 @@ mod plan_tests;
 pub mod record;
 pub mod renderer;
 pub mod select;
+mod shadow_casters;
 pub mod shadow_fit;
 mod shadow_maps;
 pub mod targets;

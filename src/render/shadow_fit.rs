@@ -7,9 +7,10 @@
 //! with a cone up to [`SPOT_MAX_DEG`] has one perspective map down its axis; a wider spot and a
 //! point light have six cube faces. Depth is reversed (1 at the near plane), as the views'.
 
+use super::shadow_casters::{box_corners, casters_box, grounds, scene_box, up_for};
 use crate::common::shadows::{ShadowFilter, ShadowParams};
 use crate::scene::camera::Camera;
-use crate::scene::graph::{Scene, Shape};
+use crate::scene::graph::Scene;
 use crate::scene::light::{Light, LightKind};
 use glam::{DMat4, DVec3, DVec4};
 
@@ -137,80 +138,13 @@ pub fn fit(scene: &Scene, camera: &Camera, aspect: f64, casting: &[bool], params
     setup
 }
 
-/// The box around every visible shape in the space `to` maps world space into (a rotation,
-/// or the identity): planes' and cubes' corners, spheres and meshes by their bounding spheres.
-pub fn scene_box(scene: &Scene, to: &DMat4) -> Option<(DVec3, DVec3)> {
-    shapes_box(scene, to, |_| true)
-}
-
-/// Planes that can shadow nothing under `light`: every other visible shape lies wholly on the
-/// plane's lit side (a stage floor under its models), so the plane's shadow falls where
-/// nothing is. Only for scenes of a few planes (each is checked against every shape).
-fn grounds(scene: &Scene, light: &Light) -> Vec<bool> {
-    const MAX_PLANES: usize = 16;
-    let mut ground = vec![false; scene.nodes.len()];
-    let planes: Vec<usize> = (0..scene.nodes.len())
-        .filter(|&i| scene.nodes[i].visible && matches!(scene.nodes[i].shape, Some(Shape::Plane { .. })))
-        .collect();
-    if planes.len() > MAX_PLANES {
-        return ground;
-    }
-    for &i in &planes {
-        let world = scene.nodes[i].world();
-        let (at, normal) = (world.w_axis.truncate(), world.z_axis.truncate().cross(world.x_axis.truncate()));
-        let towards = match light.kind {
-            LightKind::Directional => light.vector,
-            LightKind::Point | LightKind::Spot => light.vector - at,
-        };
-        let side = normal.dot(towards);
-        if !side.is_finite() || side.abs() <= 1e-12 * normal.length() * towards.length() {
-            continue;
-        }
-        let lit = normal.normalize() * side.signum();
-        let slack = 1e-9 * (1.0 + at.length());
-        let on_lit_side = |j: usize| {
-            let node = &scene.nodes[j];
-            let Some(shape) = node.shape.as_ref().filter(|_| node.visible && j != i) else { return true };
-            let mut lowest = f64::INFINITY;
-            for_each_shape_point(shape, &node.world(), scene, |p, r| lowest = lowest.min((p - at).dot(lit) - r));
-            lowest >= -slack
-        };
-        ground[i] = (0..scene.nodes.len()).all(on_lit_side);
-    }
-    ground
-}
-
-/// Calls `f` with points (world) and radii whose balls cover a shape under `world`: a plane's
-/// or cube's corners (the unit square at y = 0 and the unit cube, scaled), a sphere's or
-/// mesh's bounding sphere.
-fn for_each_shape_point(shape: &Shape, world: &DMat4, scene: &Scene, mut f: impl FnMut(DVec3, f64)) {
-    let half = match *shape {
-        Shape::Plane { size } => DVec3::new(0.5, 0.0, 0.5) * size,
-        Shape::Cube { size } => DVec3::splat(0.5 * size),
-        _ => {
-            if let Some((c, r)) = crate::scene::bounds::shape_sphere(shape, world, scene) {
-                f(c, r);
-            }
-            return;
-        }
-    };
-    box_corners((-half, half)).for_each(|p| f(world.transform_point3(p), 0.0));
-}
-
 /// Each of `layers`' caster footprint (`ShadowLayer::casters`): the box around `light`'s
 /// casters — every visible shape but the planes that can shadow nothing ([`grounds`]) —
 /// projected into the layer, in light space for a directional light's layers (its box is then
 /// exact), in world space for a perspective layer; the whole map where the box reaches behind
 /// a perspective layer's light.
 fn caster_footprint(scene: &Scene, light: &Light, ground: &[bool], layers: &mut [ShadowLayer]) {
-    let to = match matches!(light.kind, LightKind::Directional) {
-        true => {
-            let dir = -light.vector.normalize_or(DVec3::Y);
-            DMat4::look_to_rh(DVec3::ZERO, dir, up_for(dir))
-        }
-        false => DMat4::IDENTITY,
-    };
-    let boxed = shapes_box(scene, &to, |i| !ground[i]);
+    let (to, boxed) = casters_box(scene, light, ground);
     let from = to.inverse();
     for layer in layers {
         layer.casters = match boxed {
@@ -228,35 +162,6 @@ fn caster_footprint(scene: &Scene, light: &Light, ground: &[bool], layers: &mut 
                 }
             }
         };
-    }
-}
-
-/// [`scene_box`] of the visible shapes of the nodes `keep` keeps.
-fn shapes_box(scene: &Scene, to: &DMat4, keep: impl Fn(usize) -> bool) -> Option<(DVec3, DVec3)> {
-    let mut lo = DVec3::splat(f64::INFINITY);
-    let mut hi = DVec3::splat(f64::NEG_INFINITY);
-    let mut add = |p: DVec3, r: f64| {
-        lo = lo.min(p - r);
-        hi = hi.max(p + r);
-    };
-    // `to` is a rotation (or the identity): a ball stays a ball of its radius.
-    for (_, node) in scene.nodes.iter().enumerate().filter(|&(i, n)| n.visible && keep(i)) {
-        let Some(shape) = &node.shape else { continue };
-        for_each_shape_point(shape, &node.world(), scene, |p, r| add(to.transform_point3(p), r));
-    }
-    (lo.is_finite() && hi.is_finite()).then_some((lo, hi))
-}
-
-fn box_corners((lo, hi): (DVec3, DVec3)) -> impl Iterator<Item = DVec3> {
-    (0..8).map(move |k: u32| DVec3::select(glam::BVec3::new(k & 1 != 0, k & 2 != 0, k & 4 != 0), hi, lo))
-}
-
-/// An up vector not parallel to `dir`.
-fn up_for(dir: DVec3) -> DVec3 {
-    if dir.normalize_or_zero().y.abs() > 0.99 {
-        DVec3::Z
-    } else {
-        DVec3::Y
     }
 }
 
@@ -411,8 +316,10 @@ pub fn project(layer: &ShadowLayer, p: DVec3) -> DVec3 {
 
 #[cfg(test)]
 mod tests {
+    use super::super::shadow_casters::for_each_shape_point;
     use super::*;
     use crate::common::settings::RenderSettings;
+    use crate::scene::graph::Shape;
 
     fn demo() -> Scene {
         let mut scene = crate::scene::demo::demo().expect("demo");
