@@ -18,6 +18,11 @@ layout(location = 2) in vec2 in_uv;
 // The vertex colour (binding 1, glTF's COLOR_0; white where a mesh has coordinates only) in the
 // textured variant; the position's bytes otherwise, never used then.
 layout(location = 3) in vec4 in_color;
+// The second texture coordinates and the tangent (xyz, the bitangent's sign in w; zero: none),
+// binding 1 in the textured variant; the position's bytes otherwise, never used then.
+layout(location = 4) in vec2 in_uv2;
+layout(location = 5) in vec4 in_tangent;
+layout(constant_id = SPEC_TEXTURED) const bool TEXTURED = false;
 
 #define NODE_INDEX gl_InstanceIndex
 #include "node.glsl"
@@ -41,6 +46,12 @@ layout(location = 5) flat out uvec3 out_info;
 layout(location = 6) flat out vec4 out_eye_object;
 layout(location = 7) flat out vec3 out_cofactor[3];
 layout(location = 10) out vec4 out_color;
+layout(location = 11) out vec2 out_uv2;
+// The tangent in camera-relative world space (the model matrix's, as directions are, made unit
+// at the vertex: the normal is unit, and the node's scale must not weigh the texel's x and y
+// against its z), and the bitangent's sign (gbuffer.frag makes the bitangent per pixel, as
+// MikkTSpace asks).
+layout(location = 12) out vec4 out_tangent;
 
 void main() {
     vec4 world = node_model() * vec4(in_position, 1.0);
@@ -49,6 +60,9 @@ void main() {
     out_object_pos = in_position;
     out_uv = in_uv;
     out_color = in_color;
+    out_uv2 = TEXTURED ? in_uv2 : vec2(0.0);
+    vec3 tangent = mat3(node_model()) * in_tangent.xyz;
+    out_tangent = TEXTURED ? vec4(tangent * inversesqrt(max(dot(tangent, tangent), 1e-30)), in_tangent.w) : vec4(0.0);
     out_info = node_info().xyz;
     out_eye_object = node_eye_object();
     out_cofactor = vec3[3](cofactor[0], cofactor[1], cofactor[2]);

@@ -10,14 +10,19 @@
 #include "lighting.glsl"
 #include "surface.glsl"
 #include "albedo.glsl"
+#include "material_texel.glsl"
 
 #ifdef MSAA
 layout(input_attachment_index = 0, set = 1, binding = 0) uniform subpassInputMS g_albedo;
 layout(input_attachment_index = 1, set = 1, binding = 1) uniform subpassInputMS g_surface;
+layout(input_attachment_index = 2, set = 1, binding = 2) uniform subpassInputMS g_material;
 #else
 layout(input_attachment_index = 0, set = 1, binding = 0) uniform subpassInput g_albedo;
 layout(input_attachment_index = 1, set = 1, binding = 1) uniform usubpassInput g_surface;
+layout(input_attachment_index = 2, set = 1, binding = 2) uniform subpassInput g_material;
 #endif
+// Some draw of the frame wrote the material texel (its material reads textures per texel).
+layout(constant_id = SPEC_MATERIAL_TEXELS) const bool MATERIAL_TEXELS = false;
 
 // The view ray scaled to unit view depth (shade.vert).
 layout(location = 0) in vec3 in_ray;
@@ -72,13 +77,15 @@ Footprint normal_footprint(vec3 n, float w) {
 
 // The colour of one G-buffer sample seen along `ray` (scaled to unit view depth), its normal's
 // change across the pixel `footprint`.
-vec3 shade(View view, vec3 ray, SURFACE_T surface, vec4 albedo, Footprint footprint) {
+// `material`: the sample's material texel, read where MATERIAL_TEXELS.
+vec3 shade(View view, vec3 ray, SURFACE_T surface, vec4 albedo, vec2 material, Footprint footprint) {
     // A covered pixel has w = 1/z_view > 0; the floor keeps a degenerate depth finite.
     vec3 pos = view.eye.xyz + ray / max(surface_w(surface), 1e-30);
     vec3 v = safe_normalize(-ray);
     vec3 n = surface_normal(surface);
     vec3 kd = albedo.rgb;
     Material m = materials[min(albedo_material(albedo), uint(MAX_MATERIALS - 1))];
+    if (MATERIAL_TEXELS && material_reads_texels(m)) m = material_with_texel(m, material_texel_unpack(material), kd);
     return MODEL == SHADE_PASSTHROUGH ? kd : shade_model(MODEL, n, v, pos, kd, m, light_list(gl_FragCoord.xy, pos), footprint);
 }
 
@@ -92,11 +99,14 @@ const vec2 SAMPLE_OFFSETS[4] = vec2[4](vec2(-0.125, -0.375), vec2(0.375, -0.125)
 // four samples two triangles of one smooth mesh cover holds values that differ only by rounding
 // (interpolation is continuous across a shared edge), and shading it once at the centre costs
 // less than 1/255; anything else (a silhouette, a crease, another material) is an edge.
-bool agrees(vec4 s, vec4 a, vec4 s0, vec4 a0) {
+// The material texels `t` and `t0` are compared only where some draw wrote them: exactly
+// (texel-varying metalness or emission makes an edge as a varying base colour does).
+bool agrees(vec4 s, vec4 a, vec2 t, vec4 s0, vec4 a0, vec2 t0) {
     bool covered = surface_covered(surface_w(s)), covered0 = surface_covered(surface_w(s0));
     if (!covered || !covered0) return covered == covered0;
     return abs(s.z - s0.z) <= 1e-4 * s0.z && all(lessThanEqual(abs(s.xy - s0.xy), vec2(2e-4)))
-        && albedo_material(a) == albedo_material(a0) && all(lessThanEqual(abs(a.rgb - a0.rgb), vec3(0.004)));
+        && albedo_material(a) == albedo_material(a0) && all(lessThanEqual(abs(a.rgb - a0.rgb), vec3(0.004)))
+        && (!MATERIAL_TEXELS || t == t0);
 }
 
 // Which of the shading draws of the MSAA subpass (MSAA_SHADE_ONCE, MSAA_SHADE_SAMPLES; the
@@ -107,10 +117,11 @@ bool agrees(vec4 s, vec4 a, vec4 s0, vec4 a0) {
 layout(constant_id = SPEC_MSAA_STEP) const int STEP = MSAA_SHADE_ONCE;
 
 // The four samples' texels (a constant-indexed loop: they stay in registers).
-void load_samples(out SURFACE_T s[4], out vec4 a[4]) {
+void load_samples(out SURFACE_T s[4], out vec4 a[4], out vec2 t[4]) {
     for (int i = 0; i < 4; i++) {
         s[i] = SURFACE_TEXEL(subpassLoad(g_surface, i));
         a[i] = subpassLoad(g_albedo, i);
+        t[i] = MATERIAL_TEXELS ? subpassLoad(g_material, i).xy : vec2(0.0);
     }
 }
 
@@ -118,14 +129,15 @@ void main() {
     View view = frame.views[push.view_index];
     SURFACE_T s[4];
     vec4 a[4];
-    load_samples(s, a);
+    vec2 t[4];
+    load_samples(s, a, t);
 #ifdef MSAA_CLASSIFY_DRAW
     {
         // The edge mask (a 1-sample depth, cleared to MSAA_MASK_CLEAR = 0.5 where no sample is
         // covered: neither shading draw runs there): MSAA_MASK_SAME (0) or MSAA_MASK_EDGE (1),
         // src/shader_interface.rs. No colour is written (the pipeline's write mask is empty).
         bool same = true;
-        for (int i = 1; i < 4; i++) same = same && agrees(s[i], a[i], s[0], a[0]);
+        for (int i = 1; i < 4; i++) same = same && agrees(s[i], a[i], t[i], s[0], a[0], t[0]);
         if (same && !surface_covered(surface_w(s[0]))) discard;
         gl_FragDepth = same ? 0.0 : 1.0;
         return;
@@ -135,7 +147,7 @@ void main() {
     if (STEP == MSAA_SHADE_ONCE) {
         // Inside a surface: one shading, at the pixel's centre.
         out_surface = surface_pack_single(surface_normal(s[0]), surface_w(s[0]));
-        vec3 color = shade(view, in_ray, s[0], a[0], footprint);
+        vec3 color = shade(view, in_ray, s[0], a[0], t[0], footprint);
         out_color = vec4(DIRECT ? direct_output(color) : color, 1.0);
         return;
     }
@@ -150,7 +162,7 @@ void main() {
     float best_score = -1.0;
     for (int i = 0; i < 4; i++) {
         float votes = 0.0;
-        for (int j = 0; j < 4; j++) votes += agrees(s[j], a[j], s[i], a[i]) ? 1.0 : 0.0;
+        for (int j = 0; j < 4; j++) votes += agrees(s[j], a[j], t[j], s[i], a[i], t[i]) ? 1.0 : 0.0;
         // w < 1/z_near keeps the tie-break below one vote.
         float score = votes + 0.5 * clamp(surface_w(s[i]) * view.depth.x, 0.0, 1.0);
         if (score > best_score) {
@@ -159,7 +171,7 @@ void main() {
         }
         if (!surface_covered(surface_w(s[i]))) continue;
         vec3 ray = in_ray + SAMPLE_OFFSETS[i].x * ray_dx + SAMPLE_OFFSETS[i].y * ray_dy;
-        sum += shade(view, ray, s[i], a[i], footprint);
+        sum += shade(view, ray, s[i], a[i], t[i], footprint);
         covered += 1.0;
     }
     out_surface = surface_pack_single(surface_normal(s[best]), surface_w(s[best]));
@@ -172,7 +184,8 @@ void main() {
     View view = frame.views[push.view_index];
     SURFACE_T surface = SURFACE_TEXEL(subpassLoad(g_surface));
     Footprint footprint = normal_footprint(surface_normal(surface), surface_w(surface));
-    vec3 color = shade(view, in_ray, surface, subpassLoad(g_albedo), footprint);
+    vec2 material = MATERIAL_TEXELS ? subpassLoad(g_material).xy : vec2(0.0);
+    vec3 color = shade(view, in_ray, surface, subpassLoad(g_albedo), material, footprint);
     out_color = vec4(DIRECT ? direct_output(color) : color, 1.0);
 }
 #endif

@@ -90,6 +90,20 @@ pub const SPEC_LIGHT_TILED: u32 = 13;
 /// `SHADOW_FILTER` (`common::shadows::ShadowFilter`).
 pub const SPEC_SHADOWS: u32 = 14;
 pub const SPEC_SHADOW_FILTER: u32 = 15;
+/// gbuffer.frag's and shade.frag's `MATERIAL_TEXELS`: the draw writes the G-buffer's material
+/// texel (its material reads metalness, roughness, occlusion or emission from textures); the
+/// shading reads it (some draw of the frame does).
+pub const SPEC_MATERIAL_TEXELS: u32 = 16;
+/// A material's `map_params.z` bits (frame.glsl's `Material`): the texture reads the second
+/// coordinate set.
+pub const MAP_SECOND_UV_BASE: u32 = 1;
+pub const MAP_SECOND_UV_METALLIC_ROUGHNESS: u32 = 2;
+pub const MAP_SECOND_UV_NORMAL: u32 = 4;
+pub const MAP_SECOND_UV_OCCLUSION: u32 = 8;
+pub const MAP_SECOND_UV_EMISSIVE: u32 = 16;
+/// A material's `map_params.w` bits: Blinn-Phong's and Gooch's parameters from the texel's
+/// metalness and roughness.
+pub const MAP_FLAG_BLINN_PHONG_PER_TEXEL: u32 = 1;
 pub const SHADOW_FILTER_HARD: u32 = 0;
 pub const SHADOW_FILTER_PCF: u32 = 1;
 /// Shadow map layers the frame block describes: a directional light's cascades, a spot's
@@ -201,6 +215,13 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("SPEC_BAND_LIMIT", SPEC_BAND_LIMIT),
     ("SPEC_TEXTURED", SPEC_TEXTURED),
     ("SPEC_ALPHA_MASK", SPEC_ALPHA_MASK),
+    ("SPEC_MATERIAL_TEXELS", SPEC_MATERIAL_TEXELS),
+    ("MAP_SECOND_UV_BASE", MAP_SECOND_UV_BASE),
+    ("MAP_SECOND_UV_METALLIC_ROUGHNESS", MAP_SECOND_UV_METALLIC_ROUGHNESS),
+    ("MAP_SECOND_UV_NORMAL", MAP_SECOND_UV_NORMAL),
+    ("MAP_SECOND_UV_OCCLUSION", MAP_SECOND_UV_OCCLUSION),
+    ("MAP_SECOND_UV_EMISSIVE", MAP_SECOND_UV_EMISSIVE),
+    ("MAP_FLAG_BLINN_PHONG_PER_TEXEL", MAP_FLAG_BLINN_PHONG_PER_TEXEL),
     ("SPEC_LIGHT_SHAPED", SPEC_LIGHT_SHAPED),
     ("SPEC_EMISSIVE", SPEC_EMISSIVE),
     ("SPEC_SPECULAR_AA", SPEC_SPECULAR_AA),

@@ -59,6 +59,8 @@ struct Material {
     vec4 wood_params;  // x: noise frequency (per object-space unit), y: turbulence octaves, z: ring fall width
     vec4 emissive;     // rgb: emitted radiance (linear), added under every model; w: alpha cutoff (< 0: none)
     vec4 pbr;          // metallic, roughness, the dark wood rings' roughness, unused
+    vec4 maps;         // metallic-roughness, normal, occlusion, emissive texture index + 1 (0: none)
+    vec4 map_params;   // normal scale, occlusion strength, MAP_SECOND_UV_* bits, MAP_FLAG_* bits
 };
 
 layout(set = 0, binding = 1, std140) uniform MaterialBlock {

@@ -67,6 +67,8 @@ pub struct Device {
     pub atomic_int64: bool,
     /// `fragmentStoresAndAtomics` is enabled (the particle splat's resolve).
     pub fragment_stores: bool,
+    /// `independentBlend` is enabled (colour attachments with different write masks).
+    pub independent_blend: bool,
     allocator: ManuallyDrop<Mutex<Allocator>>,
     debug_utils: Option<ash::ext::debug_utils::Device>,
 }
@@ -110,9 +112,13 @@ impl Device {
         let atomic_int64 = features.shader_int64 == vk::TRUE && offered12.shader_buffer_int64_atomics == vk::TRUE;
         // The splat's resolve resets the words it read (a store from a fragment shader).
         let fragment_stores = features.fragment_stores_and_atomics == vk::TRUE;
+        // Draws that leave one G-buffer target alone (an empty write mask on it) beside the
+        // others: without it they write every target.
+        let independent_blend = features.independent_blend == vk::TRUE;
         let enabled = vk::PhysicalDeviceFeatures::default()
             .shader_int64(atomic_int64)
-            .fragment_stores_and_atomics(fragment_stores);
+            .fragment_stores_and_atomics(fragment_stores)
+            .independent_blend(independent_blend);
         let mut enabled12 = vk::PhysicalDeviceVulkan12Features::default().shader_buffer_int64_atomics(atomic_int64);
         let mut create_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
@@ -153,6 +159,7 @@ impl Device {
             timestamp_period,
             atomic_int64,
             fragment_stores,
+            independent_blend,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             debug_utils,
             instance,

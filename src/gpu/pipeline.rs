@@ -59,9 +59,9 @@ impl Drop for PipelineLayout {
 
 /// Vertex layout of a mesh: position and normal, both vec3.
 pub const MESH_VERTEX_STRIDE: u32 = 24;
-/// Bytes per vertex of a mesh's surface attributes (binding 1): texture coordinates (2 × f32)
-/// and a colour (RGBA8 UNORM).
-pub const SURFACE_VERTEX_STRIDE: u32 = 12;
+/// Bytes per vertex of a mesh's surface attributes (binding 1): texture coordinates (2 × f32),
+/// a colour (RGBA8 UNORM), the second coordinates (2 × f32) and the tangent (4 × f32).
+pub const SURFACE_VERTEX_STRIDE: u32 = 36;
 
 /// The vertex attributes a pipeline takes from a mesh's vertex buffer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -69,11 +69,12 @@ pub enum MeshInput {
     None,
     /// Location 0 only (the pick pass: depth and coverage need no normal).
     Position,
-    /// Location 0 position, location 1 normal; locations 2 and 3 (texture coordinates and
-    /// colour, which the untextured variants never use) read the position's bytes.
+    /// Location 0 position, location 1 normal; locations 2 to 5 (texture coordinates, colour,
+    /// second coordinates, tangent, which the untextured variants never use) read the
+    /// position's bytes.
     PositionNormal,
-    /// As `PositionNormal`, locations 2 and 3 from vertex binding 1 (texture coordinates and
-    /// colour, [`SURFACE_VERTEX_STRIDE`] bytes per vertex).
+    /// As `PositionNormal`, locations 2 to 5 from vertex binding 1 ([`SURFACE_VERTEX_STRIDE`]
+    /// bytes per vertex).
     PositionNormalUv,
 }
 
@@ -101,6 +102,10 @@ pub struct GraphicsPipelineDesc<'a> {
     pub blend: bool,
     /// Writes colour at all (false: a draw that writes depth only, e.g. MSAA's edge mask).
     pub color_write: bool,
+    /// Colour attachments (bit i: attachment reference i of the subpass) left unwritten (an
+    /// empty write mask) though `color_write`, where the device has independent blend (else
+    /// written: what the shader leaves undefined there must not be read).
+    pub unwritten: u32,
     /// Rasterization samples: the render pass subpass's sample count.
     pub samples: vk::SampleCountFlags,
     /// Specialization constants of both stages: (constant_id, 32-bit value); a stage
@@ -166,13 +171,23 @@ impl Pipeline {
                 .binding(uv_binding)
                 .format(vk::Format::R8G8B8A8_UNORM)
                 .offset(if uv_binding == 1 { 8 } else { 0 }),
+            vk::VertexInputAttributeDescription::default()
+                .location(4)
+                .binding(uv_binding)
+                .format(vk::Format::R32G32_SFLOAT)
+                .offset(if uv_binding == 1 { 12 } else { 0 }),
+            vk::VertexInputAttributeDescription::default()
+                .location(5)
+                .binding(uv_binding)
+                .format(vk::Format::R32G32B32A32_SFLOAT)
+                .offset(if uv_binding == 1 { 20 } else { 0 }),
         ];
         let mut vertex_input = vk::PipelineVertexInputStateCreateInfo::default();
         let (used, bound) = match desc.mesh_input {
             MeshInput::None => (0, 0),
             MeshInput::Position => (1, 1),
-            MeshInput::PositionNormal => (4, 1),
-            MeshInput::PositionNormalUv => (4, 2),
+            MeshInput::PositionNormal => (6, 1),
+            MeshInput::PositionNormalUv => (6, 2),
         };
         if used > 0 {
             vertex_input = vertex_input
@@ -196,14 +211,16 @@ impl Pipeline {
             .depth_write_enable(desc.depth_compare.is_some() && desc.depth_write)
             .depth_compare_op(desc.depth_compare.unwrap_or(vk::CompareOp::ALWAYS));
         let blend_attachments: Vec<_> = (0..desc.color_attachments)
-            .map(|_| {
+            .map(|i| {
                 use vk::BlendFactor as F;
                 vk::PipelineColorBlendAttachmentState::default()
-                    .color_write_mask(if desc.color_write {
-                        vk::ColorComponentFlags::RGBA
-                    } else {
-                        vk::ColorComponentFlags::empty()
-                    })
+                    .color_write_mask(
+                        if desc.color_write && (desc.unwritten & (1 << i) == 0 || !device.independent_blend) {
+                            vk::ColorComponentFlags::RGBA
+                        } else {
+                            vk::ColorComponentFlags::empty()
+                        },
+                    )
                     .blend_enable(desc.blend)
                     .src_color_blend_factor(F::SRC_ALPHA)
                     .dst_color_blend_factor(F::ONE_MINUS_SRC_ALPHA)

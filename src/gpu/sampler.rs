@@ -1,5 +1,5 @@
-//! Samplers: nearest and clamped for the post-process pass (it reads exact texels), trilinear
-//! and repeating for image textures.
+//! Samplers: nearest and clamped for the post-process pass (it reads exact texels), the shadow
+//! maps' comparison, and image textures' as their files ask (`render::textures`).
 
 use super::device::Device;
 use super::error::{GpuResult, VkContext};
@@ -26,22 +26,6 @@ impl Sampler {
 }
 
 impl Sampler {
-    /// Bilinear within a mip level, linear between levels, repeating (OBJ texture coordinates
-    /// wrap), every level of the image.
-    pub fn trilinear_repeat(device: &Arc<Device>, name: &str) -> GpuResult<Self> {
-        let info = vk::SamplerCreateInfo::default()
-            .mag_filter(vk::Filter::LINEAR)
-            .min_filter(vk::Filter::LINEAR)
-            .mipmap_mode(vk::SamplerMipmapMode::LINEAR)
-            .address_mode_u(vk::SamplerAddressMode::REPEAT)
-            .address_mode_v(vk::SamplerAddressMode::REPEAT)
-            .address_mode_w(vk::SamplerAddressMode::REPEAT)
-            .max_lod(vk::LOD_CLAMP_NONE);
-        Self::create(device, name, &info)
-    }
-}
-
-impl Sampler {
     /// Bilinear depth comparison (`compare`: what a lit texel's reference depth satisfies)
     /// clamped to the edge: each lookup a 2×2-texel percentage-closer filter.
     pub fn shadow(device: &Arc<Device>, name: &str, compare: vk::CompareOp) -> GpuResult<Self> {
@@ -56,6 +40,11 @@ impl Sampler {
             .compare_op(compare)
             .max_lod(0.0);
         Self::create(device, name, &info)
+    }
+
+    /// A sampler of `info` (an image texture's, as its file asks).
+    pub fn new(device: &Arc<Device>, name: &str, info: &vk::SamplerCreateInfo<'_>) -> GpuResult<Self> {
+        Self::create(device, name, info)
     }
 
     fn create(device: &Arc<Device>, name: &str, info: &vk::SamplerCreateInfo<'_>) -> GpuResult<Self> {

@@ -12,7 +12,7 @@ use crate::common::settings::{Model, RenderSettings};
 use crate::common::view::{view_setups, Extent, ViewSetup};
 use crate::image::RgbaImage;
 use crate::scene::graph::{cofactor, Scene, Shape};
-use glam::{DMat3, DMat4, DVec2, DVec3, DVec4};
+use glam::{DMat3, DMat4, DVec3, DVec4};
 
 /// What the reference produced: the image and, per pixel, coverage and contour flags.
 pub struct ReferenceImage {
@@ -34,8 +34,9 @@ struct Hit {
     facing: Option<DVec3>,
     /// A mesh part's own material (an OBJ's MTL group), over the node's.
     material: Option<usize>,
-    /// A mesh's interpolated texture coordinates and vertex colour, where it has them.
-    uv: Option<DVec2>,
+    /// A mesh's interpolated texture coordinates and tangent frame, and vertex colour, where it
+    /// has them.
+    surface: super::texture::SurfacePoint,
     color: Option<DVec3>,
 }
 
@@ -67,7 +68,8 @@ fn intersect(scene: &Scene, meshes: &[Option<MeshBvh>], origin: DVec3, dir: DVec
         let inv = model.inverse();
         let o = inv.transform_point3(origin);
         let d = inv.transform_vector3(dir);
-        let (mut facing, mut material, mut uv, mut color) = (None, None, None, None);
+        let (mut facing, mut material, mut color) = (None, None, None);
+        let mut surface = super::texture::SurfacePoint::default();
         let hit = match shape {
             Shape::Mesh(m) => meshes.get(*m).and_then(Option::as_ref).and_then(|bvh| {
                 let mesh = &scene.meshes[*m];
@@ -76,7 +78,16 @@ fn intersect(scene: &Scene, meshes: &[Option<MeshBvh>], origin: DVec3, dir: DVec
                 let h = bvh.intersect_where(o, d, 1e-9, opaque)?;
                 facing = Some(h.face_normal);
                 material = mesh.part_of(h.triangle).and_then(|p| p.material);
-                uv = super::texture::interpolated_uv(mesh, h.triangle, h.barycentric);
+                surface = super::texture::SurfacePoint {
+                    uv: super::texture::interpolated_uv(mesh, h.triangle, h.barycentric),
+                    uv2: super::texture::interpolated_uv2(mesh, h.triangle, h.barycentric),
+                    tangent: super::texture::interpolated_tangent(
+                        mesh,
+                        h.triangle,
+                        h.barycentric,
+                        &DMat3::from_mat4(model),
+                    ),
+                };
                 color = super::texture::interpolated_color(mesh, h.triangle, h.barycentric);
                 Some((h.t, o + d * h.t, h.normal))
             }),
@@ -115,7 +126,11 @@ fn intersect(scene: &Scene, meshes: &[Option<MeshBvh>], origin: DVec3, dir: DVec
                 let sign = DMat3::from_mat4(model).determinant().signum();
                 let n = (cof * n_obj * sign).normalize_or_zero();
                 let facing = facing.map(|f| cof * f * sign);
-                best = Some(Hit { t, node: i, object_pos: p, normal: n, facing, material, uv, color });
+                // The bitangent's sign times det's: gbuffer.frag's cross(n, t) · w with the
+                // mirror undone.
+                let surface =
+                    super::texture::SurfacePoint { tangent: surface.tangent.map(|(t, w)| (t, w * sign)), ..surface };
+                best = Some(Hit { t, node: i, object_pos: p, normal: n, facing, material, surface, color });
             }
         }
     }
@@ -233,7 +248,7 @@ impl<'a> Caster<'a> {
                     normal: n,
                     facing: None,
                     material: None,
-                    uv: None,
+                    surface: Default::default(),
                     color: None,
                 });
                 particle = Some(s.material);
@@ -256,16 +271,24 @@ impl<'a> Caster<'a> {
         // Two-sided: a surface seen from behind is shaded as its visible side (for a mesh
         // triangle, the side its geometric normal shows, as the rasterizer decides it).
         let seen_from_behind = hit.facing.map_or(hit.normal.dot(v) < 0.0, |f| f.dot(v) < 0.0);
-        let n = if seen_from_behind { -hit.normal } else { hit.normal };
-        let kd = if material.wood && settings.wood {
+        let wooden = material.wood && settings.wood;
+        // A normal texture turns the normal before the side seen is decided (as gbuffer.frag).
+        let normal = if wooden { hit.normal } else { hit.surface.mapped_normal(scene, &material, hit.normal) };
+        let n = if seen_from_behind { -normal } else { normal };
+        let kd = if wooden {
             wood_color(hit.object_pos, &material)
         } else {
             // An image texture multiplies k_d where the mesh has coordinates, and vertex
             // colours where it has them (as on the GPU).
-            let texture = material.texture.and_then(|t| scene.textures.get(t)).zip(hit.uv);
-            let tint = texture.map_or(DVec3::ONE, |(t, uv)| super::texture::sample(&t.image, uv));
+            let uv = if material.maps.base_second_uv { hit.surface.uv2 } else { hit.surface.uv };
+            let texture = material.texture.and_then(|t| scene.textures.get(t)).zip(uv);
+            let tint = texture.map_or(DVec3::ONE, |(t, uv)| super::texture::sample_texture(t, uv).0);
             DVec3::from(material.base_color) * tint * hit.color.unwrap_or(DVec3::ONE)
         };
+        // The material's other textures at the point (none with wood, which replaces them).
+        if !wooden {
+            material = hit.surface.material(scene, &material, kd);
+        }
         let (shadowed, visible);
         let (lights, visible) = match self.settings.shadows_in(view.model) && self.casting.iter().any(|&c| c) {
             true => {

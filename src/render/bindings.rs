@@ -59,7 +59,7 @@ impl Layouts {
             &[ubo, ubo, ubo, ssbo, ssbo, maps],
         )?;
         let node = DescriptorSetLayout::new(device, "per-node blocks", &[(T::STORAGE_BUFFER, vf)])?;
-        let inputs = DescriptorSetLayout::new(device, "G-buffer inputs", &[(T::INPUT_ATTACHMENT, St::FRAGMENT); 2])?;
+        let inputs = DescriptorSetLayout::new(device, "G-buffer inputs", &[(T::INPUT_ATTACHMENT, St::FRAGMENT); 3])?;
         let post =
             DescriptorSetLayout::new(device, "post-process samplers", &[(T::COMBINED_IMAGE_SAMPLER, St::FRAGMENT); 2])?;
         // Slots, draw block, and the splat's nearest-particle words, lists and indirect draws
@@ -156,7 +156,7 @@ impl Bindings {
         let sizes = [
             size(vk::DescriptorType::UNIFORM_BUFFER, 3 * slots_n),
             size(vk::DescriptorType::STORAGE_BUFFER, 3 * slots_n),
-            size(vk::DescriptorType::INPUT_ATTACHMENT, 2),
+            size(vk::DescriptorType::INPUT_ATTACHMENT, 3),
             size(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 4 + slots_n),
         ];
         let pool = DescriptorPool::new(device, "renderer descriptors", 2 * slots_n + 3, &sizes)?;
@@ -223,7 +223,7 @@ impl Bindings {
         // SAFETY: guaranteed by the caller; the views live as long as `targets`, which the
         // renderer replaces only together with a new call of this function.
         unsafe {
-            for (i, view) in [albedo, input_surface].into_iter().enumerate() {
+            for (i, view) in [albedo, input_surface, targets.material.view].into_iter().enumerate() {
                 descriptor::write_image(
                     &self.device,
                     self.input_set,

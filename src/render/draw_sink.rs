@@ -223,6 +223,7 @@ mod tests {
                             cull: Cull::None,
                             textured: false,
                             masked: false,
+                            texels: false,
                             outline: if class == 2 { Outline::Plane } else { Outline::None },
                         },
                         random(3),
@@ -242,6 +243,7 @@ mod tests {
                 range: None,
                 textured: false,
                 masked: false,
+                texels: false,
             };
             let mut draws: Vec<Draw> = (0..len).map(draw).collect();
             let (mut runs, mut sink) = (KeyRuns::default(), NodeSink::new(None, len));

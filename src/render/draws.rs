@@ -38,6 +38,9 @@ pub struct Draw {
     pub textured: bool,
     /// Its material cuts out the pixels under its alpha cutoff.
     pub masked: bool,
+    /// Its material's metalness, roughness, occlusion or emission come from textures: it
+    /// writes the G-buffer's material texel.
+    pub texels: bool,
 }
 
 /// What selects a draw's geometry pipeline. Ordered as the draws are sorted: plain before
@@ -53,6 +56,8 @@ pub struct DrawClass {
     pub textured: bool,
     /// Pixels under the material's alpha cutoff discarded (no early depth test).
     pub masked: bool,
+    /// The material texel written (`Draw::texels`).
+    pub texels: bool,
     pub outline: Outline,
 }
 
@@ -64,6 +69,7 @@ impl Draw {
             cull: self.cull,
             textured: self.textured,
             masked: self.masked,
+            texels: self.texels,
             outline: self.outline,
         }
     }

@@ -55,6 +55,11 @@ pub struct FrameData {
 }
 
 impl FrameData {
+    /// Some draw writes the G-buffer's material texel (`Draw::texels`): the shading reads it.
+    pub fn texels(&self) -> bool {
+        self.batches.iter().any(|(class, _)| class.texels)
+    }
+
     /// Whether `view` is anti-aliased by analytic coverage (`RenderSettings::analytic_aa`).
     pub fn analytic_aa(&self, view: &ViewSetup) -> bool {
         self.settings.analytic_aa(view.contours)
@@ -261,13 +266,19 @@ pub fn build_into(
         // Vertex colours, or an image texture where the mesh has coordinates for it (procedural
         // wood replaces both).
         let textured = |material: usize, wood: bool| {
-            let image = scene.materials.get(material).and_then(|m| m.texture).is_some_and(|t| t < MAX_TEXTURES);
+            let image =
+                scene.materials.get(material).is_some_and(|m| m.maps.textures(m.texture).any(|t| t < MAX_TEXTURES));
             !wood && (has_colors || (has_uvs && image))
         };
         let masked = |material: usize| scene.materials.get(material).is_some_and(|m| m.alpha_cutoff.is_some());
+        // Per-texel material values need the coordinates too (wood replaces every texture).
+        let texels = |material: usize, wood: bool| {
+            !wood && has_uvs && scene.materials.get(material).is_some_and(|m| m.maps.per_texel())
+        };
         if parts.is_empty() {
             let (textured, masked) = (textured(node.material, wood), masked(node.material));
-            let draw = Draw { node_id, mesh: key, wood, sphere, cull, outline, range: None, textured, masked };
+            let texels = texels(node.material, wood);
+            let draw = Draw { node_id, mesh: key, wood, sphere, cull, outline, range: None, textured, masked, texels };
             keys.push((draw.class(), rank_of((key, None))), draws.len());
             draws.push(draw);
             nodes.push(node_u);
@@ -279,8 +290,8 @@ pub fn build_into(
             node_u.set_material(material as u32);
             let wood = settings.wood && scene.materials.get(material).is_some_and(|m| m.wood);
             let range = Some((part.first_index, part.index_count));
-            let (textured, masked) = (textured(material, wood), masked(material));
-            let draw = Draw { node_id, mesh: key, wood, sphere, cull, outline, range, textured, masked };
+            let (textured, masked, texels) = (textured(material, wood), masked(material), texels(material, wood));
+            let draw = Draw { node_id, mesh: key, wood, sphere, cull, outline, range, textured, masked, texels };
             keys.push((draw.class(), rank_of((key, range))), draws.len());
             draws.push(draw);
             nodes.push(node_u);

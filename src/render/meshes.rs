@@ -79,17 +79,23 @@ impl MeshCache {
 }
 
 /// One vertex's surface attributes as vertex binding 1 holds them
-/// (`gpu::pipeline::SURFACE_VERTEX_STRIDE`): texture coordinates, then the colour.
+/// (`gpu::pipeline::SURFACE_VERTEX_STRIDE`): texture coordinates, the colour, the second
+/// coordinates and the tangent.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct SurfaceVertex {
     pub uv: [f32; 2],
     /// Linear RGBA, 8 bits a channel (UNORM).
     pub color: [u8; 4],
+    pub uv2: [f32; 2],
+    /// xyz and the bitangent's sign (`MeshData::tangents`); zero: none.
+    pub tangent: [f32; 4],
 }
 
-/// A mesh's surface attributes, where it has texture coordinates or colours (the one it lacks:
-/// zero coordinates, white).
+const _: () = assert!(std::mem::size_of::<SurfaceVertex>() == crate::gpu::pipeline::SURFACE_VERTEX_STRIDE as usize);
+
+/// A mesh's surface attributes, where it has texture coordinates or colours (what it lacks:
+/// zero coordinates and tangents, white).
 pub fn surface_vertices(data: &MeshData) -> Vec<SurfaceVertex> {
     if data.uvs.is_empty() && data.colors.is_empty() {
         return Vec::new();
@@ -98,6 +104,8 @@ pub fn surface_vertices(data: &MeshData) -> Vec<SurfaceVertex> {
         .map(|i| SurfaceVertex {
             uv: data.uvs.get(i).copied().unwrap_or_default(),
             color: data.colors.get(i).copied().unwrap_or([255; 4]),
+            uv2: data.uvs2.get(i).copied().unwrap_or_default(),
+            tangent: data.tangents.get(i).copied().unwrap_or_default(),
         })
         .collect()
 }

@@ -112,6 +112,7 @@ impl Picker {
                 polygon: vk::PolygonMode::FILL,
                 blend: false,
                 color_write: true,
+                unwritten: 0,
                 samples: vk::SampleCountFlags::TYPE_1,
                 constants: Vec::new(),
             };

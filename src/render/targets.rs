@@ -19,6 +19,11 @@ pub const SURFACE_FORMAT: vk::Format = vk::Format::R32G32_UINT;
 /// multisample integer colour attachments (lavapipe's `framebufferIntegerColorSampleCounts`
 /// is 1 only), so not the packed RG32UI.
 pub const SURFACE_MS_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+/// The material texel (`passes::gbuffer::material`, include/material_texel.glsl): x the
+/// roughness (10 bits), metalness and occlusion (7 bits each), y the emissive texel's sRGB
+/// bytes, each an integer under 2²⁴ and so exact in f32. A float format: every driver
+/// multisamples it (integer ones need not be).
+pub const MATERIAL_FORMAT: vk::Format = vk::Format::R32G32_SFLOAT;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 pub const HDR_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 /// The headless output; the hardware does the sRGB encoding on write.
@@ -30,6 +35,8 @@ pub struct Targets {
     /// The HDR target always has one: the shading subpass resolves as it shades.
     pub samples: u32,
     pub albedo: Image,
+    /// The material texel (`MATERIAL_FORMAT`), as many samples as the albedo.
+    pub material: Image,
     /// Single-sample (RG32UI): what the post pass reads. With MSAA the shading subpass writes it:
     /// per pixel the surface most of its samples hold.
     pub surface: Image,
@@ -69,6 +76,11 @@ impl Targets {
             albedo: make(
                 "gbuffer albedo",
                 ALBEDO_FORMAT,
+                U::COLOR_ATTACHMENT | U::INPUT_ATTACHMENT | U::TRANSIENT_ATTACHMENT,
+            )?,
+            material: make(
+                "gbuffer material texel",
+                MATERIAL_FORMAT,
                 U::COLOR_ATTACHMENT | U::INPUT_ATTACHMENT | U::TRANSIENT_ATTACHMENT,
             )?,
             surface: make_ms(

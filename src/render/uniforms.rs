@@ -113,7 +113,14 @@ pub struct MaterialUniform {
     /// The PBR model's metallic, roughness, the dark wood rings' roughness (= roughness where
     /// no wood is drawn), unused.
     pub pbr: Vec4,
+    /// The metallic-roughness, normal, occlusion and emissive textures' indices + 1 (0: none).
+    pub maps: Vec4,
+    /// The normal texture's scale, the occlusion's strength, which textures read the second
+    /// coordinate set (`MAP_SECOND_UV_*` bits), and `MAP_FLAG_*` bits; as f32.
+    pub map_params: Vec4,
 }
+
+use crate::scene::material::MapRef;
 
 impl From<&Material> for MaterialUniform {
     fn from(m: &Material) -> Self {
@@ -134,6 +141,25 @@ impl From<&Material> for MaterialUniform {
             pbr: {
                 let (metallic, roughness) = m.metallic_roughness();
                 [metallic as f32, roughness as f32, roughness as f32, 0.0]
+            },
+            maps: {
+                let index = |r: Option<MapRef>| r.map_or(0.0, |r| r.texture as f32 + 1.0);
+                let maps = &m.maps;
+                [index(maps.metallic_roughness), index(maps.normal), index(maps.occlusion), index(maps.emissive)]
+            },
+            map_params: {
+                use crate::shader_interface as si;
+                let maps = &m.maps;
+                let second = |r: Option<MapRef>, bit: u32| if r.is_some_and(|r| r.second_uv) { bit } else { 0 };
+                let bits = if maps.base_second_uv { si::MAP_SECOND_UV_BASE } else { 0 }
+                    | second(maps.metallic_roughness, si::MAP_SECOND_UV_METALLIC_ROUGHNESS)
+                    | second(maps.normal, si::MAP_SECOND_UV_NORMAL)
+                    | second(maps.occlusion, si::MAP_SECOND_UV_OCCLUSION)
+                    | second(maps.emissive, si::MAP_SECOND_UV_EMISSIVE);
+                // A metallic-roughness texture gives Blinn-Phong and Gooch their parameters
+                // per texel, through the mapping the factors had (`gltf::material::blinn_phong`).
+                let flags = if maps.metallic_roughness.is_some() { si::MAP_FLAG_BLINN_PHONG_PER_TEXEL } else { 0 };
+                [maps.normal_scale as f32, maps.occlusion_strength as f32, bits as f32, flags as f32]
             },
         }
     }
@@ -261,10 +287,12 @@ mod tests {
             offset_of!(MaterialUniform, wood_params),
             offset_of!(MaterialUniform, emissive),
             offset_of!(MaterialUniform, pbr),
+            offset_of!(MaterialUniform, maps),
+            offset_of!(MaterialUniform, map_params),
             size_of::<MaterialUniform>(),
         ];
-        assert_eq!(material, [0, 16, 32, 48, 64, 80, 96, 112]);
-        assert_eq!(size_of::<MaterialsUniform>(), 112 * MAX_MATERIALS);
+        assert_eq!(material, [0, 16, 32, 48, 64, 80, 96, 112, 128, 144]);
+        assert_eq!(size_of::<MaterialsUniform>(), 144 * MAX_MATERIALS);
         // std430 (node.glsl's storage buffer): a uint after a vec3 fills its fourth word.
         let node = [
             offset_of!(NodeUniform, rows),

@@ -18,7 +18,7 @@ pub fn crease_normals(positions: &[Vec3], indices: &[u32], crease_deg: f64) -> M
 /// empty): corners share a vertex only where position, normal and attributes all agree, so a
 /// texture seam stays a seam.
 pub fn crease_normals_with(positions: &[Vec3], attributes: Attributes, indices: &[u32], crease_deg: f64) -> MeshData {
-    let Attributes { uvs, colors } = attributes;
+    let Attributes { uvs, uvs2, colors, .. } = attributes;
     let cos_crease = crease_deg.to_radians().cos() as f32;
     let tris: Vec<[usize; 3]> =
         indices.chunks_exact(3).map(|t| [t[0] as usize, t[1] as usize, t[2] as usize]).collect();
@@ -101,12 +101,14 @@ pub fn crease_normals_with(positions: &[Vec3], attributes: Attributes, indices: 
         let v = tris[c / 3][c % 3];
         let w = welded[v] as usize;
         let bits = [n.x.to_bits(), n.y.to_bits(), n.z.to_bits()];
-        let (uv, color) = (uvs.get(v).copied(), colors.get(v).copied());
+        let (uv, uv2, color) = (uvs.get(v).copied(), uvs2.get(v).copied(), colors.get(v).copied());
         let uv_bits = uv.map(|t| [t[0].to_bits(), t[1].to_bits()]);
+        let uv2_bits = uv2.map(|t| [t[0].to_bits(), t[1].to_bits()]);
         let mut at = head[w];
         while at != u32::MAX {
             let e = &mesh.vertices[at as usize];
-            let same_uv = uv_bits.is_none_or(|b| mesh.uvs[at as usize].map(f32::to_bits) == b);
+            let same_uv = uv_bits.is_none_or(|b| mesh.uvs[at as usize].map(f32::to_bits) == b)
+                && uv2_bits.is_none_or(|b| mesh.uvs2[at as usize].map(f32::to_bits) == b);
             let same_color = color.is_none_or(|c| mesh.colors[at as usize] == c);
             if [e[3].to_bits(), e[4].to_bits(), e[5].to_bits()] == bits && same_uv && same_color {
                 break;
@@ -118,6 +120,7 @@ pub fn crease_normals_with(positions: &[Vec3], attributes: Attributes, indices: 
             at = mesh.vertices.len() as u32;
             mesh.vertices.push([p.x, p.y, p.z, n.x, n.y, n.z]);
             mesh.uvs.extend(uv);
+            mesh.uvs2.extend(uv2);
             mesh.colors.extend(color);
             next.push(head[w]);
             head[w] = at;

@@ -46,6 +46,71 @@ pub struct Material {
     /// has texture coordinates: an MTL's `map_Kd`. Not a scene-file field.
     #[serde(skip)]
     pub texture: Option<usize>,
+    /// glTF's other core textures (and which coordinate set the base colour texture reads).
+    /// Not a scene-file field.
+    #[serde(skip)]
+    pub maps: Maps,
+}
+
+/// A texture a material samples: into `Scene::textures`, and whether it reads the mesh's
+/// second coordinate set (`MeshData::uvs2`) rather than its first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MapRef {
+    pub texture: usize,
+    pub second_uv: bool,
+}
+
+/// glTF 2.0's material textures besides the base colour (§3.9.2–§3.9.3), each read per texel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Maps {
+    /// B: metalness, G: perceptual roughness, times `metallic` and `roughness`.
+    pub metallic_roughness: Option<MapRef>,
+    /// A tangent-space normal ((2 · texel − 1) · (scale, scale, 1), normalized).
+    pub normal: Option<MapRef>,
+    pub normal_scale: f64,
+    /// R: how much indirect light (the ambient term) reaches the point, blended towards 1 by
+    /// `occlusion_strength` (1 + strength · (R − 1)).
+    pub occlusion: Option<MapRef>,
+    pub occlusion_strength: f64,
+    /// sRGB colour multiplying `emissive`.
+    pub emissive: Option<MapRef>,
+    /// The base colour texture reads the second coordinate set.
+    pub base_second_uv: bool,
+}
+
+impl Default for Maps {
+    fn default() -> Self {
+        Self {
+            metallic_roughness: None,
+            normal: None,
+            normal_scale: 1.0,
+            occlusion: None,
+            occlusion_strength: 1.0,
+            emissive: None,
+            base_second_uv: false,
+        }
+    }
+}
+
+impl Maps {
+    /// Whether a pixel's metalness, roughness, occlusion or emission come from its texels
+    /// (the G-buffer then holds them: `render::targets::MATERIAL_FORMAT`).
+    pub fn per_texel(&self) -> bool {
+        self.metallic_roughness.is_some() || self.occlusion.is_some() || self.emissive.is_some()
+    }
+
+    /// Every texture these name, with the base colour's `base`.
+    pub fn textures(&self, base: Option<usize>) -> impl Iterator<Item = usize> {
+        let maps = [self.metallic_roughness, self.normal, self.occlusion, self.emissive];
+        base.into_iter().chain(maps.into_iter().flatten().map(|m| m.texture))
+    }
+
+    /// Every texture index moved by `f` (a scene adopting a file's textures).
+    pub fn map_textures(&mut self, f: impl Fn(usize) -> Option<usize>) {
+        for slot in [&mut self.metallic_roughness, &mut self.normal, &mut self.occlusion, &mut self.emissive] {
+            *slot = slot.and_then(|m| f(m.texture).map(|texture| MapRef { texture, ..m }));
+        }
+    }
 }
 
 impl Default for Material {
@@ -70,6 +135,7 @@ impl Default for Material {
             octaves: 8,
             ring_fall: 0.25,
             texture: None,
+            maps: Maps::default(),
         }
     }
 }

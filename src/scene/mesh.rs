@@ -31,9 +31,16 @@ pub struct MeshData {
     /// Texture coordinates, one per vertex (OBJ `vt`, origin at the image's bottom left), or
     /// empty: kept only when a material of the mesh has an image texture.
     pub uvs: Vec<[f32; 2]>,
+    /// A second set of texture coordinates (as `uvs`), one per vertex, or empty: kept only
+    /// when a material's textures read two sets or two texture transforms.
+    pub uvs2: Vec<[f32; 2]>,
     /// Vertex colours (glTF's COLOR_0, linear RGBA, 8 bits a channel) multiplying the base
     /// colour, one per vertex, or empty.
     pub colors: Vec<[u8; 4]>,
+    /// Tangents (xyz, unit) with the bitangent's sign in w (glTF's TANGENT: bitangent =
+    /// cross(normal, tangent) · w, pointing up the image), one per vertex, or empty: kept only
+    /// where a material has a normal texture (zero elsewhere).
+    pub tangents: Vec<[f32; 4]>,
     /// The image textures its MTL materials name (their `texture` indexes these until the
     /// scene adopts them).
     pub textures: Vec<std::sync::Arc<super::texture::TextureData>>,
@@ -46,7 +53,10 @@ type Extent = (Option<(Vec3, Vec3)>, (Vec3, f32));
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Attributes<'a> {
     pub uvs: &'a [[f32; 2]],
+    pub uvs2: &'a [[f32; 2]],
     pub colors: &'a [[u8; 4]],
+    /// Kept where the normals are; made anew (`super::tangents`) where normals are made.
+    pub tangents: &'a [[f32; 4]],
 }
 
 /// A run of triangles with one material.
@@ -71,7 +81,9 @@ impl PartialEq for MeshData {
         self.vertices == other.vertices
             && self.indices == other.indices
             && self.uvs == other.uvs
+            && self.uvs2 == other.uvs2
             && self.colors == other.colors
+            && self.tangents == other.tangents
     }
 }
 
@@ -90,7 +102,9 @@ impl MeshData {
             materials: Vec::new(),
             sources: Vec::new(),
             uvs: Vec::new(),
+            uvs2: Vec::new(),
             colors: Vec::new(),
+            tangents: Vec::new(),
             textures: Vec::new(),
         }
     }
@@ -136,6 +150,7 @@ impl MeshData {
         let (base, texture_base) = (materials.len(), textures.len());
         materials.extend(own.into_iter().map(|mut m| {
             m.texture = m.texture.map(|t| texture_base + t);
+            m.maps.map_textures(|t| Some(texture_base + t));
             m
         }));
         textures.extend(own_textures);
@@ -146,7 +161,8 @@ impl MeshData {
     /// Appends triangles (`triangles`: indices into `positions`, all in range) with their
     /// vertices: triangles of zero area are dropped; `normals` (one per position) are kept
     /// when every one is finite and non-zero, else normals are made with creases sharper than
-    /// `crease_deg`; the `attributes` (one per position, or empty) go along.
+    /// `crease_deg`; the `attributes` (one per position, or empty) go along. Returns whether
+    /// the normals (and tangents) were kept; where they were made, tangents are zero.
     pub fn append_triangles(
         &mut self,
         positions: &[Vec3],
@@ -154,7 +170,7 @@ impl MeshData {
         attributes: Attributes,
         triangles: &[u32],
         crease_deg: f64,
-    ) {
+    ) -> bool {
         let mut indices = Vec::with_capacity(triangles.len());
         for tri in triangles.chunks_exact(3) {
             let [a, b, c] = [positions[tri[0] as usize], positions[tri[1] as usize], positions[tri[2] as usize]];
@@ -173,15 +189,22 @@ impl MeshData {
                 self.vertices.push([p.x, p.y, p.z, n.x, n.y, n.z]);
             }
             self.uvs.extend_from_slice(attributes.uvs);
+            self.uvs2.extend_from_slice(attributes.uvs2);
             self.colors.extend_from_slice(attributes.colors);
+            self.tangents.extend_from_slice(attributes.tangents);
             self.indices.extend(indices.iter().map(|i| i + base));
         } else {
             let generated = crease_normals_with(positions, attributes, &indices, crease_deg);
             self.vertices.extend_from_slice(&generated.vertices);
             self.uvs.extend_from_slice(&generated.uvs);
+            self.uvs2.extend_from_slice(&generated.uvs2);
             self.colors.extend_from_slice(&generated.colors);
+            if !attributes.tangents.is_empty() {
+                self.tangents.resize(self.vertices.len(), [0.0; 4]);
+            }
             self.indices.extend(generated.indices.iter().map(|i| i + base));
         }
+        normals_ok
     }
 
     /// A sphere around every position: the bounding box's centre and the farthest position
@@ -213,7 +236,8 @@ impl MeshData {
         self.smooth.get_or_init(|| super::edges::smooth_surface(self))
     }
 
-    /// Turns positions and normals so `up` points up (before the mesh is first drawn or bounded).
+    /// Turns positions, normals and tangents so `up` points up (before the mesh is first drawn
+    /// or bounded).
     pub fn turn_up(&mut self, up: Up) {
         if up == Up::Y {
             return;
@@ -222,6 +246,10 @@ impl MeshData {
             let [px, py, pz] = up.turn([v[0], v[1], v[2]]);
             let [nx, ny, nz] = up.turn([v[3], v[4], v[5]]);
             *v = [px, py, pz, nx, ny, nz];
+        }
+        for t in &mut self.tangents {
+            let [x, y, z] = up.turn([t[0], t[1], t[2]]);
+            *t = [x, y, z, t[3]];
         }
         self.sphere = Default::default();
     }

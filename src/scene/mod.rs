@@ -26,6 +26,7 @@ pub mod obj;
 pub mod save;
 pub mod shadow_scenes;
 pub mod staging;
+pub mod tangents;
 pub mod texture;
 pub mod up;
 

@@ -1,7 +1,8 @@
-//! Image textures of materials (MTL `map_Kd`, glTF base colour textures): decoded PNG or JPEG texels, sRGB-encoded as the file
-//! holds them, shared between the meshes and materials that use them. The GPU samples them
-//! with mipmaps (`render/textures.rs`); the reference samples the same texels
-//! (`reference::shading::sample_texture`).
+//! Image textures of materials (MTL `map_Kd`, glTF's base colour, metallic-roughness, normal,
+//! occlusion and emissive textures): decoded PNG or JPEG texels as the file holds them, with
+//! how they are sampled, shared between the meshes and materials that use them. The GPU
+//! samples them with mipmaps (`render/textures.rs`); the reference samples the same texels
+//! (`reference::texture`).
 
 use crate::image::RgbaImage;
 use std::path::PathBuf;
@@ -17,15 +18,54 @@ pub struct TextureData {
     /// The file it was read from (messages, hot reload).
     pub path: PathBuf,
     pub image: RgbaImage,
+    /// How its texels are read: colour (sRGB-decoded) or data, and its sampler.
+    pub sampling: Sampling,
     /// Unique per texture read, for the GPU's texture cache (like `MeshData::id`).
     id: u64,
 }
 
+/// How a texture coordinate outside [0, 1] is brought back (glTF 2.0 §5.26, `wrapS`/`wrapT`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Wrap {
+    #[default]
+    Repeat,
+    MirroredRepeat,
+    ClampToEdge,
+}
+
+/// How a texture is sampled: its texels' encoding and the sampler glTF's `samplers` name
+/// (§3.8.4: without one, repeat with the implementation's filtering — trilinear here).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Sampling {
+    /// Colour (base colour, emissive: sRGB-encoded, decoded before filtering) or data
+    /// (metallic-roughness, normal, occlusion: the values as stored).
+    pub srgb: bool,
+    /// `[u, v]`.
+    pub wrap: [Wrap; 2],
+    /// Nearest texel when magnified, else bilinear.
+    pub mag_nearest: bool,
+    /// Nearest texel within a mip level when minified, else bilinear.
+    pub min_nearest: bool,
+    /// Between mip levels: `None` samples the full-resolution level only; `Some(false)` the
+    /// nearest level, `Some(true)` blends the two nearest.
+    pub mipmaps: Option<bool>,
+}
+
+impl Default for Sampling {
+    fn default() -> Self {
+        Self { srgb: true, wrap: [Wrap::Repeat; 2], mag_nearest: false, min_nearest: false, mipmaps: Some(true) }
+    }
+}
+
 impl TextureData {
     pub fn new(path: PathBuf, image: RgbaImage) -> Arc<Self> {
+        Self::sampled(path, image, Sampling::default())
+    }
+
+    pub fn sampled(path: PathBuf, image: RgbaImage, sampling: Sampling) -> Arc<Self> {
         static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
         let id = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        Arc::new(Self { path, image, id })
+        Arc::new(Self { path, image, sampling, id })
     }
 
     pub fn id(&self) -> u64 {

@@ -60,6 +60,7 @@ impl FringeKey {
             polygon: vk::PolygonMode::FILL,
             blend: true,
             color_write: true,
+            unwritten: 0,
             samples: super::samples(false),
             constants: vec![
                 (si::SPEC_COVERAGE, self.coverage.code()),

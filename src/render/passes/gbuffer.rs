@@ -7,7 +7,7 @@ use super::PassId;
 use crate::gpu::render_pass::{attachment, RenderPass};
 use crate::gpu::{Device, GpuResult};
 use crate::render::targets::{
-    sample_flags, ALBEDO_FORMAT, DEPTH_FORMAT, HDR_FORMAT, SURFACE_FORMAT, SURFACE_MS_FORMAT,
+    sample_flags, ALBEDO_FORMAT, DEPTH_FORMAT, HDR_FORMAT, MATERIAL_FORMAT, SURFACE_FORMAT, SURFACE_MS_FORMAT,
 };
 use crate::shader_interface as si;
 use ash::vk;
@@ -86,6 +86,21 @@ pub const HDR: u32 = 3;
 pub const SURFACE_SINGLE: u32 = 4;
 /// MSAA pass only: the edge mask, a 1-sample depth the shading subpass writes and tests.
 pub const MASK: u32 = 5;
+
+/// The material texel (metalness, roughness, occlusion, emission from a material's textures;
+/// `targets::MATERIAL_FORMAT`), last: 4, or MSAA's 6. Written by the draws whose material reads
+/// them per texel (the others leave it alone) and read by the shading subpass where the frame
+/// has such a draw; never leaves the pass.
+/// The geometry subpass's colour output (fragment location) of the material texel.
+pub const MATERIAL_OUTPUT: u32 = 2;
+
+pub const fn material(msaa: bool) -> u32 {
+    if msaa {
+        6
+    } else {
+        4
+    }
+}
 
 use vk::AccessFlags as A;
 use vk::ImageLayout as L;
@@ -185,14 +200,20 @@ fn gbuffer_into(device: &Arc<Device>, direct: Option<Direct>, samples: u32) -> G
         // Cleared to MSAA_MASK_CLEAR: no shading draw passes where the classifier wrote nothing.
         attachments.push(attachment(DEPTH_FORMAT, Load::CLEAR, Store::DONT_CARE, L::DEPTH_STENCIL_ATTACHMENT_OPTIMAL));
     }
+    // Read only where a draw wrote it (its material's texels): never cleared nor stored.
+    attachments
+        .push(attachment(MATERIAL_FORMAT, Load::DONT_CARE, Store::DONT_CARE, L::SHADER_READ_ONLY_OPTIMAL).samples(ms));
+    let material = material(msaa);
     let geometry_colors = [
         vk::AttachmentReference { attachment: ALBEDO, layout: L::COLOR_ATTACHMENT_OPTIMAL },
         vk::AttachmentReference { attachment: SURFACE, layout: L::COLOR_ATTACHMENT_OPTIMAL },
+        vk::AttachmentReference { attachment: material, layout: L::COLOR_ATTACHMENT_OPTIMAL },
     ];
     let geometry_depth = vk::AttachmentReference { attachment: DEPTH, layout: L::DEPTH_STENCIL_ATTACHMENT_OPTIMAL };
     let shading_inputs = [
         vk::AttachmentReference { attachment: ALBEDO, layout: L::SHADER_READ_ONLY_OPTIMAL },
         vk::AttachmentReference { attachment: SURFACE, layout: L::SHADER_READ_ONLY_OPTIMAL },
+        vk::AttachmentReference { attachment: material, layout: L::SHADER_READ_ONLY_OPTIMAL },
     ];
     let shading_colors = [
         vk::AttachmentReference { attachment: HDR, layout: L::COLOR_ATTACHMENT_OPTIMAL },
@@ -292,7 +313,8 @@ fn gbuffer_into(device: &Arc<Device>, direct: Option<Direct>, samples: u32) -> G
     RenderPass::new(device, &info, name)
 }
 
-/// The clear values of a G-buffer pass with `attachments` attachments (4, or MSAA's 6).
+/// The clear values of a G-buffer pass with `attachments` attachments (5, or MSAA's 7; the
+/// material texel, last, is not cleared).
 pub fn clears(reversed_z: bool, attachments: usize) -> Vec<vk::ClearValue> {
     let depth = if reversed_z { 0.0 } else { 1.0 };
     let clears = [

@@ -30,6 +30,8 @@ pub struct GeometryKey {
     pub textured: bool,
     /// The material's alpha cutoff discards.
     pub masked: bool,
+    /// The material texel is written (`Draw::texels`).
+    pub texels: bool,
     /// In the direct G-buffer pass (no post pass; `FrameData::direct`).
     pub direct: bool,
     /// Analytic anti-aliasing: the outline whose partly covered pixels are left to the fringe.
@@ -58,6 +60,7 @@ impl GeometryKey {
             cull: class.cull,
             textured: class.textured && !per_vertex,
             masked: class.masked,
+            texels: class.texels && !per_vertex,
             direct: data.direct,
             coverage: if data.analytic_aa(view) { class.outline } else { Outline::None },
             msaa: settings.aa.msaa(),
@@ -76,7 +79,7 @@ impl GeometryKey {
             layout: c.layouts.geometry,
             render_pass: c.passes.gbuffer_for(self.direct, self.msaa).raw,
             subpass: 0,
-            color_attachments: 2,
+            color_attachments: 3,
             mesh_input: if self.textured { MeshInput::PositionNormalUv } else { MeshInput::PositionNormal },
             depth_compare: Some(super::depth_compare(self.reversed_z)),
             depth_write: true,
@@ -85,6 +88,7 @@ impl GeometryKey {
             polygon: vk::PolygonMode::FILL,
             blend: false,
             color_write: true,
+            unwritten: if self.texels { 0 } else { 1 << super::gbuffer::MATERIAL_OUTPUT },
             samples: super::samples(self.msaa),
             constants: vec![
                 (si::SPEC_WOOD, self.wood as u32),
@@ -94,6 +98,7 @@ impl GeometryKey {
                 (si::SPEC_BAND_LIMIT, self.band_limit as u32),
                 (si::SPEC_TEXTURED, self.textured as u32),
                 (si::SPEC_ALPHA_MASK, self.masked as u32),
+                (si::SPEC_MATERIAL_TEXELS, self.texels as u32),
                 (si::SPEC_COVERAGE, self.coverage.code()),
             ]
             .into_iter()

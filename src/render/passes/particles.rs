@@ -51,7 +51,7 @@ impl ParticleKey {
             layout: c.layouts.particles,
             render_pass: c.passes.gbuffer_for(self.direct, self.msaa).raw,
             subpass: 0,
-            color_attachments: 2,
+            color_attachments: 3,
             mesh_input: MeshInput::None,
             depth_compare: Some(super::depth_compare(self.reversed_z)),
             depth_write: true,
@@ -60,6 +60,8 @@ impl ParticleKey {
             polygon: vk::PolygonMode::FILL,
             blend: false,
             color_write: true,
+            // Particles' materials have no texels: the material texel is left alone.
+            unwritten: 1 << super::gbuffer::MATERIAL_OUTPUT,
             samples: super::samples(self.msaa),
             constants: vec![(si::SPEC_WOOD, self.wood as u32), (si::SPEC_BAND_LIMIT, self.band_limit as u32)],
         }

@@ -78,20 +78,23 @@ pub struct ShadeKey {
     pub direct: bool,
     /// `None`: the single-sample G-buffer.
     pub msaa: Option<MsaaStep>,
+    /// The material texel is read (`FrameData::texels`).
+    pub texels: bool,
 }
 
 impl ShadeKey {
     pub fn new(data: &FrameData, view: &ViewSetup, msaa: Option<MsaaStep>) -> Self {
-        let (reversed_z, direct) = (data.settings.reversed_z, data.direct);
+        let (reversed_z, direct, texels) = (data.settings.reversed_z, data.direct, data.texels());
         if msaa == Some(MsaaStep::Classify) {
             // The same for every model.
-            ShadeKey { reversed_z, lighting: Lighting::None, lights: LightSetup::default(), direct, msaa }
+            ShadeKey { reversed_z, lighting: Lighting::None, lights: LightSetup::default(), direct, msaa, texels }
         } else if data.settings.bench.per_vertex {
-            ShadeKey { reversed_z, lighting: Lighting::PerVertex, lights: LightSetup::default(), direct, msaa }
+            let lights = LightSetup::default();
+            ShadeKey { reversed_z, lighting: Lighting::PerVertex, lights, direct, msaa, texels: false }
         } else {
             let lighting = Lighting::Model(view.model);
             let lights = data.lights.in_view(&data.settings, view.model);
-            ShadeKey { reversed_z, lighting, lights, direct, msaa }
+            ShadeKey { reversed_z, lighting, lights, direct, msaa, texels }
         }
     }
 
@@ -122,12 +125,14 @@ impl ShadeKey {
             // MSAA: HDR and the single-sample surface (neither by the classifying draw).
             color_attachments: if self.msaa.is_some() { 2 } else { 1 },
             color_write: !classify,
+            unwritten: 0,
             depth_write: classify,
             depth_bias: None,
             constants: [
                 (si::SPEC_SHADE_MODEL, self.lighting.code()),
                 (si::SPEC_DIRECT, self.direct as u32),
                 (si::SPEC_MSAA_STEP, self.msaa.map_or(0, MsaaStep::code)),
+                (si::SPEC_MATERIAL_TEXELS, self.texels as u32),
             ]
             .into_iter()
             .chain(self.lights.constants())
@@ -186,6 +191,7 @@ pub(super) fn full_screen<'a>(
         polygon: vk::PolygonMode::FILL,
         blend: false,
         color_write: true,
+        unwritten: 0,
         samples: super::samples(false),
         constants: Vec::new(),
     }

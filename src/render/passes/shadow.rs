@@ -49,6 +49,7 @@ impl ShadowKey {
             polygon: vk::PolygonMode::FILL,
             blend: false,
             color_write: false,
+            unwritten: 0,
             samples: vk::SampleCountFlags::TYPE_1,
             constants: Vec::new(),
         }

@@ -151,10 +151,13 @@ fn gbuffer_framebuffer(device: &Arc<Device>, pass: &RenderPass, t: &Targets, hdr
 
 /// The attachments of a G-buffer pass whose attachment 3 is `colour` (HDR or the output):
 /// MSAA's (renderpass::gbuffer_ms) put the 4-sample surface at 1, the single one and the edge
-/// mask last.
+/// mask after the colour; the material texel is last.
 fn gbuffer_views(t: &Targets, colour: vk::ImageView) -> Vec<vk::ImageView> {
+    let material = t.material.view;
     match (&t.surface_ms, &t.mask) {
-        (Some(ms), Some(mask)) => vec![t.albedo.view, ms.view, t.depth.view, colour, t.surface.view, mask.view],
-        _ => vec![t.albedo.view, t.surface.view, t.depth.view, colour],
+        (Some(ms), Some(mask)) => {
+            vec![t.albedo.view, ms.view, t.depth.view, colour, t.surface.view, mask.view, material]
+        }
+        _ => vec![t.albedo.view, t.surface.view, t.depth.view, colour, material],
     }
 }

@@ -1,11 +1,12 @@
 //! glTF materials as illum's: metallic-roughness mapped to the Blinn-Phong and Gooch
-//! parameters (docs/methods.md states the mapping), base colour textures decoded (PNG, JPEG;
-//! a missing or undecodable one is a note and the base colour) with their texture transform
-//! (KHR_texture_transform) kept for the texture coordinates.
+//! parameters (docs/methods.md states the mapping), every core texture — base colour,
+//! metallic-roughness, normal, occlusion, emissive — decoded (PNG, JPEG; a missing or
+//! undecodable one is a note and the factor alone) with its sampler and its coordinate set and
+//! texture transform (KHR_texture_transform), which the mesh's vertices carry.
 
 use super::document::{uri_bytes, uri_file, Asset, Log};
-use crate::scene::material::Material;
-use crate::scene::texture::{TextureData, MAX_TEXTURE_BYTES, MAX_TEXTURE_SIDE};
+use crate::scene::material::{MapRef, Material};
+use crate::scene::texture::{Sampling, TextureData, Wrap, MAX_TEXTURE_BYTES, MAX_TEXTURE_SIDE};
 use crate::scene::MAX_TEXTURES;
 use std::path::Path;
 use std::sync::Arc;
@@ -31,10 +32,46 @@ impl UvMap {
 /// The file's materials (and, last, glTF's default material for primitives without one).
 pub struct Materials {
     pub materials: Vec<Material>,
-    /// Per material: its base colour texture's coordinates, where it has a texture.
-    pub uv_maps: Vec<Option<UvMap>>,
-    /// The decoded images the materials' `texture` index.
+    /// Per material: the maps of its textures' coordinates — the first set a mesh's vertices
+    /// carry and the second (`MapRef::second_uv`), where it has textures.
+    pub uv_maps: Vec<[Option<UvMap>; 2]>,
+    /// The decoded images the materials' textures index.
     pub textures: Vec<Arc<TextureData>>,
+}
+
+/// One texture a material names, as read: the texture, its coordinate map, and the
+/// kind's extra factor (a normal texture's scale, an occlusion texture's strength).
+struct Named<'a> {
+    texture: gltf::Texture<'a>,
+    uv: UvMap,
+    factor: f64,
+}
+
+/// The kinds of texture a material has, in the order their coordinate maps are assigned.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    BaseColor,
+    MetallicRoughness,
+    Normal,
+    Occlusion,
+    Emissive,
+}
+
+impl Kind {
+    fn name(self) -> &'static str {
+        match self {
+            Kind::BaseColor => "base colour",
+            Kind::MetallicRoughness => "metallic-roughness",
+            Kind::Normal => "normal",
+            Kind::Occlusion => "occlusion",
+            Kind::Emissive => "emissive",
+        }
+    }
+
+    /// Colour textures are sRGB-encoded (§3.9.2, §3.9.3); the others hold data.
+    fn srgb(self) -> bool {
+        matches!(self, Kind::BaseColor | Kind::Emissive)
+    }
 }
 
 /// A metallic-roughness material (`base` linear RGB) as illum's: its base colour, metallic and
@@ -67,8 +104,9 @@ pub fn blinn_phong(name: String, base: [f64; 3], metallic: f64, roughness: f64) 
 /// drawn differently from the file, and the image files read.
 pub fn materials(asset: &Asset, log: &mut Log) -> Materials {
     let mut out = Materials { materials: Vec::new(), uv_maps: Vec::new(), textures: Vec::new() };
-    let mut images: Vec<(usize, Option<usize>)> = Vec::new();
-    let (mut blend, mut emissive) = (Vec::new(), Vec::new());
+    // Each (image, sampling) decoded once: a colour and a data use of one image are two.
+    let mut decoded: Vec<((usize, Sampling), Result<usize, String>)> = Vec::new();
+    let (mut blend, mut third_maps) = (Vec::new(), Vec::new());
     for m in asset.doc.materials() {
         let i = m.index().unwrap_or(0);
         let name = m.name().map_or_else(|| format!("materials[{i}]"), str::to_string);
@@ -85,35 +123,102 @@ pub fn materials(asset: &Asset, log: &mut Log) -> Materials {
             }
             gltf::material::AlphaMode::Blend => blend.push(name.clone()),
         }
-        // KHR_materials_emissive_strength scales the factor; the emissive texture is not drawn.
+        // KHR_materials_emissive_strength scales the factor.
         let strength = m.emissive_strength().unwrap_or(1.0) as f64;
         material.emissive = m.emissive_factor().map(|e| e as f64 * strength);
-        if m.emissive_texture().is_some() {
-            emissive.push(name.clone());
+        fn info(i: gltf::texture::Info<'_>) -> Named<'_> {
+            Named { uv: uv_map_of(&i), texture: i.texture(), factor: 1.0 }
         }
-        let mut uv_map = None;
-        if let Some(info) = pbr.base_color_texture() {
-            let image = info.texture().source().index();
-            let known = images.iter().find(|(at, _)| *at == image).map(|(_, t)| *t);
-            let slot = match known {
-                Some(slot) => slot,
+        let named = [
+            (Kind::BaseColor, pbr.base_color_texture().map(info)),
+            (Kind::MetallicRoughness, pbr.metallic_roughness_texture().map(info)),
+            (
+                Kind::Normal,
+                m.normal_texture().map(|t| Named {
+                    uv: uv_map_from(t.tex_coord(), t.extension_value("KHR_texture_transform")),
+                    texture: t.texture(),
+                    factor: t.scale() as f64,
+                }),
+            ),
+            (
+                Kind::Occlusion,
+                m.occlusion_texture().map(|t| Named {
+                    uv: uv_map_from(t.tex_coord(), t.extension_value("KHR_texture_transform")),
+                    texture: t.texture(),
+                    factor: t.strength() as f64,
+                }),
+            ),
+            (Kind::Emissive, m.emissive_texture().map(info)),
+        ];
+        let mut maps: [Option<UvMap>; 2] = [None, None];
+        for (kind, named) in named {
+            let Some(named) = named else { continue };
+            let sampling = sampling_of(&named.texture, kind.srgb());
+            let image = named.texture.source().index();
+            let slot = match decoded.iter().find(|(key, _)| *key == (image, sampling)) {
+                Some((_, Ok(slot))) => Some(*slot),
+                // The same image failed for another texture: said again for this one.
+                Some((_, Err(why))) => {
+                    log.notes.push(unusable(&name, kind.name(), why));
+                    None
+                }
                 None => {
-                    let slot = texture(asset, log, &mut out.textures, image, &name);
-                    images.push((image, slot));
-                    slot
+                    let slot = texture(asset, &mut out.textures, image, sampling);
+                    match &slot {
+                        Err(why) => log.notes.push(unusable(&name, kind.name(), why)),
+                        // Its file is watched (hot reload), where it has one.
+                        Ok(slot) if out.textures[*slot].path.is_file() => {
+                            log.sources.push(out.textures[*slot].path.clone())
+                        }
+                        Ok(_) => {}
+                    }
+                    decoded.push(((image, sampling), slot.clone()));
+                    slot.ok()
                 }
             };
-            if let Some(slot) = slot {
-                material.texture = Some(slot);
-                uv_map = Some(uv_map_of(&info));
+            let Some(texture) = slot else { continue };
+            // The first two distinct coordinate maps ride on the vertices; a third is read
+            // through the first (noted).
+            let second_uv = match maps {
+                [None, _] => {
+                    maps[0] = Some(named.uv);
+                    false
+                }
+                [Some(first), _] if first == named.uv => false,
+                [_, None] => {
+                    maps[1] = Some(named.uv);
+                    true
+                }
+                [_, Some(second)] if second == named.uv => true,
+                _ => {
+                    third_maps.push(format!("{} ({})", crate::files::quote(&name), kind.name()));
+                    false
+                }
+            };
+            let map = Some(MapRef { texture, second_uv });
+            match kind {
+                Kind::BaseColor => {
+                    material.texture = Some(texture);
+                    material.maps.base_second_uv = second_uv;
+                }
+                Kind::MetallicRoughness => material.maps.metallic_roughness = map,
+                Kind::Normal => {
+                    material.maps.normal = map;
+                    material.maps.normal_scale = named.factor;
+                }
+                Kind::Occlusion => {
+                    material.maps.occlusion = map;
+                    material.maps.occlusion_strength = named.factor.clamp(0.0, 1.0);
+                }
+                Kind::Emissive => material.maps.emissive = map,
             }
         }
         out.materials.push(material);
-        out.uv_maps.push(uv_map);
+        out.uv_maps.push(maps);
     }
     // glTF's default material (§3.9.1: base colour 1, metallic 1, roughness 1).
     out.materials.push(blinn_phong("glTF default".into(), [1.0; 3], 1.0, 1.0));
-    out.uv_maps.push(None);
+    out.uv_maps.push([None, None]);
     let listed = |names: &[String]| names.iter().map(|n| crate::files::quote(n)).collect::<Vec<_>>().join(", ");
     if !blend.is_empty() {
         log.notes.push(format!(
@@ -121,36 +226,86 @@ pub fn materials(asset: &Asset, log: &mut Log) -> Materials {
             listed(&blend)
         ));
     }
-    if !emissive.is_empty() {
-        log.notes.push(format!("emissive textures are not drawn (their factor is): {}", listed(&emissive)));
+    if !third_maps.is_empty() {
+        log.notes.push(format!(
+            "a third coordinate set or texture transform in one material is read through its first: {}",
+            third_maps.join(", ")
+        ));
     }
     out
 }
 
-/// The map of a texture reference: its coordinate set and its KHR_texture_transform.
-fn uv_map_of(info: &gltf::texture::Info) -> UvMap {
-    let identity = UvMap { set: info.tex_coord(), matrix: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] };
-    let Some(t) = info.texture_transform() else { return identity };
-    let ([ox, oy], [sx, sy], r) = (t.offset(), t.scale(), t.rotation());
-    let (s, c) = r.sin_cos();
-    UvMap {
-        set: t.tex_coord().unwrap_or(identity.set),
-        // translation · rotation · scale, the rotation as the extension's
-        // [[cos, sin], [−sin, cos]].
-        matrix: [[c * sx, s * sy, ox], [-s * sx, c * sy, oy]],
+/// How a texture is sampled: its sampler's filters and wrap modes (§3.8.4, §5.26), `srgb` for
+/// a colour texture.
+fn sampling_of(texture: &gltf::Texture, srgb: bool) -> Sampling {
+    use gltf::texture::{MagFilter, MinFilter, WrappingMode};
+    let s = texture.sampler();
+    let wrap = |w: WrappingMode| match w {
+        WrappingMode::ClampToEdge => Wrap::ClampToEdge,
+        WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
+        WrappingMode::Repeat => Wrap::Repeat,
+    };
+    let (min_nearest, mipmaps) = match s.min_filter() {
+        None | Some(MinFilter::LinearMipmapLinear) => (false, Some(true)),
+        Some(MinFilter::Nearest) => (true, None),
+        Some(MinFilter::Linear) => (false, None),
+        Some(MinFilter::NearestMipmapNearest) => (true, Some(false)),
+        Some(MinFilter::LinearMipmapNearest) => (false, Some(false)),
+        Some(MinFilter::NearestMipmapLinear) => (true, Some(true)),
+    };
+    Sampling {
+        srgb,
+        wrap: [wrap(s.wrap_s()), wrap(s.wrap_t())],
+        mag_nearest: s.mag_filter() == Some(MagFilter::Nearest),
+        min_nearest,
+        mipmaps,
     }
 }
 
-/// Decodes image `image` into `textures` and returns its slot; `None` (with a note) when it
-/// cannot be read or decoded, or the texture slots are full: the material keeps its colour.
+/// The map of a texture reference: its coordinate set and its KHR_texture_transform.
+fn uv_map_of(info: &gltf::texture::Info) -> UvMap {
+    match info.texture_transform() {
+        None => uv_map_from(info.tex_coord(), None),
+        Some(t) => transform(info.tex_coord(), t.offset(), t.rotation(), t.scale(), t.tex_coord()),
+    }
+}
+
+/// The map of a normal or occlusion texture reference, whose KHR_texture_transform the gltf
+/// crate leaves as JSON (`extension`); a malformed one is read as absent.
+fn uv_map_from(set: u32, extension: Option<&serde_json::Value>) -> UvMap {
+    let Some(t) = extension else { return transform(set, [0.0; 2], 0.0, [1.0; 2], None) };
+    let pair = |key: &str, default: [f32; 2]| -> [f32; 2] {
+        match t.get(key).and_then(|v| v.as_array()).map(|a| a.iter().map(|x| x.as_f64()).collect::<Vec<_>>()) {
+            Some(v) if v.len() == 2 && v.iter().all(Option::is_some) => [v[0].unwrap() as f32, v[1].unwrap() as f32],
+            _ => default,
+        }
+    };
+    let rotation = t.get("rotation").and_then(|v| v.as_f64()).unwrap_or(0.0) as f32;
+    let set_override = t.get("texCoord").and_then(|v| v.as_u64()).map(|v| v as u32);
+    transform(set, pair("offset", [0.0; 2]), rotation, pair("scale", [1.0; 2]), set_override)
+}
+
+/// translation · rotation · scale, the rotation as the extension's [[cos, sin], [−sin, cos]].
+fn transform(set: u32, [ox, oy]: [f32; 2], r: f32, [sx, sy]: [f32; 2], set_override: Option<u32>) -> UvMap {
+    let (s, c) = r.sin_cos();
+    UvMap { set: set_override.unwrap_or(set), matrix: [[c * sx, s * sy, ox], [-s * sx, c * sy, oy]] }
+}
+
+/// The note for a texture that cannot be used: the material keeps its factor.
+fn unusable(material: &str, kind: &str, why: &str) -> String {
+    format!("material {}: {kind} texture {why}; drawn with its factor", crate::files::quote(material))
+}
+
+/// Decodes image `image` into `textures` and returns its slot, or why it cannot be used (unreadable, undecodable, or the texture
+/// slots full).
 fn texture(
     asset: &Asset,
-    log: &mut Log,
     textures: &mut Vec<Arc<TextureData>>,
     image: usize,
-    material: &str,
-) -> Option<usize> {
-    let source = asset.doc.images().nth(image)?.source();
+    sampling: Sampling,
+) -> Result<usize, String> {
+    let label = format!("images[{image}]");
+    let source = asset.doc.images().nth(image).ok_or_else(|| format!("{label} does not exist"))?.source();
     let (bytes, path) = match source {
         gltf::image::Source::View { view, .. } => {
             let bytes = asset.buffers[view.buffer().index()].get(view.offset()..view.offset() + view.length());
@@ -168,36 +323,20 @@ fn texture(
     };
     // The image's file where it has one ("images[3] (FlightHelmet_normal.png)"): what a user
     // can look for.
-    let label = format!("images[{image}]");
     let named = match &path {
         Some(file) => format!("{label} ({})", file.file_name().map_or(file.display(), |n| Path::new(n).display())),
         None => label.clone(),
     };
-    let decoded = bytes.and_then(|b| match b.is_empty() {
+    let image = bytes.and_then(|b| match b.is_empty() {
         true => Err(format!("{named}: empty file")),
         false => crate::image::decode_image(&b, &named, MAX_TEXTURE_SIDE),
-    });
-    let note = |why: String| {
-        format!("material {}: base colour texture {why}; drawn with its base colour", crate::files::quote(material))
-    };
-    match decoded {
-        Err(e) => {
-            log.notes.push(note(e));
-            None
-        }
-        Ok(_) if textures.len() >= MAX_TEXTURES => {
-            log.notes.push(note(format!("{label} left out: at most {MAX_TEXTURES} textures are supported")));
-            None
-        }
-        Ok(image) => {
-            let path = path.unwrap_or_else(|| std::path::PathBuf::from(format!("{}#{label}", asset.origin)));
-            if path.is_file() {
-                log.sources.push(path.clone());
-            }
-            textures.push(TextureData::new(path, image));
-            Some(textures.len() - 1)
-        }
+    })?;
+    if textures.len() >= MAX_TEXTURES {
+        return Err(format!("{named} left out: at most {MAX_TEXTURES} textures are supported"));
     }
+    let path = path.unwrap_or_else(|| std::path::PathBuf::from(format!("{}#{label}", asset.origin)));
+    textures.push(TextureData::sampled(path, image, sampling));
+    Ok(textures.len() - 1)
 }
 
 #[cfg(test)]

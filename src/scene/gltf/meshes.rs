@@ -1,7 +1,8 @@
 //! glTF meshes as illum's: one `MeshData` per mesh, one part per primitive with its
 //! material; strips and fans turned into lists, points and lines left out; positions checked
 //! finite, indices checked in range; normals kept, or made with creases where a primitive has
-//! none; texture coordinates mapped by their material's texture transform.
+//! none; texture coordinates mapped by their material's texture transforms (two sets at most);
+//! tangents kept, or made with MikkTSpace, where the material has a normal texture.
 
 use super::accessor;
 use super::document::{Asset, Log};
@@ -20,8 +21,10 @@ pub fn meshes(asset: &Asset, log: &mut Log, materials: &Materials, crease_deg: f
         let mut data = MeshData::default();
         // Texture coordinates and colours for every primitive where one of them has any.
         let wants = Wants {
-            uvs: mesh.primitives().any(|p| material_of(&p, materials).1.is_some()),
+            uvs: mesh.primitives().any(|p| material_of(&p, materials).1[0].is_some()),
+            uvs2: mesh.primitives().any(|p| material_of(&p, materials).1[1].is_some()),
             colors: mesh.primitives().any(|p| p.get(&Semantic::Colors(0)).is_some()),
+            tangents: mesh.primitives().any(|p| normal_mapped(&p, materials)),
         };
         for p in mesh.primitives() {
             let at = format!("meshes[{}].primitives[{}]", mesh.index(), p.index());
@@ -53,10 +56,15 @@ pub fn meshes(asset: &Asset, log: &mut Log, materials: &Materials, crease_deg: f
     Ok(out)
 }
 
-/// A primitive's material (into `materials`, the default last) and its texture's map.
-fn material_of(p: &gltf::Primitive, materials: &Materials) -> (usize, Option<super::material::UvMap>) {
+/// A primitive's material (into `materials`, the default last) and its textures' two maps.
+fn material_of(p: &gltf::Primitive, materials: &Materials) -> (usize, [Option<super::material::UvMap>; 2]) {
     let i = p.material().index().unwrap_or(materials.materials.len() - 1);
     (i, materials.uv_maps[i])
+}
+
+/// Whether a primitive's material has a normal texture (its vertices then carry tangents).
+fn normal_mapped(p: &gltf::Primitive, materials: &Materials) -> bool {
+    materials.materials[material_of(p, materials).0].maps.normal.is_some()
 }
 
 /// The primitive's triangles as a list of vertex indices (checked against its vertex count);
@@ -88,7 +96,9 @@ fn triangles(asset: &Asset, p: &gltf::Primitive, at: &str) -> Result<Option<Vec<
 #[derive(Clone, Copy)]
 struct Wants {
     uvs: bool,
+    uvs2: bool,
     colors: bool,
+    tangents: bool,
 }
 
 /// Appends one primitive's triangles and vertices to `out`.
@@ -119,24 +129,43 @@ fn append(
         Some(n) if n.len() == positions.len() * 3 => n.chunks_exact(3).map(Vec3::from_slice).collect(),
         _ => Vec::new(),
     };
-    let uvs = if !wants.uvs {
-        Vec::new()
-    } else {
-        let map = material_of(p, materials).1;
+    let maps = material_of(p, materials).1;
+    let mapped = |wanted: bool, map: Option<super::material::UvMap>| -> Result<Vec<[f32; 2]>, String> {
+        if !wanted {
+            return Ok(Vec::new());
+        }
         let coords = match map {
             Some(m) => read(Semantic::TexCoords(m.set), 2)?,
             None => None,
         };
-        match (map, coords) {
+        Ok(match (map, coords) {
             (Some(m), Some(c)) if c.len() == positions.len() * 2 && c.iter().all(|v| v.is_finite()) => {
                 c.chunks_exact(2).map(|t| m.apply([t[0], t[1]])).collect()
             }
             _ => vec![[0.0; 2]; positions.len()],
-        }
+        })
     };
+    let (uvs, uvs2) = (mapped(wants.uvs, maps[0])?, mapped(wants.uvs2, maps[1])?);
     let colors = if !wants.colors { Vec::new() } else { colors(asset, p, at, positions.len())? };
-    let attributes = crate::scene::mesh::Attributes { uvs: &uvs, colors: &colors };
-    out.append_triangles(&positions, &normals, attributes, &triangles, crease_deg);
+    // The file's tangents where its normals are kept, else MikkTSpace's (after the normals
+    // are made); zero where the material has no normal texture.
+    let tangents = match (wants.tangents, normal_mapped(p, materials)) {
+        (false, _) => Vec::new(),
+        (true, false) => vec![[0.0; 4]; positions.len()],
+        (true, true) => match read(Semantic::Tangents, 4)? {
+            Some(t) if t.len() == positions.len() * 4 && t.iter().all(|v| v.is_finite()) => {
+                t.chunks_exact(4).map(|t| [t[0], t[1], t[2], if t[3] < 0.0 { -1.0 } else { 1.0 }]).collect()
+            }
+            _ => Vec::new(),
+        },
+    };
+    let normal_second = materials.materials[material_of(p, materials).0].maps.normal.is_some_and(|m| m.second_uv);
+    let attributes = crate::scene::mesh::Attributes { uvs: &uvs, uvs2: &uvs2, colors: &colors, tangents: &tangents };
+    let (first_vertex, first_index) = (out.vertices.len(), out.indices.len());
+    let kept = out.append_triangles(&positions, &normals, attributes, &triangles, crease_deg);
+    if wants.tangents && normal_mapped(p, materials) && (tangents.is_empty() || !kept) {
+        crate::scene::tangents::generate(out, first_vertex, first_index, normal_second);
+    }
     Ok(())
 }
 

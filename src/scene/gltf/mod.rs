@@ -113,7 +113,9 @@ impl GltfScene {
             let room = MAX_TEXTURES.saturating_sub(scene.textures.len());
             let texture_base = scene.textures.len();
             for m in &mut self.materials.materials {
-                m.texture = m.texture.filter(|&t| t < room).map(|t| texture_base + t);
+                let moved = |t: usize| (t < room).then_some(texture_base + t);
+                m.texture = m.texture.and_then(moved);
+                m.maps.map_textures(moved);
             }
             if self.materials.textures.len() > room {
                 self.notes.push(format!(

@@ -279,7 +279,7 @@ fn append(out: &mut MeshData, mesh: &tobj::Mesh, origin: &str, crease_deg: f64, 
     } else {
         vec![[0.0; 2]; positions.len()]
     };
-    let attributes = super::mesh::Attributes { uvs: &texcoords, colors: &[] };
+    let attributes = super::mesh::Attributes { uvs: &texcoords, ..Default::default() };
     out.append_triangles(&positions, &normals, attributes, &triangles, crease_deg);
     if out.vertices.len() > MAX_VERTICES {
         return Err(LoadError::limit(origin, format!("more than {MAX_VERTICES} vertices")));
