@@ -17,6 +17,9 @@ pub const LIGHT_TILE: u32 = 16;
 pub const LIGHT_SLICES: u32 = 16;
 /// Entries per axis of the PBR model's albedo table in the frame block (μ_o × α²).
 pub const BRDF_TABLE_SIZE: usize = 16;
+/// The environment's prefiltered radiance layers (perceptual roughness k / (levels − 1));
+/// the irradiance layer follows them (`render::environment`).
+pub const ENVIRONMENT_LEVELS: u32 = 6;
 /// Materials in the material uniform block; a scene with more is refused.
 pub const MAX_MATERIALS: usize = 64;
 /// Image textures (MTL `map_Kd`) the globals set binds; a scene with more is refused.
@@ -94,6 +97,9 @@ pub const SPEC_SHADOW_FILTER: u32 = 15;
 /// texel (its material reads metalness, roughness, occlusion or emission from textures); the
 /// shading reads it (some draw of the frame does).
 pub const SPEC_MATERIAL_TEXELS: u32 = 16;
+/// lighting.glsl's `ENVIRONMENT`: the view's model is lit by an environment (PBR's indirect
+/// light, Blinn-Phong's ambient).
+pub const SPEC_ENVIRONMENT: u32 = 17;
 /// A material's `map_params.z` bits (frame.glsl's `Material`): the texture reads the second
 /// coordinate set.
 pub const MAP_SECOND_UV_BASE: u32 = 1;
@@ -185,6 +191,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("LIGHT_TILE", LIGHT_TILE),
     ("LIGHT_SLICES", LIGHT_SLICES),
     ("BRDF_TABLE_SIZE", BRDF_TABLE_SIZE as u32),
+    ("ENVIRONMENT_LEVELS", ENVIRONMENT_LEVELS),
     ("MAX_LIGHTS", MAX_LIGHTS as u32),
     ("MAX_MATERIALS", MAX_MATERIALS as u32),
     ("MAX_TEXTURES", MAX_TEXTURES as u32),
@@ -216,6 +223,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("SPEC_TEXTURED", SPEC_TEXTURED),
     ("SPEC_ALPHA_MASK", SPEC_ALPHA_MASK),
     ("SPEC_MATERIAL_TEXELS", SPEC_MATERIAL_TEXELS),
+    ("SPEC_ENVIRONMENT", SPEC_ENVIRONMENT),
     ("MAP_SECOND_UV_BASE", MAP_SECOND_UV_BASE),
     ("MAP_SECOND_UV_METALLIC_ROUGHNESS", MAP_SECOND_UV_METALLIC_ROUGHNESS),
     ("MAP_SECOND_UV_NORMAL", MAP_SECOND_UV_NORMAL),

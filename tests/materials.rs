@@ -144,8 +144,18 @@ fn difference(a: &RgbaImage, b: &RgbaImage) -> (f64, f64, f64) {
     (d[(d.len() * 99) / 100] as f64, *d.last().unwrap_or(&0) as f64, differing)
 }
 
+/// Without an environment: its light's own error against the reference is tests/environment.rs'
+/// subject (and the factors' files cannot say what occlusion does to it); under one, occlusion is
+/// tested apart (`occlusion_darkens_an_environments_light`).
 fn settings(model: Model) -> RenderSettings {
-    RenderSettings { model, contours: Some(false), aa: Antialiasing::Off, particle_time: None, ..Default::default() }
+    RenderSettings {
+        model,
+        contours: Some(false),
+        aa: Antialiasing::Off,
+        particle_time: None,
+        environment: illum::common::environment::Environment::Off,
+        ..Default::default()
+    }
 }
 
 const WIDTH: u32 = 192;
@@ -357,6 +367,69 @@ fn varying_material_textures_match_the_reference() {
         if c.mean > 1.0 || c.p99 > 4.0 {
             let at = common::write_failure(&format!("materials-varying-{}", model.name()), &gpu, &reference.image);
             failures.push(format!("{}: mean {:.3}, p99 {} (images at {at}-*.png)", model.name(), c.mean, c.p99));
+        }
+    }
+    common::finish(h);
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// Under an environment (the neutral studio, no light), an occlusion texel of R = 90 at strength
+/// 1 scales the ball's light, all of it indirect, by 90/255 under PBR and Blinn-Phong (whose
+/// ambient light the environment gives): every bright enough pixel's linear value within 3 %
+/// of that share of the unoccluded one's.
+#[test]
+fn occlusion_darkens_an_environments_light() {
+    let Some(mut h) = common::headless(WIDTH, HEIGHT) else { return };
+    let ball = sphere();
+    let material = |texture: bool| {
+        let mut m = json!({"pbrMetallicRoughness": {"baseColorFactor": [0.9, 0.8, 0.7, 1.0], "metallicFactor": 0.3, "roughnessFactor": 0.5}});
+        if texture {
+            m["occlusionTexture"] = json!({"index": 0});
+        }
+        m
+    };
+    let images = [uniform_png([90, 255, 255, 255])];
+    let mut occluded = load(&gltf(&ball, material(true), &images, json!({})), "ao-env");
+    let mut open = load(&gltf(&ball, material(false), &[], json!({})), "ao-env-open");
+    let linear = |c: u8| {
+        let c = c as f64 / 255.0;
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    let mut failures = Vec::new();
+    for model in [Model::Pbr, Model::BlinnPhong] {
+        let s = RenderSettings {
+            environment: illum::common::environment::Environment::parse("neutral").expect("neutral"),
+            ..settings(model)
+        };
+        for scene in [&mut occluded, &mut open] {
+            scene.lights.clear();
+            // The stage's floor hidden: only the ball, with Blinn-Phong's ambient strength 1.
+            scene.nodes.iter_mut().filter(|n| n.name == "floor").for_each(|n| n.visible = false);
+            scene.materials.iter_mut().filter(|m| m.name == "materials[0]").for_each(|m| m.ambient = 1.0);
+        }
+        let (a, _) = h.capture(&mut occluded, &s, 1).expect("capture");
+        let (b, _) = h.capture(&mut open, &s, 1).expect("capture");
+        let expected = 90.0 / 255.0;
+        let ratios: Vec<f64> = a
+            .data
+            .chunks_exact(4)
+            .zip(b.data.chunks_exact(4))
+            .filter(|(_, q)| linear(q[0]) > 0.2 && q != &&[0, 0, 0, 255][..])
+            .map(|(p, q)| linear(p[0]) / linear(q[0]))
+            .collect();
+        let worst = ratios.iter().map(|r| (r / expected - 1.0).abs()).fold(0.0, f64::max);
+        eprintln!(
+            "occlusion under the studio ({}): {} px, worst ratio {:.1} % from {expected:.3}",
+            model.name(),
+            ratios.len(),
+            100.0 * worst
+        );
+        if ratios.len() < 2000 || worst > 0.03 {
+            failures.push(format!("{}: {} px, worst {:.1} %", model.name(), ratios.len(), 100.0 * worst));
         }
     }
     common::finish(h);

@@ -21,10 +21,13 @@ const W: u32 = 384;
 const H: u32 = 216;
 
 fn pbr(specular_aa: SpecularAa) -> RenderSettings {
-    // (Particles off: the bare OBJ's stage has none, the spheres none.)
+    // (Particles off: the bare OBJ's stage has none, the spheres none. No environment: these
+    // measure the BRDF under lights, specular AA and energy compensation; tests/environment.rs
+    // measures the environment's light.)
     RenderSettings {
         model: Model::Pbr,
         particle_time: None,
+        environment: illum::common::environment::Environment::Off,
         pbr: PbrParams { specular_aa, ..PbrParams::default() },
         ..RenderSettings::default()
     }

@@ -9,6 +9,7 @@
 mod common;
 
 use illum::accuracy::evaluate;
+use illum::common::environment::Environment::Off;
 use illum::common::settings::{Model, RenderSettings};
 use illum::scene::demo;
 
@@ -92,7 +93,9 @@ fn auto_lod_spheres_under_point_lights_match_reference() {
     scene.lights[0].intensity = 0.9;
     let mut failures = Vec::new();
     for model in Model::ALL {
-        let settings = RenderSettings { model, wood: false, contours: Some(false), ..RenderSettings::default() };
+        // Under the lights alone: the environment's light is tests/environment.rs' subject.
+        let settings =
+            RenderSettings { model, wood: false, contours: Some(false), environment: Off, ..RenderSettings::default() };
         let (acc, gpu, reference) = evaluate(&mut h, &mut scene, &settings).expect("render");
         let s = acc.colour;
         let name = format!("reference-point-lights-{}", model.name());
@@ -143,8 +146,14 @@ fn spot_and_falling_off_point_lights_match_reference() {
     let mut failures = Vec::new();
     use illum::common::color::ToneMap;
     for (model, tone_map) in Model::ALL.iter().flat_map(|&m| [(m, ToneMap::Off), (m, ToneMap::Neutral)]) {
-        let settings =
-            RenderSettings { model, tone_map, wood: false, contours: Some(false), ..RenderSettings::default() };
+        let settings = RenderSettings {
+            model,
+            tone_map,
+            wood: false,
+            contours: Some(false),
+            environment: Off,
+            ..RenderSettings::default()
+        };
         let (acc, gpu, reference) = evaluate(&mut h, &mut scene, &settings).expect("render");
         let s = acc.colour;
         let name = format!("reference-spot-lights-{}-tone-{tone_map:?}", model.name());

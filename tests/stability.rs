@@ -28,11 +28,18 @@ fn report(name: &str, a: &Accuracy) {
     );
 }
 
-/// Every model with contours on, on a modified analytic scene.
+/// Every model with contours on, on a modified analytic scene, under its lights alone (the
+/// environment's split sum has its own error, tests/environment.rs; the sweep below keeps it
+/// on and checks it stays finite).
 fn check_case(h: &mut illum::render::headless::Headless, name: &str, scene: &mut Scene, failures: &mut Vec<String>) {
     for model in Model::ALL {
-        let settings =
-            common::with_detector(RenderSettings { model, contours: Some(true), ..RenderSettings::default() });
+        let environment = illum::common::environment::Environment::Off;
+        let settings = common::with_detector(RenderSettings {
+            model,
+            contours: Some(true),
+            environment,
+            ..RenderSettings::default()
+        });
         let (acc, gpu, reference) = evaluate(h, scene, &settings).expect("render");
         let label = format!("{name} ({})", model.name());
         report(&label, &acc);

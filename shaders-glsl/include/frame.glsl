@@ -49,6 +49,8 @@ layout(set = 0, binding = 0, std140) uniform FrameBlock {
     vec4 shadow_splits;     // the view depth where each cascade ends
     vec4 shadow_lights[MAX_SHADOWED_LIGHTS]; // per shadow slot: first layer, layer count, cube (1), light index
     ShadowLayer shadow_layers[MAX_SHADOW_LAYERS];
+    vec4 brdf_bias[BRDF_TABLE_SIZE * BRDF_TABLE_SIZE / 4]; // B(mu_o, alpha^2): the lobe's Schlick share
+    vec4 fresnel_cosine[BRDF_TABLE_SIZE / 4]; // Q(mu_o): the Lambert part's Fresnel loss from everywhere
 } frame;
 
 struct Material {
@@ -58,7 +60,7 @@ struct Material {
     vec4 wood_dark;    // rgb, w = ring wobble (noise amplitude, in rings)
     vec4 wood_params;  // x: noise frequency (per object-space unit), y: turbulence octaves, z: ring fall width
     vec4 emissive;     // rgb: emitted radiance (linear), added under every model; w: alpha cutoff (< 0: none)
-    vec4 pbr;          // metallic, roughness, the dark wood rings' roughness, unused
+    vec4 pbr;          // metallic, roughness, the dark wood rings' roughness, occlusion of indirect light
     vec4 maps;         // metallic-roughness, normal, occlusion, emissive texture index + 1 (0: none)
     vec4 map_params;   // normal scale, occlusion strength, MAP_SECOND_UV_* bits, MAP_FLAG_* bits
 };

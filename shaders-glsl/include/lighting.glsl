@@ -20,6 +20,14 @@ layout(constant_id = SPEC_EMISSIVE) const bool EMISSIVE = false;
 // zero one: the lobe at its normal).
 layout(constant_id = SPEC_SPECULAR_AA) const int SPECULAR_AA = SPECULAR_AA_OFF;
 
+// An environment lights the view's model (src/render/environment.rs): PBR's indirect light,
+// Blinn-Phong's ambient light.
+layout(constant_id = SPEC_ENVIRONMENT) const bool ENVIRONMENT = false;
+// Its layers: ENVIRONMENT_LEVELS prefiltered radiances (perceptual roughness k / (levels - 1)),
+// then the cosine-weighted mean radiance (irradiance / pi); equirectangular
+// (src/common/environment.rs's `direction_uv`).
+layout(set = 0, binding = 6) uniform sampler2DArray environment_maps;
+
 layout(set = 0, binding = 3, std430) readonly buffer LightBlock { Light all_lights[]; };
 // A (first, count) pair per tile, then the lists of indices into all_lights.
 layout(set = 0, binding = 4, std430) readonly buffer LightListBlock { uint light_lists[]; };
@@ -55,6 +63,28 @@ Light light_at(LightList list, int k) {
     if (!LIGHT_TILED) return frame.lights[k];
     uint i = uint(k) < list.global_count ? list.global_first + uint(k) : list.first + (uint(k) - list.global_count);
     return all_lights[light_lists[i]];
+}
+
+// The equirectangular coordinates of unit direction `d`: u = 1/2 + atan2(x, -z) / 2 pi,
+// v = acos(y) / pi.
+vec2 environment_uv(vec3 d) {
+    return vec2(0.5 + atan(d.x, -d.z) * (0.5 / 3.14159265358979323846), acos(clamp(d.y, -1.0, 1.0)) * (1.0 / 3.14159265358979323846));
+}
+
+// The environment's cosine-weighted mean radiance around unit normal `n` (irradiance / pi).
+vec3 environment_irradiance(vec3 n) {
+    return textureLod(environment_maps, vec3(environment_uv(n), float(ENVIRONMENT_LEVELS)), 0.0).rgb;
+}
+
+// The environment's radiance towards `d` prefiltered for perceptual roughness `r` (the two
+// nearest levels blended).
+vec3 environment_radiance(vec3 d, float r) {
+    float level = clamp(r, 0.0, 1.0) * float(ENVIRONMENT_LEVELS - 1);
+    float below = min(floor(level), float(ENVIRONMENT_LEVELS - 2));
+    vec2 uv = environment_uv(d);
+    vec3 a = textureLod(environment_maps, vec3(uv, below), 0.0).rgb;
+    vec3 b = textureLod(environment_maps, vec3(uv, below + 1.0), 0.0).rgb;
+    return mix(a, b, level - below);
 }
 
 // Normalizes without NaN for a zero vector (returns ~0 instead).
@@ -126,7 +156,9 @@ vec3 light_reaching(Light light, vec3 pos, LightList lights, out vec3 l) {
 }
 
 vec3 blinn_phong(vec3 n, vec3 v, vec3 pos, vec3 kd, Material m, LightList lights) {
-    vec3 color = frame.ambient.rgb * m.coeffs.x * kd;
+    // Under an environment the ambient light is its mean radiance around the normal.
+    vec3 ambient = ENVIRONMENT ? environment_irradiance(n) : frame.ambient.rgb;
+    vec3 color = ambient * m.coeffs.x * kd;
     float shininess = max(m.coeffs.z, 1e-4);          // pow(0, <=0) is undefined
     float norm = frame.options.x != 0.0 ? (shininess + 8.0) / (8.0 * 3.14159265358979323846) : 1.0;
     for (int i = 0; i < light_count(lights); ++i) {
@@ -222,6 +254,32 @@ float specular_albedo(float mu, float a2) {
     return mix(top, bottom, fx);
 }
 
+// The lobe's Schlick share B(mu, a2) (reference::brdf::AlbedoTable::bias), read as
+// `specular_albedo` reads E.
+float bias_entry(int i, int j) {
+    int k = i * BRDF_TABLE_SIZE + j;
+    return frame.brdf_bias[k >> 2][k & 3];
+}
+
+float specular_bias(float mu, float a2) {
+    const float last = float(BRDF_TABLE_SIZE - 1);
+    float x = clamp(mu * last, 0.0, last), y = clamp(sqrt(sqrt(a2)) * last, 0.0, last);
+    int i = min(int(x), BRDF_TABLE_SIZE - 2), j = min(int(y), BRDF_TABLE_SIZE - 2);
+    float fx = x - float(i), fy = y - float(j);
+    float top = mix(bias_entry(i, j), bias_entry(i, j + 1), fy);
+    float bottom = mix(bias_entry(i + 1, j), bias_entry(i + 1, j + 1), fy);
+    return mix(top, bottom, fx);
+}
+
+// Q(mu): the mean of (1 - v.h)^5 over cosine-weighted light (reference::brdf::fresnel_cosine).
+float fresnel_cosine(float mu) {
+    const float last = float(BRDF_TABLE_SIZE - 1);
+    float x = clamp(mu * last, 0.0, last);
+    int i = min(int(x), BRDF_TABLE_SIZE - 2);
+    float a = frame.fresnel_cosine[i >> 2][i & 3], b = frame.fresnel_cosine[(i + 1) >> 2][(i + 1) & 3];
+    return mix(a, b, x - float(i));
+}
+
 // The roughness at a point of colour `base`: the material's, blended towards the dark wood
 // rings' (m.pbr.z, equal to m.pbr.y where no wood is drawn) by where `base` lies between the
 // two ring colours.
@@ -261,6 +319,23 @@ vec3 pbr(vec3 n, vec3 v, vec3 pos, vec3 base, Material m, LightList lights, Foot
     vec3 compensated = 1.0 + f0 * (1.0 / specular_albedo(ndv, a2) - 1.0);
     vec3 scale = frame.pbr.y != 0.0 ? compensated : vec3(1.0);
     vec3 color = frame.ambient.rgb * m.coeffs.x * base * (1.0 - metallic);
+    if (ENVIRONMENT) {
+        // The environment's light alone, no ambient term (Karis 2013's split sum): the lobe
+        // reflects the radiance prefiltered at the reflected direction times F0 A + B
+        // (E = A + B) and the compensation; the Lambert part the mean radiance around n
+        // times its Fresnel loss F0 + (1 - F0) Q; both times the occlusion (reference/environment.rs
+        // integrates the same BRDF).
+        // Read towards the lobe's dominant direction, which leans from the mirror direction to
+        // the normal as the surface roughens (Lagarde & de Rousiers 2014, "Moving Frostbite to
+        // PBR": the prefiltering's n = v = r assumption misses it at grazing views).
+        float b = specular_bias(ndv, a2), e = specular_albedo(ndv, a2);
+        float alpha_linear = sqrt(a2), smooth_share = 1.0 - alpha_linear;
+        vec3 dominant = safe_normalize(mix(n, reflect(-v, n), smooth_share * (sqrt(smooth_share) + alpha_linear)));
+        vec3 lobe = (f0 * (e - b) + b) * scale * environment_radiance(dominant, sqrt(alpha_linear));
+        float q = fresnel_cosine(ndv);
+        vec3 lambert = base * (1.0 - metallic) * (1.0 - (f0 + (1.0 - f0) * q)) * environment_irradiance(n);
+        color = (lobe + lambert) * m.pbr.w;
+    }
     for (int i = 0; i < light_count(lights); ++i) {
         vec3 l;
         vec3 arriving = light_reaching(light_at(lights, i), pos, lights, l);

@@ -46,12 +46,12 @@ bool material_reads_texels(Material m) {
 }
 
 // `m` with its texel's values: metalness and roughness replaced, the ambient strength times
-// the occlusion, the emission times the texel's; and where a metallic-roughness texture gives
+// the occlusion (and the occlusion kept for an environment's light), the emission times the texel's; and where a metallic-roughness texture gives
 // Blinn-Phong and Gooch their parameters (MAP_FLAG_BLINN_PHONG_PER_TEXEL), the specular strength
 // and shininess from them and the pixel's base colour `kd` (src/scene/gltf/material.rs's
 // `blinn_phong`: s = 2 / α² − 2 with α = roughness², k_s = F0 (s + 8) / 8).
 Material material_with_texel(Material m, MaterialTexel t, vec3 kd) {
-    m.pbr.xyz = vec3(t.metallic, t.roughness, t.roughness);
+    m.pbr = vec4(t.metallic, t.roughness, t.roughness, t.occlusion);
     m.coeffs.x *= t.occlusion;
     m.emissive.rgb *= t.emission;
     if ((uint(m.map_params.w) & MAP_FLAG_BLINN_PHONG_PER_TEXEL) != 0u) {

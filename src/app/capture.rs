@@ -19,6 +19,7 @@ pub fn run(args: &CaptureArgs) -> Result<()> {
     let mut settings = RenderSettings::default();
     // A bare OBJ is shown in its neutral material: its wood (sized to it) only when asked.
     settings.wood &= !args.scene.as_deref().is_some_and(crate::scene::staging::is_model);
+    super::cli::ViewSettingsArgs::apply_scene(&scene, &mut settings)?;
     args.settings.apply(&mut settings);
     if let (Some(t), Some(_)) = (args.time, settings.particle_time) {
         settings.particle_time = Some(t);

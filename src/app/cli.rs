@@ -178,6 +178,11 @@ pub struct ViewSettingsArgs {
     /// on (every light, every model) or off.
     #[arg(long, value_enum)]
     pub shadows: Option<crate::common::shadows::ShadowMode>,
+    /// Light from an environment: neutral (illum's studio), off, or a Radiance .hdr
+    /// (equirectangular). Default: the neutral studio lights PBR alone; one named here lights
+    /// PBR and is Blinn-Phong's ambient light.
+    #[arg(long, value_name = "neutral|off|FILE.hdr", value_parser = crate::common::environment::Environment::parse)]
+    pub environment: Option<crate::common::environment::Environment>,
     /// The shadow maps' filter: pcf (2×2 bilinear comparisons, the default) or hard (one).
     #[arg(long, value_enum)]
     pub shadow_filter: Option<crate::common::shadows::ShadowFilter>,
@@ -273,6 +278,23 @@ impl ViewSettingsArgs {
         }
     }
 
+    /// `scene`'s own environment (its file's `"environment"`) into `s`, which the command line's
+    /// `--environment` then overrides ([`apply`](Self::apply)); a file that cannot be read is an
+    /// error naming it.
+    pub fn apply_scene(scene: &crate::scene::graph::Scene, s: &mut RenderSettings) -> anyhow::Result<()> {
+        use crate::common::environment::{Environment, EnvironmentLight};
+        use crate::scene::graph::EnvironmentKey;
+        s.environment = match &scene.environment {
+            None => return Ok(()),
+            Some(EnvironmentKey::Neutral) => Environment::On(EnvironmentLight::neutral()),
+            Some(EnvironmentKey::Off) => Environment::Off,
+            Some(EnvironmentKey::File(path)) => {
+                Environment::On(EnvironmentLight::load(path).map_err(|e| anyhow::anyhow!("environment: {e}"))?)
+            }
+        };
+        Ok(())
+    }
+
     pub fn apply(&self, s: &mut RenderSettings) {
         if let Some(m) = self.model {
             s.model = m.into();
@@ -301,6 +323,9 @@ impl ViewSettingsArgs {
         }
         if let Some(e) = self.energy_compensation {
             s.pbr.energy_compensation = e.on();
+        }
+        if let Some(e) = &self.environment {
+            s.environment = e.clone();
         }
         let sh = &mut s.shadows;
         (sh.mode, sh.filter) = (self.shadows.unwrap_or(sh.mode), self.shadow_filter.unwrap_or(sh.filter));

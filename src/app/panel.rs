@@ -274,6 +274,26 @@ fn material_section(ui: &mut egui::Ui, scene: &mut Scene, selected: &mut usize, 
     });
 }
 
+/// The environment: the default (the neutral studio under PBR alone), the studio for every
+/// model that takes one, none, or the file the command line or scene named.
+fn environment_combo(ui: &mut egui::Ui, environment: &mut crate::common::environment::Environment) {
+    use crate::common::environment::{Environment, EnvironmentLight};
+    let mut choices = vec![Environment::Default, Environment::On(EnvironmentLight::neutral()), Environment::Off];
+    if !choices.contains(environment) {
+        choices.push(environment.clone());
+    }
+    let label = |e: &Environment| match e {
+        Environment::On(light) if light.name == "neutral" => "neutral (PBR, Blinn-Phong)".to_string(),
+        other => other.name(),
+    };
+    egui::ComboBox::from_label("environment").selected_text(label(environment)).show_ui(ui, |ui| {
+        for choice in choices {
+            let text = label(&choice);
+            ui.selectable_value(environment, choice, text);
+        }
+    });
+}
+
 fn model_section(ui: &mut egui::Ui, base: &mut RenderSettings, view: &mut ViewState) {
     let mut neutral = base.tone_map == crate::common::color::ToneMap::Neutral;
     if ui.checkbox(&mut neutral, "tone mapping (Khronos PBR Neutral)").changed() {
@@ -306,6 +326,7 @@ fn model_section(ui: &mut egui::Ui, base: &mut RenderSettings, view: &mut ViewSt
             }
         });
         ui.checkbox(&mut base.pbr.energy_compensation, "energy compensation");
+        environment_combo(ui, &mut base.environment);
     });
     ui.collapsing("Gooch", |ui| {
         let g = &mut base.gooch;

@@ -98,6 +98,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     let (saved, mut rig, mut view) = state::restore(state_path.as_deref(), &scene_key, home);
     let placement = saved.window;
     let mut base = RenderSettings::default();
+    super::cli::ViewSettingsArgs::apply_scene(&scene, &mut base)?;
     args.settings.apply(&mut base);
     args.settings.apply_to_view(&mut view);
     // A bare OBJ saved with another up axis is loaded turned so (a scene's own camera, where

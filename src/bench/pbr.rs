@@ -44,8 +44,16 @@ impl PbrRow {
     }
 }
 
+/// Under the scene's lights alone: the rows measure the BRDF's specular anti-aliasing and
+/// energy compensation, which an environment's light would blur into its own error.
 fn settings(params: PbrParams) -> RenderSettings {
-    RenderSettings { model: Model::Pbr, pbr: params, particle_time: None, ..RenderSettings::default() }
+    RenderSettings {
+        model: Model::Pbr,
+        pbr: params,
+        particle_time: None,
+        environment: crate::common::environment::Environment::Off,
+        ..RenderSettings::default()
+    }
 }
 
 fn variants() -> Vec<PbrParams> {

@@ -293,6 +293,9 @@ pub struct RenderSettings {
     pub gooch: GoochParams,
     pub pbr: PbrParams,
     pub shadows: super::shadows::ShadowParams,
+    /// The light from an environment (`super::environment`): by default the neutral studio
+    /// under PBR alone.
+    pub environment: super::environment::Environment,
     pub background_top: [f64; 3],
     pub background_bottom: [f64; 3],
     /// What only the bench and tests vary.
@@ -334,6 +337,7 @@ impl Default for RenderSettings {
             gooch: GoochParams::default(),
             pbr: PbrParams::default(),
             shadows: Default::default(),
+            environment: Default::default(),
             background_top: [0.10, 0.11, 0.14],
             background_bottom: [0.02, 0.02, 0.03],
             bench: BenchOverrides::default(),

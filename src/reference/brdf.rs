@@ -131,17 +131,26 @@ pub const TABLE_SIZE: usize = crate::shader_interface::BRDF_TABLE_SIZE;
 impl AlbedoTable {
     pub fn get() -> &'static AlbedoTable {
         static TABLE: OnceLock<AlbedoTable> = OnceLock::new();
-        TABLE.get_or_init(|| {
-            let mut values = [[0.0f32; TABLE_SIZE]; TABLE_SIZE];
-            for (i, row) in values.iter_mut().enumerate() {
-                for (j, e) in row.iter_mut().enumerate() {
-                    let last = (TABLE_SIZE - 1) as f64;
-                    let (mu, r) = ((i as f64 / last).max(1e-3), j as f64 / last);
-                    *e = specular_albedo(mu, alpha2(r, 0.0), 64) as f32;
-                }
+        TABLE.get_or_init(|| Self::of(|mu, a2| specular_albedo(mu, a2, 64)))
+    }
+
+    /// The Schlick term's share B(μ_o, r) = ∫ D V (n·l) (1 − v·h)⁵ dl: with E = A + B, the lobe
+    /// with Fresnel reflects F0 A + B (Karis 2013's split sum; its environment light).
+    pub fn bias() -> &'static AlbedoTable {
+        static TABLE: OnceLock<AlbedoTable> = OnceLock::new();
+        TABLE.get_or_init(|| Self::of(|mu, a2| specular_fresnel_bias(mu, a2, 64)))
+    }
+
+    fn of(entry: impl Fn(f64, f64) -> f64) -> Self {
+        let mut values = [[0.0f32; TABLE_SIZE]; TABLE_SIZE];
+        for (i, row) in values.iter_mut().enumerate() {
+            for (j, e) in row.iter_mut().enumerate() {
+                let last = (TABLE_SIZE - 1) as f64;
+                let (mu, r) = ((i as f64 / last).max(1e-3), j as f64 / last);
+                *e = entry(mu, alpha2(r, 0.0)) as f32;
             }
-            AlbedoTable { values }
-        })
+        }
+        AlbedoTable { values }
     }
 
     /// Bilinear in (μ_o, (α²)^¼), clamped to the grid: lighting.glsl's `specular_albedo`.
@@ -160,7 +169,7 @@ impl AlbedoTable {
 
 /// The half vector (about +z) that GGX of `a2` distributes, with density D (n·h), at the
 /// point (`u1`, `u2`) of the unit square: its inverse CDF in cos²θ_h, and φ = 2π u2.
-fn ggx_half_vector(u1: f64, u2: f64, a2: f64) -> DVec3 {
+pub fn ggx_half_vector(u1: f64, u2: f64, a2: f64) -> DVec3 {
     let cos2 = (1.0 - u1) / (1.0 + (a2 - 1.0) * u1);
     let (cos_h, sin_h) = (cos2.sqrt(), (1.0 - cos2).max(0.0).sqrt());
     let phi = 2.0 * PI * u2;
@@ -184,6 +193,62 @@ pub fn specular_albedo(mu: f64, a2: f64, k: usize) -> f64 {
         }
     }
     sum / (k * k) as f64
+}
+
+/// [`specular_albedo`] with each sample weighted by Schlick's (1 − v·h)⁵.
+pub fn specular_fresnel_bias(mu: f64, a2: f64, k: usize) -> f64 {
+    let v = DVec3::new((1.0 - mu * mu).max(0.0).sqrt(), 0.0, mu);
+    let mut sum = 0.0;
+    for a in 0..k {
+        for b in 0..k {
+            let h = ggx_half_vector((a as f64 + 0.5) / k as f64, (b as f64 + 0.5) / k as f64, a2);
+            let vdh = v.dot(h);
+            let l = h * (2.0 * vdh) - v;
+            if l.z <= 0.0 || vdh <= 0.0 {
+                continue;
+            }
+            sum += 4.0 * visibility(l.z, mu, a2) * l.z * vdh / h.z * (1.0 - vdh).powi(5);
+        }
+    }
+    sum / (k * k) as f64
+}
+
+/// Q(μ_o): the mean of Schlick's (1 − v·h)⁵ over cosine-weighted light directions — the
+/// Lambert part's Fresnel loss under light from everywhere is F0 + (1 − F0) Q (the glTF
+/// BRDF's (1 − F(v·h)) weight); `TABLE_SIZE` entries at μ_o = i / (N − 1), read linearly
+/// (lighting.glsl's `fresnel_cosine`).
+pub fn fresnel_cosine_table() -> &'static [f32; TABLE_SIZE] {
+    static TABLE: OnceLock<[f32; TABLE_SIZE]> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let mut out = [0.0f32; TABLE_SIZE];
+        for (i, q) in out.iter_mut().enumerate() {
+            let mu = (i as f64 / (TABLE_SIZE - 1) as f64).max(1e-3);
+            let v = DVec3::new((1.0 - mu * mu).max(0.0).sqrt(), 0.0, mu);
+            let k = 128;
+            let mut sum = 0.0;
+            for a in 0..k {
+                for b in 0..4 * k {
+                    let (u1, u2) = ((a as f64 + 0.5) / k as f64, (b as f64 + 0.5) / (4 * k) as f64);
+                    let (r, phi) = (u1.sqrt(), 2.0 * PI * u2);
+                    let l = DVec3::new(r * phi.cos(), r * phi.sin(), (1.0 - u1).max(0.0).sqrt());
+                    let h = (l + v).normalize_or_zero();
+                    sum += (1.0 - v.dot(h).abs()).clamp(0.0, 1.0).powi(5);
+                }
+            }
+            *q = (sum / (4 * k * k) as f64) as f32;
+        }
+        out
+    })
+}
+
+/// [`fresnel_cosine_table`] read linearly at `mu`.
+pub fn fresnel_cosine(mu: f64) -> f64 {
+    let table = fresnel_cosine_table();
+    let last = (TABLE_SIZE - 1) as f64;
+    let x = (mu * last).clamp(0.0, last);
+    let i = (x as usize).min(TABLE_SIZE - 2);
+    let f = x - i as f64;
+    table[i] as f64 * (1.0 - f) + table[i + 1] as f64 * f
 }
 
 /// The directional albedo of the whole BRDF (white light from every direction: a furnace)

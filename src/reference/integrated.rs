@@ -63,7 +63,10 @@ const STRIP_ROWS: usize = 8;
 pub fn render(scene: &Scene, settings: &RenderSettings, extent: impl Into<Extent>, n: u32) -> IntegratedImage {
     let extent = extent.into();
     let n = n.max(1) as usize;
-    let caster = Caster::new(scene, settings, extent);
+    let mut caster = Caster::new(scene, settings, extent);
+    // n² rays a pixel each integrate an environment's light on a shifted grid: a coarser one
+    // each (their average is as fine as one ray's default grid, or finer).
+    caster.environment_samples = (super::environment::SAMPLES / n).max(2);
     let (w, h) = (extent.width as usize, extent.height as usize);
     let strips = h.div_ceil(STRIP_ROWS);
     let next = AtomicUsize::new(0);

@@ -6,6 +6,7 @@
 pub mod brdf;
 pub mod bvh;
 pub mod contour;
+pub mod environment;
 pub mod features;
 pub mod integrated;
 pub mod noise;

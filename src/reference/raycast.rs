@@ -12,6 +12,7 @@ use crate::common::settings::{Model, RenderSettings};
 use crate::common::view::{view_setups, Extent, ViewSetup};
 use crate::image::RgbaImage;
 use crate::scene::graph::{cofactor, Scene, Shape};
+use crate::scene::material::Material;
 use glam::{DMat3, DMat4, DVec3, DVec4};
 
 /// What the reference produced: the image and, per pixel, coverage and contour flags.
@@ -194,6 +195,9 @@ pub struct Caster<'a> {
     /// Per scene light: it casts shadows (`common::shadows::casting`), in the views whose
     /// model draws them.
     casting: Vec<bool>,
+    /// Per side of the grids an environment's light is integrated over at a point
+    /// (`reference::environment`): fewer where many rays a pixel average it.
+    pub environment_samples: usize,
 }
 
 impl<'a> Caster<'a> {
@@ -214,6 +218,7 @@ impl<'a> Caster<'a> {
             near: camera.near,
             far: camera.far,
             height: extent.height as f64,
+            environment_samples: super::environment::SAMPLES,
         }
     }
 
@@ -286,9 +291,17 @@ impl<'a> Caster<'a> {
             DVec3::from(material.base_color) * tint * hit.color.unwrap_or(DVec3::ONE)
         };
         // The material's other textures at the point (none with wood, which replaces them).
+        let occlusion = if wooden { 1.0 } else { hit.surface.occlusion(scene, &material) };
         if !wooden {
             material = hit.surface.material(scene, &material, kd);
         }
+        // An environment's light, integrated at the point: its grids shifted per ray (rays
+        // averaged into one pixel sample different directions).
+        let environment = settings.environment.for_model(view.model);
+        let sampling = super::environment::Sampling {
+            k: self.environment_samples,
+            jitter: (0.0, (x * 0.754_877_666 + y * 0.569_840_291).fract()),
+        };
         let (shadowed, visible);
         let (lights, visible) = match self.settings.shadows_in(view.model) && self.casting.iter().any(|&c| c) {
             true => {
@@ -298,12 +311,27 @@ impl<'a> Caster<'a> {
             }
             false => (&scene.lights, &[][..]),
         };
-        let linear = match view.model {
-            Model::BlinnPhong => blinn_phong(n, v, pos, kd, &material, lights, settings.energy_normalized),
-            Model::Gooch => gooch_shadowed(n, v, pos, kd, &material, (&scene.lights, visible), &settings.gooch),
-            Model::Pbr => {
+        // Under an environment Blinn-Phong's ambient light is its mean radiance around n, and
+        // PBR's indirect light is the environment's alone (times the occlusion).
+        let unlit = Material { ambient: 0.0, ..material.clone() };
+        let linear = match (view.model, &environment) {
+            (Model::BlinnPhong, None) => blinn_phong(n, v, pos, kd, &material, lights, settings.energy_normalized),
+            (Model::BlinnPhong, Some(light)) => {
+                blinn_phong(n, v, pos, kd, &unlit, lights, settings.energy_normalized)
+                    + kd * material.ambient * super::environment::irradiance(n, light, sampling)
+            }
+            (Model::Gooch, _) => gooch_shadowed(n, v, pos, kd, &material, (&scene.lights, visible), &settings.gooch),
+            (Model::Pbr, None) => {
                 let roughness = super::brdf::roughness_at(kd, &material, material.wood && settings.wood);
                 super::brdf::pbr(n, v, pos, kd, &material, roughness, lights, 0.0, &settings.pbr)
+            }
+            (Model::Pbr, Some(light)) => {
+                let roughness = super::brdf::roughness_at(kd, &material, material.wood && settings.wood);
+                let direct = super::brdf::pbr(n, v, pos, kd, &unlit, roughness, lights, 0.0, &settings.pbr);
+                let (metallic, a2) = (material.metallic_roughness().0, super::brdf::alpha2(roughness, 0.0));
+                let scale = super::brdf::compensation(kd, metallic, n.dot(v).max(1e-4), a2, &settings.pbr);
+                let indirect = super::environment::pbr(n, v, kd, metallic, a2, scale, light, sampling);
+                direct + indirect * occlusion
             }
         };
         RaySample {

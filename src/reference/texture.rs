@@ -92,13 +92,17 @@ impl SurfacePoint {
             out.metallic = Some(metallic);
             out.roughness = Some(roughness);
         }
-        if let Some((o, _)) = self.texel(scene, m.maps.occlusion) {
-            out.ambient *= 1.0 + m.maps.occlusion_strength * (o.x - 1.0);
-        }
+        out.ambient *= self.occlusion(scene, m);
         if let Some((e, _)) = self.texel(scene, m.maps.emissive) {
             out.emissive = (DVec3::from(m.emissive) * e).to_array();
         }
         out
+    }
+
+    /// How much indirect light reaches the point: the occlusion texture's R blended towards 1
+    /// by its strength (1 without one).
+    pub fn occlusion(&self, scene: &Scene, m: &Material) -> f64 {
+        self.texel(scene, m.maps.occlusion).map_or(1.0, |(o, _)| 1.0 + m.maps.occlusion_strength * (o.x - 1.0))
     }
 
     /// The normal `n` (world, unit, the side the node's winding faces) with the material's

@@ -53,10 +53,12 @@ impl Layouts {
         let ssbo = (T::STORAGE_BUFFER, vf);
         // The shadow maps (render/shadow_maps.rs).
         let maps = (T::COMBINED_IMAGE_SAMPLER, vf);
+        // The environment's maps (render/environment.rs).
+        let environment = (T::COMBINED_IMAGE_SAMPLER, vf);
         let globals = DescriptorSetLayout::new(
             device,
-            "globals (frame, materials, noise, lights, light lists, shadow maps)",
-            &[ubo, ubo, ubo, ssbo, ssbo, maps],
+            "globals (frame, materials, noise, lights, light lists, shadow maps, environment)",
+            &[ubo, ubo, ubo, ssbo, ssbo, maps, environment],
         )?;
         let node = DescriptorSetLayout::new(device, "per-node blocks", &[(T::STORAGE_BUFFER, vf)])?;
         let inputs = DescriptorSetLayout::new(device, "G-buffer inputs", &[(T::INPUT_ATTACHMENT, St::FRAGMENT); 3])?;
@@ -157,7 +159,7 @@ impl Bindings {
             size(vk::DescriptorType::UNIFORM_BUFFER, 3 * slots_n),
             size(vk::DescriptorType::STORAGE_BUFFER, 3 * slots_n),
             size(vk::DescriptorType::INPUT_ATTACHMENT, 3),
-            size(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 4 + slots_n),
+            size(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 4 + 2 * slots_n),
         ];
         let pool = DescriptorPool::new(device, "renderer descriptors", 2 * slots_n + 3, &sizes)?;
         let noise = noise_table(device)?;
@@ -206,6 +208,19 @@ impl Bindings {
             // SAFETY: guaranteed by the caller.
             unsafe {
                 descriptor::write_image(&self.device, s.globals_set, 5, ty, maps.view(), layout, maps.sampler.raw)
+            };
+        }
+    }
+
+    /// Points every slot's globals set at `maps` (binding 6).
+    /// # Safety
+    /// No frame may be pending; `maps` must outlive every later frame that samples it.
+    pub unsafe fn write_environment(&self, maps: &super::environment::EnvironmentMaps) {
+        let (layout, ty) = (vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL, vk::DescriptorType::COMBINED_IMAGE_SAMPLER);
+        for s in &self.slots {
+            // SAFETY: guaranteed by the caller.
+            unsafe {
+                descriptor::write_image(&self.device, s.globals_set, 6, ty, maps.view(), layout, maps.sampler.raw)
             };
         }
     }

@@ -88,6 +88,8 @@ pub fn frame_uniforms(
         },
         shadowed: shadows.lights.iter().flatten().count() as u32,
         shadow_filter: settings.shadows.filter,
+        // Per view's model (`in_view`).
+        environment: false,
     };
     let tiles = if tiled {
         let culling = match (settings.bench.unculled_lights, settings.bench.unsliced_lights) {
@@ -127,6 +129,14 @@ pub fn frame_uniforms(
     frame.pbr = [WIDENED_VARIANCE, flag(p.energy_compensation), 0.0, WIDENED_BOUND];
     let table = crate::reference::brdf::AlbedoTable::get().values.as_flattened();
     for (slot, four) in frame.brdf_albedo.iter_mut().zip(table.chunks_exact(4)) {
+        slot.copy_from_slice(four);
+    }
+    let bias = crate::reference::brdf::AlbedoTable::bias().values.as_flattened();
+    for (slot, four) in frame.brdf_bias.iter_mut().zip(bias.chunks_exact(4)) {
+        slot.copy_from_slice(four);
+    }
+    let q = crate::reference::brdf::fresnel_cosine_table();
+    for (slot, four) in frame.fresnel_cosine.iter_mut().zip(q.chunks_exact(4)) {
         slot.copy_from_slice(four);
     }
 
@@ -195,11 +205,14 @@ pub struct LightSetup {
     /// whose model draws none is lit without ([`in_view`](Self::in_view)).
     pub shadowed: u32,
     pub shadow_filter: crate::common::shadows::ShadowFilter,
+    /// An environment lights the view's model ([`in_view`](Self::in_view); the frame's maps
+    /// hold it: `render::environment`).
+    pub environment: bool,
 }
 
 impl LightSetup {
     /// The pipeline constants of every stage that lights.
-    pub fn constants(&self) -> [(u32, u32); 7] {
+    pub fn constants(&self) -> [(u32, u32); 8] {
         use crate::shader_interface as si;
         [
             (si::SPEC_LIGHT_COUNT, self.count),
@@ -209,12 +222,15 @@ impl LightSetup {
             (si::SPEC_SPECULAR_AA, self.specular_aa.index()),
             (si::SPEC_SHADOWS, self.shadowed),
             (si::SPEC_SHADOW_FILTER, if self.shadowed > 0 { self.shadow_filter.index() } else { 0 }),
+            (si::SPEC_ENVIRONMENT, self.environment as u32),
         ]
     }
 
-    /// The setup of a view drawn with `model`: without shadows where the model draws none.
+    /// The setup of a view drawn with `model`: without shadows where the model draws none, lit
+    /// by the environment where the model takes one.
     pub fn in_view(self, settings: &RenderSettings, model: crate::common::settings::Model) -> Self {
         let shadowed = if settings.shadows_in(model) { self.shadowed } else { 0 };
-        LightSetup { shadowed, ..self }
+        let environment = settings.environment.for_model(model).is_some();
+        LightSetup { shadowed, environment, ..self }
     }
 }

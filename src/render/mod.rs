@@ -8,6 +8,7 @@ mod digest;
 mod draw_sink;
 pub mod draws;
 pub mod edge_stream;
+pub mod environment;
 pub mod frame_data;
 mod frame_uniforms;
 pub mod headless;

@@ -109,6 +109,8 @@ pub struct Renderer {
     textures: Textures,
     /// The shadow map array; one texel until a frame casts shadows (`shadow_maps`).
     shadow_maps: super::shadow_maps::ShadowMaps,
+    /// The environment's maps; black until a frame is lit by one.
+    environment: super::environment::EnvironmentMaps,
     bindings: Bindings,
     /// The G-buffer pass's framebuffer (the MSAA pass's with 4-sample targets): only with an
     /// HDR target (a frame that needs post).
@@ -158,8 +160,12 @@ impl Renderer {
         let shadow_maps = super::shadow_maps::ShadowMaps::new(device, &passes.shadow, &frames.pool, 1, 1)?;
         // SAFETY: no frame has been recorded yet.
         unsafe { bindings.write_shadow_maps(&shadow_maps) };
+        let environment = super::environment::EnvironmentMaps::new(device, &frames.pool)?;
+        // SAFETY: no frame has been recorded yet.
+        unsafe { bindings.write_environment(&environment) };
         Ok(Self {
             shadow_maps,
+            environment,
             frames,
             particles: None,
             picker: None,
@@ -230,6 +236,7 @@ impl Renderer {
     fn render(&mut self, data: &FrameData, meshes: &[MeshData], mut output: FrameOutput<'_>) -> GpuResult<FrameReport> {
         let (started, started_cpu) = (Instant::now(), crate::stats::thread_cpu_ms());
         self.fit_shadow_maps(data)?;
+        self.fit_environment(data)?;
         let shadow_contents = data.shadows.layer_contents();
         let kept_shadows = self.shadow_maps.kept(&shadow_contents);
         let extras = Extras {

@@ -87,6 +87,12 @@ pub struct FrameUniform {
     /// among the scene's lights.
     pub shadow_lights: [Vec4; MAX_SHADOWED_LIGHTS],
     pub shadow_layers: [ShadowLayerUniform; MAX_SHADOW_LAYERS],
+    /// The lobe's Schlick share B(μ_o, α²) (`AlbedoTable::bias`), as `brdf_albedo`: the
+    /// environment's split sum.
+    pub brdf_bias: [Vec4; BRDF_TABLE_VEC4S],
+    /// The Lambert part's Fresnel loss Q(μ_o) under light from everywhere
+    /// (`reference::brdf::fresnel_cosine_table`).
+    pub fresnel_cosine: [Vec4; BRDF_TABLE_SIZE / 4],
 }
 
 impl Default for FrameUniform {
@@ -111,7 +117,7 @@ pub struct MaterialUniform {
     /// rgb: the emitted radiance; w: the alpha cutoff (negative: none).
     pub emissive: Vec4,
     /// The PBR model's metallic, roughness, the dark wood rings' roughness (= roughness where
-    /// no wood is drawn), unused.
+    /// no wood is drawn), the occlusion of indirect light (1; a texel's where textured).
     pub pbr: Vec4,
     /// The metallic-roughness, normal, occlusion and emissive textures' indices + 1 (0: none).
     pub maps: Vec4,
@@ -140,7 +146,8 @@ impl From<&Material> for MaterialUniform {
             // The dark rings' roughness is the frame's to set (`frame_uniforms`: wood drawn).
             pbr: {
                 let (metallic, roughness) = m.metallic_roughness();
-                [metallic as f32, roughness as f32, roughness as f32, 0.0]
+                // w: the occlusion of indirect light (a texel's, `material_texel.glsl`).
+                [metallic as f32, roughness as f32, roughness as f32, 1.0]
             },
             maps: {
                 let index = |r: Option<MapRef>| r.map_or(0.0, |r| r.texture as f32 + 1.0);
@@ -264,11 +271,16 @@ mod tests {
             offset_of!(FrameUniform, shadow_splits),
             offset_of!(FrameUniform, shadow_lights),
             offset_of!(FrameUniform, shadow_layers),
+            offset_of!(FrameUniform, brdf_bias),
+            offset_of!(FrameUniform, fresnel_cosine),
             size_of::<FrameUniform>(),
         ];
         assert_eq!(
             frame,
-            [0, 528, 784, 800, 816, 832, 848, 864, 880, 896, 912, 928, 944, 960, 976, 2000, 2016, 2032, 2096, 4784]
+            [
+                0, 528, 784, 800, 816, 832, 848, 864, 880, 896, 912, 928, 944, 960, 976, 2000, 2016, 2032, 2096, 4784,
+                5808, 5872
+            ]
         );
         assert_eq!(
             [

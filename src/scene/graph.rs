@@ -110,6 +110,17 @@ pub struct Scene {
     pub simulation: super::emitter::Simulation,
     /// The shapes' and subtrees' world bounding spheres, as of the last `update_world`.
     pub bounds: super::bounds::Bounds,
+    /// The environment a scene file asks for (`"environment"`); `None`: the command's.
+    pub environment: Option<EnvironmentKey>,
+}
+
+/// A scene file's `"environment"`: illum's neutral studio, none, or a Radiance `.hdr` (its
+/// path resolved against the file's folder; `common::environment` reads it).
+#[derive(Clone, Debug, PartialEq)]
+pub enum EnvironmentKey {
+    Neutral,
+    Off,
+    File(std::path::PathBuf),
 }
 
 impl Scene {

@@ -117,6 +117,23 @@ impl Renderer {
         Ok(())
     }
 
+    /// Environment maps holding the light `data`'s views are lit by (the maps are kept while
+    /// the frames keep asking for the same one).
+    pub(super) fn fit_environment(&mut self, data: &FrameData) -> GpuResult<()> {
+        let light = data.settings.environment.for_models(&data.settings.viewport_models());
+        if self.environment.holds(light.as_ref()) || light.is_none() {
+            return Ok(());
+        }
+        let light = light.expect("checked");
+        let maps = super::super::environment::EnvironmentMaps::of(&self.device, &self.frames.pool, &light)?;
+        // Every slot's globals set samples the maps.
+        self.frames.wait_all()?;
+        self.environment = maps;
+        // SAFETY: no frame is pending (waited above); the renderer keeps the maps.
+        unsafe { self.bindings.write_environment(&self.environment) };
+        Ok(())
+    }
+
     /// A direct frame's G-buffer framebuffer around the output view, made on first use.
     pub(super) fn ensure_direct_framebuffer(&mut self, data: &FrameData, output_view: vk::ImageView) -> GpuResult<()> {
         if data.direct && !self.direct_fbs.contains_key(&output_view) {

@@ -38,6 +38,10 @@ pub struct SceneFile {
     pub emitters: Vec<EmitterFile>,
     #[serde(default)]
     pub simulation: Simulation,
+    /// The light from an environment: `"neutral"`, `"off"`, or a Radiance `.hdr` relative to
+    /// the file's folder.
+    #[serde(default)]
+    pub environment: Option<String>,
 }
 
 fn default_lights() -> Vec<Light> {
@@ -179,6 +183,23 @@ pub fn parse(text: &str, origin: &str, folder: Option<&Path>) -> Result<Scene, L
         return Err(LoadError::value(origin, "camera has a non-finite value"));
     }
     check_camera(c, text, origin)?;
+    scene.environment = match file.environment.as_deref() {
+        None => None,
+        Some("neutral") => Some(super::graph::EnvironmentKey::Neutral),
+        Some("off") => Some(super::graph::EnvironmentKey::Off),
+        Some(name) => {
+            let at = |e: LoadError| e.at_line_of(text, &["environment"]);
+            let Some(folder) = folder else {
+                return Err(at(LoadError::value(origin, "environment: a file needs the scene file's folder")));
+            };
+            let path = folder.join(name);
+            if !path.is_file() {
+                let message = format!("environment: {} is not a file (\"neutral\", \"off\" or a .hdr)", path.display());
+                return Err(at(LoadError::value(origin, message)));
+            }
+            Some(super::graph::EnvironmentKey::File(path))
+        }
+    };
     let src = Source { origin, text, folder };
     for node in &file.nodes {
         add_node(&mut scene, None, node, &src)?;

@@ -163,7 +163,12 @@ fn a_missing_or_undecodable_texture_is_a_note_and_the_base_colour() {
     });
     let file = parse_textured(textured, "test.gltf", Path::new("."));
     let notes = file.notes.join("\n");
-    assert!(notes.contains("no-such-texture.png") && notes.contains("base colour texture") && notes.contains("drawn with its factor"), "{notes}");
+    assert!(
+        notes.contains("no-such-texture.png")
+            && notes.contains("base colour texture")
+            && notes.contains("drawn with its factor"),
+        "{notes}"
+    );
     assert!(notes.contains("neither a PNG nor a JPEG"), "{notes}");
     let mut scene = Scene::default();
     file.insert(&mut scene, None, None).expect("inserts");
