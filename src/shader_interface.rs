@@ -22,8 +22,11 @@ pub const BRDF_TABLE_SIZE: usize = 16;
 pub const ENVIRONMENT_LEVELS: u32 = 6;
 /// Materials in the material uniform block; a scene with more is refused.
 pub const MAX_MATERIALS: usize = 64;
-/// Image textures (MTL `map_Kd`) the globals set binds; a scene with more is refused.
-pub const MAX_TEXTURES: usize = 16;
+/// Image textures (MTL `map_Kd`, glTF's material textures) the geometry pipelines' texture set
+/// binds, each a combined image sampler: with the globals set's two maps, the 30 that
+/// lavapipe's 32 samplers a stage allow (Vulkan guarantees 16; desktop drivers allow far more;
+/// `Renderer::new` refuses a device with fewer). Textures beyond are noted and left out.
+pub const MAX_TEXTURES: usize = 28;
 
 /// Particle emitters in a scene, particle slots in all, and the shapes particles collide with.
 pub const MAX_EMITTERS: usize = 8;

@@ -144,6 +144,7 @@ pub struct Renderer {
 
 impl Renderer {
     pub fn new(device: &Arc<Device>, desc: &RendererDesc) -> GpuResult<Self> {
+        check_texture_limits(device)?;
         let copied_background = desc.output_copies && super::background::encodes(desc.output_format);
         let passes = Passes::new(device, desc.output_format, desc.present, copied_background)?;
         let background = copied_background.then(|| BackgroundCopy::new(device, desc.output_format));
@@ -391,6 +392,22 @@ impl Renderer {
     pub fn wait_idle(&mut self) -> GpuResult<()> {
         self.frames.wait_all()
     }
+}
+
+/// The geometry pipelines' fragment stage samples `MAX_TEXTURES` image textures beside the
+/// globals set's two maps (shadow, environment), each a combined image sampler: a device that
+/// allows fewer samplers or sampled images per stage is refused by name, with what it allows.
+fn check_texture_limits(device: &Device) -> GpuResult<()> {
+    let l = &device.properties.limits;
+    let needed = crate::shader_interface::MAX_TEXTURES as u32 + 2;
+    let allowed = l.max_per_stage_descriptor_samplers.min(l.max_per_stage_descriptor_sampled_images);
+    if allowed < needed {
+        return Err(crate::gpu::GpuError::Setup(format!(
+            "{} allows {allowed} sampled images per shader stage; illum's texture set needs {needed}",
+            device.name
+        )));
+    }
+    Ok(())
 }
 
 impl Drop for Renderer {
