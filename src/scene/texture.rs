@@ -12,6 +12,39 @@ use std::sync::Arc;
 pub const MAX_TEXTURE_SIDE: u32 = 8192;
 /// A texture file's largest size on disk.
 pub const MAX_TEXTURE_BYTES: u64 = 64 << 20;
+/// The most memory a scene's decoded textures may take on the GPU (RGBA8 with full mip
+/// chains); a texture past it is left out, named.
+pub const MAX_TEXTURE_MEMORY: u64 = 1 << 30;
+
+/// The GPU bytes of `image` with its full mip chain (a third more than its level 0).
+pub fn gpu_bytes(image: &RgbaImage) -> u64 {
+    image.width as u64 * image.height as u64 * 4 * 4 / 3
+}
+
+/// Whether `image` fits beside textures taking `used` bytes within `budget`; else why not.
+pub fn check_budget(used: u64, image: &RgbaImage, budget: u64) -> Result<(), String> {
+    let total = used + gpu_bytes(image);
+    if total > budget {
+        return Err(format!(
+            "left out: the scene's textures would take {} MiB on the GPU, past illum's budget of {} MiB",
+            total >> 20,
+            budget >> 20
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_budget_counts_mip_chains_and_says_what_it_would_take() {
+        let image = crate::image::RgbaImage { width: 1024, height: 1024, data: Vec::new() };
+        assert_eq!(super::gpu_bytes(&image), 1024 * 1024 * 4 * 4 / 3);
+        assert!(super::check_budget(0, &image, 8 << 20).is_ok());
+        let why = super::check_budget(4 << 20, &image, 8 << 20).unwrap_err();
+        assert!(why.contains("would take 9 MiB") && why.contains("budget of 8 MiB"), "{why}");
+    }
+}
 
 #[derive(Debug)]
 pub struct TextureData {

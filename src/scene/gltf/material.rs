@@ -334,6 +334,9 @@ fn texture(
     if textures.len() >= MAX_TEXTURES {
         return Err(format!("{named} left out: at most {MAX_TEXTURES} textures are supported"));
     }
+    let used = textures.iter().map(|t| crate::scene::texture::gpu_bytes(&t.image)).sum();
+    crate::scene::texture::check_budget(used, &image, crate::scene::texture::MAX_TEXTURE_MEMORY)
+        .map_err(|why| format!("{named} {why}"))?;
     let path = path.unwrap_or_else(|| std::path::PathBuf::from(format!("{}#{label}", asset.origin)));
     textures.push(TextureData::sampled(path, image, sampling));
     Ok(textures.len() - 1)

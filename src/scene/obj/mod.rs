@@ -181,7 +181,12 @@ fn parse_timed(
                     let known = textures.iter().position(|t| *t == path);
                     let index = match known {
                         Some(i) => Some(i),
-                        None => match TextureData::load(path.clone()) {
+                        None => match TextureData::load(path.clone()).and_then(|t| {
+                            let used = mesh.textures.iter().map(|t| super::texture::gpu_bytes(&t.image)).sum();
+                            super::texture::check_budget(used, &t.image, super::texture::MAX_TEXTURE_MEMORY)
+                                .map_err(|why| format!("{} {why}", path.display()))?;
+                            Ok(t)
+                        }) {
                             Ok(texture) => {
                                 mesh.textures.push(texture);
                                 mesh.sources.push(path.clone());
