@@ -63,8 +63,7 @@ fn syntax_from_the_wild_loads() {
         let path = dir.join(name);
         let (got, notes) = if name.ends_with(".obj") {
             let bytes = std::fs::read(&path).expect("read");
-            match illum::scene::obj::parse_with_notes(&bytes, name, &dir, &dir, illum::scene::mesh::DEFAULT_CREASE_DEG)
-            {
+            match illum::scene::obj::parse_with_notes(&bytes, name, &dir, &dir, None) {
                 Ok((mesh, notes)) => (mesh.triangle_count(), notes),
                 Err(e) => {
                     failures.push(format!("{name}: {e}"));
@@ -184,7 +183,7 @@ fn random_and_mutated_bytes_never_panic_the_loaders() {
             1..=3 => renumber(seed, &mut rng),
             _ => mutate(seed, &mut rng),
         };
-        let options = illum::scene::gltf::Options { scene: None, crease_deg: 35.0 };
+        let options = illum::scene::gltf::Options { scene: None, crease_deg: None };
         let result =
             catch_unwind(AssertUnwindSafe(|| illum::scene::gltf::parse(&bytes, "fuzz.gltf", &models, options)));
         assert!(result.is_ok(), "the glTF loader panicked on input {i} (seed {})", i % 2);

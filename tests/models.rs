@@ -317,7 +317,7 @@ fn bad_textures_are_named_and_outside_ones_refused() {
     let obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl a\nf 1/1 2/2 3/3\n";
     let parse = |mtl: &str| {
         std::fs::write(dir.join("model/m.mtl"), mtl).expect("mtl");
-        illum::scene::obj::parse_with_notes(obj.as_bytes(), "m.obj", &dir.join("model"), &dir.join("model"), 40.0)
+        illum::scene::obj::parse_with_notes(obj.as_bytes(), "m.obj", &dir.join("model"), &dir.join("model"), Some(40.0))
     };
     let (mesh, notes) = parse("newmtl a\nmap_Kd missing.png\n").expect("loads without the texture");
     assert!(mesh.textures.is_empty() && mesh.materials[0].texture.is_none());
@@ -342,7 +342,7 @@ fn mtl_pm_and_pr_set_metallic_and_roughness() {
     let obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n";
     let parse = |mtl: &str| {
         std::fs::write(dir.join("m.mtl"), mtl).expect("mtl");
-        illum::scene::obj::parse_with_notes(obj.as_bytes(), "m.obj", &dir, &dir, 40.0)
+        illum::scene::obj::parse_with_notes(obj.as_bytes(), "m.obj", &dir, &dir, Some(40.0))
     };
     let (mesh, _) = parse("newmtl a\nNs 30\nPm 0.75\nPr 0.2\n").expect("loads");
     assert_eq!(mesh.materials[0].metallic_roughness(), (0.75, 0.2));
@@ -465,4 +465,45 @@ fn big_and_concave_faces_keep_their_shape() {
     let l = illum::scene::obj::parse(l.as_bytes(), "l.obj", &dir, &dir).expect("loads");
     assert_eq!(l.indices.len(), 12);
     assert!((area(&l) - 3.0).abs() < 1e-5, "the L's area, not a fan's: {}", area(&l));
+}
+
+/// The crease angle for normals a file lacks, chosen from the mesh's shape: the cow (a scan
+/// without normals) renders as with `--crease-angle 180` (smooth) within 2/255 at p99 over its
+/// pixels, and fandisk (a CAD part) still differs from its all-smooth self along its creases.
+#[test]
+fn scans_are_smooth_and_cad_parts_keep_their_creases_by_default() {
+    use illum::scene::staging::{load_with, ObjOptions};
+    let Some(mut h) = common::headless(320, 240) else { return };
+    let settings = RenderSettings { contours: Some(false), ..RenderSettings::default() };
+    let models = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/models");
+    let mut results = Vec::new();
+    for name in ["cow", "fandisk"] {
+        let path = models.join(format!("{name}.obj"));
+        let mut auto = load_with(Some(&path), ObjOptions::default()).expect("loads");
+        let mut smooth =
+            load_with(Some(&path), ObjOptions { crease_deg: Some(180.0), ..Default::default() }).expect("loads");
+        let (a, _) = h.capture(&mut auto, &settings, 1).expect("capture");
+        let (b, _) = h.capture(&mut smooth, &settings, 1).expect("capture");
+        let (floor, _) = {
+            let mut bare = load_with(Some(&path), ObjOptions::default()).expect("loads");
+            bare.nodes.iter_mut().filter(|n| n.name != "floor").for_each(|n| n.visible = false);
+            h.capture(&mut bare, &settings, 1).expect("capture")
+        };
+        // The model's pixels: where the frame differs from the stage without the model.
+        let mut d: Vec<u8> = a
+            .data
+            .chunks_exact(4)
+            .zip(b.data.chunks_exact(4))
+            .zip(floor.data.chunks_exact(4))
+            .filter(|((p, _), f)| p != f)
+            .map(|((p, q), _)| (0..3).map(|c| p[c].abs_diff(q[c])).max().unwrap_or(0))
+            .collect();
+        d.sort_unstable();
+        let (p99, max) = (d[d.len() * 99 / 100], d[d.len() - 1]);
+        eprintln!("{name}: default against --crease-angle 180 over {} model px: p99 {p99}/255, max {max}/255", d.len());
+        results.push((name, d.len(), p99, max));
+    }
+    common::finish(h);
+    assert!(results[0].1 > 3000 && results[0].2 <= 2, "the cow is smooth by default: {results:?}");
+    assert!(results[1].1 > 3000 && results[1].3 >= 40, "fandisk keeps its creases: {results:?}");
 }

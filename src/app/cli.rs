@@ -208,7 +208,8 @@ pub struct ViewSettingsArgs {
     /// A bare OBJ's up axis, turned to +y: x, -x, y (default), -y, z (most scans), -z.
     #[arg(long, value_parser = Up::parse, allow_hyphen_values = true)]
     pub up: Option<Up>,
-    /// Crease angle for a bare OBJ without normals, degrees (default 35).
+    /// Crease angle for a model's normals the file lacks, degrees (default: from the mesh's
+    /// shape: smooth for scans and sculpts, 35 for CAD parts and faceted models).
     #[arg(long, value_parser = parse_angle)]
     pub crease_angle: Option<f64>,
 }

@@ -43,8 +43,7 @@ pub fn measure(h: &mut Headless, quick: bool) -> Result<String> {
     write_torus(&path, n)?;
     let bytes = std::fs::metadata(&path)?.len();
     let started = std::time::Instant::now();
-    let (mesh, times) =
-        obj::load_timed(&path, &dir, crate::scene::mesh::DEFAULT_CREASE_DEG).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let (mesh, times) = obj::load_timed(&path, &dir, None).map_err(|e| anyhow::anyhow!("{e}"))?;
     let load = started.elapsed().as_secs_f64();
     let triangles = mesh.triangle_count();
     let data = mesh.vertices.len() * 24 + mesh.indices.len() * 4;

@@ -130,6 +130,69 @@ pub fn crease_normals_with(positions: &[Vec3], attributes: Attributes, indices: 
     mesh
 }
 
+/// The crease angle for a mesh whose file has no normals, chosen from its shape: where the
+/// median angle between neighbouring faces (positions welded by value) lies between
+/// [`FLAT_MEDIAN_DEG`] and `mesh::DEFAULT_CREASE_DEG`, the mesh is a curved surface sampled
+/// by its triangles — a scan, a sculpt, a tessellated smooth shape — and every edge is smooth
+/// (180°: what Blender's Shade Smooth and MeshLab show); else it is made of flat faces — a CAD
+/// part, whose median is about 0 between the triangles of its flat faces, or a faceted
+/// low-poly model, whose every edge is sharp — and keeps `DEFAULT_CREASE_DEG`'s creases.
+pub fn auto_crease_deg(positions: &[Vec3], indices: &[u32]) -> f64 {
+    let median = median_dihedral_deg(positions, indices);
+    if median > FLAT_MEDIAN_DEG && median < super::mesh::DEFAULT_CREASE_DEG {
+        180.0
+    } else {
+        super::mesh::DEFAULT_CREASE_DEG
+    }
+}
+
+/// Below this median angle between neighbouring faces a mesh is made of flat faces.
+pub const FLAT_MEDIAN_DEG: f64 = 1.0;
+
+/// The median angle (degrees) between the two faces of each edge two faces share, positions
+/// welded by value; 0 for a mesh without such edges. O(n log n).
+pub fn median_dihedral_deg(positions: &[Vec3], indices: &[u32]) -> f64 {
+    let key = |p: &Vec3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
+    let mut order: Vec<u32> = (0..positions.len() as u32).collect();
+    order.sort_unstable_by_key(|&i| key(&positions[i as usize]));
+    let mut welded = vec![0u32; positions.len()];
+    let mut id = 0u32;
+    for (j, &i) in order.iter().enumerate() {
+        if j > 0 && key(&positions[i as usize]) != key(&positions[order[j - 1] as usize]) {
+            id += 1;
+        }
+        welded[i as usize] = id;
+    }
+    let tris: Vec<[u32; 3]> = indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
+    let normal = |t: &[u32; 3]| {
+        let [a, b, c] = t.map(|i| positions[i as usize]);
+        (b - a).cross(c - a).normalize_or_zero()
+    };
+    let mut sides: Vec<((u32, u32), u32)> = Vec::with_capacity(tris.len() * 3);
+    for (f, t) in tris.iter().enumerate() {
+        for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+            let (a, b) = (welded[a as usize], welded[b as usize]);
+            if a != b {
+                sides.push(((a.min(b), a.max(b)), f as u32));
+            }
+        }
+    }
+    sides.sort_unstable();
+    let mut angles: Vec<f32> = sides
+        .chunk_by(|x, y| x.0 == y.0)
+        .filter(|run| run.len() == 2)
+        .map(|run| {
+            let (n0, n1) = (normal(&tris[run[0].1 as usize]), normal(&tris[run[1].1 as usize]));
+            n0.dot(n1).clamp(-1.0, 1.0).acos().to_degrees()
+        })
+        .collect();
+    if angles.is_empty() {
+        return 0.0;
+    }
+    let middle = angles.len() / 2;
+    *angles.select_nth_unstable_by(middle, f32::total_cmp).1 as f64
+}
+
 /// Corners around one position above which its faces' normals are summed per distinct normal.
 const MANY_CORNERS: u32 = 64;
 

@@ -161,7 +161,8 @@ impl MeshData {
     /// Appends triangles (`triangles`: indices into `positions`, all in range) with their
     /// vertices: triangles of zero area are dropped; `normals` (one per position) are kept
     /// when every one is finite and non-zero, else normals are made with creases sharper than
-    /// `crease_deg`; the `attributes` (one per position, or empty) go along. Returns whether
+    /// `crease_deg` (`None`: the angle the mesh's own shape asks for, `crease::auto_crease_deg`);
+    /// the `attributes` (one per position, or empty) go along. Returns whether
     /// the normals (and tangents) were kept; where they were made, tangents are zero.
     pub fn append_triangles(
         &mut self,
@@ -169,7 +170,7 @@ impl MeshData {
         normals: &[Vec3],
         attributes: Attributes,
         triangles: &[u32],
-        crease_deg: f64,
+        crease_deg: Option<f64>,
     ) -> bool {
         let mut indices = Vec::with_capacity(triangles.len());
         for tri in triangles.chunks_exact(3) {
@@ -194,7 +195,8 @@ impl MeshData {
             self.tangents.extend_from_slice(attributes.tangents);
             self.indices.extend(indices.iter().map(|i| i + base));
         } else {
-            let generated = crease_normals_with(positions, attributes, &indices, crease_deg);
+            let crease = crease_deg.unwrap_or_else(|| super::crease::auto_crease_deg(positions, &indices));
+            let generated = crease_normals_with(positions, attributes, &indices, crease);
             self.vertices.extend_from_slice(&generated.vertices);
             self.uvs.extend_from_slice(&generated.uvs);
             self.uvs2.extend_from_slice(&generated.uvs2);

@@ -55,7 +55,7 @@ pub fn load(path: Option<&Path>) -> Result<Scene, LoadError> {
 /// How a bare OBJ is read (scene files give both per OBJ node).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ObjOptions {
-    /// The crease angle for normals the file lacks (default 35°).
+    /// The crease angle for normals the file lacks (`None`: from the mesh's shape).
     pub crease_deg: Option<f64>,
     /// The model's up axis, turned to +y.
     pub up: Up,
@@ -63,7 +63,7 @@ pub struct ObjOptions {
 
 /// [`load`] with `options` for a bare OBJ.
 pub fn load_with(path: Option<&Path>, options: ObjOptions) -> Result<Scene, LoadError> {
-    let crease = options.crease_deg.unwrap_or(crate::scene::mesh::DEFAULT_CREASE_DEG);
+    let crease = options.crease_deg;
     let scene = match path {
         None => demo::demo(),
         Some(p) if is_obj(p) => load_obj(p, crease, options.up),
@@ -83,7 +83,7 @@ pub fn load_with(path: Option<&Path>, options: ObjOptions) -> Result<Scene, Load
 /// A bare OBJ on the default stage: the demo's lights, a floor under it, the model scaled to
 /// a bounding radius of 1 and standing on the floor, its wood rings sized to the model, and
 /// the camera framing it (see [`frame`]).
-fn load_obj(path: &Path, crease_deg: f64, up: Up) -> Result<Scene, LoadError> {
+fn load_obj(path: &Path, crease_deg: Option<f64>, up: Up) -> Result<Scene, LoadError> {
     let folder = path.parent().unwrap_or(Path::new("."));
     let mut mesh = obj::load_with(path, folder, crease_deg)?;
     mesh.turn_up(up);
@@ -156,7 +156,7 @@ fn framing(scene: &Scene) -> Camera {
 /// that turns it `up`, scales it to a bounding radius of 1 and stands it on the floor, with its
 /// own materials; its first camera as the starting view (else the framing camera), its lights
 /// where it has any (else the demo's).
-fn load_gltf(path: &Path, crease_deg: f64, up: Up) -> Result<Scene, LoadError> {
+fn load_gltf(path: &Path, crease_deg: Option<f64>, up: Up) -> Result<Scene, LoadError> {
     let origin = path.display().to_string();
     let folder = path.parent().unwrap_or(Path::new("."));
     let file = gltf::load(path, folder, gltf::Options { scene: None, crease_deg })?;

@@ -35,10 +35,10 @@ fn resolve(
     asset: &Asset,
     src: &Source,
     kind: &str,
-) -> Result<(PathBuf, PathBuf, f64), LoadError> {
+) -> Result<(PathBuf, PathBuf, Option<f64>), LoadError> {
     let origin = src.origin;
-    let crease = asset.crease_angle_deg.unwrap_or(crate::scene::mesh::DEFAULT_CREASE_DEG);
-    if !(0.0..=180.0).contains(&crease) {
+    let crease = asset.crease_angle_deg;
+    if let Some(crease) = crease.filter(|c| !(0.0..=180.0).contains(c)) {
         let message = format!("node {}: crease_angle_deg {crease} must be in 0..=180", files::quote(name));
         return Err(at(src, node, "crease_angle_deg")(LoadError::value(origin, message)));
     }

@@ -67,7 +67,8 @@ pub enum ShapeFile {
         size: f64,
     },
     /// An OBJ file, relative to the scene file's folder. Where it has no normals they are
-    /// made with creases sharper than `crease_angle_deg` (default 35°).
+    /// made with creases sharper than `crease_angle_deg` (default: from the mesh's shape,
+    /// `crease::auto_crease_deg`).
     Obj {
         path: String,
         #[serde(default)]

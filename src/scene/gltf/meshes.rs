@@ -12,7 +12,12 @@ use glam::Vec3;
 use gltf::mesh::{Mode, Semantic};
 
 /// Every mesh of the file; `log` gets one note for what is left out.
-pub fn meshes(asset: &Asset, log: &mut Log, materials: &Materials, crease_deg: f64) -> Result<Vec<MeshData>, String> {
+pub fn meshes(
+    asset: &Asset,
+    log: &mut Log,
+    materials: &Materials,
+    crease_deg: Option<f64>,
+) -> Result<Vec<MeshData>, String> {
     let doc = &asset.doc;
     let mut out = Vec::new();
     let (mut skipped, mut morphs) = (0usize, false);
@@ -110,7 +115,7 @@ fn append(
     triangles: Vec<u32>,
     wants: Wants,
     materials: &Materials,
-    crease_deg: f64,
+    crease_deg: Option<f64>,
     out: &mut MeshData,
 ) -> Result<(), String> {
     let read = |semantic: Semantic, width: usize| -> Result<Option<Vec<f32>>, String> {

@@ -38,7 +38,9 @@ pub struct Options {
     /// Which of its scenes (`None`: the default scene).
     pub scene: Option<usize>,
     /// The crease angle for normals a primitive lacks.
-    pub crease_deg: f64,
+    /// The crease angle for normals a primitive lacks (`None`: its own shape's,
+    /// `crease::auto_crease_deg`).
+    pub crease_deg: Option<f64>,
 }
 
 /// A glTF file read, ready to be inserted into a scene.

@@ -41,7 +41,7 @@ fn file(
 const QUAD: [[f32; 3]; 4] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]];
 
 fn placed(bytes: &[u8]) -> (Scene, Placed) {
-    let options = Options { scene: None, crease_deg: 35.0 };
+    let options = Options { scene: None, crease_deg: Some(35.0) };
     let file = parse(bytes, "test.gltf", Path::new("."), options).expect("loads");
     let mut scene = Scene::default();
     let placed = file.insert(&mut scene, None, None).expect("inserts");
@@ -53,7 +53,7 @@ fn placed(bytes: &[u8]) -> (Scene, Placed) {
 fn a_scene_with_nothing_to_draw_is_refused_though_other_nodes_have_meshes() {
     let scenes = json!({"scenes": [{"nodes": [1]}, {"nodes": [0]}], "scene": 0});
     let bytes = file(&QUAD, &[0, 1, 2], 4, json!([{"mesh": 0}, {"name": "empty"}]), scenes);
-    let options = Options { scene: None, crease_deg: 35.0 };
+    let options = Options { scene: None, crease_deg: Some(35.0) };
     let e = parse(&bytes, "test.gltf", Path::new("."), options).err().expect("nothing to draw").to_string();
     assert!(e.contains("no triangles") && e.contains("scene's nodes"), "{e}");
     assert!(parse(&bytes, "test.gltf", Path::new("."), Options { scene: Some(1), ..options }).is_ok());
@@ -125,7 +125,7 @@ fn parse_textured(textured: serde_json::Value, origin: &str, folder: &Path) -> G
         serde_json::from_slice(&file(&QUAD, &[0, 1, 2], 4, json!([{"mesh": 0}]), textured)).expect("a glTF");
     doc["meshes"][0]["primitives"][0]["material"] = json!(0);
     let bytes = serde_json::to_vec(&doc).expect("its bytes");
-    let options = Options { scene: None, crease_deg: 35.0 };
+    let options = Options { scene: None, crease_deg: Some(35.0) };
     parse(&bytes, origin, folder, options).expect("loads without its textures")
 }
 

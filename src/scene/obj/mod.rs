@@ -6,7 +6,7 @@
 //! mismatched normals generated with a crease angle.
 
 use super::material::Material;
-use super::mesh::{MeshData, DEFAULT_CREASE_DEG};
+use super::mesh::MeshData;
 use super::texture::TextureData;
 use crate::files::{self, LoadError};
 use glam::Vec3;
@@ -38,19 +38,19 @@ pub struct LoadTimes {
 
 /// Loads `path` with the default crease angle ([`load_with`]).
 pub fn load(path: &Path, asset_root: &Path) -> Result<MeshData, LoadError> {
-    load_with(path, asset_root, DEFAULT_CREASE_DEG)
+    load_with(path, asset_root, None)
 }
 
 /// Loads `path`; `mtllib` files must stay inside `asset_root`; missing normals are made with
 /// creases sharper than `crease_deg` degrees (`mesh::crease_normals`). Notes about what was
 /// dropped go to stderr, one line each.
-pub fn load_with(path: &Path, asset_root: &Path, crease_deg: f64) -> Result<MeshData, LoadError> {
+pub fn load_with(path: &Path, asset_root: &Path, crease_deg: Option<f64>) -> Result<MeshData, LoadError> {
     load_timed(path, asset_root, crease_deg).map(|(mesh, _)| mesh)
 }
 
 /// [`load_with`], with the time of each stage; a file over 8 MB says on stderr what it is
 /// doing (a progress line) and where the time went.
-pub fn load_timed(path: &Path, asset_root: &Path, crease_deg: f64) -> Result<(MeshData, LoadTimes), LoadError> {
+pub fn load_timed(path: &Path, asset_root: &Path, crease_deg: Option<f64>) -> Result<(MeshData, LoadTimes), LoadError> {
     let started = std::time::Instant::now();
     let origin = path.display().to_string();
     let bytes = files::read_bytes(path, MAX_FILE_BYTES)?;
@@ -81,7 +81,7 @@ pub fn load_timed(path: &Path, asset_root: &Path, crease_deg: f64) -> Result<(Me
 
 /// Parses OBJ bytes; `origin` names the file in errors, `base` is where mtllib paths resolve.
 pub fn parse(bytes: &[u8], origin: &str, base: &Path, asset_root: &Path) -> Result<MeshData, LoadError> {
-    parse_with_notes(bytes, origin, base, asset_root, DEFAULT_CREASE_DEG).map(|(mesh, _)| mesh)
+    parse_with_notes(bytes, origin, base, asset_root, None).map(|(mesh, _)| mesh)
 }
 
 /// [`parse`] with a crease angle for generated normals, also returning a note for each kind
@@ -91,7 +91,7 @@ pub fn parse_with_notes(
     origin: &str,
     base: &Path,
     asset_root: &Path,
-    crease_deg: f64,
+    crease_deg: Option<f64>,
 ) -> Result<(MeshData, Vec<String>), LoadError> {
     parse_timed(bytes, origin, base, asset_root, crease_deg).map(|(mesh, notes, _)| (mesh, notes))
 }
@@ -101,7 +101,7 @@ fn parse_timed(
     origin: &str,
     base: &Path,
     asset_root: &Path,
-    crease_deg: f64,
+    crease_deg: Option<f64>,
 ) -> Result<(MeshData, Vec<String>, LoadTimes), LoadError> {
     let started = std::time::Instant::now();
     let (text, notes) = normalize(files::text(bytes, origin)?);
@@ -266,7 +266,13 @@ fn mtl_material(m: &tobj::Material, origin: &str) -> Result<(Material, Option<St
 
 /// Appends one tobj mesh: its triangles of non-zero area, its normals (or crease-aware
 /// generated ones) and, when `uvs`, its texture coordinates (zeros where it has none).
-fn append(out: &mut MeshData, mesh: &tobj::Mesh, origin: &str, crease_deg: f64, uvs: bool) -> Result<(), LoadError> {
+fn append(
+    out: &mut MeshData,
+    mesh: &tobj::Mesh,
+    origin: &str,
+    crease_deg: Option<f64>,
+    uvs: bool,
+) -> Result<(), LoadError> {
     let positions: Vec<Vec3> = mesh.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect();
     if positions.iter().any(|p| !p.is_finite()) {
         return Err(LoadError::value(origin, "non-finite position"));
