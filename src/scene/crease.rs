@@ -132,22 +132,27 @@ pub fn crease_normals_with(positions: &[Vec3], attributes: Attributes, indices: 
 
 /// The crease angle for a mesh whose file has no normals, chosen from its shape: where the
 /// median angle between neighbouring faces (positions welded by value) lies between
-/// [`FLAT_MEDIAN_DEG`] and `mesh::DEFAULT_CREASE_DEG`, the mesh is a curved surface sampled
-/// by its triangles — a scan, a sculpt, a tessellated smooth shape — and every edge is smooth
-/// (180°: what Blender's Shade Smooth and MeshLab show); else it is made of flat faces — a CAD
-/// part, whose median is about 0 between the triangles of its flat faces, or a faceted
-/// low-poly model, whose every edge is sharp — and keeps `DEFAULT_CREASE_DEG`'s creases.
+/// [`COARSE_MEDIAN_DEG`] and `mesh::DEFAULT_CREASE_DEG`, the mesh is a curved surface sampled
+/// coarsely by its triangles — a low-resolution scan or sculpt, whose facets and seams the
+/// default creases would show — and every edge is smooth (what Blender's Shade Smooth and
+/// MeshLab show); else `DEFAULT_CREASE_DEG`'s creases: a CAD part (about 0 between the
+/// triangles of its flat faces), a faceted model (every edge sharp), and finely sampled scans,
+/// whose contour lines speckle on their noise when every edge is smooth (tests/contour_scans.rs
+/// measured Nefertiti's bust at 6 % of its line pixels in specks, against under 2 %).
 pub fn auto_crease_deg(positions: &[Vec3], indices: &[u32]) -> f64 {
     let median = median_dihedral_deg(positions, indices);
-    if median > FLAT_MEDIAN_DEG && median < super::mesh::DEFAULT_CREASE_DEG {
+    let default = super::mesh::DEFAULT_CREASE_DEG;
+    if (COARSE_MEDIAN_DEG..default).contains(&median) {
         180.0
     } else {
-        super::mesh::DEFAULT_CREASE_DEG
+        default
     }
 }
 
-/// Below this median angle between neighbouring faces a mesh is made of flat faces.
-pub const FLAT_MEDIAN_DEG: f64 = 1.0;
+/// From this median angle between neighbouring faces up, a curved mesh is coarse enough for its
+/// creased normals to show facets (the cow scan's is 10.7°; the Stanford bunny's and Nefertiti's,
+/// finely sampled, about 4°).
+pub const COARSE_MEDIAN_DEG: f64 = 8.0;
 
 /// The median angle (degrees) between the two faces of each edge two faces share, positions
 /// welded by value; 0 for a mesh without such edges. O(n log n).
