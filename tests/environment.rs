@@ -40,12 +40,7 @@ fn uniform_hdr(radiance: f32) -> std::path::PathBuf {
 }
 
 fn linear(c: u8) -> f64 {
-    let c = c as f64 / 255.0;
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
+    illum::common::color::srgb_decode(c as f64 / 255.0)
 }
 
 /// The pixels of node `node` whose neighbours two pixels away are the node's too (away from

@@ -204,14 +204,7 @@ fn uniform_material_textures_equal_their_factors() {
     let mut failures = Vec::new();
     let trilinear = json!({});
     let base = [0.8, 0.5, 0.3, 1.0];
-    let srgb_decode = |c: u8| {
-        let c = c as f64 / 255.0;
-        if c <= 0.04045 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        }
-    };
+    let srgb_decode = |c: u8| illum::common::color::srgb_decode(c as f64 / 255.0);
     let ball = sphere();
 
     // Metallic-roughness: G roughness, B metalness, times factors of 1.
@@ -391,14 +384,7 @@ fn occlusion_darkens_an_environments_light() {
     let images = [uniform_png([90, 255, 255, 255])];
     let mut occluded = load(&gltf(&ball, material(true), &images, json!({})), "ao-env");
     let mut open = load(&gltf(&ball, material(false), &[], json!({})), "ao-env-open");
-    let linear = |c: u8| {
-        let c = c as f64 / 255.0;
-        if c <= 0.04045 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        }
-    };
+    let linear = |c: u8| illum::common::color::srgb_decode(c as f64 / 255.0);
     let mut failures = Vec::new();
     for model in [Model::Pbr, Model::BlinnPhong] {
         let s = RenderSettings {

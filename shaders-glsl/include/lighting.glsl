@@ -237,39 +237,27 @@ vec3 schlick_fresnel(vec3 f0, float vdh) {
     return f0 + (1.0 - f0) * (m2 * m2 * m);
 }
 
-// The specular lobe's directional albedo with F = 1 at view cosine `mu` and `a2`, bilinear in
-// mu and a2^(1/4) (perceptual roughness) in the frame's table (reference::brdf::AlbedoTable::lookup).
-float albedo_entry(int i, int j) {
+// The frame's 16 x 16 tables over view cosine and a2^(1/4) (perceptual roughness), read
+// bilinearly (reference::brdf::AlbedoTable::lookup): the lobe's directional albedo E with F = 1
+// (`bias` false), or its Schlick share B (true: AlbedoTable::bias).
+float brdf_entry(bool bias, int i, int j) {
     int k = i * BRDF_TABLE_SIZE + j;
-    return frame.brdf_albedo[k >> 2][k & 3];
+    return bias ? frame.brdf_bias[k >> 2][k & 3] : frame.brdf_albedo[k >> 2][k & 3];
 }
 
-float specular_albedo(float mu, float a2) {
+float brdf_table(bool bias, float mu, float a2) {
     const float last = float(BRDF_TABLE_SIZE - 1);
     float x = clamp(mu * last, 0.0, last), y = clamp(sqrt(sqrt(a2)) * last, 0.0, last);
     int i = min(int(x), BRDF_TABLE_SIZE - 2), j = min(int(y), BRDF_TABLE_SIZE - 2);
     float fx = x - float(i), fy = y - float(j);
-    float top = mix(albedo_entry(i, j), albedo_entry(i, j + 1), fy);
-    float bottom = mix(albedo_entry(i + 1, j), albedo_entry(i + 1, j + 1), fy);
+    float top = mix(brdf_entry(bias, i, j), brdf_entry(bias, i, j + 1), fy);
+    float bottom = mix(brdf_entry(bias, i + 1, j), brdf_entry(bias, i + 1, j + 1), fy);
     return mix(top, bottom, fx);
 }
 
-// The lobe's Schlick share B(mu, a2) (reference::brdf::AlbedoTable::bias), read as
-// `specular_albedo` reads E.
-float bias_entry(int i, int j) {
-    int k = i * BRDF_TABLE_SIZE + j;
-    return frame.brdf_bias[k >> 2][k & 3];
-}
+float specular_albedo(float mu, float a2) { return brdf_table(false, mu, a2); }
 
-float specular_bias(float mu, float a2) {
-    const float last = float(BRDF_TABLE_SIZE - 1);
-    float x = clamp(mu * last, 0.0, last), y = clamp(sqrt(sqrt(a2)) * last, 0.0, last);
-    int i = min(int(x), BRDF_TABLE_SIZE - 2), j = min(int(y), BRDF_TABLE_SIZE - 2);
-    float fx = x - float(i), fy = y - float(j);
-    float top = mix(bias_entry(i, j), bias_entry(i, j + 1), fy);
-    float bottom = mix(bias_entry(i + 1, j), bias_entry(i + 1, j + 1), fy);
-    return mix(top, bottom, fx);
-}
+float specular_bias(float mu, float a2) { return brdf_table(true, mu, a2); }
 
 // Q(mu): the mean of (1 - v.h)^5 over cosine-weighted light (reference::brdf::fresnel_cosine).
 float fresnel_cosine(float mu) {

@@ -1,5 +1,6 @@
 //! Samplers: nearest and clamped for the post-process pass (it reads exact texels), the shadow
-//! maps' comparison, and image textures' as their files ask (`render::textures`).
+//! maps' comparison, equirectangular maps' (the environment), and image textures' as their
+//! files ask (`render::textures`).
 
 use super::device::Device;
 use super::error::{GpuResult, VkContext};
@@ -26,6 +27,20 @@ impl Sampler {
 }
 
 impl Sampler {
+    /// Bilinear, one level, repeating around and clamped at the poles: an equirectangular map
+    /// (the environment's layers).
+    pub fn equirectangular(device: &Arc<Device>, name: &str) -> GpuResult<Self> {
+        let info = vk::SamplerCreateInfo::default()
+            .mag_filter(vk::Filter::LINEAR)
+            .min_filter(vk::Filter::LINEAR)
+            .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
+            .address_mode_u(vk::SamplerAddressMode::REPEAT)
+            .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .max_lod(0.0);
+        Self::create(device, name, &info)
+    }
+
     /// Bilinear depth comparison (`compare`: what a lit texel's reference depth satisfies)
     /// clamped to the edge: each lookup a 2×2-texel percentage-closer filter.
     pub fn shadow(device: &Arc<Device>, name: &str, compare: vk::CompareOp) -> GpuResult<Self> {

@@ -179,24 +179,16 @@ pub fn ggx_half_vector(u1: f64, u2: f64, a2: f64) -> DVec3 {
 /// ∫ D V (n·l) dl over the hemisphere for view cosine `mu`, estimated with `k`² half vectors
 /// drawn from D (n·h) on a stratified grid: each weighs 4 V (n·l)(v·h) / (n·h).
 pub fn specular_albedo(mu: f64, a2: f64, k: usize) -> f64 {
-    let v = DVec3::new((1.0 - mu * mu).max(0.0).sqrt(), 0.0, mu);
-    let mut sum = 0.0;
-    for a in 0..k {
-        for b in 0..k {
-            let h = ggx_half_vector((a as f64 + 0.5) / k as f64, (b as f64 + 0.5) / k as f64, a2);
-            let vdh = v.dot(h);
-            let l = h * (2.0 * vdh) - v;
-            if l.z <= 0.0 || vdh <= 0.0 {
-                continue;
-            }
-            sum += 4.0 * visibility(l.z, mu, a2) * l.z * vdh / h.z;
-        }
-    }
-    sum / (k * k) as f64
+    lobe_integral(mu, a2, k, |_| 1.0)
 }
 
 /// [`specular_albedo`] with each sample weighted by Schlick's (1 − v·h)⁵.
 pub fn specular_fresnel_bias(mu: f64, a2: f64, k: usize) -> f64 {
+    lobe_integral(mu, a2, k, |vdh| (1.0 - vdh).powi(5))
+}
+
+/// ∫ D V (n·l) w(v·h) dl, as [`specular_albedo`] estimates it.
+fn lobe_integral(mu: f64, a2: f64, k: usize, weight: impl Fn(f64) -> f64) -> f64 {
     let v = DVec3::new((1.0 - mu * mu).max(0.0).sqrt(), 0.0, mu);
     let mut sum = 0.0;
     for a in 0..k {
@@ -207,7 +199,7 @@ pub fn specular_fresnel_bias(mu: f64, a2: f64, k: usize) -> f64 {
             if l.z <= 0.0 || vdh <= 0.0 {
                 continue;
             }
-            sum += 4.0 * visibility(l.z, mu, a2) * l.z * vdh / h.z * (1.0 - vdh).powi(5);
+            sum += 4.0 * visibility(l.z, mu, a2) * l.z * vdh / h.z * weight(vdh);
         }
     }
     sum / (k * k) as f64

@@ -15,7 +15,7 @@ use std::f64::consts::PI;
 pub const SAMPLES: usize = 12;
 
 /// An orthonormal frame (t, b, n) around unit `n` (Duff et al. 2017).
-fn frame(n: DVec3) -> (DVec3, DVec3) {
+pub fn orthonormal(n: DVec3) -> (DVec3, DVec3) {
     let sign = if n.z >= 0.0 { 1.0 } else { -1.0 };
     let a = -1.0 / (sign + n.z);
     let b = n.x * n.y * a;
@@ -33,7 +33,7 @@ fn grid(i: usize, k: usize, jitter: (f64, f64)) -> (f64, f64) {
 
 /// The cosine-weighted directions of a `k` × 4k grid around `n`.
 fn cosine_directions(n: DVec3, k: usize, jitter: (f64, f64)) -> impl Iterator<Item = DVec3> {
-    let (t, b) = frame(n);
+    let (t, b) = orthonormal(n);
     (0..k * 4 * k).map(move |i| {
         let (u1, u2) = grid(i, k, jitter);
         let (r, phi) = (u1.sqrt(), 2.0 * PI * u2);
@@ -76,7 +76,7 @@ pub fn pbr(
         let h = (l + v).normalize_or_zero();
         diffuse += (DVec3::ONE - fresnel(f0, v.dot(h).abs())) * light.radiance(l);
     }
-    let (t, b) = frame(n);
+    let (t, b) = orthonormal(n);
     let ndv = n.dot(v).max(1e-4);
     let mut specular = DVec3::ZERO;
     for i in 0..k * 4 * k {
@@ -110,7 +110,7 @@ mod tests {
         assert!((irradiance(n, &light, s) - DVec3::splat(0.5)).length() < 1e-12);
         let params = crate::common::settings::PbrParams::default();
         for (mu, r) in [(0.9, 1.0), (0.5, 0.6), (0.3, 0.3)] {
-            let v = (n * mu + frame(n).0 * (1.0f64 - mu * mu).sqrt()).normalize();
+            let v = (n * mu + orthonormal(n).0 * (1.0f64 - mu * mu).sqrt()).normalize();
             let a2 = super::super::brdf::alpha2(r, 0.0);
             let scale = super::super::brdf::compensation(DVec3::ONE, 1.0, mu, a2, &params);
             let c = pbr(n, v, DVec3::ONE, 1.0, a2, scale, &light, Sampling { k: 24, jitter: (0.0, 0.0) });

@@ -198,6 +198,8 @@ pub struct Caster<'a> {
     /// Per side of the grids an environment's light is integrated over at a point
     /// (`reference::environment`): fewer where many rays a pixel average it.
     pub environment_samples: usize,
+    /// Per view, the environment its model is lit by (none: only its lights).
+    environments: Vec<Option<std::sync::Arc<crate::common::environment::EnvironmentLight>>>,
 }
 
 impl<'a> Caster<'a> {
@@ -206,6 +208,7 @@ impl<'a> Caster<'a> {
         let camera = scene.camera.sanitized();
         let views = view_setups(scene, settings, extent);
         let particles = ParticleSpheres::new(scene, settings, &views, extent.width, extent.height);
+        let environments = views.iter().map(|v| settings.environment.for_model(v.model)).collect();
         Self {
             particles,
             meshes: mesh_bvhs(scene),
@@ -219,6 +222,7 @@ impl<'a> Caster<'a> {
             far: camera.far,
             height: extent.height as f64,
             environment_samples: super::environment::SAMPLES,
+            environments,
         }
     }
 
@@ -297,7 +301,7 @@ impl<'a> Caster<'a> {
         }
         // An environment's light, integrated at the point: its grids shifted per ray (rays
         // averaged into one pixel sample different directions).
-        let environment = settings.environment.for_model(view.model);
+        let environment = &self.environments[view_index];
         let sampling = super::environment::Sampling {
             k: self.environment_samples,
             jitter: (0.0, (x * 0.754_877_666 + y * 0.569_840_291).fract()),
@@ -314,7 +318,7 @@ impl<'a> Caster<'a> {
         // Under an environment Blinn-Phong's ambient light is its mean radiance around n, and
         // PBR's indirect light is the environment's alone (times the occlusion).
         let unlit = Material { ambient: 0.0, ..material.clone() };
-        let linear = match (view.model, &environment) {
+        let linear = match (view.model, environment) {
             (Model::BlinnPhong, None) => blinn_phong(n, v, pos, kd, &material, lights, settings.energy_normalized),
             (Model::BlinnPhong, Some(light)) => {
                 blinn_phong(n, v, pos, kd, &unlit, lights, settings.energy_normalized)

@@ -154,7 +154,7 @@ fn prefiltered(pyramid: &[EnvironmentMap], r: f64) -> EnvironmentMap {
                     for y in (w * chunk)..((w + 1) * chunk).min(HEIGHT) {
                         for x in 0..WIDTH {
                             let n = uv_direction((x as f64 + 0.5) / WIDTH as f64, (y as f64 + 0.5) / HEIGHT as f64);
-                            let (t, b) = orthonormal(n);
+                            let (t, b) = crate::reference::environment::orthonormal(n);
                             let (mut sum, mut weight) = (DVec3::ZERO, 0.0);
                             for &(h, lod) in halves {
                                 let h = t * h.x + b * h.y + n * h.z;
@@ -175,14 +175,6 @@ fn prefiltered(pyramid: &[EnvironmentMap], r: f64) -> EnvironmentMap {
         handles.into_iter().map(|h| h.join().unwrap_or_default()).collect()
     });
     EnvironmentMap { width: WIDTH, height: HEIGHT, texels: rows.concat() }
-}
-
-/// An orthonormal frame (t, b) around unit `n` (Duff et al. 2017).
-fn orthonormal(n: DVec3) -> (DVec3, DVec3) {
-    let sign = if n.z >= 0.0 { 1.0 } else { -1.0 };
-    let a = -1.0 / (sign + n.z);
-    let b = n.x * n.y * a;
-    (DVec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x), DVec3::new(b, sign + n.y * n.y * a, -n.y))
 }
 
 /// IEEE half of `v`, rounded to nearest even (beyond the range: infinity).
@@ -221,16 +213,7 @@ impl EnvironmentMaps {
         let black =
             vec![EnvironmentMap { width: 1, height: 1, texels: vec![[0.0; 3]] }; ENVIRONMENT_LEVELS as usize + 1];
         let image = upload(device, uploads, &black, "no environment")?;
-        // Around: repeating; at the poles: clamped.
-        let info = vk::SamplerCreateInfo::default()
-            .mag_filter(vk::Filter::LINEAR)
-            .min_filter(vk::Filter::LINEAR)
-            .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
-            .address_mode_u(vk::SamplerAddressMode::REPEAT)
-            .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-            .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-            .max_lod(0.0);
-        let sampler = Sampler::new(device, "environment sampler", &info)?;
+        let sampler = Sampler::equirectangular(device, "environment sampler")?;
         Ok(Self { image, sampler, held: None })
     }
 

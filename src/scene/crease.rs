@@ -22,19 +22,7 @@ pub fn crease_normals_with(positions: &[Vec3], attributes: Attributes, indices: 
     let cos_crease = crease_deg.to_radians().cos() as f32;
     let tris: Vec<[usize; 3]> =
         indices.chunks_exact(3).map(|t| [t[0] as usize, t[1] as usize, t[2] as usize]).collect();
-    // Weld: one id per distinct position (by its bits), from a sort rather than a hash map.
-    let key = |p: &Vec3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
-    let mut order: Vec<u32> = (0..positions.len() as u32).collect();
-    order.sort_unstable_by_key(|&i| key(&positions[i as usize]));
-    let mut welded = vec![0u32; positions.len()];
-    let mut welds = 0u32;
-    for (j, &i) in order.iter().enumerate() {
-        if j > 0 && key(&positions[i as usize]) != key(&positions[order[j - 1] as usize]) {
-            welds += 1;
-        }
-        welded[i as usize] = welds;
-    }
-    let welds = if positions.is_empty() { 0 } else { welds as usize + 1 };
+    let (welded, welds) = weld_by_value(positions);
     // Face normals and corner angles, per triangle (on every core).
     let per_face: Vec<(Vec3, [f32; 3])> = parallel_map(&tris, |&[a, b, c]| {
         let n = (positions[b] - positions[a]).cross(positions[c] - positions[a]).normalize_or_zero();
@@ -154,48 +142,35 @@ pub fn auto_crease_deg(positions: &[Vec3], indices: &[u32]) -> f64 {
 /// finely sampled, about 4°).
 pub const COARSE_MEDIAN_DEG: f64 = 8.0;
 
-/// The median angle (degrees) between the two faces of each edge two faces share, positions
-/// welded by value; 0 for a mesh without such edges. O(n log n).
-pub fn median_dihedral_deg(positions: &[Vec3], indices: &[u32]) -> f64 {
+/// One id per distinct position (by its bits), from a sort rather than a hash map, and how
+/// many there are.
+fn weld_by_value(positions: &[Vec3]) -> (Vec<u32>, usize) {
     let key = |p: &Vec3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
     let mut order: Vec<u32> = (0..positions.len() as u32).collect();
     order.sort_unstable_by_key(|&i| key(&positions[i as usize]));
     let mut welded = vec![0u32; positions.len()];
-    let mut id = 0u32;
+    let mut welds = 0u32;
     for (j, &i) in order.iter().enumerate() {
         if j > 0 && key(&positions[i as usize]) != key(&positions[order[j - 1] as usize]) {
-            id += 1;
+            welds += 1;
         }
-        welded[i as usize] = id;
+        welded[i as usize] = welds;
     }
-    let tris: Vec<[u32; 3]> = indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
-    let normal = |t: &[u32; 3]| {
-        let [a, b, c] = t.map(|i| positions[i as usize]);
-        (b - a).cross(c - a).normalize_or_zero()
-    };
-    let mut sides: Vec<((u32, u32), u32)> = Vec::with_capacity(tris.len() * 3);
-    for (f, t) in tris.iter().enumerate() {
-        for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
-            let (a, b) = (welded[a as usize], welded[b as usize]);
-            if a != b {
-                sides.push(((a.min(b), a.max(b)), f as u32));
-            }
-        }
+    let count = if positions.is_empty() { 0 } else { welds as usize + 1 };
+    (welded, count)
+}
+
+/// The median angle (degrees) between the two faces of each edge two faces share, positions
+/// welded by value; 0 for a mesh without such edges. O(n log n).
+pub fn median_dihedral_deg(positions: &[Vec3], indices: &[u32]) -> f64 {
+    let (welded, count) = weld_by_value(positions);
+    let mut distinct = vec![Vec3::ZERO; count];
+    for (p, &w) in positions.iter().zip(&welded) {
+        distinct[w as usize] = *p;
     }
-    sides.sort_unstable();
-    let mut angles: Vec<f32> = sides
-        .chunk_by(|x, y| x.0 == y.0)
-        .filter(|run| run.len() == 2)
-        .map(|run| {
-            let (n0, n1) = (normal(&tris[run[0].1 as usize]), normal(&tris[run[1].1 as usize]));
-            n0.dot(n1).clamp(-1.0, 1.0).acos().to_degrees()
-        })
-        .collect();
-    if angles.is_empty() {
-        return 0.0;
-    }
-    let middle = angles.len() / 2;
-    *angles.select_nth_unstable_by(middle, f32::total_cmp).1 as f64
+    let tris: Vec<[u32; 3]> = indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]].map(|i| welded[i as usize])).collect();
+    let mut angles = super::edges::dihedral_angles(&distinct, &tris);
+    super::edges::median(&mut angles) as f64
 }
 
 /// Corners around one position above which its faces' normals are summed per distinct normal.

@@ -195,6 +195,14 @@ pub const SMOOTH_EDGE_DEG: f32 = 30.0;
 /// The median angle (degrees) between the geometric normals of the two faces of each edge
 /// that has two (welded ids), of those under [`SMOOTH_EDGE_DEG`], in O(n log n).
 fn median_dihedral(positions: &[Vec3], triangles: &[[u32; 3]]) -> f32 {
+    let mut angles = dihedral_angles(positions, triangles);
+    angles.retain(|&angle| angle < SMOOTH_EDGE_DEG);
+    median(&mut angles)
+}
+
+/// The angle (degrees) between the geometric normals of the two faces of each edge that has
+/// two (`triangles` index `positions` by welded id; a degenerate side is no edge), from a sort.
+pub fn dihedral_angles(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<f32> {
     let normal = |t: &[u32; 3]| {
         let [a, b, c] = t.map(|i| positions[i as usize]);
         (b - a).cross(c - a).normalize_or_zero()
@@ -208,20 +216,23 @@ fn median_dihedral(positions: &[Vec3], triangles: &[[u32; 3]]) -> f32 {
         }
     }
     sides.sort_unstable();
-    let mut angles: Vec<f32> = sides
+    sides
         .chunk_by(|x, y| x.0 == y.0)
         .filter(|run| run.len() == 2)
         .map(|run| {
             let (n0, n1) = (normal(&triangles[run[0].1 as usize]), normal(&triangles[run[1].1 as usize]));
             n0.dot(n1).clamp(-1.0, 1.0).acos().to_degrees()
         })
-        .filter(|&angle| angle < SMOOTH_EDGE_DEG)
-        .collect();
-    if angles.is_empty() {
+        .collect()
+}
+
+/// The median of `values` (reordered), 0 when there are none.
+pub fn median(values: &mut [f32]) -> f32 {
+    if values.is_empty() {
         return 0.0;
     }
-    let middle = angles.len() / 2;
-    *angles.select_nth_unstable_by(middle, f32::total_cmp).1
+    let middle = values.len() / 2;
+    *values.select_nth_unstable_by(middle, f32::total_cmp).1
 }
 
 /// One id per distinct vertex position (snapped to a grid of `WELD_FRACTION` of the
